@@ -1,0 +1,64 @@
+"""The ``cdpr`` command line.
+
+Each sub-command lives in its own module of this package with two functions,
+``register(subparsers)`` and ``run(args) -> int``, and is listed in :data:`COMMANDS`. Shared
+pieces (robot arguments, vector parsing, JSON output, errors) are in :mod:`cdpr.cli.common`.
+
+Bad input (robot files, values on the command line) ends with a one-line message on stderr and
+exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .common import CLIError
+
+#: Sub-command modules, in the order ``cdpr --help`` lists them.
+COMMANDS = ("validate", "index", "check", "torques", "simulate", "demo")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, like every other bad input
+        self.exit(2, f"cdpr: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .. import __version__
+
+    parser = _Parser(prog="cdpr", description="Performance of cable-driven parallel robots.")
+    parser.add_argument("--version", action="version", version=f"cdpr {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"{__name__}.{name}":
+                continue  # a command not written yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    from ..robot import RobotError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except (CLIError, RobotError) as exc:
+        print(f"cdpr {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"cdpr {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

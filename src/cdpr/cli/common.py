@@ -1,0 +1,107 @@
+"""Pieces shared by the sub-commands: robot arguments, parsing of values, JSON output."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+
+class CLIError(ValueError):
+    """Bad command-line input: printed as one line, exit status 2."""
+
+
+def add_robot_arguments(parser):
+    """``[ROBOT]`` positional and repeatable ``--set KEY=VALUE``."""
+    parser.add_argument(
+        "robot", nargs="?", default=None, metavar="ROBOT",
+        help="robot file (YAML); the embedded thesis robot when omitted",
+    )
+    parser.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+        help="override a robot parameter, e.g. platform.mass=0.08 or cables.*.torque_max=0.5 (repeatable)",
+    )
+
+
+def load_robot_from_args(args):
+    from ..robot_file import load_robot
+
+    return load_robot(args.robot, args.overrides)
+
+
+def parse_vector(option: str, text: str, size: int, unit: str = "m") -> np.ndarray:
+    """Parse ``X,Y[,Z]`` into a finite vector of the given size."""
+    parts = [p for p in str(text).replace(" ", "").split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {text!r}") from None
+    if len(values) != size:
+        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {len(values)} ({text!r})")
+    if not all(math.isfinite(v) for v in values):
+        raise CLIError(f"{option}: non-finite value in {text!r} {unit}")
+    return np.array(values)
+
+
+def check_in_frame(robot, option: str, position: np.ndarray):
+    """Refuse a point outside the robot's frame box, naming the option and the box."""
+    lo, hi = robot.frame_min, robot.frame_max
+    tol = 1e-9 * max(float(np.max(hi - lo)), 1.0)
+    if np.any(position < lo - tol) or np.any(position > hi + tol):
+        fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in v) + ")"  # noqa: E731
+        raise CLIError(f"{option}: point {fmt(position)} m is outside the frame {fmt(lo)}..{fmt(hi)} m")
+
+
+def positive_int(option: str, text: str, minimum: int = 1) -> int:
+    try:
+        v = int(text)
+    except (TypeError, ValueError):
+        raise CLIError(f"{option}: expected a whole number >= {minimum}, got {text!r}") from None
+    if v < minimum:
+        raise CLIError(f"{option}: expected a whole number >= {minimum}, got {v}")
+    return v
+
+
+def positive_float(option: str, text: str, unit: str) -> float:
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise CLIError(f"{option}: expected a number [{unit}], got {text!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise CLIError(f"{option}: must be a finite number > 0 {unit}, got {text!r}")
+    return v
+
+
+def to_jsonable(obj):
+    """numpy arrays and scalars to lists and floats; non-finite numbers to null."""
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def print_json(obj, stream=None):
+    stream = stream or sys.stdout
+    json.dump(to_jsonable(obj), stream, indent=None, separators=(",", ":"))
+    stream.write("\n")
+
+
+def format_table(headers, rows) -> str:
+    """A plain aligned text table."""
+    cells = [[str(h) for h in headers]] + [[str(c) for c in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,382 @@
+r"""Kinematics of a cable robot at a pose: cable vectors, structure matrix, Jacobian, cable
+accelerations, forward kinematics and the classification of sec. 2.6 of the thesis.
+
+Conventions (see :mod:`cdpr.glossary`):
+
+* A **pose** is a vector of length ``n``: the position of the platform's centre of mass (``d``
+  values, m) followed by the orientation, nothing for a point, the angle ``phi`` (rad) for a planar
+  body, the rotation vector (axis times angle, rad) for a spatial body.
+* A **twist** is ``(v, omega)``: the centre-of-mass velocity (m/s) and the angular velocity in the
+  world frame (rad/s; a scalar in the plane). Accelerations ``(a, alpha)`` likewise.
+* ``u_i`` is the unit vector from the attachment point towards the anchor, the direction cable ``i``
+  pulls. The structure matrix has columns ``[u_i ; r_i x u_i]`` (eq. 4-6), with ``r_i`` the
+  attachment point relative to the centre of mass in the world frame, and ``w = S tau``.
+* Cable length rates ``l_dot = J twist`` with ``J = -S^T``; cable accelerations
+  ``l_ddot = J (a, alpha) + b(pose, twist)`` with the centripetal term
+  ``b_i = (|v_Pi|^2 - (u_i . v_Pi)^2) / l_i - u_i . (omega x (omega x r_i))``, ``v_Pi`` the
+  velocity of attachment point ``i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .robot import Robot
+
+__all__ = [
+    "split_pose",
+    "rotation_matrix",
+    "attachment_points",
+    "cable_vectors",
+    "cable_lengths",
+    "unit_vectors",
+    "structure_matrix",
+    "jacobian",
+    "cable_length_rates",
+    "centripetal_term",
+    "cable_accelerations",
+    "pose_status",
+    "in_frame",
+    "classify",
+    "forward_kinematics",
+    "ForwardKinematicsResult",
+    "Classification",
+    "default_pose",
+]
+
+
+# ---------------------------------------------------------------------------- orientation
+def _rotvec_to_matrix(rv: np.ndarray) -> np.ndarray:
+    theta = float(np.linalg.norm(rv))
+    K = np.array([[0.0, -rv[2], rv[1]], [rv[2], 0.0, -rv[0]], [-rv[1], rv[0], 0.0]])
+    if theta < 1e-12:
+        return np.eye(3) + K
+    Kn = K / theta
+    return np.eye(3) + np.sin(theta) * Kn + (1.0 - np.cos(theta)) * (Kn @ Kn)
+
+
+def _matrix_to_rotvec(R: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(R).as_rotvec()
+
+
+def split_pose(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray]:
+    """Position and rotation matrix of a pose.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : array_like, shape (n,) or (d,)
+        Pose vector (see module docstring). For rigid bodies a position alone (length ``d``) means
+        the reference orientation.
+
+    Returns
+    -------
+    position : ndarray, shape (d,)
+        Centre-of-mass position [m].
+    rotation : ndarray, shape (d, d)
+        Platform orientation (platform frame to world frame).
+    """
+    q = np.asarray(pose, dtype=float).reshape(-1)
+    d = robot.d
+    if q.size == d:
+        return q.copy(), np.eye(d)
+    if q.size != robot.n:
+        raise ValueError(f"pose: expected {robot.n} values (or {d} for a position), got {q.size}")
+    p = q[:d].copy()
+    if d == 2:
+        c, s = np.cos(q[2]), np.sin(q[2])
+        return p, np.array([[c, -s], [s, c]])
+    return p, _rotvec_to_matrix(q[3:6])
+
+
+def rotation_matrix(robot: Robot, pose) -> np.ndarray:
+    """Orientation of the platform at ``pose``, shape (d, d)."""
+    return split_pose(robot, pose)[1]
+
+
+def default_pose(robot: Robot, position) -> np.ndarray:
+    """A full pose vector (length n) from a position, with the reference orientation."""
+    q = np.zeros(robot.n)
+    q[: robot.d] = np.asarray(position, dtype=float).reshape(-1)
+    return q
+
+
+# ---------------------------------------------------------------------------- geometry
+def attachment_points(robot: Robot, pose) -> np.ndarray:
+    """Attachment points relative to the centre of mass, world frame; shape (m, d) [m]."""
+    _, R = split_pose(robot, pose)
+    return robot.attachments @ R.T
+
+
+def cable_vectors(robot: Robot, pose) -> np.ndarray:
+    """Vectors from the attachment points to the anchors, world frame; shape (m, d) [m]."""
+    p, R = split_pose(robot, pose)
+    return robot.anchors - p - robot.attachments @ R.T
+
+
+def cable_lengths(robot: Robot, pose) -> np.ndarray:
+    """Straight-line cable lengths, shape (m,) [m]."""
+    return np.linalg.norm(cable_vectors(robot, pose), axis=1)
+
+
+def unit_vectors(robot: Robot, pose) -> np.ndarray:
+    """Unit vectors ``u_i`` from attachment point towards anchor, shape (m, d)."""
+    L = cable_vectors(robot, pose)
+    return L / np.linalg.norm(L, axis=1, keepdims=True)
+
+
+def _cross(r: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Row-wise r x u; in the plane the scalar z component, shape (m, 1)."""
+    if r.shape[1] == 2:
+        return (r[:, 0] * u[:, 1] - r[:, 1] * u[:, 0])[:, None]
+    return np.cross(r, u)
+
+
+def structure_matrix(robot: Robot, pose) -> np.ndarray:
+    r"""Structure (wrench) matrix ``S`` with columns ``[u_i ; r_i x u_i]``, shape (n, m).
+
+    The wrench the cables apply to the platform (force [N], then moment about the centre of mass
+    [N m], world frame) is ``S @ tension``.
+    """
+    U = unit_vectors(robot, pose)
+    if not robot.is_rigid:
+        return U.T.copy()
+    r = attachment_points(robot, pose)
+    return np.vstack([U.T, _cross(r, U).T])
+
+
+def jacobian(robot: Robot, pose) -> np.ndarray:
+    """Jacobian ``J = -S^T`` mapping the twist to cable length rates, shape (m, n)."""
+    return -structure_matrix(robot, pose).T
+
+
+def _omega_cross(omega, r: np.ndarray) -> np.ndarray:
+    """omega x r_i for every row of r; omega scalar in the plane."""
+    if r.shape[1] == 2:
+        w = float(np.asarray(omega).reshape(-1)[0])
+        return w * np.column_stack([-r[:, 1], r[:, 0]])
+    return np.cross(np.asarray(omega, dtype=float).reshape(3), r)
+
+
+def _split_twist(robot: Robot, twist) -> tuple[np.ndarray, np.ndarray]:
+    t = np.asarray(twist, dtype=float).reshape(-1)
+    d = robot.d
+    if t.size == d:
+        return t, np.zeros(robot.rotational_dof)
+    if t.size != robot.n:
+        raise ValueError(f"twist: expected {robot.n} values (or {d} for a translation), got {t.size}")
+    return t[:d], t[d:]
+
+
+def cable_length_rates(robot: Robot, pose, twist) -> np.ndarray:
+    """Cable length rates ``l_dot = J twist``, shape (m,) [m/s]."""
+    v, w = _split_twist(robot, twist)
+    full = np.concatenate([v, w]) if robot.is_rigid else v
+    return jacobian(robot, pose) @ full
+
+
+def centripetal_term(robot: Robot, pose, twist) -> np.ndarray:
+    r"""Velocity-dependent part ``b`` of the cable accelerations, shape (m,) [m/s^2].
+
+    ``l_ddot = J (a, alpha) + b``; for a translating platform
+    ``b_i = (|v|^2 - (u_i . v)^2) / l_i``.
+    """
+    v, w = _split_twist(robot, twist)
+    L = cable_vectors(robot, pose)
+    lengths = np.linalg.norm(L, axis=1)
+    U = L / lengths[:, None]
+    if robot.is_rigid:
+        r = attachment_points(robot, pose)
+        vp = v + _omega_cross(w, r)
+        ww_r = _omega_cross(w, _omega_cross(w, r))
+        normal = -np.einsum("ij,ij->i", U, ww_r)
+    else:
+        vp = np.broadcast_to(v, L.shape)
+        normal = 0.0
+    along = np.einsum("ij,ij->i", U, vp)
+    return (np.einsum("ij,ij->i", vp, vp) - along**2) / lengths + normal
+
+
+def cable_accelerations(robot: Robot, pose, twist, acceleration) -> np.ndarray:
+    """Cable accelerations ``l_ddot = J (a, alpha) + b``, shape (m,) [m/s^2]."""
+    a, alpha = _split_twist(robot, acceleration)
+    full = np.concatenate([a, alpha]) if robot.is_rigid else a
+    return jacobian(robot, pose) @ full + centripetal_term(robot, pose, twist)
+
+
+# ---------------------------------------------------------------------------- pose checks
+def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
+    """True when the platform's centre of mass lies inside the frame box."""
+    p, _ = split_pose(robot, pose)
+    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    return bool(np.all(p >= robot.frame_min - tol * span) and np.all(p <= robot.frame_max + tol * span))
+
+
+def pose_status(robot: Robot, pose) -> str:
+    """``'ok'``, ``'outside_frame'`` or ``'singular'`` for a pose.
+
+    Singular means a cable of zero length (the platform on an anchor) or a structure matrix that
+    has lost rank, where no wrench analysis is meaningful.
+    """
+    if not in_frame(robot, pose):
+        return "outside_frame"
+    L = cable_vectors(robot, pose)
+    lengths = np.linalg.norm(L, axis=1)
+    scale = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    if np.any(lengths < 1e-9 * scale):
+        return "singular"
+    sv = np.linalg.svd(structure_matrix(robot, pose), compute_uv=False)
+    if sv[-1] < 1e-10 * max(sv[0], 1e-300):
+        return "singular"
+    return "ok"
+
+
+# ---------------------------------------------------------------------------- classification
+@dataclass(frozen=True)
+class Classification:
+    """Sec. 2.6 of the thesis: actuation and constraint by the counts of cables and dof.
+
+    ``wrench_closure`` (at a pose) says whether the cables can balance any wrench with positive
+    tensions: ``S`` of full rank with a strictly positive vector in its null space.
+    """
+
+    actuation: str  # 'fully-actuated' | 'redundantly-actuated' | 'under-actuated'
+    constraint: str  # 'fully-constrained' | 'over-constrained' | 'under-constrained'
+    cables: int
+    dof: int
+    wrench_closure: bool | None = None
+
+    def __str__(self) -> str:
+        s = f"{self.actuation}, {self.constraint} ({self.cables} cables, {self.dof} dof)"
+        if self.wrench_closure is not None:
+            s += ", wrench closure at the pose: " + ("yes" if self.wrench_closure else "no")
+        return s
+
+
+def _has_positive_null_vector(S: np.ndarray) -> bool:
+    from scipy.optimize import linprog
+
+    n, m = S.shape
+    if np.linalg.matrix_rank(S) < n or m <= n:
+        return False
+    # max t s.t. S x = 0, x_i >= t, sum x = 1: positive optimum <=> strictly positive null vector
+    c = np.zeros(m + 1)
+    c[-1] = -1.0
+    A_eq = np.vstack([np.hstack([S, np.zeros((n, 1))]), np.hstack([np.ones((1, m)), [[0.0]]])])
+    b_eq = np.concatenate([np.zeros(n), [1.0]])
+    A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=A_eq, b_eq=b_eq,
+                  bounds=[(0, None)] * m + [(None, None)], method="highs")
+    return bool(res.status == 0 and -res.fun > 1e-12)
+
+
+def classify(robot: Robot, pose=None) -> Classification:
+    """Classify the robot (sec. 2.6); with a pose, also test wrench closure there."""
+    m, n = robot.m, robot.n
+    actuation = "fully-actuated" if m == n else ("redundantly-actuated" if m > n else "under-actuated")
+    constraint = "fully-constrained" if m == n + 1 else ("over-constrained" if m > n + 1 else "under-constrained")
+    wc = None
+    if pose is not None:
+        wc = pose_status(robot, pose) == "ok" and _has_positive_null_vector(structure_matrix(robot, pose))
+        if constraint == "fully-constrained" and not wc:
+            # m = n + 1 is necessary, not sufficient (sec. 2.6): the pose decides
+            constraint = "under-constrained"
+    return Classification(actuation, constraint, m, n, wc)
+
+
+# ---------------------------------------------------------------------------- forward kinematics
+@dataclass(frozen=True)
+class ForwardKinematicsResult:
+    """Pose found from cable lengths.
+
+    Attributes
+    ----------
+    pose : ndarray, shape (n,)
+    status : str
+        ``'ok'`` or ``'not_converged'``.
+    residual : float
+        Largest |l(pose) - l_target| [m].
+    iterations : int
+    """
+
+    pose: np.ndarray
+    status: str
+    residual: float
+    iterations: int
+
+
+def forward_kinematics(robot: Robot, lengths, guess=None, tol: float = 1e-12, max_iter: int = 100):
+    """Pose from cable lengths by damped Gauss-Newton on ``l(pose) = lengths``.
+
+    Uses the analytic Jacobian (``dl = J dx`` for a small twist displacement ``dx``), so each
+    step costs one least-squares solve. With redundant cables the lengths must be consistent; the
+    residual in the result says how well they were met.
+
+    Parameters
+    ----------
+    lengths : array_like, shape (m,)
+        Target cable lengths [m].
+    guess : array_like, shape (n,), optional
+        Starting pose; the centre of the frame with the reference orientation by default.
+    tol : float
+        Convergence threshold on the largest length error [m].
+    """
+    target = np.asarray(lengths, dtype=float).reshape(-1)
+    if target.shape != (robot.m,):
+        raise ValueError(f"lengths: expected {robot.m} values [m], got {target.size}")
+    q = default_pose(robot, 0.5 * (robot.frame_min + robot.frame_max)) if guess is None else (
+        np.array(guess, dtype=float).reshape(-1)
+    )
+    if q.size == robot.d:
+        q = default_pose(robot, q)
+    p, R = split_pose(robot, q)
+    scale = max(float(np.max(target)), 1e-12)
+    lam = 1e-6
+    best = np.inf
+    for it in range(1, max_iter + 1):
+        qv = _compose(robot, p, R)
+        err = cable_lengths(robot, qv) - target
+        res = float(np.max(np.abs(err)))
+        if res <= tol * max(1.0, scale):
+            return ForwardKinematicsResult(qv, "ok", res, it - 1)
+        J = jacobian(robot, qv)
+        # Levenberg-Marquardt step on the twist displacement
+        A = J.T @ J + lam * np.eye(robot.n) * max(np.trace(J.T @ J) / robot.n, 1e-12)
+        dx = -np.linalg.solve(A, J.T @ err)
+        p_new, R_new = _step(robot, p, R, dx)
+        err_new = cable_lengths(robot, _compose(robot, p_new, R_new)) - target
+        if np.linalg.norm(err_new) < np.linalg.norm(err):
+            p, R = p_new, R_new
+            lam = max(lam / 10, 1e-12)
+        else:
+            lam *= 10
+            if lam > 1e8:
+                break
+        best = min(best, res)
+    qv = _compose(robot, p, R)
+    res = float(np.max(np.abs(cable_lengths(robot, qv) - target)))
+    status = "ok" if res <= tol * max(1.0, scale) else "not_converged"
+    return ForwardKinematicsResult(qv, status, res, max_iter)
+
+
+def _step(robot: Robot, p, R, dx):
+    d = robot.d
+    p_new = p + dx[:d]
+    if not robot.is_rigid:
+        return p_new, R
+    if d == 2:
+        c, s = np.cos(dx[2]), np.sin(dx[2])
+        return p_new, np.array([[c, -s], [s, c]]) @ R
+    return p_new, _rotvec_to_matrix(dx[3:6]) @ R
+
+
+def _compose(robot: Robot, p, R) -> np.ndarray:
+    if not robot.is_rigid:
+        return p.copy()
+    if robot.d == 2:
+        return np.concatenate([p, [np.arctan2(R[1, 0], R[0, 0])]])
+    return np.concatenate([p, _matrix_to_rotvec(R)])

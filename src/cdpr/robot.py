@@ -1,0 +1,352 @@
+"""The immutable robot description.
+
+A :class:`Robot` holds what does not change while the robot moves: the cable exit points on the
+frame, the attachment points on the platform, drums, motors, limits, platform inertia and gravity.
+It is validated once, on construction; every array is read-only, so a robot can be shared freely
+and design sweeps use :func:`dataclasses.replace` (which validates again).
+
+Bad values raise :class:`RobotError`, whose message names the field, the value and the unit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["Robot", "RobotError", "MOTION_TYPES", "MOTION_ALIASES"]
+
+#: Motion types: name -> (space dimension d, rotational dof, platform is a rigid body)
+MOTION_TYPES = {
+    "planar-point": (2, 0, False),  # 2T
+    "planar-rigid": (2, 1, True),  # 1R2T
+    "spatial-point": (3, 0, False),  # 3T
+    "spatial-rigid": (3, 3, True),  # 3R3T
+}
+#: The thesis / literature shorthands accepted for the motion type.
+MOTION_ALIASES = {
+    "2T": "planar-point",
+    "1R2T": "planar-rigid",
+    "3T": "spatial-point",
+    "3R3T": "spatial-rigid",
+}
+
+
+class RobotError(ValueError):
+    """An invalid robot description: the message names the field, value and unit."""
+
+
+def _fmt(value) -> str:
+    arr = np.asarray(value)
+    if arr.ndim == 0:
+        return f"{arr.item():g}" if np.issubdtype(arr.dtype, np.number) else repr(arr.item())
+    return np.array2string(arr, separator=", ", max_line_width=1000, precision=6)
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    r"""A cable-driven parallel robot.
+
+    Parameters
+    ----------
+    motion : str
+        ``'planar-point'`` (2T), ``'planar-rigid'`` (1R2T), ``'spatial-point'`` (3T) or
+        ``'spatial-rigid'`` (3R3T).
+    anchors : ndarray, shape (m, d)
+        Cable exit points on the frame, world frame [m].
+    mass : float
+        Platform mass [kg].
+    drum_radius, drum_inertia : ndarray, shape (m,)
+        Drum radius [m] and drum (plus motor rotor) inertia about its axis [kg m^2].
+    tension_min, tension_max : ndarray, shape (m,)
+        Admissible cable tension range [N]; ``0 <= tension_min < tension_max``.
+    torque_max : ndarray, shape (m,)
+        Motor torque limit [N m]; the torque must lie in ``[-torque_max, torque_max]``.
+    attachments : ndarray, shape (m, d), optional
+        Cable attachment points on the platform, relative to its centre of mass, in the platform
+        frame [m]. Zero for point platforms (the default).
+    inertia : ndarray, shape (r, r), optional
+        Platform inertia tensor about its centre of mass, platform frame [kg m^2]; ``r = 1``
+        (planar, about z) or ``r = 3`` (spatial). Rigid bodies only.
+    gravity : ndarray, shape (d,), optional
+        Gravity acceleration, world frame [m/s^2]; zero by default, as in the thesis.
+    cable_names : tuple of str, optional
+        One name per cable, used in messages, legends and tables; ``'1'..'m'`` by default.
+    frame_min, frame_max : ndarray, shape (d,), optional
+        The box the platform must stay in [m]; by default the bounding box of the anchors.
+    name : str
+        A label for reports.
+    """
+
+    motion: str
+    anchors: np.ndarray
+    mass: float
+    drum_radius: np.ndarray
+    drum_inertia: np.ndarray
+    tension_min: np.ndarray
+    tension_max: np.ndarray
+    torque_max: np.ndarray
+    attachments: np.ndarray | None = None
+    inertia: np.ndarray | None = None
+    gravity: np.ndarray | None = None
+    cable_names: tuple = ()
+    frame_min: np.ndarray | None = None
+    frame_max: np.ndarray | None = None
+    name: str = "robot"
+    description: str = field(default="", compare=False)
+
+    # ------------------------------------------------------------------ validation
+    def __post_init__(self):
+        motion = MOTION_ALIASES.get(self.motion, self.motion)
+        if motion not in MOTION_TYPES:
+            raise RobotError(
+                f"motion: unknown motion type {self.motion!r}; expected one of "
+                + ", ".join(f"{k} ({a})" for a, k in MOTION_ALIASES.items())
+            )
+        d, r, rigid = MOTION_TYPES[motion]
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731 (frozen dataclass)
+        set_("motion", motion)
+
+        anchors = self._matrix("anchors", self.anchors, d, "m")
+        m = anchors.shape[0]
+        n = d + r
+        if m < n:
+            raise RobotError(
+                f"cables: {m} cables for a {motion} platform with {n} degrees of freedom; "
+                f"at least {n} are needed"
+            )
+        names = tuple(str(s) for s in self.cable_names) if self.cable_names else tuple(
+            str(i + 1) for i in range(m)
+        )
+        if len(names) != m:
+            raise RobotError(f"cable_names: {len(names)} names for {m} cables")
+        if len(set(names)) != m:
+            raise RobotError(f"cable_names: names must be unique, got {list(names)}")
+        set_("cable_names", names)
+
+        for i in range(m):
+            for j in range(i + 1, m):
+                same_anchor = np.allclose(anchors[i], anchors[j], rtol=0, atol=1e-12)
+                if same_anchor and not rigid:
+                    raise RobotError(
+                        f"cables.{names[j]}.anchor: coincides with cables.{names[i]}.anchor "
+                        f"at {_fmt(anchors[i])} m"
+                    )
+        set_("anchors", _readonly(anchors))
+
+        if rigid:
+            if self.attachments is None:
+                raise RobotError(f"cables.*.attachment: missing; a {motion} platform needs one per cable [m]")
+            att = self._matrix("attachments", self.attachments, d, "m", rows=m)
+            for i in range(m):
+                for j in range(i + 1, m):
+                    if np.allclose(anchors[i], anchors[j], rtol=0, atol=1e-12) and np.allclose(
+                        att[i], att[j], rtol=0, atol=1e-12
+                    ):
+                        raise RobotError(
+                            f"cables.{names[j]}: anchor and attachment both coincide with "
+                            f"cables.{names[i]} ({_fmt(anchors[i])} m, {_fmt(att[i])} m)"
+                        )
+        else:
+            if self.attachments is not None and np.any(np.asarray(self.attachments, float) != 0):
+                raise RobotError(
+                    f"cables.*.attachment: a {motion} platform is a point; attachments must be "
+                    "zero or absent (use a '-rigid' motion type for a body)"
+                )
+            att = np.zeros((m, d))
+        set_("attachments", _readonly(att))
+
+        mass = self._scalar("platform.mass", self.mass, "kg")
+        if not mass > 0:
+            raise RobotError(f"platform.mass: must be > 0 kg, got {_fmt(mass)} kg")
+        set_("mass", mass)
+
+        if rigid:
+            if self.inertia is None:
+                raise RobotError(f"platform.inertia: missing; a {motion} platform needs it [kg m^2]")
+            J = np.asarray(self.inertia, dtype=float) if _numeric(self.inertia) else None
+            if J is None:
+                raise RobotError(f"platform.inertia: not numeric: {self.inertia!r} [kg m^2]")
+            if r == 1:
+                J = J.reshape(-1)
+                if J.size != 1:
+                    raise RobotError(f"platform.inertia: a planar body needs one value Izz [kg m^2], got {J.size}")
+                J = J.reshape(1, 1)
+            else:
+                if J.shape == (3,):
+                    J = np.diag(J)
+                elif J.shape != (3, 3):
+                    raise RobotError(
+                        f"platform.inertia: expected 3 principal values or a 3x3 tensor [kg m^2], "
+                        f"got shape {J.shape}"
+                    )
+            if not np.all(np.isfinite(J)):
+                raise RobotError(f"platform.inertia: non-finite value {_fmt(J)} kg m^2")
+            if not np.allclose(J, J.T, rtol=1e-12, atol=1e-15):
+                raise RobotError(f"platform.inertia: tensor must be symmetric, got {_fmt(J)} kg m^2")
+            if np.linalg.eigvalsh(J).min() <= 0:
+                raise RobotError(f"platform.inertia: must be positive definite (> 0), got {_fmt(J)} kg m^2")
+            set_("inertia", _readonly(J))
+        else:
+            if self.inertia is not None:
+                raise RobotError(f"platform.inertia: a {motion} platform is a point and has no inertia tensor")
+            set_("inertia", None)
+
+        if self.gravity is None:
+            g = np.zeros(d)
+        else:
+            g = self._vector("gravity", self.gravity, d, "m/s^2")
+        set_("gravity", _readonly(g))
+
+        per = {}
+        for key, unit in (
+            ("drum_radius", "m"),
+            ("drum_inertia", "kg m^2"),
+            ("tension_min", "N"),
+            ("tension_max", "N"),
+            ("torque_max", "N m"),
+        ):
+            per[key] = self._per_cable(key, getattr(self, key), m, unit, names)
+        for i, nm in enumerate(names):
+            if not per["drum_radius"][i] > 0:
+                raise RobotError(f"cables.{nm}.drum_radius: must be > 0 m, got {_fmt(per['drum_radius'][i])} m")
+            if not per["drum_inertia"][i] > 0:
+                raise RobotError(
+                    f"cables.{nm}.drum_inertia: must be > 0 kg m^2, got {_fmt(per['drum_inertia'][i])} kg m^2"
+                )
+            if per["tension_min"][i] < 0:
+                raise RobotError(f"cables.{nm}.tension_min: must be >= 0 N, got {_fmt(per['tension_min'][i])} N")
+            if not per["tension_min"][i] < per["tension_max"][i]:
+                raise RobotError(
+                    f"cables.{nm}.tension_max: must exceed tension_min = {_fmt(per['tension_min'][i])} N, "
+                    f"got {_fmt(per['tension_max'][i])} N"
+                )
+            if not per["torque_max"][i] > 0:
+                raise RobotError(f"cables.{nm}.torque_max: must be > 0 N m, got {_fmt(per['torque_max'][i])} N m")
+        for key, val in per.items():
+            set_(key, _readonly(val))
+
+        lo = anchors.min(axis=0) if self.frame_min is None else self._vector("frame.min", self.frame_min, d, "m")
+        hi = anchors.max(axis=0) if self.frame_max is None else self._vector("frame.max", self.frame_max, d, "m")
+        if np.any(hi < lo):
+            raise RobotError(f"frame.max: must be >= frame.min = {_fmt(lo)} m, got {_fmt(hi)} m")
+        set_("frame_min", _readonly(lo))
+        set_("frame_max", _readonly(hi))
+        set_("name", str(self.name))
+
+    # helpers ----------------------------------------------------------------------
+    @staticmethod
+    def _scalar(name, value, unit) -> float:
+        if isinstance(value, bool) or not _numeric(value) or np.ndim(value) != 0:
+            raise RobotError(f"{name}: expected a number [{unit}], got {value!r}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise RobotError(f"{name}: non-finite value {v} {unit}")
+        return v
+
+    @staticmethod
+    def _vector(name, value, size, unit) -> np.ndarray:
+        if not _numeric(value):
+            raise RobotError(f"{name}: expected {size} numbers [{unit}], got {value!r}")
+        v = np.asarray(value, dtype=float)
+        if v.shape != (size,):
+            raise RobotError(f"{name}: expected {size} numbers [{unit}], got {v.size} ({_fmt(v)})")
+        if not np.all(np.isfinite(v)):
+            raise RobotError(f"{name}: non-finite value {_fmt(v)} {unit}")
+        return v
+
+    @staticmethod
+    def _matrix(name, value, cols, unit, rows=None) -> np.ndarray:
+        if not _numeric(value):
+            raise RobotError(f"{name}: expected rows of {cols} numbers [{unit}], got {value!r}")
+        a = np.asarray(value, dtype=float)
+        if a.ndim != 2 or a.shape[1] != cols or (rows is not None and a.shape[0] != rows):
+            want = f"({rows}, {cols})" if rows is not None else f"(m, {cols})"
+            raise RobotError(f"{name}: expected shape {want} [{unit}], got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise RobotError(f"{name}: non-finite value {_fmt(a)} {unit}")
+        return a
+
+    @staticmethod
+    def _per_cable(name, value, m, unit, names) -> np.ndarray:
+        if not _numeric(value):
+            raise RobotError(f"cables.*.{name}: expected a number [{unit}], got {value!r}")
+        v = np.asarray(value, dtype=float)
+        if v.ndim == 0:
+            v = np.full(m, float(v))
+        if v.shape != (m,):
+            raise RobotError(f"cables.*.{name}: expected {m} values [{unit}], got shape {v.shape}")
+        bad = ~np.isfinite(v)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise RobotError(f"cables.{names[i]}.{name}: non-finite value {v[i]} {unit}")
+        return v
+
+    # ------------------------------------------------------------------ derived sizes
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return self.anchors.shape[0]
+
+    @property
+    def d(self) -> int:
+        """Dimension of the space the platform moves in (2 or 3)."""
+        return MOTION_TYPES[self.motion][0]
+
+    @property
+    def rotational_dof(self) -> int:
+        """Number of rotational degrees of freedom (0, 1 or 3)."""
+        return MOTION_TYPES[self.motion][1]
+
+    @property
+    def n(self) -> int:
+        """Degrees of freedom of the platform (rows of the structure matrix)."""
+        return self.d + self.rotational_dof
+
+    @property
+    def is_rigid(self) -> bool:
+        """True for a rigid-body platform, False for a point."""
+        return MOTION_TYPES[self.motion][2]
+
+    @property
+    def is_planar(self) -> bool:
+        return self.d == 2
+
+    @property
+    def shorthand(self) -> str:
+        """The literature's name of the motion type (2T, 1R2T, 3T, 3R3T)."""
+        return {v: k for k, v in MOTION_ALIASES.items()}[self.motion]
+
+    @property
+    def pose_size(self) -> int:
+        """Length of a pose vector: position (d) plus orientation parameters (0, 1 or 3)."""
+        return self.n
+
+    def replace(self, **changes) -> "Robot":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self.name!r}, motion={self.motion!r}, m={self.m}, n={self.n}, mass={self.mass:g} kg)"
+
+
+def _numeric(value) -> bool:
+    try:
+        arr = np.asarray(value)
+    except Exception:
+        return False
+    if arr.dtype == object:
+        try:
+            arr = arr.astype(float)
+        except (TypeError, ValueError):
+            return False
+        return True
+    return np.issubdtype(arr.dtype, np.number) and not np.issubdtype(arr.dtype, np.bool_)

@@ -1,0 +1,307 @@
+"""Robot files: YAML in, a validated :class:`~cdpr.robot.Robot` out.
+
+Format (``format: cdpr-robot/1``, ``units: SI``)::
+
+    format: cdpr-robot/1
+    units: SI
+    name: my-robot
+    motion: planar-point          # planar-point (2T) | planar-rigid (1R2T) | spatial-point (3T) | spatial-rigid (3R3T)
+    platform:
+      mass: 0.05                  # kg
+      inertia: 0.001              # kg m^2; rigid bodies only: Izz (planar), [Ixx, Iyy, Izz] or 3x3 (spatial)
+    gravity: [0, -9.81]           # m/s^2, optional (default zero)
+    frame: {min: [0, 0], max: [5, 5]}   # m, optional (default: bounding box of the anchors)
+    defaults:                     # values shared by every cable; a cable's own value overrides
+      drum_radius: 0.1            # m
+      drum_inertia: 5.0e-4        # kg m^2
+      tension_min: 0.1            # N
+      tension_max: 0.5            # N
+      torque_max: 0.3             # N m
+    cables:
+      - name: "1"
+        anchor: [0, 0]            # m, frame exit point
+        attachment: [0, 0]        # m, platform frame (rigid bodies only)
+
+Overrides (``--set KEY=VALUE``) are applied to the mapping before validation: ``platform.mass=0.08``,
+``cables.*.torque_max=0.5`` (every cable), ``cables.2.anchor=[0,5]`` (cable number 2, counting
+from 1, or a cable name), ``defaults.drum_radius=0.05``. VALUE is read as YAML.
+
+PyYAML is imported here only, so ``import cdpr`` stays light.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from importlib import resources
+from pathlib import Path
+
+from .robot import Robot, RobotError
+
+__all__ = ["load_robot", "robot_from_mapping", "apply_overrides", "default_robot", "DEFAULT_ROBOT_FILE", "FORMAT"]
+
+FORMAT = "cdpr-robot/1"
+DEFAULT_ROBOT_FILE = "thesis_planar4.yaml"
+
+_TOP_KEYS = {"format", "units", "name", "description", "motion", "platform", "gravity", "frame", "defaults", "cables"}
+_PLATFORM_KEYS = {"mass", "inertia"}
+_CABLE_VALUE_KEYS = {
+    "drum_radius": "m",
+    "drum_inertia": "kg m^2",
+    "tension_min": "N",
+    "tension_max": "N",
+    "torque_max": "N m",
+}
+_CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS}
+_FRAME_KEYS = {"min", "max"}
+
+
+def _yaml():
+    import yaml
+
+    return yaml
+
+
+def _check_keys(where: str, mapping: dict, allowed: set):
+    for key in mapping:
+        if key not in allowed:
+            raise RobotError(f"{where}{key}: unknown key; expected one of {', '.join(sorted(allowed))}")
+
+
+def _require_mapping(where: str, value):
+    if not isinstance(value, dict):
+        raise RobotError(f"{where}: expected a mapping, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _number(where: str, value, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise RobotError(f"{where}: expected a number [{unit}], got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise RobotError(f"{where}: non-finite value {value!r} {unit}")
+    return v
+
+
+def _vector(where: str, value, size: int, unit: str) -> list[float]:
+    if not isinstance(value, (list, tuple)):
+        raise RobotError(f"{where}: expected a list of {size} numbers [{unit}], got {value!r}")
+    if len(value) != size:
+        raise RobotError(f"{where}: expected {size} numbers [{unit}], got {len(value)} ({value!r})")
+    return [_number(f"{where}[{i}]", x, unit) for i, x in enumerate(value)]
+
+
+def robot_from_mapping(data) -> Robot:
+    """Build and validate a robot from the mapping of a robot file.
+
+    Raises
+    ------
+    RobotError
+        With a one-line message naming the field, the value and the unit.
+    """
+    from .robot import MOTION_ALIASES, MOTION_TYPES
+
+    data = _require_mapping("robot file", data)
+    _check_keys("", data, _TOP_KEYS)
+    for key in ("format", "units", "motion", "platform", "cables"):
+        if key not in data:
+            raise RobotError(f"{key}: missing (required)")
+    if data["format"] != FORMAT:
+        raise RobotError(f"format: unsupported format {data['format']!r}; expected {FORMAT!r}")
+    if data["units"] != "SI":
+        raise RobotError(f"units: only 'SI' is supported, got {data['units']!r}")
+    motion = data["motion"]
+    if not isinstance(motion, str) or MOTION_ALIASES.get(motion, motion) not in MOTION_TYPES:
+        raise RobotError(
+            f"motion: unknown motion type {motion!r}; expected one of "
+            + ", ".join(f"{k} ({a})" for a, k in MOTION_ALIASES.items())
+        )
+    d, rdof, rigid = MOTION_TYPES[MOTION_ALIASES.get(motion, motion)]
+
+    platform = _require_mapping("platform", data["platform"])
+    _check_keys("platform.", platform, _PLATFORM_KEYS)
+    if "mass" not in platform:
+        raise RobotError("platform.mass: missing (required) [kg]")
+    mass = _number("platform.mass", platform["mass"], "kg")
+    inertia = platform.get("inertia")
+    if rigid and inertia is None:
+        raise RobotError(f"platform.inertia: missing; a {motion} platform needs it [kg m^2]")
+    if inertia is not None:
+        if isinstance(inertia, (list, tuple)):
+            flat = [x for row in inertia for x in (row if isinstance(row, (list, tuple)) else [row])]
+            for x in flat:
+                _number("platform.inertia", x, "kg m^2")
+        else:
+            _number("platform.inertia", inertia, "kg m^2")
+
+    gravity = None
+    if data.get("gravity") is not None:
+        gravity = _vector("gravity", data["gravity"], d, "m/s^2")
+
+    frame_min = frame_max = None
+    if data.get("frame") is not None:
+        frame = _require_mapping("frame", data["frame"])
+        _check_keys("frame.", frame, _FRAME_KEYS)
+        if "min" in frame:
+            frame_min = _vector("frame.min", frame["min"], d, "m")
+        if "max" in frame:
+            frame_max = _vector("frame.max", frame["max"], d, "m")
+
+    defaults = data.get("defaults") or {}
+    defaults = _require_mapping("defaults", defaults)
+    _check_keys("defaults.", defaults, set(_CABLE_VALUE_KEYS))
+    for key, unit in _CABLE_VALUE_KEYS.items():
+        if key in defaults:
+            _number(f"defaults.{key}", defaults[key], unit)
+
+    cables = data["cables"]
+    if not isinstance(cables, list) or not cables:
+        raise RobotError(f"cables: expected a non-empty list of cables, got {cables!r}")
+    names, anchors, attachments = [], [], []
+    values = {k: [] for k in _CABLE_VALUE_KEYS}
+    for i, cable in enumerate(cables):
+        label = str(cable.get("name", i + 1)) if isinstance(cable, dict) else str(i + 1)
+        where = f"cables.{label}"
+        cable = _require_mapping(where, cable)
+        _check_keys(where + ".", cable, _CABLE_KEYS)
+        names.append(label)
+        if "anchor" not in cable:
+            raise RobotError(f"{where}.anchor: missing (required) [m]")
+        anchors.append(_vector(f"{where}.anchor", cable["anchor"], d, "m"))
+        if rigid:
+            if "attachment" not in cable:
+                raise RobotError(f"{where}.attachment: missing; a {motion} platform needs it [m]")
+            attachments.append(_vector(f"{where}.attachment", cable["attachment"], d, "m"))
+        elif "attachment" in cable:
+            att = _vector(f"{where}.attachment", cable["attachment"], d, "m")
+            if any(att):
+                raise RobotError(
+                    f"{where}.attachment: a {motion} platform is a point; got {att} m "
+                    "(use a '-rigid' motion type for a body)"
+                )
+        for key, unit in _CABLE_VALUE_KEYS.items():
+            if key in cable:
+                values[key].append(_number(f"{where}.{key}", cable[key], unit))
+            elif key in defaults:
+                values[key].append(float(defaults[key]))
+            else:
+                raise RobotError(f"{where}.{key}: missing, and no defaults.{key} [{unit}]")
+    if len(set(names)) != len(names):
+        raise RobotError(f"cables: cable names must be unique, got {names}")
+
+    return Robot(
+        motion=motion,
+        anchors=anchors,
+        attachments=attachments if rigid else None,
+        mass=mass,
+        inertia=inertia,
+        gravity=gravity,
+        frame_min=frame_min,
+        frame_max=frame_max,
+        cable_names=tuple(names),
+        name=str(data.get("name", "robot")),
+        description=str(data.get("description", "")),
+        **values,
+    )
+
+
+def _parse_override(text: str):
+    if "=" not in text:
+        raise RobotError(f"--set {text}: expected KEY=VALUE, e.g. platform.mass=0.08")
+    key, _, raw = text.partition("=")
+    key = key.strip()
+    if not key:
+        raise RobotError(f"--set {text}: empty key")
+    try:
+        value = _yaml().safe_load(raw)
+    except Exception:
+        raise RobotError(f"--set {key}: value {raw!r} is not valid YAML") from None
+    return key, value
+
+
+def apply_overrides(data: dict, overrides) -> dict:
+    """A copy of a robot-file mapping with ``KEY=VALUE`` overrides applied."""
+    data = copy.deepcopy(data)
+    for text in overrides or ():
+        key, value = _parse_override(text)
+        parts = key.split(".")
+        if parts[0] == "cables":
+            if len(parts) != 3:
+                raise RobotError(f"--set {key}: expected cables.N.FIELD or cables.*.FIELD")
+            cables = data.get("cables")
+            if not isinstance(cables, list):
+                raise RobotError("--set: the robot has no cable list to override")
+            sel = parts[1]
+            if sel == "*":
+                targets = cables
+            else:
+                targets = [
+                    c
+                    for i, c in enumerate(cables)
+                    if isinstance(c, dict) and (str(c.get("name", i + 1)) == sel)
+                ]
+                if not targets and sel.isdigit() and 1 <= int(sel) <= len(cables):
+                    targets = [cables[int(sel) - 1]]
+                if not targets:
+                    raise RobotError(f"--set {key}: no cable named or numbered {sel!r} (cables count from 1)")
+            if parts[2] not in _CABLE_KEYS:
+                raise RobotError(f"--set {key}: unknown cable field {parts[2]!r}; expected one of {', '.join(sorted(_CABLE_KEYS))}")
+            for c in targets:
+                if isinstance(c, dict):
+                    c[parts[2]] = value
+            continue
+        node = data
+        for p in parts[:-1]:
+            if not isinstance(node, dict):
+                raise RobotError(f"--set {key}: {p!r} is not a mapping")
+            node = node.setdefault(p, {})
+        if not isinstance(node, dict):
+            raise RobotError(f"--set {key}: parent is not a mapping")
+        node[parts[-1]] = value
+    return data
+
+
+def read_mapping(path=None) -> dict:
+    """The raw mapping of a robot file (the embedded default when ``path`` is None)."""
+    yaml = _yaml()
+    if path is None:
+        text = resources.files("cdpr").joinpath("data", DEFAULT_ROBOT_FILE).read_text(encoding="utf-8")
+        where = f"<embedded {DEFAULT_ROBOT_FILE}>"
+    else:
+        p = Path(path)
+        if not p.exists():
+            raise RobotError(f"robot file: {path}: no such file")
+        if p.is_dir():
+            raise RobotError(f"robot file: {path}: is a directory, not a file")
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise RobotError(f"robot file: {path}: cannot read ({exc.__class__.__name__})") from None
+        where = str(path)
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise RobotError(f"robot file: {where}: not valid YAML{at}") from None
+    if not isinstance(data, dict):
+        raise RobotError(f"robot file: {where}: expected a mapping at the top level, got {type(data).__name__}")
+    return data
+
+
+def load_robot(path=None, overrides=()) -> Robot:
+    """Load, override and validate a robot file; the embedded thesis robot when ``path`` is None.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Robot file (YAML).
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides (module docstring).
+    """
+    return robot_from_mapping(apply_overrides(read_mapping(path), overrides))
+
+
+def default_robot(overrides=()) -> Robot:
+    """The thesis case study (ch. 4), embedded in the package."""
+    return load_robot(None, overrides)

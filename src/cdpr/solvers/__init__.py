@@ -1,0 +1,66 @@
+"""The solver layer: every linear program the library builds goes through :func:`solve`.
+
+Formulations (indices, tension distribution) build a :class:`LinearProgram` batch, a stack of
+small LPs of the same size, and never call an LP code directly. Backends are interchangeable:
+
+* ``'reference'`` — HiGHS (dual simplex) through :func:`scipy.optimize.linprog`, one call per LP;
+  the plain path the others are tested against.
+* ``'fast'`` — batched exact solution in numpy (see :mod:`cdpr.solvers.fast`), when available.
+"""
+
+from __future__ import annotations
+
+from .problem import STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, STATUS_ERROR, LinearProgram, LPSolution
+
+__all__ = [
+    "LinearProgram",
+    "LPSolution",
+    "solve",
+    "available_solvers",
+    "DEFAULT_SOLVER",
+    "STATUS_OPTIMAL",
+    "STATUS_INFEASIBLE",
+    "STATUS_UNBOUNDED",
+    "STATUS_ERROR",
+]
+
+DEFAULT_SOLVER = "reference"
+
+
+def available_solvers() -> tuple[str, ...]:
+    """Names accepted by ``solver=``."""
+    names = ["reference"]
+    try:
+        from . import fast  # noqa: F401
+
+        names.append("fast")
+    except ImportError:
+        pass
+    return tuple(names)
+
+
+def solve(lp: LinearProgram, solver: str | None = None) -> LPSolution:
+    """Solve a batch of LPs (maximisation) with the named backend.
+
+    Parameters
+    ----------
+    lp : LinearProgram
+    solver : {'reference', 'fast'}, optional
+        Backend; :data:`DEFAULT_SOLVER` when omitted.
+
+    Returns
+    -------
+    LPSolution
+        Per-LP status codes, optimal points and objective values. Infeasible and unbounded
+        problems are statuses, not exceptions.
+    """
+    solver = DEFAULT_SOLVER if solver is None else solver
+    if solver == "reference":
+        from .reference import solve_reference
+
+        return solve_reference(lp)
+    if solver == "fast":
+        from .fast import solve_fast
+
+        return solve_fast(lp)
+    raise ValueError(f"solver: unknown solver {solver!r}; expected one of {', '.join(available_solvers())}")
