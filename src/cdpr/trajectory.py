@@ -1,0 +1,323 @@
+r"""Straight-line paths and rest-to-rest motion laws along them (thesis sec. 4.5).
+
+A motion is split, as in the thesis, into a geometric *path* (here a straight segment,
+:class:`StraightPath`, traversed without rotating the platform) and a *motion law* giving the arc
+length ``s(t)`` travelled along it, with its speed ``v = ds/dt`` and acceleration ``a = dv/dt``.
+Two laws are offered, both rest to rest (``v = 0`` at both ends) over ``[0, T]`` and covering the
+length ``L``:
+
+* ``'poly5'`` (:class:`Poly5Law`), the thesis's 5th-order polynomial
+  :math:`s = L (10 \sigma^3 - 15 \sigma^4 + 6 \sigma^5)`, :math:`\sigma = t / T`, which also starts
+  and ends at zero acceleration (peak speed :math:`1.875 L/T`, peak acceleration
+  :math:`10/\sqrt{3}\, L/T^2`);
+* ``'trapezoid'`` (:class:`TrapezoidLaw`), the trapezoidal speed profile: constant acceleration
+  for ``accel_fraction * T``, cruise, then the mirror-image deceleration (triangular at
+  ``accel_fraction = 0.5``).
+
+Outside ``[0, T]`` every law is at rest: ``s`` is clamped to ``0`` or ``L`` and ``v = a = 0``.
+Bad parameters raise :class:`ValueError` naming the parameter, the value and the unit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "make_law", "LAWS"]
+
+#: Names accepted by :func:`make_law`.
+LAWS = ("poly5", "trapezoid")
+
+
+def _positive(name: str, value, unit: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number [{unit}], got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name}: must be a finite number > 0 {unit}, got {value!r} {unit}")
+    return v
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+# ---------------------------------------------------------------------------- path
+@dataclass(frozen=True, eq=False)
+class StraightPath:
+    """A straight segment from ``start`` to ``end``, parametrised by arc length.
+
+    Parameters
+    ----------
+    start, end : array_like, shape (d,)
+        End points, world frame [m]; they must differ.
+
+    Attributes
+    ----------
+    length : float
+        Segment length ``|end - start|`` [m].
+    direction : ndarray, shape (d,)
+        Unit vector from ``start`` to ``end``.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+
+    def __post_init__(self):
+        a = np.asarray(self.start, dtype=float).reshape(-1)
+        b = np.asarray(self.end, dtype=float).reshape(-1)
+        if a.shape != b.shape:
+            raise ValueError(f"end: expected {a.size} coordinates like start [m], got {b.size}")
+        if a.size not in (2, 3):
+            raise ValueError(f"start: expected 2 or 3 coordinates [m], got {a.size}")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise ValueError(f"start, end: non-finite coordinate in {a.tolist()} -> {b.tolist()} m")
+        length = float(np.linalg.norm(b - a))
+        if not length > 0:
+            raise ValueError(f"end: must differ from start = {a.tolist()} m (path length 0 m)")
+        object.__setattr__(self, "start", _readonly(a))
+        object.__setattr__(self, "end", _readonly(b))
+        object.__setattr__(self, "length", length)
+        object.__setattr__(self, "direction", _readonly((b - a) / length))
+
+    @property
+    def d(self) -> int:
+        """Dimension of the space (2 or 3)."""
+        return self.start.size
+
+    def position(self, s) -> np.ndarray:
+        """Point at arc length ``s`` from ``start``.
+
+        Parameters
+        ----------
+        s : float or array_like, shape (...)
+            Arc length [m]; not clamped, so values outside ``[0, length]`` extrapolate the line.
+
+        Returns
+        -------
+        ndarray, shape (..., d)
+            Positions [m].
+        """
+        s = np.asarray(s, dtype=float)
+        return self.start + s[..., None] * self.direction
+
+    def points(self, N: int) -> tuple[np.ndarray, np.ndarray]:
+        """``N`` evenly spaced points from ``start`` to ``end`` inclusive.
+
+        Returns
+        -------
+        s : ndarray, shape (N,)
+            Arc lengths [m].
+        positions : ndarray, shape (N, d)
+            Points [m].
+        """
+        N = int(N)
+        if N < 2:
+            raise ValueError(f"N: need at least 2 points, got {N}")
+        s = np.linspace(0.0, self.length, N)
+        return s, self.position(s)
+
+    def __repr__(self) -> str:
+        return f"StraightPath(start={self.start.tolist()}, end={self.end.tolist()}, length={self.length:.6g} m)"
+
+
+# ---------------------------------------------------------------------------- laws
+@dataclass(frozen=True)
+class MotionLaw:
+    """Base of the rest-to-rest motion laws: ``duration`` [s] and ``length`` [m]."""
+
+    duration: float
+    length: float
+
+    name = "law"
+
+    def __post_init__(self):
+        object.__setattr__(self, "duration", _positive("duration", self.duration, "s"))
+        object.__setattr__(self, "length", _positive("length", self.length, "m"))
+
+    def evaluate(self, t):
+        """Arc length, speed and acceleration along the path at time ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (K,)
+            Time [s]; outside ``[0, duration]`` the law is at rest (``s`` clamped to 0 or
+            ``length``, speed and acceleration zero).
+
+        Returns
+        -------
+        s : float or ndarray, shape (K,)
+            Arc length travelled [m].
+        v : float or ndarray, shape (K,)
+            Speed along the path [m/s].
+        a : float or ndarray, shape (K,)
+            Acceleration along the path [m/s^2].
+        """
+        t_arr = np.asarray(t, dtype=float)
+        T = self.duration
+        inside = (t_arr >= 0.0) & (t_arr <= T)
+        tc = np.clip(t_arr, 0.0, T)
+        s, v, a = self._inside(tc)
+        s = np.where(t_arr > T, self.length, np.where(t_arr < 0.0, 0.0, s))
+        v = np.where(inside, v, 0.0)
+        a = np.where(inside, a, 0.0)
+        if t_arr.ndim == 0:
+            return float(s), float(v), float(a)
+        return s, v, a
+
+    def _inside(self, t):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def scaled(self, duration=None, length=None) -> "MotionLaw":
+        """The same law shape with a new ``duration`` [s] and/or ``length`` [m]."""
+        import dataclasses
+
+        changes = {}
+        if duration is not None:
+            changes["duration"] = duration
+        if length is not None:
+            changes["length"] = length
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def peak_speed(self) -> float:
+        """Largest speed along the path [m/s] (closed form)."""
+        raise NotImplementedError  # pragma: no cover
+
+    @property
+    def peak_accel(self) -> float:
+        """Largest acceleration magnitude along the path [m/s^2] (closed form)."""
+        raise NotImplementedError  # pragma: no cover
+
+
+@dataclass(frozen=True)
+class Poly5Law(MotionLaw):
+    r"""The thesis's rest-to-rest polynomial law (sec. 4.5).
+
+    :math:`s = L (10 \sigma^3 - 15 \sigma^4 + 6 \sigma^5)` with :math:`\sigma = t/T`: speed and
+    acceleration are zero at both ends, so the required torques start and end continuously.
+
+    Parameters
+    ----------
+    duration : float
+        Travel time ``T`` [s].
+    length : float
+        Path length ``L`` [m].
+    """
+
+    name = "poly5"
+
+    def _inside(self, t):
+        T, L = self.duration, self.length
+        x = t / T
+        s = L * x**3 * (10.0 + x * (-15.0 + 6.0 * x))
+        v = (L / T) * x**2 * (30.0 + x * (-60.0 + 30.0 * x))
+        a = (L / T**2) * x * (60.0 + x * (-180.0 + 120.0 * x))
+        return s, v, a
+
+    @property
+    def peak_speed(self) -> float:
+        return 1.875 * self.length / self.duration
+
+    @property
+    def peak_accel(self) -> float:
+        return 10.0 / math.sqrt(3.0) * self.length / self.duration**2
+
+
+@dataclass(frozen=True)
+class TrapezoidLaw(MotionLaw):
+    """Trapezoidal speed profile: accelerate, cruise, decelerate (mirror image).
+
+    With ``t_a = accel_fraction * T`` the cruise speed is ``V = L / (T - t_a)`` and the
+    acceleration ``A = V / t_a``. The acceleration jumps at ``0``, ``t_a``, ``T - t_a`` and ``T``;
+    at a jump :meth:`evaluate` returns the value of the phase that starts there (``a(0) = A``,
+    ``a(t_a) = 0``), and ``a(T) = -A`` on the closed interval, zero after it.
+
+    Parameters
+    ----------
+    duration : float
+        Travel time ``T`` [s].
+    length : float
+        Path length ``L`` [m].
+    accel_fraction : float
+        Fraction of ``T`` spent accelerating, in ``(0, 0.5]`` (dimensionless); ``0.5`` gives a
+        triangular profile.
+    """
+
+    accel_fraction: float = 1.0 / 3.0
+
+    name = "trapezoid"
+
+    def __post_init__(self):
+        super().__post_init__()
+        try:
+            f = float(self.accel_fraction)
+        except (TypeError, ValueError):
+            raise ValueError(f"accel_fraction: expected a number in (0, 0.5] [-], got {self.accel_fraction!r}") from None
+        if not (0.0 < f <= 0.5):
+            raise ValueError(f"accel_fraction: must lie in (0, 0.5] (fraction of the duration, -), got {f:g}")
+        object.__setattr__(self, "accel_fraction", f)
+
+    @property
+    def accel_time(self) -> float:
+        """Duration of the acceleration phase ``t_a`` [s]."""
+        return self.accel_fraction * self.duration
+
+    @property
+    def peak_speed(self) -> float:
+        return self.length / (self.duration - self.accel_time)
+
+    @property
+    def peak_accel(self) -> float:
+        return self.peak_speed / self.accel_time
+
+    def _inside(self, t):
+        T, L = self.duration, self.length
+        ta = self.accel_time
+        V, A = self.peak_speed, self.peak_accel
+        up = t < ta
+        down = t > T - ta
+        s_up = 0.5 * A * t**2
+        s_cruise = 0.5 * A * ta**2 + V * (t - ta)
+        s_down = L - 0.5 * A * (T - t) ** 2
+        s = np.where(up, s_up, np.where(down, s_down, s_cruise))
+        v = np.where(up, A * t, np.where(down, A * (T - t), V))
+        a = np.where(up, A, np.where(down, -A, 0.0))
+        return s, v, a
+
+
+_CLASSES = {"poly5": Poly5Law, "trapezoid": TrapezoidLaw}
+
+
+def make_law(name: str, *, duration, length, **params) -> MotionLaw:
+    """Build a motion law by name.
+
+    Parameters
+    ----------
+    name : {'poly5', 'trapezoid'}
+        The law (see :data:`LAWS`).
+    duration : float
+        Travel time [s], > 0.
+    length : float
+        Path length [m], > 0.
+    **params
+        Law-specific parameters: ``accel_fraction`` (trapezoid, in (0, 0.5]).
+
+    Returns
+    -------
+    MotionLaw
+    """
+    key = str(name).strip().lower()
+    if key not in _CLASSES:
+        raise ValueError(f"law: unknown motion law {name!r}; expected one of {', '.join(LAWS)}")
+    cls = _CLASSES[key]
+    allowed = {"accel_fraction"} if cls is TrapezoidLaw else set()
+    extra = set(params) - allowed
+    if extra:
+        raise ValueError(f"{sorted(extra)[0]}: not a parameter of the {key} law")
+    return cls(duration=duration, length=length, **params)
