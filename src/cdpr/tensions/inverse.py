@@ -1,0 +1,192 @@
+r"""Inverse dynamics of platform and drums: tensions and motor torques for a given motion.
+
+For each sample (pose, twist, acceleration) the cables must apply the wrench
+``w = M a + h - w_g`` (:func:`cdpr.dynamics.required_wrench`), and each motor must then supply
+``c_i = r_i tau_i + I_i alpha_i`` (drum equation, eq. 7-8), with the drum angular acceleration
+``alpha_i = -l_ddot_i / r_i`` known from the motion, centripetal term included.
+
+Because ``alpha`` is known, the torque limits ``-c_max <= c <= c_max`` are bounds on the tensions,
+``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r`` (SPEC.md; the printed eq. 36-37 of the
+thesis mix units). The thesis's method puts them into its null-space LP together with the tension
+limits, so its tensions always respect the motors; the other methods see only the tension limits
+and their result is checked afterwards (status ``'torque_limit'``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics import drum_accelerations, required_wrench
+from ..robot import Robot
+from ._core import (
+    OBJECTIVES,
+    STATUS_OK,
+    STATUS_TORQUE_LIMIT,
+    as_samples,
+    broadcast_samples,
+    check_choice,
+    limits,
+)
+from .distribution import TENSION_METHODS, distribute
+
+__all__ = ["inverse_dynamics", "InverseDynamicsResult", "torque_tension_bounds"]
+
+# Torques within this fraction of c_max beyond the limit still count as within it (LP tolerance).
+_TORQUE_RTOL = 1e-8
+
+
+@dataclass(frozen=True)
+class InverseDynamicsResult:
+    """Tensions and motor torques along a motion.
+
+    Attributes
+    ----------
+    tension : ndarray, shape (N, m)
+        Cable tensions [N]; NaN where no tensions were found.
+    torque : ndarray, shape (N, m)
+        Motor torques ``c = r tau + I alpha`` [N m]; NaN where ``tension`` is.
+    drum_acceleration : ndarray, shape (N, m)
+        Drum angular accelerations ``alpha = -l_ddot / r`` [rad/s^2] (positive reeling in).
+    wrench : ndarray, shape (N, n)
+        Wrench the cables must apply, ``M a + h - w_g`` [N, N m].
+    status : ndarray of str, shape (N,)
+        ``'ok'``; ``'infeasible'`` (no tensions within the limits, and for ``'thesis'`` within
+        the torque-derived bounds too); ``'torque_limit'`` (tensions found, but some torque outside
+        ``[-torque_max, torque_max]``; methods that ignore the motors); ``'singular'``.
+    method, objective : str
+    """
+
+    tension: np.ndarray
+    torque: np.ndarray
+    drum_acceleration: np.ndarray
+    wrench: np.ndarray
+    status: np.ndarray
+    method: str
+    objective: str
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Boolean mask of the samples with ``status == 'ok'``, shape (N,)."""
+        return self.status == STATUS_OK
+
+    def plot(self, time=None, ax=None, quantity: str = "torque", cable_names=None):
+        """Plot torques (or ``quantity='tension'``) against time or sample index; returns the Axes.
+
+        Parameters
+        ----------
+        time : array_like, shape (N,), optional
+            Sample times [s]; the sample index when omitted.
+        ax : matplotlib Axes, optional
+        quantity : {'torque', 'tension'}
+        cable_names : sequence of str, optional
+            Legend labels, one per cable.
+        """
+        import matplotlib.pyplot as plt
+
+        if quantity not in ("torque", "tension"):
+            raise ValueError(f"quantity: expected 'torque' or 'tension', got {quantity!r}")
+        data = self.torque if quantity == "torque" else self.tension
+        x = np.arange(data.shape[0]) if time is None else np.asarray(time, float)
+        if ax is None:
+            _, ax = plt.subplots()
+        names = cable_names or [str(i + 1) for i in range(data.shape[1])]
+        for i in range(data.shape[1]):
+            ax.plot(x, data[:, i], label=f"cable {names[i]}")
+        ax.set_xlabel("time [s]" if time is not None else "sample")
+        ax.set_ylabel("torque [N m]" if quantity == "torque" else "tension [N]")
+        ax.legend()
+        return ax
+
+
+def torque_tension_bounds(robot: Robot, drum_acceleration) -> tuple[np.ndarray, np.ndarray]:
+    r"""Tension bounds implied by the motor torque limits at known drum accelerations.
+
+    From ``c = r tau + I alpha`` and ``|c| <= c_max``:
+    ``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r``.
+
+    Parameters
+    ----------
+    robot : Robot
+    drum_acceleration : array_like, shape (N, m)
+        Drum angular accelerations [rad/s^2].
+
+    Returns
+    -------
+    lower, upper : ndarray, shape (N, m)
+        Bounds on the tensions [N].
+    """
+    alpha = np.asarray(drum_acceleration, dtype=float)
+    inertial = robot.drum_inertia * alpha
+    return (-robot.torque_max - inertial) / robot.drum_radius, (robot.torque_max - inertial) / robot.drum_radius
+
+
+def inverse_dynamics(
+    robot: Robot,
+    poses,
+    twists,
+    accelerations,
+    method: str = "thesis",
+    objective: str = "min-sum",
+    solver: str | None = None,
+) -> InverseDynamicsResult:
+    r"""Tensions and motor torques that make the platform follow a motion.
+
+    Parameters
+    ----------
+    robot : Robot
+    poses : array_like, shape (N, n)
+        Platform poses [m, rad] (for points ``n = d``).
+    twists : array_like, shape (N, n)
+        Centre-of-mass velocity [m/s] and angular velocity [rad/s], world frame.
+    accelerations : array_like, shape (N, n)
+        Centre-of-mass acceleration [m/s^2] and angular acceleration [rad/s^2], world frame.
+    method : str
+        One of :data:`TENSION_METHODS` (see :func:`distribute_tensions`). ``'thesis'`` (default)
+        bounds its null-space LP by the tension limits and by the torque limits corrected for the
+        drum inertia; the others use the tension limits only.
+    objective : {'min-sum', 'max-sum'}
+        For ``'lp'`` and ``'thesis'``: minimise or maximise the sum of the tensions.
+    solver : str, optional
+        LP backend (see :func:`cdpr.solvers.solve`).
+
+    Returns
+    -------
+    InverseDynamicsResult
+        Shapes (N, m) for tensions [N], torques [N m] and drum accelerations [rad/s^2], a status
+        per sample. Infeasible samples are statuses, never exceptions.
+    """
+    check_choice("method", method, TENSION_METHODS)
+    check_choice("objective", objective, OBJECTIVES)
+    widths = sorted({robot.n, robot.d})
+    N, arr = broadcast_samples(
+        poses=as_samples(robot, poses, "poses", "m, rad", widths),
+        twists=as_samples(robot, twists, "twists", "m/s, rad/s", widths),
+        accelerations=as_samples(robot, accelerations, "accelerations", "m/s^2, rad/s^2", widths),
+    )
+    q, v, a = (np.array(arr[k]) for k in ("poses", "twists", "accelerations"))
+    m = robot.m
+    wrench = np.zeros((N, robot.n))
+    alpha = np.full((N, m), np.nan)
+    # a pose on an anchor has no cable direction; its sample ends as 'singular' and keeps NaN here
+    with np.errstate(all="ignore"):
+        for k in range(N):
+            wrench[k] = required_wrench(robot, q[k], v[k], a[k])
+            alpha[k] = drum_accelerations(robot, q[k], v[k], a[k])
+    finite = np.all(np.isfinite(alpha), axis=1) & np.all(np.isfinite(wrench), axis=1)
+    wrench = np.where(finite[:, None], wrench, 0.0)
+
+    lo, hi = limits(robot, N)
+    if method == "thesis":
+        c_lo, c_hi = torque_tension_bounds(robot, np.where(finite[:, None], alpha, 0.0))
+        lo, hi = np.maximum(lo, c_lo), np.minimum(hi, c_hi)
+    result = distribute(robot, q, wrench, lo, hi, method, objective, solver)
+
+    torque = robot.drum_radius * result.tension + robot.drum_inertia * alpha
+    status = result.status.copy()
+    limit = robot.torque_max * (1.0 + _TORQUE_RTOL)
+    over = np.any(np.abs(torque) > limit, axis=1) & (status == STATUS_OK)
+    status[over] = STATUS_TORQUE_LIMIT
+    wrench = np.where(finite[:, None], wrench, np.nan)
+    return InverseDynamicsResult(result.tension, torque, alpha, wrench, status, method, objective)
