@@ -1,0 +1,63 @@
+"""``cdpr check``: a motion law against the guaranteed-acceleration index (sec. 4.5)."""
+
+from __future__ import annotations
+
+from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
+from .index import add_path_arguments, add_solver_argument, path_from_args
+
+
+def add_law_arguments(p):
+    p.add_argument("--law", default="poly5", choices=("poly5", "trapezoid"), help="motion law (default poly5)")
+    p.add_argument("--duration", default="1.54", metavar="T", help="duration of the law [s] (default 1.54)")
+
+
+def law_from_args(args, length):
+    from ..trajectory import make_law
+
+    duration = positive_float("--duration", args.duration, "s")
+    try:
+        return make_law(args.law, duration=duration, length=length)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+
+
+def register(sub):
+    p = sub.add_parser("check", help="check a motion law against the index; shortest guaranteed duration")
+    add_robot_arguments(p)
+    add_path_arguments(p)
+    add_law_arguments(p)
+    p.add_argument("--samples", default="501", metavar="N", help="samples of the law in time (default 501)")
+    p.add_argument("--model", default="full", choices=("full", "simplified"))
+    p.add_argument("--rule", default="hull", choices=("hull", "thesis"),
+                   help="how speed ranges apply: 'hull' (guaranteed, default) or the thesis's reading")
+    add_solver_argument(p)
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..law_check import check_law
+    from ..trajectory import StraightPath
+
+    robot = load_robot_from_args(args)
+    samples = positive_int("--samples", args.samples, minimum=2)
+    start, end, orientation = path_from_args(robot, args)
+    path = StraightPath(start, end)
+    law = law_from_args(args, path.length)
+    res = check_law(robot, path, law, samples=samples, model=args.model, rule=args.rule,
+                    orientation=orientation, solver=args.solver)
+    if args.json:
+        print_json({k: res.to_dict()[k] for k in ("feasible", "min_duration", "duration", "law", "rule",
+                                                  "first_violation", "margins")})
+        return 0
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
+    print(f"verdict: {'feasible' if res.feasible else 'NOT guaranteed'}")
+    print(f"shortest guaranteed duration: {res.min_duration:.6g} s")
+    m = res.margins
+    print(f"margins: a_max - a >= {m['accel_max']:.6g} m/s^2, a - a_min >= {m['accel_min']:.6g} m/s^2, "
+          f"speed limit - v >= {m['speed']:.6g} m/s")
+    if res.first_violation:
+        fv = res.first_violation
+        print(f"first violation: t = {fv['time']:.6g} s, s = {fv['s']:.6g} m, limit {fv['limit']}"
+              + (f" ({fv['value']:.6g} against {fv['bound']:.6g})" if fv["value"] is not None else ""))
+    return 0

@@ -1,0 +1,100 @@
+"""``cdpr index``: the guaranteed-acceleration index along a straight path."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .common import (
+    CLIError,
+    add_robot_arguments,
+    check_in_frame,
+    format_table,
+    load_robot_from_args,
+    parse_vector,
+    positive_int,
+    print_json,
+)
+
+DEFAULT_START = "1.5,4"
+DEFAULT_END = "4,1"
+
+
+def add_path_arguments(p, with_points=True):
+    p.add_argument("--start", default=None, metavar="X,Y[,Z]", help=f"path start [m] (default {DEFAULT_START} in the plane)")
+    p.add_argument("--end", default=None, metavar="X,Y[,Z]", help=f"path end [m] (default {DEFAULT_END} in the plane)")
+    p.add_argument("--orientation", default=None, metavar="ANGLES",
+                   help="fixed platform orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+
+
+def add_solver_argument(p):
+    p.add_argument("--solver", default=None, choices=("reference", "fast"), help="LP backend (default: the library's)")
+
+
+def path_from_args(robot, args):
+    """Start, end (checked inside the frame and distinct) and orientation from the arguments."""
+    if robot.d == 3 and (args.start is None or args.end is None):
+        raise CLIError("--start/--end: a spatial robot needs both, as X,Y,Z [m]")
+    start = parse_vector("--start", args.start or DEFAULT_START, robot.d)
+    end = parse_vector("--end", args.end or DEFAULT_END, robot.d)
+    check_in_frame(robot, "--start", start)
+    check_in_frame(robot, "--end", end)
+    if np.allclose(start, end, rtol=0, atol=1e-12):
+        raise CLIError("--end: coincides with --start; a path needs a length > 0 m")
+    orientation = None
+    if args.orientation is not None:
+        if not robot.is_rigid:
+            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
+        orientation = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    return start, end, orientation
+
+
+def register(sub):
+    p = sub.add_parser("index", help="maximum guaranteed acceleration and speed ranges along a straight path")
+    add_robot_arguments(p)
+    add_path_arguments(p)
+    p.add_argument("--points", default="101", metavar="N", help="number of points on the path (default 101)")
+    p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
+    add_solver_argument(p)
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..indices import index_along_path
+
+    robot = load_robot_from_args(args)
+    points = positive_int("--points", args.points, minimum=2)
+    start, end, orientation = path_from_args(robot, args)
+    t0 = time.perf_counter()
+    res = index_along_path(robot, start, end, points, orientation=orientation, model=args.model, solver=args.solver)
+    elapsed = time.perf_counter() - t0
+    if args.json:
+        out = res.to_dict()
+        out["compute_seconds"] = elapsed
+        print_json(out)
+        return 0
+    print(f"{robot.name}: guaranteed acceleration along {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m, "
+          f"{args.model} model, {points} points ({elapsed:.3f} s)")
+    rows = []
+    step = max(1, points // 25)
+    for i in list(range(0, points, step)) + ([points - 1] if (points - 1) % step else []):
+        rows.append([
+            f"{res.s[i]:.4f}",
+            ", ".join(f"{x:.4f}" for x in res.positions[i]),
+            _f(res.accel_max[i]), _f(res.speed_max_accel[i]),
+            _f(res.accel_min[i]), _f(res.speed_max_decel[i]),
+            res.status[i],
+        ])
+    print(format_table(["s [m]", "position [m]", "a_max [m/s^2]", "v_max,acc [m/s]", "a_min [m/s^2]",
+                        "v_max,dec [m/s]", "status"], rows))
+    return 0
+
+
+def _f(x) -> str:
+    if np.isnan(x):
+        return "-"
+    if np.isinf(x):
+        return "unbounded"
+    return f"{x:.6g}"

@@ -1,0 +1,241 @@
+r"""Checking a motion law against the guaranteed-acceleration index (thesis sec. 4.5, figs 30-31).
+
+At every sample of a law along a straight path the acceleration must lie in ``[a_min, a_max]``
+of the index at the position reached, and the speed in a guaranteed range:
+
+``rule='hull'`` (default, guaranteed)
+    The set of attainable ``(a_d, v_d^2)`` at a position is convex (the projection of the LP's
+    polyhedron). It contains ``(a_max, v)`` for ``v <= v_max,acc`` and ``(a_min, v)`` for
+    ``v <= v_max,dec``, hence every point under the chord between ``(a_min, v_max,dec^2)`` and
+    ``(a_max, v_max,acc^2)``: an acceleration ``a`` is guaranteed up to
+    ``v^2 <= v_max,dec^2 + (v_max,acc^2 - v_max,dec^2) (a - a_min) / (a_max - a_min)``.
+``rule='thesis'``
+    The thesis's reading: while accelerating (``a > 0``) the speed must stay in the acceleration's
+    range, while decelerating (``a < 0``) in the deceleration's, at ``a = 0`` in both. When
+    ``v_max,dec < v_max,acc`` this admits speeds the chord does not guarantee.
+
+Because the index depends on position only, and a law of a given shape visits the same positions
+at every duration, the shortest guaranteed duration follows in closed form: with ``u = 1/T^2``
+every condition is an upper bound on ``u``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .indices import GuaranteedAcceleration, guaranteed_acceleration
+from .robot import Robot
+
+__all__ = ["LawCheck", "check_law", "RULES"]
+
+RULES = ("hull", "thesis")
+
+
+@dataclass(frozen=True)
+class LawCheck:
+    """A law checked against the index at K samples.
+
+    Attributes
+    ----------
+    time, s, speed, accel : ndarray, shape (K,)
+        The law [s, m, m/s, m/s^2].
+    positions : ndarray, shape (K, d)
+    accel_max, accel_min : ndarray, shape (K,)
+        The index at the positions reached [m/s^2].
+    speed_limit : ndarray, shape (K,)
+        The guaranteed speed for the law's acceleration at each sample, by ``rule`` [m/s]
+        (``inf`` when unbounded, NaN where the index has none).
+    feasible : bool
+        Every sample within its limits (and every index point solved).
+    margins : dict
+        Smallest ``a_max - a``, ``a - a_min`` [m/s^2] and ``speed_limit - v`` [m/s] over the law.
+    first_violation : dict or None
+        ``time`` [s], ``s`` [m], ``position`` [m], ``limit`` (``'accel_max'``, ``'accel_min'``,
+        ``'speed'`` or the index status where the index failed), ``value`` and ``bound``.
+    min_duration : float
+        Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
+    """
+
+    time: np.ndarray
+    s: np.ndarray
+    positions: np.ndarray
+    speed: np.ndarray
+    accel: np.ndarray
+    accel_max: np.ndarray
+    accel_min: np.ndarray
+    speed_limit: np.ndarray
+    speed_max_accel: np.ndarray
+    speed_max_decel: np.ndarray
+    feasible: bool
+    margins: dict
+    first_violation: dict | None
+    min_duration: float
+    duration: float
+    rule: str
+    law_name: str
+    index: GuaranteedAcceleration = field(repr=False)
+
+    def to_dict(self) -> dict:
+        return {
+            "feasible": self.feasible,
+            "min_duration": self.min_duration,
+            "duration": self.duration,
+            "law": self.law_name,
+            "rule": self.rule,
+            "first_violation": self.first_violation,
+            "margins": self.margins,
+            "time": self.time,
+            "s": self.s,
+            "speed": self.speed,
+            "accel": self.accel,
+            "accel_max": self.accel_max,
+            "accel_min": self.accel_min,
+            "speed_limit": self.speed_limit,
+        }
+
+    def plot(self, ax=None, which="accel"):
+        """The law against the limits (``which``: 'accel' as fig. 30, 'speed' as fig. 31)."""
+        from .plotting import plot_law_check
+
+        return plot_law_check(self, ax=ax, which=which)
+
+
+def _speed_limit2(a, a_max, a_min, vA2, vD2, rule):
+    """Guaranteed v^2 for acceleration a (arrays); inf-aware."""
+    if rule == "thesis":
+        return np.where(a > 0, vA2, np.where(a < 0, vD2, np.minimum(vA2, vD2)))
+    span = a_max - a_min
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = np.where(span > 0, (a - a_min) / np.where(span > 0, span, 1.0), 1.0)
+        lam = np.clip(lam, 0.0, 1.0)
+        both_inf = np.isinf(vA2) & np.isinf(vD2)
+        one = np.where(np.isinf(vA2), np.where(lam > 0, np.inf, vD2), np.where(np.isinf(vD2), np.where(lam < 1, np.inf, vA2), vD2 + lam * (vA2 - vD2)))
+    return np.where(both_inf, np.inf, one)
+
+
+def check_law(
+    robot: Robot,
+    path,
+    law,
+    *,
+    samples: int = 501,
+    model: str = "full",
+    rule: str = "hull",
+    orientation=None,
+    solver: str | None = None,
+) -> LawCheck:
+    """Check a motion law along a straight path against the index.
+
+    Parameters
+    ----------
+    robot : Robot
+    path : cdpr.trajectory.StraightPath
+    law : cdpr.trajectory.MotionLaw
+        Its ``length`` should equal ``path.length``.
+    samples : int
+        Number of equally spaced times in ``[0, T]`` where the law is checked (the index is
+        computed at the positions reached).
+    model : {'full', 'simplified'}
+    rule : {'hull', 'thesis'}
+        How the speed range applies (module docstring).
+    """
+    if rule not in RULES:
+        raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")
+    if samples < 2:
+        raise ValueError(f"samples: need at least 2, got {samples}")
+    if abs(law.length - path.length) > 1e-9 * max(path.length, 1.0):
+        raise ValueError(f"law.length: {law.length:g} m differs from the path length {path.length:g} m")
+    T = law.duration
+    t = np.linspace(0.0, T, samples)
+    s, v, a = law.evaluate(t)
+    P = path.position(s)
+    idx = guaranteed_acceleration(robot, P, path.direction, orientation=orientation, model=model, solver=solver, s=s)
+    a_max, a_min = idx.accel_max, idx.accel_min
+    vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
+    lim2 = _speed_limit2(a, a_max, a_min, vA2, vD2, rule)
+    speed_limit = np.sqrt(lim2)
+    solved = np.isin(idx.status, ("ok", "unbounded"))
+
+    with np.errstate(invalid="ignore"):
+        viol_max = a > a_max * (1 + 1e-12) + 1e-12
+        viol_min = a < a_min * (1 + 1e-12) - 1e-12
+        viol_speed = v > speed_limit * (1 + 1e-12) + 1e-12
+    bad = ~solved | viol_max | viol_min | viol_speed
+    first = None
+    if bad.any():
+        i = int(np.argmax(bad))
+        if not solved[i]:
+            limit, value, bound = f"index {idx.status[i]}", None, None
+        elif viol_max[i]:
+            limit, value, bound = "accel_max", a[i], a_max[i]
+        elif viol_min[i]:
+            limit, value, bound = "accel_min", a[i], a_min[i]
+        else:
+            limit, value, bound = "speed", v[i], speed_limit[i]
+        first = {"time": float(t[i]), "s": float(s[i]), "position": P[i].tolist(), "limit": limit,
+                 "value": None if value is None else float(value), "bound": None if bound is None else float(bound)}
+    with np.errstate(invalid="ignore"):
+        margins = {
+            "accel_max": float(np.nanmin(a_max - a)) if solved.any() else None,
+            "accel_min": float(np.nanmin(a - a_min)) if solved.any() else None,
+            "speed": float(np.nanmin(speed_limit - v)) if solved.any() else None,
+        }
+    return LawCheck(
+        time=t, s=s, positions=P, speed=v, accel=a, accel_max=a_max, accel_min=a_min,
+        speed_limit=speed_limit, speed_max_accel=idx.speed_max_accel, speed_max_decel=idx.speed_max_decel,
+        feasible=not bad.any(), margins=margins, first_violation=first,
+        min_duration=_min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule),
+        duration=T, rule=rule, law_name=getattr(law, "name", "law"), index=idx,
+    )
+
+
+def _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) -> float:
+    """Smallest T' with the same law shape inside every limit.
+
+    At duration T' the law is ``a' = a (T/T')^2``, ``v' = v T/T'``. With ``u = (T/T')^2``:
+    ``a u <= a_max``, ``a u >= a_min``, ``v^2 u <= limit^2(a u)``; every one an upper bound on
+    ``u`` for the hull rule (the chord is linear in ``a``) and for the thesis rule.
+    """
+    if not solved.all():
+        return float("inf")
+    u_max = np.inf
+    with np.errstate(divide="ignore", invalid="ignore"):
+        pos, neg = a > 0, a < 0
+        if np.any(pos & (a_max <= 0)) or np.any(neg & (a_min >= 0)):
+            return float("inf")
+        if np.any((a == 0) & ((a_max < 0) | (a_min > 0))):
+            return float("inf")
+        if pos.any():
+            u_max = min(u_max, float(np.min(a_max[pos] / a[pos])))
+        if neg.any():
+            u_max = min(u_max, float(np.min(a_min[neg] / a[neg])))
+        v2 = v**2
+        if rule == "thesis":
+            lim = np.where(pos, vA2, np.where(neg, vD2, np.minimum(vA2, vD2)))
+            m = (v2 > 0) & np.isfinite(lim)
+            if m.any():
+                u_max = min(u_max, float(np.min(lim[m] / v2[m])))
+        else:
+            # v^2 u <= vD2 + (vA2 - vD2) (a u - a_min) / span  <=>  u (v^2 - slope a) <= vD2 - slope a_min
+            fin = np.isfinite(vA2) & np.isfinite(vD2) & (v2 > 0)
+            span = a_max - a_min
+            slope = np.where(fin & (span > 0), (vA2 - vD2) / np.where(span > 0, span, 1.0), 0.0)
+            coef = v2 - slope * a
+            rhs = vD2 - slope * a_min
+            m = fin & (coef > 0)
+            if m.any():
+                u_max = min(u_max, float(np.min(rhs[m] / coef[m])))
+            # where one range is unbounded the chord is unbounded except at that end point
+            half = (np.isinf(vA2) ^ np.isinf(vD2)) & (v2 > 0)
+            if half.any():
+                at_end = np.where(np.isinf(vA2), a_min, a_max)
+                fin_v2 = np.where(np.isinf(vA2), vD2, vA2)
+                # only the end point itself is limited: a u == at_end
+                hit = half & np.isclose(a * u_max, at_end)
+                if hit.any():
+                    u_max = min(u_max, float(np.min(fin_v2[hit] / v2[hit])))
+    if not np.isfinite(u_max) or u_max <= 0:
+        return 0.0 if not np.isfinite(u_max) else float("inf")
+    return float(T / np.sqrt(u_max))
