@@ -1,0 +1,462 @@
+r"""Fast backend: an exact batched solver for the library's small LPs, in numpy.
+
+Every LP of a batch is reduced to its equality-free form and solved by a batched two-phase
+simplex, one numpy operation per step for the whole batch:
+
+1. **Equalities out.** ``A_eq x = b_eq`` is solved as ``x = x0 + N y`` (QR of ``A_eq^T``; SVD for
+   rank-deficient or over-determined rows, which also decides inconsistency, i.e. infeasibility).
+   Inequality rows and finite bounds become ``G y <= h`` in ``r = k - rank(A_eq)`` reduced
+   coordinates, each row scaled to unit norm so that slacks are distances.
+2. **Closed forms** for ``r = 0`` (a feasibility check) and ``r = 1`` (an interval).
+3. **Simplex on the dual** ``min h.lam  s.t.  G^T lam = g, lam >= 0`` — ``r`` rows, so the
+   tableau is tiny; seen from the primal it is a dual simplex walking vertices ``G_B y = h_B``
+   entering the most violated constraint. Dantzig's rule, switching to Bland's rule (which cannot
+   cycle) after a fixed number of steps. Phase 1 with artificial variables finds a dual-feasible
+   vertex. Dual unbounded means primal infeasible. Dual infeasible means the primal is
+   infeasible or unbounded; which one is decided by the always-solvable feasibility problem
+   ``max -t  s.t.  G y - t <= h, t >= 0`` solved the same way. A primal with a lineality space
+   (``rank G < r``), found when phase 1 cannot drive out an artificial variable, is projected on
+   the row space of ``G`` (SVD) and solved again.
+4. **Polish and check.** The optimal basis is re-solved directly (``G_B y = h_B`` and
+   ``G_B^T lam = g``), so the answer is exact up to rounding, and checked: primal feasible, dual
+   feasible. An LP that fails the check (never seen in the tests) is handed to the reference
+   solver, unless ``fallback=False``.
+
+The batch is processed in chunks so memory stays bounded whatever ``B`` is.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .problem import STATUS_ERROR, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, LPSolution
+
+__all__ = ["solve_fast"]
+
+#: Primal feasibility tolerance, relative to ``1 + |rhs|`` of each (unit-norm) row.
+FEAS_TOL = 1e-9
+#: Dual (optimality) tolerance on the unit-norm reduced objective.
+DUAL_TOL = 1e-10
+#: Smallest pivot accepted in the ratio test.
+PIVOT_TOL = 1e-9
+#: Relative size under which an equality-row or reduced-row norm counts as zero.
+RANK_TOL = 1e-10
+#: Simplex steps under Dantzig's rule before switching to Bland's rule.
+DANTZIG_STEPS = 60
+#: LPs per chunk.
+CHUNK = 2048
+
+# Internal status codes of the reduced solver (besides the public ones).
+_RANK = -1  # rank-deficient reduced constraint matrix: project and retry
+
+
+def solve_fast(lp: LinearProgram, fallback: bool = True, chunk: int = CHUNK) -> LPSolution:
+    """Solve a batch of LPs (maximisation) exactly, batched in numpy.
+
+    Parameters
+    ----------
+    lp : LinearProgram
+        ``B`` LPs of equal size.
+    fallback : bool, optional
+        Hand LPs whose solution fails the final optimality check to the reference solver (HiGHS).
+        With ``False`` they are returned with status 4 (error). Default True.
+    chunk : int, optional
+        LPs solved together; bounds the memory in use. Default :data:`CHUNK`.
+
+    Returns
+    -------
+    LPSolution
+        Status (0 optimal, 2 infeasible, 3 unbounded, 4 error), optimal points ``x`` (NaN unless
+        optimal) and objective values (NaN if infeasible, ``+inf`` if unbounded).
+    """
+    B, k = lp.c.shape
+    status = np.full(B, STATUS_ERROR, dtype=int)
+    x = np.full((B, k), np.nan)
+    for start in range(0, B, chunk):
+        sl = slice(start, min(start + chunk, B))
+        status[sl], x[sl] = _solve_chunk(
+            *(np.asarray(getattr(lp, f), float)[sl] for f in ("c", "A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper"))
+        )
+    bad = np.flatnonzero(status == STATUS_ERROR)
+    if fallback and bad.size:
+        from .reference import solve_reference
+
+        ref = solve_reference(lp[bad])
+        status[bad], x[bad] = ref.status, ref.x
+    objective = np.full(B, np.nan)
+    ok = status == STATUS_OPTIMAL
+    objective[ok] = np.einsum("bk,bk->b", lp.c[ok], x[ok])
+    objective[status == STATUS_UNBOUNDED] = np.inf
+    x[~ok] = np.nan
+    return LPSolution(status, x, objective)
+
+
+# ----------------------------------------------------------------------------------------------
+# Step 1: equalities out, reduced rows
+
+
+def _null_space(A_eq, b_eq, k):
+    """Particular solutions and null-space bases of ``A_eq x = b_eq``.
+
+    Returns ``groups``: a list of ``(idx, x0, N)`` with ``N`` of shape (n, k, r) for one ``r``
+    each, and ``infeasible``: LPs whose equalities are inconsistent.
+    """
+    B, p, _ = A_eq.shape
+    infeasible = np.zeros(B, dtype=bool)
+    if p == 0:
+        return [(np.arange(B), np.zeros((B, k)), np.broadcast_to(np.eye(k), (B, k, k)).copy())], infeasible
+    rank = np.full(B, -1)
+    x0 = np.zeros((B, k))
+    V = np.zeros((B, k, k))  # columns: row space (first rank), then null space
+    if p <= k:
+        Qm, R = np.linalg.qr(np.swapaxes(A_eq, 1, 2), mode="complete")  # A_eq^T = Q R
+        diag = np.abs(np.diagonal(R[:, :p, :p], axis1=1, axis2=2))
+        good = diag.min(axis=1) > RANK_TOL * np.maximum(diag.max(axis=1), 1e-300)
+        if good.any():
+            Rg = R[good, :p, :p]
+            z = np.linalg.solve(np.swapaxes(Rg, 1, 2), b_eq[good][:, :, None])[:, :, 0]  # R^T z = b
+            x0[good] = np.einsum("bkp,bp->bk", Qm[good, :, :p], z)
+            V[good] = Qm[good]
+            rank[good] = p
+        todo = np.flatnonzero(~good)
+    else:
+        todo = np.arange(B)
+    if todo.size:
+        A = A_eq[todo]
+        U, s, Vt = np.linalg.svd(A, full_matrices=True)
+        smax = s[:, :1] if s.shape[1] else np.zeros((todo.size, 1))
+        keep = s > RANK_TOL * np.maximum(smax, 1e-300)
+        rk = keep.sum(axis=1)
+        sinv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
+        ub = np.einsum("bpi,bp->bi", U[:, :, : s.shape[1]], b_eq[todo])
+        x0t = np.einsum("bik,bi->bk", Vt[:, : s.shape[1], :], sinv * ub)
+        resid = np.linalg.norm(np.einsum("bpk,bk->bp", A, x0t) - b_eq[todo], axis=1)
+        scale = np.linalg.norm(b_eq[todo], axis=1) + smax[:, 0] * np.linalg.norm(x0t, axis=1)
+        infeasible[todo] = resid > 1e-9 * (1.0 + scale)
+        x0[todo] = x0t
+        V[todo] = np.swapaxes(Vt, 1, 2)
+        rank[todo] = rk
+    groups = []
+    for rk in np.unique(rank):
+        idx = np.flatnonzero((rank == rk) & ~infeasible)
+        if idx.size:
+            groups.append((idx, x0[idx], V[idx][:, :, rk:]))
+    return groups, infeasible
+
+
+def _reduced_rows(c, A_ub, b_ub, lower, upper, x0, N):
+    """Unit-norm reduced rows ``G y <= h``, their tolerances, and the reduced objective.
+
+    Rows that vanish in reduced space are checked at once (``bad`` flags a violated one) and
+    replaced by the inert row ``0 y <= 1``, like rows with an infinite right-hand side.
+    """
+    n, k, r = N.shape
+    Arows = np.concatenate([A_ub, np.broadcast_to(np.eye(k), (n, k, k)), np.broadcast_to(-np.eye(k), (n, k, k))], axis=1)
+    rhs = np.concatenate([b_ub, upper, -lower], axis=1)
+    # Rows that are absent (infinite) in every LP of the group are dropped altogether.
+    present = ~np.all(np.isposinf(rhs), axis=0)
+    Arows, rhs = Arows[:, present], rhs[:, present]
+    G = Arows @ N  # (n, Q, r)
+    with np.errstate(invalid="ignore"):
+        h = rhs - np.einsum("bqk,bk->bq", Arows, x0)
+    anorm = np.linalg.norm(Arows, axis=2)
+    gnorm = np.linalg.norm(G, axis=2)
+    inert = np.isposinf(rhs) | (gnorm <= RANK_TOL * anorm)
+    # Tolerance of each row in original units, FEAS_TOL (|a| + |rhs|), then as a reduced distance.
+    tol = FEAS_TOL * (anorm + np.abs(np.where(np.isfinite(rhs), rhs, 0.0)))
+    # A vanished row is the bare condition 0 <= h; -inf on the right is never satisfiable.
+    viol = (np.isneginf(rhs) | (inert & ~np.isposinf(rhs) & (h < -tol))).any(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        G = np.where(inert[:, :, None], 0.0, G / np.where(inert, 1.0, gnorm)[:, :, None])
+        h = np.where(inert, 1.0, h / np.where(inert, 1.0, gnorm))
+    tol = np.where(inert, 1.0, tol / np.where(inert, 1.0, gnorm))
+    g = np.einsum("bk,bkr->br", c, N)
+    gn = np.linalg.norm(g, axis=1)
+    cn = np.linalg.norm(c, axis=1)
+    zero = gn <= DUAL_TOL * cn
+    g = np.where(zero[:, None], 0.0, g / np.where(zero, 1.0, gn)[:, None])
+    return G, h, tol, g, viol
+
+
+# ----------------------------------------------------------------------------------------------
+# Step 2-3: the reduced problem  max g.y  s.t.  G y <= h
+
+
+def _solve_reduced(G, h, tol, g, depth=0):
+    """Solve ``max g.y s.t. G y <= h`` for a batch; returns ``(status, y)``.
+
+    ``G`` (n, Q, r) has unit-norm or zero rows, ``g`` (n, r) unit norm or zero.
+    """
+    n, Q, r = G.shape
+    status = np.full(n, STATUS_ERROR, dtype=int)
+    y = np.zeros((n, r))
+    if n == 0:
+        return status, y
+    if r == 0:
+        status[:] = np.where((h >= -tol).all(axis=1), STATUS_OPTIMAL, STATUS_INFEASIBLE)
+        return status, y
+    if r == 1:
+        return _interval(G[:, :, 0], h, tol, g[:, 0])
+    status, y, basis = _dual_simplex(G, h, tol, g)
+    # Dual infeasible: the primal is unbounded if it is feasible at all.
+    dinf = np.flatnonzero(status == STATUS_UNBOUNDED)
+    if dinf.size and depth < 2:
+        feasible, ok = _feasible(G[dinf], h[dinf], tol[dinf], depth)
+        status[dinf] = np.where(ok, np.where(feasible, STATUS_UNBOUNDED, STATUS_INFEASIBLE), STATUS_ERROR)
+    elif dinf.size:
+        status[dinf] = STATUS_ERROR
+    # Lineality: project on the row space of G and solve the smaller problem.
+    lin = np.flatnonzero(status == _RANK)
+    if lin.size and depth < 3:
+        status[lin], y[lin] = _project(G[lin], h[lin], tol[lin], g[lin], depth)
+    elif lin.size:
+        status[lin] = STATUS_ERROR
+    return status, y
+
+
+def _interval(a, h, tol, g):
+    """``r = 1``: the feasible set is an interval ``lo <= y <= hi``."""
+    n = a.shape[0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = h / a
+    up = a > 0.5  # unit-norm rows: a is +1, -1 or 0
+    dn = a < -0.5
+    hi = np.where(up, bound, np.inf).min(axis=1)
+    lo = np.where(dn, bound, -np.inf).max(axis=1)
+    ihi = np.where(up, bound, np.inf).argmin(axis=1)
+    ilo = np.where(dn, bound, -np.inf).argmax(axis=1)
+    ar = np.arange(n)
+    slack = tol[ar, ihi] * up[ar, ihi] + tol[ar, ilo] * dn[ar, ilo]
+    feasible = lo <= hi + slack  # rows with a = 0 are inert by construction (checked already)
+    with np.errstate(invalid="ignore"):
+        mid = np.where(lo > hi, 0.5 * (lo + hi), np.nan)
+    y = np.where(g > 0, hi, np.where(g < 0, lo, np.clip(0.0, lo, hi)))
+    y = np.where(np.isnan(mid), y, mid)
+    status = np.where(feasible, STATUS_OPTIMAL, STATUS_INFEASIBLE)
+    unb = feasible & np.isinf(y)
+    status = np.where(unb, STATUS_UNBOUNDED, status)
+    y = np.where(np.isfinite(y), y, 0.0)
+    return status, y[:, None]
+
+
+def _feasible(G, h, tol, depth):
+    """Is ``G y <= h`` feasible? Solves ``max -t s.t. G y - t <= h, -t <= 0``."""
+    n, Q, r = G.shape
+    nz = np.abs(G).sum(axis=2) > 0  # inert rows stay inert
+    col = np.where(nz, -1.0, 0.0)[:, :, None]
+    Gp = np.concatenate([G, col], axis=2)
+    Gp = np.concatenate([Gp, np.broadcast_to(np.eye(r + 1)[-1:] * -1.0, (n, 1, r + 1))], axis=1)
+    norms = np.linalg.norm(Gp, axis=2)
+    norms = np.where(norms > 0, norms, 1.0)
+    Gp = Gp / norms[:, :, None]
+    hp = np.concatenate([h, np.zeros((n, 1))], axis=1) / norms
+    tp = np.concatenate([tol, np.full((n, 1), FEAS_TOL)], axis=1) / norms
+    gp = np.zeros((n, r + 1))
+    gp[:, -1] = -1.0
+    st, yp = _solve_reduced(Gp, hp, tp, gp, depth + 1)
+    ok = st == STATUS_OPTIMAL
+    # t is the largest violation of the original unit rows; compare with their tolerance.
+    t = yp[:, -1]
+    feasible = ok & (t <= np.min(np.where(nz, tol, np.inf), axis=1, initial=np.inf))
+    return feasible, ok
+
+
+def _project(G, h, tol, g, depth):
+    """Primal with a lineality space: solve on the row space of ``G``."""
+    n, Q, r = G.shape
+    status = np.full(n, STATUS_ERROR, dtype=int)
+    y = np.zeros((n, r))
+    _, s, Vt = np.linalg.svd(G, full_matrices=True)
+    keep = s > PIVOT_TOL * np.maximum(s[:, :1], 1e-300)
+    rank = keep.sum(axis=1)
+    for rk in np.unique(rank):
+        idx = np.flatnonzero(rank == rk)
+        V1 = np.swapaxes(Vt[idx, :rk, :], 1, 2)  # (m, r, rk)
+        V2 = np.swapaxes(Vt[idx, rk:, :], 1, 2)
+        Gz = np.einsum("bqr,brs->bqs", G[idx], V1)
+        gz = np.einsum("br,brs->bs", g[idx], V1)
+        free = np.linalg.norm(np.einsum("br,brs->bs", g[idx], V2), axis=1) > DUAL_TOL
+        gzn = np.linalg.norm(gz, axis=1)
+        gz = np.where((gzn > DUAL_TOL)[:, None], gz / np.where(gzn > DUAL_TOL, gzn, 1.0)[:, None], 0.0)
+        # Renormalise rows: they are unit already up to rounding, since G V2 = 0.
+        st, z = _solve_reduced(Gz, h[idx], tol[idx], gz, depth + 1)
+        st = np.where(free & (st == STATUS_OPTIMAL), STATUS_UNBOUNDED, st)
+        status[idx] = st
+        y[idx] = np.einsum("brs,bs->br", V1, z)
+    return status, y
+
+
+def _dual_simplex(G, h, tol, g):
+    """Two-phase primal simplex on ``min h.lam s.t. G^T lam = g, lam >= 0``.
+
+    Returns ``(status, y, basis)`` where ``status`` is OPTIMAL (``y`` the primal vertex),
+    INFEASIBLE (dual unbounded), UNBOUNDED (meaning *dual infeasible*: primal infeasible or
+    unbounded, decided by the caller), _RANK or ERROR.
+    """
+    n, Q, r = G.shape
+    ar = np.arange(n)
+    sgn = np.where(g < 0, -1.0, 1.0)  # rows scaled so the right-hand side is >= 0
+    # Tableau rows: r constraints, phase-1 cost, phase-2 cost; columns: Q lambdas, rhs.
+    T = np.empty((n, r + 2, Q + 1))
+    T[:, :r, :Q] = np.swapaxes(G, 1, 2) * sgn[:, :, None]
+    T[:, :r, Q] = np.abs(g)
+    T[:, r, :] = -T[:, :r, :].sum(axis=1)
+    T[:, r + 1, :Q] = h
+    T[:, r + 1, Q] = 0.0
+    basis = np.broadcast_to(Q + np.arange(r), (n, r)).copy()  # artificials
+    # Phase 1: tolerance on reduced costs of the (unit) dual columns.
+    st1 = _pivot_loop(T, basis, r, DUAL_TOL * np.ones((n, Q)), Q)
+    status = np.full(n, STATUS_ERROR, dtype=int)
+    infeas1 = -T[:, r, Q] > 1e-9  # sum of artificials left: dual infeasible
+    go = (st1 == 0) & ~infeas1
+    status[(st1 == 0) & infeas1] = STATUS_UNBOUNDED
+    # Drive artificial variables out of the basis (they sit at zero).
+    for i in range(r):
+        art = go & (basis[:, i] >= Q)
+        if not art.any():
+            continue
+        rowv = np.abs(T[:, i, :Q])
+        j = rowv.argmax(axis=1)
+        can = art & (rowv[ar, j] > PIVOT_TOL)
+        stuck = art & ~can
+        status[stuck] = _RANK
+        go &= ~stuck
+        if can.any():
+            idx = np.flatnonzero(can)
+            T[idx, i, Q] = 0.0
+            _pivot(T, basis, idx, np.full(idx.size, i), j[idx])
+    # Phase 2 on the LPs that reached a dual-feasible basis.
+    idx = np.flatnonzero(go)
+    y = np.zeros((n, r))
+    if idx.size:
+        Ts, bs = T[idx], basis[idx]
+        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q)
+        basis[idx] = bs
+        st = np.where(st2 == 0, STATUS_OPTIMAL, np.where(st2 == 1, STATUS_INFEASIBLE, STATUS_ERROR))
+        opt = idx[st == STATUS_OPTIMAL]
+        status[idx] = st
+        if opt.size:
+            yo, good = _polish(G[opt], h[opt], tol[opt], g[opt], basis[opt])
+            y[opt] = yo
+            status[opt[~good]] = STATUS_ERROR
+    return status, y, basis
+
+
+def _pivot(T, basis, idx, rows, cols):
+    """Pivot LPs ``idx`` of tableau ``T`` on (row, col)."""
+    piv = T[idx, rows, cols]
+    prow = T[idx, rows, :] / piv[:, None]
+    colv = T[idx, :, cols]  # (m, R)
+    T[idx] -= colv[:, :, None] * prow[:, None, :]
+    T[idx, rows, :] = prow
+    basis[idx, rows] = cols
+
+
+def _pivot_loop(T, basis, crow, tolv, Q):
+    """Simplex steps on cost row ``crow`` until optimal; modifies ``T`` and ``basis``.
+
+    Returns per LP: 0 optimal, 1 unbounded, 2 iteration limit.
+    """
+    n, R, _ = T.shape
+    r = basis.shape[1]
+    out = np.full(n, 2, dtype=int)
+    act = np.arange(n)  # LPs still iterating (positions in T)
+    W, Bw, tw = T, basis, tolv
+    max_iter = 50 * (Q + r) + 100
+    for it in range(max_iter):
+        m = W.shape[0]
+        if m == 0:
+            break
+        cost = W[:, crow, :Q]
+        neg = cost < -tw
+        if it < DANTZIG_STEPS:
+            enter = np.where(neg, cost, 0.0).argmin(axis=1)
+        else:
+            enter = neg.argmax(axis=1)  # Bland: lowest index
+        a = np.arange(m)
+        done = ~neg[a, enter]
+        colv = W[a, :, enter]  # (m, R)
+        c = colv[:, :r]
+        rhs = W[:, :r, Q]
+        okp = c > PIVOT_TOL
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(okp, np.maximum(rhs, 0.0) / np.where(okp, c, 1.0), np.inf)
+        rmin = ratio.min(axis=1)
+        unb = ~done & np.isinf(rmin)
+        cand = okp & (ratio <= rmin[:, None] * (1 + 1e-12) + 1e-14)
+        if it < DANTZIG_STEPS:
+            leave = np.where(cand, c, -np.inf).argmax(axis=1)  # largest pivot among ties
+        else:
+            leave = np.where(cand, Bw, np.iinfo(Bw.dtype).max).argmin(axis=1)  # Bland
+        fin = done | unb
+        if fin.any():
+            f = np.flatnonzero(fin)
+            out[act[f]] = np.where(unb[f], 1, 0)
+            if W is not T:
+                T[act[f]] = W[f]
+                basis[act[f]] = Bw[f]
+            keep = np.flatnonzero(~fin)
+            if keep.size == 0:
+                break
+            W, Bw, tw, act = W[keep], Bw[keep], tw[keep], act[keep]
+            enter, leave, colv = enter[keep], leave[keep], colv[keep]
+            m = keep.size
+            a = np.arange(m)
+        piv = W[a, leave, enter]
+        prow = W[a, leave, :] / piv[:, None]
+        W -= colv[:, :, None] * prow[:, None, :]
+        W[a, leave, :] = prow
+        W[a, leave, Q] = np.maximum(W[a, leave, Q], 0.0)
+        Bw[a, leave] = enter
+    else:
+        if W is not T and W.shape[0]:
+            T[act] = W
+            basis[act] = Bw
+    return out
+
+
+def _polish(G, h, tol, g, basis):
+    """Re-solve an optimal basis directly and check it: returns ``(y, good)``."""
+    n, Q, r = G.shape
+    GB = np.take_along_axis(G, basis[:, :, None], axis=1)  # (n, r, r)
+    hB = np.take_along_axis(h, basis, axis=1)
+    good = np.ones(n, dtype=bool)
+    try:
+        y = np.linalg.solve(GB, hB[:, :, None])[:, :, 0]
+        lam = np.linalg.solve(np.swapaxes(GB, 1, 2), g[:, :, None])[:, :, 0]
+    except np.linalg.LinAlgError:
+        y = np.zeros((n, r))
+        lam = np.zeros((n, r))
+        for b in range(n):
+            try:
+                y[b] = np.linalg.solve(GB[b], hB[b])
+                lam[b] = np.linalg.solve(GB[b].T, g[b])
+            except np.linalg.LinAlgError:
+                good[b] = False
+    slack = h - np.einsum("bqr,br->bq", G, y)
+    good &= np.isfinite(y).all(axis=1) & (slack >= -10 * tol).all(axis=1) & (lam >= -1e-8).all(axis=1)
+    return y, good
+
+
+# ----------------------------------------------------------------------------------------------
+
+
+def _solve_chunk(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
+    B, k = c.shape
+    status = np.full(B, STATUS_ERROR, dtype=int)
+    x = np.full((B, k), np.nan)
+    bad_bounds = (lower > upper).any(axis=1) | np.isposinf(lower).any(axis=1) | np.isneginf(upper).any(axis=1)
+    groups, eq_infeasible = _null_space(A_eq, b_eq, k)
+    status[eq_infeasible | bad_bounds] = STATUS_INFEASIBLE
+    for idx, x0, N in groups:
+        keep = ~bad_bounds[idx]
+        idx, x0, N = idx[keep], x0[keep], N[keep]
+        if idx.size == 0:
+            continue
+        G, h, tol, g, viol = _reduced_rows(c[idx], A_ub[idx], b_ub[idx], lower[idx], upper[idx], x0, N)
+        st, y = _solve_reduced(G, h, tol, g)
+        st = np.where(viol, STATUS_INFEASIBLE, st)
+        xs = x0 + np.einsum("bkr,br->bk", N, y)
+        status[idx] = st
+        x[idx] = xs
+    return status, x
