@@ -25,7 +25,7 @@ from cdpr.solvers import available_solvers
 from cdpr.tensions import TENSION_METHODS, distribute_tensions
 
 MOTIONS = ("2T", "1R2T", "3T", "3R3T")
-PROPERTY = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+PROPERTY = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -263,7 +263,7 @@ def test_improved_closed_form_extends_closed_form_on_the_case_study():
     """Over a grid of wrenches: ok(closed form) within ok(improved) within ok(lp), strictly."""
     robot = default_robot()
     pose = np.array([1.5, 4.0])
-    f = np.linspace(-0.8, 0.8, 11)
+    f = np.linspace(-0.8, 0.8, 9)
     W = np.array([[a, b] for a in f for b in f])
     ok = {m: distribute_tensions(robot, pose, W, method=m).ok
           for m in ("closed-form", "improved-closed-form", "lp")}

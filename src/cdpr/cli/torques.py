@@ -1,0 +1,111 @@
+"""``cdpr torques``: cable tensions and motor torques along a straight rest-to-rest motion.
+
+The inverse dynamics of sec. 3.5 and 4.5 of the thesis (fig. 32 with the default arguments): the
+platform follows a motion law along the segment from ``--start`` to ``--end`` without rotating,
+and at every sample the chosen tension method (the thesis's null-space LP by default, which also
+respects the motor torque limits) gives tensions, and the drum equation gives torques.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .check import add_law_arguments, law_from_args
+from .common import CLIError, add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
+from .index import add_path_arguments, add_solver_argument, path_from_args
+
+# Rows shown by the text table; the JSON output always has every sample.
+_TABLE_ROWS = 21
+
+
+def register(sub):
+    from ..tensions import TENSION_METHODS
+
+    p = sub.add_parser("torques", help="tensions and motor torques along a straight motion (inverse dynamics)")
+    add_robot_arguments(p)
+    add_path_arguments(p)
+    add_law_arguments(p)
+    p.add_argument("--samples", default="201", metavar="N", help="samples of the law in time (default 201)")
+    p.add_argument("--method", default="thesis", choices=TENSION_METHODS,
+                   help="tension distribution (default thesis: LP in the null space with torque limits)")
+    p.add_argument("--objective", default="min-sum", choices=("min-sum", "max-sum"),
+                   help="for lp and thesis: minimise or maximise the sum of tensions (default min-sum)")
+    add_solver_argument(p)
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def motion_samples(robot, path, law, samples: int, orientation=None):
+    """Times and (pose, twist, acceleration) of a translation along ``path`` following ``law``.
+
+    Returns
+    -------
+    t : ndarray, shape (N,) [s]
+    poses, twists, accelerations : ndarray, shape (N, n)
+        The platform keeps ``orientation`` (reference orientation by default) and does not rotate.
+    """
+    t = np.linspace(0.0, law.duration, samples)
+    s, v, a = law.evaluate(t)
+    d, n = robot.d, robot.n
+    poses = np.zeros((samples, n))
+    twists = np.zeros((samples, n))
+    accels = np.zeros((samples, n))
+    poses[:, :d] = path.position(s)
+    if orientation is not None:
+        poses[:, d:] = orientation
+    twists[:, :d] = np.asarray(v)[:, None] * path.direction
+    accels[:, :d] = np.asarray(a)[:, None] * path.direction
+    return t, poses, twists, accels
+
+
+def run(args) -> int:
+    from ..solvers import available_solvers
+    from ..tensions import inverse_dynamics
+    from ..trajectory import StraightPath
+
+    robot = load_robot_from_args(args)
+    samples = positive_int("--samples", args.samples, minimum=2)
+    if args.solver is not None and args.solver not in available_solvers():
+        raise CLIError(f"--solver: {args.solver!r} is not available here; available: {', '.join(available_solvers())}")
+    start, end, orientation = path_from_args(robot, args)
+    path = StraightPath(start, end)
+    law = law_from_args(args, path.length)
+    t, poses, twists, accels = motion_samples(robot, path, law, samples, orientation)
+    res = inverse_dynamics(robot, poses, twists, accels, method=args.method, objective=args.objective,
+                           solver=args.solver)
+    if args.json:
+        print_json({
+            "time": t,
+            "tension": res.tension,
+            "torque": res.torque,
+            "status": res.status.tolist(),
+            "method": res.method,
+            "objective": res.objective,
+            "cable_names": list(robot.cable_names),
+        })
+        return 0
+
+    names = robot.cable_names
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m, "
+          f"{samples} samples; method {res.method}"
+          + (f" ({res.objective})" if res.method in ("thesis", "lp") else ""))
+    rows_idx = np.unique(np.linspace(0, samples - 1, min(samples, _TABLE_ROWS)).round().astype(int))
+    headers = ["t [s]"] + [f"tau{c} [N]" for c in names] + [f"c{c} [N m]" for c in names] + ["status"]
+    rows = []
+    for k in rows_idx:
+        rows.append([f"{t[k]:.4f}"] + [_num(x) for x in res.tension[k]] + [_num(x) for x in res.torque[k]]
+                    + [str(res.status[k])])
+    print(format_table(headers, rows))
+    if len(rows_idx) < samples:
+        print(f"({len(rows_idx)} of {samples} samples shown; --json gives all)")
+    counts = {s: int(np.sum(res.status == s)) for s in dict.fromkeys(res.status.tolist())}
+    print("status: " + ", ".join(f"{s} {c}" for s, c in counts.items()))
+    if np.any(res.ok):
+        print(f"largest |torque|: {np.nanmax(np.abs(res.torque[res.ok])):.6g} N m "
+              f"(limit {np.max(robot.torque_max):g} N m); tensions "
+              f"{np.nanmin(res.tension[res.ok]):.6g}..{np.nanmax(res.tension[res.ok]):.6g} N")
+    return 0
+
+
+def _num(x: float) -> str:
+    return "nan" if not np.isfinite(x) else f"{x:.6f}"
