@@ -30,12 +30,51 @@ def solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
         options=_OPTIONS,
     )
     if res.status == 0:
-        return STATUS_OPTIMAL, np.asarray(res.x, float), float(-res.fun)
+        x = polish_vertex(np.asarray(res.x, float), A_eq, b_eq, A_ub, b_ub, lower, upper)
+        return STATUS_OPTIMAL, x, float(c @ x)
     if res.status == 2:
         return STATUS_INFEASIBLE, np.full(k, np.nan), np.nan
     if res.status == 3:
         return STATUS_UNBOUNDED, np.full(k, np.nan), np.inf
     return STATUS_ERROR, np.full(k, np.nan), np.nan
+
+
+def polish_vertex(x, A_eq, b_eq, A_ub, b_ub, lower, upper, active_rtol=1e-7):
+    """Move a simplex answer exactly onto the constraints it has active.
+
+    HiGHS stops once its (scaled) feasibility tolerances hold, which can leave a vertex off by
+    ~1e-8 where a constraint row has a small coefficient (the v^2 column of the speed LP, for
+    one). The smallest correction that satisfies every active row exactly is a least-squares step;
+    it is kept only if the result still satisfies every constraint (to 1e-12 relative).
+    """
+    k = x.size
+    rows, rhs = [A_eq], [b_eq]
+    scale_ub = np.abs(A_ub) @ np.abs(x) + np.abs(b_ub) + 1.0 if A_ub.shape[0] else np.zeros(0)
+    if A_ub.shape[0]:
+        act = np.abs(A_ub @ x - b_ub) <= active_rtol * scale_ub
+        rows.append(A_ub[act])
+        rhs.append(b_ub[act])
+    eye = np.eye(k)
+    for bound in (lower, upper):
+        fin = np.isfinite(bound)
+        at = fin & (np.abs(x - np.where(fin, bound, 0.0)) <= active_rtol * (np.abs(np.where(fin, bound, 0.0)) + 1.0))
+        rows.append(eye[at])
+        rhs.append(bound[at])
+    A = np.vstack(rows)
+    b = np.concatenate(rhs)
+    if A.shape[0] == 0:
+        return x
+    step, *_ = np.linalg.lstsq(A, b - A @ x, rcond=None)
+    y = x + step
+    tol = 1e-12
+    if A_eq.shape[0] and np.any(np.abs(A_eq @ y - b_eq) > tol * (np.abs(A_eq) @ np.abs(y) + np.abs(b_eq) + 1.0)):
+        return x
+    if A_ub.shape[0] and np.any(A_ub @ y - b_ub > tol * (np.abs(A_ub) @ np.abs(y) + np.abs(b_ub) + 1.0)):
+        return x
+    with np.errstate(invalid="ignore"):
+        if np.any(y < lower - tol * (np.abs(lower) + 1.0)) or np.any(y > upper + tol * (np.abs(upper) + 1.0)):
+            return x
+    return y
 
 
 def solve_reference(lp: LinearProgram) -> LPSolution:

@@ -1,0 +1,87 @@
+"""The law check of sec. 4.5: verdicts, margins, the shortest guaranteed duration, and the
+hull rule against an independent feasibility test at the samples."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cdpr.law_check import check_law
+from cdpr.robot_file import default_robot
+from cdpr.trajectory import StraightPath, make_law
+from test_indices import _attainable
+
+PATH = StraightPath([1.5, 4.0], [4.0, 1.0])
+
+
+@pytest.fixture(scope="module")
+def thesis_check():
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    return check_law(default_robot(), PATH, law, samples=201)
+
+
+def test_thesis_law_is_guaranteed_with_derived_mass(thesis_check):
+    c = thesis_check
+    assert c.feasible and c.first_violation is None
+    assert 1.50 < c.min_duration < 1.54  # "practically the maximum performance" (sec. 4.5)
+    assert c.margins["accel_max"] > 0 and c.margins["accel_min"] > 0 and c.margins["speed"] > 0
+    np.testing.assert_allclose(c.margins["accel_max"], np.min(c.accel_max - c.accel))
+
+
+@pytest.mark.parametrize("rule", ["hull", "thesis"])
+@pytest.mark.parametrize("law_name", ["poly5", "trapezoid"])
+def test_min_duration_is_the_boundary(rule, law_name):
+    robot = default_robot()
+    law = make_law(law_name, duration=2.0, length=PATH.length)
+    T = check_law(robot, PATH, law, samples=151, rule=rule).min_duration
+    assert np.isfinite(T) and T > 0
+    at = check_law(robot, PATH, law.scaled(duration=T * (1 + 1e-9)), samples=151, rule=rule)
+    below = check_law(robot, PATH, law.scaled(duration=T * (1 - 1e-4)), samples=151, rule=rule)
+    assert at.feasible
+    assert not below.feasible
+    assert below.first_violation["limit"] in ("accel_max", "accel_min", "speed")
+
+
+def test_first_violation_reports_time_and_limit():
+    robot = default_robot()
+    law = make_law("poly5", duration=1.0, length=PATH.length)
+    c = check_law(robot, PATH, law, samples=201)
+    fv = c.first_violation
+    assert not c.feasible and fv["limit"] == "accel_max"
+    i = int(np.argmax(c.accel > c.accel_max))
+    assert fv["time"] == pytest.approx(c.time[i])
+    np.testing.assert_allclose(fv["position"], PATH.position(c.s[i]))
+
+
+def test_hull_rule_speeds_are_attainable(thesis_check):
+    """Every (a, v) the hull rule admits is attainable by an independent LP at that position."""
+    c = thesis_check
+    robot = default_robot()
+    for i in range(5, 200, 23):
+        assert _attainable(robot, c.positions[i], PATH.direction, c.accel[i], c.speed_limit[i] * (1 - 1e-7))
+
+
+def test_cli_check_json():
+    out = subprocess.run([sys.executable, "-m", "cdpr", "check", "--json"], capture_output=True, text=True, check=True)
+    data = json.loads(out.stdout)
+    assert set(data) >= {"feasible", "min_duration", "first_violation", "margins"}
+    assert data["feasible"] is True and data["first_violation"] is None
+
+
+def test_cli_index_json_keys_and_values():
+    out = subprocess.run([sys.executable, "-m", "cdpr", "index", "--points", "5", "--json"],
+                         capture_output=True, text=True, check=True)
+    data = json.loads(out.stdout)
+    for key in ("s", "position", "accel_max", "accel_min", "speed_max_accel", "speed_max_decel",
+                "tension_accel", "tension_decel", "status", "compute_seconds"):
+        assert key in data
+    from cdpr.indices import index_along_path
+
+    ref = index_along_path(default_robot(), [1.5, 4], [4, 1], 5)
+    np.testing.assert_allclose(data["accel_max"], ref.accel_max, rtol=1e-12)
+    np.testing.assert_allclose(data["tension_decel"], ref.decel.tension, rtol=1e-12)
+    assert all(a < 0 for a in data["accel_min"])
