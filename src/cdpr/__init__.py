@@ -2,10 +2,41 @@
 
 The guaranteed-acceleration-in-a-speed-range index of Bianconi (Padova, 2016) on the full and the
 simplified model, the earlier max-force index, tension distribution, inverse and forward dynamics.
-``import cdpr`` loads numpy and scipy only; plotting and the command line load when used.
+
+``import cdpr`` loads numpy and scipy only; PyYAML loads with the first robot file, matplotlib with
+the first plot, the command line when it runs.
+
+Layers (each imports only the ones above it)::
+
+    robot, glossary              the immutable description
+    kinematics -> dynamics       functions of (robot, pose, twist, ...)
+    solvers                      the LP layer (reference HiGHS, fast batched)
+    indices, tensions            formulations: guaranteed acceleration, max force; distribution
+    trajectory, law_check,       motion laws, their check against the index,
+    simulation                   forward dynamics
+    robot_file, plotting, demo,  input/output
+    cli
 """
 
+from .indices import guaranteed_acceleration, index_along_path, max_force
 from .robot import Robot, RobotError
 
 __version__ = "0.1.0"
-__all__ = ["Robot", "RobotError", "__version__"]
+
+
+def load_robot(path=None, overrides=()):
+    """Load a robot file (the embedded thesis robot when ``path`` is None); see :mod:`cdpr.robot_file`."""
+    from .robot_file import load_robot as _load
+
+    return _load(path, overrides)
+
+
+__all__ = [
+    "Robot",
+    "RobotError",
+    "load_robot",
+    "guaranteed_acceleration",
+    "index_along_path",
+    "max_force",
+    "__version__",
+]

@@ -323,7 +323,10 @@ def forward_kinematics(robot: Robot, lengths, guess=None, tol: float = 1e-12, ma
     guess : array_like, shape (n,), optional
         Starting pose; the centre of the frame with the reference orientation by default.
     tol : float
-        Convergence threshold on the largest length error [m].
+        Convergence threshold on the largest length error, relative to the longest cable
+        (absolute below 1 m).
+    max_iter : int
+        Iteration limit; the result then has status ``'not_converged'``.
     """
     target = np.asarray(lengths, dtype=float).reshape(-1)
     if target.shape != (robot.m,):

@@ -140,6 +140,10 @@ def check_law(
     model : {'full', 'simplified'}
     rule : {'hull', 'thesis'}
         How the speed range applies (module docstring).
+    orientation : array_like, optional
+        Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
+    solver : {'reference', 'fast'}, optional
+        LP backend.
     """
     if rule not in RULES:
         raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")

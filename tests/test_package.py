@@ -1,0 +1,82 @@
+"""Package hygiene: a light import, documented public API, the layering of the modules."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import inspect
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+SRC = pathlib.Path(__file__).resolve().parents[1] / "src" / "cdpr"
+
+
+def test_import_loads_numpy_and_scipy_only():
+    code = (
+        "import sys, cdpr\n"
+        "bad = [m for m in ('matplotlib', 'yaml', 'cdpr.cli', 'argparse') if m in sys.modules]\n"
+        "print(','.join(bad))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+
+
+PUBLIC_MODULES = [
+    "cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.solvers",
+    "cdpr.indices", "cdpr.law_check", "cdpr.trajectory",
+]
+
+
+@pytest.mark.parametrize("name", PUBLIC_MODULES)
+def test_public_api_is_documented(name):
+    """Every public function documents each of its parameters (numpydoc 'Parameters' names)."""
+    mod = importlib.import_module(name)
+    assert mod.__doc__ and len(mod.__doc__.strip()) > 40
+    for attr in getattr(mod, "__all__", []):
+        obj = getattr(mod, attr)
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue
+        doc = inspect.getdoc(obj)
+        assert doc, f"{name}.{attr} has no docstring"
+        if inspect.isfunction(obj) and "Parameters" in doc:
+            params = [p for p in inspect.signature(obj).parameters if p not in ("self", "robot")]
+            section = doc.split("Parameters", 1)[1]
+            for p in params:
+                assert p in section, f"{name}.{attr}: parameter {p!r} undocumented"
+
+
+# model -> kinematics -> dynamics -> solvers -> indices / tensions -> trajectory / simulation -> io, plots, cli
+LAYER = {
+    "glossary": 0, "robot": 0, "kinematics": 1, "dynamics": 2, "solvers": 3, "indices": 4, "tensions": 4,
+    "trajectory": 4, "law_check": 5, "simulation": 5, "robot_file": 6, "plotting": 7, "demo": 8, "cli": 9,
+    "__main__": 10,
+}
+
+
+def _top(module_path: pathlib.Path) -> str:
+    rel = module_path.relative_to(SRC)
+    return rel.parts[0].removesuffix(".py")
+
+
+def test_layers_only_import_downwards():
+    for path in SRC.rglob("*.py"):
+        top = _top(path)
+        if top not in LAYER or top == "__init__":
+            continue
+        tree = ast.parse(path.read_text())
+        # results' .plot() methods import the plotting layer lazily, by design (python-control style)
+        lazy_plot = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef) and f.name == "plot"
+                     for n in ast.walk(f)}
+        for node in ast.walk(tree):
+            if id(node) in lazy_plot:
+                continue
+            if isinstance(node, ast.ImportFrom) and node.level > 0 and node.module:
+                depth = len(path.relative_to(SRC).parts) - 1
+                if node.level - 1 < depth:
+                    continue  # sibling inside the same subpackage
+                target = node.module.split(".")[0]
+                if target in LAYER:
+                    assert LAYER[target] <= LAYER[top], f"{path.relative_to(SRC)} imports {target} (layer above)"
