@@ -234,3 +234,56 @@ def test_cli_torques_bad_input_is_one_line_exit_2(capsys, args, needle):
     assert main(["torques", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and needle in err
+
+
+RIGID_ROBOT = """\
+format: cdpr-robot/1
+units: SI
+name: rigid-test
+motion: planar-rigid
+platform: {mass: 1.0, inertia: 0.05}
+defaults: {drum_radius: 0.05, drum_inertia: 1.0e-4, tension_min: 1.0, tension_max: 100.0, torque_max: 5.0}
+cables:
+  - {anchor: [0, 0], attachment: [-0.2, -0.1]}
+  - {anchor: [4, 0], attachment: [0.2, -0.1]}
+  - {anchor: [4, 3], attachment: [0.2, 0.1]}
+  - {anchor: [0, 3], attachment: [-0.2, 0.1]}
+  - {anchor: [2, 3], attachment: [0.0, 0.1]}
+"""
+
+
+def test_cli_torques_on_a_rigid_body_with_fixed_orientation(tmp_path, capsys):
+    from cdpr.robot_file import load_robot
+
+    path = tmp_path / "rigid.yaml"
+    path.write_text(RIGID_ROBOT)
+    args = ["torques", str(path), "--start", "1,1", "--end", "3,2", "--duration", "2", "--samples", "9",
+            "--orientation", "0.1", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    robot = load_robot(str(path))
+    tension = np.array(out["tension"], float)
+    assert tension.shape == (9, 5) and out["status"] == ["ok"] * 9
+    # the cables hold the rotation still while the platform translates: no net moment
+    lw = make_law("poly5", duration=2.0, length=np.hypot(2.0, 1.0))
+    s, _, acc = lw.evaluate(np.array(out["time"]))
+    direction = np.array([2.0, 1.0]) / np.hypot(2.0, 1.0)
+    for k in range(9):
+        pose = np.r_[np.array([1.0, 1.0]) + s[k] * direction, 0.1]
+        w = np.r_[robot.mass * acc[k] * direction, 0.0]
+        assert_admissible(robot, pose, w, tension[k])
+
+
+def test_result_plot_returns_axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    robot = default_robot()
+    t, q, v, a, *_ = case_study_motion(samples=11)
+    r = inverse_dynamics(robot, q, v, a)
+    ax = r.plot(time=t, cable_names=robot.cable_names)
+    assert len(ax.get_lines()) == 4 and "N m" in ax.get_ylabel()
+    ax = r.plot(quantity="tension")
+    assert "N" in ax.get_ylabel()
+    plt.close("all")
