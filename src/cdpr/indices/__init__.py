@@ -1,5 +1,5 @@
 """Performance indices: the thesis's guaranteed acceleration in a speed range on the full and the
-simplified model (sec. 3.3-3.4) and the earlier maximum-force index (sec. 3.2)."""
+simplified model (sec. 3.3-3.4) and the earlier maximum-force index (sec. 3.2), and the classical indices the thesis recalls (sec. 2.5)."""
 
 from .guaranteed import (
     MODELS,
@@ -9,6 +9,7 @@ from .guaranteed import (
     guaranteed_acceleration,
     index_along_path,
 )
+from .classical import KinematicIndices, kinematic_indices, tension_factor
 from .max_force import MaxForce, max_force
 from .simplified import LineModel, lagrange_residual, line_model
 
@@ -19,6 +20,9 @@ __all__ = [
     "direction_frame",
     "guaranteed_acceleration",
     "index_along_path",
+    "KinematicIndices",
+    "kinematic_indices",
+    "tension_factor",
     "MaxForce",
     "max_force",
     "LineModel",
