@@ -1,0 +1,121 @@
+"""``cdpr simulate``: inverse dynamics along a law, then forward simulation (thesis sec. 4.5).
+
+Exit status 0 when the robot followed the law with tensions inside their limits (status ``ok``),
+1 when the run reports anything else (slack cable, tension or torque limit, infeasible inverse
+dynamics), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .check import add_law_arguments
+from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
+from .index import add_path_arguments, add_solver_argument, path_from_args
+
+
+def register(sub):
+    p = sub.add_parser(
+        "simulate",
+        help="torques by inverse dynamics along a law, forward simulation, desired against obtained motion",
+    )
+    add_robot_arguments(p)
+    add_path_arguments(p)
+    add_law_arguments(p)
+    p.add_argument("--accel-fraction", default=None, metavar="F",
+                   help="trapezoid law: fraction of the duration spent accelerating, in (0, 0.5] (default 1/3)")
+    p.add_argument("--method", default="thesis", metavar="METHOD",
+                   help="tension method of the inverse dynamics (default thesis; see cdpr.tensions)")
+    p.add_argument("--objective", default="min-sum", choices=("min-sum", "max-sum"),
+                   help="objective of the LP-based tension methods (default min-sum)")
+    add_solver_argument(p)
+    p.add_argument("--samples", default="155", metavar="N",
+                   help="comparison times over the duration (default 155, the thesis's 0.01 s)")
+    p.add_argument("--torque-input", default="feedforward", choices=("feedforward", "spline"),
+                   help="inverse dynamics at every integrator time (default) or a cubic spline through samples")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..simulation import verify_law
+    from ..tensions import TENSION_METHODS
+    from ..trajectory import StraightPath, make_law
+
+    robot = load_robot_from_args(args)
+    samples = positive_int("--samples", args.samples, minimum=2)
+    if args.method not in TENSION_METHODS:
+        raise CLIError(f"--method: unknown tension method {args.method!r}; expected one of {', '.join(TENSION_METHODS)}")
+    start, end, orientation = path_from_args(robot, args)
+    path = StraightPath(start, end)
+    duration = positive_float("--duration", args.duration, "s")
+    params = {}
+    if args.accel_fraction is not None:
+        if args.law != "trapezoid":
+            raise CLIError("--accel-fraction: only for --law trapezoid")
+        try:
+            params["accel_fraction"] = float(args.accel_fraction)
+        except ValueError:
+            raise CLIError(f"--accel-fraction: expected a number in (0, 0.5], got {args.accel_fraction!r}") from None
+    try:
+        law = make_law(args.law, duration=duration, length=path.length, **params)
+    except ValueError as exc:
+        raise CLIError(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(':', 1)[1].strip()}") from None
+
+    ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
+                     solver=args.solver, orientation=orientation, torque_input=args.torque_input)
+    rc = 0 if ver.status == "ok" else 1
+    if args.json:
+        print_json({
+            "time": ver.time,
+            "desired_position": ver.desired_position,
+            "obtained_position": ver.obtained_position,
+            "desired_s": ver.desired_s,
+            "obtained_s": ver.obtained_s,
+            "desired_speed": ver.desired_speed,
+            "obtained_speed": ver.obtained_speed,
+            "desired_accel": ver.desired_accel,
+            "obtained_accel": ver.obtained_accel,
+            "desired_tension": ver.desired_tension,
+            "obtained_tension": ver.obtained_tension,
+            "torque": ver.torque,
+            "max_position_error": ver.max_position_error,
+            "max_speed_error": ver.max_speed_error,
+            "max_accel_error": ver.max_accel_error,
+            "max_orientation_error": ver.max_orientation_error,
+            "max_tension_error": ver.max_tension_error,
+            "min_tension": ver.min_tension,
+            "max_tension": ver.max_tension,
+            "events": ver.events,
+            "status": ver.status,
+            "message": ver.message,
+            "law": {"name": law.name, "duration": law.duration, "length": law.length},
+            "method": args.method,
+            "objective": args.objective,
+            "torque_input": ver.torque_input,
+        })
+        return rc
+
+    fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in v) + ")"  # noqa: E731
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, {fmt(start)} -> {fmt(end)} m")
+    print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
+    print(f"status: {ver.status} ({ver.message})")
+    print(f"max position error: {ver.max_position_error:.3g} m")
+    print(f"max speed error:    {ver.max_speed_error:.3g} m/s")
+    print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2")
+    if robot.is_rigid:
+        print(f"max orientation error: {ver.max_orientation_error:.3g} rad")
+    print(f"max tension error:  {ver.max_tension_error:.3g} N")
+    print(f"tensions carried:   {ver.min_tension:.6g} .. {ver.max_tension:.6g} N "
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+    with np.errstate(invalid="ignore"):
+        peak = float(np.nanmax(np.abs(ver.torque) / robot.torque_max)) if np.any(np.isfinite(ver.torque)) else float("nan")
+    print(f"peak |torque| / torque_max: {peak:.4g}")
+    if ver.events:
+        print("events:")
+        for e in ver.events:
+            cable = f" cable {e['cable']}" if e["cable"] is not None else ""
+            print(f"  t = {e['time']:.9g} s: {e['kind']}{cable} ({e['value']:.6g})")
+    else:
+        print("events: none")
+    return rc

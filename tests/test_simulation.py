@@ -1,0 +1,411 @@
+"""Forward simulation and the sec. 4.5 law verification, checked against independent computations.
+
+The torques for most tests come from a smooth tension distribution written here, not from
+``cdpr.tensions``: ``tau = S^+ w + lam (I - S^+ S) 1`` along a prescribed motion, with ``lam`` a
+constant large enough to keep every cable taut. Those torques make the robot follow the motion
+exactly, so the simulation must reproduce it, and the tension it reports must be the prescribed
+one; that also tells where a cable goes slack when ``lam`` is made to fall.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import simpson
+from scipy.optimize import brentq
+
+from cdpr import dynamics as dyn
+from cdpr import kinematics as kin
+from cdpr.robot import Robot
+from cdpr.robot_file import default_robot
+from cdpr.simulation import LawVerification, SimulationResult, law_states, simulate, verify_law
+from cdpr.trajectory import StraightPath, make_law
+
+
+# ---------------------------------------------------------------------------- robots and motions
+def random_robot(motion: str, rng, gravity: bool = False, **limits) -> Robot:
+    """A perturbed symmetric design: near its centre ``1`` is almost in the null space of ``S``,
+    so the smooth distribution above keeps every cable taut."""
+    A = 2.0
+    if motion in ("2T", "1R2T"):
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], float)
+        b = np.array([0.25, 0.12])
+    else:
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+        b = np.array([0.3, 0.18, 0.1])
+    m, d = corners.shape
+    anchors = A * corners * (1 + 0.05 * rng.uniform(-1, 1, size=(m, d))) + A
+    rigid = motion in ("1R2T", "3R3T")
+    kw = {}
+    if rigid:
+        kw["attachments"] = corners * b * (1 + 0.05 * rng.uniform(-1, 1, size=(m, d)))
+        kw["inertia"] = 0.02 if d == 2 else np.diag([0.02, 0.03, 0.025]) + 0.002 * np.ones((3, 3))
+    g = None
+    if gravity:
+        g = np.zeros(d)
+        g[-1] = -9.81
+    return Robot(
+        motion=motion, anchors=anchors, mass=rng.uniform(0.5, 2.0),
+        drum_radius=rng.uniform(0.03, 0.1, m), drum_inertia=rng.uniform(1e-4, 1e-3, m),
+        tension_min=limits.get("tension_min", 0.0), tension_max=limits.get("tension_max", 1e4),
+        torque_max=1e4, gravity=g, **kw,
+    )
+
+
+class Motion:
+    """Straight-line law plus (rigid bodies) a rotation about a fixed axis by a poly5 angle."""
+
+    def __init__(self, robot, path, law, axis=None, angle=0.0):
+        self.robot, self.path, self.law = robot, path, law
+        self.angle = angle
+        self.axis = None if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
+        self.rot = make_law("poly5", duration=law.duration, length=1.0)
+
+    def state(self, t):
+        q, v, a = (x[0] for x in law_states(self.robot, self.path, self.law, [t]))
+        if self.robot.is_rigid and self.angle:
+            phi, dphi, ddphi = (self.angle * x for x in self.rot.evaluate(t))
+            d = self.robot.d
+            if d == 2:
+                q[2], v[2], a[2] = phi, dphi, ddphi
+            else:  # a fixed axis: omega = axis dphi and alpha = axis ddphi in the world frame
+                q[3:], v[3:], a[3:] = self.axis * phi, self.axis * dphi, self.axis * ddphi
+        return q, v, a
+
+
+class SmoothTorque:
+    """Torques of the smooth distribution along a motion; ``lam(t)`` scales the null-space part."""
+
+    def __init__(self, motion, lam):
+        self.motion, self.lam = motion, lam
+        self.robot = motion.robot
+
+    def tension(self, t):
+        q, v, a = self.motion.state(t)
+        S = kin.structure_matrix(self.robot, q)
+        P = np.linalg.pinv(S)
+        w = dyn.required_wrench(self.robot, q, v, a)
+        return P @ w + self.lam(t) * (np.eye(self.robot.m) - P @ S) @ np.ones(self.robot.m)
+
+    def __call__(self, t):
+        q, v, a = self.motion.state(t)
+        return dyn.torques_from_tensions(self.robot, q, v, a, self.tension(t))
+
+
+def taut_lambda(motion, floor=0.5, samples=60):
+    """Smallest constant lam giving tensions >= floor along the motion (None if impossible)."""
+    robot = motion.robot
+    worst = 0.0
+    for t in np.linspace(0, motion.law.duration, samples):
+        q, v, a = motion.state(t)
+        S = kin.structure_matrix(robot, q)
+        P = np.linalg.pinv(S)
+        tp = P @ dyn.required_wrench(robot, q, v, a)
+        nv = (np.eye(robot.m) - P @ S) @ np.ones(robot.m)
+        if nv.min() <= 0.05:
+            return None
+        worst = max(worst, float(np.max((floor - tp) / nv)))
+    return worst
+
+
+def random_motion(motion_type, seed, gravity=False, law="poly5", rotate=True):
+    rng = np.random.default_rng(seed)
+    robot = random_robot(motion_type, rng, gravity=gravity)
+    centre = 0.5 * (robot.frame_min + robot.frame_max)
+    start = centre + rng.uniform(-0.25, 0.25, robot.d)
+    end = centre + rng.uniform(-0.25, 0.25, robot.d)
+    path = StraightPath(start, end)
+    T = rng.uniform(0.6, 1.2)
+    kw = {"accel_fraction": rng.uniform(0.2, 0.5)} if law == "trapezoid" else {}
+    lw = make_law(law, duration=T, length=path.length, **kw)
+    axis = rng.normal(size=3) if robot.d == 3 else None
+    mo = Motion(robot, path, lw, axis=axis, angle=rng.uniform(0.05, 0.12) if rotate else 0.0)
+    lam = taut_lambda(mo)
+    assert lam is not None, "test design: the smooth distribution cannot keep the cables taut"
+    return mo, lam
+
+
+def desired(motion, times):
+    return [np.array(x) for x in zip(*(motion.state(t) for t in times))]
+
+
+# ---------------------------------------------------------------------------- inverse then forward
+CASES = [
+    ("2T", 1, False, "poly5"),
+    ("2T", 2, True, "trapezoid"),
+    ("1R2T", 3, False, "poly5"),
+    ("1R2T", 4, True, "trapezoid"),
+    ("3T", 5, True, "poly5"),
+    ("3T", 6, False, "trapezoid"),
+    ("3R3T", 7, False, "poly5"),
+    ("3R3T", 8, True, "poly5"),
+    ("3R3T", 9, True, "trapezoid"),
+]
+
+
+@pytest.mark.parametrize("motion_type, seed, gravity, law", CASES)
+def test_inverse_then_forward_reproduces_the_motion(motion_type, seed, gravity, law):
+    mo, lam = random_motion(motion_type, seed, gravity=gravity, law=law)
+    torque = SmoothTorque(mo, lambda t: lam)
+    T = mo.law.duration
+    t = np.linspace(0, T, 50)
+    if law == "trapezoid":  # the acceleration jumps there: compare on either side only
+        t = t[np.all([np.abs(t - x) > 1e-6 for x in _jumps(mo.law)], axis=0)]
+    q0, v0, _ = mo.state(0.0)
+    res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=t)
+    assert res.status == "ok", res.message
+    np.testing.assert_allclose(res.time, t)
+    q, v, a = desired(mo, t)
+    d = mo.robot.d
+    np.testing.assert_allclose(res.pose[:, :d], q[:, :d], atol=1e-8, rtol=0)
+    np.testing.assert_allclose(res.twist, v, atol=1e-7, rtol=0)
+    np.testing.assert_allclose(res.acceleration, a, atol=1e-6, rtol=0)
+    if mo.robot.is_rigid:
+        for k in range(t.size):
+            Rd = kin.rotation_matrix(mo.robot, q[k])
+            Ro = kin.rotation_matrix(mo.robot, res.pose[k])
+            assert np.abs(Rd - Ro).max() < 1e-8
+        assert np.abs(q[:, d:]).max() > 0.04  # the body did rotate
+    tau = np.array([torque.tension(x) for x in t])
+    np.testing.assert_allclose(res.tension, tau, atol=1e-6 * max(1.0, np.abs(tau).max()), rtol=0)
+    np.testing.assert_allclose(res.torque, [torque(x) for x in t], rtol=0, atol=1e-14)
+    assert res.events == []
+
+
+def _jumps(law):
+    ta = law.accel_time
+    return (0.0, ta, law.duration - ta, law.duration)
+
+
+# ---------------------------------------------------------------------------- energy
+@pytest.mark.parametrize("motion_type, seed, gravity", [("2T", 11, True), ("1R2T", 12, True), ("3T", 13, True),
+                                                        ("3R3T", 14, True), ("3R3T", 15, False)])
+def test_motor_work_equals_energy_change(motion_type, seed, gravity):
+    """Work of the motors, integral of c . beta, equals the change of kinetic plus potential
+    energy; torques here are not from any inverse dynamics, so the motion is whatever it is."""
+    mo, lam = random_motion(motion_type, seed, gravity=gravity)
+    robot = mo.robot
+    base = SmoothTorque(mo, lambda t: lam)
+    rng = np.random.default_rng(seed)
+    amp = 0.2 * np.abs(base(0.3 * mo.law.duration)) * rng.uniform(0.5, 1, robot.m)
+    w = rng.uniform(3, 9, robot.m)
+    torque = lambda t: base(t) + amp * np.sin(w * t)  # noqa: E731
+    q0, v0, _ = mo.state(0.0)
+    if robot.is_rigid:
+        v0 = v0.copy()
+        v0[robot.d:] = rng.uniform(-0.15, 0.15, robot.rotational_dof)  # start spinning
+    T = mo.law.duration
+    t = np.linspace(0, T, 2001)
+    res = simulate(robot, q0, v0, torque, (0, T), t_eval=t)
+    t = res.time
+    assert t.size > 200, res.message
+    power = np.array([res.torque[k] @ dyn.drum_speeds(robot, res.pose[k], res.twist[k]) for k in range(t.size)])
+    work = simpson(power, x=t)
+    ke = [dyn.kinetic_energy(robot, res.pose[k], res.twist[k]) for k in (0, -1)]
+    pe = [-robot.mass * robot.gravity @ res.pose[k, : robot.d] for k in (0, -1)]
+    change = (ke[1] - ke[0]) + (pe[1] - pe[0])
+    scale = simpson(np.abs(power), x=t) + abs(pe[1] - pe[0])
+    assert abs(work - change) <= 1e-8 * scale, (work, change, scale)
+    if gravity:
+        assert abs(pe[1] - pe[0]) > 1e-3 * scale  # gravity did take part
+    # the drum speeds are -l_dot / r: cross-check against finite differences of the cable lengths
+    k = t.size // 2
+    h = t[k + 1] - t[k - 1]
+    l_dot = (kin.cable_lengths(robot, res.pose[k + 1]) - kin.cable_lengths(robot, res.pose[k - 1])) / h
+    beta = dyn.drum_speeds(robot, res.pose[k], res.twist[k])
+    np.testing.assert_allclose(beta, -l_dot / robot.drum_radius, rtol=0, atol=1e-4 * np.abs(beta).max())
+
+
+# ---------------------------------------------------------------------------- events
+@pytest.mark.parametrize("motion_type, seed", [("2T", 21), ("1R2T", 22), ("3R3T", 23)])
+def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
+    mo, lam = random_motion(motion_type, seed, gravity=True)
+    T = mo.law.duration
+    falling = lambda t: lam * (1.2 - 1.4 * t / T)  # noqa: E731  taut at first, slack before T
+    torque = SmoothTorque(mo, falling)
+    # independent: where does the prescribed tension first reach zero, and in which cable?
+    grid = np.linspace(0, T, 4001)
+    low = np.array([torque.tension(x).min() for x in grid])
+    j = int(np.argmax(low <= 0))
+    assert j > 0
+    t_star = brentq(lambda x: torque.tension(x).min(), grid[j - 1], grid[j], xtol=1e-14)
+    cable = mo.robot.cable_names[int(np.argmin(torque.tension(t_star + 1e-9)))]
+    q0, v0, _ = mo.state(0.0)
+    res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=np.linspace(0, T, 101))
+    assert res.status == "slack"
+    ev = [e for e in res.events if e["kind"] == "slack"]
+    assert len(ev) == 1 and ev[0]["cable"] == cable
+    assert ev[0]["time"] == pytest.approx(t_star, abs=1e-7)
+    assert abs(ev[0]["value"]) < 1e-8
+    assert res.time[-1] == pytest.approx(t_star, abs=1e-7)
+    assert np.all(res.time[:-1] < t_star)
+    assert np.all(res.tension[:-1] > 0)
+    assert res.tension[-1].min() == pytest.approx(0.0, abs=1e-8)
+    assert cable in res.message
+
+
+def test_tension_max_is_recorded_and_the_run_goes_on():
+    mo, lam = random_motion("2T", 31, gravity=False)
+    torque = SmoothTorque(mo, lambda t: lam)
+    T = mo.law.duration
+    grid = np.linspace(0, T, 2001)
+    tau = np.array([torque.tension(x) for x in grid])
+    i = int(np.argmax(tau.max(axis=0) - tau.min(axis=0)))  # the cable whose tension varies most
+    limit = 0.5 * (tau[:, i].max() + tau[:, i].min())
+    robot = mo.robot.replace(tension_max=np.where(np.arange(mo.robot.m) == i, limit, 1e4))
+    mo.robot = torque.robot = robot
+    tol = 1e-6 * robot.tension_max.max()
+    crossings = grid[np.flatnonzero(np.diff(np.sign(tau[:, i] - limit - tol)) != 0)]
+    q0, v0, _ = mo.state(0.0)
+    res = simulate(robot, q0, v0, torque, (0, T), t_eval=grid[::20])
+    assert res.status == "tension_limit" and res.time[-1] == pytest.approx(T)
+    evs = [e for e in res.events if e["kind"].startswith("tension_max")]
+    assert len(evs) == crossings.size >= 1
+    for e, tc in zip(evs, crossings):
+        assert e["cable"] == robot.cable_names[i]
+        assert abs(e["time"] - tc) <= grid[1] - grid[0]
+        assert e["value"] == pytest.approx(limit + tol, abs=1e-9)
+    above = tau[0, i] > limit + tol
+    assert evs[0]["kind"] == ("tension_max_end" if above else "tension_max")
+
+
+def test_leaving_the_frame_ends_the_run():
+    robot = default_robot().replace(frame_min=[1.0, 1.0], frame_max=[4.0, 4.0], tension_min=0.0,
+                                    tension_max=100.0, torque_max=100.0)
+    path = StraightPath([2.5, 2.5], [4.5, 2.5])
+    law = make_law("poly5", duration=2.0, length=path.length)
+    mo = Motion(robot, path, law)
+    lam = taut_lambda(Motion(robot, StraightPath([2.5, 2.5], [3.9, 2.5]), law))
+    torque = SmoothTorque(mo, lambda t: lam)
+    t_exit = brentq(lambda t: law.evaluate(t)[0] - 1.5, 0.0, 2.0, xtol=1e-14)  # x = 4 m
+    assert min(torque.tension(t_exit)) > 0
+    res = simulate(robot, [2.5, 2.5], [0, 0], torque, (0, 2.0))
+    assert res.status == "outside_frame"
+    assert res.events[-1]["kind"] == "outside_frame"
+    assert res.events[-1]["time"] == pytest.approx(t_exit, abs=1e-6)
+    assert res.pose[-1, 0] == pytest.approx(4.0, abs=1e-6)
+
+
+def test_no_torque_at_rest_is_slack_at_once_and_bad_input_raises():
+    robot = default_robot()
+    res = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.zeros(4), (0, 1))
+    assert res.status == "slack" and res.time.tolist() == [0.0] and res.events[0]["time"] == 0.0
+    assert isinstance(res, SimulationResult) and not res.success
+    out = simulate(robot, [0.0, 0.0], [0, 0], lambda t: np.ones(4), (0, 1))
+    assert out.status == "singular" or out.status == "outside_frame"
+    with pytest.raises(ValueError, match="torque"):
+        simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.ones(3), (0, 1))
+    with pytest.raises(ValueError, match="t_span"):
+        simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.ones(4), (1, 0))
+    with pytest.raises(ValueError, match="initial_twist"):
+        simulate(robot, [2.0, 3.0], [0, 0, 0], lambda t: np.ones(4), (0, 1))
+
+
+def test_constant_torque_matches_a_hand_integration():
+    """Point platform on the thesis robot under constant torques: compare with a plain RK4 of
+    the equations written out here (M + J^T D J) a = -J^T c / r - J^T D b."""
+    robot = default_robot()
+    c = np.array([0.03, 0.02, 0.035, 0.025])
+
+    def f(y):
+        p, v = y[:2], y[2:]
+        L = robot.anchors - p
+        ln = np.linalg.norm(L, axis=1)
+        u = L / ln[:, None]
+        J = -u
+        b = (v @ v - (u @ v) ** 2) / ln
+        D = robot.drum_inertia / robot.drum_radius**2
+        A = robot.mass * np.eye(2) + J.T @ (D[:, None] * J)
+        return np.concatenate([v, np.linalg.solve(A, -J.T @ (c / robot.drum_radius) - J.T @ (D * b))])
+
+    y = np.array([2.0, 3.0, 0.1, -0.2])
+    h, T = 1e-4, 0.5
+    for _ in range(int(round(T / h))):
+        k1 = f(y); k2 = f(y + h / 2 * k1); k3 = f(y + h / 2 * k2); k4 = f(y + h * k3)  # noqa: E702
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    res = simulate(robot, [2.0, 3.0], [0.1, -0.2], lambda t: c, (0, T), t_eval=[T])
+    assert res.status in ("ok", "tension_limit"), res.message
+    np.testing.assert_allclose(res.pose[-1], y[:2], atol=1e-10)
+    np.testing.assert_allclose(res.twist[-1], y[2:], atol=1e-10)
+
+
+# ---------------------------------------------------------------------------- thesis sec. 4.5
+@pytest.fixture(scope="module")
+def thesis_verification():
+    robot = default_robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=1.54, length=path.length)
+    return robot, verify_law(robot, path, law)
+
+
+def test_thesis_law_is_followed(thesis_verification):
+    robot, ver = thesis_verification
+    assert isinstance(ver, LawVerification)
+    assert ver.status == "ok", ver.message
+    assert ver.max_position_error <= 1e-7
+    assert ver.max_speed_error <= 1e-7
+    assert ver.max_accel_error <= 1e-7
+    assert ver.max_tension_error <= 1e-7
+    tol = 1e-6 * robot.tension_max.max()
+    assert ver.min_tension >= robot.tension_min.min() - tol
+    assert ver.max_tension <= robot.tension_max.max() + tol
+    assert np.all(np.abs(ver.torque) <= robot.torque_max * (1 + 1e-8))
+    assert np.all(ver.inverse_status == "ok") and ver.events == []
+    # the desired side is the law itself
+    assert ver.time[-1] == pytest.approx(1.54)
+    np.testing.assert_allclose(ver.desired_position[-1], [4.0, 1.0], atol=1e-12)
+    np.testing.assert_allclose(ver.obtained_position[-1], [4.0, 1.0], atol=1e-7)
+    assert ver.desired_speed.max() == pytest.approx(1.875 * 3.905124837953327 / 1.54, rel=1e-4)
+    # errors computed here from the arrays agree with the reported maxima
+    assert np.abs(ver.obtained_s - ver.desired_s).max() <= ver.max_position_error * (1 + 1e-12)
+    assert np.abs(ver.obtained_accel - ver.desired_accel).max() <= ver.max_accel_error * (1 + 1e-12)
+    # the obtained tensions are what the drum equation gives from the obtained motion
+    k = 77
+    p, v = ver.obtained_position[k], ver.simulation.twist[k]
+    a = ver.simulation.acceleration[k]
+    np.testing.assert_allclose(
+        ver.obtained_tension[k], dyn.tensions_from_torques(robot, p, v, a, ver.torque[k]), atol=1e-9)
+
+
+def test_verify_law_random_spatial_robot():
+    rng = np.random.default_rng(41)
+    robot = random_robot("3T", rng, tension_min=0.5, tension_max=200.0)
+    centre = 0.5 * (robot.frame_min + robot.frame_max)
+    path = StraightPath(centre - [0.3, 0.2, 0.1], centre + [0.2, 0.3, 0.2])
+    law = make_law("trapezoid", duration=1.0, length=path.length, accel_fraction=0.3)
+    ver = verify_law(robot, path, law, samples=41)
+    assert ver.status == "ok", ver.message
+    assert ver.max_position_error < 1e-8 and ver.max_speed_error < 1e-7
+    assert ver.min_tension >= 0.5 - 1e-6
+
+
+# ---------------------------------------------------------------------------- command line
+def test_cli_simulate_json(capsys):
+    from cdpr.cli import main
+
+    rc = main(["simulate", "--json", "--samples", "31"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    data = json.loads(out)
+    for key in ("time", "desired_position", "obtained_position", "desired_speed", "obtained_speed",
+                "desired_accel", "obtained_accel", "desired_tension", "obtained_tension",
+                "max_position_error", "max_speed_error", "max_accel_error", "max_tension_error",
+                "min_tension", "events", "status"):
+        assert key in data
+    assert data["status"] == "ok" and len(data["time"]) == 31
+    assert data["max_position_error"] <= 1e-7
+    assert np.array(data["obtained_tension"]).shape == (31, 4)
+
+
+def test_cli_simulate_text_and_errors(capsys):
+    from cdpr.cli import main
+
+    assert main(["simulate", "--samples", "11", "--law", "trapezoid", "--duration", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "position error" in out and "status" in out
+    assert main(["simulate", "--start", "1,2,3"]) == 2
+    err = capsys.readouterr().err
+    assert "--start" in err and len(err.strip().splitlines()) == 1
+    assert main(["simulate", "--duration", "-1"]) == 2
+    assert "--duration" in capsys.readouterr().err
