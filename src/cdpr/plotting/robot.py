@@ -1,0 +1,149 @@
+"""The robot itself: frame, anchors, cables at a pose and a path (thesis fig. 12)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _style as st
+from ._style import styled
+
+__all__ = ["plot_robot"]
+
+
+def _pose_points(robot, pose):
+    """Platform attachment points in the world frame at ``pose`` (position or full pose)."""
+    from ..kinematics import attachment_points, default_pose
+
+    pose = np.asarray(pose, float).reshape(-1)
+    if pose.size == robot.d and robot.n != robot.d:
+        pose = default_pose(robot, pose)
+    return pose, pose[: robot.d] + np.asarray(attachment_points(robot, pose), float)
+
+
+@styled
+def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, title: bool = True):
+    """Frame, anchors, cables at a pose and, optionally, a straight path with its direction.
+
+    Parameters
+    ----------
+    robot : Robot
+    pose : array_like, optional
+        Platform pose (or position) where the cables are drawn [m, rad]; the path's start, or
+        the frame centre, by default.
+    path : cdpr.trajectory.StraightPath, optional
+        Drawn with an arrow in the direction of travel, and (planar robots) the angle
+        ``epsilon`` of the path to the x axis.
+    ax : Axes, optional
+        A 2-D Axes for planar robots, a 3-D Axes (``projection='3d'``) for spatial ones.
+    annotate : bool
+        Name the anchors and label the path's end points.
+
+    Returns
+    -------
+    Axes
+        Lines: the frame, one per cable, the platform, then the path.
+    """
+    if pose is None:
+        pose = path.start if path is not None else 0.5 * (robot.frame_min + robot.frame_max)
+    pose, B = _pose_points(robot, pose)
+    if robot.d == 3:
+        return _plot_spatial(robot, pose, B, path, ax, annotate, title)
+    ax = st.new_axes(ax, figsize=(4.8, 4.6))
+    lo, hi = robot.frame_min, robot.frame_max
+    ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], color="#555555", lw=1.0,
+            label="frame")
+    centre = 0.5 * (lo + hi)
+    for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
+        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], color=st.cable_colour(i), lw=1.1, label=f"cable {n}")
+        ax.scatter([A[0]], [A[1]], marker="^", s=40, color=st.cable_colour(i), zorder=4)
+        if annotate:
+            off = np.sign(A - centre)
+            ax.annotate(n, A, xytext=(9 * off[0], 9 * off[1]), textcoords="offset points", ha="center",
+                        va="center", fontsize=9, fontweight="bold", color=st.cable_colour(i))
+    if robot.is_rigid:
+        ring = np.vstack([B, B[:1]])
+        ax.plot(ring[:, 0], ring[:, 1], color="k", lw=1.2, label="platform")
+    else:
+        ax.plot([pose[0]], [pose[1]], "o", color="k", ms=6, label="platform")
+    if path is not None:
+        P = np.vstack([path.start, path.end])
+        ax.plot(P[:, 0], P[:, 1], color="k", lw=1.8, label=f"path, {path.length:.4f} m")
+        a, b = path.start + 0.35 * (path.end - path.start), path.start + 0.65 * (path.end - path.start)
+        ax.annotate("", xy=b, xytext=a, arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 1.8, "mutation_scale": 18})
+        if annotate:
+            ax.annotate(f"start ({path.start[0]:g}, {path.start[1]:g})", path.start, xytext=(-4, 8),
+                        textcoords="offset points", ha="right", fontsize=8)
+            ax.annotate(f"end ({path.end[0]:g}, {path.end[1]:g})", path.end, xytext=(4, -12),
+                        textcoords="offset points", ha="left", fontsize=8)
+            eps = float(np.arctan2(path.direction[1], path.direction[0]))
+            r = 0.12 * float(np.max(hi - lo))
+            from matplotlib.patches import Arc
+
+            th = sorted([0.0, np.degrees(eps)])
+            ax.add_patch(Arc(path.start, 2 * r, 2 * r, theta1=th[0], theta2=th[1], color="#555555", lw=0.8))
+            ax.plot([path.start[0], path.start[0] + 1.3 * r], [path.start[1]] * 2, color="#555555", lw=0.6, ls=":")
+            mid = np.radians(0.5 * (th[0] + th[1]))
+            ax.annotate(f"$\\epsilon$ = {eps:.4f} rad", path.start + 1.05 * r * np.array([np.cos(mid), np.sin(mid)]),
+                        xytext=(4, 0), textcoords="offset points", fontsize=8, va="center")
+    pad = 0.06 * float(np.max(hi - lo))
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$x$ [m]")
+    ax.set_ylabel("$y$ [m]")
+    if title:
+        ax.set_title(f"{robot.name}: {robot.m} cables, {robot.motion}")
+    st.legend(ax, fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    return ax
+
+
+def _plot_spatial(robot, pose, B, path, ax, annotate, title):
+    ax = st.new_axes(ax, projection="3d", figsize=(5.6, 4.8))
+    lo, hi = robot.frame_min, robot.frame_max
+    # the 12 edges of the frame box as one line (NaN breaks)
+    xs, ys, zs = [], [], []
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    for i in range(8):
+        for j in range(i + 1, 8):
+            if np.count_nonzero(corners[i] != corners[j]) == 1:
+                for c, arr in zip(corners[[i, j]].T, (xs, ys, zs)):
+                    arr.extend(list(c) + [np.nan])
+    ax.plot(xs, ys, zs, color="#888888", lw=0.8, label="frame")
+    for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
+        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], [A[2], B[i, 2]], color=st.cable_colour(i), lw=1.0, label=f"cable {n}")
+        if annotate:
+            ax.text(A[0], A[1], A[2], f" {n}", fontsize=7, color=st.cable_colour(i))
+    if robot.is_rigid:
+        from scipy.spatial import ConvexHull
+
+        try:
+            hull = ConvexHull(B)
+            edges = set()
+            for simplex in hull.simplices:
+                for a in range(3):
+                    e = tuple(sorted((simplex[a], simplex[(a + 1) % 3])))
+                    edges.add(e)
+            px, py, pz = [], [], []
+            for a, b in sorted(edges):
+                for c, arr in zip(B[[a, b]].T, (px, py, pz)):
+                    arr.extend(list(c) + [np.nan])
+            ax.plot(px, py, pz, color="k", lw=0.9, label="platform")
+        except Exception:  # flat or degenerate attachment sets: just the points
+            ax.plot(B[:, 0], B[:, 1], B[:, 2], "k.", label="platform")
+    else:
+        ax.plot([pose[0]], [pose[1]], [pose[2]], "ko", ms=5, label="platform")
+    if path is not None:
+        P = np.vstack([path.start, path.end])
+        ax.plot(P[:, 0], P[:, 1], P[:, 2], color="k", lw=1.8, label=f"path, {path.length:.3f} m")
+        ax.quiver(*path.start, *(path.end - path.start), color="k", arrow_length_ratio=0.15, lw=1.2)
+    ax.set_xlabel("$x$ [m]")
+    ax.set_ylabel("$y$ [m]")
+    ax.set_zlabel("$z$ [m]")
+    try:
+        ax.set_box_aspect(tuple(np.maximum(hi - lo, 1e-9)))
+    except Exception:  # old matplotlib
+        pass
+    if title:
+        ax.set_title(f"{robot.name}: {robot.m} cables, {robot.motion}")
+    st.legend(ax, fontsize=6.5, loc="upper left", bbox_to_anchor=(1.05, 1.0))
+    return ax
