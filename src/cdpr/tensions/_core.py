@@ -29,7 +29,7 @@ OBJECTIVES = ("min-sum", "max-sum")
 _RANK_RTOL = 1e-10
 
 
-def as_samples(robot: Robot, value, name: str, unit: str, widths) -> np.ndarray:
+def as_samples(value, name: str, unit: str, widths) -> np.ndarray:
     """A (N, w) float array from a (w,) or (N, w) input, w in ``widths``; bad input raises."""
     a = np.asarray(value, dtype=float)
     if a.ndim == 1:

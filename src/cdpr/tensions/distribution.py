@@ -53,7 +53,7 @@ class TensionResult:
         return self.status == STATUS_OK
 
 
-def _solve(robot, dec, w, lo, hi, method, objective, solver):
+def _solve(dec, w, lo, hi, method, objective, solver):
     """Dispatch to a method; returns (tension (N, m), ok (N,))."""
     if method == "lp":
         return _m.lp_method(dec, w, lo, hi, objective, solver)
@@ -71,7 +71,7 @@ def _solve(robot, dec, w, lo, hi, method, objective, solver):
 def distribute(robot, poses, w, lo, hi, method, objective, solver):
     """Checked (N, .) arrays in, a :class:`TensionResult` out; shared with inverse dynamics."""
     dec = decompose(robot, poses)
-    tension, ok = _solve(robot, dec, w, lo, hi, method, objective, solver)
+    tension, ok = _solve(dec, w, lo, hi, method, objective, solver)
     status = new_status(poses.shape[0], dec.usable)
     status[ok] = STATUS_OK
     tension = np.where(ok[:, None], tension, np.nan)
@@ -119,7 +119,8 @@ def distribute_tensions(
             Pott 2013, the closed form with the violating cables fixed at their limits one by one.
     objective : {'min-sum', 'max-sum'}
         For ``'lp'`` and ``'thesis'``: minimise or maximise the sum of the tensions. Ignored by
-        the other methods.
+        the other methods. With an infinite upper limit ``'max-sum'`` has no optimum, and the
+        sample is reported ``'infeasible'``.
     tension_max : array_like, shape (N, m) or (m,), optional
         Upper tension limits [N]; ``robot.tension_max`` by default.
     solver : str, optional
@@ -140,8 +141,8 @@ def distribute_tensions(
     """
     check_choice("method", method, TENSION_METHODS)
     check_choice("objective", objective, OBJECTIVES)
-    q = as_samples(robot, poses, "poses", "m, rad", sorted({robot.n, robot.d}))
-    w = as_samples(robot, wrenches, "wrenches", "N, N m", (robot.n,))
+    q = as_samples(poses, "poses", "m, rad", sorted({robot.n, robot.d}))
+    w = as_samples(wrenches, "wrenches", "N, N m", (robot.n,))
     N, arr = broadcast_samples(poses=q, wrenches=w)
     lo, hi = limits(robot, N, tension_min, tension_max)
     return distribute(robot, np.array(arr["poses"]), np.array(arr["wrenches"]), lo, hi, method, objective, solver)

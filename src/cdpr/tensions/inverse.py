@@ -161,9 +161,9 @@ def inverse_dynamics(
     check_choice("objective", objective, OBJECTIVES)
     widths = sorted({robot.n, robot.d})
     N, arr = broadcast_samples(
-        poses=as_samples(robot, poses, "poses", "m, rad", widths),
-        twists=as_samples(robot, twists, "twists", "m/s, rad/s", widths),
-        accelerations=as_samples(robot, accelerations, "accelerations", "m/s^2, rad/s^2", widths),
+        poses=as_samples(poses, "poses", "m, rad", widths),
+        twists=as_samples(twists, "twists", "m/s, rad/s", widths),
+        accelerations=as_samples(accelerations, "accelerations", "m/s^2, rad/s^2", widths),
     )
     q, v, a = (np.array(arr[k]) for k in ("poses", "twists", "accelerations"))
     m = robot.m

@@ -19,13 +19,7 @@ from scipy.optimize import nnls
 
 from ..solvers import LinearProgram, solve
 from ..solvers.problem import STATUS_OPTIMAL
-from ._core import (
-    STATUS_INFEASIBLE,
-    STATUS_OK,
-    Decomposition,
-    tolerance,
-    within,
-)
+from ._core import Decomposition, tolerance, within
 
 __all__ = [
     "lp_method",
@@ -104,17 +98,21 @@ def lp_method(dec: Decomposition, w, lo, hi, objective, solver):
     return tension, ok
 
 
-def _null_space_bounds(dec, tau_p, lo, hi):
-    """Rows ``N g <= hi - tau_p`` and ``-N g <= tau_p - lo`` and a box that holds every feasible g."""
-    Nb = dec.null
-    A_ub = np.concatenate([Nb, -Nb], axis=1)
+def _null_space_bounds(null, tau_p, lo, hi):
+    """Rows ``N g <= hi - tau_p`` and ``-N g <= tau_p - lo`` and a box that holds every feasible g.
+
+    An infinite limit is no constraint: its row becomes ``0 <= 0`` (LP codes reject infinite
+    right-hand sides, and the batch needs the same number of rows in every LP).
+    """
+    A_ub = np.concatenate([null, -null], axis=1)
     b_ub = np.concatenate([hi - tau_p, tau_p - lo], axis=1)
+    free = ~np.isfinite(b_ub)
+    A_ub = np.where(free[:, :, None], 0.0, A_ub)
+    b_ub = np.where(free, 0.0, b_ub)
     # |g| = |N g| (orthonormal columns) and each |(N g)_i| <= max(|lo_i - tp_i|, |hi_i - tp_i|):
     # a redundant box that keeps every LP bounded, which batched backends like
     span = np.maximum(np.abs(lo - tau_p), np.abs(hi - tau_p))
-    span = np.where(np.isfinite(span), span, np.nan)
-    radius = np.sqrt(np.nansum(span**2, axis=1)) * 1.01 + 1e-12
-    radius = np.where(np.all(np.isfinite(hi), axis=1), radius, np.inf)
+    radius = np.sqrt(np.sum(span**2, axis=1)) * 1.01 + 1e-12
     return A_ub, b_ub, radius
 
 
@@ -127,7 +125,7 @@ def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
     ``1^T tau_p + (N^T 1) . gamma``, which does not depend on the choice of basis (the thesis's
     ``{1..1} gamma`` does).
 
-    Parameters and returns as :func:`lp_method`.
+    Same arguments and returns as :func:`lp_method`.
     """
     N, n, m = dec.S.shape
     k = m - n
@@ -144,17 +142,17 @@ def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
         tension[idx[good]] = tau_p[good]
         ok[idx[good]] = True
         return tension, ok
-    sub = Decomposition(dec.S[idx], dec.usable[idx], dec.pinv[idx], dec.null[idx])
-    A_ub, b_ub, radius = _null_space_bounds(sub, tau_p, lo[idx], hi[idx])
+    null = dec.null[idx]
+    A_ub, b_ub, radius = _null_space_bounds(null, tau_p, lo[idx], hi[idx])
     lp = _empty_lp(idx.size, k, 0, 2 * m)
-    lp["c"][:] = _sign(objective) * sub.null.sum(axis=1)
+    lp["c"][:] = _sign(objective) * null.sum(axis=1)
     lp["A_ub"][:] = A_ub
     lp["b_ub"][:] = b_ub
     lp["lower"][:] = -radius[:, None]
     lp["upper"][:] = radius[:, None]
     sol = solve(LinearProgram(**lp), solver)
     good = sol.status == STATUS_OPTIMAL
-    tension[idx[good]] = tau_p[good] + np.einsum("bmk,bk->bm", sub.null[good], sol.x[good])
+    tension[idx[good]] = tau_p[good] + np.einsum("bmk,bk->bm", null[good], sol.x[good])
     ok[idx[good]] = True
     return tension, ok
 
@@ -207,7 +205,7 @@ def pinv_method(dec: Decomposition, w, lo, hi, solver=None):
     which lowers the tensions until one reaches its minimum). Infeasible when no positive null
     vector exists or a tension then exceeds ``hi``.
 
-    Parameters and returns as :func:`lp_method` (no objective: the method has none).
+    Same arguments and returns as :func:`lp_method` (no objective: the method has none).
     """
     N, n, m = dec.S.shape
     tension = np.full((N, m), np.nan)
@@ -263,7 +261,7 @@ def qp_method(dec: Decomposition, w, lo, hi):
     ``|tau|^2 = |tau_p|^2 + |g|^2``, so the QP is ``min |g|  s.t.  lo - tau_p <= N g <= hi - tau_p``,
     solved by :func:`least_distance` (finite active-set NNLS, no tolerance-driven iteration).
 
-    Parameters and returns as :func:`lp_method` (no objective, no LP).
+    Same arguments and returns as :func:`lp_method` (no objective, no LP).
     """
     N, n, m = dec.S.shape
     k = m - n
@@ -295,7 +293,7 @@ def closed_form_method(dec: Decomposition, w, lo, hi):
     r"""Pott's closed form (2009): ``tau = tau_m + S^+ (w - S tau_m)``, ``tau_m = (lo + hi) / 2``.
 
     The solution of ``S tau = w`` nearest (2-norm) to the middle of the limits; infeasible when it
-    leaves them. Parameters and returns as :func:`lp_method`.
+    leaves them. Same arguments and returns as :func:`lp_method`.
     """
     N, n, m = dec.S.shape
     tension = np.full((N, m), np.nan)
@@ -318,7 +316,7 @@ def improved_closed_form_method(dec: Decomposition, w, lo, hi):
     Apply the closed form to the free cables; while some tension leaves its limits, fix the most
     violating cable at the limit it crossed, move its contribution to the wrench and repeat with
     the others. Infeasible when fewer free cables than degrees of freedom remain or their
-    structure matrix loses rank. Parameters and returns as :func:`lp_method`.
+    structure matrix loses rank. Same arguments and returns as :func:`lp_method`.
     """
     N, n, m = dec.S.shape
     tension = np.full((N, m), np.nan)
