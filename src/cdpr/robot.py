@@ -42,7 +42,9 @@ def _fmt(value) -> str:
     arr = np.asarray(value)
     if arr.ndim == 0:
         return f"{arr.item():g}" if np.issubdtype(arr.dtype, np.number) else repr(arr.item())
-    return np.array2string(arr, separator=", ", max_line_width=1000, precision=6)
+    # messages are one line: array2string puts the rows of a matrix on separate lines
+    text = np.array2string(arr, separator=", ", max_line_width=1000, precision=6)
+    return " ".join(text.split())
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -192,8 +194,12 @@ class Robot:
                 raise RobotError(f"platform.inertia: non-finite value {_fmt(J)} kg m^2")
             if not np.allclose(J, J.T, rtol=1e-12, atol=1e-15):
                 raise RobotError(f"platform.inertia: tensor must be symmetric, got {_fmt(J)} kg m^2")
-            if np.linalg.eigvalsh(J).min() <= 0:
-                raise RobotError(f"platform.inertia: must be positive definite (> 0), got {_fmt(J)} kg m^2")
+            smallest = float(np.linalg.eigvalsh(J).min())
+            if smallest <= 0:
+                raise RobotError(
+                    f"platform.inertia: must be positive definite (> 0), got {_fmt(J)} kg m^2 "
+                    f"(smallest principal value {smallest:g} kg m^2)"
+                )
             set_("inertia", _readonly(J))
         else:
             if self.inertia is not None:
@@ -245,6 +251,8 @@ class Robot:
     # helpers ----------------------------------------------------------------------
     @staticmethod
     def _scalar(name, value, unit) -> float:
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308:
+            raise RobotError(f"{name}: number too large ({len(str(abs(value)))} digits) [{unit}]")
         if isinstance(value, bool) or not _numeric(value) or np.ndim(value) != 0:
             raise RobotError(f"{name}: expected a number [{unit}], got {value!r}")
         v = float(value)
@@ -346,7 +354,7 @@ def _numeric(value) -> bool:
     if arr.dtype == object:
         try:
             arr = arr.astype(float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float range
             return False
         return True
     return np.issubdtype(arr.dtype, np.number) and not np.issubdtype(arr.dtype, np.bool_)

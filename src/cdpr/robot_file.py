@@ -62,6 +62,32 @@ def _yaml():
     return yaml
 
 
+def _strict_loader():
+    """A SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    yaml = _yaml()
+
+    class StrictLoader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen = set()
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue  # '<<: *base' then explicit keys is an override, not a duplicate
+                key = self.construct_object(key_node, deep=deep)
+                try:
+                    duplicate = key in seen
+                    seen.add(key)
+                except TypeError:  # an unhashable key: let PyYAML report it
+                    break
+                if duplicate:
+                    mark = key_node.start_mark
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r}", mark
+                    )
+            return super().construct_mapping(node, deep=deep)
+
+    return StrictLoader
+
+
 def _check_keys(where: str, mapping: dict, allowed: set):
     for key in mapping:
         if key not in allowed:
@@ -77,7 +103,10 @@ def _require_mapping(where: str, value):
 def _number(where: str, value, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise RobotError(f"{where}: expected a number [{unit}], got {value!r}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # a YAML integer beyond the float range; too long to print
+        raise RobotError(f"{where}: number too large ({len(str(abs(value)))} digits) [{unit}]") from None
     if not math.isfinite(v):
         raise RobotError(f"{where}: non-finite value {value!r} {unit}")
     return v
@@ -164,6 +193,8 @@ def robot_from_mapping(data) -> Robot:
         where = f"cables.{label}"
         cable = _require_mapping(where, cable)
         _check_keys(where + ".", cable, _CABLE_KEYS)
+        if "name" in cable and (isinstance(cable["name"], bool) or not isinstance(cable["name"], (str, int))):
+            raise RobotError(f"cables.{i + 1}.name: expected a string, got {cable['name']!r}")
         names.append(label)
         if "anchor" not in cable:
             raise RobotError(f"{where}.anchor: missing (required) [m]")
@@ -279,11 +310,17 @@ def read_mapping(path=None) -> dict:
             raise RobotError(f"robot file: {path}: cannot read ({exc.__class__.__name__})") from None
         where = str(path)
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_strict_loader())
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise RobotError(f"robot file: {where}: not valid YAML{at}") from None
+        problem = getattr(exc, "problem", None)
+        if problem and str(problem).startswith("duplicate key"):
+            raise RobotError(f"robot file: {where}: {problem}{at}") from None
+        why = f" ({' '.join(str(problem).split())})" if problem else ""
+        raise RobotError(f"robot file: {where}: not valid YAML{at}{why}") from None
+    if data is None:
+        raise RobotError(f"robot file: {where}: empty (no YAML mapping in the file)")
     if not isinstance(data, dict):
         raise RobotError(f"robot file: {where}: expected a mapping at the top level, got {type(data).__name__}")
     return data

@@ -1,0 +1,2 @@
+format: cdpr-robot/1
+cables: [ {anchor: [0, 0]

@@ -1,0 +1,3 @@
+format: cdpr-robot/1
+platform:
+	mass: 0.08
