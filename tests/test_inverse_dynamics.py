@@ -282,8 +282,9 @@ def test_result_plot_returns_axes():
     robot = default_robot()
     t, q, v, a, *_ = case_study_motion(samples=11)
     r = inverse_dynamics(robot, q, v, a)
-    ax = r.plot(time=t, cable_names=robot.cable_names)
-    assert len(ax.get_lines()) == 4 and "N m" in ax.get_ylabel()
-    ax = r.plot(quantity="tension")
-    assert "N" in ax.get_ylabel()
+    ax = r.plot(time=t, robot=robot)
+    assert len(ax.get_lines()) >= 4 and "N m" in ax.get_ylabel()
+    assert np.allclose(ax.get_lines()[0].get_ydata(), r.torque[:, 0])
+    ax = r.plot(quantity="tension", robot=robot)
+    assert "N" in ax.get_ylabel() and len(ax.get_lines()) == 4
     plt.close("all")

@@ -71,8 +71,11 @@ class InverseDynamicsResult:
         """Boolean mask of the samples with ``status == 'ok'``, shape (N,)."""
         return self.status == STATUS_OK
 
-    def plot(self, time=None, ax=None, quantity: str = "torque", cable_names=None):
-        """Plot torques (or ``quantity='tension'``) against time or sample index; returns the Axes.
+    def plot(self, time=None, ax=None, quantity: str = "torque", robot=None):
+        """Plot torques (or ``quantity='tension'``) per cable; returns the Axes.
+
+        Torques against time are drawn by :func:`cdpr.plotting.plot_torques` (fig. 32 of the
+        thesis, with the limits when ``robot`` is given); anything else is a plain line plot.
 
         Parameters
         ----------
@@ -80,18 +83,22 @@ class InverseDynamicsResult:
             Sample times [s]; the sample index when omitted.
         ax : matplotlib Axes, optional
         quantity : {'torque', 'tension'}
-        cable_names : sequence of str, optional
-            Legend labels, one per cable.
+        robot : Robot, optional
+            For the cable names and the limit lines.
         """
-        import matplotlib.pyplot as plt
-
         if quantity not in ("torque", "tension"):
             raise ValueError(f"quantity: expected 'torque' or 'tension', got {quantity!r}")
+        if quantity == "torque" and time is not None:
+            from ..plotting import plot_torques
+
+            return plot_torques(self, robot=robot, ax=ax, time=time, title=False)
+        import matplotlib.pyplot as plt
+
         data = self.torque if quantity == "torque" else self.tension
         x = np.arange(data.shape[0]) if time is None else np.asarray(time, float)
         if ax is None:
             _, ax = plt.subplots()
-        names = cable_names or [str(i + 1) for i in range(data.shape[1])]
+        names = robot.cable_names if robot is not None else [str(i + 1) for i in range(data.shape[1])]
         for i in range(data.shape[1]):
             ax.plot(x, data[:, i], label=f"cable {names[i]}")
         ax.set_xlabel("time [s]" if time is not None else "sample")
