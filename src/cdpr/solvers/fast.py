@@ -91,6 +91,11 @@ def solve_fast(lp: LinearProgram, fallback: bool = True, chunk: int = CHUNK) -> 
     return LPSolution(status, x, objective)
 
 
+def _mv(M, v):
+    """Batched matrix-vector product ``M v``; matmul is much faster than einsum here."""
+    return (M @ v[..., None])[..., 0]
+
+
 # ----------------------------------------------------------------------------------------------
 # Step 1: equalities out, reduced rows
 
@@ -115,7 +120,7 @@ def _null_space(A_eq, b_eq, k):
         if good.any():
             Rg = R[good, :p, :p]
             z = np.linalg.solve(np.swapaxes(Rg, 1, 2), b_eq[good][:, :, None])[:, :, 0]  # R^T z = b
-            x0[good] = np.einsum("bkp,bp->bk", Qm[good, :, :p], z)
+            x0[good] = _mv(Qm[good, :, :p], z)
             V[good] = Qm[good]
             rank[good] = p
         todo = np.flatnonzero(~good)
@@ -128,9 +133,9 @@ def _null_space(A_eq, b_eq, k):
         keep = s > RANK_TOL * np.maximum(smax, 1e-300)
         rk = keep.sum(axis=1)
         sinv = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-        ub = np.einsum("bpi,bp->bi", U[:, :, : s.shape[1]], b_eq[todo])
-        x0t = np.einsum("bik,bi->bk", Vt[:, : s.shape[1], :], sinv * ub)
-        resid = np.linalg.norm(np.einsum("bpk,bk->bp", A, x0t) - b_eq[todo], axis=1)
+        ub = _mv(np.swapaxes(U[:, :, : s.shape[1]], 1, 2), b_eq[todo])
+        x0t = _mv(np.swapaxes(Vt[:, : s.shape[1], :], 1, 2), sinv * ub)
+        resid = np.linalg.norm(_mv(A, x0t) - b_eq[todo], axis=1)
         scale = np.linalg.norm(b_eq[todo], axis=1) + smax[:, 0] * np.linalg.norm(x0t, axis=1)
         infeasible[todo] = resid > 1e-9 * (1.0 + scale)
         x0[todo] = x0t
@@ -151,26 +156,31 @@ def _reduced_rows(c, A_ub, b_ub, lower, upper, x0, N):
     replaced by the inert row ``0 y <= 1``, like rows with an infinite right-hand side.
     """
     n, k, r = N.shape
-    Arows = np.concatenate([A_ub, np.broadcast_to(np.eye(k), (n, k, k)), np.broadcast_to(-np.eye(k), (n, k, k))], axis=1)
+    q = A_ub.shape[1]
     rhs = np.concatenate([b_ub, upper, -lower], axis=1)
     # Rows that are absent (infinite) in every LP of the group are dropped altogether.
     present = ~np.all(np.isposinf(rhs), axis=0)
-    Arows, rhs = Arows[:, present], rhs[:, present]
-    G = Arows @ N  # (n, Q, r)
+    pu, pb = present[:q], present[q : q + k]
+    pl = present[q + k :]
+    Au = A_ub[:, pu]
+    rhs = rhs[:, present]
+    # Bound rows are +-e_j: their reduced rows are rows of N, their norm is 1.
+    G = np.concatenate([Au @ N, N[:, pb], -N[:, pl]], axis=1)  # (n, Q, r)
     with np.errstate(invalid="ignore"):
-        h = rhs - np.einsum("bqk,bk->bq", Arows, x0)
-    anorm = np.linalg.norm(Arows, axis=2)
-    gnorm = np.linalg.norm(G, axis=2)
+        h = rhs - np.concatenate([_mv(Au, x0), x0[:, pb], -x0[:, pl]], axis=1)
+    anorm = np.concatenate([np.sqrt((Au * Au).sum(axis=2)), np.ones((n, int(pb.sum() + pl.sum())))], axis=1)
+    gnorm = np.sqrt((G * G).sum(axis=2))
     inert = np.isposinf(rhs) | (gnorm <= RANK_TOL * anorm)
     # Tolerance of each row in original units, FEAS_TOL (|a| + |rhs|), then as a reduced distance.
     tol = FEAS_TOL * (anorm + np.abs(np.where(np.isfinite(rhs), rhs, 0.0)))
     # A vanished row is the bare condition 0 <= h; -inf on the right is never satisfiable.
     viol = (np.isneginf(rhs) | (inert & ~np.isposinf(rhs) & (h < -tol))).any(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        G = np.where(inert[:, :, None], 0.0, G / np.where(inert, 1.0, gnorm)[:, :, None])
-        h = np.where(inert, 1.0, h / np.where(inert, 1.0, gnorm))
-    tol = np.where(inert, 1.0, tol / np.where(inert, 1.0, gnorm))
-    g = np.einsum("bk,bkr->br", c, N)
+    inv = np.where(inert, 0.0, 1.0 / np.where(inert, 1.0, gnorm))
+    G = G * inv[:, :, None]
+    with np.errstate(invalid="ignore"):
+        h = np.where(inert, 1.0, h * inv)
+    tol = np.where(inert, 1.0, tol * inv)
+    g = _mv(np.swapaxes(N, 1, 2), c)
     gn = np.linalg.norm(g, axis=1)
     cn = np.linalg.norm(c, axis=1)
     zero = gn <= DUAL_TOL * cn
@@ -194,6 +204,9 @@ def _solve_reduced(G, h, tol, g, depth=0):
         return status, y
     if r == 0:
         status[:] = np.where((h >= -tol).all(axis=1), STATUS_OPTIMAL, STATUS_INFEASIBLE)
+        return status, y
+    if Q == 0:  # no constraint left: bounded only by a zero objective
+        status[:] = np.where(np.abs(g).sum(axis=1) > 0, STATUS_UNBOUNDED, STATUS_OPTIMAL)
         return status, y
     if r == 1:
         return _interval(G[:, :, 0], h, tol, g[:, 0])
@@ -273,16 +286,16 @@ def _project(G, h, tol, g, depth):
         idx = np.flatnonzero(rank == rk)
         V1 = np.swapaxes(Vt[idx, :rk, :], 1, 2)  # (m, r, rk)
         V2 = np.swapaxes(Vt[idx, rk:, :], 1, 2)
-        Gz = np.einsum("bqr,brs->bqs", G[idx], V1)
-        gz = np.einsum("br,brs->bs", g[idx], V1)
-        free = np.linalg.norm(np.einsum("br,brs->bs", g[idx], V2), axis=1) > DUAL_TOL
+        Gz = G[idx] @ V1
+        gz = _mv(np.swapaxes(V1, 1, 2), g[idx])
+        free = np.linalg.norm(_mv(np.swapaxes(V2, 1, 2), g[idx]), axis=1) > DUAL_TOL
         gzn = np.linalg.norm(gz, axis=1)
         gz = np.where((gzn > DUAL_TOL)[:, None], gz / np.where(gzn > DUAL_TOL, gzn, 1.0)[:, None], 0.0)
         # Renormalise rows: they are unit already up to rounding, since G V2 = 0.
         st, z = _solve_reduced(Gz, h[idx], tol[idx], gz, depth + 1)
         st = np.where(free & (st == STATUS_OPTIMAL), STATUS_UNBOUNDED, st)
         status[idx] = st
-        y[idx] = np.einsum("brs,bs->br", V1, z)
+        y[idx] = _mv(V1, z)
     return status, y
 
 
@@ -433,7 +446,7 @@ def _polish(G, h, tol, g, basis):
                 lam[b] = np.linalg.solve(GB[b].T, g[b])
             except np.linalg.LinAlgError:
                 good[b] = False
-    slack = h - np.einsum("bqr,br->bq", G, y)
+    slack = h - _mv(G, y)
     good &= np.isfinite(y).all(axis=1) & (slack >= -10 * tol).all(axis=1) & (lam >= -1e-8).all(axis=1)
     return y, good
 
@@ -456,7 +469,7 @@ def _solve_chunk(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
         G, h, tol, g, viol = _reduced_rows(c[idx], A_ub[idx], b_ub[idx], lower[idx], upper[idx], x0, N)
         st, y = _solve_reduced(G, h, tol, g)
         st = np.where(viol, STATUS_INFEASIBLE, st)
-        xs = x0 + np.einsum("bkr,br->bk", N, y)
+        xs = x0 + _mv(N, y)
         status[idx] = st
         x[idx] = xs
     return status, x

@@ -1,0 +1,412 @@
+"""The fast LP backend against the reference (HiGHS), LP by LP.
+
+Random LPs of the shapes the library builds (k = m..2m+1 variables for m = 3..8 cables, up to
+m + 6 equality rows, up to 2m inequality rows, box bounds on most variables) in every regime the
+fast solver treats apart: feasible, infeasible (through inequalities, bounds or inconsistent
+equalities), unbounded, degenerate vertices and tied optima, parallel and duplicated constraints,
+rank-deficient equalities, equality-only problems, free variables and lineality spaces. Each LP
+of a batch has the same size (as in :class:`cdpr.solvers.LinearProgram`); a batch mixes regimes.
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+from cdpr.solvers import LinearProgram, solve
+from cdpr.solvers.fast import solve_fast
+from cdpr.solvers.reference import solve_reference
+
+KINDS = (
+    "feasible",
+    "degenerate",
+    "tied",
+    "parallel",
+    "infeasible",
+    "infeasible_eq",
+    "unbounded",
+    "free",
+    "equality_only",
+    "lineality",
+)
+
+
+def _shape(rng):
+    m = int(rng.integers(3, 9))
+    k = int(rng.integers(m, 2 * m + 2))
+    r = int(rng.integers(0, 7))
+    p = max(0, min(k - r, m + 6))
+    q = int(rng.integers(0, 2 * m + 1))
+    return k, p, q
+
+
+def random_lp(rng, k, p, q, kind):
+    """One LP (maximisation) of the given size and regime, as a tuple of arrays.
+
+    Returns ``(c, A_eq, b_eq, A_ub, b_ub, lower, upper), unique, feasible`` where ``unique``
+    says the optimum is unique with probability one (so ``x`` may be compared, not only the
+    objective) and ``feasible`` that the LP is feasible by construction.
+    """
+    scale = 10.0 ** rng.uniform(-2, 2)
+    xs = rng.uniform(-1, 1, k) * scale  # a feasible point (when wanted)
+    A_eq = rng.standard_normal((p, k))
+    A_ub = rng.standard_normal((q, k))
+    # Slacks at xs: some zero (several active rows at one vertex when degenerate).
+    s = rng.uniform(0.1, 1.0, q) * scale * np.sqrt(k)
+    width = rng.uniform(0.1, 2.0, k) * scale
+    lower, upper = xs - width * rng.uniform(0.2, 1.0, k), xs + width * rng.uniform(0.2, 1.0, k)
+    # Some one-sided and free variables, as in the library (e.g. the acceleration variable).
+    if kind != "feasible":
+        lower[rng.random(k) < 0.15] = -np.inf
+        upper[rng.random(k) < 0.15] = np.inf
+    c = rng.standard_normal(k)
+    unique = True
+    if kind == "degenerate" and q:
+        s[rng.random(q) < 0.6] = 0.0
+        # Make some bounds active at xs too.
+        act = rng.random(k) < 0.3
+        lower[act] = xs[act]
+        unique = False
+    if kind == "parallel" and q >= 2:
+        # Duplicated and scaled copies of rows; also a parallel row with a looser right-hand side.
+        i = rng.integers(0, q, size=2)
+        A_ub[i[1]] = A_ub[i[0]] * rng.uniform(0.5, 3.0)
+        s[i[1]] = s[i[0]] * (A_ub[i[1], 0] / A_ub[i[0], 0]) * rng.choice([1.0, 1.5])
+        if p >= 2:
+            A_eq[-1] = A_eq[0] * 2.0  # a redundant, consistent equality row
+        unique = False
+    b_ub = A_ub @ xs + s
+    b_eq = A_eq @ xs
+    if kind == "infeasible":
+        if q >= 1 and rng.random() < 0.7:
+            # A row and its opposite with a gap between them.
+            A_ub[-1] = -A_ub[0]
+            b_ub[-1] = -b_ub[0] - rng.uniform(0.1, 1.0) * scale
+        else:
+            j = rng.integers(k)
+            lower[j], upper[j] = xs[j] + 0.5 * scale, xs[j] + 0.5 * scale + width[j]
+            # Force the infeasibility through an equality pinning x_j.
+            if p == 0 or rng.random() < 0.5:
+                upper[j], lower[j] = xs[j] - 0.1 * scale, xs[j] - 0.2 * scale
+            unique = False
+    if kind == "infeasible_eq" and p >= 2:
+        A_eq[-1] = A_eq[0] + A_eq[1]
+        b_eq[-1] = b_eq[0] + b_eq[1] + rng.uniform(0.1, 1.0) * scale
+    if kind in ("unbounded", "free", "lineality", "equality_only"):
+        if kind == "equality_only":
+            A_ub[:] = 0.0
+            b_ub[:] = 1.0
+            lower[:], upper[:] = -np.inf, np.inf
+        if kind in ("unbounded", "lineality"):
+            # A direction in the null space of A_eq along which every row is slack or constant.
+            Nb = np.linalg.svd(A_eq)[2][p:].T if p else np.eye(k)
+            if Nb.shape[1]:
+                d = Nb @ rng.standard_normal(Nb.shape[1])
+                rows = A_ub @ d
+                A_ub[rows > 0] -= np.outer(rows[rows > 0] / (d @ d), d) * (1.0 if kind == "lineality" else 1.0 + rng.uniform(0, 1))
+                if kind == "lineality":
+                    A_ub[rows <= 0] -= np.outer(rows[rows <= 0] / (d @ d), d)
+                b_ub = A_ub @ xs + s
+                lower[d < 0], upper[d > 0] = -np.inf, np.inf
+                if kind == "lineality":
+                    lower[np.abs(d) > 0], upper[np.abs(d) > 0] = -np.inf, np.inf
+                if rng.random() < 0.5:
+                    c = c - (c @ d) / (d @ d) * d  # orthogonal to the ray: bounded (if anything)
+                    unique = False
+                else:
+                    c = c + np.sign(c @ d + 1e-300) * d * rng.uniform(0.1, 1.0)
+        unique = False
+    if kind == "tied":
+        # Objective normal to a constraint active at the optimum's face: ties along that face.
+        if q and rng.random() < 0.7:
+            c = A_ub[rng.integers(q)].copy()
+        else:
+            c = np.zeros(k)
+            c[rng.integers(k)] = rng.choice([-1.0, 1.0])
+        if rng.random() < 0.2:
+            c[:] = 0.0
+        unique = False
+    if kind == "free":
+        unique = False
+    feasible = kind not in ("infeasible", "infeasible_eq") or (kind == "infeasible_eq" and p < 2)
+    return (c, A_eq, b_eq, A_ub, b_ub, lower, upper), unique, feasible
+
+
+def random_batch(seed, B, k=None, p=None, q=None, kinds=KINDS):
+    """``B`` random LPs of one size (random unless given) and mixed regimes."""
+    rng = np.random.default_rng(seed)
+    if k is None:
+        k, p, q = _shape(rng)
+    lps, uniq, feas = [], [], []
+    for b in range(B):
+        lp, u, f = random_lp(rng, k, p, q, kinds[b % len(kinds)])
+        lps.append(lp)
+        uniq.append(u)
+        feas.append(f)
+    arrays = [np.stack(a) for a in zip(*lps)]
+    return LinearProgram(*arrays), np.array(uniq), np.array(feas)
+
+
+def highs_arbiter(lp):
+    """HiGHS dual simplex with presolve off, then with its default tolerances, LP by LP: the
+    arbiter when the reference's presolve says "infeasible" or gives up ("unbounded or
+    infeasible", status 4) on an unbounded LP, a known weakness of it (ERGO-Code/HiGHS#1530,
+    #2511). The first definite answer counts."""
+    out = np.full(lp.batch, 4, dtype=int)
+    tight = {"presolve": False, "primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+    for b in range(lp.batch):
+        bounds = [(lo if np.isfinite(lo) else None, hi if np.isfinite(hi) else None) for lo, hi in zip(lp.lower[b], lp.upper[b])]
+        for options in (tight, {"presolve": False}, {}):
+            res = linprog(
+                -lp.c[b],
+                A_ub=lp.A_ub[b] if lp.A_ub.shape[1] else None,
+                b_ub=lp.b_ub[b] if lp.A_ub.shape[1] else None,
+                A_eq=lp.A_eq[b] if lp.A_eq.shape[1] else None,
+                b_eq=lp.b_eq[b] if lp.A_eq.shape[1] else None,
+                bounds=bounds,
+                method="highs-ds",
+                options=options,
+            )
+            if res.status in (0, 2, 3):
+                out[b] = res.status
+                break
+    return out
+
+
+def assert_agree(lp, uniq, fast, ref, feasible=None, tol=1e-9):
+    """Same status everywhere; same optimum; fast x feasible; same x where unique.
+
+    Returns the number of LPs where the reference's presolve was overruled (see
+    :func:`highs_arbiter`); only "unbounded" against "infeasible"/"error" may be, and only on
+    LPs feasible by construction.
+    """
+    bad = np.flatnonzero(fast.status != ref.status)
+    overruled = 0
+    if bad.size:
+        arguable = (fast.status[bad] == 3) & np.isin(ref.status[bad], (2, 4))
+        if feasible is not None:
+            arguable &= feasible[bad]
+        if arguable.all():
+            again = highs_arbiter(lp[bad])
+            bad = bad[again != fast.status[bad]]
+            overruled = arguable.size - bad.size
+    assert bad.size == 0, (
+        f"{bad.size} status mismatches, first LP {bad[:5]}: fast {fast.status[bad[:5]]} ref {ref.status[bad[:5]]}"
+    )
+    if feasible is not None:
+        assert not np.any(fast.status[feasible] == 2), "fast says infeasible for an LP feasible by construction"
+    ok = (ref.status == 0) & (fast.status == 0)
+    f, r = fast.objective[ok], ref.objective[ok]
+    # Relative to |objective|, with a floor for optima near zero from the objective's size.
+    scale = np.maximum(np.abs(r), 1e-3 * np.abs(lp.c[ok]).sum(axis=1) * np.maximum(1.0, np.abs(ref.x[ok]).max(axis=1)))
+    scale = np.maximum(scale, 1e-12 / tol)
+    rel = np.abs(f - r) / scale
+    assert np.all(rel <= tol), f"objective differs, max rel {rel.max():.3g}"
+    if ok.any():
+        eq, ub = lp[np.flatnonzero(ok)].residuals(fast.x[ok])
+        xs = np.maximum(1.0, np.abs(fast.x[ok]).max(axis=1))
+        assert np.all(eq <= tol * xs * 10) and np.all(ub <= tol * xs * 10), "fast x infeasible"
+    u = ok & uniq
+    if u.any():
+        dx = np.abs(fast.x[u] - ref.x[u]).max(axis=1) / np.maximum(1.0, np.abs(ref.x[u]).max(axis=1))
+        assert np.all(dx <= 1e-6), f"x differs where the optimum is unique: max {dx.max():.3g}"
+    assert np.all(np.isinf(fast.objective[fast.status == 3]))
+    assert np.all(np.isnan(fast.x[fast.status != 0]))
+    return overruled
+
+
+def _run(seed, B):
+    lp, uniq, feas = random_batch(seed, B)
+    fast = solve_fast(lp, fallback=False)
+    ref = solve_reference(lp)
+    return lp, fast, ref, assert_agree(lp, uniq, fast, ref, feas)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_random_batches(seed):
+    _run(seed, 40)
+
+
+@pytest.mark.parametrize("r", range(0, 7))
+def test_each_reduced_dimension(r):
+    """Every reduced dimension r = k - rank(A_eq) from 0 to 6, m = 8 cables."""
+    k = 17
+    lp, uniq, feas = random_batch(100 + r, 60, k=k, p=k - r, q=16)
+    assert_agree(lp, uniq, solve_fast(lp, fallback=False), solve_reference(lp), feas)
+
+
+def test_dispatch_and_regimes_present():
+    lp, fast, ref, _ = _run(7, 200)
+    assert set(np.unique(ref.status)) >= {0, 2, 3}
+    again = solve(lp, solver="fast")
+    np.testing.assert_array_equal(again.status, fast.status)
+
+
+def test_empty_and_trivial():
+    B, k = 3, 4
+    z = np.zeros
+    lp = LinearProgram(z((B, k)), z((B, 0, k)), z((B, 0)), z((B, 0, k)), z((B, 0)), np.full((B, k), -1.0), np.ones((B, k)))
+    sol = solve_fast(lp)
+    assert np.all(sol.status == 0) and np.allclose(sol.objective, 0.0)
+    lp = LinearProgram(np.ones((B, k)), z((B, 0, k)), z((B, 0)), z((B, 0, k)), z((B, 0)), np.full((B, k), -np.inf), np.ones((B, k)))
+    sol = solve_fast(lp)
+    np.testing.assert_allclose(sol.objective, k)
+    lp = LinearProgram(np.ones((B, k)), z((B, 0, k)), z((B, 0)), z((B, 0, k)), z((B, 0)), np.full((B, k), -np.inf), np.full((B, k), np.inf))
+    assert np.all(solve_fast(lp).status == 3)
+
+
+@pytest.mark.slow
+def test_random_many():
+    """10^5 random LPs in 250 batches of 400, each batch its own size."""
+    n = overruled = 0
+    for seed in range(1000, 1250):
+        lp, _, _, o = _run(seed, 400)
+        n += lp.batch
+        overruled += o
+    assert n >= 100_000
+    assert overruled <= 0.01 * n
+
+
+# ------------------------------------------------------------------------------------------
+# LPs from random robots: the index and tension distribution, fast against reference
+
+MOTIONS = {"2T": (2, 0), "1R2T": (2, 1), "3T": (3, 0), "3R3T": (3, 3)}
+
+
+def random_robot(motion, m, gravity, seed):
+    """A random robot with ``m`` cables around the origin (anchors 2..6 m away)."""
+    from cdpr.robot import Robot
+
+    rng = np.random.default_rng(seed)
+    d, rdof = MOTIONS[motion]
+    radius = rng.uniform(2.0, 6.0, m)
+    if d == 2:
+        ang = 2 * np.pi * (np.arange(m) + rng.uniform(-0.3, 0.3, m)) / m
+        dirs = np.column_stack([np.cos(ang), np.sin(ang)])
+    else:
+        dirs = rng.normal(size=(m, 3))
+        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    kw = {}
+    if rdof:
+        kw["attachments"] = 0.3 * dirs + 0.1 * rng.normal(size=(m, d))
+        if d == 2:
+            kw["inertia"] = rng.uniform(0.01, 0.2)
+        else:
+            Qm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+            kw["inertia"] = Qm @ np.diag(rng.uniform(0.01, 0.2, 3)) @ Qm.T
+            kw["inertia"] = 0.5 * (kw["inertia"] + kw["inertia"].T)
+    tmin = rng.uniform(0.0, 1.0, m)
+    robot = Robot(
+        motion=motion,
+        anchors=radius[:, None] * dirs,
+        mass=rng.uniform(0.5, 5.0),
+        drum_radius=rng.uniform(0.02, 0.1, m),
+        drum_inertia=rng.uniform(1e-5, 1e-3, m),
+        tension_min=tmin,
+        tension_max=tmin + rng.uniform(5.0, 50.0, m),
+        torque_max=rng.uniform(0.5, 5.0, m),
+        gravity=(9.81 if gravity else 0.0) * np.r_[np.zeros(d - 1), -1.0],
+        frame_min=np.full(d, -10.0),
+        frame_max=np.full(d, 10.0),
+        **kw,
+    )
+    return robot, rng
+
+
+# A few robots in the default run, all of them (4 motions, 4 to 8 cables, with and without
+# gravity) in the slow one.
+_DEFAULT_ROBOTS = {("2T", 4, False), ("1R2T", 6, True), ("3T", 8, False), ("3T", 5, True), ("3R3T", 7, True)}
+ROBOT_CASES = [
+    pytest.param(motion, m, gravity, marks=() if (motion, m, gravity) in _DEFAULT_ROBOTS else pytest.mark.slow)
+    for motion, ms in (("2T", (4, 5, 6, 7, 8)), ("1R2T", (4, 5, 6, 7, 8)), ("3T", (4, 5, 6, 7, 8)), ("3R3T", (7, 8)))
+    for m in ms
+    for gravity in (False, True)
+]
+
+
+def _seed(*key) -> int:
+    return zlib.crc32(repr(key).encode())
+
+
+class _Spy:
+    """Records every LP a module hands to :func:`cdpr.solvers.solve`."""
+
+    def __init__(self, monkeypatch, module):
+        from cdpr import solvers
+
+        self.lps = []
+
+        def spy(lp, solver=None):
+            self.lps.append(lp)
+            return solvers.solve(lp, solver)
+
+        monkeypatch.setattr(module, "solve", spy)
+
+
+def _assert_values_close(a, b, tol=1e-9, floor=1e-9):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    np.testing.assert_array_equal(np.isnan(a), np.isnan(b))
+    np.testing.assert_array_equal(np.isinf(a), np.isinf(b))
+    f = np.isfinite(a) & np.isfinite(b)
+    assert np.all(np.abs(a[f] - b[f]) <= tol * np.maximum(np.abs(b[f]), floor / tol)), np.abs(a[f] - b[f]).max()
+
+
+@pytest.mark.parametrize("motion,m,gravity", ROBOT_CASES)
+@pytest.mark.parametrize("model", ["full", "simplified"])
+def test_index_fast_vs_reference(motion, m, gravity, model, monkeypatch):
+    """The guaranteed-acceleration index, and every LP it builds, with both backends."""
+    import cdpr.indices.guaranteed as guaranteed
+    from cdpr.indices import guaranteed_acceleration
+
+    robot, rng = random_robot(motion, m, gravity, seed=_seed(motion, m, gravity))
+    d = robot.d
+    P = rng.uniform(-1.0, 1.0, (25, d))
+    direction = rng.normal(size=d)
+    orientation = None
+    spy = _Spy(monkeypatch, guaranteed)
+    fast = guaranteed_acceleration(robot, P, direction, orientation=orientation, model=model, solver="fast")
+    monkeypatch.undo()
+    ref = guaranteed_acceleration(robot, P, direction, orientation=orientation, model=model, solver="reference")
+    np.testing.assert_array_equal(fast.status, ref.status)
+    _assert_values_close(fast.accel_max, ref.accel_max)
+    _assert_values_close(fast.accel_min, ref.accel_min)
+    # v_max = sqrt(v^2): compare the LP's variable v^2
+    _assert_values_close(fast.speed_max_accel**2, ref.speed_max_accel**2, floor=1e-8)
+    _assert_values_close(fast.speed_max_decel**2, ref.speed_max_decel**2, floor=1e-8)
+    # The LPs themselves (those the fast run built), LP by LP.
+    for lp in spy.lps:
+        f, r = solve_fast(lp, fallback=False), solve_reference(lp)
+        assert_agree(lp, np.zeros(lp.batch, bool), f, r)
+
+
+@pytest.mark.parametrize("motion,m,gravity", ROBOT_CASES)
+@pytest.mark.parametrize("method,objective", [("lp", "min-sum"), ("lp", "max-sum"), ("thesis", "min-sum")])
+def test_tension_distribution_fast_vs_reference(motion, m, gravity, method, objective, monkeypatch):
+    """Tension distribution for wrenches inside and outside the feasible wrench set."""
+    import cdpr.tensions.methods as methods
+    from cdpr.kinematics import structure_matrix
+    from cdpr.tensions import distribute_tensions
+
+    robot, rng = random_robot(motion, m, gravity, seed=_seed(motion, m, gravity, "tensions"))
+    n = robot.n
+    N = 40
+    poses = np.zeros((N, n))
+    poses[:, : robot.d] = rng.uniform(-1.0, 1.0, (N, robot.d))
+    if n > robot.d:
+        poses[:, robot.d :] = rng.uniform(-0.2, 0.2, (N, n - robot.d))
+    tau = robot.tension_min + rng.uniform(0.0, 1.0, (N, m)) * (robot.tension_max - robot.tension_min)
+    w = np.stack([structure_matrix(robot, p) @ t for p, t in zip(poses, tau)])
+    w[::3] *= rng.uniform(1.0, 4.0, (len(w[::3]), 1))  # some outside the feasible wrench set
+    spy = _Spy(monkeypatch, methods)
+    fast = distribute_tensions(robot, poses, w, method=method, objective=objective, solver="fast")
+    monkeypatch.undo()
+    ref = distribute_tensions(robot, poses, w, method=method, objective=objective, solver="reference")
+    np.testing.assert_array_equal(fast.status, ref.status)
+    ok = fast.status == "ok"
+    _assert_values_close(fast.tension[ok].sum(axis=1), ref.tension[ok].sum(axis=1))
+    for lp in spy.lps:
+        f, r = solve_fast(lp, fallback=False), solve_reference(lp)
+        assert_agree(lp, np.zeros(lp.batch, bool), f, r)
