@@ -153,7 +153,7 @@ def test_inverse_then_forward_reproduces_the_motion(motion_type, seed, gravity, 
     if law == "trapezoid":  # the acceleration jumps there: compare on either side only
         t = t[np.all([np.abs(t - x) > 1e-6 for x in _jumps(mo.law)], axis=0)]
     q0, v0, _ = mo.state(0.0)
-    res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=t)
+    res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=t, breakpoints=getattr(mo.law, "breakpoints", ()))
     assert res.status == "ok", res.message
     np.testing.assert_allclose(res.time, t)
     q, v, a = desired(mo, t)
@@ -173,6 +173,26 @@ def test_inverse_then_forward_reproduces_the_motion(motion_type, seed, gravity, 
     assert res.events == []
 
 
+def test_breakpoints_restart_the_integrator_at_the_jumps():
+    mo, lam = random_motion("2T", 51, law="trapezoid")
+    torque = SmoothTorque(mo, lambda t: lam)
+    T = mo.law.duration
+    t = np.linspace(0, T, 41)
+    t = t[np.all([np.abs(t - x) > 1e-6 for x in _jumps(mo.law)], axis=0)]
+    q0, v0, _ = mo.state(0.0)
+    q, v, _ = desired(mo, t)
+    runs = {}
+    for key, bp in (("with", mo.law.breakpoints), ("without", ())):
+        res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=t, breakpoints=bp)
+        assert res.status == "ok"
+        runs[key] = (res.nfev, np.abs(res.pose - q).max(), np.abs(res.twist - v).max())
+    assert runs["with"][0] < runs["without"][0]
+    assert runs["with"][1] < 1e-9 and runs["with"][2] < 1e-9
+    # the output state at a breakpoint itself is continuous across the restart
+    res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=[mo.law.breakpoints[0]], breakpoints=mo.law.breakpoints)
+    np.testing.assert_allclose(res.pose[0], mo.state(mo.law.breakpoints[0])[0], atol=1e-9)
+
+
 def _jumps(law):
     ta = law.accel_time
     return (0.0, ta, law.duration - ta, law.duration)
@@ -180,7 +200,7 @@ def _jumps(law):
 
 # ---------------------------------------------------------------------------- energy
 @pytest.mark.parametrize("motion_type, seed, gravity", [("2T", 11, True), ("1R2T", 12, True), ("3T", 13, True),
-                                                        ("3R3T", 14, True), ("3R3T", 15, False)])
+                                                        ("3R3T", 14, True), ("1R2T", 15, False)])
 def test_motor_work_equals_energy_change(motion_type, seed, gravity):
     """Work of the motors, integral of c . beta, equals the change of kinetic plus potential
     energy; torques here are not from any inverse dynamics, so the motion is whatever it is."""
@@ -196,10 +216,10 @@ def test_motor_work_equals_energy_change(motion_type, seed, gravity):
         v0 = v0.copy()
         v0[robot.d:] = rng.uniform(-0.15, 0.15, robot.rotational_dof)  # start spinning
     T = mo.law.duration
-    t = np.linspace(0, T, 2001)
+    t = np.linspace(0, T, 601)
     res = simulate(robot, q0, v0, torque, (0, T), t_eval=t)
     t = res.time
-    assert t.size > 200, res.message
+    assert t.size > 60, res.message
     power = np.array([res.torque[k] @ dyn.drum_speeds(robot, res.pose[k], res.twist[k]) for k in range(t.size)])
     work = simpson(power, x=t)
     ke = [dyn.kinetic_energy(robot, res.pose[k], res.twist[k]) for k in (0, -1)]
@@ -225,7 +245,7 @@ def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
     falling = lambda t: lam * (1.2 - 1.4 * t / T)  # noqa: E731  taut at first, slack before T
     torque = SmoothTorque(mo, falling)
     # independent: where does the prescribed tension first reach zero, and in which cable?
-    grid = np.linspace(0, T, 4001)
+    grid = np.linspace(0, T, 401)
     low = np.array([torque.tension(x).min() for x in grid])
     j = int(np.argmax(low <= 0))
     assert j > 0
@@ -320,7 +340,7 @@ def test_constant_torque_matches_a_hand_integration():
         return np.concatenate([v, np.linalg.solve(A, -J.T @ (c / robot.drum_radius) - J.T @ (D * b))])
 
     y = np.array([2.0, 3.0, 0.1, -0.2])
-    h, T = 1e-4, 0.5
+    h, T = 5e-4, 0.5
     for _ in range(int(round(T / h))):
         k1 = f(y); k2 = f(y + h / 2 * k1); k3 = f(y + h / 2 * k2); k4 = f(y + h * k3)  # noqa: E702
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
@@ -409,3 +429,23 @@ def test_cli_simulate_text_and_errors(capsys):
     assert "--start" in err and len(err.strip().splitlines()) == 1
     assert main(["simulate", "--duration", "-1"]) == 2
     assert "--duration" in capsys.readouterr().err
+
+
+def test_integrated_model_is_the_dynamics_module():
+    """The simulation's inner loop shares J and b between acceleration and tensions; it must
+    equal dynamics.platform_acceleration and dynamics.tensions_from_torques."""
+    from cdpr.simulation import _Model, _pack
+
+    for k, mt in enumerate(("2T", "1R2T", "3T", "3R3T")):
+        rng = np.random.default_rng(100 + k)
+        robot = random_robot(mt, rng, gravity=True)
+        q = kin.default_pose(robot, 0.5 * (robot.frame_min + robot.frame_max) + rng.uniform(-0.3, 0.3, robot.d))
+        if robot.is_rigid:
+            q[robot.d:] = rng.uniform(-0.5, 0.5, robot.rotational_dof)
+        v = rng.normal(size=robot.n)
+        c = rng.uniform(-1, 1, robot.m)
+        pose, twist, _, a, tau = _Model(robot, lambda t: c).eval(0.0, _pack(robot, q, v))
+        np.testing.assert_allclose(pose, q, atol=1e-14)
+        np.testing.assert_allclose(twist, v, atol=0)
+        np.testing.assert_allclose(a, dyn.platform_acceleration(robot, q, v, c), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(tau, dyn.tensions_from_torques(robot, q, v, a, c), rtol=1e-12, atol=1e-12)

@@ -155,3 +155,10 @@ def test_straight_path():
         StraightPath([1, 1], [1, 1])
     with pytest.raises(ValueError, match="end"):
         StraightPath([1, 1], [1, 1, 1])
+
+
+@pytest.mark.parametrize("law", _laws(), ids=lambda l: f"{l.name}-{l.duration}")
+def test_scalar_path_agrees_with_array_path(law):
+    t = np.linspace(-0.1 * law.duration, 1.1 * law.duration, 301)
+    one = np.array([law.evaluate(x) for x in t]).T
+    np.testing.assert_allclose(one, np.array(law.evaluate(t)), rtol=1e-14, atol=1e-14 * law.length)

@@ -125,6 +125,9 @@ class _Model:
         self.torque = torque
         self._key = None
         self._val = None
+        # torque(t) is read inside this window: between breakpoints the integrator must see one
+        # side of a jump only, also at the piece's end (a law's phase switch exactly there)
+        self.window = (-np.inf, np.inf)
 
     def eval(self, t: float, y: np.ndarray):
         key = (float(t), y.tobytes())
@@ -132,9 +135,19 @@ class _Model:
             return self._val
         robot = self.robot
         pose, twist = _unpack(robot, y)
-        c = np.asarray(self.torque(float(t)), dtype=float).reshape(-1)
-        a = _dyn.platform_acceleration(robot, pose, twist, c)
-        tension = _dyn.tensions_from_torques(robot, pose, twist, a, c)
+        lo, hi = self.window
+        c = np.asarray(self.torque(min(max(float(t), lo), hi)), dtype=float).reshape(-1)
+        # dynamics.platform_acceleration and tensions_from_torques, sharing J and b (each of
+        # those would rebuild them, and this is the integrator's inner loop)
+        J = _kin.jacobian(robot, pose)
+        b = _kin.centripetal_term(robot, pose, twist)
+        r, I = robot.drum_radius, robot.drum_inertia
+        D = I / r**2
+        A = _dyn.mass_matrix(robot, pose) + J.T @ (D[:, None] * J)
+        rhs = -J.T @ (c / r) - J.T @ (D * b) - _dyn.gyroscopic_term(robot, pose, twist) + _dyn.gravity_wrench(robot)
+        a = np.linalg.solve(A, rhs)
+        alpha = -(J @ a + b) / r
+        tension = (c - I * alpha) / r
         if not (np.all(np.isfinite(a)) and np.all(np.isfinite(tension))):
             raise _Abort(f"non-finite dynamics at t = {t:.9g} s")
         self._key, self._val = key, (pose, twist, c, a, tension)
@@ -248,6 +261,7 @@ def simulate(
     max_step: float | None = None,
     integrator: str = "DOP853",
     tension_tol: float | None = None,
+    breakpoints=(),
 ) -> SimulationResult:
     r"""Integrate the full model (platform, drums, rigid massless cables) under given torques.
 
@@ -278,6 +292,10 @@ def simulate(
         recorded, so that a tension resting on a limit (as min-sum distributions do) does not flood
         the events with crossings at rounding level. ``1e-6 * max(tension_max)`` by default.
         The slack threshold is exactly zero.
+    breakpoints : sequence of float, optional
+        Times [s] where ``torque`` jumps (e.g. :attr:`cdpr.trajectory.MotionLaw.breakpoints`);
+        the integration restarts there from the continuous state instead of locating the jump
+        by rejected steps, which is both faster and more accurate.
 
     Returns
     -------
@@ -362,18 +380,54 @@ def simulate(
         if tension0[i] < robot.tension_min[i] - tol:
             record(t0, "tension_min", i, tension0[i])
 
-    try:
-        sol = solve_ivp(
-            model.rhs, (t0, t1), y0, method=integrator, t_eval=t_eval, rtol=rtol, atol=atol,
-            max_step=np.inf if max_step is None else float(max_step), events=funs, dense_output=False,
-        )
-    except _Abort as exc:
-        return _finish(robot, model, np.array([t0]), y0[None, :], "failed", str(exc), events, 0)
+    # --- integrate piece by piece between the breakpoints
+    cuts = sorted(float(b) for b in np.atleast_1d(np.asarray(breakpoints, dtype=float)) if t0 < b < t1)
+    edges = [t0] + cuts + [t1]
+    seg_t, seg_y, t_events, y_events = [], [], [[] for _ in funs], [[] for _ in funs]
+    sol_status, sol_message, nfev = 0, "", 0
+    y_start = y0
+    for a, b in zip(edges[:-1], edges[1:]):
+        last = b == t1
+        te_seg = None
+        # one ulp inside the breakpoints, none at the ends of t_span
+        model.window = (a if a == t0 else np.nextafter(a, np.inf), b if last else np.nextafter(b, -np.inf))
+        model._key = None
+        if t_eval is not None:
+            te_seg = t_eval[(t_eval >= a) & ((t_eval <= b) if last else (t_eval < b))]
+        try:
+            # dense output rather than t_eval, so that the exact end state seeds the next piece
+            sol = solve_ivp(
+                model.rhs, (a, b), y_start, method=integrator, rtol=rtol, atol=atol,
+                max_step=np.inf if max_step is None else float(max_step), events=funs,
+                dense_output=te_seg is not None,
+            )
+        except _Abort as exc:
+            sol_status, sol_message = -1, str(exc)
+            break
+        nfev += int(sol.nfev)
+        if te_seg is None:
+            T_seg, Y_seg = np.asarray(sol.t, float), np.asarray(sol.y, float).T
+            if seg_t and T_seg.size:  # the start repeats the previous end
+                T_seg, Y_seg = T_seg[1:], Y_seg[1:]
+        else:
+            T_seg = te_seg[te_seg <= sol.t[-1]]
+            Y_seg = sol.sol(T_seg).T if T_seg.size else np.zeros((0, y0.size))
+        seg_t.append(T_seg)
+        seg_y.append(Y_seg)
+        for k in range(len(funs)):
+            for te, ye in zip(sol.t_events[k], sol.y_events[k]):
+                if te > a or a == t0:  # a root exactly at a restart was found in the last piece
+                    t_events[k].append(float(te))
+                    y_events[k].append(np.asarray(ye, float))
+        if sol.status != 0:
+            sol_status, sol_message = sol.status, sol.message
+            break
+        y_start = sol.y[:, -1]
 
     # --- events in time order; the solver lists them per function
     found = []
     for k, (fun, kind, i) in enumerate(specs):
-        for te, ye in zip(sol.t_events[k], sol.y_events[k]):
+        for te, ye in zip(t_events[k], y_events[k]):
             if te <= t0 and kind in ("slack", "outside_frame", "singular"):
                 continue  # a root at the start itself is not a crossing
             found.append((float(te), k, ye))
@@ -397,8 +451,8 @@ def simulate(
                 terminal_y = (te, ye)
                 break
 
-    if sol.status == -1:
-        status, message = "failed", f"integrator failed: {sol.message}"
+    if sol_status == -1:
+        status, message = "failed", f"integrator failed: {sol_message}"
     elif status is None:
         limit_kinds = {"tension_max", "tension_min"}
         status = "tension_limit" if any(e["kind"] in limit_kinds for e in events) else "ok"
@@ -409,8 +463,8 @@ def simulate(
         message = f"{ev['kind'].replace('_', ' ')} at t = {ev['time']:.9g} s" + (
             f", cable {ev['cable']}" if ev["cable"] is not None else "")
 
-    T = np.asarray(sol.t, dtype=float)
-    Y = np.asarray(sol.y, dtype=float).T
+    T = np.concatenate(seg_t) if seg_t else np.zeros(0)
+    Y = np.vstack(seg_y) if seg_y else np.zeros((0, y0.size))
     if terminal_y is not None:
         te, ye = terminal_y
         keep = T < te
@@ -419,7 +473,7 @@ def simulate(
         Y = np.vstack([Y, ye[None, :]]) if Y.size else ye[None, :]
     if T.size == 0:
         T, Y = np.array([t0]), y0[None, :]
-    return _finish(robot, model, T, Y, status, message, events, int(sol.nfev))
+    return _finish(robot, model, T, Y, status, message, events, nfev)
 
 
 def initial_pose_size(robot: Robot, pose) -> int:
@@ -438,6 +492,8 @@ def _tension_after(model: _Model, te, ye, i) -> float:
 
 def _finish(robot, model, T, Y, status, message, events, nfev) -> SimulationResult:
     K, n, m = T.size, robot.n, robot.m
+    model.window = (-np.inf, np.inf)
+    model._key = None
     pose = np.empty((K, n))
     twist = np.empty((K, n))
     acc = np.empty((K, n))
@@ -774,7 +830,8 @@ def verify_law(
         qs, vs, as_ = law_states(robot, path, law, ts, orientation)
         rs = inverse_dynamics(robot, qs, vs, as_, method=method, objective=objective, solver=solver)
         torque = SplineTorque(ts, rs.torque)
-    sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, T), t_eval=t, rtol=rtol, atol=atol)
+    sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, T), t_eval=t, rtol=rtol, atol=atol,
+                   breakpoints=getattr(law, "breakpoints", ()))
 
     # the run may have stopped early: compare on the times it reached, NaN after
     qo, vo, ao = (np.full((K, robot.n), np.nan) for _ in range(3))

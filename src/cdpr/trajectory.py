@@ -158,20 +158,29 @@ class MotionLaw:
         a : float or ndarray, shape (K,)
             Acceleration along the path [m/s^2].
         """
-        t_arr = np.asarray(t, dtype=float)
         T = self.duration
+        if np.ndim(t) == 0:  # scalar fast path: integrators call this once per stage
+            x = float(t)
+            if x < 0.0:
+                return 0.0, 0.0, 0.0
+            if x > T:
+                return float(self.length), 0.0, 0.0
+            s, v, a = self._inside_scalar(x)
+            return float(s), float(v), float(a)
+        t_arr = np.asarray(t, dtype=float)
         inside = (t_arr >= 0.0) & (t_arr <= T)
         tc = np.clip(t_arr, 0.0, T)
         s, v, a = self._inside(tc)
         s = np.where(t_arr > T, self.length, np.where(t_arr < 0.0, 0.0, s))
         v = np.where(inside, v, 0.0)
         a = np.where(inside, a, 0.0)
-        if t_arr.ndim == 0:
-            return float(s), float(v), float(a)
         return s, v, a
 
     def _inside(self, t):  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def _inside_scalar(self, t: float):
+        return self._inside(t)
 
     def scaled(self, duration=None, length=None) -> "MotionLaw":
         """The same law shape with a new ``duration`` [s] and/or ``length`` [m]."""
@@ -183,6 +192,15 @@ class MotionLaw:
         if length is not None:
             changes["length"] = length
         return dataclasses.replace(self, **changes)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times inside ``(0, duration)`` where the acceleration jumps [s].
+
+        An integrator fed with torques that follow this law should restart there rather than
+        find the jump by step rejections (:func:`cdpr.simulation.simulate`, ``breakpoints=``).
+        """
+        return ()
 
     @property
     def peak_speed(self) -> float:
@@ -264,6 +282,11 @@ class TrapezoidLaw(MotionLaw):
         object.__setattr__(self, "accel_fraction", f)
 
     @property
+    def breakpoints(self) -> tuple[float, ...]:
+        ta = self.accel_time
+        return (ta,) if ta == self.duration - ta else (ta, self.duration - ta)
+
+    @property
     def accel_time(self) -> float:
         """Duration of the acceleration phase ``t_a`` [s]."""
         return self.accel_fraction * self.duration
@@ -289,6 +312,16 @@ class TrapezoidLaw(MotionLaw):
         v = np.where(up, A * t, np.where(down, A * (T - t), V))
         a = np.where(up, A, np.where(down, -A, 0.0))
         return s, v, a
+
+    def _inside_scalar(self, t: float):
+        T, L = self.duration, self.length
+        ta = self.accel_time
+        V, A = self.peak_speed, self.peak_accel
+        if t < ta:
+            return 0.5 * A * t * t, A * t, A
+        if t > T - ta:
+            return L - 0.5 * A * (T - t) ** 2, A * (T - t), -A
+        return 0.5 * A * ta * ta + V * (t - ta), V, 0.0
 
 
 _CLASSES = {"poly5": Poly5Law, "trapezoid": TrapezoidLaw}
