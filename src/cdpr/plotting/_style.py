@@ -35,7 +35,7 @@ STYLE = {
     "axes.spines.right": False,
     "axes.linewidth": 0.8,
     "axes.formatter.limits": (-3, 4),
-    "axes.formatter.use_mathtext": True,
+    "axes.formatter.use_mathtext": False,  # mathtext tick labels cost ~5 ms each to lay out
     "axes.formatter.useoffset": False,
     "lines.linewidth": 1.4,
     "legend.frameon": False,

@@ -1,0 +1,433 @@
+"""The case study of thesis chapter 4, end to end: figures, data and a report from one call.
+
+:func:`run_demo` computes, on the thesis's planar 4-cable robot (or any planar robot given):
+
+1. the guaranteed-acceleration index along the straight path (1.5, 4) -> (4, 1) m on the full
+   and on the simplified model (201 points), and their differences (figs 13-28);
+2. the 1.54 s 5th-order polynomial law (fig. 29) and its check against the index under both
+   readings of the speed ranges, ``'hull'`` and ``'thesis'`` (figs 30-31);
+3. the motor torques by the thesis's inverse-dynamics method (fig. 32);
+4. the forward simulation of those torques (our ``solve_ivp`` model replaces the Simulink
+   diagram of fig. 33) and desired against obtained motion and tensions (figs 34-42);
+
+and writes every figure as PNG and SVG (``fig13_accel_max_full.png``, ...), the data behind each
+as CSV (headers with units), ``summary.json`` and a self-contained ``report.html``. Every file is
+written whole (temporary name, then :func:`os.replace`); a non-empty output folder is refused
+unless ``force``.
+"""
+
+from __future__ import annotations
+
+import io
+import platform
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+from ._io import OutputExistsError, check_out_dir, write_bytes, write_csv, write_json, write_text
+
+__all__ = ["run_demo", "DemoResult", "OutputExistsError", "FIGURE_STEMS", "DEMO_START", "DEMO_END",
+           "DEMO_DURATION", "DEMO_POINTS", "DEMO_SAMPLES"]
+
+#: The thesis's path and law (sec. 4.4-4.5).
+DEMO_START = (1.5, 4.0)
+DEMO_END = (4.0, 1.0)
+DEMO_DURATION = 1.54
+#: Points of the index along the path, samples of the law check.
+DEMO_POINTS = 201
+DEMO_SAMPLES = 501
+THESIS_REVERSALS = {"1": 1.75, "3": 2.4}  # m, sec. 4.4: where the thesis sees cables change configuration
+
+
+def _figure_stems():
+    from ._figures import FIGURES
+
+    return tuple(f.stem for f in FIGURES)
+
+
+def __getattr__(name):  # FIGURE_STEMS without loading matplotlib-facing code at import
+    if name == "FIGURE_STEMS":
+        return _figure_stems()
+    raise AttributeError(name)
+
+
+@dataclass
+class DemoResult:
+    """What :func:`run_demo` wrote and found.
+
+    Attributes
+    ----------
+    out_dir : Path
+    files : list of str
+        Names of the files written, relative to ``out_dir``.
+    summary : dict
+        The content of ``summary.json``.
+    elapsed : float
+        Wall-clock time of the whole run [s].
+    """
+
+    out_dir: Path
+    files: list = field(default_factory=list)
+    summary: dict = field(default_factory=dict)
+    elapsed: float = 0.0
+
+
+class _Progress:
+    def __init__(self, callback, total):
+        self.callback, self.total, self.done = callback, total, 0
+        self.t0 = time.perf_counter()
+        self.timings = {}
+        self._current = None
+        self._started = None
+
+    def step(self, message):
+        now = time.perf_counter()
+        if self._current is not None:
+            self.timings[self._current] = now - self._started
+            self.done += 1
+        self._current, self._started = message, now
+        if self.callback is not None:
+            self.callback(self.done, self.total, message)
+
+    def finish(self):
+        now = time.perf_counter()
+        if self._current is not None:
+            self.timings[self._current] = now - self._started
+            self.done += 1
+        self._current = None
+        if self.callback is not None:
+            self.callback(self.total, self.total, "done")
+        return now - self.t0
+
+
+def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None, solver: str | None = None,
+             *, points: int = DEMO_POINTS, samples: int = DEMO_SAMPLES) -> DemoResult:
+    """Reproduce the thesis's chapter 4 as figures, data and a report.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output folder, created if needed. An existing non-empty folder is refused unless
+        ``force`` (files of the same names are then replaced, others left alone).
+    robot : Robot, optional
+        A planar robot whose frame contains the path; the embedded thesis robot by default.
+    force : bool
+    progress : callable, optional
+        ``progress(done, total, message)`` before each step and once at the end
+        (``done == total``, message ``'done'``).
+    solver : {'reference', 'fast'}, optional
+        LP backend (the library default when omitted).
+    points : int
+        Points of the index along the path.
+    samples : int
+        Samples in time of the law check.
+
+    Returns
+    -------
+    DemoResult
+
+    Raises
+    ------
+    OutputExistsError
+        The folder exists and is not empty, and ``force`` is false; nothing is written.
+    ValueError
+        The robot is not planar, or the path leaves its frame.
+    """
+    out = check_out_dir(out_dir, force)
+    from ..robot_file import default_robot
+
+    robot = default_robot() if robot is None else robot
+    if robot.d != 2:
+        raise ValueError(f"robot: the chapter-4 case study is planar; {robot.name!r} moves in {robot.d} dimensions")
+    start, end = np.array(DEMO_START), np.array(DEMO_END)
+    tol = 1e-9 * float(np.max(robot.frame_max - robot.frame_min))
+    for label, p in (("start", start), ("end", end)):
+        if np.any(p < robot.frame_min - tol) or np.any(p > robot.frame_max + tol):
+            raise ValueError(f"robot: the case-study path {label} {p.tolist()} m lies outside the frame "
+                             f"{robot.frame_min.tolist()}..{robot.frame_max.tolist()} m")
+
+    from ._figures import FIGURES
+
+    n_compute = 7
+    prog = _Progress(progress, n_compute + len(FIGURES) + 3)
+    ctx = _compute(robot, start, end, points, samples, solver, prog)
+    written: list[str] = []
+
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    from ..plotting import STYLE
+    from ._io import write_csv as _csv
+
+    figures_meta = []
+    png_b64 = {}
+    for spec in FIGURES:
+        prog.step(f"figure {spec.stem}")
+        with matplotlib.rc_context(STYLE):
+            fig = Figure(figsize=spec.size, layout="constrained")
+            spec.draw(ctx, fig)
+            for fmt in ("png", "svg"):
+                buf = io.BytesIO()
+                fig.savefig(buf, format=fmt, metadata=_metadata(fmt))
+                write_bytes(out / f"{spec.stem}.{fmt}", buf.getvalue())
+                written.append(f"{spec.stem}.{fmt}")
+                if fmt == "png":
+                    png_b64[spec.stem] = buf.getvalue()
+        headers, cols = spec.data(ctx)
+        _csv(out / f"{spec.stem}.csv", headers, cols, comment=f"data of thesis fig. {spec.thesis}: {spec.caption}")
+        written.append(f"{spec.stem}.csv")
+        figures_meta.append({"stem": spec.stem, "thesis_figure": spec.thesis, "caption": spec.caption,
+                             "files": [f"{spec.stem}.png", f"{spec.stem}.svg", f"{spec.stem}.csv"]})
+
+    prog.step("index tables (CSV)")
+    for model in ("full", "simplified"):
+        name = f"index_{model}.csv"
+        h, c = _index_table(ctx.index[model])
+        write_csv(out / name, h, c, comment=f"guaranteed-acceleration index, {model} model, {points} points")
+        written.append(name)
+
+    prog.step("summary.json")
+    summary = _summary(ctx, figures_meta, prog.timings, solver)
+    summary["files"] = sorted(written + ["summary.json", "report.html"])
+    write_json(out / "summary.json", summary)
+    written.append("summary.json")
+
+    prog.step("report.html")
+    from ._report import render_report
+
+    from ._io import jsonable
+
+    html = render_report(jsonable(summary, keep_nonfinite=True), figures_meta, png_b64)
+    write_text(out / "report.html", html)
+    written.append("report.html")
+    elapsed = prog.finish()
+    summary["timings"]["total"] = elapsed
+    # the summary on disk is rewritten with the total time (whole file again)
+    write_json(out / "summary.json", summary)
+    return DemoResult(out_dir=out, files=sorted(written), summary=summary, elapsed=elapsed)
+
+
+def _metadata(fmt):
+    # no dates in the files: the same inputs give the same bytes
+    if fmt == "png":
+        return {"Software": None}
+    if fmt == "svg":
+        return {"Date": None, "Creator": None}
+    return None
+
+
+# ------------------------------------------------------------------------------ computation
+def _compute(robot, start, end, points, samples, solver, prog):
+    from ..indices import guaranteed_acceleration, index_along_path, max_force
+    from ..law_check import check_law
+    from ..simulation import verify_law
+    from ..trajectory import StraightPath, make_law
+
+    path = StraightPath(start, end)
+    law = make_law("poly5", duration=DEMO_DURATION, length=path.length)
+    index = {}
+    for model in ("full", "simplified"):
+        prog.step(f"index along the path, {model} model ({points} points)")
+        index[model] = index_along_path(robot, start, end, points, model=model, solver=solver)
+    check = {}
+    for rule in ("hull", "thesis"):
+        prog.step(f"law check, {rule} rule ({samples} samples)")
+        check[rule] = check_law(robot, path, law, samples=samples, rule=rule, solver=solver)
+    prog.step("inverse dynamics (thesis method) and forward simulation")
+    verification = verify_law(robot, path, law, method="thesis", solver=solver)
+    prog.step("max-force index (sec. 3.2) for comparison")
+    full = index["full"]
+    mf = max_force(robot, full.positions, path.direction, torque_limits=True, solver=solver)
+    prog.step("where the active limits change along the path")
+    changes = _active_set_changes(robot, full, path.direction, solver, guaranteed_acceleration)
+    return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
+                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401))
+
+
+def _active_key(opt, i, names):
+    return tuple(opt.active_names(i, names))
+
+
+def _active_set_changes(robot, res, direction, solver, ga, iterations: int = 12):
+    """Positions where the active limits of a_max, a_min or their speed ranges change.
+
+    Found between neighbouring grid points and refined by bisection, all brackets at once (one
+    index evaluation per iteration).
+    """
+    names = robot.cable_names
+    fams = ("accel", "decel", "accel_speed", "decel_speed")
+    label = {"accel": "a_max", "decel": "a_min", "accel_speed": "v_max of a_max", "decel_speed": "v_max of a_min"}
+    brackets = []  # (family, lo, hi, key before, key after)
+    for fam in fams:
+        opt = getattr(res, fam)
+        keys = [_active_key(opt, i, names) for i in range(len(res.s))]
+        for i in range(1, len(keys)):
+            if keys[i] != keys[i - 1]:
+                brackets.append([fam, res.s[i - 1], res.s[i], keys[i - 1], keys[i]])
+    if brackets:
+        for _ in range(iterations):
+            mids = np.array([0.5 * (b[1] + b[2]) for b in brackets])
+            r = ga(robot, res.positions[0] + np.outer(mids, res.direction), direction, solver=solver, s=mids)
+            for j, b in enumerate(brackets):
+                if _active_key(getattr(r, b[0]), j, names) == b[3]:
+                    b[1] = mids[j]
+                else:
+                    b[2] = mids[j]
+    step = float(res.s[1] - res.s[0]) if len(res.s) > 1 else 0.0
+    out = []
+    for fam, lo, hi, before, after in brackets:
+        s = 0.5 * (lo + hi)
+        out.append({"quantity": label[fam], "s": float(s), "position": (res.positions[0] + s * res.direction).tolist(),
+                    "before": list(before), "after": list(after), "resolution [m]": step / 2 ** (iterations + 1)})
+    return sorted(out, key=lambda e: (e["s"], e["quantity"]))
+
+
+def _index_table(res):
+    names = res.robot.cable_names
+    h = ["s [m]", "x [m]", "y [m]", "status", "a_max [m/s^2]", "v_max_accel [m/s]", "a_min [m/s^2]",
+         "v_max_decel [m/s]"]
+    c = [res.s, res.positions[:, 0], res.positions[:, 1], res.status, res.accel_max, res.speed_max_accel,
+         res.accel_min, res.speed_max_decel]
+    for fam, tag in (("accel", "accel"), ("decel", "decel")):
+        opt = getattr(res, fam)
+        h += [f"tension_{n}_{tag} [N]" for n in names] + [f"torque_{n}_{tag} [N m]" for n in names]
+        c += [opt.tension[:, i] for i in range(len(names))] + [opt.torque[:, i] for i in range(len(names))]
+    return h, c
+
+
+# ------------------------------------------------------------------------------ summary
+def _at(res_s, values, fn):
+    v = np.asarray(values, float)
+    ok = np.isfinite(v)
+    if not ok.any():
+        return {"value": float("nan"), "s": float("nan")}
+    idx = np.flatnonzero(ok)
+    k = idx[fn(v[ok])]
+    return {"value": float(v[k]), "s": float(res_s[k])}
+
+
+def _index_stats(res):
+    return {
+        "points": int(len(res.s)),
+        "status_counts": {str(k): int(n) for k, n in zip(*np.unique(res.status, return_counts=True))},
+        "accel_max": {"largest": _at(res.s, res.accel_max, np.argmax), "smallest": _at(res.s, res.accel_max, np.argmin)},
+        "accel_min": {"most_negative": _at(res.s, res.accel_min, np.argmin),
+                      "least_negative": _at(res.s, res.accel_min, np.argmax)},
+        "speed_max_accel": {"smallest": _at(res.s, res.speed_max_accel, np.argmin),
+                            "largest": _at(res.s, res.speed_max_accel, np.argmax)},
+        "speed_max_decel": {"smallest": _at(res.s, res.speed_max_decel, np.argmin),
+                            "largest": _at(res.s, res.speed_max_decel, np.argmax)},
+    }
+
+
+def _maxabs(x):
+    x = np.asarray(x, float)
+    return float(np.nanmax(np.abs(x))) if np.any(np.isfinite(x)) else float("nan")
+
+
+def _summary(ctx, figures_meta, timings, solver):
+    from .. import __version__
+    from ..indices.guaranteed import ACTIVE_TORQUE_MAX, ACTIVE_TORQUE_MIN
+    from ..plotting import cable_reversals
+
+    robot, path, law = ctx.robot, ctx.path, ctx.law
+    full, simp = ctx.index["full"], ctx.index["simplified"]
+    v = ctx.verification
+    names = list(robot.cable_names)
+    with np.errstate(invalid="ignore"):
+        diffs = {
+            "accel_max": _maxabs(full.accel_max - simp.accel_max),
+            "accel_min": _maxabs(full.accel_min - simp.accel_min),
+            "speed_max_accel": _maxabs(full.speed_max_accel - simp.speed_max_accel),
+            "speed_max_decel": _maxabs(full.speed_max_decel - simp.speed_max_decel),
+            "tension_accel": _maxabs(full.accel.tension - simp.accel.tension),
+            "tension_decel": _maxabs(full.decel.tension - simp.decel.tension),
+        }
+    checks = {}
+    for rule, ch in ctx.check.items():
+        checks[rule] = {"feasible": bool(ch.feasible), "min_duration": float(ch.min_duration),
+                        "margins": ch.margins, "first_violation": ch.first_violation, "samples": int(len(ch.time))}
+    torque = np.asarray(v.torque, float)
+    k_peak = np.unravel_index(int(np.nanargmax(np.abs(torque))), torque.shape)
+    torque_bits = ACTIVE_TORQUE_MIN | ACTIVE_TORQUE_MAX
+    at_rest_torque = bool(np.any(full.accel.active & torque_bits) or np.any(full.decel.active & torque_bits))
+    speed_by_torque = {
+        "accel": float(np.mean(np.any(full.accel_speed.active & torque_bits, axis=1))),
+        "decel": float(np.mean(np.any(full.decel_speed.active & torque_bits, axis=1))),
+    }
+    mf = ctx.max_force
+    hull = ctx.check["hull"]
+    derived_mass = robot.mass * (DEMO_DURATION / hull.min_duration) ** 2 if np.isfinite(hull.min_duration) else None
+    reversals = cable_reversals(robot, path.start, path.direction, path.length)
+    for r in reversals:
+        r["thesis_s"] = THESIS_REVERSALS.get(r["cable"])
+    return {
+        "title": "cdpr demo: thesis chapter 4 case study",
+        "cdpr_version": __version__,
+        "python": platform.python_version(),
+        "solver": solver or "library default",
+        "robot": {
+            "name": robot.name, "motion": robot.motion, "cables": names, "mass [kg]": robot.mass,
+            "anchors [m]": robot.anchors, "drum_radius [m]": robot.drum_radius,
+            "drum_inertia [kg m^2]": robot.drum_inertia, "tension_min [N]": robot.tension_min,
+            "tension_max [N]": robot.tension_max, "torque_max [N m]": robot.torque_max,
+            "gravity [m/s^2]": robot.gravity, "frame [m]": [robot.frame_min, robot.frame_max],
+        },
+        "path": {"start [m]": path.start, "end [m]": path.end, "length [m]": path.length,
+                 "angle [rad]": float(np.arctan2(path.direction[1], path.direction[0]))},
+        "law": {"name": law.name, "duration [s]": law.duration, "length [m]": law.length,
+                "peak_speed [m/s]": law.peak_speed, "peak_accel [m/s^2]": law.peak_accel},
+        "index": {"full": _index_stats(full), "simplified": _index_stats(simp)},
+        "full_minus_simplified_max_abs": diffs,
+        "law_check": checks,
+        "torques": {
+            "max_abs [N m]": float(np.nanmax(np.abs(torque))), "cable": names[k_peak[1]],
+            "time [s]": float(v.time[k_peak[0]]),
+            "fraction_of_torque_max": float(np.nanmax(np.abs(torque) / robot.torque_max)),
+            "per_cable_max_abs [N m]": {n: float(np.nanmax(np.abs(torque[:, i]))) for i, n in enumerate(names)},
+        },
+        "verification": {
+            "status": v.status, "message": v.message, "samples": int(len(v.time)),
+            "max_position_error [m]": v.max_position_error, "max_speed_error [m/s]": v.max_speed_error,
+            "max_accel_error [m/s^2]": v.max_accel_error, "max_tension_error [N]": v.max_tension_error,
+            "min_tension [N]": v.min_tension, "max_tension [N]": v.max_tension, "events": v.events,
+            "torque_input": v.torque_input,
+        },
+        "observations": {
+            "cable_reversals": reversals,
+            "active_set_changes": ctx.changes,
+            "torque_limits_active_at_rest": at_rest_torque,
+            "max_force_index_max_abs_difference [m/s^2]": _maxabs(full.accel_max - mf.acceleration),
+            "speed_range_limited_by_torque_fraction": speed_by_torque,
+            "mass_for_min_duration_1.54s [kg]": derived_mass,
+        },
+        "checks": {"reduced_mass_derivative": _dm_rid_check(robot, path)},
+        "figures": figures_meta,
+        "figure_33": "not reproduced: it is the Simulink block diagram of the thesis's forward model, which "
+                     "cdpr.simulation (scipy solve_ivp on the full model) replaces",
+        "timings": dict(timings),
+    }
+
+
+def _dm_rid_check(robot, path, at=(0.0, 0.25, 0.5, 0.75, 1.0)):
+    """dm_rid/dx_d three ways at a few points: cdpr's line model, a central finite difference of
+    m_rid, and the formula printed in thesis sec. 4.3 (which SPEC.md says not to copy)."""
+    from ..indices import line_model
+
+    d = path.direction
+    s = np.asarray(at) * path.length
+    P = path.position(s)
+    lm = line_model(robot, P, d)
+    h = 1e-6
+    fd = (line_model(robot, P + h * d, d).reduced_mass - line_model(robot, P - h * d, d).reduced_mass) / (2 * h)
+    U = robot.anchors[None, :, :] - P[:, None, :]
+    U = U / np.linalg.norm(U, axis=2, keepdims=True)
+    theta = np.arctan2(-U[..., 1], -U[..., 0])  # thesis: angle of z_i, from the anchor to the platform
+    eps = float(np.arctan2(d[1], d[0]))
+    k = -np.cos(theta - eps) / robot.drum_radius  # eq. 54
+    printed = -2.0 * np.sum(robot.drum_inertia / robot.drum_radius * np.sin(theta - eps) ** 2 * k**2, axis=1)
+    return [{"s": float(s[i]), "library": float(lm.reduced_mass_derivative[i]), "finite_difference": float(fd[i]),
+             "printed_formula": float(printed[i])} for i in range(len(s))]
