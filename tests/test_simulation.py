@@ -290,6 +290,35 @@ def test_tension_max_is_recorded_and_the_run_goes_on():
     assert evs[0]["kind"] == ("tension_max_end" if above else "tension_max")
 
 
+@pytest.mark.parametrize("terminal", [False, True])
+def test_an_event_carried_by_a_torque_jump_is_found_at_the_breakpoint(terminal):
+    """The trapezoid's acceleration jump makes the tensions jump at t_a: a limit between the two
+    sides is crossed at t_a exactly, with no root inside either integration piece."""
+    mo, lam = random_motion("2T", 61, law="trapezoid")
+    torque = SmoothTorque(mo, lambda t: lam)
+    ta = mo.law.breakpoints[0]
+    before, after = torque.tension(np.nextafter(ta, -1)), torque.tension(ta)
+    i = int(np.argmax(np.abs(after - before)))
+    q0, v0, _ = mo.state(0.0)
+    T = mo.law.duration
+    if terminal:
+        # shift cable i's torque so that its tension drops from positive to negative at t_a
+        shift = mo.robot.drum_radius[i] * 0.5 * (before[i] + after[i])
+        sign = 1.0 if after[i] < before[i] else -1.0
+        assert sign > 0, "test design: pick a cable whose tension falls at the jump"
+        c = lambda t: torque(t) - shift * np.eye(mo.robot.m)[i]  # noqa: E731
+        res = simulate(mo.robot, q0, v0, c, (0, T), breakpoints=mo.law.breakpoints)
+        assert res.status == "slack" and res.events[-1]["time"] == ta and res.events[-1]["cable"] == mo.robot.cable_names[i]
+        assert res.time[-1] == ta
+        return
+    limit = 0.5 * (before[i] + after[i])
+    robot = mo.robot.replace(tension_max=np.where(np.arange(mo.robot.m) == i, limit, 1e4))
+    res = simulate(robot, q0, v0, torque, (0, T), breakpoints=mo.law.breakpoints)
+    at_jump = [e for e in res.events if e["time"] == ta]
+    assert len(at_jump) == 1 and at_jump[0]["cable"] == robot.cable_names[i]
+    assert at_jump[0]["kind"] == ("tension_max" if after[i] > before[i] else "tension_max_end")
+
+
 def test_leaving_the_frame_ends_the_run():
     robot = default_robot().replace(frame_min=[1.0, 1.0], frame_max=[4.0, 4.0], tension_min=0.0,
                                     tension_max=100.0, torque_max=100.0)

@@ -295,7 +295,9 @@ def simulate(
     breakpoints : sequence of float, optional
         Times [s] where ``torque`` jumps (e.g. :attr:`cdpr.trajectory.MotionLaw.breakpoints`);
         the integration restarts there from the continuous state instead of locating the jump
-        by rejected steps, which is both faster and more accurate.
+        by rejected steps, which is both faster and more accurate. Inside a piece ``torque`` is
+        read one ulp inside its ends, so each piece sees one side of each jump; an event whose
+        function the jump itself carries across zero is reported at the breakpoint.
 
     Returns
     -------
@@ -417,30 +419,51 @@ def simulate(
         for k in range(len(funs)):
             for te, ye in zip(sol.t_events[k], sol.y_events[k]):
                 if te > a or a == t0:  # a root exactly at a restart was found in the last piece
-                    t_events[k].append(float(te))
+                    t_events[k].append((float(te), model.window))
                     y_events[k].append(np.asarray(ye, float))
         if sol.status != 0:
             sol_status, sol_message = sol.status, sol.message
             break
         y_start = sol.y[:, -1]
+        if not last:
+            # a torque jump at the breakpoint can carry an event function across zero with no
+            # root inside either piece: compare its two sides here
+            g_left = np.array([f(b, y_start) for f in funs])
+            model.window, model._key = (np.nextafter(b, np.inf), np.inf), None
+            g_right = np.array([f(b, y_start) for f in funs])
+            jumped = False
+            for k, f in enumerate(funs):
+                down = g_left[k] > 0 >= g_right[k]
+                up = g_left[k] < 0 <= g_right[k]
+                if (f.direction < 0 and down) or (f.direction > 0 and up) or (f.direction == 0 and (down or up)):
+                    t_events[k].append((float(b), model.window))
+                    y_events[k].append(np.array(y_start))
+                    jumped = jumped or f.terminal
+            if jumped:
+                break
 
     # --- events in time order; the solver lists them per function
     found = []
     for k, (fun, kind, i) in enumerate(specs):
-        for te, ye in zip(t_events[k], y_events[k]):
+        for (te, window), ye in zip(t_events[k], y_events[k]):
             if te <= t0 and kind in ("slack", "outside_frame", "singular"):
                 continue  # a root at the start itself is not a crossing
-            found.append((float(te), k, ye))
+            found.append((te, k, ye, window))
     found.sort(key=lambda e: e[0])
     terminal_y = None
-    for te, k, ye in found:
+    for te, k, ye, window in found:
         _, kind, i = specs[k]
+        model.window, model._key = window, None  # the torque as the piece that found the root saw it
         value = float(specs[k][0](te, ye))
         if kind in ("tension_max", "tension_min"):
             tension = model.eval(te, ye)[4][i]
             # solve_ivp does not say which way a direction-0 event crossed: look just after it
+            # (after a jump too, where the tension at te is already the far side's)
             later = _tension_after(model, te, ye, i)
-            entering = later > tension if kind == "tension_max" else later < tension
+            if kind == "tension_max":
+                entering = later > robot.tension_max[i] + tol
+            else:
+                entering = later < robot.tension_min[i] - tol
             record(te, kind if entering else kind + "_end", i, tension)
         else:
             if kind == "slack":
