@@ -478,3 +478,46 @@ def test_integrated_model_is_the_dynamics_module():
         np.testing.assert_allclose(twist, v, atol=0)
         np.testing.assert_allclose(a, dyn.platform_acceleration(robot, q, v, c), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(tau, dyn.tensions_from_torques(robot, q, v, a, c), rtol=1e-12, atol=1e-12)
+
+
+def test_quaternion_state_uses_the_world_angular_velocity():
+    """R_dot R^T = [omega]x for the world-frame omega, checked by finite differences of the
+    orientation the state encodes; and the rotation-vector conversions against scipy."""
+    from scipy.spatial.transform import Rotation
+
+    from cdpr.simulation import _pack, _pose_rate, _unpack
+
+    rng = np.random.default_rng(71)
+    robot = random_robot("3R3T", rng)
+    for _ in range(5):
+        rv = rng.normal(size=3) * rng.uniform(0.1, 3.0)
+        q = np.concatenate([[2.0, 2.0, 2.0], rv])
+        w = rng.normal(size=3)
+        y = _pack(robot, q, np.concatenate([np.zeros(3), w]))
+        qs = Rotation.from_rotvec(rv).as_quat()  # (x, y, z, w) too; q and -q are one rotation
+        assert min(np.abs(y[3:7] - qs).max(), np.abs(y[3:7] + qs).max()) < 1e-14
+        pose, _ = _unpack(robot, y)
+        np.testing.assert_allclose(kin.rotation_matrix(robot, pose), Rotation.from_rotvec(rv).as_matrix(), atol=1e-13)
+        h = 1e-6
+        dy = np.concatenate([_pose_rate(robot, y, np.concatenate([np.zeros(3), w])), np.zeros(6)])
+        Rp = kin.rotation_matrix(robot, _unpack(robot, y + h * dy)[0])
+        Rm = kin.rotation_matrix(robot, _unpack(robot, y - h * dy)[0])
+        R = kin.rotation_matrix(robot, pose)
+        W = (Rp - Rm) / (2 * h) @ R.T
+        np.testing.assert_allclose(W, [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]], atol=1e-8)
+    tiny = np.array([1e-10, -2e-10, 3e-11])
+    np.testing.assert_allclose(_unpack(robot, _pack(robot, np.concatenate([[2, 2, 2], tiny]), np.zeros(6)))[0][3:],
+                               tiny, rtol=1e-12, atol=0)
+
+
+def test_radau_agrees_and_a_bad_torque_fails_cleanly():
+    mo, lam = random_motion("2T", 81)
+    torque = SmoothTorque(mo, lambda t: lam)
+    T = mo.law.duration
+    q0, v0, _ = mo.state(0.0)
+    a = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=[T])
+    b = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=[T], integrator="Radau")
+    assert a.status == b.status == "ok"
+    np.testing.assert_allclose(a.pose, b.pose, atol=1e-8)
+    bad = simulate(mo.robot, q0, v0, lambda t: torque(t) * (np.nan if t > 0.5 * T else 1.0), (0, T))
+    assert bad.status == "failed" and "non-finite" in bad.message

@@ -187,7 +187,9 @@ class SimulationResult:
     time : ndarray, shape (K,)
         Output times [s]; the run's last time is the end of ``t_span`` or the terminal event.
     pose : ndarray, shape (K, n)
-        Poses (position [m], then angle / rotation vector [rad]).
+        Poses (position [m], then angle / rotation vector [rad]). The planar angle is integrated
+        as is (no wrapping); a spatial rotation vector is reported with its angle in [0, pi], so
+        it jumps where the body turns past pi (the rotation itself is continuous).
     twist : ndarray, shape (K, n)
         Velocities [m/s] and angular velocities (world frame) [rad/s].
     acceleration : ndarray, shape (K, n)
