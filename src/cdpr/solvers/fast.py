@@ -39,6 +39,8 @@ FEAS_TOL = 1e-9
 DUAL_TOL = 1e-10
 #: Smallest pivot accepted in the ratio test.
 PIVOT_TOL = 1e-9
+#: Relative rounding error allowed for in reduced costs and pivots of the tableau.
+NOISE = 1e-11
 #: Relative size under which an equality-row or reduced-row norm counts as zero.
 RANK_TOL = 1e-10
 #: Simplex steps under Dantzig's rule before switching to Bland's rule.
@@ -318,7 +320,7 @@ def _dual_simplex(G, h, tol, g):
     T[:, r + 1, Q] = 0.0
     basis = np.broadcast_to(Q + np.arange(r), (n, r)).copy()  # artificials
     # Phase 1: tolerance on reduced costs of the (unit) dual columns.
-    st1 = _pivot_loop(T, basis, r, DUAL_TOL * np.ones((n, Q)), Q)
+    st1 = _pivot_loop(T, basis, r, DUAL_TOL * np.ones((n, Q)), Q, np.concatenate([np.zeros((n, Q)), np.ones((n, r))], axis=1))
     status = np.full(n, STATUS_ERROR, dtype=int)
     infeas1 = -T[:, r, Q] > 1e-9  # sum of artificials left: dual infeasible
     go = (st1 == 0) & ~infeas1
@@ -343,7 +345,7 @@ def _dual_simplex(G, h, tol, g):
     y = np.zeros((n, r))
     if idx.size:
         Ts, bs = T[idx], basis[idx]
-        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q)
+        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q, np.concatenate([h[idx], np.zeros((idx.size, r))], axis=1))
         basis[idx] = bs
         st = np.where(st2 == 0, STATUS_OPTIMAL, np.where(st2 == 1, STATUS_INFEASIBLE, STATUS_ERROR))
         opt = idx[st == STATUS_OPTIMAL]
@@ -365,8 +367,14 @@ def _pivot(T, basis, idx, rows, cols):
     basis[idx, rows] = cols
 
 
-def _pivot_loop(T, basis, crow, tolv, Q):
+def _pivot_loop(T, basis, crow, tolv, Q, cvec):
     """Simplex steps on cost row ``crow`` until optimal; modifies ``T`` and ``basis``.
+
+    ``cvec`` (n, Q + r) are the costs of the columns, artificial ones last. A reduced cost counts
+    as negative when it is below ``-tolv`` and also significant against the rounding error of
+    the terms it is made of, ``NOISE * (|c_j| + sum_i |T_ij| |c_B_i|)``: in a near-degenerate
+    basis (almost parallel rows) the dual values are large and a tiny negative reduced cost is
+    noise, not a violated constraint or an infeasibility certificate.
 
     Returns per LP: 0 optimal, 1 unbounded, 2 iteration limit.
     """
@@ -374,14 +382,16 @@ def _pivot_loop(T, basis, crow, tolv, Q):
     r = basis.shape[1]
     out = np.full(n, 2, dtype=int)
     act = np.arange(n)  # LPs still iterating (positions in T)
-    W, Bw, tw = T, basis, tolv
+    W, Bw, tw, cw = T, basis, tolv, np.abs(cvec)
     max_iter = 50 * (Q + r) + 100
     for it in range(max_iter):
         m = W.shape[0]
         if m == 0:
             break
         cost = W[:, crow, :Q]
-        neg = cost < -tw
+        cB = np.take_along_axis(cw, Bw, axis=1)  # (m, r)
+        noise = cw[:, :Q] + (np.abs(W[:, :r, :Q]) * cB[:, :, None]).sum(axis=1)
+        neg = cost < -(tw + NOISE * noise)
         if it < DANTZIG_STEPS:
             enter = np.where(neg, cost, 0.0).argmin(axis=1)
         else:
@@ -391,7 +401,7 @@ def _pivot_loop(T, basis, crow, tolv, Q):
         colv = W[a, :, enter]  # (m, R)
         c = colv[:, :r]
         rhs = W[:, :r, Q]
-        okp = c > PIVOT_TOL
+        okp = c > np.maximum(PIVOT_TOL, NOISE * np.abs(c).max(axis=1))[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(okp, np.maximum(rhs, 0.0) / np.where(okp, c, 1.0), np.inf)
         rmin = ratio.min(axis=1)
@@ -411,7 +421,7 @@ def _pivot_loop(T, basis, crow, tolv, Q):
             keep = np.flatnonzero(~fin)
             if keep.size == 0:
                 break
-            W, Bw, tw, act = W[keep], Bw[keep], tw[keep], act[keep]
+            W, Bw, tw, cw, act = W[keep], Bw[keep], tw[keep], cw[keep], act[keep]
             enter, leave, colv = enter[keep], leave[keep], colv[keep]
             m = keep.size
             a = np.arange(m)
