@@ -191,8 +191,6 @@ def test_good_overrides_take_effect(results, good_file):
     assert "wrench closure at the frame centre: yes" in plain["stdout"]
 
 
-@pytest.mark.xfail(reason="cli/index.py reads `args.start or DEFAULT_START`: an empty --start silently "
-                          "becomes the default path start instead of an error", strict=False)
 def test_empty_start_is_an_error(good_file):
     res = _run_forked({"empty": ["index", "--start", "", "--points", "0"]}, good_file.parent)["empty"]
     assert res["rc"] == 2 and "--start" in res["stderr"], res

@@ -36,8 +36,8 @@ def path_from_args(robot, args):
     """Start, end (checked inside the frame and distinct) and orientation from the arguments."""
     if robot.d == 3 and (args.start is None or args.end is None):
         raise CLIError("--start/--end: a spatial robot needs both, as X,Y,Z [m]")
-    start = parse_vector("--start", args.start or DEFAULT_START, robot.d)
-    end = parse_vector("--end", args.end or DEFAULT_END, robot.d)
+    start = parse_vector("--start", DEFAULT_START if args.start is None else args.start, robot.d)
+    end = parse_vector("--end", DEFAULT_END if args.end is None else args.end, robot.d)
     check_in_frame(robot, "--start", start)
     check_in_frame(robot, "--end", end)
     if np.allclose(start, end, rtol=0, atol=1e-12):
@@ -65,8 +65,8 @@ def run(args) -> int:
     from ..indices import index_along_path
 
     robot = load_robot_from_args(args)
-    points = positive_int("--points", args.points, minimum=2)
     start, end, orientation = path_from_args(robot, args)
+    points = positive_int("--points", args.points, minimum=2)
     t0 = time.perf_counter()
     res = index_along_path(robot, start, end, points, orientation=orientation, model=args.model, solver=args.solver)
     elapsed = time.perf_counter() - t0
