@@ -1,0 +1,301 @@
+"""``cdpr demo`` end to end: every file written, figures that are pictures, CSV numbers equal to
+an independent run of the library, a self-contained report, and no data ever lost."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import re
+
+import numpy as np
+import pytest
+
+matplotlib = pytest.importorskip("matplotlib")
+
+from cdpr.cli import main  # noqa: E402
+from cdpr.solvers import available_solvers  # noqa: E402
+
+# The demo itself runs the library's default solver; the tests use the fast backend when present
+# to stay quick, and recompute with the same one.
+SOLVER = "fast" if "fast" in available_solvers() else None
+
+
+class _TTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    """One run through the command line, its stderr a (fake) terminal so the progress shows."""
+    out = tmp_path_factory.mktemp("demo") / "cdpr-demo"
+    argv = ["demo", "--out", str(out)] + (["--solver", SOLVER] if SOLVER else [])
+    so, se = io.StringIO(), _TTY()
+    with contextlib.redirect_stdout(so), contextlib.redirect_stderr(se):
+        rc = main(argv)
+    assert rc == 0, se.getvalue()
+    return {"out": out, "stdout": so.getvalue(), "stderr": se.getvalue(),
+            "summary": json.loads((out / "summary.json").read_text())}
+
+
+def _read_csv(path):
+    with open(path, newline="") as fh:
+        rows = [r for r in csv.reader(fh) if r and not r[0].startswith("#")]
+    return rows[0], rows[1:]
+
+
+def _column(path, name):
+    head, rows = _read_csv(path)
+    j = head.index(name)
+    return np.array([float(r[j]) for r in rows])
+
+
+def test_every_expected_file_exists(demo):
+    from cdpr.demo import FIGURE_STEMS
+
+    out = demo["out"]
+    numbers = {int(re.match(r"fig(\d+)", s).group(1)) for s in FIGURE_STEMS}
+    assert numbers == set(range(12, 43)) - {33}, "figs 12-42 except 33 (the Simulink diagram)"
+    for stem in FIGURE_STEMS:
+        for ext in ("png", "svg", "csv"):
+            f = out / f"{stem}.{ext}"
+            assert f.is_file() and f.stat().st_size > 0, f
+    for name in ("summary.json", "report.html", "index_full.csv", "index_simplified.csv",
+                 "fig13_accel_max_full.png", "fig25_accel_max_difference.csv", "fig40_path_obtained.svg"):
+        assert (out / name).is_file(), name
+    assert not [p.name for p in out.iterdir() if p.name.startswith(".") or p.suffix == ".tmp"], "temporary files left"
+    assert sorted(p.name for p in out.iterdir()) == demo["summary"]["files"]
+
+
+def test_progress_on_the_terminal_and_a_summary_on_stdout(demo):
+    err = demo["stderr"]
+    steps = [ln for ln in err.split("\r") if ln.strip()]
+    counts = [tuple(map(int, re.search(r"(\d+)/(\d+)", ln).groups())) for ln in steps]
+    done = [d for d, _ in counts]
+    assert done == sorted(done) and done[0] == 0 and counts[-1][0] == counts[-1][1]
+    assert "index along the path" in err and "figure fig42" in err
+    assert err.endswith("\n") and err.rstrip().endswith("done")
+    assert "shortest guaranteed duration" in demo["stdout"]
+    assert str(demo["out"]) in demo["stdout"]
+
+
+@pytest.mark.parametrize("argv,tty", [(["--quiet"], True), ([], False)])
+def test_no_progress_when_quiet_or_not_a_terminal(tmp_path, monkeypatch, argv, tty):
+    import cdpr.demo as demo_mod
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake_run_demo(out_dir, robot=None, force=False, progress=None, solver=None):
+        seen["progress"] = progress
+        raise Stop
+
+    monkeypatch.setattr(demo_mod, "run_demo", fake_run_demo)
+    err = _TTY() if tty else io.StringIO()
+    with contextlib.redirect_stderr(err), pytest.raises(Stop):
+        main(["demo", "--out", str(tmp_path / "o")] + argv)
+    assert seen["progress"] is None
+    assert err.getvalue() == ""
+
+
+def test_pngs_are_pictures(demo):
+    from matplotlib.image import imread
+
+    from cdpr.demo import FIGURE_STEMS
+
+    for stem in FIGURE_STEMS:
+        f = demo["out"] / f"{stem}.png"
+        assert f.stat().st_size > 15_000, f"{f.name} is suspiciously small"
+        img = imread(f)
+        assert img.ndim == 3 and img.shape[0] > 300 and img.shape[1] > 500, (f.name, img.shape)
+        rgb = img[..., :3]
+        assert float(rgb.var()) > 1e-3, f"{f.name} is nearly uniform"
+        # some ink: a noticeable share of pixels far from white
+        assert float(np.mean(rgb.mean(axis=2) < 0.8)) > 0.005, f.name
+        svg = (demo["out"] / f"{stem}.svg").read_text()
+        assert "<svg" in svg and "</svg>" in svg
+
+
+def test_csv_headers_carry_units(demo):
+    from cdpr.demo import FIGURE_STEMS
+
+    for stem in FIGURE_STEMS:
+        head, rows = _read_csv(demo["out"] / f"{stem}.csv")
+        assert rows, stem
+        for h in head:
+            if h in ("status", "item"):
+                continue
+            assert re.search(r"\[[^\]]+\]$", h), f"{stem}.csv: header {h!r} has no unit"
+
+
+def test_csv_numbers_equal_an_independent_computation(demo):
+    from cdpr.indices import index_along_path
+    from cdpr.robot_file import default_robot
+
+    robot = default_robot()
+    out = demo["out"]
+    full = index_along_path(robot, (1.5, 4.0), (4.0, 1.0), 201, model="full", solver=SOLVER)
+    simp = index_along_path(robot, (1.5, 4.0), (4.0, 1.0), 201, model="simplified", solver=SOLVER)
+    np.testing.assert_allclose(_column(out / "fig13_accel_max_full.csv", "s [m]"), full.s, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(_column(out / "fig13_accel_max_full.csv", "a_max [m/s^2]"), full.accel_max,
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(_column(out / "fig16_accel_min_full.csv", "a_min [m/s^2]"), full.accel_min,
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(_column(out / "fig15_speed_accel_full.csv", "v_max [m/s]"), full.speed_max_accel,
+                               rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(_column(out / "fig19_accel_max_simplified.csv", "a_max [m/s^2]"), simp.accel_max,
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(_column(out / "fig14_tension_accel_full.csv", "tension_3 [N]"), full.accel.tension[:, 2],
+                               rtol=1e-9, atol=1e-9)
+    diff = _column(out / "fig25_accel_max_difference.csv", "difference [m/s^2]")
+    np.testing.assert_allclose(diff, _column(out / "fig25_accel_max_difference.csv", "accel_max_full [m/s^2]")
+                               - _column(out / "fig25_accel_max_difference.csv", "accel_max_simplified [m/s^2]"),
+                               rtol=0, atol=0)
+    assert np.max(np.abs(diff)) < 1e-9  # the two models agree
+    # the summary is the CSV's numbers
+    s = demo["summary"]
+    assert s["index"]["full"]["accel_max"]["largest"]["value"] == np.max(full.accel_max) or np.isclose(
+        s["index"]["full"]["accel_max"]["largest"]["value"], np.max(full.accel_max), rtol=1e-12)
+
+
+def test_law_and_simulation_csv(demo):
+    from cdpr.trajectory import make_law
+
+    out = demo["out"]
+    t = _column(out / "fig29_law.csv", "t [s]")
+    law = make_law("poly5", duration=1.54, length=float(np.hypot(2.5, 3.0)))
+    s, v, a = law.evaluate(t)
+    np.testing.assert_allclose(_column(out / "fig29_law.csv", "s [m]"), s, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(_column(out / "fig29_law.csv", "a [m/s^2]"), a, rtol=1e-13, atol=1e-12)
+    err = _column(out / "fig35_tracking_accel_difference.csv", "a_desired_minus_obtained [m/s^2]")
+    # along the path here; the summary's error is the norm of the whole acceleration difference
+    assert 0 < np.max(np.abs(err)) <= demo["summary"]["verification"]["max_accel_error [m/s^2]"] * (1 + 1e-9)
+    torque = np.column_stack([_column(out / "fig32_torques.csv", f"torque_{n} [N m]") for n in "1234"])
+    assert np.max(np.abs(torque)) <= 0.3 * (1 + 1e-8)
+    ten = np.column_stack([_column(out / "fig41_tracking_tension.csv", f"tension_{n}_obtained [N]") for n in "1234"])
+    assert ten.min() >= 0.1 - 1e-6 and ten.max() <= 0.5 + 1e-6
+
+
+def test_summary_key_numbers(demo):
+    s = demo["summary"]
+    assert s["robot"]["mass [kg]"] == 0.08
+    for rule in ("hull", "thesis"):
+        c = s["law_check"][rule]
+        assert c["feasible"] is True
+        assert 1.50 < c["min_duration"] < 1.54
+    assert s["full_minus_simplified_max_abs"]["accel_max"] < 1e-9
+    assert s["verification"]["status"] == "ok"
+    assert s["verification"]["max_position_error [m]"] < 1e-6
+    assert s["observations"]["torque_limits_active_at_rest"] is False
+    assert s["observations"]["max_force_index_max_abs_difference [m/s^2]"] < 1e-9
+    rev = {r["cable"]: r["s"] for r in s["observations"]["cable_reversals"]}
+    assert set(rev) == {"1", "3"}
+    corners = [c for c in s["observations"]["active_set_changes"] if c["quantity"] == "a_max"]
+    assert corners and abs(corners[0]["s"] - 1.775) < 0.01  # the thesis sees it at 1.75 m
+    assert ["1", "3"] in corners[0]["aligned_cables"]
+    # the derived formula for dm_rid/dx_d matches its finite difference; the printed one does not
+    for p in s["checks"]["reduced_mass_derivative"]:
+        assert p["library"] == pytest.approx(p["finite_difference"], rel=1e-6, abs=1e-9)
+        assert abs(p["printed_formula"] - p["finite_difference"]) > 1e-3
+
+
+def test_report_is_self_contained(demo):
+    from cdpr.demo import FIGURE_STEMS
+
+    html = (demo["out"] / "report.html").read_text()
+    assert html.startswith("<!DOCTYPE html>")
+    imgs = re.findall(r"<img [^>]*src='([^']*)'", html)
+    assert len(imgs) == len(FIGURE_STEMS)
+    assert all(src.startswith("data:image/png;base64,") for src in imgs)
+    assert not re.search(r"""(src|href)=["'](?!data:|#)""", html), "external reference in the report"
+    for needle in ("0.08 kg", "Simulink", "Eq. (15)", "step 10", "cos(2&theta;)", "{1 &hellip; 1}", "Eq. (35)",
+                   "I<sub>4&times;4</sub>", "Not stated", "1.75 m", "Key numbers", "Corrections"):
+        assert needle in html, needle
+
+
+def test_non_empty_folder_is_refused(tmp_path, capsys):
+    out = tmp_path / "taken"
+    out.mkdir()
+    (out / "keep.txt").write_text("precious")
+    rc = main(["demo", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert str(out) in err and "--force" in err
+    assert err.count("\n") == 1
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
+    assert (out / "keep.txt").read_text() == "precious"
+
+
+def test_output_path_that_is_a_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["demo", "--out", str(f), "--quiet"]) == 2
+    assert "not a folder" in capsys.readouterr().err
+
+
+def test_library_refusal_and_force_check(tmp_path):
+    from cdpr.demo import OutputExistsError, run_demo
+    from cdpr.demo._io import check_out_dir
+
+    (tmp_path / "x").write_text("1")
+    with pytest.raises(OutputExistsError, match=re.escape(str(tmp_path))):
+        run_demo(tmp_path)
+    assert check_out_dir(tmp_path, force=True) == tmp_path
+    assert check_out_dir(tmp_path / "new", force=False) == tmp_path / "new"
+    assert not (tmp_path / "new").exists()  # checking creates nothing
+
+
+def test_demo_refuses_a_spatial_robot(tmp_path):
+    from pathlib import Path
+
+    import cdpr
+    from cdpr.demo import run_demo
+
+    robot = cdpr.load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    with pytest.raises(ValueError, match="planar"):
+        run_demo(tmp_path / "o", robot=robot)
+    assert not (tmp_path / "o").exists()
+
+
+def test_atomic_write_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatch):
+    from cdpr.demo import _io
+
+    target = tmp_path / "data.csv"
+    target.write_text("old content\n")
+
+    def broken_replace(src, dst):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(_io.os, "replace", broken_replace)
+    with pytest.raises(OSError, match="disk full"):
+        _io.write_csv(target, ["a [m]"], [[1.0, 2.0]])
+    assert target.read_text() == "old content\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["data.csv"]  # no temporary file left behind
+
+
+def test_csv_numbers_round_trip_exactly(tmp_path):
+    from cdpr.demo._io import write_csv
+
+    x = np.array([0.1, 1 / 3, np.pi * 1e-17, -2.5e300, np.inf, -np.inf, np.nan])
+    write_csv(tmp_path / "x.csv", ["x [m]"], [x])
+    y = _column(tmp_path / "x.csv", "x [m]")
+    np.testing.assert_array_equal(y, x)
+
+
+def test_terminal_progress_line():
+    import io
+
+    from cdpr.cli.demo import TerminalProgress
+
+    buf = io.StringIO()
+    p = TerminalProgress(stream=buf)
+    p(0, 4, "index along the path")
+    p(2, 4, "figures")
+    p(4, 4, "done")
+    text = buf.getvalue()
+    assert text.count("\r") == 3 and text.endswith("\n")
+    assert " 2/4 " in text and "figures" in text
