@@ -64,7 +64,9 @@ def square_planar(motion="planar-point", side=5.0, mass=0.08, **kwargs):
     extra = {}
     if motion in ("planar-rigid", "1R2T"):
         h = 0.05 * side
-        extra = dict(attachments=np.array([[-h, -h], [h, -h], [h, h], [-h, h]]), inertia=1e-3)
+        # attachments on a bar along x: the cables do not pass through the centre of mass, so the
+        # moments at the centre have both signs (corner-to-corner attachments would be singular)
+        extra = dict(attachments=np.array([[-h, 0.0], [h, 0.0], [h, 0.0], [-h, 0.0]]), inertia=1e-3)
     extra.update(kwargs)
     return Robot(
         motion=motion, anchors=anchors, mass=mass, drum_radius=0.1, drum_inertia=5e-4,

@@ -85,8 +85,8 @@ def robots(draw, motion=None, min_cables=None, max_cables=8, gravity=None, per_c
 
     Parameters
     ----------
-    motion : str, optional
-        Shorthand or full name; any of the four when omitted.
+    motion : str or strategy of str, optional
+        Shorthand or full name (or a strategy drawing one); any of the four when omitted.
     min_cables, max_cables : int
         Cable count range; the lower end is at least 3 and at least the degrees of freedom.
     gravity : bool, optional
@@ -94,7 +94,10 @@ def robots(draw, motion=None, min_cables=None, max_cables=8, gravity=None, per_c
     per_cable : bool, optional
         Drum and limit values per cable (``True``) or shared scalars (``False``); random if omitted.
     """
-    motion = draw(motions()) if motion is None else motion
+    if motion is None:
+        motion = draw(motions())
+    elif isinstance(motion, st.SearchStrategy):
+        motion = draw(motion)
     full = MOTION_ALIASES.get(motion, motion)
     d, r, rigid = MOTION_TYPES[full]
     n = d + r

@@ -1,0 +1,393 @@
+"""Kinematics on random robots of every motion type, against independent computations.
+
+Lengths, unit vectors and the structure matrix are recomputed here from the definitions (scipy's
+rotation vectors for spatial bodies); cable length rates and accelerations are checked against
+central finite differences of those independent lengths along exact motions
+``p(t) = p + v t + a t^2/2``, ``R(t) = exp([omega t + alpha t^2/2]) R`` (world-frame angular
+velocity, so ``R' = [omega] R`` and ``R'' = ([alpha] + [omega]^2) R`` at t = 0).
+"""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+from conftest import square_planar
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import nnls
+from scipy.spatial.transform import Rotation
+from strategies import MOTIONS, accelerations, pose_from, poses, robot_and_pose, robots, rotation_of, twists
+
+from cdpr import kinematics as K
+from cdpr.robot import Robot
+
+SETTINGS = settings(max_examples=30, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+# ---------------------------------------------------------------------------- independent model
+def attachment_world(robot, pose):
+    return robot.attachments @ rotation_of(robot, pose).T
+
+
+def lengths_indep(robot, pose):
+    q = np.asarray(pose, float)
+    P = q[: robot.d] + attachment_world(robot, pose)
+    return np.linalg.norm(robot.anchors - P, axis=1)
+
+
+def structure_indep(robot, pose):
+    """Columns: force and moment (about the centre of mass) of a unit tension in each cable."""
+    q = np.asarray(pose, float)
+    cols = []
+    for i in range(robot.m):
+        r = attachment_world(robot, pose)[i]
+        P = q[: robot.d] + r
+        f = (robot.anchors[i] - P) / np.linalg.norm(robot.anchors[i] - P)
+        if not robot.is_rigid:
+            cols.append(f)
+        elif robot.d == 2:
+            cols.append(np.concatenate([f, [np.cross(np.append(r, 0), np.append(f, 0))[2]]]))
+        else:
+            cols.append(np.concatenate([f, np.cross(r, f)]))
+    return np.array(cols).T
+
+
+def moved(robot, pose, twist, t, acc=None):
+    """Pose at time t along the exact motion with twist (and acceleration) at t = 0."""
+    d = robot.d
+    q = np.asarray(pose, float)
+    tw = np.asarray(twist, float)
+    ac = np.zeros(robot.n) if acc is None else np.asarray(acc, float)
+    p = q[:d] + tw[:d] * t + 0.5 * ac[:d] * t**2
+    if not robot.is_rigid:
+        return p
+    theta = tw[d:] * t + 0.5 * ac[d:] * t**2
+    if d == 2:
+        return np.concatenate([p, [q[2] + theta[0]]])
+    R = Rotation.from_rotvec(theta).as_matrix() @ rotation_of(robot, pose)
+    return pose_from(robot, p, R)
+
+
+def fd_rates(robot, pose, twist, h=1e-6):
+    return (lengths_indep(robot, moved(robot, pose, twist, h)) - lengths_indep(robot, moved(robot, pose, twist, -h))) / (2 * h)
+
+
+def fd_accelerations(robot, pose, twist, acc=None, h=2e-4):
+    lp = lengths_indep(robot, moved(robot, pose, twist, h, acc))
+    l0 = lengths_indep(robot, pose)
+    lm = lengths_indep(robot, moved(robot, pose, twist, -h, acc))
+    return (lp - 2 * l0 + lm) / h**2
+
+
+@st.composite
+def motion_case(draw, with_acceleration):
+    robot, pose = draw(robot_and_pose())
+    twist = draw(twists(robot))
+    acc = draw(accelerations(robot)) if with_acceleration else None
+    return robot, pose, twist, acc
+
+
+# ---------------------------------------------------------------------------- geometry
+@SETTINGS
+@given(robot_and_pose())
+def test_geometry_matches_definitions(case):
+    robot, pose = case
+    R = rotation_of(robot, pose)
+    p, R_lib = K.split_pose(robot, pose)
+    np.testing.assert_allclose(p, pose[: robot.d], rtol=0, atol=0)
+    np.testing.assert_allclose(R_lib, R, atol=1e-12)
+    np.testing.assert_allclose(R_lib @ R_lib.T, np.eye(robot.d), atol=1e-12)
+    assert np.linalg.det(R_lib) == pytest.approx(1.0, abs=1e-12)
+    np.testing.assert_allclose(K.attachment_points(robot, pose), attachment_world(robot, pose), atol=1e-12)
+    np.testing.assert_allclose(K.cable_lengths(robot, pose), lengths_indep(robot, pose), rtol=1e-12, atol=1e-12)
+    U = K.unit_vectors(robot, pose)
+    np.testing.assert_allclose(np.linalg.norm(U, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(U.T, structure_indep(robot, pose)[: robot.d], atol=1e-12)
+
+
+def test_pose_conventions():
+    """Planar angle counter-clockwise; rotation vector = axis times angle; a bare position = reference."""
+    body = square_planar("1R2T")
+    _, R = K.split_pose(body, [1.0, 2.0, np.pi / 2])
+    np.testing.assert_allclose(R @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)
+    p, R = K.split_pose(body, [1.0, 2.0])
+    np.testing.assert_array_equal(p, [1.0, 2.0]) and np.testing.assert_array_equal(R, np.eye(2))
+    a = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1]], float)
+    spatial = Robot("3R3T", a, 1.0, 0.1, 5e-4, 0.1, 0.5, 0.3, attachments=0.1 * (a - 0.5), inertia=[1, 2, 3])
+    _, R = K.split_pose(spatial, [0.5, 0.5, 0.5, 0.0, 0.0, np.pi / 2])  # 90 deg about z
+    np.testing.assert_allclose(R @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], atol=1e-15)
+    _, R = K.split_pose(spatial, [0.5, 0.5, 0.5, 1e-14, 0.0, 0.0])  # tiny angle branch
+    np.testing.assert_allclose(R, np.eye(3), atol=1e-13)
+    with pytest.raises(ValueError, match="pose: expected 6 values"):
+        K.split_pose(spatial, [0.5, 0.5, 0.5, 0.0])
+    np.testing.assert_array_equal(K.default_pose(spatial, [0.1, 0.2, 0.3]), [0.1, 0.2, 0.3, 0, 0, 0])
+
+
+@SETTINGS
+@given(robot_and_pose())
+def test_structure_matrix_columns_and_jacobian(case):
+    robot, pose = case
+    S = K.structure_matrix(robot, pose)
+    assert S.shape == (robot.n, robot.m)
+    np.testing.assert_allclose(S, structure_indep(robot, pose), atol=1e-12)
+    np.testing.assert_array_equal(K.jacobian(robot, pose), -S.T)
+    # the wrench of a tension vector is the sum of the cables' forces and moments
+    tau = np.linspace(0.1, 1.0, robot.m)
+    np.testing.assert_allclose(S @ tau, structure_indep(robot, pose) @ tau, atol=1e-11)
+
+
+# ---------------------------------------------------------------------------- rates and accelerations
+@SETTINGS
+@given(motion_case(with_acceleration=False))
+def test_cable_length_rates_match_finite_differences(case):
+    robot, pose, twist, _ = case
+    rates = K.cable_length_rates(robot, pose, twist)
+    np.testing.assert_allclose(rates, fd_rates(robot, pose, twist), rtol=0, atol=2e-8)
+    np.testing.assert_allclose(rates, K.jacobian(robot, pose) @ twist, atol=1e-13)
+
+
+@SETTINGS
+@given(motion_case(with_acceleration=False))
+def test_cable_accelerations_constant_twist_match_second_differences(case):
+    robot, pose, twist, _ = case
+    zero = np.zeros(robot.n)
+    l_ddot = K.cable_accelerations(robot, pose, twist, zero)
+    np.testing.assert_allclose(l_ddot, K.centripetal_term(robot, pose, twist), atol=1e-14)
+    np.testing.assert_allclose(l_ddot, fd_accelerations(robot, pose, twist), rtol=1e-6, atol=5e-6)
+
+
+@SETTINGS
+@given(motion_case(with_acceleration=True))
+def test_cable_accelerations_with_acceleration_match_second_differences(case):
+    robot, pose, twist, acc = case
+    l_ddot = K.cable_accelerations(robot, pose, twist, acc)
+    np.testing.assert_allclose(l_ddot, fd_accelerations(robot, pose, twist, acc), rtol=1e-6, atol=5e-6)
+    # linear in the acceleration, with the Jacobian as coefficient
+    np.testing.assert_allclose(
+        l_ddot - K.cable_accelerations(robot, pose, twist, np.zeros(robot.n)),
+        K.jacobian(robot, pose) @ acc, atol=1e-12,
+    )
+
+
+@SETTINGS
+@given(robot_and_pose(motion=st.sampled_from(["2T", "3T"])), st.data())
+def test_translation_formula_of_the_spec(case, data):
+    """Point platform: l_ddot_i = -u_i . a + (|v|^2 - (u_i . v)^2) / l_i (SPEC.md)."""
+    robot, pose = case
+    v = data.draw(twists(robot))
+    a = data.draw(accelerations(robot))
+    U = structure_indep(robot, pose).T
+    L = lengths_indep(robot, pose)
+    expected = -U @ a + (v @ v - (U @ v) ** 2) / L
+    np.testing.assert_allclose(K.cable_accelerations(robot, pose, v, a), expected, atol=1e-12)
+
+
+def test_translation_only_twist_for_rigid_body():
+    """A twist of length d means a pure translation (zero angular velocity)."""
+    body = square_planar("1R2T")
+    pose = np.array([2.0, 3.0, 0.3])
+    v = np.array([0.4, -0.2])
+    np.testing.assert_allclose(K.cable_length_rates(body, pose, v), K.cable_length_rates(body, pose, [*v, 0.0]))
+    np.testing.assert_allclose(K.centripetal_term(body, pose, v), K.centripetal_term(body, pose, [*v, 0.0]))
+    np.testing.assert_allclose(K.cable_length_rates(body, pose, v), fd_rates(body, pose, [*v, 0.0]), atol=1e-8)
+
+
+# ---------------------------------------------------------------------------- forward kinematics
+def _same_pose(robot, a, b, atol):
+    np.testing.assert_allclose(a[: robot.d], b[: robot.d], atol=atol)
+    np.testing.assert_allclose(rotation_of(robot, a), rotation_of(robot, b), atol=atol)
+
+
+@SETTINGS
+@given(robot_and_pose(), st.data())
+def test_forward_kinematics_recovers_a_pose_from_its_lengths(case, data):
+    robot, pose = case
+    # away from singular poses, where nearby poses have almost the same lengths
+    # (and mirror solutions, for m = n, lie a distance of the order of sv_min away)
+    assume(np.linalg.svd(structure_indep(robot, pose), compute_uv=False)[-1] > 5e-2)
+    lengths = lengths_indep(robot, pose)
+    span = float(np.min(robot.frame_max - robot.frame_min))
+    # a guess near the pose (forward kinematics of a parallel robot has several solutions)
+    shift = np.array([data.draw(st.floats(-0.005, 0.005)) for _ in range(robot.n)])
+    guess = pose + shift * np.r_[np.full(robot.d, span), np.full(robot.rotational_dof, 2.0)]
+    res = K.forward_kinematics(robot, lengths, guess=guess)
+    assert res.status == "ok", res
+    assert res.residual <= 1e-10
+    np.testing.assert_allclose(lengths_indep(robot, res.pose), lengths, atol=1e-10)
+    _same_pose(robot, res.pose, pose, atol=1e-7)
+
+
+@SETTINGS
+@given(robot_and_pose(motion=st.sampled_from(["2T", "3T"])))
+def test_forward_kinematics_point_from_frame_centre(case):
+    """With d + 1 affinely independent anchors a point's position is unique, so from the default
+    guess 'ok' must mean the true position. (The least-squares cost can have a local minimum, e.g.
+    anchors (0, 1), (0.25, 1), (0.5, 0), point (0.219, 0.219): then the honest answer is
+    'not_converged' with the residual it stopped at.)"""
+    robot, pose = case
+    assume(robot.m >= robot.d + 1)
+    assume(np.linalg.svd(structure_indep(robot, pose), compute_uv=False)[-1] > 1e-2)
+    A = robot.anchors[1:] - robot.anchors[0]
+    assume(np.linalg.svd(A, compute_uv=False)[robot.d - 1] > 0.05 * float(np.min(robot.frame_max - robot.frame_min)))
+    lengths = lengths_indep(robot, pose)
+    res = K.forward_kinematics(robot, lengths)
+    achieved = float(np.max(np.abs(lengths_indep(robot, res.pose) - lengths)))
+    assert res.residual == pytest.approx(achieved, rel=1e-6, abs=1e-14)
+    if res.status == "ok":
+        np.testing.assert_allclose(res.pose, pose, atol=1e-7)
+    else:
+        assert res.status == "not_converged" and res.residual > 1e-9
+
+
+def test_forward_kinematics_from_default_guess_on_the_thesis_robot(planar4):
+    for p in ([1.5, 4.0], [4.0, 1.0], [2.5, 2.5], [0.3, 0.2], [4.9, 4.7]):
+        res = K.forward_kinematics(planar4, lengths_indep(planar4, p))
+        assert res.status == "ok", (p, res)
+        np.testing.assert_allclose(res.pose, p, atol=1e-9)
+
+
+def test_forward_kinematics_inconsistent_lengths(planar4):
+    centre = np.array([2.5, 2.5])
+    # too short to reach from opposite corners at once
+    res = K.forward_kinematics(planar4, [0.5, 0.5, 0.5, 0.5])
+    assert res.status == "not_converged" and res.residual > 0.1
+    assert res.pose.shape == (2,)
+    # consistent lengths with one of them 10 % too long: no point meets all four
+    l = lengths_indep(planar4, centre)
+    l[0] *= 1.1
+    res = K.forward_kinematics(planar4, l)
+    assert res.status == "not_converged" and res.residual > 1e-3
+    # the consistent lengths themselves are fine
+    assert K.forward_kinematics(planar4, lengths_indep(planar4, [1.0, 3.5])).status == "ok"
+    with pytest.raises(ValueError, match="lengths: expected 4 values"):
+        K.forward_kinematics(planar4, [1.0, 2.0])
+
+
+@SETTINGS
+@given(robots(), st.data())
+def test_forward_kinematics_triangle_violation_not_converged(robot, data):
+    """Cables i, j too short to span their anchors' distance plus the attachments' distance."""
+    i, j = max(((i, j) for i in range(robot.m) for j in range(i + 1, robot.m)),
+               key=lambda ij: np.linalg.norm(robot.anchors[ij[0]] - robot.anchors[ij[1]]))
+    gap = np.linalg.norm(robot.anchors[i] - robot.anchors[j]) - np.linalg.norm(robot.attachments[i] - robot.attachments[j])
+    assume(gap > 0.1)
+    pose = data.draw(poses(robot))
+    lengths = lengths_indep(robot, pose)
+    lengths[[i, j]] = 0.25 * gap
+    res = K.forward_kinematics(robot, lengths, max_iter=40)
+    assert res.status == "not_converged"
+    assert res.residual > 0.2 * gap  # at least one of the two misses by a quarter of the gap
+
+
+# ---------------------------------------------------------------------------- pose status
+def test_pose_status_cases(planar4):
+    assert K.pose_status(planar4, [2.5, 2.5]) == "ok"
+    assert K.pose_status(planar4, [5.0, 2.5]) == "ok"  # on the frame's edge, not on an anchor
+    assert K.pose_status(planar4, [5.5, 2.5]) == "outside_frame"
+    assert K.pose_status(planar4, [-1e-3, 2.5]) == "outside_frame"
+    for anchor in planar4.anchors:
+        assert K.pose_status(planar4, anchor) == "singular"  # a cable of zero length
+    body = square_planar("1R2T")
+    h = 0.05 * 5.0
+    assert K.pose_status(body, [2.5, 2.5, 0.0]) == "ok"
+    # attachment (-h, 0) of cable 1 on its anchor (0, 0)
+    assert K.pose_status(body, [h, 0.0, 0.0]) == "singular"
+    # the same geometry with corner-to-corner attachments: every cable through the centre
+    corner = body.replace(attachments=[[-h, -h], [h, -h], [h, h], [-h, h]])
+    assert K.pose_status(corner, [2.5, 2.5, 0.0]) == "singular"
+    assert K.pose_status(body, [2.5, 2.5 + 10.0, 0.0]) == "outside_frame"
+    # two cables along one line: the structure matrix loses rank
+    line = Robot("2T", [[0.0, 0.0], [5.0, 0.0]], 1.0, 0.1, 5e-4, 0.1, 0.5, 0.3,
+                 frame_min=[0.0, -1.0], frame_max=[5.0, 1.0])
+    assert K.pose_status(line, [2.5, 0.0]) == "singular"
+    assert K.pose_status(line, [2.5, 0.5]) == "ok"
+
+
+@SETTINGS
+@given(robot_and_pose())
+def test_pose_status_random(case):
+    robot, pose = case
+    sv = np.linalg.svd(structure_indep(robot, pose), compute_uv=False)
+    assume(sv[-1] > 1e-6 * sv[0])
+    assert K.pose_status(robot, pose) == "ok"
+    outside = pose.copy()
+    outside[0] = robot.frame_max[0] + 0.1 * (robot.frame_max[0] - robot.frame_min[0])
+    assert K.pose_status(robot, outside) == "outside_frame"
+    assert K.in_frame(robot, pose) and not K.in_frame(robot, outside)
+
+
+# ---------------------------------------------------------------------------- classification
+def _counts(m, n):
+    actuation = {True: "fully-actuated"}.get(m == n, "redundantly-actuated" if m > n else "under-actuated")
+    constraint = ("fully-constrained" if m == n + 1 else "over-constrained" if m > n + 1 else "under-constrained")
+    return actuation, constraint
+
+
+@pytest.mark.parametrize("m, n", [(2, 2), (3, 2), (4, 2), (3, 3), (4, 3), (6, 6), (7, 6), (8, 6), (2, 3), (5, 6)])
+def test_classify_counts(m, n):
+    """Sec. 2.6 by counts. A Robot refuses m < n, so the under-actuated counts use a stand-in."""
+    c = K.classify(types.SimpleNamespace(m=m, n=n))
+    assert (c.actuation, c.constraint) == _counts(m, n)
+    assert (c.cables, c.dof, c.wrench_closure) == (m, n, None)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(robots())
+def test_classify_counts_random_robots(robot):
+    c = K.classify(robot)
+    assert (c.actuation, c.constraint) == _counts(robot.m, robot.n)
+    assert c.actuation != "under-actuated"
+    assert str(c).startswith(f"{c.actuation}, {c.constraint} ({robot.m} cables, {robot.n} dof)")
+
+
+def test_wrench_closure_symmetric_vs_one_sided(planar4):
+    c = K.classify(planar4, [2.5, 2.5])
+    assert c.wrench_closure is True
+    assert (c.actuation, c.constraint) == ("redundantly-actuated", "over-constrained")
+    assert "wrench closure at the pose: yes" in str(c)
+    one_side = Robot("2T", [[0.0, 5.0], [5 / 3, 5.0], [10 / 3, 5.0], [5.0, 5.0]], 0.08, 0.1, 5e-4, 0.1, 0.5, 0.3,
+                     frame_min=[0.0, 0.0], frame_max=[5.0, 5.0])
+    c = K.classify(one_side, [2.5, 2.5])
+    assert c.wrench_closure is False
+    assert "wrench closure at the pose: no" in str(c)
+    # a rigid body (3 dof) on the same 4 cables: the offset attachments give moments of both signs
+    body = square_planar("1R2T")
+    assert K.classify(body, [2.5, 2.5, 0.0]).wrench_closure is True
+    # outside the frame or on an anchor there is no closure
+    assert K.classify(planar4, [6.0, 2.5]).wrench_closure is False
+    assert K.classify(planar4, [0.0, 0.0]).wrench_closure is False
+
+
+def test_fully_constrained_by_count_depends_on_the_pose():
+    """m = n + 1 is necessary, not sufficient: outside the anchors' triangle there is no closure."""
+    tri = Robot("2T", [[0.0, 0.0], [5.0, 0.0], [2.5, 5.0]], 0.08, 0.1, 5e-4, 0.1, 0.5, 0.3)
+    inside = K.classify(tri, [2.5, 5 / 3])
+    assert (inside.constraint, inside.wrench_closure) == ("fully-constrained", True)
+    outside = K.classify(tri, [0.5, 4.5])
+    assert (outside.constraint, outside.wrench_closure) == ("under-constrained", False)
+    assert K.classify(tri).constraint == "fully-constrained"
+
+
+def _positively_spanning(S, tol):
+    """Independent test: every +-e_k is a non-negative combination of the columns (nnls)."""
+    n = S.shape[0]
+    worst = 0.0
+    for k in range(n):
+        for sign in (1.0, -1.0):
+            _, resid = nnls(S, sign * np.eye(n)[k])
+            worst = max(worst, resid)
+    return worst
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(robot_and_pose())
+def test_wrench_closure_random_against_nnls(case):
+    robot, pose = case
+    S = structure_indep(robot, pose)
+    assume(np.linalg.svd(S, compute_uv=False)[-1] > 1e-3)
+    worst = _positively_spanning(S, 1e-9)
+    assume(worst < 1e-9 or worst > 1e-4)  # away from the boundary of the closure region
+    assert K.classify(robot, pose).wrench_closure is (worst < 1e-9)
