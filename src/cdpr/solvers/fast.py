@@ -34,13 +34,15 @@ from .problem import STATUS_ERROR, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNB
 __all__ = ["solve_fast"]
 
 #: Primal feasibility tolerance, relative to ``1 + |rhs|`` of each (unit-norm) row.
-FEAS_TOL = 1e-9
+FEAS_TOL = 1e-10
 #: Dual (optimality) tolerance on the unit-norm reduced objective.
 DUAL_TOL = 1e-10
 #: Smallest pivot accepted in the ratio test.
 PIVOT_TOL = 1e-9
 #: Relative rounding error allowed for in reduced costs and pivots of the tableau.
 NOISE = 1e-11
+#: The same for a freshly factored tableau (clean-up steps).
+CLEAN_NOISE = 1e-13
 #: Relative size under which an equality-row or reduced-row norm counts as zero.
 RANK_TOL = 1e-10
 #: Simplex steps under Dantzig's rule before switching to Bland's rule.
@@ -345,7 +347,15 @@ def _dual_simplex(G, h, tol, g):
     y = np.zeros((n, r))
     if idx.size:
         Ts, bs = T[idx], basis[idx]
-        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q, np.concatenate([h[idx], np.zeros((idx.size, r))], axis=1))
+        cvec = np.concatenate([h[idx], np.zeros((idx.size, r))], axis=1)
+        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q, cvec)
+        # Clean-up: where the optimal vertex violates a row within tolerance, carry on from a
+        # freshly factored tableau (exact slacks) with zero tolerance; keep the new vertex where
+        # that ends optimal (otherwise the LP is feasible only within tolerance).
+        done = np.flatnonzero(st2 == 0)
+        if done.size:
+            infeasible = _cleanup(G[idx[done]], h[idx[done]], tol[idx[done]], g[idx[done]], bs, done, Q, r)
+            st2[done[infeasible]] = 1
         basis[idx] = bs
         st = np.where(st2 == 0, STATUS_OPTIMAL, np.where(st2 == 1, STATUS_INFEASIBLE, STATUS_ERROR))
         opt = idx[st == STATUS_OPTIMAL]
@@ -355,6 +365,42 @@ def _dual_simplex(G, h, tol, g):
             y[opt] = yo
             status[opt[~good]] = STATUS_ERROR
     return status, y, basis
+
+
+def _cleanup(G, h, tol, g, bs, done, Q, r):
+    """Zero-tolerance steps from the optimal bases ``bs[done]``; updates ``bs`` in place.
+
+    Returns, over ``done``, the LPs now shown infeasible: their vertex violates a row by more
+    than its tolerance (a violation the tableau took for rounding noise) and the fresh steps
+    end with an infeasibility certificate.
+    """
+    infeasible = np.zeros(done.size, dtype=bool)
+    B0 = bs[done]
+    GB = np.take_along_axis(G, B0[:, :, None], axis=1)
+    hB = np.take_along_axis(h, B0, axis=1)
+    try:
+        y = np.linalg.solve(GB, hB[:, :, None])[:, :, 0]
+    except np.linalg.LinAlgError:
+        return infeasible
+    slack = h - _mv(G, y)
+    scale = np.abs(h) + np.sqrt((y * y).sum(axis=1))[:, None]
+    vi = np.flatnonzero((slack < -CLEAN_NOISE * scale).any(axis=1))
+    if vi.size == 0:
+        return infeasible
+    m = vi.size
+    T2 = np.zeros((m, r + 2, Q + 1))
+    GBt = np.swapaxes(GB[vi], 1, 2)
+    T2[:, :r, :Q] = np.linalg.solve(GBt, np.swapaxes(G[vi], 1, 2))
+    T2[:, :r, Q] = np.linalg.solve(GBt, g[vi][:, :, None])[:, :, 0]
+    T2[:, r + 1, :Q] = slack[vi]
+    b2 = B0[vi].copy()
+    cvec = np.concatenate([h[vi], np.zeros((m, r))], axis=1)
+    # Slacks computed directly are good to about CLEAN_NOISE * scale; a few steps keep that.
+    st3 = _pivot_loop(T2, b2, r + 1, 10 * CLEAN_NOISE * scale[vi], Q, cvec, noise_rel=0.0)
+    ok = st3 == 0
+    bs[done[vi[ok]]] = b2[ok]
+    infeasible[vi] = (st3 == 1) & (slack[vi] < -tol[vi]).any(axis=1)
+    return infeasible
 
 
 def _pivot(T, basis, idx, rows, cols):
@@ -367,7 +413,7 @@ def _pivot(T, basis, idx, rows, cols):
     basis[idx, rows] = cols
 
 
-def _pivot_loop(T, basis, crow, tolv, Q, cvec):
+def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None):
     """Simplex steps on cost row ``crow`` until optimal; modifies ``T`` and ``basis``.
 
     ``cvec`` (n, Q + r) are the costs of the columns, artificial ones last. A reduced cost counts
@@ -383,6 +429,7 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec):
     out = np.full(n, 2, dtype=int)
     act = np.arange(n)  # LPs still iterating (positions in T)
     W, Bw, tw, cw = T, basis, tolv, np.abs(cvec)
+    noise_rel = NOISE if noise_rel is None else noise_rel
     max_iter = 50 * (Q + r) + 100
     for it in range(max_iter):
         m = W.shape[0]
@@ -391,7 +438,7 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec):
         cost = W[:, crow, :Q]
         cB = np.take_along_axis(cw, Bw, axis=1)  # (m, r)
         noise = cw[:, :Q] + (np.abs(W[:, :r, :Q]) * cB[:, :, None]).sum(axis=1)
-        neg = cost < -(tw + NOISE * noise)
+        neg = cost < -(tw + noise_rel * noise)
         if it < DANTZIG_STEPS:
             enter = np.where(neg, cost, 0.0).argmin(axis=1)
         else:
@@ -401,7 +448,7 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec):
         colv = W[a, :, enter]  # (m, R)
         c = colv[:, :r]
         rhs = W[:, :r, Q]
-        okp = c > np.maximum(PIVOT_TOL, NOISE * np.abs(c).max(axis=1))[:, None]
+        okp = c > np.maximum(PIVOT_TOL, NOISE * np.abs(c).max(axis=1))[:, None]  # relative too
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(okp, np.maximum(rhs, 0.0) / np.where(okp, c, 1.0), np.inf)
         rmin = ratio.min(axis=1)
