@@ -417,6 +417,19 @@ def test_thesis_law_is_followed(thesis_verification):
         ver.obtained_tension[k], dyn.tensions_from_torques(robot, p, v, a, ver.torque[k]), atol=1e-9)
 
 
+def test_infeasible_law_is_simulated_up_to_where_torques_exist():
+    robot = default_robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=1.0, length=path.length)  # too fast for the motors
+    ver = verify_law(robot, path, law, samples=101)
+    assert ver.status == "infeasible" and "infeasible" in ver.message
+    k = int(np.argmax(ver.inverse_status != "ok"))
+    assert k > 1
+    assert np.all(np.isfinite(ver.obtained_position[:k])) and np.all(np.isnan(ver.obtained_position[k:]))
+    assert ver.simulation.time[-1] == pytest.approx(ver.time[k - 1])
+    assert ver.max_position_error < 1e-9
+
+
 def test_verify_law_random_spatial_robot():
     rng = np.random.default_rng(41)
     robot = random_robot("3T", rng, tension_min=0.5, tension_max=200.0)

@@ -672,7 +672,9 @@ class LawVerification:
     inverse_status : ndarray of str, shape (K,)
         Inverse-dynamics status at each comparison time.
     simulation : SimulationResult or None
-        The forward run (``None`` when inverse dynamics gave no torques to apply).
+        The forward run. Where inverse dynamics finds no torques (an infeasible law) the run ends
+        at the last comparison time before, and the obtained arrays hold NaN after it; ``None``
+        when there are no torques from the start.
     torque_input : str
         How the torques were fed to the simulation (:data:`TORQUE_INPUTS`).
     """
@@ -838,8 +840,10 @@ def verify_law(
             torque_input=torque_input,
         )
 
+    # where inverse dynamics has no torques the run can only go as far as the last sample before
     bad = np.flatnonzero(~np.all(np.isfinite(inv.torque), axis=1))
-    if bad.size:
+    t_end = T if not bad.size else (t[bad[0] - 1] if bad[0] > 1 else None)
+    if t_end is None:
         k = int(bad[0])
         nan = np.full((K, robot.n), np.nan)
         return build(None, str(inv_status[k]) if inv_status[k] != "ok" else "infeasible",
@@ -855,7 +859,7 @@ def verify_law(
         qs, vs, as_ = law_states(robot, path, law, ts, orientation)
         rs = inverse_dynamics(robot, qs, vs, as_, method=method, objective=objective, solver=solver)
         torque = SplineTorque(ts, rs.torque)
-    sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, T), t_eval=t, rtol=rtol, atol=atol,
+    sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, t_end), t_eval=t[t <= t_end], rtol=rtol, atol=atol,
                    breakpoints=getattr(law, "breakpoints", ()))
 
     # the run may have stopped early: compare on the times it reached, NaN after
@@ -871,7 +875,9 @@ def verify_law(
     if not_ok.size:
         k = int(not_ok[0])
         status = str(inv_status[k])
-        message = f"inverse dynamics: {inv_status[k]} from t = {t[k]:.6g} s; simulation: {sim.message}"
+        message = f"inverse dynamics: {inv_status[k]} from t = {t[k]:.6g} s; simulation"
+        message += f" (stopped at {t_end:.6g} s): " if t_end < T else ": "
+        message += sim.message
     return build(sim, status, message, (qo, vo, ao, to))
 
 
