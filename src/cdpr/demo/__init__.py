@@ -280,9 +280,21 @@ def _active_set_changes(robot, res, direction, solver, ga, iterations: int = 12)
     out = []
     for fam, lo, hi, before, after in brackets:
         s = 0.5 * (lo + hi)
-        out.append({"quantity": label[fam], "s": float(s), "position": (res.positions[0] + s * res.direction).tolist(),
-                    "before": list(before), "after": list(after), "resolution [m]": step / 2 ** (iterations + 1)})
+        p = res.positions[0] + s * res.direction
+        out.append({"quantity": label[fam], "s": float(s), "position": p.tolist(),
+                    "before": list(before), "after": list(after), "resolution [m]": step / 2 ** (iterations + 1),
+                    "aligned_cables": _aligned_cables(robot, p)})
     return sorted(out, key=lambda e: (e["s"], e["quantity"]))
+
+
+def _aligned_cables(robot, p, tol: float = 1e-4):
+    """Pairs of cables pulling in opposite directions at ``p`` (the platform on the segment
+    between their anchors, ``u_i = -u_j``): there the two can trade tension freely."""
+    U = robot.anchors - p - robot.attachments
+    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    names = robot.cable_names
+    return [[names[i], names[j]] for i in range(robot.m) for j in range(i + 1, robot.m)
+            if np.linalg.norm(U[i] + U[j]) < tol]
 
 
 def _index_table(res):
@@ -361,11 +373,13 @@ def _summary(ctx, figures_meta, timings, solver):
     mf = ctx.max_force
     hull = ctx.check["hull"]
     derived_mass = robot.mass * (DEMO_DURATION / hull.min_duration) ** 2 if np.isfinite(hull.min_duration) else None
+    thesis = _thesis_geometry(robot)
     reversals = cable_reversals(robot, path.start, path.direction, path.length)
     for r in reversals:
-        r["thesis_s"] = THESIS_REVERSALS.get(r["cable"])
+        r["thesis_s"] = THESIS_REVERSALS.get(r["cable"]) if thesis else None
     return {
         "title": "cdpr demo: thesis chapter 4 case study",
+        "thesis_geometry": thesis,
         "cdpr_version": __version__,
         "python": platform.python_version(),
         "solver": solver or "library default",
@@ -410,6 +424,17 @@ def _summary(ctx, figures_meta, timings, solver):
                      "cdpr.simulation (scipy solve_ivp on the full model) replaces",
         "timings": dict(timings),
     }
+
+
+def _thesis_geometry(robot) -> bool:
+    """The thesis's robot up to the platform mass: only then compare with the thesis's numbers."""
+    from ..robot_file import default_robot
+
+    ref = default_robot()
+    same = robot.m == ref.m and robot.d == ref.d and not robot.is_rigid
+    for attr in ("anchors", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max", "gravity"):
+        same = same and np.array_equal(getattr(robot, attr), getattr(ref, attr))
+    return bool(same and tuple(robot.cable_names) == tuple(ref.cable_names))
 
 
 def _dm_rid_check(robot, path, at=(0.0, 0.25, 0.5, 0.75, 1.0)):

@@ -65,6 +65,14 @@ def _num(x, digits=4) -> str:
     return f"{v:.{digits}g}"
 
 
+def _fixed(x, decimals) -> str:
+    try:
+        v = float(x)
+    except (TypeError, ValueError):
+        return _e(x)
+    return f"{v:.{decimals}f}" if math.isfinite(v) else _num(v)
+
+
 _CSS = """
 body{font-family:-apple-system,Segoe UI,Helvetica,Arial,sans-serif;max-width:1040px;margin:2em auto;padding:0 1em;
 color:#222;line-height:1.45}
@@ -107,9 +115,9 @@ def _key_rows(s):
          f"{_num(d['speed_max_accel'])}, {_num(d['speed_max_decel'])}", "thesis: order 10<sup>&minus;7</sup>&ndash;10<sup>&minus;6</sup> m/s"),
         ("largest |full &minus; simplified| of the tensions at a<sub>max</sub>, a<sub>min</sub> [N]",
          f"{_num(d['tension_accel'])}, {_num(d['tension_decel'])}", ""),
-        (f"shortest guaranteed duration of the poly5 law, hull rule [s]", _num(ch["hull"]["min_duration"], 5),
+        ("shortest guaranteed duration of the poly5 law, hull rule [s]", _fixed(ch["hull"]["min_duration"], 4),
          "1.54 s law " + ("feasible" if ch["hull"]["feasible"] else "NOT guaranteed")),
-        (f"shortest guaranteed duration of the poly5 law, thesis rule [s]", _num(ch["thesis"]["min_duration"], 5),
+        ("shortest guaranteed duration of the poly5 law, thesis rule [s]", _fixed(ch["thesis"]["min_duration"], 4),
          "1.54 s law " + ("feasible" if ch["thesis"]["feasible"] else "NOT guaranteed")),
         ("smallest margin a<sub>max</sub> &minus; a<sub>d</sub>, a<sub>d</sub> &minus; a<sub>min</sub> of the 1.54 s law [m/s<sup>2</sup>]",
          f"{_num(ch['hull']['margins']['accel_max'])}, {_num(ch['hull']['margins']['accel_min'])}", ""),
@@ -153,42 +161,60 @@ def _observations(s):
                          f"({r['position'][0]:.3f}, {r['position'][1]:.3f}) m{th}")
         items.append("<b>Where each cable changes configuration</b> (u<sub>i</sub>&middot;d changes sign, the cable "
                      "stops helping the motion and starts resisting it, or the reverse): " + "; ".join(parts) +
-                     ". The other cables keep their sign along the whole path.")
+                     ". The other cables keep their sign along the whole path."
+                     + (" (The thesis's 2.4 m for cable 3 is close to the abscissa x of its reversal point rather than "
+                        "to the distance along the path; this is a reading, the thesis does not say which it meant.)"
+                        if s.get("thesis_geometry") else ""))
     ch = [c for c in o["active_set_changes"] if c["quantity"] in ("a_max", "a_min")]
     if ch:
         parts = []
         for c in ch:
             gone = sorted(set(c["before"]) - set(c["after"]))
             new = sorted(set(c["after"]) - set(c["before"]))
-            parts.append(f"{c['quantity']} at x<sub>d</sub> = {c['s']:.4f} m (limits leaving: {_e(', '.join(gone) or '-')}; "
-                         f"entering: {_e(', '.join(new) or '-')})")
+            al = "".join(f"; there cables {a} and {b} are aligned (u<sub>{a}</sub> = &minus;u<sub>{b}</sub>: the platform "
+                         f"crosses the line joining their anchors)" for a, b in c.get("aligned_cables", []))
+            parts.append(f"{c['quantity']} at x<sub>d</sub> = {c['s']:.4f} m, point ({c['position'][0]:.4f}, "
+                         f"{c['position'][1]:.4f}) m (limits leaving: {_e(', '.join(gone) or '-')}; "
+                         f"entering: {_e(', '.join(new) or '-')}){al}")
         items.append("<b>Corners of a<sub>max</sub> and a<sub>min</sub></b> sit where the set of active limits changes: "
-                     + "; ".join(parts) + ". The thesis places the visible corner at 1.75 m and explains it by cable 1 "
-                     "changing configuration; here the corner is at the position above, which is an exchange of the "
-                     "cables at their tension limits, not the point where u<sub>1</sub>&middot;d changes sign. "
-                     "A second, barely visible corner that the thesis puts at 2.4 m (cable 3) shows here only in the "
-                     "speed ranges:" + "".join(
-                         f" v<sub>max</sub> {('of a<sub>max</sub>' if 'a_max' in c['quantity'] else 'of a<sub>min</sub>')} "
-                         f"at x<sub>d</sub> = {c['s']:.4f} m;" for c in o["active_set_changes"]
-                         if c["quantity"].startswith("v_max")).rstrip(";") + ".")
-    items.append("<b>Torque limits do not bind at rest</b> with these parameters: "
-                 + ("no" if not o["torque_limits_active_at_rest"] else "some")
-                 + " torque limit is active at a<sub>max</sub> or a<sub>min</sub>, so a<sub>max</sub> equals the earlier "
-                 "max-force index of sec. 3.2 divided by the mass (largest difference "
-                 f"{_num(o['max_force_index_max_abs_difference [m/s^2]'])} m/s<sup>2</sup>); drum inertia does not change "
-                 "a<sub>max</sub> either, since the torques stay inside their limits.")
+                     + "; ".join(parts) + "." + (" The thesis sees the visible corner at x<sub>d</sub> = 1.75 m, which "
+                     "this reproduces, and explains it by cable 1 changing configuration; but u<sub>1</sub>&middot;d changes "
+                     "sign elsewhere (above). What happens at the corner is an exchange of the limits between two cables "
+                     "that pull along one line." if s.get("thesis_geometry") else ""))
+    sp = [c for c in o["active_set_changes"] if c["quantity"].startswith("v_max") and not c.get("aligned_cables")]
+    if sp:
+        items.append("<b>Barely visible corners</b>" + (" (the thesis reports one at 2.4 m, for cable 3)"
+                     if s.get("thesis_geometry") else "") + " appear here only in the speed ranges, where the cable whose torque limit bounds the speed changes: " + "; ".join(
+                         f"{_e(c['quantity'])} at x<sub>d</sub> = {c['s']:.4f} m "
+                         f"({_e(', '.join(sorted(set(c['before']) - set(c['after']))))} &rarr; "
+                         f"{_e(', '.join(sorted(set(c['after']) - set(c['before']))))})" for c in sp) + ".")
+    mfd = o["max_force_index_max_abs_difference [m/s^2]"]
+    if not o["torque_limits_active_at_rest"]:
+        items.append("<b>Torque limits do not bind at rest</b> with these parameters: no torque limit is active at "
+                     "a<sub>max</sub> or a<sub>min</sub>, so a<sub>max</sub> equals the earlier max-force index of sec. 3.2 "
+                     f"divided by the mass (largest difference {_num(mfd)} m/s<sup>2</sup>); the drum inertia does not "
+                     "change a<sub>max</sub> either, as long as the torques it adds stay inside their limits.")
+    else:
+        items.append("<b>Torque limits bind at rest</b> at some points: there the drum inertia lowers a<sub>max</sub> "
+                     f"below the earlier max-force index of sec. 3.2 (largest difference {_num(mfd)} m/s<sup>2</sup>).")
     f = o["speed_range_limited_by_torque_fraction"]
+    rb = s["robot"]
+    cmax, rtmax = min(rb["torque_max [N m]"]), max(r * t for r, t in zip(rb["drum_radius [m]"], rb["tension_max [N]"]))
+    full = s["index"]["full"]
+    v_lo = min(full["speed_max_accel"]["smallest"]["value"], full["speed_max_decel"]["smallest"]["value"])
+    v_hi = max(full["speed_max_accel"]["largest"]["value"], full["speed_max_decel"]["largest"]["value"])
     items.append("<b>The speed ranges come from the torque limits</b>, through the centripetal term "
                  "(|v|<sup>2</sup> &minus; (u<sub>i</sub>&middot;v)<sup>2</sup>)/l<sub>i</sub> of the cable accelerations that the "
                  f"drums must follow: a torque limit is active at the upper end of the range at {100 * f['accel']:.0f} % of "
-                 f"the points for a<sub>max</sub> and {100 * f['decel']:.0f} % for a<sub>min</sub>. With c<sub>max</sub> = 0.3 N m "
-                 "against r &tau;<sub>max</sub> = 0.05 N m the ranges are wide (about 14&ndash;19 m/s), far above the "
-                 f"law's peak speed of {s['law']['peak_speed [m/s]']:.3f} m/s.")
+                 f"the points for a<sub>max</sub> and {100 * f['decel']:.0f} % for a<sub>min</sub>. With c<sub>max</sub> = {cmax:g} N m "
+                 f"against r &tau;<sub>max</sub> = {rtmax:g} N m the ranges are wide ({_num(v_lo, 3)}&ndash;{_num(v_hi, 3)} m/s), "
+                 f"far above the law's peak speed of {s['law']['peak_speed [m/s]']:.3f} m/s.")
     t = s["torques"]
     items.append(f"<b>Torques of the 1.54 s law</b> peak at {t['max_abs [N m]']:.4f} N m "
-                 f"({100 * t['fraction_of_torque_max']:.1f} % of c<sub>max</sub>). The thesis's fig. 32 has two torques "
-                 "reaching c<sub>max</sub>; with the mass derived here the law is limited by the tension limits "
-                 "(through a<sub>max</sub>), not by the motors.")
+                 f"({100 * t['fraction_of_torque_max']:.1f} % of c<sub>max</sub>)."
+                 + (" The thesis's fig. 32 has two torques reaching c<sub>max</sub>; with this mass the law is "
+                    "limited by the tension limits (through a<sub>max</sub>), not by the motors."
+                    if s.get("thesis_geometry") and t["fraction_of_torque_max"] < 0.99 else ""))
     dm = s.get("checks", {}).get("reduced_mass_derivative")
     if dm:
         rows = "".join(f"<tr><td class=n>{p['s']:.3f}</td><td class=n>{_num(p['library'], 6)}</td>"

@@ -88,7 +88,13 @@ def _ensure_backend():
 
 
 def styled(func):
-    """Run a plotting function inside ``matplotlib.rc_context(STYLE)``."""
+    """Decorator: run a plotting function inside ``matplotlib.rc_context(STYLE)``.
+
+    Parameters
+    ----------
+    func : callable
+        A function that creates matplotlib artists.
+    """
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):

@@ -35,6 +35,16 @@ def cable_reversals(robot, start, direction, length) -> list[dict]:
     For a point (or a non-rotating platform) the sign of ``u_i . d`` flips where the attachment
     point passes the foot of the perpendicular from the anchor to the line.
 
+    Parameters
+    ----------
+    robot : Robot
+    start : array_like, shape (d,)
+        Start of the path (centre of mass) [m].
+    direction : array_like, shape (d,)
+        Direction of the path (normalised here).
+    length : float
+        Path length [m].
+
     Returns
     -------
     list of dict
@@ -149,7 +159,11 @@ def plot_index_difference(full, simplified, ax=None, which: str = "accel", title
     ----------
     full, simplified : cdpr.indices.GuaranteedAcceleration
         The index at the same points on the two models.
+    ax : matplotlib Axes, optional
+        Drawn into when given; a new figure otherwise.
     which : {'accel', 'decel', 'speed_accel', 'speed_decel', 'tension_accel', 'tension_decel'}
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------

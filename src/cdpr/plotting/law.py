@@ -93,12 +93,16 @@ def plot_law_check(check, ax=None, which: str = "accel", x: str = "time", title:
     Parameters
     ----------
     check : cdpr.law_check.LawCheck
+    ax : matplotlib Axes or a pair of them (``x='both'``), optional
+        Drawn into when given; a new figure otherwise.
     which : {'accel', 'speed'}
         ``'accel'``: the law's acceleration between ``a_min`` and ``a_max`` (fig. 30).
         ``'speed'``: the law's speed against the guaranteed speed of the check's rule (for
         ``'thesis'`` the acceleration range in the accelerating half and the deceleration range in
         the decelerating half, fig. 31), with both ranges drawn thin.
     x : {'time', 's', 'both'}
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------
@@ -171,10 +175,14 @@ def plot_torques(source, robot=None, ax=None, x: str = "time", time=None, title:
     source : cdpr.simulation.LawVerification or cdpr.tensions.InverseDynamicsResult
     robot : Robot, optional
         For the cable names and the torque limits (no limit lines without it).
+    ax : matplotlib Axes or a pair of them (``x='both'``), optional
+        Drawn into when given; a new figure otherwise.
     x : {'time', 's', 'both'}
         ``'s'`` needs a LawVerification (which knows the distance along the path).
     time : array_like, shape (N,), optional
         Sample times [s] of an InverseDynamicsResult.
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------

@@ -37,6 +37,8 @@ def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, titl
         A 2-D Axes for planar robots, a 3-D Axes (``projection='3d'``) for spatial ones.
     annotate : bool
         Name the anchors and label the path's end points.
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------

@@ -34,6 +34,8 @@ def plot_tracking(verification, ax=None, which: str = "accel", difference: bool 
     Parameters
     ----------
     verification : cdpr.simulation.LawVerification
+    ax : matplotlib Axes or a pair of them (``x='both'``), optional
+        Drawn into when given; a new figure otherwise.
     which : {'accel', 'speed', 'position', 'tension'}
         Acceleration (fig. 34/35), speed (36/37), position along the path (38/39), tensions
         (41/42).
@@ -43,6 +45,8 @@ def plot_tracking(verification, ax=None, which: str = "accel", difference: bool 
         Against time, against the (desired) distance along the path, or both side by side.
     robot : Robot, optional
         Cable names and tension limits for ``which='tension'``.
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------
@@ -129,6 +133,10 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
     verification : cdpr.simulation.LawVerification
     robot : Robot, optional
         Draws the frame and the anchors.
+    ax : matplotlib Axes, optional
+        Drawn into when given; a new figure otherwise.
+    title : bool
+        Put a short title on the plot.
 
     Returns
     -------
