@@ -208,9 +208,10 @@ def test_motor_work_equals_energy_change(motion_type, seed, gravity):
     robot = mo.robot
     base = SmoothTorque(mo, lambda t: lam)
     rng = np.random.default_rng(seed)
-    amp = 0.2 * np.abs(base(0.3 * mo.law.duration)) * rng.uniform(0.5, 1, robot.m)
+    c0 = base(0.0)  # holds the platform at rest (poly5 starts with zero acceleration)
+    amp = 0.2 * np.abs(c0) * rng.uniform(0.5, 1, robot.m)
     w = rng.uniform(3, 9, robot.m)
-    torque = lambda t: base(t) + amp * np.sin(w * t)  # noqa: E731
+    torque = lambda t: c0 + amp * np.sin(w * t)  # noqa: E731
     q0, v0, _ = mo.state(0.0)
     if robot.is_rigid:
         v0 = v0.copy()
@@ -219,7 +220,8 @@ def test_motor_work_equals_energy_change(motion_type, seed, gravity):
     t = np.linspace(0, T, 601)
     res = simulate(robot, q0, v0, torque, (0, T), t_eval=t)
     t = res.time
-    assert t.size > 60, res.message
+    assert t.size > 300, res.message
+    assert np.abs(res.pose[-1, : robot.d] - q0[: robot.d]).max() > 1e-3  # it did move
     power = np.array([res.torque[k] @ dyn.drum_speeds(robot, res.pose[k], res.twist[k]) for k in range(t.size)])
     work = simpson(power, x=t)
     ke = [dyn.kinetic_energy(robot, res.pose[k], res.twist[k]) for k in (0, -1)]
