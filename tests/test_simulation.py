@@ -465,9 +465,10 @@ def test_cli_simulate_json(capsys):
 def test_cli_simulate_text_and_errors(capsys):
     from cdpr.cli import main
 
-    assert main(["simulate", "--samples", "11", "--law", "trapezoid", "--duration", "3"]) == 0
+    # too fast for the motors: inverse dynamics fails early, the run stops there, exit status 1
+    assert main(["simulate", "--samples", "21", "--law", "trapezoid", "--duration", "1"]) == 1
     out = capsys.readouterr().out
-    assert "position error" in out and "status" in out
+    assert "position error" in out and "status: infeasible" in out
     assert main(["simulate", "--start", "1,2,3"]) == 2
     err = capsys.readouterr().err
     assert "--start" in err and len(err.strip().splitlines()) == 1
