@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 from hypothesis import assume
+from scipy.spatial.transform import Rotation
 from hypothesis import strategies as st
 
 from cdpr.robot import MOTION_ALIASES, MOTION_TYPES, Robot
@@ -31,6 +32,12 @@ __all__ = [
     "random_rotation",
     "rotation_of",
     "pose_from",
+    "attachment_world",
+    "lengths_indep",
+    "structure_indep",
+    "moved",
+    "fd_rates",
+    "fd_accelerations",
 ]
 
 #: The four motion types by their shorthand.
@@ -173,8 +180,6 @@ def rotation_of(robot: Robot, pose) -> np.ndarray:
     if robot.d == 2:
         c, s = np.cos(q[2]), np.sin(q[2])
         return np.array([[c, -s], [s, c]])
-    from scipy.spatial.transform import Rotation
-
     return Rotation.from_rotvec(q[3:6]).as_matrix()
 
 
@@ -185,8 +190,6 @@ def pose_from(robot: Robot, position, rotation=None) -> np.ndarray:
         return position.copy()
     if robot.d == 2:
         return np.concatenate([position, [np.arctan2(rotation[1, 0], rotation[0, 0])]])
-    from scipy.spatial.transform import Rotation
-
     return np.concatenate([position, Rotation.from_matrix(rotation).as_rotvec()])
 
 
@@ -224,3 +227,60 @@ def robot_and_pose(draw, motion=None, **robot_kwargs):
     """A random robot and a pose well inside its frame."""
     robot = draw(robots(motion=motion, **robot_kwargs))
     return robot, draw(poses(robot))
+
+
+# ---------------------------------------------------------------------------- independent model
+# Geometry recomputed from the definitions (not through cdpr.kinematics), for tests to compare
+# against, and exact motions for finite differences.
+def attachment_world(robot, pose):
+    return robot.attachments @ rotation_of(robot, pose).T
+
+
+def lengths_indep(robot, pose):
+    q = np.asarray(pose, float)
+    P = q[: robot.d] + attachment_world(robot, pose)
+    return np.linalg.norm(robot.anchors - P, axis=1)
+
+
+def structure_indep(robot, pose):
+    """Columns: force and moment (about the centre of mass) of a unit tension in each cable."""
+    q = np.asarray(pose, float)
+    cols = []
+    for i in range(robot.m):
+        r = attachment_world(robot, pose)[i]
+        P = q[: robot.d] + r
+        f = (robot.anchors[i] - P) / np.linalg.norm(robot.anchors[i] - P)
+        if not robot.is_rigid:
+            cols.append(f)
+        elif robot.d == 2:
+            cols.append(np.concatenate([f, [np.cross(np.append(r, 0), np.append(f, 0))[2]]]))
+        else:
+            cols.append(np.concatenate([f, np.cross(r, f)]))
+    return np.array(cols).T
+
+
+def moved(robot, pose, twist, t, acc=None):
+    """Pose at time t along the exact motion with twist (and acceleration) at t = 0."""
+    d = robot.d
+    q = np.asarray(pose, float)
+    tw = np.asarray(twist, float)
+    ac = np.zeros(robot.n) if acc is None else np.asarray(acc, float)
+    p = q[:d] + tw[:d] * t + 0.5 * ac[:d] * t**2
+    if not robot.is_rigid:
+        return p
+    theta = tw[d:] * t + 0.5 * ac[d:] * t**2
+    if d == 2:
+        return np.concatenate([p, [q[2] + theta[0]]])
+    R = Rotation.from_rotvec(theta).as_matrix() @ rotation_of(robot, pose)
+    return pose_from(robot, p, R)
+
+
+def fd_rates(robot, pose, twist, h=1e-6):
+    return (lengths_indep(robot, moved(robot, pose, twist, h)) - lengths_indep(robot, moved(robot, pose, twist, -h))) / (2 * h)
+
+
+def fd_accelerations(robot, pose, twist, acc=None, h=2e-4):
+    lp = lengths_indep(robot, moved(robot, pose, twist, h, acc))
+    l0 = lengths_indep(robot, pose)
+    lm = lengths_indep(robot, moved(robot, pose, twist, -h, acc))
+    return (lp - 2 * l0 + lm) / h**2

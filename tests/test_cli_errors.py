@@ -28,6 +28,7 @@ import json, os, sys, tempfile, traceback
 from cdpr.cli import build_parser, main
 
 build_parser()  # import every sub-command module once, before forking
+import yaml, cdpr.robot_file, cdpr.kinematics  # noqa: E401,F401 (lazy imports of the commands, preloaded)
 results = {}
 for key, argv in json.load(sys.stdin):
     out, err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
@@ -134,6 +135,7 @@ def results(good_file) -> dict:
         "good:mass": ["validate", g, "--set", "platform.mass=0.08"],
         "good:torque": ["validate", g, "--set", "cables.*.torque_max=0.5"],
         "good:both": ["validate", g, "--set", "cables.*.torque_max=0.5", "--set", "platform.mass=0.08"],
+        "known:empty-start": ["index", "--start", "", "--points", "0"],
     })
     return _run_forked(cases, good_file.parent)
 
@@ -191,8 +193,8 @@ def test_good_overrides_take_effect(results, good_file):
     assert "wrench closure at the frame centre: yes" in plain["stdout"]
 
 
-def test_empty_start_is_an_error(good_file):
-    res = _run_forked({"empty": ["index", "--start", "", "--points", "0"]}, good_file.parent)["empty"]
+def test_empty_start_is_an_error(results):
+    res = results["known:empty-start"]
     assert res["rc"] == 2 and "--start" in res["stderr"], res
 
 
@@ -205,12 +207,11 @@ def _cdpr_command() -> list[str]:
 
 
 def test_installed_entry_point(good_file):
-    """The real console script, as a user runs it (a few cases, run concurrently)."""
+    """The real console script, as a user runs it (three cases, run concurrently: each process pays
+    the full interpreter start)."""
     cases = {
         "bad-file": (["validate", str(BAD_DIR / "inertia_not_positive_definite.yaml")],
                      CATALOGUE["inertia_not_positive_definite.yaml"]),
-        "huge-int": (["validate", str(BAD_DIR / "mass_huge_integer.yaml")], CATALOGUE["mass_huge_integer.yaml"]),
-        "set": (["validate", "--set", "platform.mass"], BAD_OPTIONS["set-no-equals"][1]),
         "points": (["index", "--points", "0"], BAD_OPTIONS["points-zero"][1]),
     }
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}

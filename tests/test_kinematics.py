@@ -17,69 +17,16 @@ from conftest import square_planar
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import nnls
-from scipy.spatial.transform import Rotation
-from strategies import MOTIONS, accelerations, pose_from, poses, robot_and_pose, robots, rotation_of, twists
+from strategies import (
+    accelerations, attachment_world, fd_accelerations, fd_rates, lengths_indep, poses, robot_and_pose,
+    robots, rotation_of, structure_indep, twists,
+)
 
 from cdpr import kinematics as K
 from cdpr.robot import Robot
 
 SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-
-
-# ---------------------------------------------------------------------------- independent model
-def attachment_world(robot, pose):
-    return robot.attachments @ rotation_of(robot, pose).T
-
-
-def lengths_indep(robot, pose):
-    q = np.asarray(pose, float)
-    P = q[: robot.d] + attachment_world(robot, pose)
-    return np.linalg.norm(robot.anchors - P, axis=1)
-
-
-def structure_indep(robot, pose):
-    """Columns: force and moment (about the centre of mass) of a unit tension in each cable."""
-    q = np.asarray(pose, float)
-    cols = []
-    for i in range(robot.m):
-        r = attachment_world(robot, pose)[i]
-        P = q[: robot.d] + r
-        f = (robot.anchors[i] - P) / np.linalg.norm(robot.anchors[i] - P)
-        if not robot.is_rigid:
-            cols.append(f)
-        elif robot.d == 2:
-            cols.append(np.concatenate([f, [np.cross(np.append(r, 0), np.append(f, 0))[2]]]))
-        else:
-            cols.append(np.concatenate([f, np.cross(r, f)]))
-    return np.array(cols).T
-
-
-def moved(robot, pose, twist, t, acc=None):
-    """Pose at time t along the exact motion with twist (and acceleration) at t = 0."""
-    d = robot.d
-    q = np.asarray(pose, float)
-    tw = np.asarray(twist, float)
-    ac = np.zeros(robot.n) if acc is None else np.asarray(acc, float)
-    p = q[:d] + tw[:d] * t + 0.5 * ac[:d] * t**2
-    if not robot.is_rigid:
-        return p
-    theta = tw[d:] * t + 0.5 * ac[d:] * t**2
-    if d == 2:
-        return np.concatenate([p, [q[2] + theta[0]]])
-    R = Rotation.from_rotvec(theta).as_matrix() @ rotation_of(robot, pose)
-    return pose_from(robot, p, R)
-
-
-def fd_rates(robot, pose, twist, h=1e-6):
-    return (lengths_indep(robot, moved(robot, pose, twist, h)) - lengths_indep(robot, moved(robot, pose, twist, -h))) / (2 * h)
-
-
-def fd_accelerations(robot, pose, twist, acc=None, h=2e-4):
-    lp = lengths_indep(robot, moved(robot, pose, twist, h, acc))
-    l0 = lengths_indep(robot, pose)
-    lm = lengths_indep(robot, moved(robot, pose, twist, -h, acc))
-    return (lp - 2 * l0 + lm) / h**2
 
 
 @st.composite
