@@ -166,7 +166,8 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     png_b64 = {}
     for spec in FIGURES:
         prog.step(f"figure {spec.stem}")
-        with matplotlib.rc_context(STYLE):
+        # constrained layout already fits everything inside the figure: no second, 'tight' pass
+        with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard"}):
             fig = Figure(figsize=spec.size, layout="constrained")
             spec.draw(ctx, fig)
             for fmt in ("png", "svg"):

@@ -190,7 +190,7 @@ def _build():
                        "The robot (frame, anchors and cables at the start of the path) and the straight path "
                        "(1.5, 4) -> (4, 1) m; the arrow gives the direction of travel, epsilon its angle.",
                        lambda ctx, fig: P.plot_robot(ctx.robot, path=ctx.path, ax=_one(fig)), _robot_data,
-                       size=(6.4, 4.6))]
+                       size=(5.9, 4.4))]
     figs += _index_figures()
     diffs = [("accel", "accel_max", "a_max"), ("speed_accel", "speed_accel", "v_max of a_max"),
              ("decel", "accel_min", "a_min"), ("speed_decel", "speed_decel", "v_max of a_min")]

@@ -51,8 +51,9 @@ MAIN = "#0072B2"
 SECOND = "#D55E00"
 LIMIT = "#333333"
 LIMIT_KW = {"color": LIMIT, "lw": 0.9, "ls": (0, (5, 3)), "zorder": 1.5}
-DESIRED_KW = {"ls": (0, (4, 2)), "lw": 1.6}
-OBTAINED_KW = {"ls": "-", "lw": 1.0}
+# obtained wide and pale underneath, desired dashed on top: where they agree both stay visible
+DESIRED_KW = {"ls": (0, (4, 2.5)), "lw": 1.2, "zorder": 3}
+OBTAINED_KW = {"ls": "-", "lw": 3.0, "alpha": 0.45, "zorder": 2, "solid_capstyle": "butt"}
 
 # Axis labels, with units in brackets (one wording everywhere).
 TIME = "time $t$ [s]"

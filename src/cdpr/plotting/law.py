@@ -26,17 +26,17 @@ def _law_panel(ax, t, s, v, a, which, x):
     if which == "position":
         if x == "time":
             ax.plot(t, s, color=st.MAIN, label="$x_d(t)$")
-            ax.set_ylabel(st.POSITION)
+            ax.set_ylabel("position $x_d$ [m]")
         else:  # position against itself says nothing: show when each point is reached
             ax.plot(s, t, color=st.MAIN, label="$t(x_d)$")
-            ax.set_ylabel("time reaching $x_d$ [s]")
+            ax.set_ylabel("time $t$ at $x_d$ [s]")
     elif which == "speed":
         ax.plot(xs, v, color=st.MAIN, label="$v_d$")
-        ax.set_ylabel(st.SPEED_ALONG)
+        ax.set_ylabel("speed $v_d$ [m/s]")
     else:
         ax.plot(xs, a, color=st.MAIN, label="$a_d$")
         ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_ylabel(st.ACCEL_ALONG)
+        ax.set_ylabel("acceleration $a_d$ [m/s$^2$]")
     ax.set_xlabel(xlabel)
     ax.set_xlim(xs[0], xs[-1])
     return ax
