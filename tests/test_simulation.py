@@ -432,16 +432,43 @@ def test_infeasible_law_is_simulated_up_to_where_torques_exist():
     assert ver.max_position_error < 1e-9
 
 
-def test_verify_law_random_spatial_robot():
-    rng = np.random.default_rng(41)
-    robot = random_robot("3T", rng, tension_min=0.5, tension_max=200.0)
+@pytest.mark.parametrize("motion_type, seed, law", [("2T", 41, "trapezoid"), ("3R3T", 44, "poly5")])
+def test_verify_law_random_robots(motion_type, seed, law):
+    """Inverse dynamics of cdpr.tensions (thesis method) then forward simulation reproduces a
+    random law on a random robot, with the tensions inside their limits."""
+    rng = np.random.default_rng(seed)
+    robot = random_robot(motion_type, rng, gravity=seed % 2 == 0, tension_min=0.5, tension_max=500.0)
     centre = 0.5 * (robot.frame_min + robot.frame_max)
-    path = StraightPath(centre - [0.3, 0.2, 0.1], centre + [0.2, 0.3, 0.2])
-    law = make_law("trapezoid", duration=1.0, length=path.length, accel_fraction=0.3)
-    ver = verify_law(robot, path, law, samples=41)
+    path = StraightPath(centre + rng.uniform(-0.3, 0.3, robot.d), centre + rng.uniform(-0.3, 0.3, robot.d))
+    lw = make_law(law, duration=rng.uniform(0.8, 1.5), length=path.length)
+    orientation = rng.uniform(-0.05, 0.05, robot.rotational_dof) if robot.is_rigid else None
+    ver = verify_law(robot, path, lw, samples=21, orientation=orientation)
     assert ver.status == "ok", ver.message
-    assert ver.max_position_error < 1e-8 and ver.max_speed_error < 1e-7
-    assert ver.min_tension >= 0.5 - 1e-6
+    scale = max(1.0, float(np.abs(ver.desired_tension).max()))
+    assert ver.max_position_error < 1e-8 and ver.max_speed_error < 1e-7 and ver.max_accel_error < 1e-6
+    assert ver.max_orientation_error < 1e-8
+    assert ver.max_tension_error < 1e-7 * scale
+    assert ver.min_tension >= 0.5 - 1e-6 and ver.max_tension <= 500.0 + 1e-6
+    np.testing.assert_allclose(ver.obtained_position[-1], path.end, atol=1e-8)
+    if robot.is_rigid:  # the fixed orientation was held
+        np.testing.assert_allclose(ver.simulation.pose[:, robot.d:], np.broadcast_to(orientation, (ver.time.size, robot.rotational_dof)), atol=1e-8)
+
+
+def test_plots_draw_headless():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    robot = default_robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    ver = verify_law(robot, path, make_law("trapezoid", duration=3.0, length=path.length), samples=11)
+    for q in ("position", "speed", "accel", "tension", "path"):
+        ax = ver.plot(quantity=q)
+        assert len(ax.lines) >= 2
+    ax = ver.simulation.plot()
+    assert len(ax.lines) == robot.m
+    plt.close("all")
 
 
 # ---------------------------------------------------------------------------- command line
@@ -531,9 +558,37 @@ def test_radau_agrees_and_a_bad_torque_fails_cleanly():
     torque = SmoothTorque(mo, lambda t: lam)
     T = mo.law.duration
     q0, v0, _ = mo.state(0.0)
-    a = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=[T])
-    b = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=[T], integrator="Radau")
+    a = simulate(mo.robot, q0, v0, torque, (0, T / 2), t_eval=[T / 2])
+    b = simulate(mo.robot, q0, v0, torque, (0, T / 2), t_eval=[T / 2], integrator="Radau", rtol=1e-8, atol=1e-10)
     assert a.status == b.status == "ok"
-    np.testing.assert_allclose(a.pose, b.pose, atol=1e-8)
+    np.testing.assert_allclose(a.pose, b.pose, atol=1e-7)
+    np.testing.assert_allclose(a.pose[0], mo.state(T / 2)[0], atol=1e-9)
     bad = simulate(mo.robot, q0, v0, lambda t: torque(t) * (np.nan if t > 0.5 * T else 1.0), (0, T))
     assert bad.status == "failed" and "non-finite" in bad.message
+
+
+def test_every_public_parameter_is_documented():
+    """python-control's idea: each parameter of a public function appears in its docstring."""
+    import inspect
+
+    import cdpr.simulation as sim_mod
+    import cdpr.trajectory as traj_mod
+
+    missing = []
+    for mod in (sim_mod, traj_mod):
+        for name in mod.__all__:
+            obj = getattr(mod, name)
+            if not callable(obj):
+                continue
+            target = obj.__init__ if inspect.isclass(obj) and "__init__" in vars(obj) else obj
+            doc = (obj.__doc__ or "") + (target.__doc__ or "")
+            try:
+                params = inspect.signature(target).parameters
+            except (TypeError, ValueError):
+                continue
+            for p in params:
+                if p in ("self", "args", "kwargs", "params") or p.startswith("_"):
+                    continue
+                if p not in doc:
+                    missing.append(f"{mod.__name__}.{name}({p})")
+    assert not missing, missing

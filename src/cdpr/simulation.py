@@ -211,6 +211,8 @@ class SimulationResult:
         (below ``tension_min``), ``'outside_frame'`` and ``'singular'`` (value: margin).
     message : str
         What happened, in words.
+    nfev : int
+        Right-hand-side evaluations the integrator made (a cost measure).
     """
 
     time: np.ndarray
@@ -748,7 +750,7 @@ def verify_law(
     torque_input: str = "feedforward",
     spline_samples: int | None = None,
     rtol: float = 1e-12,
-    atol: float = 1e-14,
+    atol: float = 1e-12,
 ) -> LawVerification:
     r"""Check by forward simulation that the torques of inverse dynamics make the robot follow a law.
 
@@ -777,15 +779,16 @@ def verify_law(
         are the integrator's alone. ``'spline'`` samples it at ``spline_samples`` times and
         interpolates a cubic spline (:class:`SplineTorque`). The min-sum tensions switch between
         LP vertices (a cable joining or leaving ``tension_min``), so the torques have kinks and
-        jumps a spline smears: on the thesis case (rtol 1e-12) feed-forward gives 9e-11 m/s^2 and
-        3e-11 N, the spline 1e-6 m/s^2 and 2e-4 N with 2001 samples, 1e-8 m/s^2 and 8e-6 N with
-        8001 samples (and more LPs than feed-forward's few hundred).
+        jumps a spline smears: on the thesis case (rtol 1e-12, atol 1e-14) feed-forward gives
+        9e-11 m/s^2 and 3e-11 N, the spline 1e-6 m/s^2 and 2e-4 N with 2001 samples, 1e-8 m/s^2
+        and 8e-6 N with 8001 samples (and more LPs than feed-forward's few hundred).
     spline_samples : int, optional
         Samples for ``'spline'``; 2001 by default.
     rtol, atol : float
-        Integrator tolerances (:func:`simulate`); tighter than :func:`simulate`'s defaults because
-        the cost here is in the inverse dynamics, not the integrator (thesis case: 2e-10 m at
-        rtol 1e-12, 2.5e-8 m at 1e-10).
+        Integrator tolerances (:func:`simulate`). ``rtol`` is tighter than :func:`simulate`'s
+        default: on the thesis case rtol 1e-12 gives 4-6e-10 m for about 220 evaluations (each an
+        inverse-dynamics LP), rtol 1e-10 gives 2.5e-8 m for 150. An ``atol`` of 1e-14 gains little
+        (2e-10 m there) and doubles the evaluations on rigid bodies.
 
     Returns
     -------
