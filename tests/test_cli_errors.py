@@ -93,6 +93,8 @@ BAD_OPTIONS = {
     "start-one-value": (["index", "--start", "1"], ["--start", "2 comma-separated numbers [m]", "got 1"]),
     "start-not-numeric": (["index", "--start", "a,b"], ["--start", "numbers [m]", "'a,b'"]),
     "start-trailing-comma": (["index", "--end", "4,1,"], ["--end", "numbers [m]", "'4,1,'"]),
+    "start-empty": (["index", "--start", ""], ["--start", "numbers [m]", "''"]),
+    "end-empty": (["index", "--end", ""], ["--end", "numbers [m]", "''"]),
     "start-nan": (["index", "--start", "1,nan"], ["--start", "non-finite", "'1,nan'", "m"]),
     "start-outside-frame": (["index", "--start", "10,10"], ["--start", "(10, 10) m", "outside the frame", "(0, 0)..(5, 5) m"]),
     "end-outside-frame": (["index", "--end", "2,-0.5"], ["--end", "(2, -0.5) m", "outside the frame"]),
@@ -135,7 +137,7 @@ def results(good_file) -> dict:
         "good:mass": ["validate", g, "--set", "platform.mass=0.08"],
         "good:torque": ["validate", g, "--set", "cables.*.torque_max=0.5"],
         "good:both": ["validate", g, "--set", "cables.*.torque_max=0.5", "--set", "platform.mass=0.08"],
-        "known:empty-start": ["index", "--start", "", "--points", "0"],
+        "good:exponent": ["validate", g, "--set", "platform.mass=8e-2", "--set", "cables.2.torque_max=1E-1"],
     })
     return _run_forked(cases, good_file.parent)
 
@@ -189,13 +191,11 @@ def test_good_overrides_take_effect(results, good_file):
     assert _table(torque["stdout"])["c_max [N m]"] == ["0.5"] * 4
     assert _table(mass["stdout"])["c_max [N m]"] == ["0.3", "0.3", "0.2", "0.3"]
     assert _table(both["stdout"])["c_max [N m]"] == ["0.5"] * 4 and "platform mass: 0.08 kg" in both["stdout"]
+    exponent = results["good:exponent"]
+    assert exponent["rc"] == 0 and "platform mass: 0.08 kg" in exponent["stdout"], exponent
+    assert _table(exponent["stdout"])["c_max [N m]"] == ["0.3", "0.1", "0.2", "0.3"]
     assert "redundantly-actuated, over-constrained" in plain["stdout"]
     assert "wrench closure at the frame centre: yes" in plain["stdout"]
-
-
-def test_empty_start_is_an_error(results):
-    res = results["known:empty-start"]
-    assert res["rc"] == 2 and "--start" in res["stderr"], res
 
 
 def _cdpr_command() -> list[str]:

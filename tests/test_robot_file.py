@@ -83,6 +83,26 @@ def test_merge_keys_are_not_duplicates(tmp_path):
     np.testing.assert_array_equal(robot.torque_max, [0.2, 0.3, 0.3])
 
 
+def test_exponent_without_dot_is_a_number(tmp_path):
+    """YAML 1.1 (PyYAML) reads 5e-4 as a string; robot files and --set values read it as a number."""
+    p = tmp_path / "exp.yaml"
+    p.write_text(
+        "format: cdpr-robot/1\nunits: SI\nmotion: 2T\nplatform: {mass: 8e-2}\n"
+        "defaults: {drum_radius: 1E-1, drum_inertia: 5e-4, tension_min: 0, tension_max: +5e-1, torque_max: 3e-1}\n"
+        "cables: [{anchor: [0, 0]}, {anchor: [5e0, 0]}, {anchor: [5, 5]}]\n",
+        encoding="utf-8",
+    )
+    robot = load_robot(p, ["cables.*.torque_max=2e-1"])
+    assert robot.mass == 0.08
+    np.testing.assert_array_equal(robot.drum_inertia, [5e-4] * 3)
+    np.testing.assert_array_equal(robot.drum_radius, [0.1] * 3)
+    np.testing.assert_array_equal(robot.tension_max, [0.5] * 3)
+    np.testing.assert_array_equal(robot.torque_max, [0.2] * 3)
+    np.testing.assert_array_equal(robot.anchors[1], [5, 0])
+    with pytest.raises(RobotError, match=r"platform.mass: expected a number \[kg\], got '8e-2'"):
+        load_robot(p, ["platform.mass='8e-2'"])  # quoted: a string, as in the catalogue
+
+
 # ---------------------------------------------------------------------------- good files, overrides
 def test_good_file_loads_with_per_cable_values(good_planar_file):
     robot = load_robot(good_planar_file)

@@ -62,8 +62,24 @@ def _yaml():
     return yaml
 
 
+# YAML 1.2 floats: PyYAML follows YAML 1.1, where 5e-4 and 1E3 (no dot) are strings, so
+# `drum_inertia: 5e-4` or `--set platform.mass=8e-2` would be refused as "not a number".
+_FLOAT_1_2 = r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$"""
+_LOADER = None
+
+
 def _strict_loader():
-    """A SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+    """A SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one) and reads
+    YAML 1.2 floats such as ``5e-4``."""
+    global _LOADER
+    if _LOADER is not None:
+        return _LOADER
+    import re
+
     yaml = _yaml()
 
     class StrictLoader(yaml.SafeLoader):
@@ -85,6 +101,10 @@ def _strict_loader():
                     )
             return super().construct_mapping(node, deep=deep)
 
+    StrictLoader.add_implicit_resolver(
+        "tag:yaml.org,2002:float", re.compile(_FLOAT_1_2, re.X), list("-+0123456789.")
+    )
+    _LOADER = StrictLoader
     return StrictLoader
 
 
@@ -244,7 +264,7 @@ def _parse_override(text: str):
     if not key:
         raise RobotError(f"--set {text}: empty key")
     try:
-        value = _yaml().safe_load(raw)
+        value = _yaml().load(raw, Loader=_strict_loader())
     except Exception:
         raise RobotError(f"--set {key}: value {raw!r} is not valid YAML") from None
     return key, value
@@ -261,7 +281,7 @@ def apply_overrides(data: dict, overrides) -> dict:
                 raise RobotError(f"--set {key}: expected cables.N.FIELD or cables.*.FIELD")
             cables = data.get("cables")
             if not isinstance(cables, list):
-                raise RobotError("--set: the robot has no cable list to override")
+                raise RobotError(f"--set {key}: the robot has no cable list to override")
             sel = parts[1]
             if sel == "*":
                 targets = cables
