@@ -102,3 +102,13 @@ format_number.yaml: ["format: unsupported format 1", "'cdpr-robot/1'"]
 units_mm.yaml: ["units: only 'SI' is supported", "'mm'"]
 motion_unknown.yaml: ["motion: unknown motion type '6DOF'", "planar-point (2T)", "spatial-rigid (3R3T)"]
 motion_number.yaml: ["motion: unknown motion type 2", "expected one of"]
+
+# --- more wrong types
+inertia_bool.yaml: ["platform.inertia: expected a number [kg m^2]", "True"]
+inertia_mapping.yaml: ["platform.inertia: expected a number [kg m^2]", "{'xx': 1}"]
+inertia_3x2.yaml: ["platform.inertia: expected 3 principal values or a 3x3 tensor [kg m^2]", "(3, 2)"]
+frame_list.yaml: ["frame: expected a mapping", "[0, 5]"]
+gravity_string.yaml: ["gravity: expected a list of 2 numbers [m/s^2]", "'down'"]
+motion_list.yaml: ["motion: unknown motion type ['2T']"]
+# the safe loader never builds Python objects
+python_tag.yaml: ["robot file", "not valid YAML", "line 4", "python/name:os.system"]
