@@ -17,10 +17,17 @@ simplex, one numpy operation per step for the whole batch:
    ``max -t  s.t.  G y - t <= h, t >= 0`` solved the same way. A primal with a lineality space
    (``rank G < r``), found when phase 1 cannot drive out an artificial variable, is projected on
    the row space of ``G`` (SVD) and solved again.
-4. **Polish and check.** The optimal basis is re-solved directly (``G_B y = h_B`` and
-   ``G_B^T lam = g``), so the answer is exact up to rounding, and checked: primal feasible, dual
-   feasible. An LP that fails the check (never seen in the tests) is handed to the reference
-   solver, unless ``fallback=False``.
+   Reduced costs and pivots count only when significant against the rounding error of the
+   tableau, so a near-degenerate basis (almost parallel rows, large dual values) cannot fake a
+   violated row or an infeasibility certificate.
+4. **Clean-up, polish and check.** Where the optimal vertex still violates a row within
+   tolerance, a few zero-tolerance steps from a freshly factored tableau move to a vertex that
+   does not (or prove infeasibility beyond tolerance and noise). The optimal basis is then
+   re-solved directly (``G_B y = h_B`` and ``G_B^T lam = g``), so the answer is exact up to
+   rounding, and checked: primal feasible, dual feasible. An LP that fails the check is handed
+   to the reference solver, unless ``fallback=False`` (then it has status 4). In the tests that
+   happens for about one LP in 10^3 of the index's speed LPs, whose feasible set at the
+   acceleration just found is a sliver, and for none of the random LPs.
 
 The batch is processed in chunks so memory stays bounded whatever ``B`` is.
 """
@@ -395,11 +402,15 @@ def _cleanup(G, h, tol, g, bs, done, Q, r):
     T2[:, r + 1, :Q] = slack[vi]
     b2 = B0[vi].copy()
     cvec = np.concatenate([h[vi], np.zeros((m, r))], axis=1)
+    noise = np.abs(h[vi]) + (np.abs(T2[:, :r, :Q]) * np.abs(hB[vi])[:, :, None]).sum(axis=1)
     # Slacks computed directly are good to about CLEAN_NOISE * scale; a few steps keep that.
     st3 = _pivot_loop(T2, b2, r + 1, 10 * CLEAN_NOISE * scale[vi], Q, cvec, noise_rel=0.0)
     ok = st3 == 0
     bs[done[vi[ok]]] = b2[ok]
-    infeasible[vi] = (st3 == 1) & (slack[vi] < -tol[vi]).any(axis=1)
+    # Only a violation beyond tolerance and beyond the rounding noise of the basis (large dual
+    # values in a near-degenerate basis) is a verdict; otherwise the LP stays undecided here
+    # and the final check sends it to the fallback.
+    infeasible[vi] = (st3 == 1) & (slack[vi] < -(tol[vi] + NOISE * noise)).any(axis=1)
     return infeasible
 
 
