@@ -299,3 +299,42 @@ def test_terminal_progress_line():
     text = buf.getvalue()
     assert text.count("\r") == 3 and text.endswith("\n")
     assert " 2/4 " in text and "figures" in text
+
+
+@pytest.fixture
+def small_demo(monkeypatch):
+    """run_demo with two figures and coarse sampling: the pipeline's bookkeeping, quickly."""
+    from cdpr.demo import _figures
+
+    keep = [f for f in _figures.FIGURES if f.stem in ("fig13_accel_max_full", "fig41_tracking_tension")]
+    monkeypatch.setattr(_figures, "FIGURES", tuple(keep))
+
+    def run(out, **kw):
+        from cdpr.demo import run_demo
+
+        return run_demo(out, solver=SOLVER, points=21, samples=41, **kw)
+
+    return run
+
+
+def test_force_replaces_our_files_and_keeps_the_others(tmp_path, small_demo):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    (out / "fig13_accel_max_full.png").write_bytes(b"stale")
+    calls = []
+    res = small_demo(out, force=True, progress=lambda d, t, m: calls.append((d, t, m)))
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "fig13_accel_max_full.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert set(res.files) == {p.name for p in out.iterdir()} - {"notes.txt"}
+    done = [d for d, _, _ in calls]
+    assert done == sorted(done) and calls[-1][0] == calls[-1][1] and calls[-1][2] == "done"
+    assert all(t == calls[0][1] for _, t, _ in calls)
+    assert res.summary["index"]["full"]["points"] == 21
+
+
+def test_same_inputs_same_figure_bytes(tmp_path, small_demo):
+    a = small_demo(tmp_path / "a")
+    b = small_demo(tmp_path / "b")
+    for name in ("fig13_accel_max_full.png", "fig13_accel_max_full.svg", "fig13_accel_max_full.csv"):
+        assert (a.out_dir / name).read_bytes() == (b.out_dir / name).read_bytes(), name

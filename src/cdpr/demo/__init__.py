@@ -166,8 +166,9 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     png_b64 = {}
     for spec in FIGURES:
         prog.step(f"figure {spec.stem}")
-        # constrained layout already fits everything inside the figure: no second, 'tight' pass
-        with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard"}):
+        # constrained layout already fits everything inside the figure: no second, 'tight' pass;
+        # a fixed salt makes the SVG ids, hence the files, the same from run to run
+        with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
             fig = Figure(figsize=spec.size, layout="constrained")
             spec.draw(ctx, fig)
             for fmt in ("png", "svg"):
