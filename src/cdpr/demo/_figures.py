@@ -232,7 +232,7 @@ def _build():
     figs.append(FigureSpec("fig40_path_obtained", "40",
                            "The path obtained in the simulation in the workspace; the arrow gives the direction of travel.",
                            lambda ctx, fig: P.plot_path_obtained(ctx.verification, ctx.robot, ax=_one(fig)),
-                           _path_obtained_data, size=(5.0, 4.6)))
+                           _path_obtained_data, size=(5.6, 4.4)))
     figs.append(FigureSpec("fig41_tracking_tension", "41",
                            "Desired (inverse dynamics) and obtained (simulation) tensions, in time and along the path.",
                            _draw_tracking("tension", False), _tracking_data("tension", False), size=(7.6, 3.6)))

@@ -140,7 +140,8 @@ def limit_lines(ax, values, label, unit, fmt="{:g}", **kw):
     style.update(kw)
     lines = []
     for v in vals:
-        lines.append(ax.axhline(v, label=f"{label} = {fmt.format(v)} {unit}", **style))
+        text = fmt.format(v).replace("-", "\u2212")  # a typographic minus, like the tick labels
+        lines.append(ax.axhline(v, label=f"{label} = {text} {unit}", **style))
         style.pop("label", None)
     return lines
 

@@ -219,5 +219,6 @@ def _torque_panel(ax, xs, torque, robot, xlabel, title, legend=True):
     if title:
         ax.set_title("Motor torques from inverse dynamics (thesis method)")
     if legend:
-        st.legend(ax, fontsize=7, ncol=3, loc="center right")
+        # below the axes: torque curves may fill any part of the band between the limits
+        st.legend(ax, fontsize=7, ncol=6, loc="upper center", bbox_to_anchor=(0.5, -0.16))
     return ax

@@ -165,15 +165,21 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
     with np.errstate(invalid="ignore"):
         across = np.nanmax(np.abs((obt - des[0]) @ normal)) if ok.size else np.nan
         end_err = float(np.linalg.norm(last - des[-1]))
-    ax.text(0.02, 0.02, f"largest distance from the line: {across:.2g} m\nend point error: {end_err:.2g} m",
-            transform=ax.transAxes, fontsize=7, va="bottom", ha="left",
-            bbox={"boxstyle": "round,pad=0.3", "fc": "white", "ec": "#bbbbbb", "lw": 0.5})
+    ax.text(1.03, 0.30, f"largest distance\nfrom the line: {across:.2g} m\n\nend point error:\n{end_err:.2g} m",
+            transform=ax.transAxes, fontsize=7, va="top", ha="left")
     ax.set_xlabel("$x$ [m]")
     ax.set_ylabel("$y$ [m]")
-    ax.set_aspect("equal", adjustable="datalim")
+    if robot is not None:
+        lo, hi = robot.frame_min[:2], robot.frame_max[:2]
+        pad = 0.06 * float(np.max(hi - lo))
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal")
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
     if title:
         ax.set_title("Path obtained in the workspace")
-    st.legend(ax, fontsize=7, loc="upper right")
+    st.legend(ax, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return ax
 
 
@@ -182,7 +188,7 @@ def _frame(ax, robot):
     ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], color="#888888", lw=0.8,
             label="frame")
     for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
-        ax.plot([A[0]], [A[1]], "^", color=st.cable_colour(i), ms=6)
+        ax.plot([A[0]], [A[1]], "^", color=st.cable_colour(i), ms=6, clip_on=False)
         off = np.sign(A[:2] - 0.5 * (lo + hi))
-        ax.annotate(n, A[:2], xytext=(6 * off[0], 6 * off[1]), textcoords="offset points",
-                    ha="center", va="center", fontsize=8)
+        ax.annotate(n, A[:2], xytext=(8 * off[0], 8 * off[1]), textcoords="offset points",
+                    ha="center", va="center", fontsize=8, fontweight="bold", color=st.cable_colour(i))
