@@ -49,10 +49,7 @@ spatial = cdpr.load_robot(HERE / "robots" / "spatial_8_cables.yaml")
 print(spatial, "wrench closure at the centre:",
       classify(spatial, default_pose(spatial, 0.5 * (spatial.frame_min + spatial.frame_max))).wrench_closure)
 
-import matplotlib  # noqa: E402  (only the figure needs it)
-
-matplotlib.use(os.environ.get("MPLBACKEND", "Agg"))
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402  (only the figures need it; headless, Agg is chosen)
 
 from cdpr.plotting import plot_robot  # noqa: E402
 from cdpr.trajectory import StraightPath  # noqa: E402
