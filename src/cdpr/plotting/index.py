@@ -192,6 +192,11 @@ def plot_index_difference(full, simplified, ax=None, which: str = "accel", title
         unit = "m/s$^2$" if key in ("accel", "decel") else "m/s"
         big = np.nanmax(np.abs(diff)) if np.any(np.isfinite(diff)) else np.nan
         ax.plot(s, st.finite(diff), color=st.MAIN, label=f"max $|\\Delta|$ = {big:.2g} {unit}")
+        # the spacing of doubles at the values' size: differences within it are rounding
+        vals = np.abs(st.finite(getattr(full, attr)))
+        if np.any(np.isfinite(vals)):
+            ulp = float(np.spacing(np.nanmax(vals)))
+            ax.axhspan(-ulp, ulp, color="#999999", alpha=0.18, lw=0, label=f"$\\pm$1 ulp of the values ({ulp:.1g} {unit})")
         ax.set_ylabel(f"$\\Delta {sym}$ [{unit}]")
         name = {"accel": r"$a_{max}$", "decel": r"$a_{min}$", "speed_accel": r"$v_{d,M}$ of $a_{max}$",
                 "speed_decel": r"$v_{d,M}$ of $a_{min}$"}[key]
