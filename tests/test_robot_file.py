@@ -242,6 +242,16 @@ def test_replace_validates_again(planar4):
         (dict(inertia=1e-3), r"platform.inertia: a planar-point platform is a point"),
         (dict(attachments=[[0.1, 0], [0, 0], [0, 0]]), r"cables.\*.attachment: a planar-point platform is a point"),
         (dict(frame_min=[0, 0], frame_max=[-1, 5]), r"frame.max: must be >= frame.min"),
+        # found by fuzzing the constructor: these raised TypeError / ValueError or were accepted
+        (dict(mass=None), r"platform.mass: expected a number \[kg\], got None"),
+        (dict(mass=1 + 2j), r"platform.mass: expected a number \[kg\], got \(1\+2j\)"),
+        (dict(anchors=[[0, 0], [5, 0], [5, 5 + 1j]]), r"anchors: expected rows of 2 numbers \[m\]"),
+        (dict(drum_radius=[0.1, None, 0.1]), r"cables.\*.drum_radius: expected a number \[m\]"),
+        (dict(motion=np.array(["2T"])), r"motion: unknown motion type array"),
+        (dict(cable_names=3), r"cable_names: expected a sequence of strings, got 3"),
+        (dict(cable_names="abc"), r"cable_names: expected a sequence of strings, got 'abc'"),
+        (dict(cable_names=[[1, 2], [3]]), r"cable_names: expected a sequence of strings"),
+        (dict(mass=np.eye(3)), r"platform.mass: expected a number \[kg\], got array\(\[\[1., 0., 0.\], \[0."),
     ],
 )
 def test_robot_constructor_errors(changes, pattern):
@@ -251,6 +261,14 @@ def test_robot_constructor_errors(changes, pattern):
     with pytest.raises(RobotError, match=pattern) as info:
         Robot(**base)
     assert "\n" not in str(info.value)
+
+
+def test_numpy_scalars_and_name_sequences_are_accepted():
+    base = dict(motion="2T", anchors=np.array([[0, 0], [5, 0], [5, 5]], dtype=object), drum_radius=0.1,
+                drum_inertia=5e-4, tension_min=0.1, tension_max=0.5, torque_max=np.float32(0.3))
+    r = Robot(mass=np.int64(2), cable_names=np.array(["a", "b", "c"]), **base)
+    assert r.mass == 2.0 and r.cable_names == ("a", "b", "c")
+    assert Robot(mass=np.float32(0.5), cable_names=[1, 2, 3], **base).cable_names == ("1", "2", "3")
 
 
 def test_rigid_needs_attachments_and_inertia():

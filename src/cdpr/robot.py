@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,6 +46,12 @@ def _fmt(value) -> str:
     # messages are one line: array2string puts the rows of a matrix on separate lines
     text = np.array2string(arr, separator=", ", max_line_width=1000, precision=6)
     return " ".join(text.split())
+
+
+def _show(value) -> str:
+    """repr of a bad value on one line, shortened: messages are one line."""
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -107,10 +114,10 @@ class Robot:
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self):
-        motion = MOTION_ALIASES.get(self.motion, self.motion)
+        motion = MOTION_ALIASES.get(self.motion, self.motion) if isinstance(self.motion, str) else None
         if motion not in MOTION_TYPES:
             raise RobotError(
-                f"motion: unknown motion type {self.motion!r}; expected one of "
+                f"motion: unknown motion type {_show(self.motion)}; expected one of "
                 + ", ".join(f"{k} ({a})" for a, k in MOTION_ALIASES.items())
             )
         d, r, rigid = MOTION_TYPES[motion]
@@ -125,9 +132,15 @@ class Robot:
                 f"cables: {m} cables for a {motion} platform with {n} degrees of freedom; "
                 f"at least {n} are needed"
             )
-        names = tuple(str(s) for s in self.cable_names) if self.cable_names else tuple(
-            str(i + 1) for i in range(m)
-        )
+        given = self.cable_names
+        if given is None or (isinstance(given, (tuple, list)) and len(given) == 0):
+            names = tuple(str(i + 1) for i in range(m))
+        elif (isinstance(given, (tuple, list)) or (isinstance(given, np.ndarray) and given.ndim == 1)) and all(
+            isinstance(s, (str, int, np.integer)) and not isinstance(s, (bool, np.bool_)) for s in given
+        ):
+            names = tuple(str(s) for s in given)
+        else:
+            raise RobotError(f"cable_names: expected a sequence of strings, got {_show(given)}")
         if len(names) != m:
             raise RobotError(f"cable_names: {len(names)} names for {m} cables")
         if len(set(names)) != m:
@@ -176,7 +189,7 @@ class Robot:
                 raise RobotError(f"platform.inertia: missing; a {motion} platform needs it [kg m^2]")
             J = np.asarray(self.inertia, dtype=float) if _numeric(self.inertia) else None
             if J is None:
-                raise RobotError(f"platform.inertia: not numeric: {self.inertia!r} [kg m^2]")
+                raise RobotError(f"platform.inertia: not numeric: {_show(self.inertia)} [kg m^2]")
             if r == 1:
                 J = J.reshape(-1)
                 if J.size != 1:
@@ -254,7 +267,7 @@ class Robot:
         if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308:
             raise RobotError(f"{name}: number too large ({len(str(abs(value)))} digits) [{unit}]")
         if isinstance(value, bool) or not _numeric(value) or np.ndim(value) != 0:
-            raise RobotError(f"{name}: expected a number [{unit}], got {value!r}")
+            raise RobotError(f"{name}: expected a number [{unit}], got {_show(value)}")
         v = float(value)
         if not math.isfinite(v):
             raise RobotError(f"{name}: non-finite value {v} {unit}")
@@ -263,7 +276,7 @@ class Robot:
     @staticmethod
     def _vector(name, value, size, unit) -> np.ndarray:
         if not _numeric(value):
-            raise RobotError(f"{name}: expected {size} numbers [{unit}], got {value!r}")
+            raise RobotError(f"{name}: expected {size} numbers [{unit}], got {_show(value)}")
         v = np.asarray(value, dtype=float)
         if v.shape != (size,):
             raise RobotError(f"{name}: expected {size} numbers [{unit}], got {v.size} ({_fmt(v)})")
@@ -274,7 +287,7 @@ class Robot:
     @staticmethod
     def _matrix(name, value, cols, unit, rows=None) -> np.ndarray:
         if not _numeric(value):
-            raise RobotError(f"{name}: expected rows of {cols} numbers [{unit}], got {value!r}")
+            raise RobotError(f"{name}: expected rows of {cols} numbers [{unit}], got {_show(value)}")
         a = np.asarray(value, dtype=float)
         if a.ndim != 2 or a.shape[1] != cols or (rows is not None and a.shape[0] != rows):
             want = f"({rows}, {cols})" if rows is not None else f"(m, {cols})"
@@ -286,7 +299,7 @@ class Robot:
     @staticmethod
     def _per_cable(name, value, m, unit, names) -> np.ndarray:
         if not _numeric(value):
-            raise RobotError(f"cables.*.{name}: expected a number [{unit}], got {value!r}")
+            raise RobotError(f"cables.*.{name}: expected a number [{unit}], got {_show(value)}")
         v = np.asarray(value, dtype=float)
         if v.ndim == 0:
             v = np.full(m, float(v))
@@ -352,9 +365,16 @@ def _numeric(value) -> bool:
     except Exception:
         return False
     if arr.dtype == object:
-        try:
-            arr = arr.astype(float)
-        except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float range
-            return False
-        return True
-    return np.issubdtype(arr.dtype, np.number) and not np.issubdtype(arr.dtype, np.bool_)
+        # only real numbers: numpy would turn None into nan and drop an imaginary part
+        return all(
+            isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_)) and _fits_float(x) for x in arr.flat
+        )
+    return np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)
+
+
+def _fits_float(x) -> bool:
+    try:
+        float(x)
+    except OverflowError:  # an int beyond the float range
+        return False
+    return True
