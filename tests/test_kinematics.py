@@ -61,7 +61,8 @@ def test_pose_conventions():
     _, R = K.split_pose(body, [1.0, 2.0, np.pi / 2])
     np.testing.assert_allclose(R @ [1.0, 0.0], [0.0, 1.0], atol=1e-15)
     p, R = K.split_pose(body, [1.0, 2.0])
-    np.testing.assert_array_equal(p, [1.0, 2.0]) and np.testing.assert_array_equal(R, np.eye(2))
+    np.testing.assert_array_equal(p, [1.0, 2.0])
+    np.testing.assert_array_equal(R, np.eye(2))
     a = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1]], float)
     spatial = Robot("3R3T", a, 1.0, 0.1, 5e-4, 0.1, 0.5, 0.3, attachments=0.1 * (a - 0.5), inertia=[1, 2, 3])
     _, R = K.split_pose(spatial, [0.5, 0.5, 0.5, 0.0, 0.0, np.pi / 2])  # 90 deg about z
