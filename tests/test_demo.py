@@ -124,6 +124,8 @@ def test_csv_headers_carry_units(demo):
     from cdpr.demo import FIGURE_STEMS
 
     for stem in FIGURE_STEMS:
+        first = (demo["out"] / f"{stem}.csv").read_text().splitlines()[0]
+        assert not first.startswith("#"), "the header must be the first line"
         head, rows = _read_csv(demo["out"] / f"{stem}.csv")
         assert rows, stem
         for h in head:

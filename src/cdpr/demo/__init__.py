@@ -160,7 +160,6 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     from matplotlib.figure import Figure
 
     from ..plotting import STYLE
-    from ._io import write_csv as _csv
 
     figures_meta = []
     png_b64 = {}
@@ -179,7 +178,9 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
                 if fmt == "png":
                     png_b64[spec.stem] = buf.getvalue()
         headers, cols = spec.data(ctx)
-        _csv(out / f"{spec.stem}.csv", headers, cols, comment=f"data of thesis fig. {spec.thesis}: {spec.caption}")
+        # the header is the first line (no comment line: plain CSV readers take line 1 as the header);
+        # the caption is in summary.json
+        write_csv(out / f"{spec.stem}.csv", headers, cols)
         written.append(f"{spec.stem}.csv")
         figures_meta.append({"stem": spec.stem, "thesis_figure": spec.thesis, "caption": spec.caption,
                              "files": [f"{spec.stem}.png", f"{spec.stem}.svg", f"{spec.stem}.csv"]})
@@ -188,7 +189,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     for model in ("full", "simplified"):
         name = f"index_{model}.csv"
         h, c = _index_table(ctx.index[model])
-        write_csv(out / name, h, c, comment=f"guaranteed-acceleration index, {model} model, {points} points")
+        write_csv(out / name, h, c)
         written.append(name)
 
     prog.step("summary.json")
@@ -198,9 +199,8 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     written.append("summary.json")
 
     prog.step("report.html")
-    from ._report import render_report
-
     from ._io import jsonable
+    from ._report import render_report
 
     html = render_report(jsonable(summary, keep_nonfinite=True), figures_meta, png_b64)
     write_text(out / "report.html", html)
