@@ -63,7 +63,9 @@ def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, titl
             ax.annotate(n, A, xytext=(9 * off[0], 9 * off[1]), textcoords="offset points", ha="center",
                         va="center", fontsize=9, fontweight="bold", color=st.cable_colour(i))
     if robot.is_rigid:
-        ring = np.vstack([B, B[:1]])
+        c = B.mean(axis=0)  # outline in angular order, whatever the order of the cables
+        order = np.argsort(np.arctan2(B[:, 1] - c[1], B[:, 0] - c[0]))
+        ring = np.vstack([B[order], B[order[:1]]])
         ax.plot(ring[:, 0], ring[:, 1], color="k", lw=1.2, label="platform")
     else:
         ax.plot([pose[0]], [pose[1]], "o", color="k", ms=6, label="platform")
