@@ -15,9 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import cdpr
-from cdpr.simulation import law_states
 from cdpr.tensions import TENSION_METHODS, inverse_dynamics
-from cdpr.trajectory import StraightPath, make_law
+from cdpr.trajectory import StraightPath, law_states, make_law
 
 OUT = Path(sys.argv[1] if len(sys.argv) > 1 else os.environ.get("CDPR_EXAMPLES_OUT") or tempfile.mkdtemp(prefix="cdpr-"))
 OUT.mkdir(parents=True, exist_ok=True)

@@ -19,7 +19,8 @@ from cdpr import dynamics as dyn
 from cdpr import kinematics as kin
 from cdpr.robot import Robot
 from cdpr.robot_file import default_robot
-from cdpr.simulation import LawVerification, SimulationResult, law_states, simulate, verify_law
+from cdpr.simulation import LawVerification, SimulationResult, simulate, verify_law
+from cdpr.trajectory import law_states
 from cdpr.trajectory import StraightPath, make_law
 
 

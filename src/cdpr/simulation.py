@@ -30,13 +30,13 @@ import numpy as np
 from . import dynamics as _dyn
 from . import kinematics as _kin
 from .robot import Robot
+from .trajectory import law_states
 
 __all__ = [
     "simulate",
     "SimulationResult",
     "verify_law",
     "LawVerification",
-    "law_states",
     "FeedForwardTorque",
     "SplineTorque",
     "STATUSES",
@@ -539,39 +539,6 @@ def _finish(robot, model, T, Y, status, message, events, nfev) -> SimulationResu
 
 
 # ---------------------------------------------------------------------------- law verification
-def law_states(robot: Robot, path, law, t, orientation=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Poses, twists and accelerations of a motion law along a straight path, no rotation.
-
-    Parameters
-    ----------
-    robot : Robot
-    path : cdpr.trajectory.StraightPath
-        A path in the robot's space (``path.d == robot.d``).
-    law : cdpr.trajectory.MotionLaw
-    t : array_like, shape (K,)
-        Times [s].
-    orientation : float or array_like, shape (r,), optional
-        Fixed orientation of a rigid platform: angle (plane) or rotation vector [rad]; the
-        reference orientation by default.
-
-    Returns
-    -------
-    poses, twists, accelerations : ndarray, shape (K, n)
-        Position [m] with the fixed orientation; velocity [m/s] and acceleration [m/s^2]
-        along ``path.direction``, zero angular velocity and acceleration.
-    """
-    t = np.atleast_1d(np.asarray(t, dtype=float))
-    s, v, a = law.evaluate(t)
-    K, n, d = t.size, robot.n, robot.d
-    poses, twists, accs = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
-    poses[:, :d] = path.position(s)
-    if orientation is not None and robot.is_rigid:
-        poses[:, d:] = _as_vector("orientation", orientation, robot.rotational_dof, "rad")
-    twists[:, :d] = np.asarray(v)[:, None] * path.direction
-    accs[:, :d] = np.asarray(a)[:, None] * path.direction
-    return poses, twists, accs
-
-
 class FeedForwardTorque:
     """Motor torques by inverse dynamics at the law's own state at time ``t``.
 
@@ -586,7 +553,7 @@ class FeedForwardTorque:
     method, objective, solver
         Passed to :func:`cdpr.tensions.inverse_dynamics`.
     orientation : optional
-        Fixed platform orientation (:func:`law_states`).
+        Fixed platform orientation (:func:`cdpr.trajectory.law_states`).
     """
 
     def __init__(self, robot, path, law, method="thesis", objective="min-sum", solver=None, orientation=None):

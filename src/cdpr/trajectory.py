@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "make_law", "LAWS"]
+__all__ = ["law_states", "StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "make_law", "LAWS"]
 
 #: Names accepted by :func:`make_law`.
 LAWS = ("poly5", "trapezoid")
@@ -354,3 +354,40 @@ def make_law(name: str, *, duration, length, **params) -> MotionLaw:
     if extra:
         raise ValueError(f"{sorted(extra)[0]}: not a parameter of the {key} law")
     return cls(duration=duration, length=length, **params)
+
+
+# ---------------------------------------------------------------------------- states
+def law_states(robot, path, law, t, orientation=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Poses, twists and accelerations of a motion law along a straight path, no rotation.
+
+    Parameters
+    ----------
+    robot : Robot
+    path : cdpr.trajectory.StraightPath
+        A path in the robot's space (``path.d == robot.d``).
+    law : cdpr.trajectory.MotionLaw
+    t : array_like, shape (K,)
+        Times [s].
+    orientation : float or array_like, shape (r,), optional
+        Fixed orientation of a rigid platform: angle (plane) or rotation vector [rad]; the
+        reference orientation by default.
+
+    Returns
+    -------
+    poses, twists, accelerations : ndarray, shape (K, n)
+        Position [m] with the fixed orientation; velocity [m/s] and acceleration [m/s^2]
+        along ``path.direction``, zero angular velocity and acceleration.
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    s, v, a = law.evaluate(t)
+    K, n, d = t.size, robot.n, robot.d
+    poses, twists, accs = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
+    poses[:, :d] = path.position(s)
+    if orientation is not None and robot.is_rigid:
+        o = np.asarray(orientation, dtype=float).reshape(-1)
+        if o.size != robot.rotational_dof:
+            raise ValueError(f"orientation: expected {robot.rotational_dof} values [rad], got {o.size}")
+        poses[:, d:] = o
+    twists[:, :d] = np.asarray(v)[:, None] * path.direction
+    accs[:, :d] = np.asarray(a)[:, None] * path.direction
+    return poses, twists, accs

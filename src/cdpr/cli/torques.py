@@ -35,33 +35,10 @@ def register(sub):
     p.set_defaults(run=run)
 
 
-def motion_samples(robot, path, law, samples: int, orientation=None):
-    """Times and (pose, twist, acceleration) of a translation along ``path`` following ``law``.
-
-    Returns
-    -------
-    t : ndarray, shape (N,) [s]
-    poses, twists, accelerations : ndarray, shape (N, n)
-        The platform keeps ``orientation`` (reference orientation by default) and does not rotate.
-    """
-    t = np.linspace(0.0, law.duration, samples)
-    s, v, a = law.evaluate(t)
-    d, n = robot.d, robot.n
-    poses = np.zeros((samples, n))
-    twists = np.zeros((samples, n))
-    accels = np.zeros((samples, n))
-    poses[:, :d] = path.position(s)
-    if orientation is not None:
-        poses[:, d:] = orientation
-    twists[:, :d] = np.asarray(v)[:, None] * path.direction
-    accels[:, :d] = np.asarray(a)[:, None] * path.direction
-    return t, poses, twists, accels
-
-
 def run(args) -> int:
     from ..solvers import available_solvers
     from ..tensions import inverse_dynamics
-    from ..trajectory import StraightPath
+    from ..trajectory import StraightPath, law_states
 
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
@@ -70,7 +47,8 @@ def run(args) -> int:
     start, end, orientation = path_from_args(robot, args)
     path = StraightPath(start, end)
     law = law_from_args(args, path.length)
-    t, poses, twists, accels = motion_samples(robot, path, law, samples, orientation)
+    t = np.linspace(0.0, law.duration, samples)
+    poses, twists, accels = law_states(robot, path, law, t, orientation)
     res = inverse_dynamics(robot, poses, twists, accels, method=args.method, objective=args.objective,
                            solver=args.solver)
     if args.json:
