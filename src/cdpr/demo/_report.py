@@ -252,6 +252,7 @@ def render_report(summary: dict, figures: list, png: dict) -> str:
         figs.append(f"<figure id='{_e(f['stem'])}'><img alt='{_e(f['stem'])}' src='data:image/png;base64,{data}'>"
                     f"<figcaption><b>Fig. {_e(f['thesis_figure'])}</b> ({_e(f['stem'])}). {_e(f['caption'])} "
                     f"Data: <code>{_e(f['stem'])}.csv</code>.</figcaption></figure>")
+    toc = " &middot; ".join(f"<a href='#{_e(f['stem'])}'>{_e(f['thesis_figure'])}</a>" for f in figures)
     path = s["path"]
     law = s["law"]
     timings = s.get("timings", {})
@@ -297,6 +298,7 @@ S = [u<sub>i</sub>], J = &minus;S<sup>T</sup>, drum angle positive reeling in) a
 <p>Numbered as in the thesis. Fig. 33 of the thesis, the Simulink block diagram of the forward dynamics, is not reproduced:
 the forward model here is <code>cdpr.simulation.simulate</code> (scipy <code>solve_ivp</code> on the full model of platform and
 drums with rigid, massless cables), which replaces it. Fig. 31 (b) adds the guaranteed (hull) reading of the speed ranges.</p>
+<p class=muted>{toc}</p>
 {''.join(figs)}
 
 <h2>Run</h2>
