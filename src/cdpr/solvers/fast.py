@@ -447,17 +447,19 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None):
         if m == 0:
             break
         cost = W[:, crow, :Q]
-        cB = np.take_along_axis(cw, Bw, axis=1)  # (m, r)
-        noise = cw[:, :Q] + (np.abs(W[:, :r, :Q]) * cB[:, :, None]).sum(axis=1)
-        neg = cost < -(tw + noise_rel * noise)
+        neg = cost < -tw
         if it < DANTZIG_STEPS:
             enter = np.where(neg, cost, 0.0).argmin(axis=1)
         else:
             enter = neg.argmax(axis=1)  # Bland: lowest index
         a = np.arange(m)
-        done = ~neg[a, enter]
         colv = W[a, :, enter]  # (m, R)
         c = colv[:, :r]
+        # Significance of the entering column only (cheaper than all of them; should it be
+        # noise while another is not, the clean-up steps from a fresh tableau take over).
+        cB = np.take_along_axis(cw, Bw, axis=1)  # (m, r)
+        noise = cw[a, enter] + (np.abs(c) * cB).sum(axis=1)
+        done = ~neg[a, enter] | (cost[a, enter] >= -(tw[a, enter] + noise_rel * noise))
         rhs = W[:, :r, Q]
         okp = c > np.maximum(PIVOT_TOL, NOISE * np.abs(c).max(axis=1))[:, None]  # relative too
         with np.errstate(divide="ignore", invalid="ignore"):
