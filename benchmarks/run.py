@@ -1,0 +1,186 @@
+"""Benchmarks of the fast LP backend against the reference (HiGHS), measured in one run.
+
+Run from the repository root::
+
+    .venv/bin/python benchmarks/run.py            # everything (a few minutes, mostly HiGHS)
+    .venv/bin/python benchmarks/run.py --quick    # smaller reference samples
+
+Prints the machine, then: raw LP throughput on the LPs the index builds; the index along a
+1000-point path on the embedded robot; tension distribution over 10^4 poses; a 100 x 100 grid
+of the index in one direction. Each line gives the reference and the fast figure and their
+ratio, from this run. Where the reference would take minutes it is timed on an evenly spread
+subset and its per-LP (per-point) time is scaled, which the line says. Times are the best of a
+few repeats (the fast path) or one run (the reference).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+import scipy
+
+import cdpr.indices.guaranteed as guaranteed
+from cdpr import solvers
+from cdpr.indices import guaranteed_acceleration, index_along_path
+from cdpr.kinematics import structure_matrix
+from cdpr.robot_file import default_robot
+from cdpr.solvers import LinearProgram
+from cdpr.solvers.fast import solve_fast
+from cdpr.solvers.reference import solve_reference
+from cdpr.tensions import distribute_tensions
+
+START, END = (1.5, 4.0), (4.0, 1.0)  # the thesis's path (sec. 4.5)
+
+
+def machine() -> str:
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return (
+        f"nproc {os.cpu_count()}, CPU {cpu}, Python {platform.python_version()}, numpy {np.__version__}, "
+        f"scipy {scipy.__version__}, OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}"
+    )
+
+
+def best(f, repeat=3):
+    """Best wall time of ``repeat`` calls [s] and the last result."""
+    t_best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        t_best = min(t_best, time.perf_counter() - t)
+    return t_best, out
+
+
+def once(f):
+    t = time.perf_counter()
+    out = f()
+    return time.perf_counter() - t, out
+
+
+def captured_lps(f):
+    """The LPs that ``f()`` hands to the solver layer of the index module."""
+    lps = []
+    orig = guaranteed.solve
+
+    def spy(lp, solver=None):
+        lps.append(lp)
+        return orig(lp, solver)
+
+    guaranteed.solve = spy
+    try:
+        f()
+    finally:
+        guaranteed.solve = orig
+    return lps
+
+
+def spread(n_total, n_sub):
+    return np.linspace(0, n_total - 1, min(n_sub, n_total)).astype(int)
+
+
+def line(label, t_ref, t_fast, unit_count, unit, note=""):
+    r_ref, r_fast = unit_count / t_ref, unit_count / t_fast
+    print(
+        f"  {label:<44s} reference {t_ref:9.3f} s ({r_ref:10.0f} {unit}/s)   fast {t_fast:8.4f} s "
+        f"({r_fast:10.0f} {unit}/s)   ratio {t_ref / t_fast:7.0f}x{note}"
+    )
+
+
+def bench_raw(robot, n_points, n_ref):
+    print(f"Raw LP throughput, LPs of the index on the embedded robot ({n_points} points; reference on {n_ref} of them):")
+    for model in ("full", "simplified"):
+        lps = captured_lps(lambda: index_along_path(robot, START, END, n_points, model=model, solver="fast"))
+        names = ["a_max", "v_max(a_max)", "a_min", "v_max(a_min)"]
+        for name, lp in zip(names, lps[:4]):
+            t_fast, sol = best(lambda: solve_fast(lp))
+            sub = spread(lp.batch, n_ref)
+            t_ref, ref = once(lambda: solve_reference(lp[sub]))
+            t_ref_all = t_ref * lp.batch / sub.size
+            same = np.all(sol.status[sub] == ref.status)
+            ok = ref.status == 0
+            rel = np.abs(sol.objective[sub][ok] - ref.objective[ok]) / np.maximum(np.abs(ref.objective[ok]), 1e-12)
+            shape = f"{model} {name} k={lp.size} p={lp.A_eq.shape[1]} q={lp.A_ub.shape[1]}"
+            line(shape, t_ref_all, t_fast, lp.batch, "LP",
+                 f"   statuses equal {same}, max rel diff {rel.max() if rel.size else 0:.1e}")
+
+
+def bench_path(robot, points):
+    print(f"Index along a {points}-point path {START} -> {END} on the embedded robot:")
+    for model in ("full", "simplified"):
+        t_ref, ref = once(lambda: index_along_path(robot, START, END, points, model=model, solver="reference"))
+        t_fast, fast = best(lambda: index_along_path(robot, START, END, points, model=model, solver="fast"))
+        dif = np.nanmax(np.abs(fast.accel_max - ref.accel_max) / np.abs(ref.accel_max))
+        line(f"index_along_path model={model}", t_ref, t_fast, points, "pt", f"   max rel diff a_max {dif:.1e}")
+
+
+def bench_tensions(robot, n_poses, n_ref):
+    rng = np.random.default_rng(0)
+    lo, hi = robot.frame_min, robot.frame_max
+    poses = lo + (hi - lo) * rng.uniform(0.15, 0.85, (n_poses, robot.d))
+    tau = robot.tension_min + (robot.tension_max - robot.tension_min) * rng.uniform(0.1, 0.9, (n_poses, robot.m))
+    w = np.einsum("bnm,bm->bn", np.stack([structure_matrix(robot, p) for p in poses]), tau)
+    print(f"Tension distribution over {n_poses} poses (method='lp', min-sum; reference on {n_ref} of them):")
+    sub = spread(n_poses, n_ref)
+    t_fast, fast = best(lambda: distribute_tensions(robot, poses, w, method="lp", solver="fast"))
+    t_ref, ref = once(lambda: distribute_tensions(robot, poses[sub], w[sub], method="lp", solver="reference"))
+    same = np.all(fast.status[sub] == ref.status)
+    line("distribute_tensions", t_ref * n_poses / sub.size, t_fast, n_poses, "pose", f"   statuses equal {same}")
+    lp = LinearProgram(
+        np.ones((n_poses, robot.m)), np.stack([structure_matrix(robot, p) for p in poses]), w,
+        np.zeros((n_poses, 0, robot.m)), np.zeros((n_poses, 0)),
+        np.broadcast_to(robot.tension_min, (n_poses, robot.m)).copy(),
+        np.broadcast_to(robot.tension_max, (n_poses, robot.m)).copy(),
+    )
+    t_lp, _ = best(lambda: solve_fast(lp))
+    print(f"  {'of which the LPs alone (solve_fast)':<44s} {t_lp:8.4f} s ({n_poses / t_lp:10.0f} LP/s)")
+
+
+def bench_grid(robot, n, n_ref):
+    lo, hi = robot.frame_min, robot.frame_max
+    xs = np.linspace(lo[0], hi[0], n + 2)[1:-1]
+    ys = np.linspace(lo[1], hi[1], n + 2)[1:-1]
+    P = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+    d = np.subtract(END, START)
+    u = d / np.linalg.norm(d)
+    print(f"Index on a {n} x {n} grid, direction ({u[0]:.4f}, {u[1]:.4f}) (reference on {n_ref} points):")
+    sub = spread(P.shape[0], n_ref)
+    t_fast, fast = best(lambda: guaranteed_acceleration(robot, P, d, solver="fast"), repeat=2)
+    t_ref, ref = once(lambda: guaranteed_acceleration(robot, P[sub], d, solver="reference"))
+    same = np.all(fast.status[sub] == ref.status)
+    line("guaranteed_acceleration grid", t_ref * P.shape[0] / sub.size, t_fast, P.shape[0], "pt", f"   statuses equal {same}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="smaller reference samples")
+    args = ap.parse_args(argv)
+    n_ref = 300 if args.quick else 2000
+    robot = default_robot()
+    print(machine())
+    print(f"command: .venv/bin/python {' '.join(sys.argv)}")
+    print(f"load average at start: {' '.join(open('/proc/loadavg').read().split()[:3]) if os.path.exists('/proc/loadavg') else 'n/a'}")
+    print(f"default solver: {solvers.DEFAULT_SOLVER}")
+    print()
+    bench_raw(robot, 10_000, n_ref)
+    print()
+    bench_path(robot, 1000)
+    print()
+    bench_tensions(robot, 10_000, n_ref)
+    print()
+    bench_grid(robot, 100, n_ref // 2)
+
+
+if __name__ == "__main__":
+    main()
