@@ -130,7 +130,14 @@ def test_plot_index(case, which, lines):
 
 def test_plot_index_reversals_mark_cables(case):
     ax = P.plot_index(case["full"], ax=_ax(), which="accel", reversals=True)
-    marks = [ln for ln in ax.lines[2:]]
+    marks = [ln for ln in ax.lines if ln.get_gid() == "reversal"]
+    aligned = [ln for ln in ax.lines if ln.get_gid() == "alignment"]
+    # the path crosses the diagonal from anchor 1 to anchor 3 at (2.6364, 2.6364) m: x = y on the line
+    start, d = case["path"].start, case["path"].direction
+    k = (start[1] - start[0]) / (d[0] - d[1])
+    assert [a.get_xdata()[0] for a in aligned] == pytest.approx([k])
+    al = P.cable_alignments(case["robot"], start, d, case["path"].length)
+    assert [e["cables"] for e in al] == [("1", "3")]
     # cables 3 and 1 change configuration on this path (u.d = 0), at the foot of the perpendicular
     d = case["path"].direction
     expected = sorted(float((case["robot"].anchors[i] - case["path"].start) @ d) for i in (0, 2))

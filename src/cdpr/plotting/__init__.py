@@ -24,7 +24,14 @@ plot_path_obtained       path followed in the plane                          40
 """
 
 from ._style import CABLE_COLOURS, STYLE, styled
-from .index import DIFFERENCE_QUANTITIES, INDEX_QUANTITIES, cable_reversals, plot_index, plot_index_difference
+from .index import (
+    DIFFERENCE_QUANTITIES,
+    INDEX_QUANTITIES,
+    cable_alignments,
+    cable_reversals,
+    plot_index,
+    plot_index_difference,
+)
 from .law import LAW_QUANTITIES, plot_law, plot_law_check, plot_torques
 from .robot import plot_robot
 from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
@@ -42,6 +49,7 @@ __all__ = [
     "plot_tracking",
     "plot_path_obtained",
     "cable_reversals",
+    "cable_alignments",
     "INDEX_QUANTITIES",
     "DIFFERENCE_QUANTITIES",
     "LAW_QUANTITIES",

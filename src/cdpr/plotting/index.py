@@ -7,7 +7,8 @@ import numpy as np
 from . import _style as st
 from ._style import styled
 
-__all__ = ["plot_index", "plot_index_difference", "INDEX_QUANTITIES", "DIFFERENCE_QUANTITIES", "cable_reversals"]
+__all__ = ["plot_index", "plot_index_difference", "INDEX_QUANTITIES", "DIFFERENCE_QUANTITIES", "cable_reversals",
+           "cable_alignments"]
 
 #: ``which=`` values of :func:`plot_index`.
 INDEX_QUANTITIES = (
@@ -62,13 +63,62 @@ def cable_reversals(robot, start, direction, length) -> list[dict]:
     return sorted(out, key=lambda e: e["s"])
 
 
+def cable_alignments(robot, start, direction, length) -> list[dict]:
+    """Where a straight path crosses the segment between two anchors (point platforms).
+
+    There the two cables pull along one line in opposite directions (``u_i = -u_j``) and can trade
+    tension freely, so the optimal tensions of the index may jump from one to the other.
+
+    Parameters
+    ----------
+    robot : Robot
+    start : array_like, shape (d,)
+        Start of the path [m].
+    direction : array_like, shape (d,)
+        Direction of the path (normalised here).
+    length : float
+        Path length [m].
+
+    Returns
+    -------
+    list of dict
+        ``{'cables': (name_i, name_j), 's': arc length [m], 'position': [m]}``, ordered by ``s``;
+        empty for rigid platforms with attachment points off the centre of mass.
+    """
+    start = np.asarray(start, float)
+    d = np.asarray(direction, float) / np.linalg.norm(direction)
+    if robot.attachments is not None and np.any(robot.attachments != 0):
+        return []
+    A, names, out = robot.anchors, robot.cable_names, []
+    tol = 1e-9 * max(float(np.max(robot.frame_max - robot.frame_min)), 1.0)
+    for i in range(robot.m):
+        for j in range(i + 1, robot.m):
+            e = A[j] - A[i]
+            M = np.column_stack([d, -e])
+            sol, *_ = np.linalg.lstsq(M, A[i] - start, rcond=None)
+            s_, t_ = float(sol[0]), float(sol[1])
+            if np.linalg.norm(M @ sol - (A[i] - start)) > tol or np.linalg.matrix_rank(M) < 2:
+                continue
+            if 0.0 <= s_ <= length and 0.0 < t_ < 1.0:
+                out.append({"cables": (names[i], names[j]), "s": s_, "position": (start + s_ * d).tolist()})
+    return sorted(out, key=lambda e: e["s"])
+
+
 def _mark_reversals(ax, result):
     lines = []
     s = result.s
     length = float(s[-1] - s[0]) if s.size else 0.0
+    for ev in cable_alignments(result.robot, result.positions[0], result.direction, length):
+        x = ev["s"] + float(s[0])
+        line = ax.axvline(x, color="#777777", lw=0.7, ls="-.", zorder=0, gid="alignment")
+        lines.append(line)
+        a, b = ev["cables"]
+        ax.annotate(f"cables {a}, {b} aligned", xy=(x, 0.03), xycoords=("data", "axes fraction"),
+                    xytext=(-2, 0), textcoords="offset points", ha="right", va="bottom", rotation=90,
+                    fontsize=6.5, color="#555555")
     for ev in cable_reversals(result.robot, result.positions[0], result.direction, length):
         x = ev["s"] + float(s[0])
-        lines.append(ax.axvline(x, color="#777777", lw=0.7, ls=":", zorder=0))
+        lines.append(ax.axvline(x, color="#777777", lw=0.7, ls=":", zorder=0, gid="reversal"))
         ax.annotate(f"cable {ev['cable']}: $u \\cdot d$ = 0", xy=(x, 0.97), xycoords=("data", "axes fraction"),
                     xytext=(-2, 0), textcoords="offset points", ha="right", va="top", rotation=90,
                     fontsize=6.5, color="#555555")
@@ -91,7 +141,8 @@ def plot_index(result, ax=None, which: str = "accel", reversals: bool = False, t
         the optimum, with the tension limits, fig. 14/17/20/23), ``'torque_accel'`` /
         ``'torque_decel'`` (motor torques at the optimum, with ``+-torque_max``).
     reversals : bool
-        Mark with dotted vertical lines where a cable changes configuration (``u_i . d = 0``).
+        Mark with dotted vertical lines where a cable changes configuration (``u_i . d = 0``), and
+        with dash-dotted ones where two cables are aligned (:func:`cable_alignments`).
     title : bool
         Put a short title naming the quantity and the model.
 
