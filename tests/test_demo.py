@@ -340,3 +340,23 @@ def test_same_inputs_same_figure_bytes(tmp_path, small_demo):
     b = small_demo(tmp_path / "b")
     for name in ("fig13_accel_max_full.png", "fig13_accel_max_full.svg", "fig13_accel_max_full.csv"):
         assert (a.out_dir / name).read_bytes() == (b.out_dir / name).read_bytes(), name
+
+
+def test_console_script_refuses_a_non_empty_folder(tmp_path):
+    """The installed entry point, as a user runs it: exit 2, one line naming the folder, no traceback."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = Path(sys.executable).with_name("cdpr")
+    cmd = [str(exe)] if exe.exists() else ([shutil.which("cdpr")] if shutil.which("cdpr") else None)
+    if cmd is None:
+        cmd = [sys.executable, "-m", "cdpr"]
+    (tmp_path / "old.csv").write_text("x\n")
+    proc = subprocess.run(cmd + ["demo", "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert str(tmp_path) in proc.stderr and "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["old.csv"]
