@@ -674,34 +674,24 @@ class LawVerification:
     simulation: SimulationResult | None
     torque_input: str
 
-    def plot(self, ax=None, quantity: str = "accel"):
-        """Desired and obtained ``quantity`` against time; returns the Axes.
+    def plot(self, ax=None, quantity: str = "accel", difference: bool = False, x: str = "time"):
+        """Desired and obtained motion (figs 34-42); returns the Axes (a Figure for ``x='both'``).
 
-        ``quantity`` is one of ``'position'`` (arc length), ``'speed'``, ``'accel'``,
-        ``'tension'`` or ``'path'`` (the motion in the plane, fig. 40).
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        quantity : {'accel', 'speed', 'position', 'tension', 'path'}
+            ``'path'`` is the motion in the plane (fig. 40).
+        difference : bool
+            Desired minus obtained instead of both curves.
+        x : {'time', 's', 'both'}
+            Abscissa: time, distance along the path, or both side by side.
         """
-        import matplotlib.pyplot as plt
+        from .plotting import plot_path_obtained, plot_tracking
 
-        if ax is None:
-            _, ax = plt.subplots()
         if quantity == "path":
-            ax.plot(self.desired_position[:, 0], self.desired_position[:, 1], "--", label="desired")
-            ax.plot(self.obtained_position[:, 0], self.obtained_position[:, 1], label="obtained")
-            ax.set_xlabel("x [m]")
-            ax.set_ylabel("y [m]")
-            ax.set_aspect("equal")
-        else:
-            key = {"position": ("s", "s [m]"), "speed": ("speed", "speed [m/s]"),
-                   "accel": ("accel", "acceleration [m/s^2]"), "tension": ("tension", "tension [N]")}
-            if quantity not in key:
-                raise ValueError(f"quantity: expected position, speed, accel, tension or path, got {quantity!r}")
-            attr, label = key[quantity]
-            ax.plot(self.time, getattr(self, "desired_" + attr), "--", label="desired")
-            ax.plot(self.time, getattr(self, "obtained_" + attr), label="obtained")
-            ax.set_xlabel("time [s]")
-            ax.set_ylabel(label)
-        ax.legend()
-        return ax
+            return plot_path_obtained(self, ax=ax)
+        return plot_tracking(self, ax=ax, which=quantity, difference=difference, x=x)
 
 
 def verify_law(
