@@ -128,6 +128,9 @@ def _null_space(A_eq, b_eq, k):
         Qm, R = np.linalg.qr(np.swapaxes(A_eq, 1, 2), mode="complete")  # A_eq^T = Q R
         diag = np.abs(np.diagonal(R[:, :p, :p], axis1=1, axis2=2))
         good = diag.min(axis=1) > RANK_TOL * np.maximum(diag.max(axis=1), 1e-300)
+        if good.all():  # the usual case: full row rank everywhere, no copies
+            z = np.linalg.solve(np.swapaxes(R[:, :p, :p], 1, 2), b_eq[:, :, None])[:, :, 0]
+            return [(np.arange(B), _mv(Qm[:, :, :p], z), Qm[:, :, p:])], infeasible
         if good.any():
             Rg = R[good, :p, :p]
             z = np.linalg.solve(np.swapaxes(Rg, 1, 2), b_eq[good][:, :, None])[:, :, 0]  # R^T z = b
