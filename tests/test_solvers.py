@@ -86,9 +86,10 @@ def random_lp(rng, k, p, q, kind):
             A_ub[-1] = -A_ub[0]
             b_ub[-1] = -b_ub[0] - rng.uniform(0.1, 1.0) * scale
         else:
+            # Bounds on x_j that exclude xs: infeasible where the other rows pin x_j near xs_j
+            # (often, with many equalities), feasible otherwise; not known either way.
             j = rng.integers(k)
             lower[j], upper[j] = xs[j] + 0.5 * scale, xs[j] + 0.5 * scale + width[j]
-            # Force the infeasibility through an equality pinning x_j.
             if p == 0 or rng.random() < 0.5:
                 upper[j], lower[j] = xs[j] - 0.1 * scale, xs[j] - 0.2 * scale
             unique = False
