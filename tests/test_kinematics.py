@@ -171,10 +171,9 @@ def test_forward_kinematics_recovers_a_pose_from_its_lengths(case, data):
 @SETTINGS
 @given(robot_and_pose(motion=st.sampled_from(["2T", "3T"])))
 def test_forward_kinematics_point_from_frame_centre(case):
-    """With d + 1 affinely independent anchors a point's position is unique, so from the default
-    guess 'ok' must mean the true position. (The least-squares cost can have a local minimum, e.g.
-    anchors (0, 1), (0.25, 1), (0.5, 0), point (0.219, 0.219): then the honest answer is
-    'not_converged' with the residual it stopped at.)"""
+    """With d + 1 affinely independent anchors a point's position is unique, and the
+    trilateration start makes the solve reach it (the frame centre alone can stall in a local
+    minimum of the least-squares cost, see the next test)."""
     robot, pose = case
     assume(robot.m >= robot.d + 1)
     assume(np.linalg.svd(structure_indep(robot, pose), compute_uv=False)[-1] > 1e-2)
@@ -184,10 +183,8 @@ def test_forward_kinematics_point_from_frame_centre(case):
     res = K.forward_kinematics(robot, lengths)
     achieved = float(np.max(np.abs(lengths_indep(robot, res.pose) - lengths)))
     assert res.residual == pytest.approx(achieved, rel=1e-6, abs=1e-14)
-    if res.status == "ok":
-        np.testing.assert_allclose(res.pose, pose, atol=1e-7)
-    else:
-        assert res.status == "not_converged" and res.residual > 1e-9
+    assert res.status == "ok"
+    np.testing.assert_allclose(res.pose, pose, atol=1e-7)
 
 
 def test_forward_kinematics_from_default_guess_on_the_thesis_robot(planar4):
@@ -339,3 +336,16 @@ def test_wrench_closure_random_against_nnls(case):
     worst = _positively_spanning(S, 1e-9)
     assume(worst < 1e-9 or worst > 1e-4)  # away from the boundary of the closure region
     assert K.classify(robot, pose).wrench_closure is (worst < 1e-9)
+
+
+def test_forward_kinematics_escapes_the_local_minimum_of_the_frame_centre():
+    """From (0.4, 0.8) Levenberg-Marquardt stalls in a local minimum (residual 0.059 m); given
+    that as the guess, the other starts (trilateration, centre, spread) still find the pose."""
+    robot = Robot(motion="2T", anchors=[[0, 1], [0.25, 1], [0.5, 0]], mass=1, drum_radius=0.1,
+                  drum_inertia=1e-4, tension_min=0.1, tension_max=1, torque_max=1)
+    p = np.array([0.219, 0.219])
+    fk = K.forward_kinematics(robot, K.cable_lengths(robot, p), guess=[0.4, 0.8])
+    assert fk.status == "ok"
+    np.testing.assert_allclose(fk.pose, p, atol=1e-10)
+    stalled = K._fk_from(robot, K.cable_lengths(robot, p), np.array([0.4, 0.8]), 1e-12, 100)
+    assert stalled.status == "not_converged" and stalled.residual > 1e-3

@@ -310,44 +310,71 @@ class ForwardKinematicsResult:
 
 
 def forward_kinematics(robot: Robot, lengths, guess=None, tol: float = 1e-12, max_iter: int = 100):
-    """Pose from cable lengths by damped Gauss-Newton on ``l(pose) = lengths``.
+    """Pose from cable lengths by damped Gauss-Newton (Levenberg-Marquardt) on ``l(pose) = lengths``.
 
     Uses the analytic Jacobian (``dl = J dx`` for a small twist displacement ``dx``), so each
-    step costs one least-squares solve. With redundant cables the lengths must be consistent; the
-    residual in the result says how well they were met.
+    step costs one least-squares solve. The equations can have several solutions and local
+    minima, so the solver starts from ``guess`` (when given), then from the trilateration of
+    the lengths (exact for a point platform with consistent lengths), the frame centre and a
+    fixed set of points spread over the frame, and returns the first start that converges (or
+    the best residual, with status ``'not_converged'``). With redundant cables the lengths must be
+    consistent; the residual says how well they were met.
 
     Parameters
     ----------
     lengths : array_like, shape (m,)
         Target cable lengths [m].
     guess : array_like, shape (n,), optional
-        Starting pose; the centre of the frame with the reference orientation by default.
+        First starting pose (a position alone means the reference orientation).
     tol : float
         Convergence threshold on the largest length error, relative to the longest cable
         (absolute below 1 m).
     max_iter : int
-        Iteration limit; the result then has status ``'not_converged'``.
+        Iteration limit per start.
     """
     target = np.asarray(lengths, dtype=float).reshape(-1)
     if target.shape != (robot.m,):
         raise ValueError(f"lengths: expected {robot.m} values [m], got {target.size}")
-    q = default_pose(robot, 0.5 * (robot.frame_min + robot.frame_max)) if guess is None else (
-        np.array(guess, dtype=float).reshape(-1)
-    )
-    if q.size == robot.d:
-        q = default_pose(robot, q)
+    thresh = tol * max(1.0, float(np.max(target)))
+    best = None
+    iterations = 0
+    for q0 in _fk_starts(robot, target, guess):
+        res = _fk_from(robot, target, q0, thresh, max_iter)
+        iterations += res.iterations
+        if best is None or res.residual < best.residual:
+            best = res
+        if res.status == "ok":
+            break
+    return ForwardKinematicsResult(best.pose, best.status, best.residual, iterations)
+
+
+def _fk_starts(robot: Robot, target, guess):
+    if guess is not None:
+        q = np.array(guess, dtype=float).reshape(-1)
+        yield default_pose(robot, q) if q.size == robot.d else q
+    # trilateration: |c_i - p|^2 = l_i^2 with c_i = a_i - b_i, differences against cable 0 are linear
+    c = robot.anchors - robot.attachments
+    A = 2.0 * (c[1:] - c[0])
+    rhs = np.sum(c[1:] ** 2, axis=1) - np.sum(c[0] ** 2) - target[1:] ** 2 + target[0] ** 2
+    if np.linalg.matrix_rank(A) == robot.d:
+        yield default_pose(robot, np.linalg.lstsq(A, rhs, rcond=None)[0])
+    lo, hi = robot.frame_min, robot.frame_max
+    yield default_pose(robot, 0.5 * (lo + hi))
+    rng = np.random.default_rng(0)  # fixed: the same lengths always give the same answer
+    for u in rng.uniform(0.1, 0.9, (12, robot.d)):
+        yield default_pose(robot, lo + u * (hi - lo))
+
+
+def _fk_from(robot: Robot, target, q, thresh, max_iter) -> "ForwardKinematicsResult":
     p, R = split_pose(robot, q)
-    scale = max(float(np.max(target)), 1e-12)
     lam = 1e-6
-    best = np.inf
-    for it in range(1, max_iter + 1):
+    for it in range(max_iter):
         qv = _compose(robot, p, R)
         err = cable_lengths(robot, qv) - target
         res = float(np.max(np.abs(err)))
-        if res <= tol * max(1.0, scale):
-            return ForwardKinematicsResult(qv, "ok", res, it - 1)
+        if res <= thresh:
+            return ForwardKinematicsResult(qv, "ok", res, it)
         J = jacobian(robot, qv)
-        # Levenberg-Marquardt step on the twist displacement
         A = J.T @ J + lam * np.eye(robot.n) * max(np.trace(J.T @ J) / robot.n, 1e-12)
         dx = -np.linalg.solve(A, J.T @ err)
         p_new, R_new = _step(robot, p, R, dx)
@@ -359,11 +386,9 @@ def forward_kinematics(robot: Robot, lengths, guess=None, tol: float = 1e-12, ma
             lam *= 10
             if lam > 1e8:
                 break
-        best = min(best, res)
     qv = _compose(robot, p, R)
     res = float(np.max(np.abs(cable_lengths(robot, qv) - target)))
-    status = "ok" if res <= tol * max(1.0, scale) else "not_converged"
-    return ForwardKinematicsResult(qv, status, res, max_iter)
+    return ForwardKinematicsResult(qv, "ok" if res <= thresh else "not_converged", res, max_iter)
 
 
 def _step(robot: Robot, p, R, dx):

@@ -41,7 +41,7 @@ def path_from_args(robot, args):
     check_in_frame(robot, "--start", start)
     check_in_frame(robot, "--end", end)
     if np.allclose(start, end, rtol=0, atol=1e-12):
-        raise CLIError("--end: coincides with --start; a path needs a length > 0 m")
+        raise CLIError(f"--end: ({', '.join(f'{x:g}' for x in end)}) m coincides with --start; a path needs a length > 0 m")
     orientation = None
     if args.orientation is not None:
         if not robot.is_rigid:
