@@ -163,20 +163,11 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     figures_meta = []
     png_b64 = {}
-    for spec in FIGURES:
-        prog.step(f"figure {spec.stem}")
-        # constrained layout already fits everything inside the figure: no second, 'tight' pass;
-        # a fixed salt makes the SVG ids, hence the files, the same from run to run
-        with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
-            fig = Figure(figsize=spec.size, layout="constrained")
-            spec.draw(ctx, fig)
-            for fmt in ("png", "svg"):
-                buf = io.BytesIO()
-                fig.savefig(buf, format=fmt, metadata=_metadata(fmt))
-                write_bytes(out / f"{spec.stem}.{fmt}", buf.getvalue())
-                written.append(f"{spec.stem}.{fmt}")
-                if fmt == "png":
-                    png_b64[spec.stem] = buf.getvalue()
+    for spec, images in zip(FIGURES, _render_all(ctx, prog)):
+        for fmt, data in images.items():
+            write_bytes(out / f"{spec.stem}.{fmt}", data)
+            written.append(f"{spec.stem}.{fmt}")
+        png_b64[spec.stem] = images["png"]
         headers, cols = spec.data(ctx)
         # the header is the first line (no comment line: plain CSV readers take line 1 as the header);
         # the caption is in summary.json
@@ -210,6 +201,65 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     # the summary on disk is rewritten with the total time (whole file again)
     write_json(out / "summary.json", summary)
     return DemoResult(out_dir=out, files=sorted(written), summary=summary, elapsed=elapsed)
+
+
+# The computed context the figure workers draw from: set before forking, inherited by the workers
+# (copy-on-write), so nothing large is pickled.
+_RENDER_CTX = None
+
+
+def _render_one(i: int) -> dict:
+    """PNG and SVG bytes of figure ``i`` of FIGURES (runs in a worker or in-process)."""
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    from ..plotting import STYLE
+    from ._figures import FIGURES
+
+    spec = FIGURES[i]
+    # constrained layout already fits everything inside the figure: no second, 'tight' pass;
+    # a fixed salt makes the SVG ids, hence the files, the same from run to run
+    with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
+        fig = Figure(figsize=spec.size, layout="constrained")
+        spec.draw(_RENDER_CTX, fig)
+        images = {}
+        for fmt in ("png", "svg"):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=fmt, metadata=_metadata(fmt))
+            images[fmt] = buf.getvalue()
+    return images
+
+
+def _render_all(ctx, prog) -> list[dict]:
+    """Every figure's images, in FIGURES order.
+
+    Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so the
+    figures are drawn by a pool of forked workers (one per core) where the platform forks; the
+    bytes are the same either way. Writing stays in this process.
+    """
+    import multiprocessing
+    import os
+
+    from ._figures import FIGURES
+
+    global _RENDER_CTX
+    _RENDER_CTX = ctx
+    workers = min(os.cpu_count() or 1, len(FIGURES))
+    try:
+        if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+            results = [None] * len(FIGURES)
+            with multiprocessing.get_context("fork").Pool(workers) as pool:
+                for i, images in zip(range(len(FIGURES)), pool.imap(_render_one, range(len(FIGURES)))):
+                    prog.step(f"figure {FIGURES[i].stem}")
+                    results[i] = images
+            return results
+        out = []
+        for i, spec in enumerate(FIGURES):
+            prog.step(f"figure {spec.stem}")
+            out.append(_render_one(i))
+        return out
+    finally:
+        _RENDER_CTX = None
 
 
 def _metadata(fmt):
