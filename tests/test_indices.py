@@ -253,12 +253,15 @@ def test_random_robots_full_equals_simplified_and_optimal(seed, motion, gravity)
     simp = guaranteed_acceleration(robot, P, direction, model="simplified")
     np.testing.assert_array_equal(full.status, simp.status)
     ok = full.status == "ok"
-    # speeds: v = sqrt(v^2) turns a 1e-19 m^2/s^2 round-off of a zero range into 3e-10 m/s
+    # accelerations to 1e-9 relative; speed ranges compared as v^2 (what the LPs optimise), to 1e-9
+    # relative or 1e-8 m^2/s^2: v^2 enters the torque rows with coefficients I b_1 / r of ~1e-3, so
+    # the LP tolerance on a torque (~1e-11 N m) moves it by ~1e-8; near a zero range v = sqrt(v^2)
+    # then reads up to 1e-4 m/s
     for a, b, floor in [
         (full.accel_max, simp.accel_max, 1e-12),
         (full.accel_min, simp.accel_min, 1e-12),
-        (full.speed_max_accel, simp.speed_max_accel, 1e-8),
-        (full.speed_max_decel, simp.speed_max_decel, 1e-8),
+        (full.speed_max_accel**2, simp.speed_max_accel**2, 1e-8),
+        (full.speed_max_decel**2, simp.speed_max_decel**2, 1e-8),
     ]:
         assert np.all(np.abs(a[ok] - b[ok]) <= 1e-9 * np.abs(a[ok]) + floor)
     for i in np.flatnonzero(ok):

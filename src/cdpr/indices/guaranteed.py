@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..robot import Robot
-from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
+from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .simplified import _rotation, line_model
 
 __all__ = [
@@ -432,20 +432,13 @@ def _solve_direction(robot, geo, line, d, O, idx, sign, model, solver, out_acc, 
         lp2 = _simplified_speed_lp(robot, _subset_line(line, okidx), sub_ok, O, accel)
     sol2 = solve(lp2, solver)
     # The acceleration sits on a vertex of the first LP; rounding can leave the second LP a hair
-    # infeasible. Retry those with the acceleration pulled inwards by a relative 1e-12.
+    # infeasible. Those are solved with the acceleration pulled inwards by delta and 2 delta
+    # (delta = 1e-12 relative): v^2_max(a) is piecewise linear and concave in a, so on one piece
+    # 2 v^2(a - delta) - v^2(a - 2 delta) is its value at a itself. Without the extrapolation the
+    # square root would turn an O(delta) error of a zero speed range into O(sqrt(delta)).
     retry = sol2.status == STATUS_INFEASIBLE
     if retry.any():
-        nudged = accel[retry] - sign * 1e-12 * np.maximum(np.abs(accel[retry]), 1.0)
-        if model == "full":
-            lp3 = _full_speed_lp(robot, _subset_geo(sub_ok, retry), d, O, nudged)
-        else:
-            lp3 = _simplified_speed_lp(robot, _subset_line(line, okidx[retry]), _subset_geo(sub_ok, retry), O, nudged)
-        sol3 = solve(lp3, solver)
-        st = sol2.status.copy()
-        x = sol2.x.copy()
-        obj = sol2.objective.copy()
-        st[retry], x[retry], obj[retry] = sol3.status, sol3.x, sol3.objective
-        sol2 = type(sol2)(st, x, obj)
+        sol2 = _retry_speed_lp(robot, sub_ok, line, okidx, d, O, accel, sign, retry, model, solver, sol2)
     unb = sol2.status == STATUS_UNBOUNDED
     opt = sol2.status == STATUS_OPTIMAL
     status[okidx[~(unb | opt)]] = "error"
@@ -461,6 +454,31 @@ def _solve_direction(robot, geo, line, d, O, idx, sign, model, solver, out_acc, 
         out_spd["torque"][oi] = c2
         out_spd["active"][oi] = _active(robot, t2, c2)
     return okidx[unb]
+
+
+def _retry_speed_lp(robot, sub_ok, line, okidx, d, O, accel, sign, retry, model, solver, sol2):
+    """Re-solve the speed LPs flagged ``retry`` at two nudged accelerations and extrapolate."""
+    geo_r = _subset_geo(sub_ok, retry)
+    delta = 1e-12 * np.maximum(np.abs(accel[retry]), 1.0)
+    sols = []
+    for k in (1.0, 2.0):
+        a_k = accel[retry] - sign * k * delta
+        if model == "full":
+            lp = _full_speed_lp(robot, geo_r, d, O, a_k)
+        else:
+            lp = _simplified_speed_lp(robot, _subset_line(line, okidx[retry]), geo_r, O, a_k)
+        sols.append(solve(lp, solver))
+    one, two = sols
+    st = sol2.status.copy()
+    x = sol2.x.copy()
+    obj = sol2.objective.copy()
+    st[retry], x[retry], obj[retry] = one.status, one.x, one.objective
+    both = (one.status == STATUS_OPTIMAL) & (two.status == STATUS_OPTIMAL)
+    if both.any():
+        rows = np.flatnonzero(retry)[both]
+        x[rows, 0] = np.maximum(2.0 * one.x[both, 0] - two.x[both, 0], 0.0)
+        obj[rows] = x[rows, 0]
+    return type(sol2)(st, x, obj)
 
 
 def _subset_geo(geo: _Geometry, sel) -> _Geometry:
@@ -544,7 +562,7 @@ def guaranteed_acceleration(
         model=model,
         status=status.astype(str),
         orientation=None if orientation is None else np.asarray(orientation, float),
-        solver=solver or "reference",
+        solver=solver or DEFAULT_SOLVER,
         **{k: Optimum(**v) for k, v in outs.items()},
     )
 

@@ -24,7 +24,9 @@ __all__ = [
     "STATUS_ERROR",
 ]
 
-DEFAULT_SOLVER = "reference"
+#: The batched exact backend, held to the reference on every status and to 1e-9 on the optimum
+#: (tests/test_solvers.py, 10^5 random LPs and the LPs of random robots; BENCHMARKS.md).
+DEFAULT_SOLVER = "fast"
 
 
 def available_solvers() -> tuple[str, ...]:

@@ -16,7 +16,19 @@ _OPTIONS = {
 
 
 def solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
-    """One LP (maximisation); returns (status, x, objective)."""
+    """One LP (maximisation); returns (status, x, objective).
+
+    HiGHS's presolve can misreport a feasible LP as infeasible, or an unbounded one as
+    "infeasible or unbounded" (HiGHS issues 1530, 2511; seen in the fast-vs-reference tests), so
+    any answer other than optimal or unbounded is checked again with presolve off.
+    """
+    status, x, obj = _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve=True)
+    if status in (STATUS_INFEASIBLE, STATUS_ERROR):
+        status, x, obj = _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve=False)
+    return status, x, obj
+
+
+def _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve):
     k = c.size
     bounds = [(None if not np.isfinite(lo) else lo, None if not np.isfinite(hi) else hi) for lo, hi in zip(lower, upper)]
     res = linprog(
@@ -27,7 +39,7 @@ def solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
         b_eq=b_eq if A_eq.shape[0] else None,
         bounds=bounds,
         method="highs-ds",
-        options=_OPTIONS,
+        options={**_OPTIONS, "presolve": presolve},
     )
     if res.status == 0:
         x = polish_vertex(np.asarray(res.x, float), A_eq, b_eq, A_ub, b_ub, lower, upper)
