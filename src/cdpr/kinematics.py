@@ -38,6 +38,9 @@ __all__ = [
     "centripetal_term",
     "cable_accelerations",
     "pose_status",
+    "pose_statuses",
+    "rotation_matrices",
+    "structure_matrices",
     "in_frame",
     "classify",
     "forward_kinematics",
@@ -208,6 +211,86 @@ def cable_accelerations(robot: Robot, pose, twist, acceleration) -> np.ndarray:
     return jacobian(robot, pose) @ full + centripetal_term(robot, pose, twist)
 
 
+# ---------------------------------------------------------------------------- batches
+def _poses_array(robot: Robot, poses) -> np.ndarray:
+    Q = np.atleast_2d(np.asarray(poses, dtype=float))
+    if Q.shape[1] == robot.d and robot.n != robot.d:
+        Q = np.concatenate([Q, np.zeros((Q.shape[0], robot.n - robot.d))], axis=1)
+    if Q.shape[1] != robot.n:
+        raise ValueError(f"poses: expected {robot.n} values per pose (or {robot.d} for positions), got {Q.shape[1]}")
+    return Q
+
+
+def rotation_matrices(robot: Robot, poses) -> np.ndarray:
+    """Orientations of N poses, shape (N, d, d) (vectorised :func:`rotation_matrix`)."""
+    Q = _poses_array(robot, poses)
+    N, d = Q.shape[0], robot.d
+    if not robot.is_rigid:
+        return np.broadcast_to(np.eye(d), (N, d, d)).copy()
+    if d == 2:
+        c, s_ = np.cos(Q[:, 2]), np.sin(Q[:, 2])
+        return np.stack([np.stack([c, -s_], -1), np.stack([s_, c], -1)], -2)
+    rv = Q[:, 3:6]
+    theta = np.linalg.norm(rv, axis=1)
+    K = np.zeros((N, 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -rv[:, 2], rv[:, 1], -rv[:, 0]
+    K = K - np.swapaxes(K, 1, 2)
+    small = theta < 1e-12
+    t = np.where(small, 1.0, theta)
+    a = np.where(small, 1.0, np.sin(t) / t)[:, None, None]
+    b = np.where(small, 0.5, (1.0 - np.cos(t)) / t**2)[:, None, None]
+    return np.eye(3) + a * K + b * (K @ K)
+
+
+def structure_matrices(robot: Robot, poses) -> np.ndarray:
+    """Structure matrices of N poses, shape (N, n, m) (vectorised :func:`structure_matrix`).
+
+    NaN columns where a cable has zero length.
+    """
+    Q = _poses_array(robot, poses)
+    R = rotation_matrices(robot, Q)
+    rw = np.einsum("nij,mj->nmi", R, robot.attachments)
+    L = robot.anchors[None] - Q[:, None, : robot.d] - rw
+    with np.errstate(invalid="ignore", divide="ignore"):
+        U = L / np.linalg.norm(L, axis=2, keepdims=True)
+    if not robot.is_rigid:
+        return np.swapaxes(U, 1, 2).copy()
+    if robot.d == 2:
+        mom = (rw[:, :, 0] * U[:, :, 1] - rw[:, :, 1] * U[:, :, 0])[:, None, :]
+    else:
+        mom = np.swapaxes(np.cross(rw, U), 1, 2)
+    return np.concatenate([np.swapaxes(U, 1, 2), mom], axis=1)
+
+
+def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
+    """:func:`pose_status` of N poses at once, shape (N,) of str.
+
+    Parameters
+    ----------
+    poses : array_like, shape (N, n) or (N, d)
+    check_rank : bool
+        Also call a rank-deficient structure matrix singular (one batched SVD); callers that
+        decompose ``S`` themselves test its rank on their own SVD.
+    """
+    Q = _poses_array(robot, poses)
+    N = Q.shape[0]
+    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    P = Q[:, : robot.d]
+    tol = 1e-9 * span
+    outside = np.any(P < robot.frame_min - tol, axis=1) | np.any(P > robot.frame_max + tol, axis=1)
+    R = rotation_matrices(robot, Q)
+    L = robot.anchors[None] - P[:, None] - np.einsum("nij,mj->nmi", R, robot.attachments)
+    zero = np.any(np.linalg.norm(L, axis=2) < 1e-9 * span, axis=1)
+    status = np.full(N, "ok", dtype=object)
+    status[zero] = "singular"
+    good = np.flatnonzero(~zero & ~outside)
+    if good.size and check_rank:
+        sv = np.linalg.svd(structure_matrices(robot, Q[good]), compute_uv=False)
+        status[good[sv[:, -1] < 1e-10 * sv[:, 0]]] = "singular"
+    status[outside] = "outside_frame"
+    return status.astype(str)
+
+
 # ---------------------------------------------------------------------------- pose checks
 def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
     """True when the platform's centre of mass lies inside the frame box."""
@@ -220,19 +303,10 @@ def pose_status(robot: Robot, pose) -> str:
     """``'ok'``, ``'outside_frame'`` or ``'singular'`` for a pose.
 
     Singular means a cable of zero length (the platform on an anchor) or a structure matrix that
-    has lost rank, where no wrench analysis is meaningful.
+    has lost rank (smallest singular value below 1e-10 of the largest), where no wrench analysis
+    is meaningful. Outside the frame wins over singular.
     """
-    if not in_frame(robot, pose):
-        return "outside_frame"
-    L = cable_vectors(robot, pose)
-    lengths = np.linalg.norm(L, axis=1)
-    scale = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    if np.any(lengths < 1e-9 * scale):
-        return "singular"
-    sv = np.linalg.svd(structure_matrix(robot, pose), compute_uv=False)
-    if sv[-1] < 1e-10 * max(sv[0], 1e-300):
-        return "singular"
-    return "ok"
+    return str(pose_statuses(robot, np.asarray(pose, dtype=float).reshape(1, -1))[0])
 
 
 # ---------------------------------------------------------------------------- classification

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import gravity_wrench
-from ..kinematics import jacobian, pose_status, structure_matrix
+from ..kinematics import pose_statuses, structure_matrices
 from ..robot import Robot
 from ..solvers import STATUS_OPTIMAL, LinearProgram, solve
 
@@ -64,14 +64,16 @@ def kinematic_indices(robot: Robot, poses) -> KinematicIndices:
     Q = _poses(robot, poses)
     N = Q.shape[0]
     out = {k: np.full(N, np.nan) for k in ("mu", "cn", "rcn", "msv")}
-    status = np.array([pose_status(robot, q) for q in Q], dtype=object)
-    for i in np.flatnonzero(status == "ok"):
-        sv = np.linalg.svd(jacobian(robot, Q[i]), compute_uv=False)
-        out["mu"][i] = float(np.prod(sv))
-        out["msv"][i] = sv[-1]
-        out["cn"][i] = sv[0] / sv[-1]
-        out["rcn"][i] = sv[-1] / sv[0]
-    return KinematicIndices(out["mu"], out["cn"], out["rcn"], out["msv"], status.astype(str))
+    status = pose_statuses(robot, Q)
+    idx = np.flatnonzero(status == "ok")
+    if idx.size:
+        # J = -S^T has the singular values of S
+        sv = np.linalg.svd(structure_matrices(robot, Q[idx]), compute_uv=False)
+        out["mu"][idx] = np.prod(sv, axis=1)
+        out["msv"][idx] = sv[:, -1]
+        out["cn"][idx] = sv[:, 0] / sv[:, -1]
+        out["rcn"][idx] = sv[:, -1] / sv[:, 0]
+    return KinematicIndices(out["mu"], out["cn"], out["rcn"], out["msv"], status)
 
 
 def tension_factor(robot: Robot, poses, *, solver: str | None = None):
@@ -95,7 +97,7 @@ def tension_factor(robot: Robot, poses, *, solver: str | None = None):
     """
     Q = _poses(robot, poses)
     N, m, n = Q.shape[0], robot.m, robot.n
-    status = np.array([pose_status(robot, q) for q in Q], dtype=object)
+    status = pose_statuses(robot, Q).astype(object)
     tf = np.full(N, np.nan)
     idx = np.flatnonzero(status == "ok")
     if idx.size:
@@ -103,9 +105,8 @@ def tension_factor(robot: Robot, poses, *, solver: str | None = None):
         k = m + 2  # y (m), t, z
         B = idx.size
         A_eq = np.zeros((B, n, k))
-        for j, i in enumerate(idx):
-            A_eq[j, :, :m] = structure_matrix(robot, Q[i])
-            A_eq[j, :, m + 1] = wg
+        A_eq[:, :, :m] = structure_matrices(robot, Q[idx])
+        A_eq[:, :, m + 1] = wg
         A_ub = np.zeros((B, m, k))
         A_ub[:, :, :m] = -np.eye(m)
         A_ub[:, :, m] = 1.0  # t - y_i <= 0

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..kinematics import pose_statuses
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .simplified import _rotation, line_model
@@ -229,22 +230,13 @@ def _geometry(robot: Robot, P: np.ndarray, R: np.ndarray) -> _Geometry:
     return _Geometry(U, lengths, St, R, rw)
 
 
-def _point_status(robot: Robot, P: np.ndarray, geo: _Geometry) -> np.ndarray:
-    N = P.shape[0]
-    status = np.full(N, "ok", dtype=object)
-    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    tol = 1e-9 * span
-    outside = np.any(P < robot.frame_min - tol, axis=1) | np.any(P > robot.frame_max + tol, axis=1)
-    zero = np.any(geo.lengths < 1e-9 * span, axis=1)
-    status[zero] = "singular"
-    good = ~zero
-    if good.any():
-        S = np.concatenate([geo.U[good].transpose(0, 2, 1), geo.St[good]], axis=1)
-        sv = np.linalg.svd(S, compute_uv=False)
-        idx = np.flatnonzero(good)
-        status[idx[sv[:, -1] < 1e-10 * sv[:, 0]]] = "singular"
-    status[outside] = "outside_frame"
-    return status
+def _point_status(robot: Robot, P: np.ndarray, orientation) -> np.ndarray:
+    """Per-point pose status (object array, so later statuses of any length fit)."""
+    poses = np.zeros((P.shape[0], robot.n))
+    poses[:, : robot.d] = P
+    if robot.is_rigid and orientation is not None:
+        poses[:, robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
+    return pose_statuses(robot, poses).astype(object)
 
 
 # ------------------------------------------------------------------------------ LP builders
@@ -540,7 +532,7 @@ def guaranteed_acceleration(
     R = _rotation(robot, orientation)
     N, m = P.shape[0], robot.m
     geo = _geometry(robot, P, R)
-    status = _point_status(robot, P, geo)
+    status = _point_status(robot, P, orientation)
     line = line_model(robot, P, d, orientation) if model == "simplified" else None
     outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
     idx = np.flatnonzero(status == "ok")

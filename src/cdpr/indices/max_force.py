@@ -65,7 +65,7 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     d, O = direction_frame(direction)
     geo = _geometry(robot, P, _rotation(robot, orientation))
-    status = _point_status(robot, P, geo)
+    status = _point_status(robot, P, orientation)
     N, m = P.shape[0], robot.m
     force = np.full(N, np.nan)
     tension = np.full((N, m), np.nan)

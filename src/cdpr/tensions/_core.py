@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import pose_status, structure_matrix
+from ..kinematics import pose_statuses, structure_matrices
 from ..robot import Robot
 
 STATUS_OK = "ok"
@@ -105,19 +105,17 @@ def decompose(robot: Robot, poses: np.ndarray) -> Decomposition:
     """Structure matrices, pseudoinverses and null-space bases of ``N`` poses (one batched SVD)."""
     N, n, m = poses.shape[0], robot.n, robot.m
     S = np.zeros((N, n, m))
-    usable = np.zeros(N, dtype=bool)
-    for k in range(N):
-        # pose_status first: at a cable of zero length S holds NaN and the SVD would raise
-        if pose_status(robot, poses[k]) == "ok":
-            S[k] = structure_matrix(robot, poses[k])
-            usable[k] = True
+    usable = pose_statuses(robot, poses, check_rank=False) == "ok"  # rank: from the SVD below
+    # only usable poses: at a cable of zero length S holds NaN and the SVD would raise
+    if usable.any():
+        S[usable] = structure_matrices(robot, poses[usable])
     U, s, Vt = np.linalg.svd(S, full_matrices=True)
     smax = s[:, 0]
     usable &= s[:, -1] >= _RANK_RTOL * np.where(smax > 0, smax, 1.0)
     usable &= smax > 0
     V = np.swapaxes(Vt, 1, 2)
     inv_s = np.where(usable[:, None], 1.0 / np.where(s > 0, s, 1.0), 0.0)
-    pinv = np.einsum("bij,bj,bkj->bik", V[:, :, :n], inv_s, U)
+    pinv = (V[:, :, :n] * inv_s[:, None, :]) @ np.swapaxes(U, 1, 2)
     null = V[:, :, n:].copy()
     return Decomposition(S, usable, pinv, null)
 
