@@ -284,3 +284,44 @@ def fd_accelerations(robot, pose, twist, acc=None, h=2e-4):
     l0 = lengths_indep(robot, pose)
     lm = lengths_indep(robot, moved(robot, pose, twist, -h, acc))
     return (lp - 2 * l0 + lm) / h**2
+
+
+def ring_robot(rng, motion: str, m: int, *, gravity, attachment_noise: float, torque_max_range) -> Robot:
+    """A random robot with ``m`` cables around the origin (anchors 2..6 m away, frame +-10 m).
+
+    Shared by the tension-distribution and solver tests (seeded numpy, not hypothesis, so a case
+    is one seed). ``gravity``: True / False, or ``'random'`` to draw it.
+    """
+    d, rdof, rigid = MOTION_TYPES[MOTION_ALIASES.get(motion, motion)]
+    radius = rng.uniform(2.0, 6.0, m)
+    if d == 2:
+        ang = 2 * np.pi * (np.arange(m) + rng.uniform(-0.3, 0.3, m)) / m
+        dirs = np.column_stack([np.cos(ang), np.sin(ang)])
+    else:
+        dirs = rng.normal(size=(m, 3))
+        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    kw = {}
+    if rigid:
+        kw["attachments"] = 0.3 * dirs + attachment_noise * rng.normal(size=(m, d))
+        if d == 2:
+            kw["inertia"] = rng.uniform(0.01, 0.2)
+        else:
+            Qm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+            kw["inertia"] = Qm @ np.diag(rng.uniform(0.01, 0.2, 3)) @ Qm.T
+            kw["inertia"] = 0.5 * (kw["inertia"] + kw["inertia"].T)
+    tmin = rng.uniform(0.0, 1.0, m)
+    return Robot(
+        motion=motion,
+        anchors=radius[:, None] * dirs,
+        mass=rng.uniform(0.5, 5.0),
+        drum_radius=rng.uniform(0.02, 0.1, m),
+        drum_inertia=rng.uniform(1e-5, 1e-3, m),
+        tension_min=tmin,
+        tension_max=tmin + rng.uniform(5.0, 50.0, m),
+        torque_max=rng.uniform(*torque_max_range, m),
+        gravity=(rng.choice([0.0, 9.81]) if gravity == "random" else (9.81 if gravity else 0.0))
+        * np.r_[np.zeros(d - 1), -1.0],
+        frame_min=np.full(d, -10.0),
+        frame_max=np.full(d, 10.0),
+        **kw,
+    )

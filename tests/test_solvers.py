@@ -342,46 +342,14 @@ def test_random_many():
 # ------------------------------------------------------------------------------------------
 # LPs from random robots: the index and tension distribution, fast against reference
 
-MOTIONS = {"2T": (2, 0), "1R2T": (2, 1), "3T": (3, 0), "3R3T": (3, 3)}
 
 
 def random_robot(motion, m, gravity, seed):
-    """A random robot with ``m`` cables around the origin (anchors 2..6 m away)."""
-    from cdpr.robot import Robot
+    """A random robot with ``m`` cables around the origin (anchors 2..6 m away), and its rng."""
+    from strategies import ring_robot
 
     rng = np.random.default_rng(seed)
-    d, rdof = MOTIONS[motion]
-    radius = rng.uniform(2.0, 6.0, m)
-    if d == 2:
-        ang = 2 * np.pi * (np.arange(m) + rng.uniform(-0.3, 0.3, m)) / m
-        dirs = np.column_stack([np.cos(ang), np.sin(ang)])
-    else:
-        dirs = rng.normal(size=(m, 3))
-        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
-    kw = {}
-    if rdof:
-        kw["attachments"] = 0.3 * dirs + 0.1 * rng.normal(size=(m, d))
-        if d == 2:
-            kw["inertia"] = rng.uniform(0.01, 0.2)
-        else:
-            Qm, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-            kw["inertia"] = Qm @ np.diag(rng.uniform(0.01, 0.2, 3)) @ Qm.T
-            kw["inertia"] = 0.5 * (kw["inertia"] + kw["inertia"].T)
-    tmin = rng.uniform(0.0, 1.0, m)
-    robot = Robot(
-        motion=motion,
-        anchors=radius[:, None] * dirs,
-        mass=rng.uniform(0.5, 5.0),
-        drum_radius=rng.uniform(0.02, 0.1, m),
-        drum_inertia=rng.uniform(1e-5, 1e-3, m),
-        tension_min=tmin,
-        tension_max=tmin + rng.uniform(5.0, 50.0, m),
-        torque_max=rng.uniform(0.5, 5.0, m),
-        gravity=(9.81 if gravity else 0.0) * np.r_[np.zeros(d - 1), -1.0],
-        frame_min=np.full(d, -10.0),
-        frame_max=np.full(d, 10.0),
-        **kw,
-    )
+    robot = ring_robot(rng, motion, m, gravity=gravity, attachment_noise=0.1, torque_max_range=(0.5, 5.0))
     return robot, rng
 
 

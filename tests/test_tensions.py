@@ -31,42 +31,12 @@ PROPERTY = settings(max_examples=20, deadline=None, suppress_health_check=[Healt
 # ------------------------------------------------------------------------------- helpers
 def random_robot(motion: str, extra: int, seed: int) -> tuple[Robot, np.ndarray]:
     """A random robot with ``n + extra`` cables around the origin, and a pose near the origin."""
+    from strategies import ring_robot
+
     rng = np.random.default_rng(seed)
     d, rdof, rigid = MOTION_TYPES[MOTION_ALIASES[motion]]
     n = d + rdof
-    m = n + extra
-    radius = rng.uniform(2.0, 6.0, m)
-    if d == 2:
-        ang = 2 * np.pi * (np.arange(m) + rng.uniform(-0.3, 0.3, m)) / m
-        dirs = np.column_stack([np.cos(ang), np.sin(ang)])
-    else:
-        dirs = rng.normal(size=(m, 3))
-        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
-    anchors = radius[:, None] * dirs
-    kw = {}
-    if rigid:
-        kw["attachments"] = 0.3 * dirs + 0.15 * rng.normal(size=(m, d))
-        if d == 2:
-            kw["inertia"] = rng.uniform(0.01, 0.2)
-        else:
-            Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-            kw["inertia"] = Q @ np.diag(rng.uniform(0.01, 0.2, 3)) @ Q.T
-            kw["inertia"] = 0.5 * (kw["inertia"] + kw["inertia"].T)
-    tmin = rng.uniform(0.0, 1.0, m)
-    robot = Robot(
-        motion=motion,
-        anchors=anchors,
-        mass=rng.uniform(0.5, 5.0),
-        drum_radius=rng.uniform(0.02, 0.1, m),
-        drum_inertia=rng.uniform(1e-5, 1e-3, m),
-        tension_min=tmin,
-        tension_max=tmin + rng.uniform(5.0, 50.0, m),
-        torque_max=rng.uniform(1.0, 10.0, m),
-        gravity=rng.choice([0.0, 9.81]) * np.r_[np.zeros(d - 1), -1.0],
-        frame_min=np.full(d, -10.0),
-        frame_max=np.full(d, 10.0),
-        **kw,
-    )
+    robot = ring_robot(rng, motion, n + extra, gravity="random", attachment_noise=0.15, torque_max_range=(1.0, 10.0))
     pose = np.zeros(n)
     pose[:d] = rng.uniform(-0.5, 0.5, d)
     if rigid:
