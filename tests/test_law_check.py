@@ -85,3 +85,15 @@ def test_cli_index_json_keys_and_values():
     np.testing.assert_allclose(data["accel_max"], ref.accel_max, rtol=1e-12)
     np.testing.assert_allclose(data["tension_decel"], ref.decel.tension, rtol=1e-12)
     assert all(a < 0 for a in data["accel_min"])
+
+
+def test_cli_vector_options_take_negative_values():
+    """``--start -1,-0.5,0.8`` is a value, not an unknown option (argparse alone refuses it)."""
+    out = subprocess.run(
+        [sys.executable, "-m", "cdpr", "index", "examples/robots/spatial_8_cables.yaml",
+         "--start", "-1,-0.5,0.8", "--end", "1,0.5,1.2", "--points", "3", "--json"],
+        capture_output=True, text=True, check=True, cwd=str(__import__("pathlib").Path(__file__).parents[1]),
+    )
+    data = json.loads(out.stdout)
+    np.testing.assert_allclose(data["position"][0], [-1, -0.5, 0.8])
+    assert all(s == "ok" for s in data["status"])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from .common import CLIError
@@ -43,11 +44,31 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Options whose value is a comma-separated vector that may start with a minus sign.
+_VECTOR_OPTIONS = ("--start", "--end", "--orientation")
+_NEGATIVE = re.compile(r"^-[0-9.]")
+
+
+def _join_negative_vectors(argv: list[str]) -> list[str]:
+    """``--start -1,-0.5,0.8`` -> ``--start=-1,-0.5,0.8``: argparse would take the value for an option."""
+    out, i = [], 0
+    while i < len(argv):
+        a = argv[i]
+        if a in _VECTOR_OPTIONS and i + 1 < len(argv) and _NEGATIVE.match(argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv=None) -> int:
     from ..robot import RobotError
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser.parse_args(_join_negative_vectors(argv))
     try:
         return int(args.run(args) or 0)
     except (CLIError, RobotError) as exc:
