@@ -30,19 +30,26 @@ def solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
 
 def _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve):
     k = c.size
-    bounds = [(None if not np.isfinite(lo) else lo, None if not np.isfinite(hi) else hi) for lo, hi in zip(lower, upper)]
+    # Column equilibration, x = y / scale: HiGHS's own scaling is not enough for the speed LPs,
+    # whose v^2 column has coefficients of ~1e-5 (I dk/dx); there it stopped at a vertex with
+    # v^2 = 8 m^2/s^2 instead of 651 (equality residual 6e-9, within its tolerances).
+    cols = np.concatenate([np.abs(A_eq), np.abs(A_ub)], axis=0)
+    scale = cols.max(axis=0) if cols.shape[0] else np.ones(k)
+    scale = np.where(scale > 0, scale, 1.0)
+    lo, hi = lower * scale, upper * scale
+    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lo, hi)]
     res = linprog(
-        -c,
-        A_ub=A_ub if A_ub.shape[0] else None,
+        -c / scale,
+        A_ub=A_ub / scale if A_ub.shape[0] else None,
         b_ub=b_ub if A_ub.shape[0] else None,
-        A_eq=A_eq if A_eq.shape[0] else None,
+        A_eq=A_eq / scale if A_eq.shape[0] else None,
         b_eq=b_eq if A_eq.shape[0] else None,
         bounds=bounds,
         method="highs-ds",
         options={**_OPTIONS, "presolve": presolve},
     )
     if res.status == 0:
-        x = polish_vertex(np.asarray(res.x, float), A_eq, b_eq, A_ub, b_ub, lower, upper)
+        x = polish_vertex(np.asarray(res.x, float) / scale, A_eq, b_eq, A_ub, b_ub, lower, upper)
         return STATUS_OPTIMAL, x, float(c @ x)
     if res.status == 2:
         return STATUS_INFEASIBLE, np.full(k, np.nan), np.nan
