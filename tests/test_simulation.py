@@ -507,7 +507,7 @@ def test_cli_simulate_text_and_errors(capsys):
 def test_integrated_model_is_the_dynamics_module():
     """The simulation's inner loop shares J and b between acceleration and tensions; it must
     equal dynamics.platform_acceleration and dynamics.tensions_from_torques."""
-    from cdpr.simulation import _Model, _pack
+    from cdpr.simulation.forward import _Model, _pack
 
     for k, mt in enumerate(("2T", "1R2T", "3T", "3R3T")):
         rng = np.random.default_rng(100 + k)
@@ -529,7 +529,7 @@ def test_quaternion_state_uses_the_world_angular_velocity():
     orientation the state encodes; and the rotation-vector conversions against scipy."""
     from scipy.spatial.transform import Rotation
 
-    from cdpr.simulation import _pack, _pose_rate, _unpack
+    from cdpr.simulation.forward import _pack, _pose_rate, _unpack
 
     rng = np.random.default_rng(71)
     robot = random_robot("3R3T", rng)

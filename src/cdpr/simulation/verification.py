@@ -1,0 +1,342 @@
+r"""The verification of a motion law (thesis sec. 4.5, figs 34-42).
+
+:func:`verify_law` is the experiment of sec. 4.5 as a function: inverse dynamics along a law
+(:func:`cdpr.tensions.inverse_dynamics`), the resulting torques applied open loop to the forward
+model (:func:`cdpr.simulation.simulate`) from the law's initial state, and desired against
+obtained position, speed, acceleration and tensions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import kinematics as _kin
+from ..robot import Robot
+from ..trajectory import law_states
+from .forward import TORQUE_INPUTS, SimulationResult, simulate
+
+__all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque"]
+
+
+# ---------------------------------------------------------------------------- law verification
+class FeedForwardTorque:
+    """Motor torques by inverse dynamics at the law's own state at time ``t``.
+
+    ``torque(t)`` solves the inverse dynamics of the desired state at ``t`` (one small LP for the
+    LP-based methods), so the integrator sees the exact open-loop input of the thesis (torques as
+    a function of time) wherever it steps; no interpolation error enters the comparison.
+
+    Parameters
+    ----------
+    robot, path, law
+        As :func:`verify_law`.
+    method, objective, solver
+        Passed to :func:`cdpr.tensions.inverse_dynamics`.
+    orientation : optional
+        Fixed platform orientation (:func:`cdpr.trajectory.law_states`).
+    """
+
+    def __init__(self, robot, path, law, method="thesis", objective="min-sum", solver=None, orientation=None):
+        self.robot, self.path, self.law, self.orientation = robot, path, law, orientation
+        self.method, self.objective, self.solver = method, objective, solver
+        self.calls = 0
+        self._cache: dict[float, np.ndarray] = {}
+
+    def __call__(self, t) -> np.ndarray:
+        from ..tensions import inverse_dynamics
+
+        t = float(t)
+        hit = self._cache.get(t)
+        if hit is not None:
+            return hit
+        q, v, a = law_states(self.robot, self.path, self.law, [t], self.orientation)
+        r = inverse_dynamics(self.robot, q, v, a, method=self.method, objective=self.objective, solver=self.solver)
+        self.calls += 1
+        c = np.array(r.torque[0], dtype=float)
+        if len(self._cache) > 64:  # only the latest step's stages are ever asked again
+            self._cache.clear()
+        self._cache[t] = c
+        return c
+
+
+class SplineTorque:
+    """Motor torques sampled at fixed times and interpolated by a cubic spline per cable.
+
+    Parameters
+    ----------
+    time : ndarray, shape (N,)
+        Sample times [s], increasing.
+    torque : ndarray, shape (N, m)
+        Torques at the samples [N m].
+    """
+
+    def __init__(self, time, torque):
+        from scipy.interpolate import CubicSpline
+
+        self._spline = CubicSpline(np.asarray(time, float), np.asarray(torque, float), axis=0)
+        self._t0, self._t1 = float(time[0]), float(time[-1])
+
+    def __call__(self, t) -> np.ndarray:
+        return self._spline(min(max(float(t), self._t0), self._t1))
+
+
+@dataclass(frozen=True, eq=False)
+class LawVerification:
+    """Desired against obtained motion of a law (thesis sec. 4.5, figs 34-42).
+
+    Attributes
+    ----------
+    time : ndarray, shape (K,)
+        Comparison times [s].
+    desired_position, obtained_position : ndarray, shape (K, d)
+        Centre-of-mass positions [m] (fig. 38, 40).
+    desired_s, obtained_s : ndarray, shape (K,)
+        Arc length along the path, the obtained one projected on the path [m].
+    desired_speed, obtained_speed : ndarray, shape (K,)
+        Speed along the path [m/s] (fig. 36).
+    desired_accel, obtained_accel : ndarray, shape (K,)
+        Acceleration along the path [m/s^2] (fig. 34).
+    desired_tension, obtained_tension : ndarray, shape (K, m)
+        Tensions from inverse dynamics and those the cables carry in the simulation [N] (fig. 41).
+    torque : ndarray, shape (K, m)
+        Motor torques applied [N m] (fig. 32).
+    max_position_error : float
+        Largest distance between desired and obtained position [m] (fig. 39).
+    max_speed_error : float
+        Largest norm of the velocity difference [m/s] (fig. 37); bounds the error along the path.
+    max_accel_error : float
+        Largest norm of the acceleration difference [m/s^2] (fig. 35).
+    max_orientation_error : float
+        Largest rotation angle between desired and obtained orientation [rad]; 0 for points.
+    max_tension_error : float
+        Largest absolute tension difference [N] (fig. 42).
+    min_tension, max_tension : float
+        Extreme tensions carried in the simulation [N].
+    events : list of dict
+        The simulation's events (:class:`SimulationResult`).
+    status : str
+        ``'ok'``; an inverse-dynamics status (``'infeasible'``, ``'singular'``,
+        ``'torque_limit'``) of the first sample that has one; otherwise the simulation's status.
+    message : str
+    inverse_status : ndarray of str, shape (K,)
+        Inverse-dynamics status at each comparison time.
+    simulation : SimulationResult or None
+        The forward run. Where inverse dynamics finds no torques (an infeasible law) the run ends
+        at the last comparison time before, and the obtained arrays hold NaN after it; ``None``
+        when there are no torques from the start.
+    torque_input : str
+        How the torques were fed to the simulation (:data:`TORQUE_INPUTS`).
+    """
+
+    time: np.ndarray
+    desired_position: np.ndarray
+    obtained_position: np.ndarray
+    desired_s: np.ndarray
+    obtained_s: np.ndarray
+    desired_speed: np.ndarray
+    obtained_speed: np.ndarray
+    desired_accel: np.ndarray
+    obtained_accel: np.ndarray
+    desired_tension: np.ndarray
+    obtained_tension: np.ndarray
+    torque: np.ndarray
+    max_position_error: float
+    max_speed_error: float
+    max_accel_error: float
+    max_orientation_error: float
+    max_tension_error: float
+    min_tension: float
+    max_tension: float
+    events: list
+    status: str
+    message: str
+    inverse_status: np.ndarray
+    simulation: SimulationResult | None
+    torque_input: str
+
+    def plot(self, ax=None, quantity: str = "accel", difference: bool = False, x: str = "time"):
+        """Desired and obtained motion (figs 34-42); returns the Axes (a Figure for ``x='both'``).
+
+        Parameters
+        ----------
+        ax : matplotlib Axes, optional
+        quantity : {'accel', 'speed', 'position', 'tension', 'path'}
+            ``'path'`` is the motion in the plane (fig. 40).
+        difference : bool
+            Desired minus obtained instead of both curves.
+        x : {'time', 's', 'both'}
+            Abscissa: time, distance along the path, or both side by side.
+        """
+        from ..plotting import plot_path_obtained, plot_tracking
+
+        if quantity == "path":
+            return plot_path_obtained(self, ax=ax)
+        return plot_tracking(self, ax=ax, which=quantity, difference=difference, x=x)
+
+
+def verify_law(
+    robot: Robot,
+    path,
+    law,
+    *,
+    method: str = "thesis",
+    objective: str = "min-sum",
+    samples: int | None = None,
+    solver: str | None = None,
+    orientation=None,
+    torque_input: str = "feedforward",
+    spline_samples: int | None = None,
+    rtol: float = 1e-12,
+    atol: float = 1e-12,
+) -> LawVerification:
+    r"""Check by forward simulation that the torques of inverse dynamics make the robot follow a law.
+
+    The experiment of thesis sec. 4.5: inverse dynamics along the law gives the motor torques as a
+    function of time (fig. 32); they are applied open loop to the full model from the law's initial
+    state (rest at ``path.start``, reference orientation), and desired and obtained position,
+    speed, acceleration and tensions are compared (figs 34-42).
+
+    Parameters
+    ----------
+    robot : Robot
+    path : cdpr.trajectory.StraightPath
+        Straight path in the robot's space [m]; the platform does not rotate along it.
+    law : cdpr.trajectory.MotionLaw
+        Motion law along the path; its ``length`` should equal ``path.length``.
+    method, objective, solver : str
+        Inverse dynamics options (:func:`cdpr.tensions.inverse_dynamics`).
+    orientation : float or array_like, shape (r,), optional
+        Fixed orientation of a rigid platform along the path [rad]; reference by default.
+    samples : int, optional
+        Number of comparison times, evenly spaced over ``[0, law.duration]``; 155 by default
+        (the thesis's 0.01 s over 1.54 s).
+    torque_input : {'feedforward', 'spline'}
+        ``'feedforward'`` (default) evaluates inverse dynamics at the law's state at every time the
+        integrator asks for (:class:`FeedForwardTorque`): the exact open-loop input, so the errors
+        are the integrator's alone. ``'spline'`` samples it at ``spline_samples`` times and
+        interpolates a cubic spline (:class:`SplineTorque`). The min-sum tensions switch between
+        LP vertices (a cable joining or leaving ``tension_min``), so the torques have kinks and
+        jumps a spline smears: on the thesis case (rtol 1e-12, atol 1e-14) feed-forward gives
+        9e-11 m/s^2 and 3e-11 N, the spline 1e-6 m/s^2 and 2e-4 N with 2001 samples, 1e-8 m/s^2
+        and 8e-6 N with 8001 samples (and more LPs than feed-forward's few hundred).
+    spline_samples : int, optional
+        Samples for ``'spline'``; 2001 by default.
+    rtol, atol : float
+        Integrator tolerances (:func:`simulate`). ``rtol`` is tighter than :func:`simulate`'s
+        default: on the thesis case rtol 1e-12 gives 4-6e-10 m for about 220 evaluations (each an
+        inverse-dynamics LP), rtol 1e-10 gives 2.5e-8 m for 150. An ``atol`` of 1e-14 gains little
+        (2e-10 m there) and doubles the evaluations on rigid bodies.
+
+    Returns
+    -------
+    LawVerification
+    """
+    if torque_input not in TORQUE_INPUTS:
+        raise ValueError(f"torque_input: expected one of {', '.join(TORQUE_INPUTS)}, got {torque_input!r}")
+    if path.d != robot.d:
+        raise ValueError(f"path: a {path.d}-dimensional path for a robot moving in {robot.d} dimensions")
+    if abs(law.length - path.length) > 1e-9 * path.length:
+        raise ValueError(f"law.length: {law.length:.12g} m differs from path.length = {path.length:.12g} m")
+    from ..tensions import inverse_dynamics
+
+    T = law.duration
+    K = 155 if samples is None else int(samples)
+    if K < 2:
+        raise ValueError(f"samples: need at least 2 comparison times, got {K}")
+    t = np.linspace(0.0, T, K)
+    q_des, v_des, a_des = law_states(robot, path, law, t, orientation)
+    inv = inverse_dynamics(robot, q_des, v_des, a_des, method=method, objective=objective, solver=solver)
+    inv_status = np.asarray(inv.status).astype(str)
+    d, m = robot.d, robot.m
+    s_des, sp_des, ac_des = (np.asarray(x, float) for x in law.evaluate(t))
+
+    def build(sim, status, message, obtained):
+        qo, vo, ao, to = obtained
+        u = path.direction
+        with np.errstate(invalid="ignore"):
+            pos_err = np.linalg.norm(qo[:, :d] - q_des[:, :d], axis=1)
+            sp_err = np.linalg.norm(vo - v_des, axis=1)
+            ac_err = np.linalg.norm(ao - a_des, axis=1)
+            ori_err = _orientation_errors(robot, q_des, qo)
+            ten_err = np.abs(to - inv.tension)
+
+        def mx(x):
+            return float(np.nanmax(x)) if np.any(np.isfinite(x)) else float("nan")
+
+        return LawVerification(
+            time=t,
+            desired_position=q_des[:, :d], obtained_position=qo[:, :d],
+            desired_s=s_des, obtained_s=(qo[:, :d] - path.start) @ u,
+            desired_speed=sp_des, obtained_speed=vo[:, :d] @ u,
+            desired_accel=ac_des, obtained_accel=ao[:, :d] @ u,
+            desired_tension=np.asarray(inv.tension, float), obtained_tension=to,
+            torque=np.asarray(inv.torque, float),
+            max_position_error=mx(pos_err), max_speed_error=mx(sp_err), max_accel_error=mx(ac_err),
+            max_orientation_error=mx(ori_err), max_tension_error=mx(ten_err),
+            min_tension=float(np.nanmin(to)) if np.any(np.isfinite(to)) else float("nan"),
+            max_tension=mx(to),
+            events=[] if sim is None else list(sim.events),
+            status=status, message=message, inverse_status=inv_status, simulation=sim,
+            torque_input=torque_input,
+        )
+
+    # where inverse dynamics has no torques the run can only go as far as the last sample before
+    bad = np.flatnonzero(~np.all(np.isfinite(inv.torque), axis=1))
+    t_end = T if not bad.size else (t[bad[0] - 1] if bad[0] > 1 else None)
+    if t_end is None:
+        k = int(bad[0])
+        nan = np.full((K, robot.n), np.nan)
+        return build(None, str(inv_status[k]) if inv_status[k] != "ok" else "infeasible",
+                     f"inverse dynamics has no torques at t = {t[k]:.6g} s ({inv_status[k]}); nothing simulated",
+                     (nan, nan, nan, np.full((K, m), np.nan)))
+
+    if torque_input == "feedforward":
+        torque = FeedForwardTorque(robot, path, law, method=method, objective=objective, solver=solver,
+                                   orientation=orientation)
+    else:
+        Ns = 2001 if spline_samples is None else int(spline_samples)
+        ts = np.linspace(0.0, T, Ns)
+        qs, vs, as_ = law_states(robot, path, law, ts, orientation)
+        rs = inverse_dynamics(robot, qs, vs, as_, method=method, objective=objective, solver=solver)
+        torque = SplineTorque(ts, rs.torque)
+    sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, t_end), t_eval=t[t <= t_end], rtol=rtol, atol=atol,
+                   breakpoints=getattr(law, "breakpoints", ()))
+
+    # the run may have stopped early: compare on the times it reached, NaN after
+    qo, vo, ao = (np.full((K, robot.n), np.nan) for _ in range(3))
+    to = np.full((K, m), np.nan)
+    idx = {float(x): j for j, x in enumerate(sim.time)}
+    for k in range(K):
+        j = idx.get(float(t[k]))
+        if j is not None:
+            qo[k], vo[k], ao[k], to[k] = sim.pose[j], sim.twist[j], sim.acceleration[j], sim.tension[j]
+    status, message = sim.status, sim.message
+    not_ok = np.flatnonzero(inv_status != "ok")
+    if not_ok.size:
+        k = int(not_ok[0])
+        status = str(inv_status[k])
+        message = f"inverse dynamics: {inv_status[k]} from t = {t[k]:.6g} s; simulation"
+        message += f" (stopped at {t_end:.6g} s): " if t_end < T else ": "
+        message += sim.message
+    return build(sim, status, message, (qo, vo, ao, to))
+
+
+def _orientation_errors(robot: Robot, q_des: np.ndarray, q_obt: np.ndarray) -> np.ndarray:
+    K = q_des.shape[0]
+    if not robot.is_rigid:
+        return np.zeros(K)
+    if robot.d == 2:
+        return np.abs(np.angle(np.exp(1j * (q_obt[:, 2] - q_des[:, 2]))))
+    out = np.full(K, np.nan)
+    for k in range(K):
+        if np.all(np.isfinite(q_obt[k])):
+            Rd = _kin.split_pose(robot, q_des[k])[1]
+            Ro = _kin.split_pose(robot, q_obt[k])[1]
+            c = 0.5 * (np.trace(Rd.T @ Ro) - 1.0)
+            # arccos loses half the digits near zero: take the angle from the skew part too
+            skew = Rd.T @ Ro - Ro.T @ Rd
+            sn = 0.5 * np.linalg.norm([skew[2, 1], skew[0, 2], skew[1, 0]])
+            out[k] = float(np.arctan2(sn, c))
+    return out
