@@ -26,7 +26,7 @@ def test_import_loads_numpy_and_scipy_only():
 
 PUBLIC_MODULES = [
     "cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.solvers",
-    "cdpr.indices", "cdpr.law_check", "cdpr.trajectory",
+    "cdpr.indices", "cdpr.law_check", "cdpr.trajectory", "cdpr.simulation", "cdpr.tensions", "cdpr.plotting",
 ]
 
 
