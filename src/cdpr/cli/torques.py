@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .check import add_law_arguments, law_from_args
-from .common import CLIError, add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
+from .common import add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument, path_from_args
 
 # Rows shown by the text table; the JSON output always has every sample.
@@ -36,14 +36,11 @@ def register(sub):
 
 
 def run(args) -> int:
-    from ..solvers import available_solvers
     from ..tensions import inverse_dynamics
     from ..trajectory import StraightPath, law_states
 
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
-    if args.solver is not None and args.solver not in available_solvers():
-        raise CLIError(f"--solver: {args.solver!r} is not available here; available: {', '.join(available_solvers())}")
     start, end, orientation = path_from_args(robot, args)
     path = StraightPath(start, end)
     law = law_from_args(args, path.length)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..robot import Robot
 from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, LinearProgram, solve
-from .guaranteed import _balance_rows, _geometry, _point_status, direction_frame
+from .guaranteed import _balance_rows, _geometry, _point_status, _subset_geo, direction_frame
 from .simplified import _rotation
 
 __all__ = ["MaxForce", "max_force"]
@@ -72,7 +72,7 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     idx = np.flatnonzero(status == "ok")
     if idx.size:
         U = geo.U[idx]
-        A_eq, b_eq = _balance_rows(robot, _subset(geo, idx), O)
+        A_eq, b_eq = _balance_rows(robot, _subset_geo(geo, idx), O)
         hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
         n_ = idx.size
         lo = np.broadcast_to(robot.tension_min, (n_, m)).copy()
@@ -88,8 +88,3 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     accel = (force + robot.mass * (robot.gravity @ d)) / robot.mass
     return MaxForce(force, accel, tension, status.astype(str), d, torque_limits)
 
-
-def _subset(geo, idx):
-    from .guaranteed import _subset_geo
-
-    return _subset_geo(geo, idx)
