@@ -28,5 +28,8 @@ def test_batched_kinematics_equal_per_pose(data):
     S = K.structure_matrices(robot, Q[ok])
     for j, q in enumerate(Q[ok]):
         np.testing.assert_allclose(S[j], K.structure_matrix(robot, q), rtol=1e-13, atol=1e-14)
+    _, S_all = K.checked_structure_matrices(robot, Q)
+    np.testing.assert_array_equal(S_all[ok], S)
+    assert np.all(S_all[~ok] == 0.0)
     assert statuses[-1] == "outside_frame"
     assert statuses[-2] in ("singular", "outside_frame")  # on an anchor; the anchor may lie on the frame's edge

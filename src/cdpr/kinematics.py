@@ -38,6 +38,7 @@ __all__ = [
     "centripetal_term",
     "cable_accelerations",
     "pose_status",
+    "checked_structure_matrices",
     "pose_statuses",
     "rotation_matrices",
     "structure_matrices",
@@ -242,17 +243,21 @@ def rotation_matrices(robot: Robot, poses) -> np.ndarray:
     return np.eye(3) + a * K + b * (K @ K)
 
 
-def structure_matrices(robot: Robot, poses) -> np.ndarray:
-    """Structure matrices of N poses, shape (N, n, m) (vectorised :func:`structure_matrix`).
-
-    NaN columns where a cable has zero length.
-    """
-    Q = _poses_array(robot, poses)
+def _batch_geometry(robot: Robot, Q: np.ndarray):
+    """Positions ``P`` (N, d), attachment offsets ``rw`` (N, m, d) in the world frame (None for a
+    point platform) and cable vectors ``L`` (N, m, d) of N checked poses."""
+    P = Q[:, : robot.d]
+    if not robot.is_rigid:
+        return P, None, robot.anchors[None] - P[:, None]
     R = rotation_matrices(robot, Q)
-    rw = np.einsum("nij,mj->nmi", R, robot.attachments)
-    L = robot.anchors[None] - Q[:, None, : robot.d] - rw
+    rw = robot.attachments[None] @ np.swapaxes(R, 1, 2)  # row i: R a_i
+    return P, rw, robot.anchors[None] - P[:, None] - rw
+
+
+def _batch_structure(robot: Robot, rw, L) -> np.ndarray:
+    """Structure matrices (N, n, m) from :func:`_batch_geometry`; NaN columns at zero lengths."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        U = L / np.linalg.norm(L, axis=2, keepdims=True)
+        U = L / np.sqrt(np.sum(L * L, axis=2, keepdims=True))
     if not robot.is_rigid:
         return np.swapaxes(U, 1, 2).copy()
     if robot.d == 2:
@@ -262,6 +267,51 @@ def structure_matrices(robot: Robot, poses) -> np.ndarray:
     return np.concatenate([np.swapaxes(U, 1, 2), mom], axis=1)
 
 
+def structure_matrices(robot: Robot, poses) -> np.ndarray:
+    """Structure matrices of N poses, shape (N, n, m) (vectorised :func:`structure_matrix`).
+
+    NaN columns where a cable has zero length.
+    """
+    _, rw, L = _batch_geometry(robot, _poses_array(robot, poses))
+    return _batch_structure(robot, rw, L)
+
+
+def checked_structure_matrices(robot: Robot, poses, check_rank: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`pose_statuses` and the structure matrices of N poses, from one geometry pass.
+
+    Parameters
+    ----------
+    poses : array_like, shape (N, n) or (N, d)
+    check_rank : bool
+        Also call a rank-deficient structure matrix singular (one batched SVD); callers that
+        decompose ``S`` themselves test its rank on their own factorisation.
+
+    Returns
+    -------
+    status : ndarray of str, shape (N,)
+    S : ndarray, shape (N, n, m)
+        Structure matrices [-, m]; zero where ``status`` is not ``'ok'``.
+    """
+    Q = _poses_array(robot, poses)
+    N = Q.shape[0]
+    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    P, rw, L = _batch_geometry(robot, Q)
+    tol = 1e-9 * span
+    outside = np.any(P < robot.frame_min - tol, axis=1) | np.any(P > robot.frame_max + tol, axis=1)
+    zero = np.any(np.sum(L * L, axis=2) < tol * tol, axis=1)
+    S = _batch_structure(robot, rw, L)
+    S[zero | outside] = 0.0
+    status = np.full(N, "ok", dtype=object)
+    status[zero] = "singular"
+    if check_rank:
+        good = np.flatnonzero(~zero & ~outside)
+        if good.size:
+            sv = np.linalg.svd(S[good], compute_uv=False)
+            status[good[sv[:, -1] < 1e-10 * sv[:, 0]]] = "singular"
+    status[outside] = "outside_frame"
+    return status.astype(str), S
+
+
 def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
     """:func:`pose_status` of N poses at once, shape (N,) of str.
 
@@ -269,26 +319,9 @@ def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
     ----------
     poses : array_like, shape (N, n) or (N, d)
     check_rank : bool
-        Also call a rank-deficient structure matrix singular (one batched SVD); callers that
-        decompose ``S`` themselves test its rank on their own SVD.
+        Also call a rank-deficient structure matrix singular (one batched SVD).
     """
-    Q = _poses_array(robot, poses)
-    N = Q.shape[0]
-    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    P = Q[:, : robot.d]
-    tol = 1e-9 * span
-    outside = np.any(P < robot.frame_min - tol, axis=1) | np.any(P > robot.frame_max + tol, axis=1)
-    R = rotation_matrices(robot, Q)
-    L = robot.anchors[None] - P[:, None] - np.einsum("nij,mj->nmi", R, robot.attachments)
-    zero = np.any(np.linalg.norm(L, axis=2) < 1e-9 * span, axis=1)
-    status = np.full(N, "ok", dtype=object)
-    status[zero] = "singular"
-    good = np.flatnonzero(~zero & ~outside)
-    if good.size and check_rank:
-        sv = np.linalg.svd(structure_matrices(robot, Q[good]), compute_uv=False)
-        status[good[sv[:, -1] < 1e-10 * sv[:, 0]]] = "singular"
-    status[outside] = "outside_frame"
-    return status.astype(str)
+    return checked_structure_matrices(robot, poses, check_rank)[0]
 
 
 # ---------------------------------------------------------------------------- pose checks
