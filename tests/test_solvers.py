@@ -16,6 +16,8 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from cdpr.kinematics import structure_matrices
+from cdpr.robot_file import default_robot
 from cdpr.solvers import LinearProgram, solve
 from cdpr.solvers.fast import solve_fast
 from cdpr.solvers.reference import solve_reference
@@ -467,3 +469,64 @@ def test_tension_distribution_fast_vs_reference(motion, m, gravity, method, obje
     ok = fast.status == "ok"
     _assert_values_close(fast.tension[ok].sum(axis=1), ref.tension[ok].sum(axis=1))
     _assert_lps_agree(spy.lps)
+
+
+def _reduced_problems(lp):
+    """The reduced problems ``max g.y s.t. G y <= h`` of a batch, grouped by dimension r."""
+    from cdpr.solvers import fast as F
+
+    a = [np.asarray(getattr(lp, f), float) for f in ("c", "A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper")]
+    groups, _ = F._null_space(a[1], a[2], lp.size)
+    out = {}
+    for idx, x0, N in groups:
+        out[N.shape[2]] = F._reduced_rows(a[0][idx], a[3][idx], a[4][idx], a[5][idx], a[6][idx], x0, N)[:4]
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_plane_agrees_with_the_simplex(seed):
+    """r = 2: wherever the vertex enumeration certifies an optimum, the simplex (run on the same
+    reduced problem) finds it optimal with the same objective; what it leaves open the simplex
+    decides. Random LPs of every regime."""
+    from cdpr.solvers import fast as F
+
+    k = 4 + seed
+    lp, _, _ = random_batch(500 + seed, 400, k=k, p=k - 2, q=int(np.random.default_rng(seed).integers(0, 5)))
+    G, h, tol, g = _reduced_problems(lp)[2]  # 8 to 21 rows: beyond PLANE_ROWS too
+    st_plane, y_plane = F._plane(G, h, tol, g)
+    st_simplex, y_simplex = F._simplex(G, h, tol, g, 0)
+    decided = st_plane != 4
+    assert set(np.unique(st_plane)) <= {0, 4}
+    assert decided.sum() >= 100, "the enumeration should decide the bounded feasible LPs"
+    assert np.all(st_simplex[decided] == 0)
+    v_plane, v_simplex = (np.einsum("nr,nr->n", g, y) for y in (y_plane, y_simplex))
+    scale = 1.0 + np.abs(h).max(axis=1)
+    assert np.all(np.abs(v_plane - v_simplex)[decided] <= 1e-9 * scale[decided])
+    # the certificate itself: the vertex is feasible within tolerance
+    assert np.all((h - np.einsum("nqr,nr->nq", G, y_plane) >= -tol)[decided])
+
+
+def test_tension_lps_take_the_plane_path(monkeypatch):
+    """The case study's tension LPs (4 cables, 2 dof: r = 2, 8 rows) are all decided by the
+    enumeration, none by the simplex, and equal the reference."""
+    from cdpr.solvers import fast as F
+    from cdpr.tensions import distribute_tensions
+
+    robot = default_robot()
+    rng = np.random.default_rng(0)
+    poses = rng.uniform(robot.frame_min + 0.5, robot.frame_max - 0.5, (300, 2))
+    S = structure_matrices(robot, poses)
+    w = np.einsum("bnm,bm->bn", S, rng.uniform(0.12, 0.48, (300, 4)))
+    seen = []
+    simplex = F._simplex
+
+    def spy(G, h, tol, g, depth):
+        seen.append(G.shape[0])
+        return simplex(G, h, tol, g, depth)
+
+    monkeypatch.setattr(F, "_simplex", spy)
+    fast = distribute_tensions(robot, poses, w, method="lp", solver="fast")
+    monkeypatch.undo()
+    assert seen == [] and np.all(fast.ok)
+    ref = distribute_tensions(robot, poses, w, method="lp", solver="reference")
+    np.testing.assert_allclose(fast.tension.sum(axis=1), ref.tension.sum(axis=1), rtol=1e-9)

@@ -7,7 +7,10 @@ simplex, one numpy operation per step for the whole batch:
    rank-deficient or over-determined rows, which also decides inconsistency, i.e. infeasibility).
    Inequality rows and finite bounds become ``G y <= h`` in ``r = k - rank(A_eq)`` reduced
    coordinates, each row scaled to unit norm so that slacks are distances.
-2. **Closed forms** for ``r = 0`` (a feasibility check) and ``r = 1`` (an interval).
+2. **Closed forms** for ``r = 0`` (a feasibility check) and ``r = 1`` (an interval); for ``r = 2``
+   (tension distribution with two redundant cables) every basis at once, by Cramer's rule: the
+   dual-feasible pair of rows of least dual objective, kept where its vertex is feasible (an
+   optimality certificate); the LPs without such a certificate go on to step 3.
 3. **Simplex on the dual** ``min h.lam  s.t.  G^T lam = g, lam >= 0`` — ``r`` rows, so the
    tableau is tiny; seen from the primal it is a dual simplex walking vertices ``G_B y = h_B``
    entering the most violated constraint. Dantzig's rule, switching to Bland's rule (which cannot
@@ -54,6 +57,10 @@ CLEAN_NOISE = 1e-13
 RANK_TOL = 1e-10
 #: Simplex steps under Dantzig's rule before switching to Bland's rule.
 DANTZIG_STEPS = 60
+#: Largest number of reduced rows for which ``r = 2`` is solved by enumerating vertices.
+PLANE_ROWS = 12
+#: Smallest |sine| between two unit rows for their vertex to be computed (``r = 2``).
+PLANE_DET = 1e-6
 #: LPs per chunk.
 CHUNK = 2048
 
@@ -224,6 +231,17 @@ def _solve_reduced(G, h, tol, g, depth=0):
         return status, y
     if r == 1:
         return _interval(G[:, :, 0], h, tol, g[:, 0])
+    if r == 2 and Q <= PLANE_ROWS:
+        status, y = _plane(G, h, tol, g)
+        rest = np.flatnonzero(status == STATUS_ERROR)
+        if rest.size:
+            status[rest], y[rest] = _simplex(G[rest], h[rest], tol[rest], g[rest], depth)
+        return status, y
+    return _simplex(G, h, tol, g, depth)
+
+
+def _simplex(G, h, tol, g, depth):
+    """The general path of :func:`_solve_reduced`: dual simplex, then the special verdicts."""
     status, y, basis = _dual_simplex(G, h, tol, g)
     # Dual infeasible: the primal is unbounded if it is feasible at all.
     dinf = np.flatnonzero(status == STATUS_UNBOUNDED)
@@ -264,6 +282,42 @@ def _interval(a, h, tol, g):
     status = np.where(unb, STATUS_UNBOUNDED, status)
     y = np.where(np.isfinite(y), y, 0.0)
     return status, y[:, None]
+
+
+def _plane(G, h, tol, g):
+    """``r = 2``: the bases of the dual enumerated at once, each answer certified.
+
+    A basis is a pair of rows ``B = (i, j)`` that are not nearly parallel; the multipliers
+    ``lam_B`` of ``G_B^T lam = g`` and the vertex ``y_B`` of ``G_B y = h_B`` follow by Cramer's
+    rule. The pairs with ``lam_B >= 0`` are the basic solutions of the dual
+    ``min h.lam  s.t.  G^T lam = g, lam >= 0``, so where the LP has an optimum the dual-feasible
+    pair of least ``h_B.lam_B`` is an optimal basis. Its vertex is then checked (every slack
+    ``>= -tol``): primal and dual feasible is the LP's own certificate of optimality. Where that
+    pair fails the check (no optimum: infeasible or unbounded; or a tie of the dual with a zero
+    multiplier) or no pair is dual feasible, the LP keeps status ERROR and goes to the simplex,
+    which decides it.
+    """
+    n, Q, _ = G.shape
+    status = np.full(n, STATUS_ERROR, dtype=int)
+    i, j = np.triu_indices(Q, 1)
+    G0, G1 = np.ascontiguousarray(G[:, :, 0]), np.ascontiguousarray(G[:, :, 1])
+    a0, a1, b0, b1 = G0[:, i], G1[:, i], G0[:, j], G1[:, j]  # (n, P): rows i and j of each pair
+    det = a0 * b1 - a1 * b0  # sine of the angle (unit rows)
+    valid = np.abs(det) >= PLANE_DET
+    d = np.where(valid, det, 1.0)
+    g0, g1 = g[:, :1], g[:, 1:]
+    li = (g0 * b1 - g1 * b0) / d
+    lj = (a0 * g1 - a1 * g0) / d
+    dual = valid & (li >= -DUAL_TOL) & (lj >= -DUAL_TOL)
+    best = np.where(dual, h[:, i] * li + h[:, j] * lj, np.inf).argmin(axis=1)
+    ar = np.arange(n)
+    bi, bj, bd = i[best], j[best], d[ar, best]
+    hbi, hbj = h[ar, bi], h[ar, bj]
+    y = np.stack([(hbi * G1[ar, bj] - hbj * G1[ar, bi]) / bd, (G0[ar, bi] * hbj - G0[ar, bj] * hbi) / bd], axis=1)
+    found = dual[ar, best] & (h - G0 * y[:, :1] - G1 * y[:, 1:] >= -tol).all(axis=1)
+    status[found] = STATUS_OPTIMAL
+    y[~found] = 0.0
+    return status, y
 
 
 def _feasible(G, h, tol, depth):
