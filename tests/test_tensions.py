@@ -378,3 +378,39 @@ def test_fast_backend_applies_unchanged(method):
     assert np.allclose(fast.tension[ok].sum(axis=1), ref.tension[ok].sum(axis=1), rtol=1e-8, atol=1e-10)
     for k in np.flatnonzero(ok):
         assert_admissible(robot, poses[k], W[k], fast.tension[k])
+
+
+# ------------------------------------------------------------------------------- factorisation
+def test_factor_against_numpy_svd():
+    """Pseudoinverse, null space and rank test of the QR factorisation against numpy's SVD,
+    on random shapes and on matrices with a ratio s_min / s_max on both sides of 1e-10 (some
+    inside the bracket where the QR estimate alone cannot decide)."""
+    from cdpr.tensions._core import factor
+
+    rng = np.random.default_rng(3)
+    for n, m in ((2, 3), (2, 4), (3, 4), (3, 8), (6, 8), (6, 6)):
+        ratios = np.concatenate([np.ones(20), 10.0 ** rng.uniform(-12, -8, 60), [0.0, 3e-11, 9e-11, 1.1e-10, 3e-10]])
+        S = []
+        for ratio in ratios:
+            U = np.linalg.qr(rng.standard_normal((n, n)))[0]
+            V = np.linalg.qr(rng.standard_normal((m, m)))[0]
+            s = np.sort(10.0 ** rng.uniform(-1, 1, n))[::-1]
+            if ratio != 1.0:
+                s[-1] = ratio * s[0]
+            S.append(U @ np.diag(s) @ V[:n] * 10.0 ** rng.uniform(-3, 3))
+        S = np.array(S)
+        ok, pinv, null = factor(S)
+        sv = np.linalg.svd(S, compute_uv=False)
+        np.testing.assert_array_equal(ok, sv[:, -1] >= 1e-10 * sv[:, 0])
+        assert ok[:20].all() and not ok[-5:-2].any() and ok[-2:].all()
+        for k in np.flatnonzero(ok):
+            ref = np.linalg.pinv(S[k], rcond=1e-14)
+            cond = sv[k, 0] / sv[k, -1]  # the perturbation bound of the pseudoinverse grows with it
+            np.testing.assert_allclose(pinv[k], ref, rtol=0, atol=1e-13 * cond * np.abs(ref).max())
+        assert np.all(pinv[~ok] == 0.0)
+        # null space: orthonormal, annihilated by S, orthogonal to the range of S^+
+        scale = np.abs(S).max(axis=(1, 2))[:, None, None]
+        np.testing.assert_allclose(np.swapaxes(null, 1, 2) @ null, np.broadcast_to(np.eye(m - n), (len(S), m - n, m - n)), atol=1e-13)
+        assert np.all(np.abs(S @ null) <= 1e-13 * scale)
+        if ok.any():
+            assert np.all(np.abs(np.swapaxes(null[ok], 1, 2) @ pinv[ok]) <= 1e-9 * np.abs(pinv[ok]).max(axis=(1, 2))[:, None, None])

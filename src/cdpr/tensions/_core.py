@@ -1,5 +1,5 @@
 """Shared pieces of the tension computations: input checking, the per-sample decomposition of the
-structure matrix (pseudoinverse and orthonormal null-space basis, one batched SVD), the LP call
+structure matrix (pseudoinverse and orthonormal null-space basis, one batched QR), the LP call
 and the status vocabulary.
 
 Everything here works on stacks of ``N`` samples: ``S`` has shape (N, n, m), per-cable limits
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import pose_statuses, structure_matrices
+from ..kinematics import checked_structure_matrices
 from ..robot import Robot
 
 STATUS_OK = "ok"
@@ -102,22 +102,49 @@ class Decomposition:
 
 
 def decompose(robot: Robot, poses: np.ndarray) -> Decomposition:
-    """Structure matrices, pseudoinverses and null-space bases of ``N`` poses (one batched SVD)."""
-    N, n, m = poses.shape[0], robot.n, robot.m
-    S = np.zeros((N, n, m))
-    usable = pose_statuses(robot, poses, check_rank=False) == "ok"  # rank: from the SVD below
-    # only usable poses: at a cable of zero length S holds NaN and the SVD would raise
-    if usable.any():
-        S[usable] = structure_matrices(robot, poses[usable])
-    U, s, Vt = np.linalg.svd(S, full_matrices=True)
-    smax = s[:, 0]
-    usable &= s[:, -1] >= _RANK_RTOL * np.where(smax > 0, smax, 1.0)
-    usable &= smax > 0
-    V = np.swapaxes(Vt, 1, 2)
-    inv_s = np.where(usable[:, None], 1.0 / np.where(s > 0, s, 1.0), 0.0)
-    pinv = (V[:, :, :n] * inv_s[:, None, :]) @ np.swapaxes(U, 1, 2)
-    null = V[:, :, n:].copy()
-    return Decomposition(S, usable, pinv, null)
+    """Structure matrices, pseudoinverses and null-space bases of ``N`` poses (see :func:`factor`)."""
+    status, S = checked_structure_matrices(robot, poses, check_rank=False)
+    full_rank, pinv, null = factor(S)
+    return Decomposition(S, (status == "ok") & full_rank, pinv, null)
+
+
+def factor(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rank test, pseudoinverse and null-space basis of a stack of structure matrices.
+
+    One batched complete QR ``S^T = [Q1 Q2] [R; 0]`` gives all three: ``S^+ = Q1 R^-T`` and the
+    null-space basis ``Q2`` (orthonormal, orthogonal to the range of ``S^+``). The rank test is
+    the one of :func:`cdpr.kinematics.pose_status`, ``s_min >= 1e-10 s_max`` on the singular
+    values of ``S`` (those of ``R``). It is decided from ``rho = 1 / (|R|_F |R^-1|_F)``, which
+    lies in ``[s_min / (n s_max), s_min / s_max]``; the rare matrices where that bracket straddles
+    the threshold get their singular values computed.
+
+    Parameters
+    ----------
+    S : ndarray, shape (N, n, m), n <= m
+
+    Returns
+    -------
+    full_rank : ndarray of bool, shape (N,)
+    pinv : ndarray, shape (N, m, n)
+        ``S^+``; zero where not ``full_rank``.
+    null : ndarray, shape (N, m, m - n)
+    """
+    n = S.shape[1]
+    Qf, R = np.linalg.qr(np.swapaxes(S, 1, 2), mode="complete")  # (N, m, m), (N, m, n)
+    R = R[:, :n, :]
+    rnorm = np.sqrt(np.sum(R * R, axis=(1, 2)))
+    # s_min <= min |R_ii| and s_max >= |R|_F / sqrt(n): a tiny diagonal entry is singular for sure
+    diag = np.abs(np.diagonal(R, axis1=1, axis2=2)).min(axis=1)
+    ok = np.isfinite(rnorm) & (rnorm > 0) & (diag >= _RANK_RTOL * rnorm / np.sqrt(n))
+    Rinv = np.linalg.inv(np.where(ok[:, None, None], R, np.eye(n)))
+    rho = 1.0 / (np.where(ok, rnorm, 1.0) * np.sqrt(np.sum(Rinv * Rinv, axis=(1, 2))))
+    doubt = np.flatnonzero(ok & (rho < _RANK_RTOL) & (n * rho >= _RANK_RTOL))
+    ok &= rho >= _RANK_RTOL
+    if doubt.size:
+        sv = np.linalg.svd(R[doubt], compute_uv=False)
+        ok[doubt] = sv[:, -1] >= _RANK_RTOL * sv[:, 0]
+    pinv = np.where(ok[:, None, None], Qf[:, :, :n] @ np.swapaxes(Rinv, 1, 2), 0.0)
+    return ok, pinv, Qf[:, :, n:]
 
 
 def new_status(N: int, usable: np.ndarray) -> np.ndarray:

@@ -7,9 +7,9 @@ raising: ``'ok'``, ``'infeasible'`` (the method found no admissible tensions) or
 :class:`~cdpr.solvers.LinearProgram` batch over the samples and make a single
 :func:`cdpr.solvers.solve` call, so any backend (``solver=``) applies unchanged.
 
-With ``S = U [diag(s) 0] V^T`` the particular solution ``tau_p = S^+ w`` lies in the row space of
-``S`` and ``N`` (the last ``m - n`` columns of ``V``) is an orthonormal null-space basis, so every
-solution is ``tau = tau_p + N gamma`` and ``|tau|^2 = |tau_p|^2 + |gamma|^2``.
+With ``S^T = [Q1 N] [R; 0]`` (see :func:`cdpr.tensions._core.decompose`) the particular solution
+``tau_p = S^+ w`` lies in the row space of ``S`` and ``N`` is an orthonormal null-space basis, so
+every solution is ``tau = tau_p + N gamma`` and ``|tau|^2 = |tau_p|^2 + |gamma|^2``.
 """
 
 from __future__ import annotations
@@ -99,21 +99,18 @@ def lp_method(dec: Decomposition, w, lo, hi, objective, solver):
 
 
 def _null_space_bounds(null, tau_p, lo, hi):
-    """Rows ``N g <= hi - tau_p`` and ``-N g <= tau_p - lo`` and a box that holds every feasible g.
+    """Rows ``N g <= hi - tau_p`` and ``-N g <= tau_p - lo``.
 
     An infinite limit is no constraint: its row becomes ``0 <= 0`` (LP codes reject infinite
-    right-hand sides, and the batch needs the same number of rows in every LP).
+    right-hand sides, and the batch needs the same number of rows in every LP). ``g`` itself is
+    free: with finite limits the rows bound it already (``|g| = |N g|``, orthonormal columns).
     """
     A_ub = np.concatenate([null, -null], axis=1)
     b_ub = np.concatenate([hi - tau_p, tau_p - lo], axis=1)
     free = ~np.isfinite(b_ub)
     A_ub = np.where(free[:, :, None], 0.0, A_ub)
     b_ub = np.where(free, 0.0, b_ub)
-    # |g| = |N g| (orthonormal columns) and each |(N g)_i| <= max(|lo_i - tp_i|, |hi_i - tp_i|):
-    # a redundant box that keeps every LP bounded, which batched backends like
-    span = np.maximum(np.abs(lo - tau_p), np.abs(hi - tau_p))
-    radius = np.sqrt(np.sum(span**2, axis=1)) * 1.01 + 1e-12
-    return A_ub, b_ub, radius
+    return A_ub, b_ub
 
 
 def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
@@ -143,13 +140,11 @@ def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
         ok[idx[good]] = True
         return tension, ok
     null = dec.null[idx]
-    A_ub, b_ub, radius = _null_space_bounds(null, tau_p, lo[idx], hi[idx])
+    A_ub, b_ub = _null_space_bounds(null, tau_p, lo[idx], hi[idx])
     lp = _empty_lp(idx.size, k, 0, 2 * m)
     lp["c"][:] = _sign(objective) * null.sum(axis=1)
     lp["A_ub"][:] = A_ub
     lp["b_ub"][:] = b_ub
-    lp["lower"][:] = -radius[:, None]
-    lp["upper"][:] = radius[:, None]
     sol = solve(LinearProgram(**lp), solver)
     good = sol.status == STATUS_OPTIMAL
     tension[idx[good]] = tau_p[good] + np.einsum("bmk,bk->bm", null[good], sol.x[good])
