@@ -6,8 +6,9 @@ Run from the repository root::
     .venv/bin/python benchmarks/run.py --quick    # smaller reference samples
 
 Prints the machine, then: raw LP throughput on the LPs the index builds; the index along a
-1000-point path on the embedded robot; tension distribution over 10^4 poses; a 100 x 100 grid
-of the index in one direction. Each line gives the reference and the fast figure and their
+1000-point path on the embedded robot; tension distribution over 10^4 poses (the embedded robot,
+and the spatial 8-cable example for a 6-dof platform); a 100 x 100 grid of the index in one
+direction. Each line gives the reference and the fast figure and their
 ratio, from this run. Where the reference would take minutes it is timed on an evenly spread
 subset and its per-LP (per-point) time is scaled, which the line says. Times are the best of a
 few repeats (the fast path) or one run (the reference).
@@ -20,6 +21,7 @@ import os
 import platform
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import scipy
@@ -28,7 +30,7 @@ import cdpr.indices.guaranteed as guaranteed
 from cdpr import solvers
 from cdpr.indices import guaranteed_acceleration, index_along_path
 from cdpr.kinematics import structure_matrix
-from cdpr.robot_file import default_robot
+from cdpr.robot_file import default_robot, load_robot
 from cdpr.solvers import LinearProgram
 from cdpr.solvers.fast import solve_fast
 from cdpr.solvers.reference import solve_reference
@@ -125,20 +127,29 @@ def bench_path(robot, points):
         line(f"index_along_path model={model}", t_ref, t_fast, points, "pt", f"   max rel diff a_max {dif:.1e}")
 
 
-def bench_tensions(robot, n_poses, n_ref):
+def bench_tensions(robot, n_poses, n_ref, label="embedded robot"):
     rng = np.random.default_rng(0)
     lo, hi = robot.frame_min, robot.frame_max
-    poses = lo + (hi - lo) * rng.uniform(0.15, 0.85, (n_poses, robot.d))
+    poses = np.zeros((n_poses, robot.n))
+    poses[:, : robot.d] = lo + (hi - lo) * rng.uniform(0.15, 0.85, (n_poses, robot.d))
+    if robot.is_rigid:
+        poses[:, robot.d :] = rng.uniform(-0.1, 0.1, (n_poses, robot.n - robot.d))
     tau = robot.tension_min + (robot.tension_max - robot.tension_min) * rng.uniform(0.1, 0.9, (n_poses, robot.m))
-    w = np.einsum("bnm,bm->bn", np.stack([structure_matrix(robot, p) for p in poses]), tau)
-    print(f"Tension distribution over {n_poses} poses (method='lp', min-sum; reference on {n_ref} of them):")
+    S = np.stack([structure_matrix(robot, p) for p in poses])
+    w = np.einsum("bnm,bm->bn", S, tau)
+    print(f"Tension distribution over {n_poses} poses, {label} ({robot.motion}, {robot.m} cables; "
+          f"min-sum; reference on {n_ref} of them):")
     sub = spread(n_poses, n_ref)
-    t_fast, fast = best(lambda: distribute_tensions(robot, poses, w, method="lp", solver="fast"))
-    t_ref, ref = once(lambda: distribute_tensions(robot, poses[sub], w[sub], method="lp", solver="reference"))
-    same = np.all(fast.status[sub] == ref.status)
-    line("distribute_tensions", t_ref * n_poses / sub.size, t_fast, n_poses, "pose", f"   statuses equal {same}")
+    for method in ("lp", "thesis"):
+        t_fast, fast = best(lambda: distribute_tensions(robot, poses, w, method=method, solver="fast"))
+        t_ref, ref = once(lambda: distribute_tensions(robot, poses[sub], w[sub], method=method, solver="reference"))
+        same = np.all(fast.status[sub] == ref.status)
+        ok = fast.ok[sub] & ref.ok
+        rel = np.abs(fast.tension[sub][ok].sum(1) - ref.tension[ok].sum(1)) / np.abs(ref.tension[ok].sum(1))
+        line(f"distribute_tensions method={method}", t_ref * n_poses / sub.size, t_fast, n_poses, "pose",
+             f"   statuses equal {same}, max rel diff of the sum {rel.max() if rel.size else 0:.1e}")
     lp = LinearProgram(
-        np.ones((n_poses, robot.m)), np.stack([structure_matrix(robot, p) for p in poses]), w,
+        -np.ones((n_poses, robot.m)), S, w,
         np.zeros((n_poses, 0, robot.m)), np.zeros((n_poses, 0)),
         np.broadcast_to(robot.tension_min, (n_poses, robot.m)).copy(),
         np.broadcast_to(robot.tension_max, (n_poses, robot.m)).copy(),
@@ -178,6 +189,9 @@ def main(argv=None):
     bench_path(robot, 1000)
     print()
     bench_tensions(robot, 10_000, n_ref)
+    print()
+    spatial = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")
     print()
     bench_grid(robot, 100, n_ref // 2)
 
