@@ -13,13 +13,14 @@ Layers (each imports only the ones above it)::
     solvers                      the LP layer (reference HiGHS, fast batched)
     indices, tensions            formulations: guaranteed acceleration, max force; distribution
     trajectory, law_check,       motion laws, their check against the index,
-    simulation                   forward dynamics
+    simulation, workspace        forward dynamics, maps of the index over the workspace
     robot_file, plotting, demo,  input/output
     cli
 """
 
 from .indices import guaranteed_acceleration, index_along_path, max_force
 from .robot import Robot, RobotError
+from .workspace import workspace_map
 
 __version__ = "0.1.0"
 
@@ -38,5 +39,6 @@ __all__ = [
     "guaranteed_acceleration",
     "index_along_path",
     "max_force",
+    "workspace_map",
     "__version__",
 ]

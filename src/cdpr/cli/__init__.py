@@ -18,7 +18,7 @@ import sys
 from .common import CLIError
 
 #: Sub-command modules, in the order ``cdpr --help`` lists them.
-COMMANDS = ("validate", "index", "check", "torques", "simulate", "demo")
+COMMANDS = ("validate", "index", "check", "torques", "simulate", "map", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # Options whose value is a comma-separated vector that may start with a minus sign.
-_VECTOR_OPTIONS = ("--start", "--end", "--orientation")
+_VECTOR_OPTIONS = ("--start", "--end", "--orientation", "--direction", "--x-range", "--y-range", "--level")
 _NEGATIVE = re.compile(r"^-[0-9.]")
 
 

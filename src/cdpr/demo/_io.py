@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_bytes", "write_text", "write_csv", "write_json", "check_out_dir", "OutputExistsError"]
+__all__ = ["write_bytes", "write_text", "csv_text", "write_csv", "write_json", "check_out_dir", "OutputExistsError"]
 
 
 class OutputExistsError(FileExistsError):
@@ -68,8 +68,8 @@ def _cell(x) -> str:
     return repr(v)  # shortest string that reads back to the same double
 
 
-def write_csv(path, headers, columns, comment: str | None = None) -> Path:
-    """A CSV file from equal-length columns; numbers written exactly (``repr``).
+def csv_text(headers, columns, comment: str | None = None) -> str:
+    """CSV text from equal-length columns; numbers written exactly (``repr``).
 
     ``comment`` (one line, optional) goes first as ``# ...``; headers carry units in brackets.
     """
@@ -85,7 +85,12 @@ def write_csv(path, headers, columns, comment: str | None = None) -> Path:
     w.writerow(headers)
     for k in range(n):
         w.writerow([_cell(c[k]) for c in cols])
-    return write_text(path, buf.getvalue())
+    return buf.getvalue()
+
+
+def write_csv(path, headers, columns, comment: str | None = None) -> Path:
+    """A CSV file (:func:`csv_text`), written atomically."""
+    return write_text(path, csv_text(headers, columns, comment))
 
 
 def jsonable(obj, keep_nonfinite: bool = False):

@@ -20,6 +20,7 @@ plot_law_check           law against the index (accel / speed)               30-
 plot_torques             motor torques with +-torque_max                     32
 plot_tracking            desired vs obtained, and their difference           34-39, 41-42
 plot_path_obtained       path followed in the plane                          40
+plot_workspace_map       an index over a grid of the workspace               (new)
 =======================  ==================================================  ==============
 """
 
@@ -35,6 +36,7 @@ from .index import (
 from .law import LAW_QUANTITIES, plot_law, plot_law_check, plot_torques
 from .robot import plot_robot
 from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
+from .workspace import MAP_LABELS, plot_workspace_map
 
 __all__ = [
     "STYLE",
@@ -48,6 +50,8 @@ __all__ = [
     "plot_torques",
     "plot_tracking",
     "plot_path_obtained",
+    "plot_workspace_map",
+    "MAP_LABELS",
     "cable_reversals",
     "cable_alignments",
     "INDEX_QUANTITIES",

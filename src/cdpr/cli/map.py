@@ -1,0 +1,214 @@
+"""``cdpr map``: the guaranteed-acceleration index over a grid of the workspace.
+
+One direction (``--direction``) maps a_max, a_min, their speed ranges and the max-force index;
+without it the map is the worst case over ``--worst K`` directions of the plane (default 16).
+Prints a summary; ``--out`` writes the figure (.png, .svg or .pdf), ``--csv`` one row per cell,
+``--json`` puts everything on stdout. Files are written whole or not at all, and an existing file
+is kept unless ``--force``.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+
+from .common import (
+    CLIError,
+    add_robot_arguments,
+    format_table,
+    load_robot_from_args,
+    parse_vector,
+    positive_int,
+    print_json,
+)
+from .index import add_solver_argument
+
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+
+
+def register(sub):
+    p = sub.add_parser("map", help="workspace map of the guaranteed acceleration (one direction or the worst case)")
+    add_robot_arguments(p)
+    p.add_argument("--direction", default=None, metavar="DX,DY[,DZ]",
+                   help="direction of motion; maps a_max, a_min, speed ranges and max force along it")
+    p.add_argument("--worst", default=None, metavar="K",
+                   help="worst case over K directions of the map's plane, an even number >= 4 (default 16 without --direction)")
+    p.add_argument("--resolution", default="50", metavar="NX[,NY]", help="cells along x and y (default 50)")
+    p.add_argument("--x-range", default=None, metavar="A,B", help="extent along the plane's first axis [m] (default: the frame)")
+    p.add_argument("--y-range", default=None, metavar="A,B", help="extent along the plane's second axis [m] (default: the frame)")
+    p.add_argument("--plane", default="xy", choices=("xy", "xz", "yz"), help="coordinate plane of a spatial robot's map (default xy)")
+    p.add_argument("--level", default=None, metavar="C",
+                   help="third coordinate of a spatial robot's map [m] (default: the frame's middle)")
+    p.add_argument("--orientation", default=None, metavar="ANGLES",
+                   help="fixed orientation of a rigid platform: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+    p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
+    add_solver_argument(p)
+    p.add_argument("--quantity", default=None, metavar="Q", help="quantity drawn by --out (default: a_max, or the worst a_max)")
+    p.add_argument("--require-accel", default=None, metavar="A",
+                   help="also report the share of cells guaranteeing at least A [m/s^2] (a_max >= A, and a_min <= -A)")
+    p.add_argument("--out", default=None, metavar="FILE", help="write the figure (.png, .svg or .pdf)")
+    p.add_argument("--csv", default=None, metavar="FILE", help="write one row per cell, units in the headers")
+    p.add_argument("--force", action="store_true", help="overwrite existing --out / --csv files")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def _range(option: str, text):
+    if text is None:
+        return None
+    v = parse_vector(option, text, 2)
+    if v[0] >= v[1]:
+        raise CLIError(f"{option}: the first value must be below the second, got {text!r} m")
+    return v
+
+
+def _number(option: str, text, unit: str) -> float | None:
+    if text is None:
+        return None
+    return float(parse_vector(option, text, 1, unit)[0])
+
+
+def _output(option: str, text, force: bool, formats=None) -> Path | None:
+    if text is None:
+        return None
+    path = Path(text)
+    if formats and path.suffix.lower() not in formats:
+        raise CLIError(f"{option}: {text!r} has no figure suffix; expected one of {', '.join(formats)}")
+    if path.is_dir():
+        raise CLIError(f"{option}: {text!r} is a folder, expected a file name")
+    if path.exists() and not force:
+        raise CLIError(f"{option}: {text!r} exists; use --force to overwrite")
+    if not path.parent.exists():
+        raise CLIError(f"{option}: folder {str(path.parent)!r} does not exist")
+    return path
+
+
+def run(args) -> int:
+    from ..workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES, workspace_map
+
+    robot = load_robot_from_args(args)
+    # every argument is checked before anything is computed or written
+    if args.direction is not None and args.worst is not None:
+        raise CLIError("--worst: give either --direction or --worst, not both")
+    direction = None
+    if args.direction is not None:
+        direction = parse_vector("--direction", args.direction, robot.d, "-")
+        if not np.any(direction):
+            raise CLIError(f"--direction: must be a non-zero vector, got {args.direction!r}")
+    worst = None if direction is not None else positive_int("--worst", "16" if args.worst is None else args.worst, minimum=4)
+    if worst is not None and worst % 2:
+        raise CLIError(f"--worst: expected an even number of directions (they come in opposite pairs), got {worst}")
+    parts = str(args.resolution).split(",")
+    if len(parts) not in (1, 2):
+        raise CLIError(f"--resolution: expected NX or NX,NY (whole numbers >= 2), got {args.resolution!r}")
+    resolution = [positive_int("--resolution", t, minimum=2) for t in parts]
+    orientation = None
+    if args.orientation is not None:
+        if not robot.is_rigid:
+            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
+        orientation = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    quantities = DIRECTION_QUANTITIES if direction is not None else WORST_QUANTITIES
+    quantity = args.quantity or ("accel_max" if direction is not None else "accel_worst")
+    if quantity not in quantities:
+        raise CLIError(f"--quantity: {quantity!r} is not in this map; expected one of {', '.join(quantities)}")
+    require = _number("--require-accel", args.require_accel, "m/s^2")
+    if require is not None and require < 0:
+        raise CLIError(f"--require-accel: expected a number >= 0 m/s^2, got {args.require_accel!r}")
+    out = _output("--out", args.out, args.force, FIGURE_FORMATS)
+    csv_path = _output("--csv", args.csv, args.force)
+    if out is not None and csv_path is not None and out.resolve() == csv_path.resolve():
+        raise CLIError("--csv: the same file as --out")
+    try:
+        wmap = workspace_map(
+            robot, direction, directions=worst, resolution=resolution if len(resolution) == 2 else resolution[0],
+            x_range=_range("--x-range", args.x_range), y_range=_range("--y-range", args.y_range), plane=args.plane,
+            level=_number("--level", args.level, "m"), orientation=orientation, model=args.model, solver=args.solver,
+        )
+    except ValueError as exc:  # the grid against the frame, named by the library's argument
+        raise CLIError(_option_name(str(exc))) from None
+    shares = {}
+    if require is not None:
+        if direction is not None:
+            shares = {"accel_max": wmap.share_at_least("accel_max", require),
+                      "accel_min": wmap.share_at_least("accel_min", require)}
+            both = (wmap.grid("accel_max") >= require) & (wmap.grid("accel_min") <= -require) & wmap.valid
+            shares["both"] = float(np.mean(both))
+        else:
+            shares = {"accel_worst": wmap.share_at_least("accel_worst", require)}
+    figure = _render(wmap, quantity, out) if out is not None else None
+    table = _csv_bytes(wmap) if csv_path is not None else None
+    from ..demo._io import write_bytes
+
+    if figure is not None:
+        write_bytes(out, figure)
+    if table is not None:
+        write_bytes(csv_path, table)
+    if args.json:
+        data = wmap.to_dict()
+        if require is not None:
+            data["require_accel"] = {"value": require, "share_of_cells": shares}
+        print_json(data)
+        return 0
+    _print_summary(robot, wmap, require, shares, out, csv_path)
+    return 0
+
+
+def _option_name(message: str) -> str:
+    """The library's argument names as the command's options (``x_range: ...`` -> ``--x-range: ...``)."""
+    for name in ("x_range", "y_range", "level", "plane", "resolution", "direction", "directions"):
+        if message.startswith(name + ":"):
+            option = "--worst" if name == "directions" else "--" + name.replace("_", "-")
+            return option + message[len(name):]
+    return message
+
+
+def _render(wmap, quantity, path) -> bytes:
+    import matplotlib.pyplot as plt
+
+    ax = wmap.plot(quantity)
+    buf = io.BytesIO()
+    fmt = path.suffix.lower().lstrip(".")
+    metadata = {"Software": None} if fmt == "png" else {"Date": None} if fmt == "svg" else {"CreationDate": None}
+    ax.figure.savefig(buf, format=fmt, metadata=metadata)
+    plt.close(ax.figure)
+    return buf.getvalue()
+
+
+def _csv_bytes(wmap) -> bytes:
+    from ..demo._io import csv_text
+
+    headers, cols = wmap.columns()
+    return csv_text(headers, cols, comment=_caption(wmap)).encode("utf-8")
+
+
+def _caption(wmap) -> str:
+    what = (f"direction {np.round(wmap.direction, 6).tolist()}" if wmap.direction is not None
+            else f"worst of {len(wmap.directions)} directions in the {wmap.plane} plane")
+    level = f", level {wmap.level:g} m" if wmap.level is not None else ""
+    return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver"
+
+
+def _print_summary(robot, wmap, require, shares, out, csv_path):
+    ny, nx = wmap.status.shape
+    print(f"{_caption(wmap)}; {nx} x {ny} cells ({wmap.compute_seconds:.3f} s)")
+    s = wmap.summary()
+    statuses, counts = np.unique(wmap.status, return_counts=True)
+    print("cells: " + ", ".join(f"{st} {c}" for st, c in zip(statuses, counts)))
+    rows = [[q, v["unit"], _f(v["min"]), _f(v["median"]), _f(v["max"])] for q, v in s["quantities"].items()]
+    print(format_table(["quantity", "unit", "min", "median", "max"], rows))
+    if require is not None:
+        for k, v in shares.items():
+            what = {"accel_max": f"a_max >= {require:g} m/s^2", "accel_min": f"a_min <= {-require:g} m/s^2",
+                    "both": "both", "accel_worst": f"a_max >= {require:g} m/s^2 in every direction"}[k]
+            print(f"share of cells with {what}: {100 * v:.1f} %")
+    for label, path in (("figure", out), ("table", csv_path)):
+        if path is not None:
+            print(f"{label}: {path}")
+
+
+def _f(x) -> str:
+    if np.isnan(x):
+        return "-"
+    return f"{x:.6g}"
