@@ -79,6 +79,9 @@ class Robot:
         Admissible cable tension range [N]; ``0 <= tension_min < tension_max``.
     torque_max : ndarray, shape (m,)
         Motor torque limit [N m]; the torque must lie in ``[-torque_max, torque_max]``.
+    speed_max : ndarray, shape (m,), optional
+        Motor (drum) speed limit [rad/s]; the drum speed must lie in ``[-speed_max, speed_max]``.
+        ``inf`` (no limit, as in the thesis) by default, for every cable or some.
     attachments : ndarray, shape (m, d), optional
         Cable attachment points on the platform, relative to its centre of mass, in the platform
         frame [m]. Zero for point platforms (the default).
@@ -103,6 +106,7 @@ class Robot:
     tension_min: np.ndarray
     tension_max: np.ndarray
     torque_max: np.ndarray
+    speed_max: np.ndarray | None = None
     attachments: np.ndarray | None = None
     inertia: np.ndarray | None = None
     gravity: np.ndarray | None = None
@@ -252,6 +256,7 @@ class Robot:
                 raise RobotError(f"cables.{nm}.torque_max: must be > 0 N m, got {_fmt(per['torque_max'][i])} N m")
         for key, val in per.items():
             set_(key, _readonly(val))
+        set_("speed_max", _readonly(self._speed_limits(self.speed_max, m, names)))
 
         lo = anchors.min(axis=0) if self.frame_min is None else self._vector("frame.min", self.frame_min, d, "m")
         hi = anchors.max(axis=0) if self.frame_max is None else self._vector("frame.max", self.frame_max, d, "m")
@@ -310,6 +315,28 @@ class Robot:
             i = int(np.argmax(bad))
             raise RobotError(f"cables.{names[i]}.{name}: non-finite value {v[i]} {unit}")
         return v
+
+    @staticmethod
+    def _speed_limits(value, m, names) -> np.ndarray:
+        """Motor speed limits [rad/s]: > 0, ``inf`` meaning none (the default)."""
+        if value is None:
+            return np.full(m, np.inf)
+        if not _numeric(value):
+            raise RobotError(f"cables.*.speed_max: expected a number [rad/s], got {_show(value)}")
+        v = np.asarray(value, dtype=float)
+        if v.ndim == 0:
+            v = np.full(m, float(v))
+        if v.shape != (m,):
+            raise RobotError(f"cables.*.speed_max: expected {m} values [rad/s], got shape {v.shape}")
+        for i, nm in enumerate(names):
+            if not v[i] > 0:  # NaN and -inf too
+                raise RobotError(f"cables.{nm}.speed_max: must be > 0 rad/s (or omitted: no limit), got {_fmt(v[i])} rad/s")
+        return v
+
+    @property
+    def has_speed_limits(self) -> bool:
+        """True when some motor has a finite speed limit."""
+        return bool(np.any(np.isfinite(self.speed_max)))
 
     # ------------------------------------------------------------------ derived sizes
     @property

@@ -17,6 +17,7 @@ Format (``format: cdpr-robot/1``, ``units: SI``)::
       tension_min: 0.1            # N
       tension_max: 0.5            # N
       torque_max: 0.3             # N m
+      speed_max: 50               # rad/s, optional motor speed limit (default: none)
     cables:
       - name: "1"
         anchor: [0, 0]            # m, frame exit point
@@ -52,7 +53,9 @@ _CABLE_VALUE_KEYS = {
     "tension_max": "N",
     "torque_max": "N m",
 }
-_CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS}
+# Optional per-cable values: omitted means no limit.
+_CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s"}
+_CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS, *_CABLE_OPTIONAL_KEYS}
 _FRAME_KEYS = {"min", "max"}
 
 
@@ -198,8 +201,8 @@ def robot_from_mapping(data) -> Robot:
 
     defaults = data.get("defaults") or {}
     defaults = _require_mapping("defaults", defaults)
-    _check_keys("defaults.", defaults, set(_CABLE_VALUE_KEYS))
-    for key, unit in _CABLE_VALUE_KEYS.items():
+    _check_keys("defaults.", defaults, set(_CABLE_VALUE_KEYS) | set(_CABLE_OPTIONAL_KEYS))
+    for key, unit in {**_CABLE_VALUE_KEYS, **_CABLE_OPTIONAL_KEYS}.items():
         if key in defaults:
             _number(f"defaults.{key}", defaults[key], unit)
 
@@ -208,6 +211,7 @@ def robot_from_mapping(data) -> Robot:
         raise RobotError(f"cables: expected a non-empty list of cables, got {cables!r}")
     names, anchors, attachments = [], [], []
     values = {k: [] for k in _CABLE_VALUE_KEYS}
+    optional = {k: [] for k in _CABLE_OPTIONAL_KEYS}
     for i, cable in enumerate(cables):
         label = str(cable.get("name", i + 1)) if isinstance(cable, dict) else str(i + 1)
         where = f"cables.{label}"
@@ -237,6 +241,11 @@ def robot_from_mapping(data) -> Robot:
                 values[key].append(float(defaults[key]))
             else:
                 raise RobotError(f"{where}.{key}: missing, and no defaults.{key} [{unit}]")
+        for key, unit in _CABLE_OPTIONAL_KEYS.items():
+            if key in cable:
+                optional[key].append(_number(f"{where}.{key}", cable[key], unit))
+            else:
+                optional[key].append(float(defaults[key]) if key in defaults else math.inf)
     if len(set(names)) != len(names):
         raise RobotError(f"cables: cable names must be unique, got {names}")
 
@@ -253,6 +262,7 @@ def robot_from_mapping(data) -> Robot:
         name=str(data.get("name", "robot")),
         description=str(data.get("description", "")),
         **values,
+        speed_max=optional["speed_max"],
     )
 
 

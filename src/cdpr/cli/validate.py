@@ -30,7 +30,8 @@ def run(args) -> int:
     print(f"gravity: {np.array2string(robot.gravity, precision=6)} m/s^2")
     print(f"frame: {np.array2string(robot.frame_min)} .. {np.array2string(robot.frame_max)} m")
     headers = ["cable", "anchor [m]"] + (["attachment [m]"] if robot.is_rigid else []) + [
-        "r [m]", "I [kg m^2]", "tau_min [N]", "tau_max [N]", "c_max [N m]"]
+        "r [m]", "I [kg m^2]", "tau_min [N]", "tau_max [N]", "c_max [N m]"] + (
+        ["speed_max [rad/s]"] if robot.has_speed_limits else [])
     rows = []
     for i, name in enumerate(robot.cable_names):
         row = [name, ", ".join(f"{x:g}" for x in robot.anchors[i])]
@@ -38,6 +39,8 @@ def run(args) -> int:
             row.append(", ".join(f"{x:g}" for x in robot.attachments[i]))
         row += [f"{robot.drum_radius[i]:g}", f"{robot.drum_inertia[i]:g}", f"{robot.tension_min[i]:g}",
                 f"{robot.tension_max[i]:g}", f"{robot.torque_max[i]:g}"]
+        if robot.has_speed_limits:
+            row.append(f"{robot.speed_max[i]:g}" if np.isfinite(robot.speed_max[i]) else "none")
         rows.append(row)
     print(format_table(headers, rows))
     return 0

@@ -22,6 +22,11 @@ Two independent procedures build these LPs:
     of the force balance along ``d``.
 
 Gravity (``robot.gravity``) enters both: the across-``d`` balance and ``a_d`` include ``m g``.
+
+Motor speed limits (``robot.speed_max``, none in the thesis) bound ``v^2`` in both speed LPs: along
+``d`` drum ``i`` turns at ``|u_i . d| v / r_i``, so ``v <= min_i r_i speed_max_i / |u_i . d|``
+(:func:`motor_speed_cap`); a speed range ended by it has the bit ``ACTIVE_SPEED_MAX`` on the
+cables that set it.
 """
 
 from __future__ import annotations
@@ -46,6 +51,8 @@ __all__ = [
     "ACTIVE_TENSION_MAX",
     "ACTIVE_TORQUE_MIN",
     "ACTIVE_TORQUE_MAX",
+    "ACTIVE_SPEED_MAX",
+    "motor_speed_cap",
 ]
 
 MODELS = ("full", "simplified")
@@ -55,11 +62,13 @@ ACTIVE_TENSION_MIN = 1
 ACTIVE_TENSION_MAX = 2
 ACTIVE_TORQUE_MIN = 4
 ACTIVE_TORQUE_MAX = 8
+ACTIVE_SPEED_MAX = 16
 _ACTIVE_NAMES = {
     ACTIVE_TENSION_MIN: "tension_min",
     ACTIVE_TENSION_MAX: "tension_max",
     ACTIVE_TORQUE_MIN: "torque_min",
     ACTIVE_TORQUE_MAX: "torque_max",
+    ACTIVE_SPEED_MAX: "speed_max",
 }
 _ACTIVE_RTOL = 1e-7
 
@@ -283,6 +292,28 @@ def _full_accel_lp(robot, geo, d, O, sign):
     return LinearProgram(sign * p_d, A_eq, b_eq, A_ub, b_ub, lo.copy(), hi.copy())
 
 
+def motor_speed_cap(robot: Robot, U: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Largest speed along ``d`` the motor speed limits allow, shape (N,) [m/s].
+
+    Parameters
+    ----------
+    robot : Robot
+    U : ndarray, shape (N, m, dim)
+        Unit cable vectors at N points (platform to anchor).
+    d : ndarray, shape (dim,)
+        Unit direction of motion.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        ``min_i r_i speed_max_i / |u_i . d|`` [m/s]; ``inf`` without limits (or cables across ``d``).
+    """
+    ud = np.abs(U @ d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cap = np.where(ud > 0, robot.drum_radius * robot.speed_max / ud, np.inf)
+    return np.min(np.where(np.isnan(cap), np.inf, cap), axis=1)
+
+
 def _full_speed_lp(robot, geo, d, O, accel):
     N, m = geo.U.shape[0], robot.m
     Q, q_g, b1 = _full_model_terms(robot, geo, d)
@@ -302,7 +333,7 @@ def _full_speed_lp(robot, geo, d, O, accel):
     b_ub = np.concatenate([cmax - q_g, cmax + q_g], axis=1)
     lo, hi = _bounds(robot, N)
     lower = np.concatenate([np.zeros((N, 1)), lo], axis=1)
-    upper = np.concatenate([np.full((N, 1), np.inf), hi], axis=1)
+    upper = np.concatenate([motor_speed_cap(robot, geo.U, d)[:, None] ** 2, hi], axis=1)
     c = np.zeros((N, 1 + m))
     c[:, 0] = 1.0
     return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
@@ -322,8 +353,9 @@ def _simplified_lp(robot, line, geo, O, first_coeff_drum, first_coeff_lagrange, 
     b_eq = np.concatenate([rhs_drum, rhs_lagrange[:, None], rhs], axis=1)
     lo, hi = _bounds(robot, N)
     cmax = np.broadcast_to(robot.torque_max, (N, m))
-    lower = np.concatenate([np.full((N, 1), first_bounds[0]), lo, -cmax], axis=1)
-    upper = np.concatenate([np.full((N, 1), first_bounds[1]), hi, cmax], axis=1)
+    first_lo, first_hi = (np.broadcast_to(np.asarray(b, dtype=float), (N,))[:, None] for b in first_bounds)
+    lower = np.concatenate([first_lo, lo, -cmax], axis=1)
+    upper = np.concatenate([first_hi, hi, cmax], axis=1)
     c = np.zeros((N, 1 + 2 * m))
     c[:, 0] = sign
     return LinearProgram(c, A_eq, b_eq, np.zeros((N, 0, 1 + 2 * m)), np.zeros((N, 0)), lower, upper)
@@ -351,7 +383,7 @@ def _simplified_speed_lp(robot, line, geo, O, accel):
         first_coeff_lagrange=0.5 * line.reduced_mass_derivative,  # m_rid' v^2/2 - k.c = m g.d - m_rid a_d
         rhs_drum=(I * line.velocity_ratios) * accel[:, None],
         rhs_lagrange=line.gravity_force - line.reduced_mass * accel,
-        first_bounds=(0.0, np.inf),
+        first_bounds=(0.0, motor_speed_cap(robot, line.unit_vectors, line.direction) ** 2),
         sign=1.0,
     )
 
@@ -376,6 +408,16 @@ def _active(robot, tension, torque) -> np.ndarray:
         act |= np.where(np.abs(torque + robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max, ACTIVE_TORQUE_MIN, 0)
         act |= np.where(np.abs(torque - robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max, ACTIVE_TORQUE_MAX, 0)
     return act
+
+
+def _speed_active(robot, U, d, v2) -> np.ndarray:
+    """``ACTIVE_SPEED_MAX`` on the cables whose motor speed limit ends the range at ``v2``."""
+    if not robot.has_speed_limits:
+        return np.zeros(U.shape[:2], dtype=int)
+    drum = np.abs(U @ d) * np.sqrt(v2)[:, None] / robot.drum_radius  # drum speeds at the end [rad/s]
+    with np.errstate(invalid="ignore"):
+        hit = np.abs(drum - robot.speed_max) <= _ACTIVE_RTOL * robot.speed_max
+    return np.where(hit, ACTIVE_SPEED_MAX, 0)
 
 
 def _empty_optimum(N, m) -> dict:
@@ -444,7 +486,7 @@ def _solve_direction(robot, geo, line, d, O, idx, sign, model, solver, out_acc, 
         out_spd["value"][oi] = np.sqrt(v2)
         out_spd["tension"][oi] = t2
         out_spd["torque"][oi] = c2
-        out_spd["active"][oi] = _active(robot, t2, c2)
+        out_spd["active"][oi] = _active(robot, t2, c2) | _speed_active(robot, sub2.U, d, v2)
     return okidx[unb]
 
 

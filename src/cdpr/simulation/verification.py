@@ -118,7 +118,8 @@ class LawVerification:
         The simulation's events (:class:`SimulationResult`).
     status : str
         ``'ok'``; an inverse-dynamics status (``'infeasible'``, ``'singular'``,
-        ``'torque_limit'``) of the first sample that has one; otherwise the simulation's status.
+        ``'torque_limit'``, ``'speed_limit'``) of the first sample that has one; otherwise the
+        simulation's status.
     message : str
     inverse_status : ndarray of str, shape (K,)
         Inverse-dynamics status at each comparison time.

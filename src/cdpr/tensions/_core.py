@@ -20,6 +20,7 @@ STATUS_OK = "ok"
 STATUS_INFEASIBLE = "infeasible"
 STATUS_SINGULAR = "singular"
 STATUS_TORQUE_LIMIT = "torque_limit"
+STATUS_SPEED_LIMIT = "speed_limit"
 #: Width of the status strings array (fits every status above).
 STATUS_DTYPE = "<U12"
 

@@ -9,7 +9,9 @@ Because ``alpha`` is known, the torque limits ``-c_max <= c <= c_max`` are bound
 ``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r`` (SPEC.md; the printed eq. 36-37 of the
 thesis mix units). The thesis's method puts them into its null-space LP together with the tension
 limits, so its tensions always respect the motors; the other methods see only the tension limits
-and their result is checked afterwards (status ``'torque_limit'``).
+and their result is checked afterwards (status ``'torque_limit'``). A drum faster than its motor's
+speed limit (``robot.speed_max``) is a property of the motion, not of the tensions: status
+``'speed_limit'`` whatever the method.
 """
 
 from __future__ import annotations
@@ -18,11 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import drum_accelerations, required_wrench
+from ..dynamics import drum_accelerations, drum_speeds, required_wrench
 from ..robot import Robot
 from ._core import (
     OBJECTIVES,
     STATUS_OK,
+    STATUS_SPEED_LIMIT,
     STATUS_TORQUE_LIMIT,
     as_samples,
     broadcast_samples,
@@ -49,18 +52,23 @@ class InverseDynamicsResult:
         Motor torques ``c = r tau + I alpha`` [N m]; NaN where ``tension`` is.
     drum_acceleration : ndarray, shape (N, m)
         Drum angular accelerations ``alpha = -l_ddot / r`` [rad/s^2] (positive reeling in).
+    drum_speed : ndarray, shape (N, m)
+        Drum angular velocities ``-l_dot / r`` [rad/s] (positive reeling in).
     wrench : ndarray, shape (N, n)
         Wrench the cables must apply, ``M a + h - w_g`` [N, N m].
     status : ndarray of str, shape (N,)
         ``'ok'``; ``'infeasible'`` (no tensions within the limits, and for ``'thesis'`` within
         the torque-derived bounds too); ``'torque_limit'`` (tensions found, but some torque outside
-        ``[-torque_max, torque_max]``; methods that ignore the motors); ``'singular'``.
+        ``[-torque_max, torque_max]``; methods that ignore the motors); ``'speed_limit'``
+        (tensions and torques found, but a drum turns faster than ``speed_max``);
+        ``'singular'``.
     method, objective : str
     """
 
     tension: np.ndarray
     torque: np.ndarray
     drum_acceleration: np.ndarray
+    drum_speed: np.ndarray
     wrench: np.ndarray
     status: np.ndarray
     method: str
@@ -176,11 +184,13 @@ def inverse_dynamics(
     m = robot.m
     wrench = np.zeros((N, robot.n))
     alpha = np.full((N, m), np.nan)
+    beta = np.full((N, m), np.nan)
     # a pose on an anchor has no cable direction; its sample ends as 'singular' and keeps NaN here
     with np.errstate(all="ignore"):
         for k in range(N):
             wrench[k] = required_wrench(robot, q[k], v[k], a[k])
             alpha[k] = drum_accelerations(robot, q[k], v[k], a[k])
+            beta[k] = drum_speeds(robot, q[k], v[k])
     finite = np.all(np.isfinite(alpha), axis=1) & np.all(np.isfinite(wrench), axis=1)
     wrench = np.where(finite[:, None], wrench, 0.0)
 
@@ -195,5 +205,8 @@ def inverse_dynamics(
     limit = robot.torque_max * (1.0 + _TORQUE_RTOL)
     over = np.any(np.abs(torque) > limit, axis=1) & (status == STATUS_OK)
     status[over] = STATUS_TORQUE_LIMIT
+    with np.errstate(invalid="ignore"):
+        fast = np.any(np.abs(beta) > robot.speed_max * (1.0 + _TORQUE_RTOL), axis=1) & (status == STATUS_OK)
+    status[fast] = STATUS_SPEED_LIMIT
     wrench = np.where(finite[:, None], wrench, np.nan)
-    return InverseDynamicsResult(result.tension, torque, alpha, wrench, status, method, objective)
+    return InverseDynamicsResult(result.tension, torque, alpha, beta, wrench, status, method, objective)

@@ -112,3 +112,9 @@ gravity_string.yaml: ["gravity: expected a list of 2 numbers [m/s^2]", "'down'"]
 motion_list.yaml: ["motion: unknown motion type ['2T']"]
 # the safe loader never builds Python objects
 python_tag.yaml: ["robot file", "not valid YAML", "line 4", "python/name:os.system"]
+
+# --- motor speed limits (optional; omitted means none)
+speed_max_negative.yaml: ["cables.2.speed_max: must be > 0 rad/s", "-5 rad/s"]
+speed_max_zero.yaml: ["cables.2.speed_max: must be > 0 rad/s", "got 0 rad/s"]
+speed_max_string.yaml: ["cables.2.speed_max: expected a number [rad/s]", "'fast'"]
+speed_max_default_inf.yaml: ["defaults.speed_max: non-finite value inf rad/s"]
