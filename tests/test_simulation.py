@@ -8,7 +8,6 @@ one; that also tells where a cable goes slack when ``lam`` is made to fall.
 """
 
 import json
-import math
 
 import numpy as np
 import pytest

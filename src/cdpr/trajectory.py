@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["law_states", "StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "make_law", "LAWS"]
+__all__ = ["law_states", "StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "PiecewiseLaw", "make_law", "LAWS"]
 
 #: Names accepted by :func:`make_law`.
 LAWS = ("poly5", "trapezoid")
@@ -322,6 +322,77 @@ class TrapezoidLaw(MotionLaw):
         if t > T - ta:
             return L - 0.5 * A * (T - t) ** 2, A * (T - t), -A
         return 0.5 * A * ta * ta + V * (t - ta), V, 0.0
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseLaw(MotionLaw):
+    """A rest-to-rest law of constant-acceleration pieces, from tabulated knots.
+
+    Piece ``i`` runs from ``times[i]`` to ``times[i + 1]`` with acceleration ``accels[i]``,
+    starting at ``positions[i]`` and ``speeds[i]``; the time-optimal motions of
+    :mod:`cdpr.time_optimal` are laws of this kind. ``duration`` and ``length`` follow from the
+    knots.
+
+    Parameters
+    ----------
+    times : array_like, shape (K + 1,)
+        Knot times, increasing from 0 [s].
+    positions : array_like, shape (K + 1,)
+        Arc length at the knots, from 0 to the length [m].
+    speeds : array_like, shape (K + 1,)
+        Speed at the knots, zero at both ends [m/s].
+    accels : array_like, shape (K,)
+        Acceleration of each piece [m/s^2].
+    """
+
+    times: np.ndarray = None
+    positions: np.ndarray = None
+    speeds: np.ndarray = None
+    accels: np.ndarray = None
+
+    name = "piecewise"
+
+    @classmethod
+    def from_knots(cls, times, positions, speeds, accels) -> "PiecewiseLaw":
+        """The law through the given knots (see the class parameters)."""
+        t = np.asarray(times, dtype=float)
+        return cls(duration=float(t[-1] - t[0]), length=float(np.asarray(positions, float)[-1]),
+                   times=t, positions=positions, speeds=speeds, accels=accels)
+
+    def __post_init__(self):
+        super().__post_init__()
+        t, s, v, a = (np.asarray(x, dtype=float) for x in (self.times, self.positions, self.speeds, self.accels))
+        if t.ndim != 1 or t.size < 2 or s.shape != t.shape or v.shape != t.shape or a.shape != (t.size - 1,):
+            raise ValueError("times: expected K + 1 knot times, positions and speeds and K accelerations")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(s)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+            raise ValueError("times: the knots must be finite")
+        if t[0] != 0.0 or np.any(np.diff(t) <= 0.0):
+            raise ValueError(f"times: must increase from 0 s, got {t[:3]}...")
+        for name, value in (("times", t), ("positions", s), ("speeds", v), ("accels", a)):
+            object.__setattr__(self, name, _readonly(value))
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(float(x) for x in self.times[1:-1])
+
+    @property
+    def peak_speed(self) -> float:
+        return float(np.max(np.abs(self.speeds)))
+
+    @property
+    def peak_accel(self) -> float:
+        return float(np.max(np.abs(self.accels)))
+
+    def _inside(self, t):
+        t = np.asarray(t, dtype=float)
+        i = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, self.accels.size - 1)
+        dt = t - self.times[i]
+        a = self.accels[i]
+        return self.positions[i] + self.speeds[i] * dt + 0.5 * a * dt * dt, self.speeds[i] + a * dt, a
+
+    def _inside_scalar(self, t: float):
+        s, v, a = self._inside(np.array([t]))
+        return float(s[0]), float(v[0]), float(a[0])
 
 
 _CLASSES = {"poly5": Poly5Law, "trapezoid": TrapezoidLaw}

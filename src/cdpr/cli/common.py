@@ -74,6 +74,27 @@ def positive_float(option: str, text: str, unit: str) -> float:
     return v
 
 
+def write_figure(artist, path) -> None:
+    """Write the figure of an Axes (or a Figure) to ``path`` whole or not at all, then close it.
+
+    The format follows the suffix; the files carry no date or software stamp, so the same inputs
+    give the same bytes.
+    """
+    import io
+
+    import matplotlib.pyplot as plt
+
+    from ..demo._io import write_bytes
+
+    fig = getattr(artist, "figure", artist)
+    fmt = str(path).rsplit(".", 1)[-1].lower()
+    metadata = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt, {})
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, metadata=metadata)
+    plt.close(fig)
+    write_bytes(path, buf.getvalue())
+
+
 def to_jsonable(obj):
     """numpy arrays and scalars to lists and floats; non-finite numbers to null."""
     if isinstance(obj, dict):

@@ -9,7 +9,6 @@ is kept unless ``--force``.
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,7 @@ from .common import (
     parse_vector,
     positive_int,
     print_json,
+    write_figure,
 )
 from .index import add_solver_argument
 
@@ -137,13 +137,12 @@ def run(args) -> int:
             shares["both"] = float(np.mean(both))
         else:
             shares = {"accel_worst": wmap.share_at_least("accel_worst", require)}
-    figure = _render(wmap, quantity, out) if out is not None else None
-    table = _csv_bytes(wmap) if csv_path is not None else None
-    from ..demo._io import write_bytes
-
-    if figure is not None:
-        write_bytes(out, figure)
+    table = _csv_bytes(wmap) if csv_path is not None else None  # built before anything is written
+    if out is not None:
+        write_figure(wmap.plot(quantity), out)
     if table is not None:
+        from ..demo._io import write_bytes
+
         write_bytes(csv_path, table)
     if args.json:
         data = wmap.to_dict()
@@ -162,18 +161,6 @@ def _option_name(message: str) -> str:
             option = "--worst" if name == "directions" else "--" + name.replace("_", "-")
             return option + message[len(name):]
     return message
-
-
-def _render(wmap, quantity, path) -> bytes:
-    import matplotlib.pyplot as plt
-
-    ax = wmap.plot(quantity)
-    buf = io.BytesIO()
-    fmt = path.suffix.lower().lstrip(".")
-    metadata = {"Software": None} if fmt == "png" else {"Date": None} if fmt == "svg" else {"CreationDate": None}
-    ax.figure.savefig(buf, format=fmt, metadata=metadata)
-    plt.close(ax.figure)
-    return buf.getvalue()
 
 
 def _csv_bytes(wmap) -> bytes:

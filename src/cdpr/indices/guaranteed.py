@@ -281,7 +281,7 @@ def _bounds(robot: Robot, N: int):
 
 
 def _full_accel_lp(robot, geo, d, O, sign):
-    N, m = geo.U.shape[0], robot.m
+    N = geo.U.shape[0]
     Q, q_g, _ = _full_model_terms(robot, geo, d)
     p_d = (geo.U @ d) / robot.mass  # a_d = p_d tau + g.d
     A_eq, b_eq = _balance_rows(robot, geo, O)

@@ -21,6 +21,7 @@ plot_torques             motor torques with +-torque_max                     32
 plot_tracking            desired vs obtained, and their difference           34-39, 41-42
 plot_path_obtained       path followed in the plane                          40
 plot_workspace_map       an index over a grid of the workspace               (new)
+plot_time_optimal        time-optimal motion: phase plane, time history      (new)
 =======================  ==================================================  ==============
 """
 
@@ -36,6 +37,7 @@ from .index import (
 from .law import LAW_QUANTITIES, plot_law, plot_law_check, plot_torques
 from .robot import plot_robot
 from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
+from .time_optimal import TIME_OPTIMAL_VIEWS, plot_time_optimal
 from .workspace import MAP_LABELS, plot_workspace_map
 
 __all__ = [
@@ -51,6 +53,8 @@ __all__ = [
     "plot_tracking",
     "plot_path_obtained",
     "plot_workspace_map",
+    "plot_time_optimal",
+    "TIME_OPTIMAL_VIEWS",
     "MAP_LABELS",
     "cable_reversals",
     "cable_alignments",

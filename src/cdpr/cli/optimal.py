@@ -1,0 +1,97 @@
+"""``cdpr optimal``: the time-optimal rest-to-rest motion along a straight path.
+
+Prints the duration and, for comparison, the shortest duration the index guarantees for the
+thesis's poly5 law; ``--verify`` feeds the motion's torques to the forward simulation, ``--out``
+draws the phase plane, ``--json`` puts the motion on stdout.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json, write_figure
+from .index import add_path_arguments, add_solver_argument, path_from_args
+from .map import FIGURE_FORMATS, _output
+
+
+def register(sub):
+    p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a straight path (TOPP-RA)")
+    add_robot_arguments(p)
+    add_path_arguments(p)
+    p.add_argument("--points", default="201", metavar="N", help="grid points along the path (default 201)")
+    p.add_argument("--model", default="full", choices=("full", "simplified"), help="constraint model (default full)")
+    add_solver_argument(p)
+    p.add_argument("--margin", default="1e-3", metavar="F",
+                   help="fraction by which every limit is tightened, in [0, 0.5) (default 1e-3)")
+    p.add_argument("--verify", action="store_true", help="simulate the motion's torques forward and report the errors")
+    p.add_argument("--out", default=None, metavar="FILE", help="write the phase-plane figure (.png, .svg or .pdf)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..law_check import check_law
+    from ..time_optimal import time_optimal_motion
+    from ..trajectory import StraightPath, make_law
+
+    robot = load_robot_from_args(args)
+    start, end, orientation = path_from_args(robot, args)
+    points = positive_int("--points", args.points, minimum=3)
+    try:
+        margin = float(args.margin)
+    except ValueError:
+        raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {args.margin!r}") from None
+    if not (0.0 <= margin < 0.5):
+        raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {args.margin!r}")
+    out = _output("--out", args.out, args.force, FIGURE_FORMATS)
+    path = StraightPath(start, end)
+    motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
+                                 solver=args.solver, margin=margin)
+    poly5 = check_law(robot, path, make_law("poly5", duration=1.0, length=path.length), orientation=orientation,
+                      solver=args.solver)
+    verification = None
+    if args.verify and motion.ok:
+        from ..simulation import verify_law
+
+        verification = verify_law(robot, path, motion.law(), orientation=orientation, solver=args.solver)
+    if out is not None:
+        write_figure(motion.plot(), out)
+    if args.json:
+        data = motion.to_dict()
+        data["poly5_min_duration"] = poly5.min_duration
+        if verification is not None:
+            data["verification"] = _verification(verification)
+        print_json(data)
+        return 0 if motion.ok else 1
+    print(f"{robot.name}: {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m ({path.length:.6g} m), "
+          f"{args.model} model, {points} points, margin {margin:g} ({motion.compute_seconds:.2f} s)")
+    print(f"status: {motion.status} ({motion.message})")
+    if motion.ok:
+        print(f"time-optimal duration: {motion.duration:.6g} s; peak speed {np.max(motion.speed):.6g} m/s, "
+              f"acceleration {np.min(motion.accel):.6g} .. {np.max(motion.accel):.6g} m/s^2")
+        T5 = poly5.min_duration
+        if np.isfinite(T5):
+            print(f"the poly5 law needs at least {T5:.6g} s ({100 * (T5 / motion.duration - 1):.1f} % longer)")
+    if verification is not None:
+        v = _verification(verification)
+        print(f"forward simulation: {v['status']}; max position error {v['max_position_error']:.3g} m, "
+              f"tensions {v['min_tension']:.6g} .. {v['max_tension']:.6g} N "
+              f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N)")
+    if out is not None:
+        print(f"figure: {Path(out)}")
+    return 0 if motion.ok else 1
+
+
+def _verification(ver) -> dict:
+    return {
+        "status": ver.status,
+        "message": ver.message,
+        "max_position_error": ver.max_position_error,
+        "max_speed_error": ver.max_speed_error,
+        "max_accel_error": ver.max_accel_error,
+        "min_tension": ver.min_tension,
+        "max_tension": ver.max_tension,
+    }
