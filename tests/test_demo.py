@@ -56,8 +56,9 @@ def test_every_expected_file_exists(demo):
     from cdpr.demo import FIGURE_STEMS
 
     out = demo["out"]
-    numbers = {int(re.match(r"fig(\d+)", s).group(1)) for s in FIGURE_STEMS}
+    numbers = {int(re.match(r"fig(\d+)", s).group(1)) for s in FIGURE_STEMS if s.startswith("fig")}
     assert numbers == set(range(12, 43)) - {33}, "figs 12-42 except 33 (the Simulink diagram)"
+    assert [s for s in FIGURE_STEMS if not s.startswith("fig")] == ["new1_time_optimal", "new2_workspace_map"]
     for stem in FIGURE_STEMS:
         for ext in ("png", "svg", "csv"):
             f = out / f"{stem}.{ext}"
@@ -360,3 +361,27 @@ def test_console_script_refuses_a_non_empty_folder(tmp_path):
     assert str(tmp_path) in proc.stderr and "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1
     assert [p.name for p in tmp_path.iterdir()] == ["old.csv"]
+
+
+def test_beyond_the_thesis_equals_the_library(demo):
+    """The two extra figures' data and key numbers are the library's results at the same settings."""
+    from cdpr.demo import MAP_RESOLUTION, OPTIMAL_MARGIN, OPTIMAL_POINTS
+    from cdpr.robot_file import default_robot
+    from cdpr.time_optimal import time_optimal_motion
+    from cdpr.trajectory import StraightPath
+    from cdpr.workspace import workspace_map
+
+    robot = default_robot()
+    path = StraightPath((1.5, 4.0), (4.0, 1.0))
+    solver = SOLVER or None
+    opt = time_optimal_motion(robot, path, points=OPTIMAL_POINTS, margin=OPTIMAL_MARGIN, solver=solver)
+    b = demo["summary"]["beyond_thesis"]
+    assert b["time_optimal"]["duration [s]"] == pytest.approx(opt.duration, rel=1e-12)
+    assert b["time_optimal"]["duration [s]"] < b["time_optimal"]["poly5_min_duration [s]"]
+    np.testing.assert_allclose(_column(demo["out"] / "new1_time_optimal.csv", "speed [m/s]"), opt.speed, rtol=1e-12)
+    wmap = workspace_map(robot, path.direction, resolution=MAP_RESOLUTION, solver=solver)
+    got = _column(demo["out"] / "new2_workspace_map.csv", "accel_max [m/s^2]")
+    np.testing.assert_allclose(got, wmap.grid("accel_max").ravel(), rtol=1e-12)
+    assert b["workspace_map"]["share_accel_max_at_least_2 [-]"] == pytest.approx(wmap.share_at_least("accel_max", 2.0))
+    html = (demo["out"] / "report.html").read_text()
+    assert "time-optimal rest-to-rest duration" in html and "new2_workspace_map" in html

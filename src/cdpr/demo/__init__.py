@@ -39,6 +39,9 @@ DEMO_DURATION = 1.54
 #: Points of the index along the path, samples of the law check.
 DEMO_POINTS = 201
 DEMO_SAMPLES = 501
+OPTIMAL_POINTS = 201  # grid of the time-optimal motion (beyond the thesis)
+OPTIMAL_MARGIN = 1e-3  # the library default: limits tightened by 0.1 %
+MAP_RESOLUTION = 80  # cells per side of the workspace map (beyond the thesis)
 THESIS_REVERSALS = {"1": 1.75, "3": 2.4}  # m, sec. 4.4: where the thesis sees cables change configuration
 
 
@@ -151,7 +154,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     from ._figures import FIGURES
 
-    n_compute = 7
+    n_compute = 9
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
     ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
@@ -276,7 +279,9 @@ def _compute(robot, start, end, points, samples, solver, prog):
     from ..indices import guaranteed_acceleration, index_along_path, max_force
     from ..law_check import check_law
     from ..simulation import verify_law
+    from ..time_optimal import time_optimal_motion
     from ..trajectory import StraightPath, make_law
+    from ..workspace import workspace_map
 
     path = StraightPath(start, end)
     law = make_law("poly5", duration=DEMO_DURATION, length=path.length)
@@ -295,8 +300,14 @@ def _compute(robot, start, end, points, samples, solver, prog):
     mf = max_force(robot, full.positions, path.direction, torque_limits=True, solver=solver)
     prog.step("where the active limits change along the path")
     changes = _active_set_changes(robot, full, path.direction, solver, guaranteed_acceleration)
+    # beyond the thesis: the fastest motion along the path, and the index over the whole frame
+    prog.step(f"time-optimal motion along the path ({OPTIMAL_POINTS} points)")
+    optimal = time_optimal_motion(robot, path, points=OPTIMAL_POINTS, solver=solver, margin=OPTIMAL_MARGIN)
+    prog.step(f"workspace map of the index in the path's direction ({MAP_RESOLUTION} x {MAP_RESOLUTION})")
+    wmap = workspace_map(robot, path.direction, resolution=MAP_RESOLUTION, solver=solver)
     return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
-                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401))
+                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
+                           optimal=optimal, map=wmap)
 
 
 def _active_key(opt, i, names):
@@ -471,10 +482,31 @@ def _summary(ctx, figures_meta, timings, solver):
             "mass_for_min_duration_1.54s [kg]": derived_mass,
         },
         "checks": {"reduced_mass_derivative": _dm_rid_check(robot, path)},
+        "beyond_thesis": _beyond(ctx),
         "figures": figures_meta,
         "figure_33": "not reproduced: it is the Simulink block diagram of the thesis's forward model, which "
                      "cdpr.simulation (scipy solve_ivp on the full model) replaces",
         "timings": dict(timings),
+    }
+
+
+def _beyond(ctx) -> dict:
+    """Key numbers of the two results the thesis does not have."""
+    o, w = ctx.optimal, ctx.map
+    amax = w.grid("accel_max")
+    return {
+        "time_optimal": {
+            "status": o.status, "duration [s]": o.duration, "points": int(o.s.size), "margin": OPTIMAL_MARGIN,
+            "peak_speed [m/s]": float(np.nanmax(o.speed)),
+            "accel_range [m/s^2]": [float(np.nanmin(o.accel)), float(np.nanmax(o.accel))],
+            "poly5_min_duration [s]": float(ctx.check["hull"].min_duration),
+        },
+        "workspace_map": {
+            "resolution": [int(w.x.size), int(w.y.size)], "direction": w.direction,
+            "share_valid": float(np.mean(w.valid)),
+            "accel_max_range [m/s^2]": [float(np.nanmin(amax)), float(np.nanmax(amax))],
+            "share_accel_max_at_least_2 [-]": w.share_at_least("accel_max", 2.0),
+        },
     }
 
 

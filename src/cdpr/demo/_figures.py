@@ -1,4 +1,4 @@
-"""The figures of thesis chapter 4 (figs 12-42 but 33) and the data behind each of them.
+"""The figures of thesis chapter 4 (figs 12-42 but 33), two beyond it, and the data behind each.
 
 Each entry of :data:`FIGURES` names the file stem, the thesis figure, a caption, how to draw it
 into a fresh matplotlib ``Figure`` and which columns its CSV holds (headers with units).
@@ -239,7 +239,45 @@ def _build():
     figs.append(FigureSpec("fig42_tracking_tension_difference", "42",
                            "Desired minus obtained tensions, in time and along the path.",
                            _draw_tracking("tension", True), _tracking_data("tension", True), size=(7.6, 3.6)))
+    figs += _beyond_figures()
     return tuple(figs)
+
+
+def _beyond_figures():
+    """Two results the thesis does not have: the fastest motion along its path, and a map."""
+
+    def draw_optimal(ctx, fig):
+        ax = P.plot_time_optimal(ctx.optimal, ax=_one(fig))
+        for law, style in ((ctx.law, (0, (4, 2.5))), (ctx.law.scaled(duration=ctx.check["hull"].min_duration), ":")):
+            t = np.linspace(0.0, law.duration, 401)
+            s, v, _ = law.evaluate(t)
+            ax.plot(s, v, color="#444444", lw=1.1, ls=style, label=f"poly5 law, {law.duration:.4f} s")
+        ax.legend(loc="upper center", fontsize=7)
+        ax.set_title(f"{ctx.robot.name}: time-optimal motion against the poly5 law")
+
+    def optimal_data(ctx):
+        o = ctx.optimal
+        return (["s [m]", "t [s]", "speed [m/s]", "controllable speed [m/s]", "speed limit [m/s]"],
+                [o.s, o.time, o.speed, o.speed_controllable, o.speed_limit])
+
+    def draw_map(ctx, fig):
+        ax = P.plot_workspace_map(ctx.map, quantity="accel_max", ax=_one(fig))
+        P_ = np.vstack([ctx.path.start, ctx.path.end])
+        ax.plot(P_[:, 0], P_[:, 1], color="w", lw=2.2)
+        ax.plot(P_[:, 0], P_[:, 1], color="k", lw=1.0, ls=(0, (4, 2)))
+
+    def map_data(ctx):
+        return ctx.map.columns()
+
+    return [
+        FigureSpec("new1_time_optimal", "new 1",
+                   "Beyond the thesis: the time-optimal rest-to-rest motion along the path (TOPP-RA on the index's "
+                   "constraints, cdpr.time_optimal), against the thesis's 1.54 s poly5 law and the poly5 law at its "
+                   "shortest guaranteed duration.", draw_optimal, optimal_data),
+        FigureSpec("new2_workspace_map", "new 2",
+                   "Beyond the thesis: a_max over the frame for the path's direction (cdpr.workspace_map), "
+                   "with the path dashed.", draw_map, map_data, size=(5.6, 4.6)),
+    ]
 
 
 #: Every figure the demo writes, in thesis order.

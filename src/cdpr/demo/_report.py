@@ -133,6 +133,18 @@ def _key_rows(s):
          f"{_num(v['min_tension [N]'], 6)} &hellip; {_num(v['max_tension [N]'], 6)}",
          f"simulation status: {_e(v['status'])}, {len(v['events'])} events"),
     ]
+    b = s.get("beyond_thesis")
+    if b:
+        o, w = b["time_optimal"], b["workspace_map"]
+        rows += [
+            ("beyond the thesis: time-optimal rest-to-rest duration along the path [s]", _fixed(o["duration [s]"], 4),
+             f"{o['points']} points, limits tightened by {100 * o['margin']:g} %; the poly5 law needs "
+             f"{_fixed(o['poly5_min_duration [s]'], 4)} s (fig. new 1)"),
+            ("beyond the thesis: share of the frame with a<sub>max</sub> &ge; 2 m/s<sup>2</sup> in the path's direction",
+             f"{100 * w['share_accel_max_at_least_2 [-]']:.1f} %",
+             f"{w['resolution'][0]} &times; {w['resolution'][1]} cells; a<sub>max</sub> "
+             f"{_num(w['accel_max_range [m/s^2]'][0])} &hellip; {_num(w['accel_max_range [m/s^2]'][1])} m/s<sup>2</sup> (fig. new 2)"),
+        ]
     return rows
 
 
