@@ -1,0 +1,97 @@
+"""``cdpr sweep``: parameter sweeps, split across jobs and merged (see :mod:`cdpr.sweep`).
+
+``cdpr sweep run SWEEP.yaml --out results.jsonl [--shard I/N] [--jobs J]`` runs the cases of a
+shard not yet in the results file; ``cdpr sweep merge results-*.jsonl --csv table.csv`` joins the
+files of the shards into one table, one row per case. On a cluster, job ``I`` of an array of
+``N`` runs ``--shard I/N`` with its own ``--out``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .common import CLIError
+
+
+def register(sub):
+    p = sub.add_parser("sweep", help="parameter sweeps: run (one shard of) a sweep file, merge the results")
+    inner = p.add_subparsers(dest="sweep_command", metavar="ACTION", parser_class=type(p))
+    inner.required = True
+    r = inner.add_parser("run", help="run the cases of a sweep file (or of one shard) not yet in --out")
+    r.add_argument("spec", metavar="SWEEP", help="sweep file (YAML, format cdpr-sweep/1)")
+    r.add_argument("--out", required=True, metavar="FILE", help="results file (JSON lines), created or continued")
+    r.add_argument("--shard", default="0/1", metavar="I/N", help="take the cases k with k %% N == I (default 0/1)")
+    r.add_argument("--jobs", default="1", metavar="J", help="local worker processes (default 1)")
+    r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    r.set_defaults(run=run)
+    m = inner.add_parser("merge", help="join results files into one CSV table")
+    m.add_argument("files", nargs="+", metavar="FILE", help="results files (JSON lines)")
+    m.add_argument("--csv", required=True, metavar="FILE", help="the table to write")
+    m.add_argument("--force", action="store_true", help="overwrite an existing table")
+    m.set_defaults(run=merge)
+
+
+def _shard(text: str) -> tuple[int, int]:
+    try:
+        i, n = (int(x) for x in str(text).split("/"))
+    except ValueError:
+        raise CLIError(f"--shard: expected I/N with whole numbers, got {text!r}") from None
+    if n < 1 or not 0 <= i < n:
+        raise CLIError(f"--shard: expected I/N with 0 <= I < N, got {text!r}")
+    return i, n
+
+
+def run(args) -> int:
+    from ..sweep import SweepError, load_sweep, run_sweep
+    from .common import positive_int
+
+    shard = _shard(args.shard)
+    jobs = positive_int("--jobs", args.jobs)
+    try:
+        spec = load_sweep(args.spec)
+        show = None
+        if not args.quiet and sys.stderr.isatty():
+            def show(done, total):
+                print(f"\rcdpr sweep: {done}/{total} cases", end="" if done < total else "\n", file=sys.stderr)
+        summary = run_sweep(spec, args.out, shard=shard, jobs=jobs, progress=show)
+    except SweepError as exc:
+        raise CLIError(str(exc)) from None
+    print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
+          f"{summary['skipped']} already in {args.out}, {summary['ran']} run")
+    return 0
+
+
+def merge(args) -> int:
+    from pathlib import Path
+
+    from ..demo._io import csv_text, write_text
+    from ..sweep import SweepError, merge_results
+
+    for f in args.files:
+        if not Path(f).is_file():
+            raise CLIError(f"FILE: {f}: no such file")
+    out = Path(args.csv)
+    if out.exists() and not args.force:
+        raise CLIError(f"--csv: {args.csv!r} exists; use --force to overwrite")
+    try:
+        records = merge_results(args.files)
+    except SweepError as exc:
+        raise CLIError(str(exc)) from None
+    params = list(dict.fromkeys(k for r in records for k in r["parameters"]))
+    results = list(dict.fromkeys(k for r in records for k in r["results"]))
+    headers = ["case"] + params + ["status"] + results
+    columns = [[r["case"] for r in records]]
+    columns += [[r["parameters"].get(k, "") for r in records] for k in params]
+    columns += [[r["status"] for r in records]]
+    columns += [[_cell(r["results"].get(k)) for r in records] for k in results]
+    write_text(out, csv_text(headers, [[str(c) if isinstance(c, list) else c for c in col] for col in columns]))
+    print(f"{out}: {len(records)} cases, {len(headers)} columns")
+    return 0
+
+
+def _cell(v):
+    if v is None:
+        return float("nan")
+    if v == "inf":
+        return float("inf")
+    return v

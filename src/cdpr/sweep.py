@@ -1,0 +1,395 @@
+r"""Parameter sweeps: the same analysis over a grid of robot parameters, split across machines.
+
+A sweep file (YAML, ``format: cdpr-sweep/1``) names a robot file (or the embedded one), the
+parameters to vary as ``--set`` keys with their values, a straight path, and what to compute for
+every combination::
+
+    format: cdpr-sweep/1
+    robot: my_robot.yaml              # optional: the embedded thesis robot
+    vary:                             # every combination is a case (the first key varies slowest)
+      platform.mass: [0.05, 0.08, 0.1]
+      defaults.torque_max: {from: 0.1, to: 0.5, num: 5}
+    path: {start: [1.5, 4], end: [4, 1]}
+    law: {name: poly5, duration: 1.54}   # for 'check'
+    compute: [index, check, optimal, map]
+    points: 201                          # along the path (index, optimal)
+    map: {resolution: 50, require_accel: 2.0}   # for 'map'
+
+Results are one JSON object per case and line (the case number, its parameters, one scalar per
+result, a status), appended and flushed as each case ends. A run is restartable: cases already in
+the output file are skipped, and a line cut short by a killed job is dropped. ``shard=(i, n)``
+takes the cases ``k`` with ``k % n == i``, so ``n`` jobs of a cluster array (or ``jobs`` local
+processes) share a sweep without talking to each other; :func:`merge_results` joins their files.
+
+Every case's robot is built and validated before anything is computed, so a bad value stops the
+sweep at once with the case and the field named.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["SweepSpec", "SweepError", "load_sweep", "sweep_from_mapping", "sweep_cases", "run_case", "run_sweep",
+           "merge_results", "COMPUTE", "FORMAT"]
+
+FORMAT = "cdpr-sweep/1"
+#: What a sweep can compute for each case.
+COMPUTE = ("index", "check", "optimal", "map")
+_TOP_KEYS = {"format", "robot", "vary", "path", "law", "compute", "points", "map", "solver", "model"}
+
+
+class SweepError(ValueError):
+    """A bad sweep file or argument: one line naming the field and the value."""
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A parameter sweep (see the module docstring for the file format).
+
+    Attributes
+    ----------
+    robot : str or None
+        Robot file; ``None`` for the embedded thesis robot.
+    vary : tuple of (str, tuple)
+        The ``--set`` keys and their values, in the order of the file.
+    start, end : tuple of float
+        The straight path [m].
+    law : dict
+        ``name`` and ``duration`` [s] of the law to check.
+    compute : tuple of str
+        A subset of :data:`COMPUTE`.
+    points : int
+        Points along the path.
+    map_resolution : int
+        Cells per side of the workspace map.
+    require_accel : float
+        Acceleration whose share of the map is reported [m/s^2].
+    solver : str or None
+    model : str
+    """
+
+    robot: str | None
+    vary: tuple
+    start: tuple
+    end: tuple
+    law: dict = field(default_factory=lambda: {"name": "poly5", "duration": 1.54})
+    compute: tuple = ("index", "check")
+    points: int = 201
+    map_resolution: int = 50
+    require_accel: float = 2.0
+    solver: str | None = None
+    model: str = "full"
+
+    @property
+    def size(self) -> int:
+        """Number of cases."""
+        return math.prod(len(v) for _, v in self.vary) if self.vary else 1
+
+
+def _values(key: str, spec) -> tuple:
+    where = f"vary.{key}"
+    if isinstance(spec, dict):
+        extra = set(spec) - {"from", "to", "num"}
+        if extra or set(spec) != {"from", "to", "num"}:
+            raise SweepError(f"{where}: a range needs exactly 'from', 'to' and 'num', got {sorted(spec)}")
+        a, b, n = spec["from"], spec["to"], spec["num"]
+        if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (a, b)):
+            raise SweepError(f"{where}: 'from' and 'to' must be finite numbers, got {a!r}, {b!r}")
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise SweepError(f"{where}.num: expected a whole number >= 1, got {n!r}")
+        return tuple(float(x) for x in np.linspace(a, b, n))
+    if isinstance(spec, list) and spec:
+        return tuple(spec)
+    raise SweepError(f"{where}: expected a non-empty list of values or {{from, to, num}}, got {spec!r}")
+
+
+def _point(where: str, value) -> tuple:
+    if not isinstance(value, list) or len(value) not in (2, 3) or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value):
+        raise SweepError(f"{where}: expected 2 or 3 finite numbers [m], got {value!r}")
+    return tuple(float(x) for x in value)
+
+
+def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
+    """A validated :class:`SweepSpec` from the mapping of a sweep file (robot paths relative to
+    ``base_dir``)."""
+    if not isinstance(data, dict):
+        raise SweepError(f"sweep file: expected a mapping at the top level, got {type(data).__name__}")
+    unknown = set(data) - _TOP_KEYS
+    if unknown:
+        raise SweepError(f"{sorted(unknown)[0]}: unknown key; expected one of {', '.join(sorted(_TOP_KEYS))}")
+    if data.get("format") != FORMAT:
+        raise SweepError(f"format: expected {FORMAT!r}, got {data.get('format')!r}")
+    robot = data.get("robot")
+    if robot is not None:
+        if not isinstance(robot, str):
+            raise SweepError(f"robot: expected a file name, got {robot!r}")
+        p = Path(robot)
+        robot = str(p if p.is_absolute() or base_dir is None else Path(base_dir) / p)
+    vary = data.get("vary") or {}
+    if not isinstance(vary, dict):
+        raise SweepError(f"vary: expected a mapping of --set keys to values, got {vary!r}")
+    vary_t = tuple((str(k), _values(str(k), v)) for k, v in vary.items())
+    path = data.get("path")
+    if not isinstance(path, dict) or set(path) != {"start", "end"}:
+        raise SweepError(f"path: expected {{start: [...], end: [...]}} [m], got {path!r}")
+    start, end = _point("path.start", path["start"]), _point("path.end", path["end"])
+    if len(start) != len(end):
+        raise SweepError(f"path.end: {len(end)} coordinates, path.start has {len(start)}")
+    compute = data.get("compute", ["index", "check"])
+    if isinstance(compute, str):
+        compute = [compute]
+    if not isinstance(compute, list) or not compute or any(c not in COMPUTE for c in compute):
+        raise SweepError(f"compute: expected a list from {', '.join(COMPUTE)}, got {compute!r}")
+    law = data.get("law", {"name": "poly5", "duration": 1.54})
+    if not isinstance(law, dict) or set(law) - {"name", "duration"} or "duration" not in law:
+        raise SweepError(f"law: expected {{name, duration}}, got {law!r}")
+    duration = law["duration"]
+    if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0 or not math.isfinite(duration):
+        raise SweepError(f"law.duration: must be a finite number > 0 s, got {duration!r}")
+    points = data.get("points", 201)
+    if isinstance(points, bool) or not isinstance(points, int) or points < 3:
+        raise SweepError(f"points: expected a whole number >= 3, got {points!r}")
+    mp = data.get("map") or {}
+    if not isinstance(mp, dict) or set(mp) - {"resolution", "require_accel"}:
+        raise SweepError(f"map: expected {{resolution, require_accel}}, got {mp!r}")
+    res = mp.get("resolution", 50)
+    if isinstance(res, bool) or not isinstance(res, int) or res < 2:
+        raise SweepError(f"map.resolution: expected a whole number >= 2 (cells per side), got {res!r}")
+    req = mp.get("require_accel", 2.0)
+    if isinstance(req, bool) or not isinstance(req, (int, float)) or not math.isfinite(req) or req < 0:
+        raise SweepError(f"map.require_accel: expected a number >= 0 m/s^2, got {req!r}")
+    solver = data.get("solver")
+    if solver not in (None, "fast", "reference"):
+        raise SweepError(f"solver: expected 'fast' or 'reference', got {solver!r}")
+    model = data.get("model", "full")
+    if model not in ("full", "simplified"):
+        raise SweepError(f"model: expected 'full' or 'simplified', got {model!r}")
+    return SweepSpec(robot=robot, vary=vary_t, start=start, end=end,
+                     law={"name": str(law.get("name", "poly5")), "duration": float(duration)},
+                     compute=tuple(dict.fromkeys(compute)), points=points, map_resolution=res,
+                     require_accel=float(req), solver=solver, model=model)
+
+
+def load_sweep(path) -> SweepSpec:
+    """Read and validate a sweep file; :class:`SweepError` with one line on any mistake."""
+    from .robot_file import _strict_loader, _yaml
+
+    p = Path(path)
+    if not p.is_file():
+        raise SweepError(f"sweep file: {path}: no such file")
+    try:
+        data = _yaml().load(p.read_text(encoding="utf-8"), Loader=_strict_loader())
+    except Exception as exc:  # a YAML syntax error: its first line
+        raise SweepError(f"sweep file: {path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    return sweep_from_mapping(data, base_dir=p.parent)
+
+
+def sweep_cases(spec: SweepSpec, shard=(0, 1)) -> list[dict]:
+    """The cases of a sweep (or of one shard): ``{"case": k, "parameters": {key: value}}``."""
+    i, n = shard
+    keys = [k for k, _ in spec.vary]
+    combos = itertools.product(*(v for _, v in spec.vary)) if spec.vary else [()]
+    return [{"case": k, "parameters": dict(zip(keys, combo))} for k, combo in enumerate(combos) if k % n == i]
+
+
+def _overrides(case) -> list[str]:
+    return [f"{k}={json.dumps(v)}" for k, v in case["parameters"].items()]
+
+
+def _robot(spec: SweepSpec, case):
+    from .robot import RobotError
+    from .robot_file import load_robot
+
+    try:
+        return load_robot(spec.robot, _overrides(case))
+    except RobotError as exc:
+        raise SweepError(f"case {case['case']} ({_label(case)}): {exc}") from None
+
+
+def _label(case) -> str:
+    return ", ".join(f"{k}={v}" for k, v in case["parameters"].items()) or "no parameters"
+
+
+def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
+    """The results of one case: a flat dict of scalars (SI units in the names) and a status.
+
+    ``status`` is ``'ok'``, or the first reason a result is missing (an index point without value,
+    a law that is not guaranteed is still ``'ok'``: see ``check_feasible``).
+    """
+    from .indices import index_along_path
+    from .law_check import check_law
+    from .time_optimal import time_optimal_motion
+    from .trajectory import StraightPath, make_law
+    from .workspace import workspace_map
+
+    robot = _robot(spec, case) if robot is None else robot
+    out = {"case": case["case"], "parameters": case["parameters"], "status": "ok"}
+    if len(spec.start) != robot.d:
+        raise SweepError(f"path.start: {len(spec.start)} coordinates for a {robot.d}-D robot")
+    path = StraightPath(spec.start, spec.end)
+    res = {}
+    if "index" in spec.compute:
+        idx = index_along_path(robot, spec.start, spec.end, spec.points, model=spec.model, solver=spec.solver)
+        ok = np.isin(idx.status, ("ok", "unbounded"))
+        res.update({
+            "index_share_ok": float(np.mean(ok)),
+            "accel_max_min [m/s^2]": _min(idx.accel_max[ok]), "accel_max_max [m/s^2]": _max(idx.accel_max[ok]),
+            "accel_min_max [m/s^2]": _max(idx.accel_min[ok]), "accel_min_min [m/s^2]": _min(idx.accel_min[ok]),
+            "speed_max_accel_min [m/s]": _min(idx.speed_max_accel[ok]),
+            "speed_max_decel_min [m/s]": _min(idx.speed_max_decel[ok]),
+        })
+        if not ok.all():
+            out["status"] = f"index {idx.status[~ok][0]}"
+    if "check" in spec.compute:
+        law = make_law(spec.law["name"], duration=spec.law["duration"], length=path.length)
+        chk = check_law(robot, path, law, model=spec.model, solver=spec.solver)
+        res.update({"check_feasible": bool(chk.feasible), "min_duration [s]": float(chk.min_duration)})
+    if "optimal" in spec.compute:
+        mo = time_optimal_motion(robot, path, points=spec.points, model=spec.model, solver=spec.solver)
+        res.update({"optimal_duration [s]": float(mo.duration), "optimal_status": mo.status})
+        if mo.status != "ok" and out["status"] == "ok":
+            out["status"] = f"optimal {mo.status}"
+    if "map" in spec.compute:
+        wm = workspace_map(robot, path.direction, resolution=spec.map_resolution, model=spec.model, solver=spec.solver)
+        res.update({"map_share_valid": float(np.mean(wm.valid)),
+                    "map_share_accel_max_at_least": wm.share_at_least("accel_max", spec.require_accel),
+                    "map_require_accel [m/s^2]": spec.require_accel})
+    out["results"] = res
+    return out
+
+
+def _min(a) -> float:
+    a = a[np.isfinite(a)]
+    return float(a.min()) if a.size else float("nan")
+
+
+def _max(a) -> float:
+    a = a[np.isfinite(a)]
+    return float(a.max()) if a.size else float("nan")
+
+
+def _done(out: Path) -> set:
+    """Cases already in a results file; a truncated last line (a killed job) is cut off."""
+    if not out.exists():
+        return set()
+    done, good_bytes = set(), 0
+    with open(out, "rb") as fh:
+        for line in fh:
+            try:
+                rec = json.loads(line)
+                if not line.endswith(b"\n"):
+                    raise ValueError("no newline")
+            except ValueError:
+                break
+            done.add(int(rec["case"]))
+            good_bytes += len(line)
+    if good_bytes != out.stat().st_size:
+        with open(out, "r+b") as fh:
+            fh.truncate(good_bytes)
+    return done
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
+    return obj
+
+
+def _work(args):
+    spec, case = args
+    return run_case(spec, case)
+
+
+def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) -> dict:
+    """Run the cases of a shard not yet in ``out``, appending one JSON line per case.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    out : str or Path
+        Results file (JSON lines); created, or continued.
+    shard : (int, int)
+        ``(i, n)``: this job takes the cases ``k % n == i``.
+    jobs : int
+        Local worker processes.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each case.
+
+    Returns
+    -------
+    dict
+        ``cases`` (of the shard), ``skipped`` (already done), ``ran``.
+    """
+    i, n = shard
+    if not (isinstance(n, int) and n >= 1 and isinstance(i, int) and 0 <= i < n):
+        raise SweepError(f"shard: expected I/N with 0 <= I < N, got {i}/{n}")
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise SweepError(f"jobs: expected a whole number >= 1, got {jobs!r}")
+    cases = sweep_cases(spec, shard)
+    for case in cases:  # every robot valid before anything runs
+        _robot(spec, case)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    done = _done(out)
+    todo = [c for c in cases if c["case"] not in done]
+    ran = 0
+    with open(out, "ab") as fh:
+        def write(rec):
+            fh.write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
+            fh.flush()
+            os.fsync(fh.fileno())
+
+        if jobs == 1 or len(todo) <= 1:
+            results = (run_case(spec, c) for c in todo)
+            pool = None
+        else:
+            import multiprocessing
+
+            pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(todo)))
+            results = pool.imap_unordered(_work, [(spec, c) for c in todo])
+        try:
+            for rec in results:
+                write(rec)
+                ran += 1
+                if progress is not None:
+                    progress(ran, len(todo))
+        finally:
+            if pool is not None:
+                pool.terminate()
+                pool.join()
+    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran}
+
+
+def merge_results(files) -> list[dict]:
+    """The records of several results files, one per case (sorted by case number).
+
+    Raises
+    ------
+    SweepError
+        When a case appears twice with different results, or a line is not a record.
+    """
+    by_case = {}
+    for f in files:
+        with open(f, encoding="utf-8") as fh:
+            for n, line in enumerate(fh, 1):
+                if not line.strip():
+                    continue
+                try:
+                    rec = json.loads(line)
+                    k = int(rec["case"])
+                except (ValueError, KeyError, TypeError):
+                    raise SweepError(f"{f}: line {n} is not a sweep record") from None
+                if k in by_case and by_case[k] != rec:
+                    raise SweepError(f"{f}: case {k} appears twice with different results")
+                by_case[k] = rec
+    return [by_case[k] for k in sorted(by_case)]
