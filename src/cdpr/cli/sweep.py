@@ -49,16 +49,17 @@ def run(args) -> int:
     jobs = positive_int("--jobs", args.jobs)
     try:
         spec = load_sweep(args.spec)
-        show = None
-        if not args.quiet and sys.stderr.isatty():
-            def show(done, total):
-                print(f"\rcdpr sweep: {done}/{total} cases", end="" if done < total else "\n", file=sys.stderr)
-        summary = run_sweep(spec, args.out, shard=shard, jobs=jobs, progress=show)
+        summary = run_sweep(spec, args.out, shard=shard, jobs=jobs,
+                            progress=None if args.quiet or not sys.stderr.isatty() else _progress)
     except SweepError as exc:
         raise CLIError(str(exc)) from None
     print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
           f"{summary['skipped']} already in {args.out}, {summary['ran']} run")
     return 0
+
+
+def _progress(done: int, total: int) -> None:
+    print(f"\rcdpr sweep: {done}/{total} cases", end="" if done < total else "\n", file=sys.stderr)
 
 
 def merge(args) -> int:
