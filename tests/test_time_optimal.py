@@ -213,3 +213,23 @@ def test_plot_views(plain):
     plt.close("all")
     with pytest.raises(ValueError, match="which"):
         plain.plot(which="energy")
+
+
+def test_spatial_rigid_platform_under_gravity():
+    """The 8-cable spatial robot (6 dof, gravity): both models give the same motion, and the
+    forward simulation of its torques follows it with the tensions inside their limits."""
+    from pathlib import Path
+
+    from cdpr.robot_file import load_robot
+    from cdpr.simulation import verify_law
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    path = StraightPath((-1.2, -0.6, 0.7), (1.2, 0.6, 1.3))
+    full = time_optimal_motion(robot, path, points=41)
+    simp = time_optimal_motion(robot, path, points=41, model="simplified")
+    assert full.ok and simp.ok and np.any(robot.gravity != 0)
+    assert simp.duration == pytest.approx(full.duration, rel=1e-9)
+    ver = verify_law(robot, path, full.law(), samples=81)
+    assert ver.status == "ok", ver.message
+    assert robot.tension_min.min() - 1e-6 <= ver.min_tension and ver.max_tension <= robot.tension_max.max() + 1e-6
+    assert ver.max_position_error < 1e-8
