@@ -184,3 +184,17 @@ def _env():
     import os
 
     return {k: v for k, v in os.environ.items()}
+
+
+def test_rigid_planar_platform_at_a_fixed_orientation():
+    from strategies import ring_robot
+
+    robot = ring_robot(np.random.default_rng(1), "1R2T", 5, gravity="random", attachment_noise=0.1,
+                       torque_max_range=(1.0, 5.0))
+    m = workspace_map(robot, (1.0, 0.3), resolution=7, orientation=0.1)
+    assert m.valid.any() and (~m.valid).any()
+    for r, c in ((2, 3), (3, 3), (5, 1), (0, 0)):
+        ga = guaranteed_acceleration(robot, [m.x[c], m.y[r]], (1.0, 0.3), orientation=0.1, solver="reference")
+        assert m.status[r, c] == ga.status[0]
+        if ga.status[0] == "ok":
+            assert m.grid("accel_max")[r, c] == pytest.approx(ga.accel_max[0], rel=1e-8)
