@@ -173,9 +173,29 @@ def bench_grid(robot, n, n_ref):
     line("guaranteed_acceleration grid", t_ref * P.shape[0] / sub.size, t_fast, P.shape[0], "pt", f"   statuses equal {same}")
 
 
+def bench_beyond(robot, n_ref):
+    """The features beyond the thesis: the time-optimal motion (sequential small LPs) and a
+    worst-case workspace map (16 directions)."""
+    from cdpr.time_optimal import time_optimal_motion
+    from cdpr.trajectory import StraightPath
+    from cdpr.workspace import workspace_map
+
+    path = StraightPath(START, END)
+    print("Time-optimal motion along the thesis path, 201 points (3 LPs per point, one after the other):")
+    t_ref, ref = once(lambda: time_optimal_motion(robot, path, points=201, solver="reference"))
+    t_fast, fast = best(lambda: time_optimal_motion(robot, path, points=201, solver="fast"), repeat=2)
+    line("time_optimal_motion", t_ref, t_fast, 201, "pt",
+         f"   durations {ref.duration:.6f} / {fast.duration:.6f} s")
+    print("Worst-case workspace map, 16 directions (8 solved, 8 by symmetry):")
+    t_fast, wm = best(lambda: workspace_map(robot, directions=16, resolution=100, solver="fast"), repeat=1)
+    print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="smaller reference samples")
+    ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond"), default=None,
+                    help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
     robot = default_robot()
@@ -183,17 +203,19 @@ def main(argv=None):
     print(f"command: .venv/bin/python {' '.join(sys.argv)}")
     print(f"load average at start: {' '.join(open('/proc/loadavg').read().split()[:3]) if os.path.exists('/proc/loadavg') else 'n/a'}")
     print(f"default solver: {solvers.DEFAULT_SOLVER}")
-    print()
-    bench_raw(robot, 10_000, n_ref)
-    print()
-    bench_path(robot, 1000)
-    print()
-    bench_tensions(robot, 10_000, n_ref)
-    print()
     spatial = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
-    bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")
-    print()
-    bench_grid(robot, 100, n_ref // 2)
+    parts = {
+        "raw": lambda: bench_raw(robot, 10_000, n_ref),
+        "path": lambda: bench_path(robot, 1000),
+        "tensions": lambda: (bench_tensions(robot, 10_000, n_ref), print(),
+                             bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")),
+        "grid": lambda: bench_grid(robot, 100, n_ref // 2),
+        "beyond": lambda: bench_beyond(robot, n_ref),
+    }
+    for name, run in parts.items():
+        if args.only in (None, name):
+            print()
+            run()
 
 
 if __name__ == "__main__":
