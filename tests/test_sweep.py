@@ -4,6 +4,7 @@ library calls on the same robot."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -89,6 +90,10 @@ def test_a_bad_value_stops_the_sweep_before_anything_is_written(tmp_path):
     with pytest.raises(SweepError, match=r"case 1 \(platform.mass=-1.0\): platform.mass: must be > 0 kg"):
         run_sweep(bad, out)
     assert not out.exists()
+    spatial_path = sweep_from_mapping({**SPEC, "path": {"start": [1, 1, 1], "end": [2, 2, 2]}})
+    with pytest.raises(SweepError, match="path.start: 3 coordinates for the 2-D robot of case 0"):
+        run_sweep(spatial_path, out)
+    assert not out.exists()
 
 
 @pytest.mark.parametrize(
@@ -106,10 +111,12 @@ def test_a_bad_value_stops_the_sweep_before_anything_is_written(tmp_path):
         ({"law": {"duration": -1}}, "law.duration: must be a finite number > 0 s"),
         ({"map": {"resolution": 1}}, "map.resolution: expected a whole number >= 2"),
         ({"solver": "glpk"}, "solver: expected 'fast' or 'reference'"),
+        ({"law": {"name": "poly7", "duration": 1.0}}, "law.name: unknown motion law 'poly7'"),
+        ({"path": {"start": [1, 1], "end": [1, 1]}}, "path.end: [1.0, 1.0] m coincides with path.start"),
     ],
 )
 def test_bad_sweep_files_name_the_field(change, message):
-    with pytest.raises(SweepError, match=message.replace("(", r"\(").replace(".", r"\.")):
+    with pytest.raises(SweepError, match=re.escape(message)):
         sweep_from_mapping({**SPEC, **change})
 
 

@@ -143,6 +143,8 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     start, end = _point("path.start", path["start"]), _point("path.end", path["end"])
     if len(start) != len(end):
         raise SweepError(f"path.end: {len(end)} coordinates, path.start has {len(start)}")
+    if start == end:
+        raise SweepError(f"path.end: {list(end)} m coincides with path.start; a path needs a length > 0 m")
     compute = data.get("compute", ["index", "check"])
     if isinstance(compute, str):
         compute = [compute]
@@ -151,6 +153,10 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     law = data.get("law", {"name": "poly5", "duration": 1.54})
     if not isinstance(law, dict) or set(law) - {"name", "duration"} or "duration" not in law:
         raise SweepError(f"law: expected {{name, duration}}, got {law!r}")
+    from .trajectory import LAWS
+
+    if law.get("name", "poly5") not in LAWS:
+        raise SweepError(f"law.name: unknown motion law {law.get('name')!r}; expected one of {', '.join(LAWS)}")
     duration = law["duration"]
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0 or not math.isfinite(duration):
         raise SweepError(f"law.duration: must be a finite number > 0 s, got {duration!r}")
@@ -336,8 +342,10 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
     if not (isinstance(jobs, int) and jobs >= 1):
         raise SweepError(f"jobs: expected a whole number >= 1, got {jobs!r}")
     cases = sweep_cases(spec, shard)
-    for case in cases:  # every robot valid before anything runs
-        _robot(spec, case)
+    for case in cases:  # every robot valid, and the path in its space, before anything runs
+        robot = _robot(spec, case)
+        if len(spec.start) != robot.d:
+            raise SweepError(f"path.start: {len(spec.start)} coordinates for the {robot.d}-D robot of case {case['case']}")
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     done = _done(out)

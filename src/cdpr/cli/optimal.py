@@ -2,7 +2,8 @@
 
 Prints the duration and, for comparison, the shortest duration the index guarantees for the
 thesis's poly5 law; ``--verify`` feeds the motion's torques to the forward simulation, ``--out``
-draws the phase plane, ``--json`` puts the motion on stdout.
+draws the phase plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists,
+1 when none does (its status and the reason are printed), 2 for bad input.
 """
 
 from __future__ import annotations
