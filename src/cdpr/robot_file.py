@@ -135,6 +135,13 @@ def _number(where: str, value, unit: str) -> float:
     return v
 
 
+def _optional_number(where: str, value, unit: str) -> float:
+    """A limit that may be left out: infinite is refused with the hint to omit it."""
+    if isinstance(value, float) and math.isinf(value) and value > 0:
+        raise RobotError(f"{where}: non-finite value {value!r} {unit}; leave the key out for no limit")
+    return _number(where, value, unit)
+
+
 def _vector(where: str, value, size: int, unit: str) -> list[float]:
     if not isinstance(value, (list, tuple)):
         raise RobotError(f"{where}: expected a list of {size} numbers [{unit}], got {value!r}")
@@ -204,7 +211,8 @@ def robot_from_mapping(data) -> Robot:
     _check_keys("defaults.", defaults, set(_CABLE_VALUE_KEYS) | set(_CABLE_OPTIONAL_KEYS))
     for key, unit in {**_CABLE_VALUE_KEYS, **_CABLE_OPTIONAL_KEYS}.items():
         if key in defaults:
-            _number(f"defaults.{key}", defaults[key], unit)
+            _optional_number(f"defaults.{key}", defaults[key], unit) if key in _CABLE_OPTIONAL_KEYS else _number(
+                f"defaults.{key}", defaults[key], unit)
 
     cables = data["cables"]
     if not isinstance(cables, list) or not cables:
@@ -243,7 +251,7 @@ def robot_from_mapping(data) -> Robot:
                 raise RobotError(f"{where}.{key}: missing, and no defaults.{key} [{unit}]")
         for key, unit in _CABLE_OPTIONAL_KEYS.items():
             if key in cable:
-                optional[key].append(_number(f"{where}.{key}", cable[key], unit))
+                optional[key].append(_optional_number(f"{where}.{key}", cable[key], unit))
             else:
                 optional[key].append(float(defaults[key]) if key in defaults else math.inf)
     if len(set(names)) != len(names):

@@ -117,4 +117,4 @@ python_tag.yaml: ["robot file", "not valid YAML", "line 4", "python/name:os.syst
 speed_max_negative.yaml: ["cables.2.speed_max: must be > 0 rad/s", "-5 rad/s"]
 speed_max_zero.yaml: ["cables.2.speed_max: must be > 0 rad/s", "got 0 rad/s"]
 speed_max_string.yaml: ["cables.2.speed_max: expected a number [rad/s]", "'fast'"]
-speed_max_default_inf.yaml: ["defaults.speed_max: non-finite value inf rad/s"]
+speed_max_default_inf.yaml: ["defaults.speed_max: non-finite value inf rad/s", "leave the key out for no limit"]
