@@ -87,5 +87,10 @@ def run(args) -> int:
     print(f"  largest torque {s['torques']['max_abs [N m]']:.4f} N m; tracking errors: "
           f"{v['max_accel_error [m/s^2]']:.2g} m/s^2, {v['max_speed_error [m/s]']:.2g} m/s, "
           f"{v['max_position_error [m]']:.2g} m; tensions {v['min_tension [N]']:.6g} .. {v['max_tension [N]']:.6g} N")
+    b = s.get("beyond_thesis")
+    if b:
+        o, w = b["time_optimal"], b["workspace_map"]
+        print(f"  beyond the thesis: time-optimal motion along the path {o['duration [s]']:.4f} s; "
+              f"a_max >= 2 m/s^2 on {100 * w['share_accel_max_at_least_2 [-]']:.1f} % of the frame")
     print(f"  report: {res.out_dir / 'report.html'}")
     return 0
