@@ -302,7 +302,8 @@ class Robot:
         return a
 
     @staticmethod
-    def _per_cable(name, value, m, unit, names) -> np.ndarray:
+    def _cable_values(name, value, m, unit) -> np.ndarray:
+        """One number per cable from a number or m numbers (shape checked, not the values)."""
         if not _numeric(value):
             raise RobotError(f"cables.*.{name}: expected a number [{unit}], got {_show(value)}")
         v = np.asarray(value, dtype=float)
@@ -310,24 +311,23 @@ class Robot:
             v = np.full(m, float(v))
         if v.shape != (m,):
             raise RobotError(f"cables.*.{name}: expected {m} values [{unit}], got shape {v.shape}")
+        return v
+
+    @classmethod
+    def _per_cable(cls, name, value, m, unit, names) -> np.ndarray:
+        v = cls._cable_values(name, value, m, unit)
         bad = ~np.isfinite(v)
         if bad.any():
             i = int(np.argmax(bad))
             raise RobotError(f"cables.{names[i]}.{name}: non-finite value {v[i]} {unit}")
         return v
 
-    @staticmethod
-    def _speed_limits(value, m, names) -> np.ndarray:
+    @classmethod
+    def _speed_limits(cls, value, m, names) -> np.ndarray:
         """Motor speed limits [rad/s]: > 0, ``inf`` meaning none (the default)."""
         if value is None:
             return np.full(m, np.inf)
-        if not _numeric(value):
-            raise RobotError(f"cables.*.speed_max: expected a number [rad/s], got {_show(value)}")
-        v = np.asarray(value, dtype=float)
-        if v.ndim == 0:
-            v = np.full(m, float(v))
-        if v.shape != (m,):
-            raise RobotError(f"cables.*.speed_max: expected {m} values [rad/s], got shape {v.shape}")
+        v = cls._cable_values("speed_max", value, m, "rad/s")
         for i, nm in enumerate(names):
             if not v[i] > 0:  # NaN and -inf too
                 raise RobotError(f"cables.{nm}.speed_max: must be > 0 rad/s (or omitted: no limit), got {_fmt(v[i])} rad/s")
