@@ -530,3 +530,16 @@ def test_tension_lps_take_the_plane_path(monkeypatch):
     assert seen == [] and np.all(fast.ok)
     ref = distribute_tensions(robot, poses, w, method="lp", solver="reference")
     np.testing.assert_allclose(fast.tension.sum(axis=1), ref.tension.sum(axis=1), rtol=1e-9)
+
+
+def test_two_free_variables_and_one_row():
+    """r = 2 with a single row: no pair of rows to enumerate, so the simplex decides: unbounded,
+    optimal with a zero objective, optimal on a line of optima."""
+    z = np.zeros
+    c = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 1.0]])
+    A_ub = np.array([[[1.0, 1.0]], [[1.0, 1.0]], [[1.0, 1.0]]])
+    lp = LinearProgram(c, z((3, 0, 2)), z((3, 0)), A_ub, np.ones((3, 1)), np.full((3, 2), -np.inf), np.full((3, 2), np.inf))
+    fast, ref = solve_fast(lp, fallback=False), solve_reference(lp)
+    np.testing.assert_array_equal(fast.status, ref.status)
+    np.testing.assert_array_equal(fast.status, [3, 0, 0])
+    np.testing.assert_allclose(fast.objective[1:], [0.0, 1.0])

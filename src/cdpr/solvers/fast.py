@@ -231,7 +231,7 @@ def _solve_reduced(G, h, tol, g, depth=0):
         return status, y
     if r == 1:
         return _interval(G[:, :, 0], h, tol, g[:, 0])
-    if r == 2 and Q <= PLANE_ROWS:
+    if r == 2 and 2 <= Q <= PLANE_ROWS:
         status, y = _plane(G, h, tol, g)
         rest = np.flatnonzero(status == STATUS_ERROR)
         if rest.size:
