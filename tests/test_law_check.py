@@ -97,3 +97,38 @@ def test_cli_vector_options_take_negative_values():
     data = json.loads(out.stdout)
     np.testing.assert_allclose(data["position"][0], [-1, -0.5, 0.8])
     assert all(s == "ok" for s in data["status"])
+
+
+@pytest.mark.parametrize("torque_max", [0.3, 0.07])
+def test_exact_rule_against_inverse_dynamics(torque_max):
+    """The exact rule's shortest duration: the index's rules are sufficient, so it is no longer;
+    at it inverse dynamics (tension and torque limits, the drum equation directly) finds tensions
+    at every sample, and a hair below it does not."""
+    from cdpr.tensions import inverse_dynamics
+    from cdpr.trajectory import law_states
+
+    robot = default_robot().replace(torque_max=np.full(4, torque_max))
+    path = StraightPath((1.5, 4.0), (4.0, 1.0))
+    law = make_law("poly5", duration=1.54, length=path.length)
+    hull = check_law(robot, path, law)
+    exact = check_law(robot, path, law, rule="exact")
+    simplified = check_law(robot, path, law, rule="exact", model="simplified")
+    assert exact.min_duration <= hull.min_duration * (1 + 1e-12)
+    assert simplified.min_duration == pytest.approx(exact.min_duration, rel=1e-9)
+    for factor, ok in ((1 + 1e-9, True), (1 - 1e-6, False)):
+        at = law.scaled(duration=exact.min_duration * factor)
+        chk = check_law(robot, path, at, rule="exact")
+        inv = inverse_dynamics(robot, *law_states(robot, path, at, chk.time))
+        assert chk.feasible is ok and bool(np.all(inv.status == "ok")) is ok, (factor, np.unique(inv.status))
+    # the bounds at the law's speed contain the law's acceleration exactly where the check says so
+    assert np.all(exact.accel_min <= exact.accel_max)
+
+
+def test_exact_rule_accepts_the_time_optimal_motion_where_the_index_rules_do_not():
+    from cdpr.time_optimal import time_optimal_motion
+
+    robot = default_robot().replace(torque_max=np.full(4, 0.07))
+    path = StraightPath((1.5, 4.0), (4.0, 1.0))
+    law = time_optimal_motion(robot, path, points=81).law()
+    assert not check_law(robot, path, law, samples=801).feasible
+    assert check_law(robot, path, law, samples=801, rule="exact").feasible

@@ -13,10 +13,21 @@ of the index at the position reached, and the speed in a guaranteed range:
     The thesis's reading: while accelerating (``a > 0``) the speed must stay in the acceleration's
     range, while decelerating (``a < 0``) in the deceleration's, at ``a = 0`` in both. When
     ``v_max,dec < v_max,acc`` this admits speeds the chord does not guarantee.
+``rule='exact'``
+    Not the index but the whole convex set of ``(a, v^2)`` the cables and motors allow at the
+    position (:func:`cdpr.indices.motion.line_motion_constraints`): the law's ``(a, v^2)`` must lie
+    in it. ``accel_max`` / ``accel_min`` are then the bounds on the acceleration *at the law's
+    speed* and ``speed_limit`` the largest speed at which the law's acceleration is admissible.
+    The two rules above ask for ``a`` within the bounds of zero speed, which is sufficient (the
+    index guarantees it) but not necessary: at speed the drums' centripetal terms can widen the
+    bounds. This rule is necessary and sufficient at the samples.
 
 Because the index depends on position only, and a law of a given shape visits the same positions
 at every duration, the shortest guaranteed duration follows in closed form: with ``u = 1/T^2``
-every condition is an upper bound on ``u``.
+every condition is an upper bound on ``u``. For the exact rule the law's ``(a, v^2)`` at a sample
+is ``u`` times that of ``T = 1``, a ray from the origin through a convex set that contains the
+origin (the platform held at rest), so the largest admissible ``u`` per sample is one LP, all
+samples in one batch.
 """
 
 from __future__ import annotations
@@ -30,7 +41,7 @@ from .robot import Robot
 
 __all__ = ["LawCheck", "check_law", "RULES"]
 
-RULES = ("hull", "thesis")
+RULES = ("hull", "thesis", "exact")
 
 
 @dataclass(frozen=True)
@@ -138,8 +149,8 @@ def check_law(
         Number of equally spaced times in ``[0, T]`` where the law is checked (the index is
         computed at the positions reached).
     model : {'full', 'simplified'}
-    rule : {'hull', 'thesis'}
-        How the speed range applies (module docstring).
+    rule : {'hull', 'thesis', 'exact'}
+        How the speed range applies, or the exact set of ``(a, v^2)`` (module docstring).
     orientation : array_like, optional
         Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
     solver : {'reference', 'fast'}, optional
@@ -156,16 +167,20 @@ def check_law(
     s, v, a = law.evaluate(t)
     P = path.position(s)
     idx = guaranteed_acceleration(robot, P, path.direction, orientation=orientation, model=model, solver=solver, s=s)
-    a_max, a_min = idx.accel_max, idx.accel_min
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
-    lim2 = _speed_limit2(a, a_max, a_min, vA2, vD2, rule)
-    speed_limit = np.sqrt(lim2)
     solved = np.isin(idx.status, ("ok", "unbounded"))
+    if rule == "exact":
+        a_max, a_min, speed_limit, u_max = _exact(robot, P, path.direction, a, v, T, orientation, model, solver, solved)
+    else:
+        a_max, a_min = idx.accel_max, idx.accel_min
+        speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, rule))
 
     with np.errstate(invalid="ignore"):
         viol_max = a > a_max * (1 + 1e-12) + 1e-12
         viol_min = a < a_min * (1 + 1e-12) - 1e-12
         viol_speed = v > speed_limit * (1 + 1e-12) + 1e-12
+        if rule == "exact":  # no acceleration at all is admissible at the law's speed
+            viol_speed |= solved & np.isnan(a_max)
     bad = ~solved | viol_max | viol_min | viol_speed
     first = None
     if bad.any():
@@ -190,9 +205,70 @@ def check_law(
         time=t, s=s, positions=P, speed=v, accel=a, accel_max=a_max, accel_min=a_min,
         speed_limit=speed_limit, speed_max_accel=idx.speed_max_accel, speed_max_decel=idx.speed_max_decel,
         feasible=not bad.any(), margins=margins, first_violation=first,
-        min_duration=_min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule),
+        min_duration=(_min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) if rule != "exact"
+                      else (float(T / np.sqrt(u_max)) if solved.all() and 0 < u_max < np.inf else
+                            (0.0 if solved.all() and u_max == np.inf else float("inf")))),
         duration=T, rule=rule, law_name=getattr(law, "name", "law"), index=idx,
     )
+
+
+def _exact(robot, P, d, a, v, T, orientation, model, solver, solved):
+    """Bounds of the exact rule at the samples, and the largest admissible ``u = (T/T')^2``
+    (the factor on the law's ``(a, v^2)`` at duration ``T``).
+
+    Returns ``a_max``, ``a_min`` at the law's speed [m/s^2], the largest speed at the law's
+    acceleration [m/s] (NaN where the sample's constraints have none) and ``u_max`` over all
+    samples (``inf`` when no sample limits it).
+    """
+    from .indices.motion import line_motion_constraints
+    from .solvers import STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
+
+    K = P.shape[0]
+    a_max, a_min, speed = (np.full(K, np.nan) for _ in range(3))
+    idx = np.flatnonzero(solved)
+    if idx.size == 0:
+        return a_max, a_min, speed, 0.0
+    cons = line_motion_constraints(robot, P[idx], d, orientation=orientation, model=model)
+    n, k = cons["lower"].shape
+
+    def lp(c, lower, upper):
+        return LinearProgram(np.broadcast_to(c, (n, k)).copy(), cons["A_eq"], cons["b_eq"], cons["A_ub"], cons["b_ub"],
+                             lower, upper)
+
+    x = v[idx] ** 2
+    at_speed = (cons["lower"].copy(), cons["upper"].copy())
+    at_speed[0][:, 1] = at_speed[1][:, 1] = x
+    e_a, e_x = np.eye(k)[0], np.eye(k)[1]
+    hi, lo = solve(lp(e_a, *at_speed), solver), solve(lp(-e_a, *at_speed), solver)
+    a_max[idx] = np.where(hi.status == STATUS_OPTIMAL, hi.objective, np.nan)
+    a_min[idx] = np.where(lo.status == STATUS_OPTIMAL, -lo.objective, np.nan)
+    at_accel = (cons["lower"].copy(), cons["upper"].copy())
+    at_accel[0][:, 0] = at_accel[1][:, 0] = a[idx]
+    sp = solve(lp(e_x, *at_accel), solver)
+    speed[idx] = np.where(sp.status == STATUS_OPTIMAL, np.sqrt(np.maximum(sp.objective, 0.0)),
+                          np.where(sp.status == STATUS_UNBOUNDED, np.inf, np.nan))
+    # the ray (a, x) = u (a_1, x_1) of the law at T = 1, u = (T/T')^2 relative to T: a new variable u
+    # in place of (a, x), with 0 <= x <= cap^2 as rows
+    a1, x1 = a[idx], x
+    A_eq = np.concatenate([(cons["A_eq"][:, :, 0] * a1[:, None] + cons["A_eq"][:, :, 1] * x1[:, None])[:, :, None],
+                           cons["A_eq"][:, :, 2:]], axis=2)
+    A_ub = np.concatenate([(cons["A_ub"][:, :, 0] * a1[:, None] + cons["A_ub"][:, :, 1] * x1[:, None])[:, :, None],
+                           cons["A_ub"][:, :, 2:]], axis=2)
+    cap2 = cons["upper"][:, 1]
+    fin = np.isfinite(cap2)
+    row = np.zeros((n, 1, k - 1))
+    row[:, 0, 0] = np.where(fin, x1, 0.0)
+    A_ub = np.concatenate([A_ub, row], axis=1)
+    b_ub = np.concatenate([cons["b_ub"], np.where(fin, cap2, 0.0)[:, None]], axis=1)
+    lower = np.concatenate([np.zeros((n, 1)), cons["lower"][:, 2:]], axis=1)
+    upper = np.concatenate([np.full((n, 1), np.inf), cons["upper"][:, 2:]], axis=1)
+    c = np.zeros((n, k - 1))
+    c[:, 0] = 1.0
+    ray = solve(LinearProgram(c, A_eq, cons["b_eq"], A_ub, b_ub, lower, upper), solver)
+    if np.any((ray.status != STATUS_OPTIMAL) & (ray.status != STATUS_UNBOUNDED)):
+        return a_max, a_min, speed, 0.0  # a sample where even rest (u = 0) is not admissible
+    u = np.where(ray.status == STATUS_OPTIMAL, ray.objective, np.inf)
+    return a_max, a_min, speed, float(np.min(u))
 
 
 def _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) -> float:

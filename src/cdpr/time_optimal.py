@@ -37,15 +37,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .indices.guaranteed import (
-    _balance_rows,
-    _full_model_terms,
-    _geometry,
-    _point_status,
-    direction_frame,
-    motor_speed_cap,
-)
-from .indices.simplified import _rotation, line_model
+from .indices.guaranteed import _point_status
+from .indices.motion import line_motion_constraints
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, LinearProgram, solve
 from .trajectory import PiecewiseLaw, StraightPath
@@ -147,68 +140,7 @@ class TimeOptimalMotion:
         return plot_time_optimal(self, ax=ax, which=which)
 
 
-# ------------------------------------------------------------------------------ constraints
-def _stage_constraints(robot: Robot, P: np.ndarray, d: np.ndarray, orientation, model: str, margin: float = 0.0) -> dict:
-    """The (a, x, ...) constraints at the points ``P``: arrays of one LP per point, objective zero.
-
-    Variables: ``[a, x, tau]`` (full) or ``[a, x, tau, c]`` (simplified). ``margin`` tightens the
-    tension range, the torque limits and the speed caps by that fraction.
-    """
-    if margin:
-        span = robot.tension_max - robot.tension_min
-        robot = robot.replace(tension_min=robot.tension_min + margin * span, tension_max=robot.tension_max - margin * span,
-                              torque_max=(1.0 - margin) * robot.torque_max, speed_max=(1.0 - margin) * robot.speed_max)
-    N, m = P.shape[0], robot.m
-    d_unit, O = direction_frame(d)
-    R = _rotation(robot, orientation)
-    geo = _geometry(robot, P, R)
-    rows, rhs = _balance_rows(robot, geo, O)
-    e = rows.shape[1]
-    lo_t = np.broadcast_to(robot.tension_min, (N, m))
-    hi_t = np.broadcast_to(robot.tension_max, (N, m))
-    cap2 = motor_speed_cap(robot, geo.U, d_unit) ** 2
-    g_d = float(robot.gravity @ d_unit)
-    if model == "full":
-        Q, q_g, b1 = _full_model_terms(robot, geo, d_unit)
-        p_d = (geo.U @ d_unit) / robot.mass
-        k = 2 + m
-        A_eq = np.zeros((N, 1 + e, k))
-        A_eq[:, 0, 0] = -1.0
-        A_eq[:, 0, 2:] = p_d  # p_d . tau - a = -g . d
-        A_eq[:, 1:, 2:] = rows
-        b_eq = np.concatenate([np.full((N, 1), -g_d), rhs], axis=1)
-        gx = (robot.drum_inertia / robot.drum_radius)[None, :] * b1  # torque per unit x
-        A_ub = np.zeros((N, 2 * m, k))
-        A_ub[:, :m, 1], A_ub[:, :m, 2:] = -gx, Q
-        A_ub[:, m:, 1], A_ub[:, m:, 2:] = gx, -Q
-        cmax = robot.torque_max
-        b_ub = np.concatenate([cmax - q_g, cmax + q_g], axis=1)
-        lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)), lo_t], axis=1)
-        upper = np.concatenate([np.full((N, 1), np.inf), cap2[:, None], hi_t], axis=1)
-    else:
-        line = line_model(robot, P, d_unit, orientation)
-        kk, dk = line.velocity_ratios, line.velocity_ratio_derivatives
-        I, r = robot.drum_inertia, robot.drum_radius
-        k = 2 + 2 * m
-        A_eq = np.zeros((N, m + 1 + e, k))
-        eye = np.eye(m)
-        A_eq[:, :m, 0] = -I * kk  # c - r tau - I k a - I k' x = 0
-        A_eq[:, :m, 1] = -I * dk
-        A_eq[:, :m, 2 : 2 + m] = -eye * r
-        A_eq[:, :m, 2 + m :] = eye
-        A_eq[:, m, 0] = line.reduced_mass  # m_rid a + m_rid' x / 2 - k . c = m g . d
-        A_eq[:, m, 1] = 0.5 * line.reduced_mass_derivative
-        A_eq[:, m, 2 + m :] = -kk
-        A_eq[:, m + 1 :, 2 : 2 + m] = rows
-        b_eq = np.concatenate([np.zeros((N, m)), np.full((N, 1), line.gravity_force), rhs], axis=1)
-        A_ub = np.zeros((N, 0, k))
-        b_ub = np.zeros((N, 0))
-        cmax = np.broadcast_to(robot.torque_max, (N, m))
-        lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)), lo_t, -cmax], axis=1)
-        upper = np.concatenate([np.full((N, 1), np.inf), cap2[:, None], hi_t, cmax], axis=1)
-    return {"A_eq": A_eq, "b_eq": b_eq, "A_ub": A_ub, "b_ub": b_ub, "lower": lower, "upper": upper}
-
-
+# ------------------------------------------------------------------------------ LPs
 def _point_lp(cons: dict, idx, c) -> LinearProgram:
     """The LPs of the points ``idx`` alone, objective ``c`` (maximised)."""
     idx = np.atleast_1d(idx)
@@ -347,7 +279,7 @@ def time_optimal_motion(
     if bad.size:
         i = int(bad[0])
         return result(str(pose_status[i]), f"the path's point at s = {s[i]:.6g} m is {pose_status[i]}")
-    cons = _stage_constraints(robot, P, path.direction, orientation, model, margin)
+    cons = line_motion_constraints(robot, P, path.direction, orientation=orientation, model=model, margin=margin)
     k = cons["A_eq"].shape[2]
     e_x = np.eye(k)[1]
 

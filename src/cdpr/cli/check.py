@@ -28,8 +28,8 @@ def register(sub):
     add_law_arguments(p)
     p.add_argument("--samples", default="501", metavar="N", help="samples of the law in time (default 501)")
     p.add_argument("--model", default="full", choices=("full", "simplified"))
-    p.add_argument("--rule", default="hull", choices=("hull", "thesis"),
-                   help="how speed ranges apply: 'hull' (guaranteed, default) or the thesis's reading")
+    p.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"),
+                   help="how speed ranges apply: 'hull' (guaranteed, default), the thesis's reading, or 'exact' (the whole admissible set of (a, v^2))")
     add_solver_argument(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
@@ -51,10 +51,12 @@ def run(args) -> int:
                                                   "first_violation", "margins")})
         return 0
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
-    print(f"verdict: {'feasible' if res.feasible else 'NOT guaranteed'}")
-    print(f"shortest guaranteed duration: {res.min_duration:.6g} s")
+    word = "admissible" if args.rule == "exact" else "guaranteed"
+    print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word}")
+    print(f"shortest {word} duration: {res.min_duration:.6g} s")
     m = res.margins
-    print(f"margins: a_max - a >= {m['accel_max']:.6g} m/s^2, a - a_min >= {m['accel_min']:.6g} m/s^2, "
+    at = " (bounds at the law's speed)" if args.rule == "exact" else ""
+    print(f"margins{at}: a_max - a >= {m['accel_max']:.6g} m/s^2, a - a_min >= {m['accel_min']:.6g} m/s^2, "
           f"speed limit - v >= {m['speed']:.6g} m/s")
     if res.first_violation:
         fv = res.first_violation

@@ -125,8 +125,11 @@ def plot_law_check(check, ax=None, which: str = "accel", x: str = "time", title:
 
 
 def _check_title(check, which):
-    verdict = "inside the guaranteed limits" if check.feasible else "NOT guaranteed"
     q = "Acceleration" if which == "accel" else "Speed"
+    if check.rule == "exact":
+        verdict = "admissible" if check.feasible else "NOT admissible"
+        return f"{q} of the {check.duration:g} s law against the admissible set at its speed: {verdict}"
+    verdict = "inside the guaranteed limits" if check.feasible else "NOT guaranteed"
     return f"{q} of the {check.duration:g} s law against the index ({check.rule} rule): {verdict}"
 
 
