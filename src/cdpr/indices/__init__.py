@@ -11,6 +11,7 @@ from .guaranteed import (
 )
 from .classical import KinematicIndices, kinematic_indices, tension_factor
 from .max_force import MaxForce, max_force
+from .motion import line_motion_constraints
 from .simplified import LineModel, lagrange_residual, line_model
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "tension_factor",
     "MaxForce",
     "max_force",
+    "line_motion_constraints",
     "LineModel",
     "lagrange_residual",
     "line_model",
