@@ -256,14 +256,16 @@ def _batch_geometry(robot: Robot, Q: np.ndarray):
 
 def _batch_structure(robot: Robot, rw, L) -> np.ndarray:
     """Structure matrices (N, n, m) from :func:`_batch_geometry`; NaN columns at zero lengths."""
+    # np.linalg.norm scales, so a cable of 1e-160 m still has a unit vector (the sum of squares
+    # would underflow); a zero length gives NaN columns, quietly
     with np.errstate(invalid="ignore", divide="ignore"):
-        U = L / np.sqrt(np.sum(L * L, axis=2, keepdims=True))
-    if not robot.is_rigid:
-        return np.swapaxes(U, 1, 2).copy()
-    if robot.d == 2:
-        mom = (rw[:, :, 0] * U[:, :, 1] - rw[:, :, 1] * U[:, :, 0])[:, None, :]
-    else:
-        mom = np.swapaxes(np.cross(rw, U), 1, 2)
+        U = L / np.linalg.norm(L, axis=2, keepdims=True)
+        if not robot.is_rigid:
+            return np.swapaxes(U, 1, 2).copy()
+        if robot.d == 2:
+            mom = (rw[:, :, 0] * U[:, :, 1] - rw[:, :, 1] * U[:, :, 0])[:, None, :]
+        else:
+            mom = np.swapaxes(np.cross(rw, U), 1, 2)
     return np.concatenate([np.swapaxes(U, 1, 2), mom], axis=1)
 
 
