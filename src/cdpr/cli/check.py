@@ -12,13 +12,34 @@ def add_law_arguments(p):
 
 
 def law_from_args(args, length):
+    """The law of ``--law``, ``--duration`` (and ``--accel-fraction`` where the command has it)."""
     from ..trajectory import make_law
 
     duration = positive_float("--duration", args.duration, "s")
+    params = {}
+    fraction = getattr(args, "accel_fraction", None)
+    if fraction is not None:
+        if args.law != "trapezoid":
+            raise CLIError("--accel-fraction: only for --law trapezoid")
+        try:
+            params["accel_fraction"] = float(fraction)
+        except ValueError:
+            raise CLIError(f"--accel-fraction: expected a number in (0, 0.5], got {fraction!r}") from None
     try:
-        return make_law(args.law, duration=duration, length=length)
-    except ValueError as exc:
-        raise CLIError(str(exc)) from None
+        return make_law(args.law, duration=duration, length=length, **params)
+    except ValueError as exc:  # the library names its parameter: name the option instead
+        name, _, rest = str(exc).partition(":")
+        raise CLIError(f"--{name.replace('_', '-')}: {rest.strip()}") from None
+
+
+def path_and_law_from_args(robot, args):
+    """The straight path, the platform's orientation and the law of the law commands
+    (check, torques, simulate)."""
+    from ..trajectory import StraightPath
+
+    start, end, orientation = path_from_args(robot, args)
+    path = StraightPath(start, end)
+    return path, orientation, law_from_args(args, path.length)
 
 
 def register(sub):
@@ -37,13 +58,10 @@ def register(sub):
 
 def run(args) -> int:
     from ..law_check import check_law
-    from ..trajectory import StraightPath
 
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
-    start, end, orientation = path_from_args(robot, args)
-    path = StraightPath(start, end)
-    law = law_from_args(args, path.length)
+    path, orientation, law = path_and_law_from_args(robot, args)
     res = check_law(robot, path, law, samples=samples, model=args.model, rule=args.rule,
                     orientation=orientation, solver=args.solver)
     if args.json:

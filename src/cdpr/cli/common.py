@@ -74,6 +74,30 @@ def positive_float(option: str, text: str, unit: str) -> float:
     return v
 
 
+#: Suffixes accepted for figure files.
+FIGURE_FORMATS = (".png", ".svg", ".pdf")
+
+
+def output_file(option: str, text, force: bool, formats=None):
+    """The Path of an output file option, refused before any computation when it cannot be written:
+    a wrong suffix (``formats``), a folder, an existing file without ``force``, a missing folder.
+    ``None`` when the option is not given."""
+    from pathlib import Path
+
+    if text is None:
+        return None
+    path = Path(text)
+    if formats and path.suffix.lower() not in formats:
+        raise CLIError(f"{option}: {text!r} has no figure suffix; expected one of {', '.join(formats)}")
+    if path.is_dir():
+        raise CLIError(f"{option}: {text!r} is a folder, expected a file name")
+    if path.exists() and not force:
+        raise CLIError(f"{option}: {text!r} exists; use --force to overwrite")
+    if not path.parent.exists():
+        raise CLIError(f"{option}: folder {str(path.parent)!r} does not exist")
+    return path
+
+
 def write_figure(artist, path) -> None:
     """Write the figure of an Axes (or a Figure) to ``path`` whole or not at all, then close it.
 

@@ -9,7 +9,6 @@ is kept unless ``--force``.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 
@@ -18,15 +17,14 @@ from .common import (
     add_robot_arguments,
     format_table,
     load_robot_from_args,
+    FIGURE_FORMATS,
+    output_file,
     parse_vector,
     positive_int,
     print_json,
     write_figure,
 )
 from .index import add_solver_argument
-
-FIGURE_FORMATS = (".png", ".svg", ".pdf")
-
 
 def register(sub):
     p = sub.add_parser("map", help="workspace map of the guaranteed acceleration (one direction or the worst case)")
@@ -70,21 +68,6 @@ def _number(option: str, text, unit: str) -> float | None:
     return float(parse_vector(option, text, 1, unit)[0])
 
 
-def _output(option: str, text, force: bool, formats=None) -> Path | None:
-    if text is None:
-        return None
-    path = Path(text)
-    if formats and path.suffix.lower() not in formats:
-        raise CLIError(f"{option}: {text!r} has no figure suffix; expected one of {', '.join(formats)}")
-    if path.is_dir():
-        raise CLIError(f"{option}: {text!r} is a folder, expected a file name")
-    if path.exists() and not force:
-        raise CLIError(f"{option}: {text!r} exists; use --force to overwrite")
-    if not path.parent.exists():
-        raise CLIError(f"{option}: folder {str(path.parent)!r} does not exist")
-    return path
-
-
 def run(args) -> int:
     from ..workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES, workspace_map
 
@@ -116,8 +99,8 @@ def run(args) -> int:
     require = _number("--require-accel", args.require_accel, "m/s^2")
     if require is not None and require < 0:
         raise CLIError(f"--require-accel: expected a number >= 0 m/s^2, got {args.require_accel!r}")
-    out = _output("--out", args.out, args.force, FIGURE_FORMATS)
-    csv_path = _output("--csv", args.csv, args.force)
+    out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
+    csv_path = output_file("--csv", args.csv, args.force)
     if out is not None and csv_path is not None and out.resolve() == csv_path.resolve():
         raise CLIError("--csv: the same file as --out")
     try:

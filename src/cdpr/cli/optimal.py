@@ -8,13 +8,19 @@ draws the phase plane, ``--json`` puts the motion on stdout. Exit status 0 when 
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
-from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json, write_figure
+from .common import (
+    FIGURE_FORMATS,
+    CLIError,
+    add_robot_arguments,
+    load_robot_from_args,
+    output_file,
+    positive_int,
+    print_json,
+    write_figure,
+)
 from .index import add_path_arguments, add_solver_argument, path_from_args
-from .map import FIGURE_FORMATS, _output
 
 
 def register(sub):
@@ -47,7 +53,7 @@ def run(args) -> int:
         raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {args.margin!r}") from None
     if not (0.0 <= margin < 0.5):
         raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {args.margin!r}")
-    out = _output("--out", args.out, args.force, FIGURE_FORMATS)
+    out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     path = StraightPath(start, end)
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
                                  solver=args.solver, margin=margin)
@@ -82,7 +88,7 @@ def run(args) -> int:
               f"tensions {v['min_tension']:.6g} .. {v['max_tension']:.6g} N "
               f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N)")
     if out is not None:
-        print(f"figure: {Path(out)}")
+        print(f"figure: {out}")
     return 0 if motion.ok else 1
 
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .check import add_law_arguments
-from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
-from .index import add_path_arguments, add_solver_argument, path_from_args
+from .check import add_law_arguments, path_and_law_from_args
+from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json
+from .index import add_path_arguments, add_solver_argument
 
 
 def register(sub):
@@ -40,27 +40,12 @@ def register(sub):
 def run(args) -> int:
     from ..simulation import verify_law
     from ..tensions import TENSION_METHODS
-    from ..trajectory import StraightPath, make_law
 
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
     if args.method not in TENSION_METHODS:
         raise CLIError(f"--method: unknown tension method {args.method!r}; expected one of {', '.join(TENSION_METHODS)}")
-    start, end, orientation = path_from_args(robot, args)
-    path = StraightPath(start, end)
-    duration = positive_float("--duration", args.duration, "s")
-    params = {}
-    if args.accel_fraction is not None:
-        if args.law != "trapezoid":
-            raise CLIError("--accel-fraction: only for --law trapezoid")
-        try:
-            params["accel_fraction"] = float(args.accel_fraction)
-        except ValueError:
-            raise CLIError(f"--accel-fraction: expected a number in (0, 0.5], got {args.accel_fraction!r}") from None
-    try:
-        law = make_law(args.law, duration=duration, length=path.length, **params)
-    except ValueError as exc:
-        raise CLIError(f"--{str(exc).split(':')[0].replace('_', '-')}: {str(exc).split(':', 1)[1].strip()}") from None
+    path, orientation, law = path_and_law_from_args(robot, args)
 
     ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
                      solver=args.solver, orientation=orientation, torque_input=args.torque_input)
@@ -97,7 +82,7 @@ def run(args) -> int:
         return rc
 
     fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in v) + ")"  # noqa: E731
-    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, {fmt(start)} -> {fmt(end)} m")
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, {fmt(path.start)} -> {fmt(path.end)} m")
     print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
     print(f"status: {ver.status} ({ver.message})")
     print(f"max position error: {ver.max_position_error:.3g} m")

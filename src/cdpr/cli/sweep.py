@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from .common import CLIError
+from .common import CLIError, output_file
 
 
 def register(sub):
@@ -71,9 +71,7 @@ def merge(args) -> int:
     for f in args.files:
         if not Path(f).is_file():
             raise CLIError(f"FILE: {f}: no such file")
-    out = Path(args.csv)
-    if out.exists() and not args.force:
-        raise CLIError(f"--csv: {args.csv!r} exists; use --force to overwrite")
+    out = output_file("--csv", args.csv, args.force)
     try:
         records = merge_results(args.files)
     except SweepError as exc:

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .check import add_law_arguments, law_from_args
+from .check import add_law_arguments, path_and_law_from_args
 from .common import add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
-from .index import add_path_arguments, add_solver_argument, path_from_args
+from .index import add_path_arguments, add_solver_argument
 
 # Rows shown by the text table; the JSON output always has every sample.
 _TABLE_ROWS = 21
@@ -37,13 +37,11 @@ def register(sub):
 
 def run(args) -> int:
     from ..tensions import inverse_dynamics
-    from ..trajectory import StraightPath, law_states
+    from ..trajectory import law_states
 
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
-    start, end, orientation = path_from_args(robot, args)
-    path = StraightPath(start, end)
-    law = law_from_args(args, path.length)
+    path, orientation, law = path_and_law_from_args(robot, args)
     t = np.linspace(0.0, law.duration, samples)
     poses, twists, accels = law_states(robot, path, law, t, orientation)
     res = inverse_dynamics(robot, poses, twists, accels, method=args.method, objective=args.objective,
