@@ -109,3 +109,19 @@ def test_inverse_dynamics_flags_drums_faster_than_their_motor():
     np.testing.assert_array_equal(res.status == "speed_limit", too_fast)
     # tensions and torques are still reported there: the limit is the motion's, not the cables'
     assert np.all(np.isfinite(res.torque[too_fast]))
+
+
+@pytest.mark.parametrize("motion", ["1R2T", "3R3T"])
+def test_drum_speeds_of_rigid_platforms_equal_the_per_pose_ones(motion):
+    from strategies import ring_robot
+
+    rng = np.random.default_rng(5)
+    cables = {"1R2T": 4, "3R3T": 8}[motion]
+    robot = ring_robot(rng, motion, cables, gravity="random", attachment_noise=0.1, torque_max_range=(1.0, 5.0))
+    q = np.zeros((5, robot.n))
+    q[:, : robot.d] = rng.uniform(-0.3, 0.3, (5, robot.d))
+    q[:, robot.d :] = rng.uniform(-0.2, 0.2, (5, robot.n - robot.d))
+    v = rng.normal(size=(5, robot.n))
+    res = inverse_dynamics(robot, q, v, np.zeros_like(v))
+    expected = np.stack([drum_speeds(robot, qq, vv) for qq, vv in zip(q, v)])
+    np.testing.assert_allclose(res.drum_speed, expected, rtol=1e-12, atol=1e-12)

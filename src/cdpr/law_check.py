@@ -170,10 +170,13 @@ def check_law(
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
     solved = np.isin(idx.status, ("ok", "unbounded"))
     if rule == "exact":
-        a_max, a_min, speed_limit, u_max = _exact(robot, P, path.direction, a, v, T, orientation, model, solver, solved)
+        a_max, a_min, speed_limit, u_max = _exact(robot, P, path.direction, a, v, orientation, model, solver, solved)
+        # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
+        min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
         a_max, a_min = idx.accel_max, idx.accel_min
         speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, rule))
+        min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule)
 
     with np.errstate(invalid="ignore"):
         viol_max = a > a_max * (1 + 1e-12) + 1e-12
@@ -205,14 +208,12 @@ def check_law(
         time=t, s=s, positions=P, speed=v, accel=a, accel_max=a_max, accel_min=a_min,
         speed_limit=speed_limit, speed_max_accel=idx.speed_max_accel, speed_max_decel=idx.speed_max_decel,
         feasible=not bad.any(), margins=margins, first_violation=first,
-        min_duration=(_min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) if rule != "exact"
-                      else (float(T / np.sqrt(u_max)) if solved.all() and 0 < u_max < np.inf else
-                            (0.0 if solved.all() and u_max == np.inf else float("inf")))),
+        min_duration=min_duration,
         duration=T, rule=rule, law_name=getattr(law, "name", "law"), index=idx,
     )
 
 
-def _exact(robot, P, d, a, v, T, orientation, model, solver, solved):
+def _exact(robot, P, d, a, v, orientation, model, solver, solved):
     """Bounds of the exact rule at the samples, and the largest admissible ``u = (T/T')^2``
     (the factor on the law's ``(a, v^2)`` at duration ``T``).
 

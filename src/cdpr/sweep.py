@@ -211,13 +211,17 @@ def _overrides(case) -> list[str]:
 
 
 def _robot(spec: SweepSpec, case):
+    """The case's robot, validated, with the path in its space; :class:`SweepError` otherwise."""
     from .robot import RobotError
     from .robot_file import load_robot
 
     try:
-        return load_robot(spec.robot, _overrides(case))
+        robot = load_robot(spec.robot, _overrides(case))
     except RobotError as exc:
         raise SweepError(f"case {case['case']} ({_label(case)}): {exc}") from None
+    if len(spec.start) != robot.d:
+        raise SweepError(f"path.start: {len(spec.start)} coordinates for the {robot.d}-D robot of case {case['case']}")
+    return robot
 
 
 def _label(case) -> str:
@@ -228,7 +232,8 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
     """The results of one case: a flat dict of scalars (SI units in the names) and a status.
 
     ``status`` is ``'ok'``, or the first reason a result is missing (an index point without value,
-    a law that is not guaranteed is still ``'ok'``: see ``check_feasible``).
+    a law that is not guaranteed is still ``'ok'``: see ``check_feasible``). ``robot`` is the
+    case's robot when the caller has built it already.
     """
     from .indices import index_along_path
     from .law_check import check_law
@@ -238,8 +243,6 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
 
     robot = _robot(spec, case) if robot is None else robot
     out = {"case": case["case"], "parameters": case["parameters"], "status": "ok"}
-    if len(spec.start) != robot.d:
-        raise SweepError(f"path.start: {len(spec.start)} coordinates for a {robot.d}-D robot")
     path = StraightPath(spec.start, spec.end)
     res = {}
     if "index" in spec.compute:
@@ -312,8 +315,7 @@ def _jsonable(obj):
 
 
 def _work(args):
-    spec, case = args
-    return run_case(spec, case)
+    return run_case(*args)
 
 
 def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) -> dict:
@@ -342,10 +344,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
     if not (isinstance(jobs, int) and jobs >= 1):
         raise SweepError(f"jobs: expected a whole number >= 1, got {jobs!r}")
     cases = sweep_cases(spec, shard)
-    for case in cases:  # every robot valid, and the path in its space, before anything runs
-        robot = _robot(spec, case)
-        if len(spec.start) != robot.d:
-            raise SweepError(f"path.start: {len(spec.start)} coordinates for the {robot.d}-D robot of case {case['case']}")
+    robots = {case["case"]: _robot(spec, case) for case in cases}  # all valid before anything runs
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     done = _done(out)
@@ -358,13 +357,13 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
             os.fsync(fh.fileno())
 
         if jobs == 1 or len(todo) <= 1:
-            results = (run_case(spec, c) for c in todo)
+            results = (run_case(spec, c, robots[c["case"]]) for c in todo)
             pool = None
         else:
             import multiprocessing
 
             pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(todo)))
-            results = pool.imap_unordered(_work, [(spec, c) for c in todo])
+            results = pool.imap_unordered(_work, [(spec, c, robots[c["case"]]) for c in todo])
         try:
             for rec in results:
                 write(rec)

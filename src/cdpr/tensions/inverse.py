@@ -20,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import drum_accelerations, drum_speeds, required_wrench
+from ..dynamics import drum_accelerations, required_wrench
+from ..kinematics import structure_matrices
 from ..robot import Robot
 from ._core import (
     OBJECTIVES,
@@ -184,13 +185,14 @@ def inverse_dynamics(
     m = robot.m
     wrench = np.zeros((N, robot.n))
     alpha = np.full((N, m), np.nan)
-    beta = np.full((N, m), np.nan)
     # a pose on an anchor has no cable direction; its sample ends as 'singular' and keeps NaN here
     with np.errstate(all="ignore"):
         for k in range(N):
             wrench[k] = required_wrench(robot, q[k], v[k], a[k])
             alpha[k] = drum_accelerations(robot, q[k], v[k], a[k])
-            beta[k] = drum_speeds(robot, q[k], v[k])
+        # drum speeds -l_dot / r = S^T twist / r, every sample at once
+        twist = v if v.shape[1] == robot.n else np.concatenate([v, np.zeros((N, robot.n - v.shape[1]))], axis=1)
+        beta = np.einsum("bnm,bn->bm", structure_matrices(robot, q), twist) / robot.drum_radius
     finite = np.all(np.isfinite(alpha), axis=1) & np.all(np.isfinite(wrench), axis=1)
     wrench = np.where(finite[:, None], wrench, 0.0)
 
