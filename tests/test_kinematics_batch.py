@@ -33,3 +33,18 @@ def test_batched_kinematics_equal_per_pose(data):
     assert np.all(S_all[~ok] == 0.0)
     assert statuses[-1] == "outside_frame"
     assert statuses[-2] in ("singular", "outside_frame")  # on an anchor; the anchor may lie on the frame's edge
+
+
+def test_rank_deficient_pose_is_singular_with_zero_structure_matrix():
+    """A rigid platform whose cables all meet at its centre of mass has no moment rows (rank 2 of
+    3): singular, and its structure matrix zeroed like every pose that is not 'ok' (found by the
+    property test above)."""
+    from cdpr.robot import Robot
+
+    robot = Robot(motion="planar-rigid", anchors=[[0, 0], [0, 1], [1, 0]], mass=1.0, drum_radius=0.125,
+                  drum_inertia=0.0078125, tension_min=0.0, tension_max=1.0, torque_max=1.0,
+                  attachments=np.zeros((3, 2)), inertia=1.0)
+    status, S = K.checked_structure_matrices(robot, [[0.5, 0.5, 0.0], [0.3, 0.3, 0.0]])
+    assert status.tolist() == ["singular", "singular"]
+    assert np.linalg.matrix_rank(K.structure_matrix(robot, [0.5, 0.5, 0.0])) == 2
+    assert np.all(S == 0.0)

@@ -309,7 +309,9 @@ def checked_structure_matrices(robot: Robot, poses, check_rank: bool = True) -> 
         good = np.flatnonzero(~zero & ~outside)
         if good.size:
             sv = np.linalg.svd(S[good], compute_uv=False)
-            status[good[sv[:, -1] < 1e-10 * sv[:, 0]]] = "singular"
+            lost = good[sv[:, -1] < 1e-10 * sv[:, 0]]
+            status[lost] = "singular"
+            S[lost] = 0.0
     status[outside] = "outside_frame"
     return status.astype(str), S
 
