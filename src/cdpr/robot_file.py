@@ -27,7 +27,7 @@ Overrides (``--set KEY=VALUE``) are applied to the mapping before validation: ``
 ``cables.*.torque_max=0.5`` (every cable), ``cables.2.anchor=[0,5]`` (cable number 2, counting
 from 1, or a cable name), ``defaults.drum_radius=0.05``. VALUE is read as YAML.
 
-PyYAML is imported here only, so ``import cdpr`` stays light.
+PyYAML is imported on first use only (:mod:`cdpr._yaml`), so ``import cdpr`` stays light.
 """
 
 from __future__ import annotations
@@ -35,8 +35,8 @@ from __future__ import annotations
 import copy
 import math
 from importlib import resources
-from pathlib import Path
 
+from ._yaml import parse_yaml_mapping, read_yaml_mapping, strict_loader, yaml_module
 from .robot import Robot, RobotError
 
 __all__ = ["load_robot", "robot_from_mapping", "apply_overrides", "default_robot", "DEFAULT_ROBOT_FILE", "FORMAT"]
@@ -59,56 +59,9 @@ _CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS, *_CABLE_OPTIO
 _FRAME_KEYS = {"min", "max"}
 
 
-def _yaml():
-    import yaml
-
-    return yaml
-
-
-# YAML 1.2 floats: PyYAML follows YAML 1.1, where 5e-4 and 1E3 (no dot) are strings, so
-# `drum_inertia: 5e-4` or `--set platform.mass=8e-2` would be refused as "not a number".
-_FLOAT_1_2 = r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-    |[-+]?\.(?:inf|Inf|INF)
-    |\.(?:nan|NaN|NAN))$"""
-_LOADER = None
-
-
-def _strict_loader():
-    """A SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one) and reads
-    YAML 1.2 floats such as ``5e-4``."""
-    global _LOADER
-    if _LOADER is not None:
-        return _LOADER
-    import re
-
-    yaml = _yaml()
-
-    class StrictLoader(yaml.SafeLoader):
-        def construct_mapping(self, node, deep=False):
-            seen = set()
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue  # '<<: *base' then explicit keys is an override, not a duplicate
-                key = self.construct_object(key_node, deep=deep)
-                try:
-                    duplicate = key in seen
-                    seen.add(key)
-                except TypeError:  # an unhashable key: let PyYAML report it
-                    break
-                if duplicate:
-                    mark = key_node.start_mark
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {key!r}", mark
-                    )
-            return super().construct_mapping(node, deep=deep)
-
-    StrictLoader.add_implicit_resolver(
-        "tag:yaml.org,2002:float", re.compile(_FLOAT_1_2, re.X), list("-+0123456789.")
-    )
-    _LOADER = StrictLoader
-    return StrictLoader
+# The strict loader lives in ._yaml (shared with the path and sweep files); these names stay.
+_yaml = yaml_module
+_strict_loader = strict_loader
 
 
 def _check_keys(where: str, mapping: dict, allowed: set):
@@ -332,36 +285,10 @@ def apply_overrides(data: dict, overrides) -> dict:
 
 def read_mapping(path=None) -> dict:
     """The raw mapping of a robot file (the embedded default when ``path`` is None)."""
-    yaml = _yaml()
     if path is None:
         text = resources.files("cdpr").joinpath("data", DEFAULT_ROBOT_FILE).read_text(encoding="utf-8")
-        where = f"<embedded {DEFAULT_ROBOT_FILE}>"
-    else:
-        p = Path(path)
-        if not p.exists():
-            raise RobotError(f"robot file: {path}: no such file")
-        if p.is_dir():
-            raise RobotError(f"robot file: {path}: is a directory, not a file")
-        try:
-            text = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise RobotError(f"robot file: {path}: cannot read ({exc.__class__.__name__})") from None
-        where = str(path)
-    try:
-        data = yaml.load(text, Loader=_strict_loader())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None)
-        if problem and str(problem).startswith("duplicate key"):
-            raise RobotError(f"robot file: {where}: {problem}{at}") from None
-        why = f" ({' '.join(str(problem).split())})" if problem else ""
-        raise RobotError(f"robot file: {where}: not valid YAML{at}{why}") from None
-    if data is None:
-        raise RobotError(f"robot file: {where}: empty (no YAML mapping in the file)")
-    if not isinstance(data, dict):
-        raise RobotError(f"robot file: {where}: expected a mapping at the top level, got {type(data).__name__}")
-    return data
+        return parse_yaml_mapping(text, f"<embedded {DEFAULT_ROBOT_FILE}>", "robot file", RobotError)
+    return read_yaml_mapping(path, "robot file", RobotError)
 
 
 def load_robot(path=None, overrides=()) -> Robot:
