@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .paths.kinds import Line
+
 __all__ = ["law_states", "StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "PiecewiseLaw", "make_law", "LAWS"]
 
 #: Names accepted by :func:`make_law`.
@@ -48,14 +50,18 @@ def _readonly(a) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- path
-@dataclass(frozen=True, eq=False)
-class StraightPath:
+class StraightPath(Line):
     """A straight segment from ``start`` to ``end``, parametrised by arc length.
+
+    The :class:`cdpr.paths.Line` path kind under its original name (same attributes, methods and
+    results), traversed at a constant orientation unless ``orientation``/``orientations`` say otherwise.
 
     Parameters
     ----------
     start, end : array_like, shape (d,)
         End points, world frame [m]; they must differ.
+    orientation, orientations : optional
+        As for :class:`cdpr.paths.Line`.
 
     Attributes
     ----------
@@ -64,66 +70,6 @@ class StraightPath:
     direction : ndarray, shape (d,)
         Unit vector from ``start`` to ``end``.
     """
-
-    start: np.ndarray
-    end: np.ndarray
-
-    def __post_init__(self):
-        a = np.asarray(self.start, dtype=float).reshape(-1)
-        b = np.asarray(self.end, dtype=float).reshape(-1)
-        if a.shape != b.shape:
-            raise ValueError(f"end: expected {a.size} coordinates like start [m], got {b.size}")
-        if a.size not in (2, 3):
-            raise ValueError(f"start: expected 2 or 3 coordinates [m], got {a.size}")
-        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
-            raise ValueError(f"start, end: non-finite coordinate in {a.tolist()} -> {b.tolist()} m")
-        length = float(np.linalg.norm(b - a))
-        if not length > 0:
-            raise ValueError(f"end: must differ from start = {a.tolist()} m (path length 0 m)")
-        object.__setattr__(self, "start", _readonly(a))
-        object.__setattr__(self, "end", _readonly(b))
-        object.__setattr__(self, "length", length)
-        object.__setattr__(self, "direction", _readonly((b - a) / length))
-
-    @property
-    def d(self) -> int:
-        """Dimension of the space (2 or 3)."""
-        return self.start.size
-
-    def position(self, s) -> np.ndarray:
-        """Point at arc length ``s`` from ``start``.
-
-        Parameters
-        ----------
-        s : float or array_like, shape (...)
-            Arc length [m]; not clamped, so values outside ``[0, length]`` extrapolate the line.
-
-        Returns
-        -------
-        ndarray, shape (..., d)
-            Positions [m].
-        """
-        s = np.asarray(s, dtype=float)
-        return self.start + s[..., None] * self.direction
-
-    def points(self, N: int) -> tuple[np.ndarray, np.ndarray]:
-        """``N`` evenly spaced points from ``start`` to ``end`` inclusive.
-
-        Returns
-        -------
-        s : ndarray, shape (N,)
-            Arc lengths [m].
-        positions : ndarray, shape (N, d)
-            Points [m].
-        """
-        N = int(N)
-        if N < 2:
-            raise ValueError(f"N: need at least 2 points, got {N}")
-        s = np.linspace(0.0, self.length, N)
-        return s, self.position(s)
-
-    def __repr__(self) -> str:
-        return f"StraightPath(start={self.start.tolist()}, end={self.end.tolist()}, length={self.length:.6g} m)"
 
 
 # ---------------------------------------------------------------------------- laws

@@ -1,0 +1,119 @@
+r"""The C2 interpolating spline through waypoints, re-parametrised by its arc length.
+
+The curve ``c(u)`` is scipy's ``CubicSpline`` (not-a-knot ends; a line through two points, a
+parabola through three) over the chord-length parameter ``u`` (``u_k`` the summed distances
+between consecutive points). Its arc length ``s(u) = int |c'(u)| du`` is integrated by 16-point
+Gauss-Legendre quadrature on 16 sub-intervals of every knot interval (a table), and ``u(s)`` is
+found by Newton's method on ``s(u) - s`` started from the table (``ds/du = |c'(u)|``), so ``s`` is
+the true arc length to ~1e-13 relative. Then, with ``t = c'/|c'|``,
+
+.. math::
+
+    p(s) = c(u(s)), \quad p'(s) = t, \quad p''(s) = \frac{c'' - (t \cdot c'')\, t}{|c'|^2},
+
+exact (chain rule), ``|p'| = 1`` and ``p''`` the curvature vector.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._base import PathError
+from ._checks import no_repeats, point_list, readonly
+from .kinds import _Kind, _list
+from .orientation import Orientation
+
+__all__ = ["Spline"]
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_SUB = 16  # sub-intervals per knot interval in the arc-length table
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class Spline(_Kind):
+    """A C2 cubic spline through ``points``, parametrised by arc length.
+
+    Parameters
+    ----------
+    points : array_like, shape (K, d)
+        Waypoints [m], K >= 2, consecutive points distinct; the curve passes through each.
+    orientation : optional
+        Constant orientation (see :class:`~cdpr.paths.Line`).
+    orientations : sequence of K, optional
+        One orientation per point, placed at the point's arc length and interpolated over ``s``.
+
+    Attributes
+    ----------
+    length : float
+        Arc length [m].
+    knots : ndarray, shape (K,)
+        Arc length [m] at each waypoint.
+    """
+
+    points: np.ndarray
+    orientation: object = None
+    orientations: object = None
+
+    kind = "spline"
+
+    def __post_init__(self):
+        from scipy.interpolate import CubicSpline
+
+        pts = point_list("points", self.points)
+        legs = no_repeats("points", pts)
+        u = np.concatenate([[0.0], np.cumsum(legs)])
+        curve = CubicSpline(u, pts, axis=0)
+        d1, d2 = curve.derivative(1), curve.derivative(2)
+        self._set(_c=curve, _d1=d1, _d2=d2)
+        ub = np.concatenate([np.linspace(u[j], u[j + 1], _SUB + 1)[:-1] for j in range(len(u) - 1)] + [u[-1:]])
+        lo, hi = ub[:-1], ub[1:]
+        nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * _GL_X
+        speed = np.linalg.norm(d1(nodes.reshape(-1)), axis=-1).reshape(nodes.shape)
+        if speed.min() < 1e-6:
+            at = nodes.reshape(-1)[np.argmin(speed)]
+            raise PathError(f"points: the spline through them almost stops (|dp/du| = {speed.min():.3g}) "
+                            f"near u = {at:.6g} m of the chord length; move or add points")
+        S = np.concatenate([[0.0], np.cumsum(0.5 * (hi - lo) * (speed @ _GL_W))])
+        knots = S[::_SUB]
+        self._set(points=readonly(pts), d=pts.shape[1], length=float(S[-1]), knots=readonly(knots),
+                  _u=readonly(u), _ub=readonly(ub), _S=readonly(S), _stops=(0.0, float(S[-1])))
+        self._set(_orient=Orientation(self.d, knots, self.orientation, self.orientations))
+
+    def _arclength(self, u: np.ndarray) -> np.ndarray:
+        """``s(u)``: the table value at the sub-interval start plus a Gauss-Legendre integral."""
+        j = np.clip(np.searchsorted(self._ub, u, side="right") - 1, 0, self._ub.size - 2)
+        a = self._ub[j]
+        nodes = 0.5 * (a + u)[:, None] + 0.5 * (u - a)[:, None] * _GL_X
+        speed = np.linalg.norm(self._d1(nodes.reshape(-1)), axis=-1).reshape(nodes.shape)
+        return self._S[j] + 0.5 * (u - a) * (speed @ _GL_W)
+
+    def parameter(self, s) -> np.ndarray:
+        """The chord-length parameter ``u(s)`` [m] at arc lengths ``s`` [m] (Newton on the arc length)."""
+        s = np.asarray(s, dtype=float).reshape(-1)
+        u = np.interp(s, self._S, self._ub)
+        # beyond the ends, start from the straight continuation (|c'| ~ 1 there)
+        u = np.where(s < 0, s, np.where(s > self.length, self._ub[-1] + (s - self.length), u))
+        tol = 1e-14 * max(self.length, 1.0)
+        for _ in range(30):
+            r = self._arclength(u) - s
+            step = r / np.linalg.norm(self._d1(u), axis=-1)
+            u = u - step
+            if np.all(np.abs(step) <= tol):
+                break
+        return u
+
+    def _geometry(self, s):
+        u = self.parameter(s)
+        p, c1, c2 = self._c(u), self._d1(u), self._d2(u)
+        sp = np.linalg.norm(c1, axis=1, keepdims=True)
+        t = c1 / sp
+        p2 = (c2 - np.sum(t * c2, axis=1, keepdims=True) * t) / sp**2
+        return p, t, p2
+
+    def _keys(self):
+        return {"points": [_list(p) for p in self.points]}
+
+    def __repr__(self) -> str:
+        return f"Spline(<{len(self.points)} points>, length={self.length:.6g} m{self._orientation_repr()})"
