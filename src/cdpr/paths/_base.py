@@ -111,7 +111,7 @@ class PathSample:
             return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
         from scipy.spatial.transform import Rotation
 
-        return Rotation.from_rotvec(self.orientation).as_matrix()
+        return Rotation.from_rotvec(np.array(self.orientation)).as_matrix()  # scipy refuses read-only buffers
 
     def _check(self, robot):
         if robot.d != self.d:

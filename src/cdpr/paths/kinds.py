@@ -104,6 +104,12 @@ class _Kind(Path):
         """Parameter values where the motion must stop, ascending, ``0`` and ``length`` included."""
         return np.array(self._stops)
 
+    @property
+    def breaks(self) -> np.ndarray:
+        """Parameter values where pieces meet (``p''`` or ``w''`` may jump there), ascending,
+        ``0`` and ``length`` included."""
+        return np.array([0.0, self.length])
+
     def to_mapping(self) -> dict:
         """This path as the mapping of a path file (``type`` and its keys, without ``format``)."""
         return {"type": self.kind, **self._keys(), **self._orient.mapping()}
@@ -440,6 +446,11 @@ class Polyline(_Kind):
     def _geometry(self, s):
         return _piecewise(self._offsets, s, self._pieces)
 
+    @property
+    def breaks(self) -> np.ndarray:
+        """Parameter values where pieces meet (legs, corner arcs), ascending, ends included."""
+        return np.array(self._offsets)
+
     def _keys(self):
         k = {"points": [_list(p) for p in self.points]}
         if self.blend_radius is not None:
@@ -537,7 +548,7 @@ def _rotation_gap(o_a, o_b, d) -> float:
         return abs(float(o_a[0] - o_b[0]))
     from scipy.spatial.transform import Rotation
 
-    return float((Rotation.from_rotvec(o_a).inv() * Rotation.from_rotvec(o_b)).magnitude())
+    return float((Rotation.from_rotvec(np.array(o_a)).inv() * Rotation.from_rotvec(np.array(o_b))).magnitude())
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -635,6 +646,13 @@ class Segments(_Kind):
     def rotates(self) -> bool:
         """True when the orientation changes along the path."""
         return any(seg.rotates for seg in self.segments)
+
+    @property
+    def breaks(self) -> np.ndarray:
+        """Parameter values where pieces meet (the joins and each segment's own), ascending, ends included."""
+        b = [self.offsets[i] + np.asarray(getattr(seg, "breaks", [0.0, seg.length]))
+             for i, seg in enumerate(self.segments)]
+        return np.unique(np.concatenate(b))
 
     def to_mapping(self) -> dict:
         """This path as the mapping of a path file (``type`` and its keys, without ``format``)."""

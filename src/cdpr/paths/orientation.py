@@ -104,7 +104,7 @@ class Orientation:
             return bool(np.any(self.values != self.values[0]))
         from scipy.spatial.transform import Rotation
 
-        rots = Rotation.from_rotvec(self.values)
+        rots = Rotation.from_rotvec(np.array(self.values))
         return bool(np.any((rots[0].inv() * rots).magnitude() > 0))
 
     def evaluate(self, s):
