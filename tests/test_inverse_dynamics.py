@@ -1,7 +1,7 @@
 """Inverse dynamics: tensions and motor torques for a motion, checked independently.
 
 * the drum accelerations against finite differences of the cable lengths along the law;
-* the torques against the drum equation with an independently written ``l_ddot`` (SPEC.md);
+* the torques against the drum equation with an independently written ``l_ddot`` (docs/conventions.md);
 * the thesis method against an independent HiGHS LP over tensions *and* torques;
 * inverse dynamics followed by the forward dynamics of :mod:`cdpr.dynamics` reproduces the
   acceleration, over random robots of all four motion types;
@@ -39,7 +39,7 @@ def case_study_motion(samples=201, duration=DURATION, law="poly5"):
 
 
 def point_drum_accelerations(robot, p, v, a):
-    """alpha = -l_ddot / r with l_ddot = -u.a + (|v|^2 - (u.v)^2) / l (SPEC.md), written afresh."""
+    """alpha = -l_ddot / r with l_ddot = -u.a + (|v|^2 - (u.v)^2) / l (docs/conventions.md), written afresh."""
     L = robot.anchors - p
     lengths = np.linalg.norm(L, axis=1)
     u = L / lengths[:, None]

@@ -122,8 +122,8 @@ def test_cable_accelerations_with_acceleration_match_second_differences(case):
 
 @SETTINGS
 @given(robot_and_pose(motion=st.sampled_from(["2T", "3T"])), st.data())
-def test_translation_formula_of_the_spec(case, data):
-    """Point platform: l_ddot_i = -u_i . a + (|v|^2 - (u_i . v)^2) / l_i (SPEC.md)."""
+def test_translation_formula_of_the_conventions(case, data):
+    """Point platform: l_ddot_i = -u_i . a + (|v|^2 - (u_i . v)^2) / l_i (docs/conventions.md)."""
     robot, pose = case
     v = data.draw(twists(robot))
     a = data.draw(accelerations(robot))

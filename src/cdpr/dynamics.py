@@ -6,7 +6,7 @@ Platform (Newton-Euler, world frame, about the centre of mass)::
 
 with ``h`` the gyroscopic term ``(0, omega x I_w omega)`` and ``w_g = (m g, 0)``.
 
-Drums (eq. 7-8 with the sign of SPEC.md)::
+Drums (eq. 7-8 with the sign of docs/conventions.md)::
 
     c_i = r_i tau_i + I_i alpha_i,   alpha_i = -l_ddot_i / r_i,   beta_i = -l_dot_i / r_i
 

@@ -1,4 +1,4 @@
-"""Glossary: the thesis's symbols and the names used in the code (one place, SPEC.md).
+"""Glossary: the thesis's symbols and the names used in the code (one place; docs/conventions.md).
 
 =================  ==========================  =========================================  ========
 thesis             code                        meaning                                    unit

@@ -523,7 +523,7 @@ def _thesis_geometry(robot) -> bool:
 
 def _dm_rid_check(robot, path, at=(0.0, 0.25, 0.5, 0.75, 1.0)):
     """dm_rid/dx_d three ways at a few points: cdpr's line model, a central finite difference of
-    m_rid, and the formula printed in thesis sec. 4.3 (which SPEC.md says not to copy)."""
+    m_rid, and the formula printed in thesis sec. 4.3 (wrong, see docs/corrections.md)."""
     from ..indices import line_model
 
     d = path.direction

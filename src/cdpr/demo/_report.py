@@ -9,7 +9,7 @@ import math
 
 __all__ = ["render_report", "CORRECTIONS"]
 
-#: The thesis's printed formulas this computation does not copy (SPEC.md), as (where, what we do).
+#: The thesis's printed formulas this computation does not copy (docs/corrections.md), as (where, what we do).
 CORRECTIONS = (
     ("Eq. (15) and the dm<sub>rid</sub>/dx<sub>d</sub> formula of sec. 4.3",
      "They do not follow from eq. (13) and (54). Derived from the geometry instead: with "

@@ -6,7 +6,7 @@ At a position and a direction of motion ``d`` (the platform translates without r
    limits, motor torque limits with the drum inertia term, zero acceleration across ``d`` and zero
    angular acceleration;
 2. a second LP maximises ``v_d^2`` keeping that ``a_d`` (the constraint the thesis's step 10
-   omits, SPEC.md): speed enters the torques through the centripetal term of the cable
+   omits, docs/corrections.md): speed enters the torques through the centripetal term of the cable
    accelerations. Its constraints are linear in ``v_d^2``, so ``a_d`` is attainable at every speed
    in ``[0, v_max]``.
 

@@ -6,7 +6,7 @@ For each sample (pose, twist, acceleration) the cables must apply the wrench
 ``alpha_i = -l_ddot_i / r_i`` known from the motion, centripetal term included.
 
 Because ``alpha`` is known, the torque limits ``-c_max <= c <= c_max`` are bounds on the tensions,
-``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r`` (SPEC.md; the printed eq. 36-37 of the
+``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r`` (docs/corrections.md; the printed eq. 36-37 of the
 thesis mix units). The thesis's method puts them into its null-space LP together with the tension
 limits, so its tensions always respect the motors; the other methods see only the tension limits
 and their result is checked afterwards (status ``'torque_limit'``). A drum faster than its motor's
