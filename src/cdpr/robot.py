@@ -82,6 +82,11 @@ class Robot:
     speed_max : ndarray, shape (m,), optional
         Motor (drum) speed limit [rad/s]; the drum speed must lie in ``[-speed_max, speed_max]``.
         ``inf`` (no limit, as in the thesis) by default, for every cable or some.
+    cable_stiffness : ndarray, shape (m,), optional
+        Axial stiffness ``EA`` of each cable [N]: tension = EA (l - l0) / l0 for a cable of
+        unstretched length ``l0`` stretched to ``l``. ``inf`` (rigid, as in the thesis) by default.
+    cable_density : ndarray, shape (m,), optional
+        Linear mass density of each cable [kg/m]; 0 (massless, as in the thesis) by default.
     attachments : ndarray, shape (m, d), optional
         Cable attachment points on the platform, relative to its centre of mass, in the platform
         frame [m]. Zero for point platforms (the default).
@@ -107,6 +112,8 @@ class Robot:
     tension_max: np.ndarray
     torque_max: np.ndarray
     speed_max: np.ndarray | None = None
+    cable_stiffness: np.ndarray | None = None
+    cable_density: np.ndarray | None = None
     attachments: np.ndarray | None = None
     inertia: np.ndarray | None = None
     gravity: np.ndarray | None = None
@@ -257,6 +264,10 @@ class Robot:
         for key, val in per.items():
             set_(key, _readonly(val))
         set_("speed_max", _readonly(self._speed_limits(self.speed_max, m, names)))
+        set_("cable_stiffness", _readonly(self._cable_property(
+            "cable_stiffness", self.cable_stiffness, m, names, "N", np.inf, positive=True)))
+        set_("cable_density", _readonly(self._cable_property(
+            "cable_density", self.cable_density, m, names, "kg/m", 0.0, positive=False)))
 
         lo = anchors.min(axis=0) if self.frame_min is None else self._vector("frame.min", self.frame_min, d, "m")
         hi = anchors.max(axis=0) if self.frame_max is None else self._vector("frame.max", self.frame_max, d, "m")
@@ -332,6 +343,29 @@ class Robot:
             if not v[i] > 0:  # NaN and -inf too
                 raise RobotError(f"cables.{nm}.speed_max: must be > 0 rad/s (or omitted: no limit), got {_fmt(v[i])} rad/s")
         return v
+
+    @classmethod
+    def _cable_property(cls, key, value, m, names, unit, default, positive) -> np.ndarray:
+        """An optional per-cable property: ``default`` when omitted; > 0 (``inf`` allowed) or >= 0 (finite)."""
+        if value is None:
+            return np.full(m, default)
+        v = cls._cable_values(key, value, m, unit)
+        for i, nm in enumerate(names):
+            ok = v[i] > 0 if positive else (np.isfinite(v[i]) and v[i] >= 0)
+            if not ok:
+                rule = "> 0 N (or omitted: rigid)" if positive else f">= 0 {unit} and finite (or omitted: massless)"
+                raise RobotError(f"cables.{nm}.{key}: must be {rule}, got {_fmt(v[i])} {unit}")
+        return v
+
+    @property
+    def is_elastic(self) -> bool:
+        """True when some cable has a finite axial stiffness."""
+        return bool(np.any(np.isfinite(self.cable_stiffness)))
+
+    @property
+    def has_cable_mass(self) -> bool:
+        """True when some cable has a non-zero mass density."""
+        return bool(np.any(self.cable_density > 0))
 
     @property
     def has_speed_limits(self) -> bool:

@@ -18,6 +18,8 @@ Format (``format: cdpr-robot/1``, ``units: SI``)::
       tension_max: 0.5            # N
       torque_max: 0.3             # N m
       speed_max: 50               # rad/s, optional motor speed limit (default: none)
+      cable_stiffness: 2.0e5      # N, optional axial stiffness EA (default: rigid)
+      cable_density: 0.01         # kg/m, optional linear mass density (default: massless)
     cables:
       - name: "1"
         anchor: [0, 0]            # m, frame exit point
@@ -54,7 +56,9 @@ _CABLE_VALUE_KEYS = {
     "torque_max": "N m",
 }
 # Optional per-cable values: omitted means no limit.
-_CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s"}
+_CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s", "cable_stiffness": "N", "cable_density": "kg/m"}
+# What an omitted optional value means: no speed limit, a rigid cable, a massless cable.
+_CABLE_OPTIONAL_DEFAULTS = {"speed_max": math.inf, "cable_stiffness": math.inf, "cable_density": 0.0}
 _CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS, *_CABLE_OPTIONAL_KEYS}
 _FRAME_KEYS = {"min", "max"}
 
@@ -206,7 +210,7 @@ def robot_from_mapping(data) -> Robot:
             if key in cable:
                 optional[key].append(_optional_number(f"{where}.{key}", cable[key], unit))
             else:
-                optional[key].append(float(defaults[key]) if key in defaults else math.inf)
+                optional[key].append(float(defaults[key]) if key in defaults else _CABLE_OPTIONAL_DEFAULTS[key])
     if len(set(names)) != len(names):
         raise RobotError(f"cables: cable names must be unique, got {names}")
 
@@ -224,6 +228,8 @@ def robot_from_mapping(data) -> Robot:
         description=str(data.get("description", "")),
         **values,
         speed_max=optional["speed_max"],
+        cable_stiffness=optional["cable_stiffness"],
+        cable_density=optional["cable_density"],
     )
 
 

@@ -1,0 +1,23 @@
+"""Elastic and heavy cables: platform stiffness, natural frequencies, cable sag, elastic simulation."""
+
+from .stiffness import (
+    Modes,
+    drum_coupled_stiffness,
+    elastic_tensions,
+    elastic_wrench,
+    natural_frequencies,
+    platform_stiffness,
+    stiffness_matrix,
+    unstretched_lengths,
+)
+
+__all__ = [
+    "Modes",
+    "drum_coupled_stiffness",
+    "elastic_tensions",
+    "elastic_wrench",
+    "natural_frequencies",
+    "platform_stiffness",
+    "stiffness_matrix",
+    "unstretched_lengths",
+]
