@@ -179,3 +179,24 @@ def test_infeasible_tensions_are_a_status():
     res = platform_stiffness(robot, [2.5, 2.5])
     assert res.status == "infeasible"
     assert np.all(np.isnan(res.frequencies))
+
+
+def test_cli_stiffness_json_equals_library(capsys):
+    """``cdpr stiffness --json`` gives the library's numbers; a rigid cable is bad input (exit 2)."""
+    import json
+
+    from cdpr.cli import main
+    from cdpr.robot_file import default_robot
+
+    assert main(["stiffness", "--at", "2,3", "--set", "defaults.cable_stiffness=1000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    lib = platform_stiffness(default_robot().replace(cable_stiffness=np.full(4, 1000.0)), [2.0, 3.0])
+    assert out["status"] == "ok"
+    assert np.allclose(out["stiffness_matrix"], lib.stiffness_matrix, rtol=1e-12)
+    assert np.allclose(out["frequencies"], lib.frequencies, rtol=1e-12)
+    assert np.allclose(out["tension"], lib.tension, rtol=1e-12)
+    assert main(["stiffness", "--at", "2,3"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cable_stiffness" in err[0]
+    assert main(["stiffness", "--at", "9,3", "--set", "defaults.cable_stiffness=1000"]) == 2
+    assert "outside the frame" in capsys.readouterr().err

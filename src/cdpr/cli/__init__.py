@@ -18,7 +18,7 @@ import sys
 from .common import CLIError
 
 #: Sub-command modules, in the order ``cdpr --help`` lists them.
-COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "sweep", "demo")
+COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,66 @@
+"""``cdpr stiffness``: platform stiffness and natural frequencies on elastic cables at one pose."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .common import CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
+
+METHODS = ("lp", "thesis", "pinv", "qp", "closed-form", "improved-closed-form")
+
+
+def register(sub):
+    p = sub.add_parser(
+        "stiffness", help="stiffness matrix and natural frequencies of the platform on elastic cables",
+        description="Tensions for the platform at rest at --at (by --method), the restoring stiffness "
+                    "matrix K (dw = -K dx, drums locked) and the natural frequencies [Hz]. Needs "
+                    "cable_stiffness (EA, N) for every cable, e.g. --set defaults.cable_stiffness=2e5.",
+    )
+    add_robot_arguments(p)
+    p.add_argument("--at", required=True, metavar="X,Y[,Z]", help="platform position [m]")
+    p.add_argument("--orientation", default=None, metavar="ANGLES",
+                   help="orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+    p.add_argument("--method", default="lp", choices=METHODS, help="tension distribution (default lp, minimum sum)")
+    p.add_argument("--drums", default="locked", choices=("locked", "free"),
+                   help="locked: drums hold the cable lengths (default); free: drums turn with their inertia "
+                        "under constant motor torque (adds one mode per cable)")
+    p.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from ..elastic import platform_stiffness
+    from ..kinematics import default_pose
+
+    robot = load_robot_from_args(args)
+    if not np.all(np.isfinite(robot.cable_stiffness)):
+        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
+        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; set it in the robot file or with "
+                       "--set defaults.cable_stiffness=EA")
+    at = parse_vector("--at", args.at, robot.d)
+    check_in_frame(robot, "--at", at)
+    pose = default_pose(robot, at)
+    if args.orientation is not None:
+        if not robot.is_rigid:
+            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
+        pose[robot.d:] = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    res = platform_stiffness(robot, pose, method=args.method, drums=args.drums)
+    if args.json:
+        print_json({
+            "status": res.status, "pose": res.pose, "method": res.method, "drums": res.drums,
+            "tension": res.tension, "stiffness_matrix": res.stiffness_matrix,
+            "frequencies": res.frequencies, "modes": res.modes, "asymmetry": res.asymmetry,
+        })
+        return 0
+    print(f"pose: {', '.join(f'{x:g}' for x in res.pose)} [m, rad]; tensions by {res.method}: status {res.status}")
+    if res.status != "ok":
+        print("no tension distribution within the limits at this pose: no stiffness")
+        return 0
+    print(format_table(["cable", "tension [N]", "EA [N]"],
+                       [[nm, f"{t:.6g}", f"{k:.6g}"] for nm, t, k in zip(robot.cable_names, res.tension, robot.cable_stiffness)]))
+    print("stiffness matrix K (dw = -K dx; rows/columns x, y[, z][, angles]) [N/m, N/rad, N m/m, N m/rad]:")
+    for row in res.stiffness_matrix:
+        print("  " + "  ".join(f"{v:12.5g}" for v in row))
+    print(f"natural frequencies, drums {res.drums} [Hz]: " + ", ".join(
+        "nan" if not np.isfinite(f) else f"{f:.5g}" for f in res.frequencies))
+    return 0
