@@ -1,5 +1,6 @@
 """Elastic and heavy cables: platform stiffness, natural frequencies, cable sag, elastic simulation."""
 
+from .sag import CableSag, cable_sag, catenary_end, solve_catenary
 from .stiffness import (
     Modes,
     drum_coupled_stiffness,
@@ -12,6 +13,10 @@ from .stiffness import (
 )
 
 __all__ = [
+    "CableSag",
+    "cable_sag",
+    "catenary_end",
+    "solve_catenary",
     "Modes",
     "drum_coupled_stiffness",
     "elastic_tensions",
