@@ -1,5 +1,6 @@
 """Elastic and heavy cables: platform stiffness, natural frequencies, cable sag, elastic simulation."""
 
+from .simulation import ElasticSimulation, ElasticVerification, simulate_elastic, verify_law_elastic
 from .sag import CableSag, cable_sag, catenary_end, solve_catenary
 from .stiffness import (
     Modes,
@@ -13,6 +14,10 @@ from .stiffness import (
 )
 
 __all__ = [
+    "ElasticSimulation",
+    "ElasticVerification",
+    "simulate_elastic",
+    "verify_law_elastic",
     "CableSag",
     "cable_sag",
     "catenary_end",

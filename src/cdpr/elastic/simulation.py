@@ -1,0 +1,272 @@
+r"""Forward dynamics on elastic cables: platform and drums coupled through the cables' stretch.
+
+The rigid model (:mod:`cdpr.simulation`) ties each drum to its cable's length. Here each cable
+is a spring of axial stiffness ``EA``: its unstretched length follows the drum,
+``l0_i = l0_i(0) - r_i (beta_i - beta_i(0))`` (``beta`` positive reeling in), and it pulls with
+``tau_i = EA_i max(l_i - l0_i, 0) / l0_i`` — zero while slack. The equations of motion are
+
+.. math::
+
+    M \dot\nu + h = S \tau + w_g, \qquad I_i \ddot\beta_i = c_i(t) - r_i \tau_i,
+
+with the platform twist ``nu``, the gyroscopic term ``h`` and the motor torques ``c(t)``. The
+state is ``(pose, twist, beta, beta_dot)``; a spatial body's orientation is carried as a unit
+quaternion (scipy's ``Rotation`` converts), reported as a rotation vector. The cables carry no
+damping, so a vibration excited by the motion stays; as ``EA`` grows the motion tends to the
+rigid model's (a test).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics import gravity_wrench, gyroscopic_term, mass_matrix
+from ..kinematics import structure_matrix
+from ..robot import Robot
+from .stiffness import _require_elastic, elastic_tensions, unstretched_lengths
+
+__all__ = ["ElasticSimulation", "simulate_elastic", "verify_law_elastic", "ElasticVerification"]
+
+
+def _spatial_body(robot: Robot) -> bool:
+    return robot.is_rigid and robot.d == 3
+
+
+def _quat_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product of quaternions stored (x, y, z, w) as scipy does."""
+    av, aw, bv, bw = a[:3], a[3], b[:3], b[3]
+    return np.concatenate([aw * bv + bw * av + np.cross(av, bv), [aw * bw - av @ bv]])
+
+
+class _State:
+    """Packing of (pose, twist, beta, beta_dot) into the integrator's vector."""
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+        self.np = 7 if _spatial_body(robot) else robot.n  # pose entries in the state
+        self.n, self.m = robot.n, robot.m
+
+    def pack(self, pose, twist, beta, beta_dot) -> np.ndarray:
+        pose = np.asarray(pose, dtype=float)
+        if _spatial_body(self.robot):
+            from scipy.spatial.transform import Rotation
+
+            pose = np.concatenate([pose[:3], Rotation.from_rotvec(pose[3:]).as_quat()])
+        return np.concatenate([pose, twist, beta, beta_dot])
+
+    def pose(self, y) -> np.ndarray:
+        if _spatial_body(self.robot):
+            from scipy.spatial.transform import Rotation
+
+            return np.concatenate([y[:3], Rotation.from_quat(y[3:7]).as_rotvec()])
+        return y[: self.np]
+
+    def split(self, y):
+        k = self.np
+        return (self.pose(y), y[k : k + self.n], y[k + self.n : k + self.n + self.m], y[k + self.n + self.m :])
+
+
+@dataclass(frozen=True)
+class ElasticSimulation:
+    """A run of the elastic-cable model.
+
+    Attributes
+    ----------
+    status : str
+        ``'ok'`` or ``'failed'`` (the integrator gave up; ``message`` says why).
+    message : str
+    time : ndarray, shape (K,)
+        Output times [s].
+    poses, twists : ndarray, shape (K, n)
+        Platform pose [m, rad] and twist [m/s, rad/s].
+    drum_angles, drum_speeds : ndarray, shape (K, m)
+        Drum angles from the start [rad] and speeds [rad/s], positive reeling in.
+    tensions : ndarray, shape (K, m)
+        Cable tensions [N] (0 while slack).
+    slack : ndarray of bool, shape (K, m)
+        Where a cable is slack.
+    unstretched_start : ndarray, shape (m,)
+        Unstretched lengths at ``t = 0`` [m].
+    nfev : int
+        Right-hand-side evaluations.
+    """
+
+    status: str
+    message: str
+    time: np.ndarray
+    poses: np.ndarray
+    twists: np.ndarray
+    drum_angles: np.ndarray
+    drum_speeds: np.ndarray
+    tensions: np.ndarray
+    slack: np.ndarray
+    unstretched_start: np.ndarray
+    nfev: int
+
+
+def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: float, *, t_eval=None,
+                     method: str = "DOP853", rtol: float = 1e-10, atol: float = 1e-12,
+                     max_step: float | None = None) -> ElasticSimulation:
+    r"""Integrate platform and drums on elastic cables from a state, under motor torques ``torque(t)``.
+
+    Parameters
+    ----------
+    robot : Robot
+        Every cable needs a finite ``cable_stiffness`` [N].
+    torque : callable
+        ``torque(t) -> ndarray, shape (m,)``: motor torques [N m].
+    pose0, twist0 : array_like, shape (n,)
+        Initial pose [m, rad] and twist [m/s, rad/s]; the drums start at angle 0 with the speeds
+        that keep the cables' stretch constant (``beta_dot = -l_dot / r``).
+    tension0 : array_like, shape (m,)
+        Initial tensions [N]: they set the unstretched lengths ``l / (1 + tau / EA)``.
+    duration : float
+        End time [s].
+    t_eval : array_like, optional
+        Output times; the integrator's own steps by default.
+    method, rtol, atol, max_step
+        :func:`scipy.integrate.solve_ivp` options. The default ``max_step`` is a tenth of the
+        shortest axial period ``2 pi sqrt(m l0 / EA)`` (so no oscillation is stepped over).
+
+    Returns
+    -------
+    ElasticSimulation
+    """
+    from scipy.integrate import solve_ivp
+
+    EA = _require_elastic(robot)
+    pose0 = np.asarray(pose0, dtype=float).reshape(-1)
+    twist0 = np.asarray(twist0, dtype=float).reshape(-1)
+    if pose0.size != robot.n or twist0.size != robot.n:
+        raise ValueError(f"pose0, twist0: expected {robot.n} values each [m, rad; m/s, rad/s]")
+    l0_start = unstretched_lengths(robot, pose0, tension0)
+    r, I = robot.drum_radius, robot.drum_inertia
+    S0 = structure_matrix(robot, pose0)
+    beta_dot0 = (S0.T @ twist0) / r  # l_dot = -S^T nu, beta_dot = -l_dot / r
+    st = _State(robot)
+    y0 = st.pack(pose0, twist0, np.zeros(robot.m), beta_dot0)
+    wg = gravity_wrench(robot)
+    spatial = _spatial_body(robot)
+    n = robot.n
+
+    def rhs(t, y):
+        pose, nu, beta, beta_dot = st.split(y)
+        l0 = l0_start - r * beta
+        tau = elastic_tensions(robot, pose, l0)
+        S = structure_matrix(robot, pose)
+        M = mass_matrix(robot, pose)
+        nu_dot = np.linalg.solve(M, S @ tau + wg - gyroscopic_term(robot, pose, nu))
+        beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
+        if spatial:
+            q = y[3:7] / np.linalg.norm(y[3:7])
+            pose_dot = np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
+        else:
+            pose_dot = nu
+        return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+
+    if max_step is None:
+        period = 2 * np.pi * np.sqrt(robot.mass * np.min(l0_start / EA))
+        max_step = 0.1 * period
+    sol = solve_ivp(rhs, (0.0, float(duration)), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                    max_step=max_step)
+    K = sol.t.size
+    poses, twists = np.zeros((K, n)), np.zeros((K, n))
+    betas, bdots, taus = np.zeros((K, robot.m)), np.zeros((K, robot.m)), np.zeros((K, robot.m))
+    for k in range(K):
+        pose, nu, beta, beta_dot = st.split(sol.y[:, k])
+        poses[k], twists[k], betas[k], bdots[k] = pose, nu, beta, beta_dot
+        taus[k] = elastic_tensions(robot, pose, l0_start - r * beta)
+    return ElasticSimulation(
+        status="ok" if sol.success else "failed", message=str(sol.message), time=sol.t, poses=poses,
+        twists=twists, drum_angles=betas, drum_speeds=bdots, tensions=taus, slack=taus <= 0.0,
+        unstretched_start=l0_start, nfev=int(sol.nfev),
+    )
+
+
+@dataclass(frozen=True)
+class ElasticVerification:
+    """A motion law run on elastic cables with the rigid model's torques.
+
+    Attributes
+    ----------
+    simulation : ElasticSimulation
+    desired : ndarray, shape (K, n)
+        The law's poses at ``simulation.time``.
+    position_error : ndarray, shape (K,)
+        ``|p_obtained - p_desired|`` [m].
+    max_position_error : float
+        [m].
+    predicted_frequency : float
+        Lowest natural frequency at the start, drums free (the motors are torque-driven) [Hz].
+    """
+
+    simulation: ElasticSimulation
+    desired: np.ndarray
+    position_error: np.ndarray
+    max_position_error: float
+    predicted_frequency: float
+
+    def plot(self, ax=None):
+        """Position error against time; returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        ax.plot(self.simulation.time, self.position_error)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("position error [m]")
+        ax.set_title(f"elastic cables: lowest natural frequency {self.predicted_frequency:.4g} Hz (drums free)")
+        return ax
+
+
+def verify_law_elastic(robot: Robot, path, law, *, method: str = "thesis", samples: int = 401,
+                       torque_samples: int = 2001, solver: str | None = None, rtol: float = 1e-10,
+                       atol: float = 1e-12) -> ElasticVerification:
+    """Apply the rigid model's inverse-dynamics torques of a law to the elastic model, from rest.
+
+    Parameters
+    ----------
+    robot : Robot
+        With ``cable_stiffness`` for every cable.
+    path, law
+        As :func:`cdpr.simulation.verify_law`.
+    method, solver
+        Inverse dynamics options: the torques are the rigid model's, at ``torque_samples`` times
+        (one batched inverse dynamics) and interpolated by a cubic spline per cable
+        (:class:`cdpr.simulation.SplineTorque`; its error, about 1e-6 m/s^2 on the case study, is
+        far below what the cables' elasticity does).
+    samples : int
+        Output times over ``[0, law.duration]``.
+    torque_samples : int
+        Inverse-dynamics samples of the torque signal.
+    rtol, atol : float
+        Integrator tolerances.
+
+    Returns
+    -------
+    ElasticVerification
+    """
+    from ..simulation.verification import SplineTorque
+    from ..tensions import inverse_dynamics
+    from ..trajectory import law_states
+    from .stiffness import natural_frequencies
+
+    ts = np.linspace(0.0, float(law.duration), int(torque_samples))
+    qs, vs, as_ = law_states(robot, path, law, ts)
+    inv = inverse_dynamics(robot, qs, vs, as_, method=method, solver=solver)
+    bad = np.flatnonzero(inv.status != "ok")
+    if bad.size:
+        raise ValueError(f"law: no admissible tensions at t = {ts[bad[0]]:.6g} s (status {inv.status[bad[0]]})")
+    torque = SplineTorque(ts, inv.torque)
+    tau0 = inv.tension[0]
+    t = np.linspace(0.0, float(law.duration), int(samples))
+    q, v, a = law_states(robot, path, law, t)
+    sim = simulate_elastic(robot, torque, q[0], v[0], tau0, law.duration, t_eval=t, rtol=rtol, atol=atol)
+    K = sim.time.size
+    err = np.linalg.norm(sim.poses[:, : robot.d] - q[:K, : robot.d], axis=1)
+    freq, _, _ = natural_frequencies(robot, q[0], tau0, drums="free")
+    f = freq[np.isfinite(freq) & (freq > 0)]
+    return ElasticVerification(sim, q[:K], err, float(err.max()) if K else float("nan"),
+                               float(f[0]) if f.size else float("nan"))
