@@ -1,6 +1,7 @@
 """Elastic and heavy cables: platform stiffness, natural frequencies, cable sag, elastic simulation."""
 
 from .simulation import ElasticSimulation, ElasticVerification, simulate_elastic, verify_law_elastic
+from .maps import ELASTIC_QUANTITIES, MotionFrequencies, motion_frequencies, stiffness_map
 from .sag import CableSag, cable_sag, catenary_end, solve_catenary
 from .stiffness import (
     Modes,
@@ -14,6 +15,10 @@ from .stiffness import (
 )
 
 __all__ = [
+    "ELASTIC_QUANTITIES",
+    "MotionFrequencies",
+    "motion_frequencies",
+    "stiffness_map",
     "ElasticSimulation",
     "ElasticVerification",
     "simulate_elastic",

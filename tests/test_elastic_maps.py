@@ -1,0 +1,52 @@
+"""Stiffness maps and the natural frequency along a motion."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cdpr.elastic import elastic_wrench, motion_frequencies, platform_stiffness, stiffness_map, unstretched_lengths
+from cdpr.robot_file import default_robot
+from cdpr.trajectory import StraightPath, make_law
+
+
+def _robot():
+    return default_robot().replace(cable_stiffness=np.full(4, 1000.0))
+
+
+def test_map_cells_equal_the_pointwise_stiffness_and_finite_differences():
+    robot = _robot()
+    wmap = stiffness_map(robot, direction=[1.0, 0.0], resolution=6)
+    ok = wmap.status == "ok"
+    assert ok.sum() >= 20  # near the middle of an edge no tensions within [0.1, 0.5] N hold the point
+    assert np.all(np.isnan(wmap.grid("frequency")[~ok]))
+    for j, i in np.argwhere(ok)[::7]:
+        p = wmap.positions[j, i]
+        res = platform_stiffness(robot, p)
+        assert wmap.grid("frequency")[j, i] == pytest.approx(res.lowest, rel=1e-12)
+        # stiffness along x: minus the x force change per unit x displacement, at fixed l0
+        l0 = unstretched_lengths(robot, p, res.tension)
+        h = 1e-7
+        fx = lambda dx: elastic_wrench(robot, p + [dx, 0.0], l0)[0]  # noqa: E731
+        assert wmap.grid("stiffness")[j, i] == pytest.approx(-(fx(h) - fx(-h)) / (2 * h), rel=1e-6)
+
+
+def test_motion_spectrum_scales_with_the_duration():
+    """A poly5 law twice as long has its spectral content at half the frequency."""
+    robot = _robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    fast = motion_frequencies(robot, path, make_law("poly5", duration=1.54, length=path.length), samples=201)
+    slow = motion_frequencies(robot, path, make_law("poly5", duration=3.08, length=path.length), samples=201)
+    assert slow.content_frequency / fast.content_frequency == pytest.approx(0.5, rel=0.03)
+    assert np.all(np.isfinite(fast.frequency))
+    assert fast.ratio == pytest.approx(fast.content_frequency / np.min(fast.frequency), rel=1e-12)
+    assert 0 <= fast.energy_above < 1e-3 and fast.ratio < 0.5
+    # the frequency at the start is the one of the start pose with the start tensions
+    from cdpr.elastic import natural_frequencies
+    from cdpr.tensions import inverse_dynamics
+    from cdpr.trajectory import law_states
+
+    q, v, a = law_states(robot, path, make_law("poly5", duration=1.54, length=path.length), [0.0])
+    inv = inverse_dynamics(robot, q, v, a)
+    f, _, _ = natural_frequencies(robot, q[0], inv.tension[0])
+    assert fast.frequency[0] == pytest.approx(f[0], rel=1e-9)
