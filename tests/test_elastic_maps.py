@@ -50,3 +50,24 @@ def test_motion_spectrum_scales_with_the_duration():
     inv = inverse_dynamics(robot, q, v, a)
     f, _, _ = natural_frequencies(robot, q[0], inv.tension[0])
     assert fast.frequency[0] == pytest.approx(f[0], rel=1e-9)
+
+
+def test_cli_map_frequency_and_simulate_elastic(capsys, tmp_path):
+    import json
+
+    from cdpr.cli import main
+
+    assert main(["map", "--quantity", "frequency", "--resolution", "6", "--set", "defaults.cable_stiffness=1000",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    lib = stiffness_map(_robot(), resolution=6)
+    assert np.allclose(np.array(out["values"]["frequency"], dtype=float), lib.grid("frequency"), equal_nan=True)
+    assert main(["map", "--quantity", "frequency", "--resolution", "6"]) == 2  # rigid cables
+    assert "cable_stiffness" in capsys.readouterr().err
+    assert main(["map", "--quantity", "stiffness", "--resolution", "6", "--set", "defaults.cable_stiffness=1000"]) == 2
+    assert "--direction" in capsys.readouterr().err
+    # a soft cable: the rigid torques overstretch it and slacken it -> the yes/no answer is no (exit 1)
+    rc = main(["simulate", "--elastic", "--set", "defaults.cable_stiffness=300", "--samples", "101", "--json"])
+    res = json.loads(capsys.readouterr().out)
+    assert rc == 1 and res["slack"] and res["max_tension"] > 0.5
+    assert res["max_position_error"] > 1e-3

@@ -44,6 +44,10 @@ def register(sub):
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
     add_solver_argument(p)
     p.add_argument("--quantity", default=None, metavar="Q", help="quantity drawn by --out (default: a_max, or the worst a_max)")
+    p.add_argument("--method", default="lp", metavar="M",
+                   help="tension distribution at rest for --quantity frequency|stiffness (elastic cables; default lp)")
+    p.add_argument("--drums", default="locked", choices=("locked", "free"),
+                   help="drums locked or free (constant motor torque) for --quantity frequency (default locked)")
     p.add_argument("--require-accel", default=None, metavar="A",
                    help="also report the share of cells guaranteeing at least A [m/s^2] (a_max >= A, and a_min <= -A)")
     p.add_argument("--out", default=None, metavar="FILE", help="write the figure (.png, .svg or .pdf)")
@@ -92,6 +96,11 @@ def run(args) -> int:
         if not robot.is_rigid:
             raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
         orientation = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    from ..elastic import ELASTIC_QUANTITIES
+
+    elastic = args.quantity in ELASTIC_QUANTITIES
+    if elastic:
+        return _run_elastic(args, robot, direction, resolution, orientation)
     quantities = DIRECTION_QUANTITIES if direction is not None else WORST_QUANTITIES
     quantity = args.quantity or ("accel_max" if direction is not None else "accel_worst")
     if quantity not in quantities:
@@ -137,6 +146,46 @@ def run(args) -> int:
     return 0
 
 
+def _run_elastic(args, robot, direction, resolution, orientation) -> int:
+    """``--quantity frequency|stiffness``: the elastic platform over the grid (cdpr.elastic.stiffness_map)."""
+    from ..elastic import stiffness_map
+    from ..tensions import TENSION_METHODS
+
+    if not np.all(np.isfinite(robot.cable_stiffness)):
+        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
+        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; --quantity {args.quantity} needs elastic cables "
+                       "(set it in the robot file or with --set defaults.cable_stiffness=EA)")
+    if args.worst is not None or args.require_accel is not None:
+        raise CLIError(f"--quantity {args.quantity}: --worst and --require-accel are for the acceleration maps")
+    if args.quantity == "stiffness" and direction is None:
+        raise CLIError("--quantity stiffness: needs --direction (the stiffness d^T K d along it)")
+    if args.method not in TENSION_METHODS:
+        raise CLIError(f"--method: expected one of {', '.join(TENSION_METHODS)}, got {args.method!r}")
+    out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
+    csv_path = output_file("--csv", args.csv, args.force)
+    try:
+        wmap = stiffness_map(
+            robot, direction, resolution=resolution if len(resolution) == 2 else resolution[0],
+            x_range=_range("--x-range", args.x_range), y_range=_range("--y-range", args.y_range), plane=args.plane,
+            level=_number("--level", args.level, "m"), orientation=orientation, method=args.method,
+            drums=args.drums, solver=args.solver,
+        )
+    except ValueError as exc:
+        raise CLIError(_option_name(str(exc))) from None
+    table = _csv_bytes(wmap) if csv_path is not None else None
+    if out is not None:
+        write_figure(wmap.plot(args.quantity), out)
+    if table is not None:
+        from ..demo._io import write_bytes
+
+        write_bytes(csv_path, table)
+    if args.json:
+        print_json(wmap.to_dict())
+        return 0
+    _print_summary(robot, wmap, None, {}, out, csv_path)
+    return 0
+
+
 def _option_name(message: str) -> str:
     """The library's argument names as the command's options (``x_range: ...`` -> ``--x-range: ...``)."""
     for name in ("x_range", "y_range", "level", "plane", "resolution", "direction", "directions"):
@@ -154,8 +203,12 @@ def _csv_bytes(wmap) -> bytes:
 
 
 def _caption(wmap) -> str:
-    what = (f"direction {np.round(wmap.direction, 6).tolist()}" if wmap.direction is not None
-            else f"worst of {len(wmap.directions)} directions in the {wmap.plane} plane")
+    if wmap.direction is not None:
+        what = f"direction {np.round(wmap.direction, 6).tolist()}"
+    elif wmap.directions is not None:
+        what = f"worst of {len(wmap.directions)} directions in the {wmap.plane} plane"
+    else:
+        what = f"{wmap.plane} plane"
     level = f", level {wmap.level:g} m" if wmap.level is not None else ""
     return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver"
 

@@ -33,6 +33,9 @@ def register(sub):
                    help="comparison times over the duration (default 155, the thesis's 0.01 s)")
     p.add_argument("--torque-input", default="feedforward", choices=("feedforward", "spline"),
                    help="inverse dynamics at every integrator time (default) or a cubic spline through samples")
+    p.add_argument("--elastic", action="store_true",
+                   help="run the rigid model's torques on elastic cables (needs cable_stiffness for every cable): "
+                        "tracking error and vibration frequency")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
 
@@ -46,6 +49,8 @@ def run(args) -> int:
     if args.method not in TENSION_METHODS:
         raise CLIError(f"--method: unknown tension method {args.method!r}; expected one of {', '.join(TENSION_METHODS)}")
     path, orientation, law = path_and_law_from_args(robot, args)
+    if args.elastic:
+        return _run_elastic(args, robot, path, orientation, law, samples)
 
     ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
                      solver=args.solver, orientation=orientation, torque_input=args.torque_input)
@@ -103,4 +108,47 @@ def run(args) -> int:
             print(f"  t = {e['time']:.9g} s: {e['kind']}{cable} ({e['value']:.6g})")
     else:
         print("events: none")
+    return rc
+
+
+def _run_elastic(args, robot, path, orientation, law, samples) -> int:
+    """``--elastic``: the law's rigid-model torques on elastic cables (cdpr.elastic.verify_law_elastic)."""
+    from ..elastic import verify_law_elastic
+
+    if not np.all(np.isfinite(robot.cable_stiffness)):
+        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
+        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; --elastic needs it for every cable "
+                       "(set it in the robot file or with --set defaults.cable_stiffness=EA)")
+    if orientation is not None:
+        raise CLIError("--orientation: not supported with --elastic yet (the platform starts at the reference orientation)")
+    try:
+        ver = verify_law_elastic(robot, path, law, method=args.method, samples=max(samples, 2), solver=args.solver)
+    except ValueError as exc:
+        print(f"cdpr simulate: {exc}")
+        return 1
+    sim = ver.simulation
+    slack = bool(sim.slack.any())
+    within = bool(np.all(sim.tensions <= robot.tension_max) and np.all(sim.tensions >= robot.tension_min))
+    rc = 0 if sim.status == "ok" and within else 1
+    if args.json:
+        print_json({
+            "time": sim.time, "desired_position": ver.desired[:, : robot.d], "obtained_position": sim.poses[:, : robot.d],
+            "obtained_tension": sim.tensions, "max_position_error": ver.max_position_error,
+            "min_tension": float(sim.tensions.min()), "max_tension": float(sim.tensions.max()), "slack": slack,
+            "predicted_frequencies": ver.predicted_frequencies, "simulated_frequency": ver.simulated_frequency,
+            "status": sim.status if within else "tension_limit", "message": sim.message,
+            "law": {"name": law.name, "duration": law.duration, "length": law.length}, "method": args.method,
+            "cable_stiffness": robot.cable_stiffness,
+        })
+        return rc
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, elastic cables "
+          f"(EA {', '.join(f'{k:g}' for k in robot.cable_stiffness)} N), the rigid model's torques")
+    print(f"status: {sim.status}; tensions {'within' if within else 'OUTSIDE'} their limits"
+          f"{'; a cable went slack' if slack else ''}")
+    print(f"max position error: {ver.max_position_error:.3g} m")
+    print(f"tensions carried:   {sim.tensions.min():.6g} .. {sim.tensions.max():.6g} N "
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+    print("natural frequencies at the start, drums free [Hz]: "
+          + ", ".join(f"{f:.4g}" for f in ver.predicted_frequencies))
+    print(f"vibration in the run: {ver.simulated_frequency:.4g} Hz (nearest predicted {ver.predicted_frequency:.4g} Hz)")
     return rc

@@ -198,15 +198,30 @@ class ElasticVerification:
         ``|p_obtained - p_desired|`` [m].
     max_position_error : float
         [m].
-    predicted_frequency : float
-        Lowest natural frequency at the start, drums free (the motors are torque-driven) [Hz].
+    predicted_frequencies : ndarray, shape (k,)
+        Natural frequencies at the start pose and tensions with the drums free (the motors are
+        torque-driven, as in the run) [Hz], ascending, the neutral ones left out.
+    simulated_frequency : float
+        Frequency of the largest peak of the position error's spectrum above the lowest predicted
+        frequency's half [Hz] (NaN when the run is too short to resolve one).
     """
 
     simulation: ElasticSimulation
     desired: np.ndarray
     position_error: np.ndarray
     max_position_error: float
-    predicted_frequency: float
+    predicted_frequencies: np.ndarray
+    simulated_frequency: float
+
+    @property
+    def predicted_frequency(self) -> float:
+        """The predicted frequency nearest the simulated one (the lowest when none was resolved) [Hz]."""
+        f = self.predicted_frequencies
+        if not f.size:
+            return float("nan")
+        if not np.isfinite(self.simulated_frequency):
+            return float(f[0])
+        return float(f[np.argmin(np.abs(f - self.simulated_frequency))])
 
     def plot(self, ax=None):
         """Position error against time; returns the Axes."""
@@ -268,5 +283,26 @@ def verify_law_elastic(robot: Robot, path, law, *, method: str = "thesis", sampl
     err = np.linalg.norm(sim.poses[:, : robot.d] - q[:K, : robot.d], axis=1)
     freq, _, _ = natural_frequencies(robot, q[0], tau0, drums="free")
     f = freq[np.isfinite(freq) & (freq > 0)]
-    return ElasticVerification(sim, q[:K], err, float(err.max()) if K else float("nan"),
-                               float(f[0]) if f.size else float("nan"))
+    return ElasticVerification(sim, q[:K], err, float(err.max()) if K else float("nan"), f,
+                               _peak_frequency(sim.time, sim.poses[:, : robot.d] - q[:K, : robot.d], f))
+
+
+def _peak_frequency(t, e, predicted) -> float:
+    """Largest spectral peak of the error components (trend removed), searched above the
+    frequencies the run cannot resolve: at least two periods, and half the lowest predicted one."""
+    if t.size < 16 or not predicted.size:
+        return float("nan")
+    T = t[-1] - t[0]
+    floor = max(2.0 / T, 0.5 * predicted[np.argmax(predicted > 2.0 / T)] if np.any(predicted > 2.0 / T) else np.inf)
+    if not np.isfinite(floor):
+        return float("nan")
+    dt = t[1] - t[0]
+    A = np.vstack([np.ones_like(t), t, t**2]).T
+    detrended = e - A @ np.linalg.lstsq(A, e, rcond=None)[0]
+    nfft = 16 * t.size
+    spec = np.sqrt(np.sum(np.abs(np.fft.rfft(detrended * np.hanning(t.size)[:, None], n=nfft, axis=0)) ** 2, axis=1))
+    fs = np.fft.rfftfreq(nfft, dt)
+    band = fs >= floor
+    if not band.any():
+        return float("nan")
+    return float(fs[band][np.argmax(spec[band])])

@@ -95,8 +95,12 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
     ax.set_xlabel(f"${names[i]}$ [m]")
     ax.set_ylabel(f"${names[j]}$ [m]")
     if annotate:
-        what = (f"direction ({', '.join(f'{v:.3g}' for v in wmap.direction)})" if wmap.direction is not None
-                else f"worst of {len(wmap.directions)} directions")
+        if wmap.direction is not None:
+            what = f"direction ({', '.join(f'{v:.3g}' for v in wmap.direction)})"
+        elif wmap.directions is not None:
+            what = f"worst of {len(wmap.directions)} directions"
+        else:
+            what = quantity or next(iter(wmap.values))
         level = f", {'xyz'[3 - i - j]} = {wmap.level:g} m" if wmap.level is not None else ""
         ax.set_title(f"{robot.name}: {what}{level}, {wmap.model} model")
     return ax
