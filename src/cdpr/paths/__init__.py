@@ -10,5 +10,10 @@ read by :func:`load_path`; :func:`check_path` checks a path against a robot.
 from ._base import Path, PathError, PathSample
 from .kinds import Arc, Line, Polyline, Segments, Turn
 from .spline import Spline
+from .check import check_path
+from .file import load_path, path_from_mapping, path_to_mapping, save_path
 
-__all__ = ["Path", "PathError", "PathSample", "Line", "Arc", "Polyline", "Spline", "Turn", "Segments"]
+__all__ = [
+    "Path", "PathError", "PathSample", "Line", "Arc", "Polyline", "Spline", "Turn", "Segments",
+    "load_path", "path_from_mapping", "path_to_mapping", "save_path", "check_path",
+]

@@ -56,8 +56,9 @@ def positive(name: str, value, unit: str) -> float:
 
 
 def vector(name: str, value, size, unit: str) -> np.ndarray:
-    """A finite vector of ``size`` numbers (2 or 3 when ``size`` is None)."""
+    """A finite vector of ``size`` numbers (2 or 3 when ``size`` is None); ``unit`` may be empty."""
     want = "2 or 3" if size is None else str(size)
+    bracket = f" [{unit}]" if unit else ""
     if isinstance(value, np.ndarray):
         items = value.tolist() if value.ndim == 1 else None
     elif isinstance(value, (list, tuple)):
@@ -65,15 +66,15 @@ def vector(name: str, value, size, unit: str) -> np.ndarray:
     else:
         items = None
     if items is None or not all(_is_number(x) for x in items):
-        raise PathError(f"{name}: expected a list of {want} numbers [{unit}], got {show(value)}")
+        raise PathError(f"{name}: expected a list of {want} numbers{bracket}, got {show(value)}")
     if (size is None and len(items) not in (2, 3)) or (size is not None and len(items) != size):
-        raise PathError(f"{name}: expected {want} numbers [{unit}], got {len(items)} ({show(value)})")
+        raise PathError(f"{name}: expected {want} numbers{bracket}, got {len(items)} ({show(value)})")
     try:
         a = np.array(items, dtype=float)
     except OverflowError:
-        raise PathError(f"{name}: number too large [{unit}]") from None
+        raise PathError(f"{name}: number too large{bracket}") from None
     if not np.all(np.isfinite(a)):
-        raise PathError(f"{name}: non-finite value in {show(value)} {unit}")
+        raise PathError(f"{name}: non-finite value in {show(value)}{' ' + unit if unit else ''}")
     return a
 
 

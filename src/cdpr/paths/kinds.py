@@ -273,6 +273,8 @@ class Arc(_Kind):
         a1 = number("end_angle", self.end_angle, "rad")
         if a1 == a0:
             raise PathError(f"end_angle: must differ from start_angle = {a0!r} rad (path length 0 m)")
+        given = {k: _list(vector(k, getattr(self, k), 3, "")) for k in ("normal", "reference")
+                 if getattr(self, k) is not None and c.size == 3}
         u, v, n = _plane_basis(self.normal, self.reference, c.size)
         sense = 1.0 if a1 > a0 else -1.0
         length = r * abs(a1 - a0)
@@ -280,7 +282,7 @@ class Arc(_Kind):
         e2 = sense * (-np.sin(a0) * u + np.cos(a0) * v)
         self._set(center=readonly(c), radius=r, start_angle=a0, end_angle=a1, d=c.size, length=length,
                   normal=None if n is None else readonly(n), u=readonly(u), v=readonly(v), sense=sense,
-                  _stops=(0.0, length), _geom=_ArcGeom(c, r, e1, e2, length))
+                  _stops=(0.0, length), _geom=_ArcGeom(c, r, e1, e2, length), _given=given)
         if self.reference is not None:
             self._set(reference=readonly(u))
         self._set(_orient=Orientation(self.d, [0.0, length], self.orientation, self.orientations))
@@ -305,9 +307,7 @@ class Arc(_Kind):
     def _keys(self):
         k = {"center": _list(self.center), "radius": self.radius, "start_angle": self.start_angle,
              "end_angle": self.end_angle}
-        if self.normal is not None:
-            k["normal"] = _list(self.normal)
-            k["reference"] = _list(self.u)
+        k.update(self._given)  # as given, so that a file round trip rebuilds the same plane basis
         return k
 
     def __repr__(self) -> str:

@@ -1,0 +1,207 @@
+"""Path files: a round trip for every kind, hand-written files equal the Python objects, the
+bad-file catalogue (one line naming the field, the value and the unit), check_path against robots."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path as FilePath
+
+import numpy as np
+import pytest
+from test_paths import CASES, IDS
+
+import cdpr
+from cdpr.paths import (Arc, Line, PathError, Polyline, Segments, Spline, Turn, check_path, load_path,
+                        path_from_mapping, path_to_mapping, save_path)
+from cdpr.trajectory import StraightPath
+
+ROOT = FilePath(__file__).resolve().parents[1]
+FIELDS = ("position", "tangent", "tangent_derivative", "orientation", "angular_rate", "angular_rate_derivative")
+
+
+def _same(a, b):
+    assert type(a) is type(b) or (isinstance(a, StraightPath) and type(b) is Line)
+    assert a.length == b.length and a.d == b.d and a.unit == b.unit
+    np.testing.assert_array_equal(a.stops, b.stops)
+    s = np.linspace(0, a.length, 23)
+    sa, sb = a.sample(s), b.sample(s)
+    for f in FIELDS:
+        np.testing.assert_array_equal(getattr(sa, f), getattr(sb, f), err_msg=f)
+
+
+@pytest.mark.parametrize("path", [c[1] for c in CASES], ids=IDS)
+def test_round_trip_through_a_file(path, tmp_path):
+    f = tmp_path / "p.yaml"
+    save_path(path, f)
+    assert f.read_text().startswith("format: cdpr-path/1\n")
+    back = load_path(f)
+    _same(path, back)
+    assert repr(back) == repr(path)
+    assert path_to_mapping(back) == path_to_mapping(path)
+
+
+def test_straight_path_saves_as_a_line(tmp_path):
+    f = tmp_path / "line.yaml"
+    save_path(StraightPath([1.5, 4.0], [4.0, 1.0]), f)
+    _same(StraightPath([1.5, 4.0], [4.0, 1.0]), load_path(f))
+
+
+HAND = {
+    "line": ("type: line\nstart: [1.5, 4]\nend: [4, 1]\norientations: [0, 0.5]\n",
+             Line([1.5, 4.0], [4.0, 1.0], orientations=[0.0, 0.5])),
+    "arc": ("type: arc\ncenter: [2.5, 2.5]\nradius: 1.5\nstart_angle: 0.5\nend_angle: 2.5\n",
+            Arc([2.5, 2.5], 1.5, 0.5, 2.5)),
+    "arc3": ("type: arc\ncenter: [0, 0, 1]\nradius: 0.5\nstart_angle: 0\nend_angle: -2\nnormal: [0, 1, 1]\n"
+             "orientation: [0, 0, 0.3]\n",
+             Arc([0, 0, 1], 0.5, 0.0, -2.0, normal=[0, 1, 1], orientation=[0, 0, 0.3])),
+    "polyline": ("type: polyline\npoints: [[1, 1], [4, 1.5], [3.5, 4]]\nblend_radius: 5e-1\n",
+                 Polyline([[1, 1], [4, 1.5], [3.5, 4]], blend_radius=0.5)),
+    "spline": ("type: spline\npoints:\n  - [0, 0, 0]\n  - [1, 1, 0]\n  - [2, 0, 1]\n"
+               "orientations: [[0, 0, 0], [0.1, 0, 0], [0, 0.2, 0]]\n",
+               Spline([[0, 0, 0], [1, 1, 0], [2, 0, 1]], orientations=[[0, 0, 0], [0.1, 0, 0], [0, 0.2, 0]])),
+    "turn": ("type: turn\nposition: [2.5, 2.5]\norientations: [0, 1.5]\n", Turn([2.5, 2.5], [0.0, 1.5])),
+    "segments": ("type: segments\nsegments:\n  - {type: line, start: [0, 1], end: [1, 1]}\n"
+                 "  - {type: arc, center: [1, 2], radius: 1, start_angle: -1.5707963267948966, end_angle: 0}\n",
+                 Segments([Line([0, 1], [1, 1]), Arc([1, 2], 1.0, -math.pi / 2, 0.0)])),
+}
+
+
+@pytest.mark.parametrize("name", HAND)
+def test_hand_written_files_equal_the_python_paths(name, tmp_path):
+    text, want = HAND[name]
+    f = tmp_path / f"{name}.yaml"
+    f.write_text("format: cdpr-path/1\nname: x\nunits: SI\n" + text)
+    _same(load_path(f), want)
+
+
+def test_example_paths_fit_the_thesis_robot():
+    robot = cdpr.load_robot()
+    circle = load_path(ROOT / "examples" / "paths" / "circle.yaml")
+    assert isinstance(circle, Arc) and circle.radius == 1.5
+    np.testing.assert_allclose(circle.center, [2.5, 2.5])
+    assert circle.length == pytest.approx(3 * math.pi)
+    np.testing.assert_allclose(circle.position(circle.length), circle.position(0.0), atol=1e-14)
+    check_path(robot, circle)
+    way = load_path(ROOT / "examples" / "paths" / "waypoints.yaml")
+    assert isinstance(way, Polyline) and way.blend_radius == 0.5
+    np.testing.assert_allclose(way.stops, [0.0, way.length])  # blended: no stop at the via points
+    check_path(robot, way)
+
+
+G = "format: cdpr-path/1\n"
+LINE = G + "type: line\nstart: [1, 1]\nend: [2, 2]\n"
+ARC = G + "type: arc\ncenter: [2.5, 2.5]\nradius: 1.5\nstart_angle: 0.5\nend_angle: 2.5\n"
+BAD = [
+    ("type: line\nstart: [1, 1]\nend: [2, 2]\n", r"^format: missing"),
+    ("format: cdpr-path/2\ntype: line\n", r"^format: unsupported format 'cdpr-path/2'"),
+    (G + "units: imperial\ntype: line\n", r"^units: only 'SI'"),
+    (G + "start: [1, 1]\n", r"^type: missing"),
+    (G + "type: circle\n", r"^type: unknown path type 'circle'; expected one of line, arc"),
+    (LINE + "speed: 3\n", r"^speed: unknown key for a line path"),
+    (G + "type: line\nstart: [1, 1]\n", r"^end: missing \(required for a line path\) \[m\]"),
+    (G + "type: line\nstart: [1, 1]\nend: [1, 1]\n", r"^end: must differ from start = \[1.0, 1.0\] m \(path length 0 m\)"),
+    (G + "type: line\nstart: [1, 1]\nend: [2, 2, 2]\n", r"^end: expected 2 coordinates like start \[m\], got 3"),
+    (G + "type: line\nstart: [1, .nan]\nend: [2, 2]\n", r"^start: non-finite value in \[1, nan\] m"),
+    (G + "type: line\nstart: [1, 1, 1, 1]\nend: [2, 2]\n", r"^start: expected 2 or 3 numbers \[m\], got 4"),
+    (G + "type: line\nstart: one\nend: [2, 2]\n", r"^start: expected a list of 2 or 3 numbers \[m\], got 'one'"),
+    (LINE + "orientation: [1, 2]\n", r"^orientation: expected a number \[rad\], got \[1, 2\]"),
+    (LINE + "orientations: [0, 1, 2]\n", r"^orientations: expected 2 \(one per waypoint\) \[rad\], got 3"),
+    (LINE + "orientation: 0\norientations: [0, 1]\n", r"^orientations: give either orientation"),
+    (LINE + "orientations: [0, .inf]\n", r"^orientations.2: non-finite value inf rad"),
+    (ARC.replace("radius: 1.5", "radius: 0"), r"^radius: must be > 0 m, got 0 m"),
+    (ARC.replace("radius: 1.5", "radius: -2"), r"^radius: must be > 0 m, got -2 m"),
+    (ARC.replace("radius: 1.5", "radius: big"), r"^radius: expected a number \[m\], got 'big'"),
+    (ARC.replace("end_angle: 2.5", "end_angle: 0.5"), r"^end_angle: must differ from start_angle = 0.5 rad"),
+    (ARC.replace("start_angle: 0.5\n", ""), r"^start_angle: missing \(required for an? arc path\) \[rad\]"),
+    (ARC + "normal: [0, 0, 1]\n", r"^normal: a planar arc lies in the plane"),
+    (G + "type: arc\ncenter: [0, 0, 0]\nradius: 1\nstart_angle: 0\nend_angle: 1\nnormal: [0, 0, 0]\n",
+     r"^normal: must be a non-zero vector"),
+    (G + "type: arc\ncenter: [0, 0, 0]\nradius: 1\nstart_angle: 0\nend_angle: 1\nreference: [0, 0, 2]\n",
+     r"^reference: must not be parallel to the normal"),
+    (G + "type: spline\npoints: [[0, 0], [1, 1], [1, 1], [2, 0]]\n",
+     r"^points.3: repeats points.2 = \[1, 1\] m \(consecutive points must differ\)"),
+    (G + "type: spline\npoints: [[0, 0]]\n", r"^points: expected at least 2 points \[m\], got 1"),
+    (G + "type: spline\npoints: [[0, 0], [1, 1, 1]]\n", r"^points.2: expected 2 numbers \[m\], got 3"),
+    (G + "type: spline\npoints: [[0, 0], [1, 1]]\norientations: [0, 1, 2]\n",
+     r"^orientations: expected 2 \(one per waypoint\) \[rad\], got 3"),
+    (G + "type: polyline\npoints: [[0, 0], [1, 0], [1, 1]]\nblend_radius: 2\n",
+     r"^blend_radius: 2 m too large for the corner at points.2 = \[1, 0\] m .*at most 1 m fits"),
+    (G + "type: polyline\npoints: [[0, 0], [1, 0], [1, 1]]\nblend_radius: 0\n",
+     r"^blend_radius: must be > 0 m \(leave it out for sharp corners\), got 0 m"),
+    (G + "type: polyline\npoints: [[0, 0], [1, 0]]\nblend_radius: 0.1\n", r"^blend_radius: a polyline of 2 points has no corner"),
+    (G + "type: polyline\npoints: [[0, 0], [1, 0], [1, 1], [0, 1]]\nblend_radius: [0.1]\n",
+     r"^blend_radius: expected one radius or 2 \(one per corner\) \[m\], got 1"),
+    (G + "type: turn\nposition: [1, 1]\n", r"^orientations: missing \(required for a turn path\) \[rad\]"),
+    (G + "type: turn\nposition: [1, 1]\norientations: [0.5, 0.5]\n", r"^orientations.2: must differ from orientations.1"),
+    (G + "type: turn\nposition: [1, 1]\norientations: [0, 1]\norientation: 0\n", r"^orientation: unknown key for a turn path"),
+    (G + "type: segments\nsegments: []\n", r"^segments: expected a non-empty list of paths"),
+    (G + "type: segments\nsegments:\n  - {type: line, start: [0, 0], end: [1, 0]}\n  - {type: arc, center: [1, 1], radius: -1, "
+     "start_angle: 0, end_angle: 1}\n", r"^segments.2.radius: must be > 0 m, got -1 m"),
+    (G + "type: segments\nsegments:\n  - {type: line, start: [0, 0], end: [1, 0]}\n  - {type: line, start: [1.5, 0], end: [2, 0]}\n",
+     r"^segments.2: starts at \[1.5, 0\] m, 0.5 m from the end of segments.1"),
+    (G + "type: segments\nsegments:\n  - {type: line, start: [0, 0], end: [1, 0]}\n  - 3\n",
+     r"^segments.2: expected a mapping with a 'type', got 3"),
+    (G + "type: segments\nsegments:\n  - {format: cdpr-path/1, type: line, start: [0, 0], end: [1, 0]}\n",
+     r"^segments.1.format: unknown key for a line path"),
+    (G + "type: segments\nsegments:\n  - {type: segments, segments: [{type: line, start: [0, 0], end: [0, 0]}]}\n",
+     r"^segments.1.segments.1.end: must differ from start"),
+]
+
+
+@pytest.mark.parametrize("text,pattern", BAD, ids=[f"bad{i}" for i in range(len(BAD))])
+def test_bad_path_catalogue(text, pattern, tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    with pytest.raises(PathError, match=pattern) as info:
+        load_path(f)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("text,pattern", [
+    ("type: [line\n", r"^path file: .*bad.yaml: not valid YAML at line"),
+    ("", r"^path file: .*: empty"),
+    ("- 1\n- 2\n", r"^path file: .*: expected a mapping at the top level, got list"),
+    (LINE + "end: [3, 3]\n", r"^path file: .*: duplicate key 'end' at line 5"),
+])
+def test_bad_yaml(text, pattern, tmp_path):
+    f = tmp_path / "bad.yaml"
+    f.write_text(text)
+    with pytest.raises(PathError, match=pattern):
+        load_path(f)
+
+
+def test_missing_file_and_directory(tmp_path):
+    with pytest.raises(PathError, match="path file: .*nope.yaml: no such file"):
+        load_path(tmp_path / "nope.yaml")
+    with pytest.raises(PathError, match="is a directory"):
+        load_path(tmp_path)
+    with pytest.raises(PathError, match="top level"):
+        path_from_mapping([1, 2])
+
+
+def test_check_path_against_robots():
+    planar = cdpr.load_robot()  # thesis robot: planar point, frame [0, 5]^2
+    spatial = cdpr.load_robot(ROOT / "examples" / "robots" / "spatial_8_cables.yaml")
+    check_path(planar, Arc([2.5, 2.5], 2.5, 0.0, 2 * math.pi))  # touches the frame, stays in
+    with pytest.raises(PathError, match=r"path: has 3 coordinates per point, the robot \(planar-point\) 2"):
+        check_path(planar, Line([1, 1, 1], [2, 2, 2]))
+    with pytest.raises(PathError, match="path: turns the platform, but the robot's platform is a point"):
+        check_path(planar, Line([1, 1], [2, 2], orientations=[0.0, 0.3]))
+    check_path(planar, Line([1, 1], [2, 2], orientation=0.3))  # constant: fine on a point platform
+    # an arc through the middle of the frame whose far side bulges out: the first s outside is named
+    arc = Arc([2.5, 2.5], 2.0, -0.5 * math.pi, 0.5 * math.pi)
+    check_path(planar, arc)
+    out = Arc([2.5, 3.0], 2.1, -0.5 * math.pi, 0.5 * math.pi)  # starts at y = 0.9, reaches y = 5.1
+    with pytest.raises(PathError) as info:
+        check_path(planar, out, points=2001)
+    msg = str(info.value)
+    s_first = out.length * (math.pi / 2 + math.asin(2.0 / 2.1)) / math.pi  # where y = 5 first
+    s_named = float(msg.split("at s = ")[1].split()[0])
+    assert s_named == pytest.approx(s_first, abs=out.length / 2000 + 1e-6)
+    assert "leaves the robot's frame [0, 0] .. [5, 5] m" in msg and "y = 5.0" in msg and "> 5 m" in msg
+    # spatial: a rigid platform may turn; a line leaving the box is refused
+    check_path(spatial, Turn([0.0, 0.0, 1.0], [[0, 0, 0], [0, 0, 0.5]]))
+    with pytest.raises(PathError, match=r"at s = 0 m, point \[-3, 0, 1\] m \(x = -3 < -2 m\)"):
+        check_path(spatial, Line([-3.0, 0.0, 1.0], [0.0, 0.0, 1.0]))
+    with pytest.raises(PathError, match="points: need at least 2"):
+        check_path(spatial, Line([0.0, 0.0, 1.0], [0.1, 0.0, 1.0]), points=1)
