@@ -112,7 +112,7 @@ BAD = [
     (ARC.replace("radius: 1.5", "radius: -2"), r"^radius: must be > 0 m, got -2 m"),
     (ARC.replace("radius: 1.5", "radius: big"), r"^radius: expected a number \[m\], got 'big'"),
     (ARC.replace("end_angle: 2.5", "end_angle: 0.5"), r"^end_angle: must differ from start_angle = 0.5 rad"),
-    (ARC.replace("start_angle: 0.5\n", ""), r"^start_angle: missing \(required for an? arc path\) \[rad\]"),
+    (ARC.replace("start_angle: 0.5\n", ""), r"^start_angle: missing \(required for an arc path\) \[rad\]"),
     (ARC + "normal: [0, 0, 1]\n", r"^normal: a planar arc lies in the plane"),
     (G + "type: arc\ncenter: [0, 0, 0]\nradius: 1\nstart_angle: 0\nend_angle: 1\nnormal: [0, 0, 0]\n",
      r"^normal: must be a non-zero vector"),

@@ -52,6 +52,10 @@ PATH_TYPES = {
 _TOP_KEYS = {"format", "units", "name", "description"}
 
 
+def _a(kind: str) -> str:
+    return ("an " if kind[0] in "aeiou" else "a ") + kind
+
+
 def _build(data, where: str) -> Path:
     if not isinstance(data, dict):
         raise PathError(f"{where or 'path'}: expected a mapping with a 'type', got {show(data)}")
@@ -65,11 +69,11 @@ def _build(data, where: str) -> Path:
     allowed = {"type", *required, *optional} | (_TOP_KEYS if not where else set())
     for key in data:
         if key not in allowed:
-            raise PathError(f"{pre}{key}: unknown key for a {kind} path; expected one of "
+            raise PathError(f"{pre}{key}: unknown key for {_a(kind)} path; expected one of "
                             f"{', '.join(sorted(allowed - _TOP_KEYS - {'type'}))}")
     for key, unit in required.items():
         if key not in data:
-            raise PathError(f"{pre}{key}: missing (required for a {kind} path)" + (f" [{unit}]" if unit else ""))
+            raise PathError(f"{pre}{key}: missing (required for {_a(kind)} path)" + (f" [{unit}]" if unit else ""))
     kwargs = {k: data[k] for k in (*required, *optional) if k in data}
     if kind == "segments":
         items = data["segments"]

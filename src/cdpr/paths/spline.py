@@ -31,6 +31,10 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _SUB = 16  # sub-intervals per knot interval in the arc-length table
 
 
+def _norm(v):
+    return np.sqrt(np.einsum("...i,...i->...", v, v))
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class Spline(_Kind):
     """A C2 cubic spline through ``points``, parametrised by arc length.
@@ -59,7 +63,7 @@ class Spline(_Kind):
     kind = "spline"
 
     def __post_init__(self):
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import CubicHermiteSpline, CubicSpline
 
         pts = point_list("points", self.points)
         legs = no_repeats("points", pts)
@@ -70,13 +74,16 @@ class Spline(_Kind):
         ub = np.concatenate([np.linspace(u[j], u[j + 1], _SUB + 1)[:-1] for j in range(len(u) - 1)] + [u[-1:]])
         lo, hi = ub[:-1], ub[1:]
         nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * _GL_X
-        speed = np.linalg.norm(d1(nodes.reshape(-1)), axis=-1).reshape(nodes.shape)
+        speed = _norm(d1(nodes.reshape(-1))).reshape(nodes.shape)
         if speed.min() < 1e-6:
             at = nodes.reshape(-1)[np.argmin(speed)]
             raise PathError(f"points: the spline through them almost stops (|dp/du| = {speed.min():.3g}) "
                             f"near u = {at:.6g} m of the chord length; move or add points")
         S = np.concatenate([[0.0], np.cumsum(0.5 * (hi - lo) * (speed @ _GL_W))])
         knots = S[::_SUB]
+        # the first guess of u(s): the cubic Hermite interpolant of the table (du/ds = 1/|c'|)
+        guess = CubicHermiteSpline(S, ub, 1.0 / _norm(d1(ub)), extrapolate=True)
+        self._set(_guess=guess)
         self._set(points=readonly(pts), d=pts.shape[1], length=float(S[-1]), knots=readonly(knots),
                   _u=readonly(u), _ub=readonly(ub), _S=readonly(S), _stops=(0.0, float(S[-1])))
         self._set(_orient=Orientation(self.d, knots, self.orientation, self.orientations))
@@ -86,19 +93,20 @@ class Spline(_Kind):
         j = np.clip(np.searchsorted(self._ub, u, side="right") - 1, 0, self._ub.size - 2)
         a = self._ub[j]
         nodes = 0.5 * (a + u)[:, None] + 0.5 * (u - a)[:, None] * _GL_X
-        speed = np.linalg.norm(self._d1(nodes.reshape(-1)), axis=-1).reshape(nodes.shape)
+        speed = _norm(self._d1(nodes.reshape(-1))).reshape(nodes.shape)
         return self._S[j] + 0.5 * (u - a) * (speed @ _GL_W)
 
     def parameter(self, s) -> np.ndarray:
         """The chord-length parameter ``u(s)`` [m] at arc lengths ``s`` [m] (Newton on the arc length)."""
         s = np.asarray(s, dtype=float).reshape(-1)
-        u = np.interp(s, self._S, self._ub)
+        inside = (s >= 0) & (s <= self.length)
         # beyond the ends, start from the straight continuation (|c'| ~ 1 there)
-        u = np.where(s < 0, s, np.where(s > self.length, self._ub[-1] + (s - self.length), u))
+        u = np.where(inside, self._guess(np.clip(s, 0, self.length)),
+                     np.where(s < 0, s, self._ub[-1] + (s - self.length)))
         tol = 1e-14 * max(self.length, 1.0)
         for _ in range(30):
             r = self._arclength(u) - s
-            step = r / np.linalg.norm(self._d1(u), axis=-1)
+            step = r / _norm(self._d1(u))
             u = u - step
             if np.all(np.abs(step) <= tol):
                 break
@@ -107,7 +115,7 @@ class Spline(_Kind):
     def _geometry(self, s):
         u = self.parameter(s)
         p, c1, c2 = self._c(u), self._d1(u), self._d2(u)
-        sp = np.linalg.norm(c1, axis=1, keepdims=True)
+        sp = _norm(c1)[:, None]
         t = c1 / sp
         p2 = (c2 - np.sum(t * c2, axis=1, keepdims=True) * t) / sp**2
         return p, t, p2
