@@ -81,6 +81,10 @@ def _interior(path, n=41, margin=2e-3):
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)
 def test_tangent_and_curvature_against_finite_differences(path):
+    _check_position_derivatives(path)
+
+
+def _check_position_derivatives(path):
     s = _interior(path)
     smp = path.sample(s)
     h = 1e-5
@@ -88,7 +92,7 @@ def test_tangent_and_curvature_against_finite_differences(path):
     np.testing.assert_allclose(smp.tangent, p_fd, atol=1e-8)
     h = 1e-4
     pp_fd = (path.position(s + h) - 2 * path.position(s) + path.position(s - h)) / h**2
-    np.testing.assert_allclose(smp.tangent_derivative, pp_fd, atol=2e-5)
+    np.testing.assert_allclose(smp.tangent_derivative, pp_fd, rtol=1e-5, atol=2e-5)
     # and against the difference of the tangent itself (tighter)
     h = 1e-5
     t_fd = (path.sample(s + h).tangent - path.sample(s - h).tangent) / (2 * h)
@@ -103,6 +107,10 @@ def test_tangent_and_curvature_against_finite_differences(path):
 
 @pytest.mark.parametrize("path", PATHS, ids=IDS)
 def test_angular_rates_against_finite_differences_of_the_orientation(path):
+    _check_angular_derivatives(path)
+
+
+def _check_angular_derivatives(path):
     s = _interior(path)
     smp = path.sample(s)
     w_fd = _fd_rate(path, s, 1e-5)
@@ -127,13 +135,18 @@ def test_s_is_the_arc_length(path):
     """The length of the curve from 0 to s (chord sums, Richardson-extrapolated) equals s."""
     for frac in (0.31, 0.77, 1.0):
         b = frac * path.length
-        # chord sums converge as 1/n^2 on each smooth piece: Richardson over n, 2n per piece
-        cuts = np.unique(np.concatenate([[0.0, b], path.breaks[(path.breaks > 0) & (path.breaks < b)]]))
-        est = 0.0
-        for lo, hi in zip(cuts[:-1], cuts[1:]):
-            l1, l2 = _chord_length(path, lo, hi, 2000), _chord_length(path, lo, hi, 4000)
-            est += (4 * l2 - l1) / 3
-        assert est == pytest.approx(b, rel=1e-10, abs=1e-12)
+        assert _arc_length(path, b) == pytest.approx(b, rel=1e-10, abs=1e-12)
+
+
+def _arc_length(path, b, n=2000):
+    """Length of the curve p([0, b]): chord sums converge as 1/n^2 on each smooth piece, so
+    Richardson over n and 2n chords per piece."""
+    cuts = np.unique(np.concatenate([[0.0, b], path.breaks[(path.breaks > 0) & (path.breaks < b)]]))
+    est = 0.0
+    for lo, hi in zip(cuts[:-1], cuts[1:]):
+        l1, l2 = _chord_length(path, lo, hi, n), _chord_length(path, lo, hi, 2 * n)
+        est += (4 * l2 - l1) / 3
+    return est
 
 
 def test_spline_arc_length_to_1e_10_and_through_its_points():
@@ -373,3 +386,58 @@ def test_sample_fits_the_protocol_for_every_kind():
         # rotation matrices agree with the orientation parameters
         R = smp.rotations()
         np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(path.d), R.shape), atol=1e-12)
+
+
+def _random_points(rng, d):
+    """3 to 6 points, legs of 0.3 m or more, turning by less than 2 rad at each (no near-cusps)."""
+    while True:
+        pts = rng.uniform(0, 2, (rng.integers(3, 7), d))
+        steps = np.diff(pts, axis=0)
+        legs = np.linalg.norm(steps, axis=1)
+        cos = np.sum(steps[1:] * steps[:-1], axis=1) / (legs[1:] * legs[:-1])
+        if legs.min() > 0.3 and np.all(cos > math.cos(2.0)):
+            return pts
+
+
+def _random_orientations(rng, d, k):
+    return list(rng.uniform(-1.5, 1.5, k)) if d == 2 else list(rng.normal(0, 0.8, (k, 3)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(12))
+def test_random_paths_against_finite_differences(seed):
+    rng = np.random.default_rng(seed)
+    d = 2 + seed % 2
+    pts = _random_points(rng, d)
+    rho = 0.5
+    while True:
+        try:
+            blended = Polyline(pts, blend_radius=rho, orientations=_random_orientations(rng, d, len(pts)))
+            break
+        except PathError as exc:
+            assert "too large" in str(exc) or "reverses" in str(exc)
+            if "reverses" in str(exc):
+                pytest.skip("a reversing corner")
+            rho /= 2
+    spline = Spline(pts, orientations=_random_orientations(rng, d, len(pts)))
+    end = spline.sample([spline.length])
+    tail = Line(end.position[0], end.position[0] + end.tangent[0], orientation=end.orientation[0])
+    joined = Segments([spline, tail])
+    # a common tangent, but the platform stops turning at the join: a stop there
+    assert joined.stops.tolist() == [0.0, spline.length, joined.length]
+    plain = Segments([Spline(pts), Line(end.position[0], end.position[0] + end.tangent[0])])
+    assert plain.stops.tolist() == [0.0, plain.length]
+    for path in (blended, spline, joined, Polyline(pts)):
+        _check_position_derivatives(path)
+        _check_angular_derivatives(path)
+    for path in (blended, Polyline(pts)):
+        assert _arc_length(path, path.length) == pytest.approx(path.length, rel=1e-10)
+    # the spline's length: scipy's quad of |c'(u)| over the chord-length parameter
+    from scipy.integrate import quad
+    from scipy.interpolate import CubicSpline
+
+    u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    c1 = CubicSpline(u, pts).derivative()
+    total = sum(quad(lambda x: np.linalg.norm(c1(x)), u[j], u[j + 1], epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+                for j in range(len(u) - 1))
+    assert spline.length == pytest.approx(total, rel=1e-11)

@@ -3,7 +3,8 @@ r"""The C2 interpolating spline through waypoints, re-parametrised by its arc le
 The curve ``c(u)`` is scipy's ``CubicSpline`` (not-a-knot ends; a line through two points, a
 parabola through three) over the chord-length parameter ``u`` (``u_k`` the summed distances
 between consecutive points). Its arc length ``s(u) = int |c'(u)| du`` is integrated by 16-point
-Gauss-Legendre quadrature on 16 sub-intervals of every knot interval (a table), and ``u(s)`` is
+Gauss-Legendre quadrature on 16 sub-intervals of every knot interval, halved adaptively where a
+sharp bend needs it (a table), and ``u(s)`` is
 found by Newton's method on ``s(u) - s`` started from the table (``ds/du = |c'(u)|``), so ``s`` is
 the true arc length to ~1e-13 relative. Then, with ``t = c'/|c'|``,
 
@@ -33,6 +34,42 @@ _SUB = 16  # sub-intervals per knot interval in the arc-length table
 
 def _norm(v):
     return np.sqrt(np.einsum("...i,...i->...", v, v))
+
+
+def _gauss(d1, lo, hi):
+    """16-point Gauss-Legendre integrals of |c'| over [lo, hi] (arrays), and the smallest |c'| seen."""
+    nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * _GL_X
+    speed = _norm(d1(nodes.reshape(-1))).reshape(nodes.shape)
+    return 0.5 * (hi - lo) * (speed @ _GL_W), speed.min(axis=1), nodes[np.arange(lo.size), np.argmin(speed, axis=1)]
+
+
+def _table(d1, u):
+    """Table points ``ub`` (the knots ``u`` among them) and the arc length of each table interval:
+    every knot interval split into ``_SUB``, then each piece halved until its Gauss-Legendre
+    integral agrees with the sum over its halves to 1e-15 of the total (a near-cusp needs that)."""
+    ub = np.concatenate([np.linspace(u[j], u[j + 1], _SUB + 1)[:-1] for j in range(len(u) - 1)] + [u[-1:]])
+    lo, hi = ub[:-1], ub[1:]
+    whole, slow, at = _gauss(d1, lo, hi)
+    if slow.min() < 1e-6:
+        raise PathError(f"points: the spline through them almost stops (|dp/du| = {slow.min():.3g}) "
+                        f"near u = {at[np.argmin(slow)]:.6g} m of the chord length; move or add points")
+    done_lo, done_len = [], []
+    total = float(whole.sum())
+    for depth in range(40):
+        mid = 0.5 * (lo + hi)
+        left, _, _ = _gauss(d1, lo, mid)
+        right, _, _ = _gauss(d1, mid, hi)
+        ok = (np.abs(left + right - whole) <= 1e-15 * total) | (depth == 39)
+        done_lo.append(lo[ok])
+        done_len.append((left + right)[ok])
+        if ok.all():
+            break
+        lo = np.concatenate([lo[~ok], mid[~ok]])
+        hi = np.concatenate([mid[~ok], hi[~ok]])
+        whole = np.concatenate([left[~ok], right[~ok]])
+    starts, lengths = np.concatenate(done_lo), np.concatenate(done_len)
+    order = np.argsort(starts)
+    return np.append(starts[order], u[-1]), lengths[order]
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -71,16 +108,9 @@ class Spline(_Kind):
         curve = CubicSpline(u, pts, axis=0)
         d1, d2 = curve.derivative(1), curve.derivative(2)
         self._set(_c=curve, _d1=d1, _d2=d2)
-        ub = np.concatenate([np.linspace(u[j], u[j + 1], _SUB + 1)[:-1] for j in range(len(u) - 1)] + [u[-1:]])
-        lo, hi = ub[:-1], ub[1:]
-        nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * _GL_X
-        speed = _norm(d1(nodes.reshape(-1))).reshape(nodes.shape)
-        if speed.min() < 1e-6:
-            at = nodes.reshape(-1)[np.argmin(speed)]
-            raise PathError(f"points: the spline through them almost stops (|dp/du| = {speed.min():.3g}) "
-                            f"near u = {at:.6g} m of the chord length; move or add points")
-        S = np.concatenate([[0.0], np.cumsum(0.5 * (hi - lo) * (speed @ _GL_W))])
-        knots = S[::_SUB]
+        ub, seg = _table(d1, u)
+        S = np.concatenate([[0.0], np.cumsum(seg)])
+        knots = S[np.searchsorted(ub, u)]
         # the first guess of u(s): the cubic Hermite interpolant of the table (du/ds = 1/|c'|)
         guess = CubicHermiteSpline(S, ub, 1.0 / _norm(d1(ub)), extrapolate=True)
         self._set(_guess=guess)
