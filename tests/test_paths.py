@@ -5,6 +5,7 @@ closed forms of arcs, blends and turns, stops, and StraightPath as the Line kind
 from __future__ import annotations
 
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -386,6 +387,10 @@ def test_sample_fits_the_protocol_for_every_kind():
         # rotation matrices agree with the orientation parameters
         R = smp.rotations()
         np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(path.d), R.shape), atol=1e-12)
+        # paths pickle (process pools) and keep their samples
+        back = pickle.loads(pickle.dumps(path)).sample(path.grid(7))
+        for f in ("position", "tangent_derivative", "orientation", "angular_rate_derivative"):
+            np.testing.assert_array_equal(getattr(back, f), getattr(smp, f))
 
 
 def _random_points(rng, d):
