@@ -241,25 +241,28 @@ def test_blend_arcs_are_tangent_to_both_legs(pts, rho):
         b = (pts[k + 1] - pts[k]) / np.linalg.norm(pts[k + 1] - pts[k])
         theta = math.acos(np.clip(a @ b, -1, 1))
         t = rho * math.tan(theta / 2)
-        # the arc leaves the incoming leg at t before the corner: find that point on the path
-        s = np.linspace(0, pb.length, 200001)
-        P = pb.position(s)
-        i1 = np.argmin(np.linalg.norm(P - (pts[k] - t * a), axis=1))
-        i2 = np.argmin(np.linalg.norm(P - (pts[k] + t * b), axis=1))
-        assert np.linalg.norm(P[i1] - (pts[k] - t * a)) < 1e-4
-        assert np.linalg.norm(P[i2] - (pts[k] + t * b)) < 1e-4
-        smp = pb.sample(s[[i1, i2]])
-        np.testing.assert_allclose(smp.tangent[0], a, atol=1e-4)
-        np.testing.assert_allclose(smp.tangent[1], b, atol=1e-4)
-        # between the tangent points: a circle of radius rho, off the legs, closest to the corner
-        # at rho (1/cos(theta/2) - 1)
-        mid = pb.sample(s[i1 + 10:i2 - 10])
+        # the arc of corner k runs between breaks 2k-1 and 2k (every leg keeps a straight part):
+        # it leaves the incoming leg t before the corner and joins the outgoing one t after it
+        s1, s2 = pb.breaks[2 * k - 1], pb.breaks[2 * k]
+        assert s2 - s1 == pytest.approx(rho * theta, rel=1e-13)
+        smp = pb.sample([s1, s2])
+        np.testing.assert_allclose(smp.position, [pts[k] - t * a, pts[k] + t * b], atol=1e-13)
+        np.testing.assert_allclose(smp.tangent, [a, b], atol=1e-13)
+        # between the tangent points: a circle of radius rho, closest to the corner at its middle,
+        # rho (1/cos(theta/2) - 1) from it
+        inner = np.linspace(s1, s2, 401)[1:-1]
+        mid = pb.sample(inner)
         np.testing.assert_allclose(np.linalg.norm(mid.tangent_derivative, axis=1), 1 / rho, rtol=1e-12)
-        gap = np.min(np.linalg.norm(P[i1:i2] - pts[k], axis=1))
-        assert gap == pytest.approx(rho * (1 / math.cos(theta / 2) - 1), rel=1e-6)
+        centre = pts[k] + (b - a) / np.linalg.norm(b - a) * rho / math.cos(theta / 2)
+        np.testing.assert_allclose(np.linalg.norm(mid.position - centre, axis=1), rho, rtol=1e-12)
+        gap = np.linalg.norm(pb.position(0.5 * (s1 + s2)) - pts[k])
+        assert gap == pytest.approx(rho * (1 / math.cos(theta / 2) - 1), rel=1e-12)
+        assert np.min(np.linalg.norm(mid.position - pts[k], axis=1)) >= gap - 1e-15
         # on the legs outside the arcs
-        assert np.max(_dist_to_line(P[i1 - 500:i1 - 1], pts[k - 1], pts[k])) < 1e-12
-        assert np.max(_dist_to_line(P[i2 + 2:i2 + 500], pts[k], pts[k + 1])) < 1e-12
+        before = pb.position(np.linspace(max(s1 - 0.3, pb.breaks[2 * k - 2]), s1, 50))
+        after = pb.position(np.linspace(s2, min(s2 + 0.3, pb.breaks[2 * k + 1]), 50))
+        assert np.max(_dist_to_line(before, pts[k - 1], pts[k])) < 1e-13
+        assert np.max(_dist_to_line(after, pts[k], pts[k + 1])) < 1e-13
     # p' is continuous at every join of leg and arc
     for x in pb.breaks[1:-1]:
         a, b = pb.sample([x - 1e-10, x + 1e-10]).tangent
@@ -387,6 +390,10 @@ def test_sample_fits_the_protocol_for_every_kind():
         # rotation matrices agree with the orientation parameters
         R = smp.rotations()
         np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(path.d), R.shape), atol=1e-12)
+        # position(s) is the sample's position, for any shape of s (and beyond the ends)
+        x = np.linspace(-0.1, path.length + 0.1, 12)
+        np.testing.assert_array_equal(path.position(x), path.sample(x).position)
+        assert path.position(x.reshape(3, 4)).shape == (3, 4, path.d) and path.position(0.5).shape == (path.d,)
         # paths pickle (process pools) and keep their samples
         back = pickle.loads(pickle.dumps(path)).sample(path.grid(7))
         for f in ("position", "tangent_derivative", "orientation", "angular_rate_derivative"):

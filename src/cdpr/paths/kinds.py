@@ -59,6 +59,8 @@ class _ArcGeom:
 
 def _piecewise(offsets: np.ndarray, s: np.ndarray, pieces) -> list[np.ndarray]:
     """Evaluate ``pieces[j](s - offsets[j])`` on the piece each ``s`` falls in (ends extrapolate)."""
+    if s.size == 0:
+        return list(pieces[0](s))
     idx = np.clip(np.searchsorted(offsets, s, side="right") - 1, 0, len(pieces) - 1)
     out = None
     for j in np.unique(idx):
@@ -93,6 +95,11 @@ class _Kind(Path):
         p, p1, p2 = self._geometry(s)
         o, w1, w2 = self._orient.evaluate(s)
         return PathSample(s, p, p1, p2, o, w1, w2)
+
+    def position(self, s) -> np.ndarray:
+        """``p(s)`` [m], shape (..., d) for ``s`` of shape (...) (the orientation is not evaluated)."""
+        s = np.asarray(s, dtype=float)
+        return self._geometry(s.reshape(-1))[0].reshape(*s.shape, self.d)
 
     @property
     def rotates(self) -> bool:
@@ -641,6 +648,13 @@ class Segments(_Kind):
 
         parts = _piecewise(np.asarray(self.offsets[:-1]), s, [piece(seg) for seg in self.segments])
         return PathSample(s, *parts)
+
+    def position(self, s) -> np.ndarray:
+        """``p(s)`` [m], shape (..., d) for ``s`` of shape (...)."""
+        s = np.asarray(s, dtype=float)
+        pieces = [lambda t, seg=seg: (seg.position(t).reshape(-1, self.d),) for seg in self.segments]
+        (p,) = _piecewise(np.asarray(self.offsets[:-1]), s.reshape(-1), pieces)
+        return p.reshape(*s.shape, self.d)
 
     @property
     def rotates(self) -> bool:
