@@ -453,3 +453,24 @@ def test_random_paths_against_finite_differences(seed):
     total = sum(quad(lambda x: np.linalg.norm(c1(x)), u[j], u[j + 1], epsabs=1e-13, epsrel=1e-13, limit=200)[0]
                 for j in range(len(u) - 1))
     assert spline.length == pytest.approx(total, rel=1e-11)
+
+
+def test_scipy_rotation_spline_rates_are_in_the_body_frame():
+    """The fact the world-frame conversion rests on: RotationSpline's first and second derivatives
+    are R^T dR/dt and its derivative (platform frame), not the world-frame rate."""
+    from scipy.spatial.transform import RotationSpline
+
+    rots = Rotation.from_rotvec([[0.0, 0.0, 0.0], [0.4, -0.2, 0.3], [0.1, 0.7, -0.5], [-0.6, 0.2, 0.9]])
+    sp = RotationSpline([0.0, 1.0, 2.5, 3.0], rots)
+    t, h = np.array([0.7, 1.9, 2.8]), 1e-5
+
+    def body(x):
+        return (sp(x - h).inv() * sp(x + h)).as_rotvec() / (2 * h)
+
+    def world(x):
+        return (sp(x + h) * sp(x - h).inv()).as_rotvec() / (2 * h)
+
+    np.testing.assert_allclose(sp(t, 1), body(t), atol=1e-8)
+    assert np.max(np.abs(sp(t, 1) - world(t))) > 0.1
+    H = 1e-3
+    np.testing.assert_allclose(sp(t, 2), (body(t + H) - body(t - H)) / (2 * H), atol=1e-5)
