@@ -26,7 +26,17 @@ __version__ = "0.1.0"
 
 
 def load_robot(path=None, overrides=()):
-    """Load a robot file (the embedded thesis robot when ``path`` is None); see :mod:`cdpr.robot_file`."""
+    """Load a robot file (the embedded thesis robot when ``path`` is None); see :mod:`cdpr.robot_file`.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> robot = cdpr.load_robot()
+    >>> robot
+    Robot(name='thesis-planar-4', motion='planar-point', m=4, n=2, mass=0.08 kg)
+    >>> cdpr.load_robot(None, ["platform.mass=0.1"]).mass
+    0.1
+    """
     from .robot_file import load_robot as _load
 
     return _load(path, overrides)

@@ -9,7 +9,7 @@ r_r                drum_radius                 drum radius                      
 I_r                drum_inertia                drum (and rotor) inertia                   kg m^2
 alpha              drum angular acceleration   -l_ddot / r, positive reeling cable in     rad/s^2
 beta               drum angular velocity       -l_dot / r                                 rad/s
-(none)             speed_max                   motor speed limit, |beta| <= speed_max     rad/s
+(none)             speed_max                   motor speed limit on ``|beta|``            rad/s
 m_OT               mass (platform.mass)        platform mass                              kg
 I_OT               inertia (platform.inertia)  platform inertia tensor about the CoM      kg m^2
 S                  structure_matrix            columns [u_i ; r_i x u_i], w = S tau       -, m

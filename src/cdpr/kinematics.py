@@ -83,6 +83,20 @@ def split_pose(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray]:
         Centre-of-mass position [m].
     rotation : ndarray, shape (d, d)
         Platform orientation (platform frame to world frame).
+
+    Examples
+    --------
+    A planar rigid platform turned by a quarter turn:
+
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import split_pose
+    >>> rigid = cdpr.Robot(motion="planar-rigid", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...                    inertia=0.002, attachments=[[-0.1, 0], [0.1, 0], [0.1, 0], [-0.1, 0]],
+    ...                    drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...                    torque_max=0.3)
+    >>> p, R = split_pose(rigid, [2.5, 2.5, np.pi / 2])
+    >>> p.tolist(), np.allclose(R, [[0, -1], [1, 0]])
+    ([2.5, 2.5], True)
     """
     q = np.asarray(pose, dtype=float).reshape(-1)
     d = robot.d
@@ -98,12 +112,36 @@ def split_pose(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray]:
 
 
 def rotation_matrix(robot: Robot, pose) -> np.ndarray:
-    """Orientation of the platform at ``pose``, shape (d, d)."""
+    """Orientation of the platform at ``pose``, shape (d, d).
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import rotation_matrix
+    >>> rigid = cdpr.Robot(motion="planar-rigid", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...                    inertia=0.002, attachments=[[-0.1, 0], [0.1, 0], [0.1, 0], [-0.1, 0]],
+    ...                    drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...                    torque_max=0.3)
+    >>> np.allclose(rotation_matrix(rigid, [1.0, 2.0, np.pi]), -np.eye(2))
+    True
+    """
     return split_pose(robot, pose)[1]
 
 
 def default_pose(robot: Robot, position) -> np.ndarray:
-    """A full pose vector (length n) from a position, with the reference orientation."""
+    """A full pose vector (length n) from a position, with the reference orientation.
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import default_pose
+    >>> rigid = cdpr.Robot(motion="planar-rigid", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...                    inertia=0.002, attachments=[[-0.1, 0], [0.1, 0], [0.1, 0], [-0.1, 0]],
+    ...                    drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...                    torque_max=0.3)
+    >>> default_pose(rigid, [1.0, 2.0]).tolist()
+    [1.0, 2.0, 0.0]
+    """
     q = np.zeros(robot.n)
     q[: robot.d] = np.asarray(position, dtype=float).reshape(-1)
     return q
@@ -111,24 +149,61 @@ def default_pose(robot: Robot, position) -> np.ndarray:
 
 # ---------------------------------------------------------------------------- geometry
 def attachment_points(robot: Robot, pose) -> np.ndarray:
-    """Attachment points relative to the centre of mass, world frame; shape (m, d) [m]."""
+    """Attachment points relative to the centre of mass, world frame; shape (m, d) [m].
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import attachment_points
+    >>> rigid = cdpr.Robot(motion="planar-rigid", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...                    inertia=0.002, attachments=[[-0.1, 0], [0.1, 0], [0.1, 0], [-0.1, 0]],
+    ...                    drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...                    torque_max=0.3)
+    >>> r = attachment_points(rigid, [2.5, 2.5, np.pi / 2])   # a quarter turn: (-0.1, 0) -> (0, -0.1)
+    >>> r.shape, np.allclose(r[:2], [[0.0, -0.1], [0.0, 0.1]])
+    ((4, 2), True)
+    """
     _, R = split_pose(robot, pose)
     return robot.attachments @ R.T
 
 
 def cable_vectors(robot: Robot, pose) -> np.ndarray:
-    """Vectors from the attachment points to the anchors, world frame; shape (m, d) [m]."""
+    """Vectors from the attachment points to the anchors, world frame; shape (m, d) [m].
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import cable_vectors
+    >>> cable_vectors(cdpr.load_robot(), [1.0, 2.0]).tolist()
+    [[-1.0, -2.0], [4.0, -2.0], [4.0, 3.0], [-1.0, 3.0]]
+    """
     p, R = split_pose(robot, pose)
     return robot.anchors - p - robot.attachments @ R.T
 
 
 def cable_lengths(robot: Robot, pose) -> np.ndarray:
-    """Straight-line cable lengths, shape (m,) [m]."""
+    """Straight-line cable lengths, shape (m,) [m].
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import cable_lengths
+    >>> np.round(cable_lengths(cdpr.load_robot(), [1.0, 2.0]), 4).tolist()
+    [2.2361, 4.4721, 5.0, 3.1623]
+    """
     return np.linalg.norm(cable_vectors(robot, pose), axis=1)
 
 
 def unit_vectors(robot: Robot, pose) -> np.ndarray:
-    """Unit vectors ``u_i`` from attachment point towards anchor, shape (m, d)."""
+    """Unit vectors ``u_i`` from attachment point towards anchor, shape (m, d).
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import unit_vectors
+    >>> np.round(unit_vectors(cdpr.load_robot(), [1.0, 2.0]), 4).tolist()
+    [[-0.4472, -0.8944], [0.8944, -0.4472], [0.8, 0.6], [-0.3162, 0.9487]]
+    """
     L = cable_vectors(robot, pose)
     return L / np.linalg.norm(L, axis=1, keepdims=True)
 
@@ -145,6 +220,19 @@ def structure_matrix(robot: Robot, pose) -> np.ndarray:
 
     The wrench the cables apply to the platform (force [N], then moment about the centre of mass
     [N m], world frame) is ``S @ tension``.
+
+    Examples
+    --------
+    At the centre of the thesis robot's frame every cable pulls along a diagonal:
+
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import structure_matrix
+    >>> robot = cdpr.load_robot()
+    >>> S = structure_matrix(robot, [2.5, 2.5])
+    >>> np.round(S, 4).tolist()
+    [[-0.7071, 0.7071, 0.7071, -0.7071], [-0.7071, -0.7071, 0.7071, 0.7071]]
+    >>> np.round(S @ [0.2, 0.3, 0.3, 0.2], 4).tolist()   # the wrench of these tensions [N]
+    [0.1414, 0.0]
     """
     U = unit_vectors(robot, pose)
     if not robot.is_rigid:
@@ -154,7 +242,16 @@ def structure_matrix(robot: Robot, pose) -> np.ndarray:
 
 
 def jacobian(robot: Robot, pose) -> np.ndarray:
-    """Jacobian ``J = -S^T`` mapping the twist to cable length rates, shape (m, n)."""
+    """Jacobian ``J = -S^T`` mapping the twist to cable length rates, shape (m, n).
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import jacobian, structure_matrix
+    >>> robot = cdpr.load_robot()
+    >>> np.array_equal(jacobian(robot, [1.0, 2.0]), -structure_matrix(robot, [1.0, 2.0]).T)
+    True
+    """
     return -structure_matrix(robot, pose).T
 
 
@@ -177,7 +274,17 @@ def _split_twist(robot: Robot, twist) -> tuple[np.ndarray, np.ndarray]:
 
 
 def cable_length_rates(robot: Robot, pose, twist) -> np.ndarray:
-    """Cable length rates ``l_dot = J twist``, shape (m,) [m/s]."""
+    """Cable length rates ``l_dot = J twist``, shape (m,) [m/s].
+
+    Examples
+    --------
+    Moving right at 1 m/s from the centre lengthens the cables of the left anchors:
+
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import cable_length_rates
+    >>> np.round(cable_length_rates(cdpr.load_robot(), [2.5, 2.5], [1.0, 0.0]), 4).tolist()
+    [0.7071, -0.7071, -0.7071, 0.7071]
+    """
     v, w = _split_twist(robot, twist)
     full = np.concatenate([v, w]) if robot.is_rigid else v
     return jacobian(robot, pose) @ full
@@ -188,6 +295,13 @@ def centripetal_term(robot: Robot, pose, twist) -> np.ndarray:
 
     ``l_ddot = J (a, alpha) + b``; for a translating platform
     ``b_i = (|v|^2 - (u_i . v)^2) / l_i``.
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import centripetal_term
+    >>> np.round(centripetal_term(cdpr.load_robot(), [2.5, 2.5], [1.0, 0.0]), 4).tolist()
+    [0.1414, 0.1414, 0.1414, 0.1414]
     """
     v, w = _split_twist(robot, twist)
     L = cable_vectors(robot, pose)
@@ -206,7 +320,16 @@ def centripetal_term(robot: Robot, pose, twist) -> np.ndarray:
 
 
 def cable_accelerations(robot: Robot, pose, twist, acceleration) -> np.ndarray:
-    """Cable accelerations ``l_ddot = J (a, alpha) + b``, shape (m,) [m/s^2]."""
+    """Cable accelerations ``l_ddot = J (a, alpha) + b``, shape (m,) [m/s^2].
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import cable_accelerations
+    >>> l_ddot = cable_accelerations(cdpr.load_robot(), [2.5, 2.5], [1.0, 0.0], [0.0, 1.0])
+    >>> np.round(l_ddot, 4).tolist()
+    [0.8485, 0.8485, -0.5657, -0.5657]
+    """
     a, alpha = _split_twist(robot, acceleration)
     full = np.concatenate([a, alpha]) if robot.is_rigid else a
     return jacobian(robot, pose) @ full + centripetal_term(robot, pose, twist)
@@ -223,7 +346,20 @@ def _poses_array(robot: Robot, poses) -> np.ndarray:
 
 
 def rotation_matrices(robot: Robot, poses) -> np.ndarray:
-    """Orientations of N poses, shape (N, d, d) (vectorised :func:`rotation_matrix`)."""
+    """Orientations of N poses, shape (N, d, d) (vectorised :func:`rotation_matrix`).
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import rotation_matrices
+    >>> rigid = cdpr.Robot(motion="planar-rigid", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...                    inertia=0.002, attachments=[[-0.1, 0], [0.1, 0], [0.1, 0], [-0.1, 0]],
+    ...                    drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...                    torque_max=0.3)
+    >>> R = rotation_matrices(rigid, [[2.5, 2.5, 0.0], [2.5, 2.5, np.pi]])
+    >>> R.shape, np.allclose(R[1], -np.eye(2))
+    ((2, 2, 2), True)
+    """
     Q = _poses_array(robot, poses)
     N, d = Q.shape[0], robot.d
     if not robot.is_rigid:
@@ -273,6 +409,15 @@ def structure_matrices(robot: Robot, poses) -> np.ndarray:
     """Structure matrices of N poses, shape (N, n, m) (vectorised :func:`structure_matrix`).
 
     NaN columns where a cable has zero length.
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import structure_matrices, structure_matrix
+    >>> robot = cdpr.load_robot()
+    >>> S = structure_matrices(robot, [[2.5, 2.5], [1.0, 2.0]])
+    >>> S.shape, np.allclose(S[1], structure_matrix(robot, [1.0, 2.0]))
+    ((2, 2, 4), True)
     """
     _, rw, L = _batch_geometry(robot, _poses_array(robot, poses))
     return _batch_structure(robot, rw, L)
@@ -293,6 +438,14 @@ def checked_structure_matrices(robot: Robot, poses, check_rank: bool = True) -> 
     status : ndarray of str, shape (N,)
     S : ndarray, shape (N, n, m)
         Structure matrices [-, m]; zero where ``status`` is not ``'ok'``.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import checked_structure_matrices
+    >>> status, S = checked_structure_matrices(cdpr.load_robot(), [[2.5, 2.5], [6.0, 1.0]])
+    >>> status.tolist(), bool((S[1] == 0).all())
+    (['ok', 'outside_frame'], True)
     """
     Q = _poses_array(robot, poses)
     N = Q.shape[0]
@@ -324,13 +477,29 @@ def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
     poses : array_like, shape (N, n) or (N, d)
     check_rank : bool
         Also call a rank-deficient structure matrix singular (one batched SVD).
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import pose_statuses
+    >>> pose_statuses(cdpr.load_robot(), [[2.5, 2.5], [6.0, 1.0], [0.0, 0.0]]).tolist()
+    ['ok', 'outside_frame', 'singular']
     """
     return checked_structure_matrices(robot, poses, check_rank)[0]
 
 
 # ---------------------------------------------------------------------------- pose checks
 def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
-    """True when the platform's centre of mass lies inside the frame box."""
+    """True when the platform's centre of mass lies inside the frame box.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import in_frame
+    >>> robot = cdpr.load_robot()
+    >>> in_frame(robot, [2.5, 2.5]), in_frame(robot, [6.0, 1.0])
+    (True, False)
+    """
     p, _ = split_pose(robot, pose)
     span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
     return bool(np.all(p >= robot.frame_min - tol * span) and np.all(p <= robot.frame_max + tol * span))
@@ -342,6 +511,14 @@ def pose_status(robot: Robot, pose) -> str:
     Singular means a cable of zero length (the platform on an anchor) or a structure matrix that
     has lost rank (smallest singular value below 1e-10 of the largest), where no wrench analysis
     is meaningful. Outside the frame wins over singular.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import pose_status
+    >>> robot = cdpr.load_robot()
+    >>> pose_status(robot, [2.5, 2.5]), pose_status(robot, [0.0, 0.0])
+    ('ok', 'singular')
     """
     return str(pose_statuses(robot, np.asarray(pose, dtype=float).reshape(1, -1))[0])
 
@@ -386,7 +563,15 @@ def _has_positive_null_vector(S: np.ndarray) -> bool:
 
 
 def classify(robot: Robot, pose=None) -> Classification:
-    """Classify the robot (sec. 2.6); with a pose, also test wrench closure there."""
+    """Classify the robot (sec. 2.6); with a pose, also test wrench closure there.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import classify
+    >>> print(classify(cdpr.load_robot(), [2.5, 2.5]))
+    redundantly-actuated, over-constrained (4 cables, 2 dof), wrench closure at the pose: yes
+    """
     m, n = robot.m, robot.n
     actuation = "fully-actuated" if m == n else ("redundantly-actuated" if m > n else "under-actuated")
     constraint = "fully-constrained" if m == n + 1 else ("over-constrained" if m > n + 1 else "under-constrained")
@@ -410,7 +595,7 @@ class ForwardKinematicsResult:
     status : str
         ``'ok'`` or ``'not_converged'``.
     residual : float
-        Largest |l(pose) - l_target| [m].
+        Largest ``|l(pose) - l_target|`` [m].
     iterations : int
     """
 
@@ -442,6 +627,17 @@ def forward_kinematics(robot: Robot, lengths, guess=None, tol: float = 1e-12, ma
         (absolute below 1 m).
     max_iter : int
         Iteration limit per start.
+
+    Examples
+    --------
+    The pose back from the lengths it gives:
+
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import cable_lengths, forward_kinematics
+    >>> robot = cdpr.load_robot()
+    >>> fk = forward_kinematics(robot, cable_lengths(robot, [1.0, 2.0]))
+    >>> fk.status, np.round(fk.pose, 6).tolist()
+    ('ok', [1.0, 2.0])
     """
     target = np.asarray(lengths, dtype=float).reshape(-1)
     if target.shape != (robot.m,):

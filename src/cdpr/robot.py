@@ -101,6 +101,29 @@ class Robot:
         The box the platform must stay in [m]; by default the bounding box of the anchors.
     name : str
         A label for reports.
+
+    Examples
+    --------
+    A planar point platform on four cables from the corners of a 5 m square; a per-cable value
+    given once holds for every cable:
+
+    >>> from cdpr import Robot
+    >>> robot = Robot(motion="planar-point", anchors=[[0, 0], [5, 0], [5, 5], [0, 5]], mass=0.08,
+    ...               drum_radius=0.1, drum_inertia=5e-4, tension_min=0.1, tension_max=0.5,
+    ...               torque_max=0.3)
+    >>> robot.m, robot.n, robot.shorthand
+    (4, 2, '2T')
+    >>> robot.tension_max.tolist()
+    [0.5, 0.5, 0.5, 0.5]
+    >>> robot.frame_max.tolist()
+    [5.0, 5.0]
+
+    Bad values raise :class:`RobotError`, naming the field, the value and the unit:
+
+    >>> robot.replace(mass=-1.0)
+    Traceback (most recent call last):
+    ...
+    cdpr.robot.RobotError: platform.mass: must be > 0 kg, got -1 kg
     """
 
     motion: str
@@ -413,7 +436,15 @@ class Robot:
         return self.n
 
     def replace(self, **changes) -> "Robot":
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Examples
+        --------
+        >>> import cdpr
+        >>> robot = cdpr.load_robot()
+        >>> robot.replace(mass=0.1).mass
+        0.1
+        """
         return dataclasses.replace(self, **changes)
 
     def __repr__(self) -> str:

@@ -114,6 +114,19 @@ def robot_from_mapping(data) -> Robot:
     ------
     RobotError
         With a one-line message naming the field, the value and the unit.
+
+    Examples
+    --------
+    >>> from cdpr.robot_file import robot_from_mapping
+    >>> robot = robot_from_mapping({
+    ...     "format": "cdpr-robot/1", "units": "SI", "motion": "planar-point",
+    ...     "platform": {"mass": 0.08},
+    ...     "defaults": {"drum_radius": 0.1, "drum_inertia": 5e-4, "tension_min": 0.1,
+    ...                  "tension_max": 0.5, "torque_max": 0.3},
+    ...     "cables": [{"anchor": [0, 0]}, {"anchor": [5, 0]}, {"anchor": [5, 5]}, {"anchor": [0, 5]}],
+    ... })
+    >>> robot.m, robot.cable_names
+    (4, ('1', '2', '3', '4'))
     """
     from .robot import MOTION_ALIASES, MOTION_TYPES
 
@@ -248,7 +261,18 @@ def _parse_override(text: str):
 
 
 def apply_overrides(data: dict, overrides) -> dict:
-    """A copy of a robot-file mapping with ``KEY=VALUE`` overrides applied."""
+    """A copy of a robot-file mapping with ``KEY=VALUE`` overrides applied.
+
+    Examples
+    --------
+    >>> from cdpr.robot_file import apply_overrides
+    >>> data = {"platform": {"mass": 0.08}, "cables": [{"name": "a"}, {"name": "b"}]}
+    >>> new = apply_overrides(data, ["platform.mass=0.1", "cables.*.torque_max=0.5", "cables.b.anchor=[5,0]"])
+    >>> new["platform"], new["cables"][1]
+    ({'mass': 0.1}, {'name': 'b', 'torque_max': 0.5, 'anchor': [5, 0]})
+    >>> data["platform"]["mass"]  # the input is not changed
+    0.08
+    """
     data = copy.deepcopy(data)
     for text in overrides or ():
         key, value = _parse_override(text)
@@ -290,7 +314,15 @@ def apply_overrides(data: dict, overrides) -> dict:
 
 
 def read_mapping(path=None) -> dict:
-    """The raw mapping of a robot file (the embedded default when ``path`` is None)."""
+    """The raw mapping of a robot file (the embedded default when ``path`` is None).
+
+    Examples
+    --------
+    >>> from cdpr.robot_file import read_mapping
+    >>> data = read_mapping()
+    >>> data["format"], data["motion"], len(data["cables"])
+    ('cdpr-robot/1', 'planar-point', 4)
+    """
     if path is None:
         text = resources.files("cdpr").joinpath("data", DEFAULT_ROBOT_FILE).read_text(encoding="utf-8")
         return parse_yaml_mapping(text, f"<embedded {DEFAULT_ROBOT_FILE}>", "robot file", RobotError)
@@ -306,10 +338,29 @@ def load_robot(path=None, overrides=()) -> Robot:
         Robot file (YAML).
     overrides : sequence of str
         ``KEY=VALUE`` overrides (module docstring).
+
+    Examples
+    --------
+    >>> from cdpr.robot_file import load_robot
+    >>> robot = load_robot(None, ["cables.*.torque_max=0.5", "gravity=[0,-9.81]"])
+    >>> robot.torque_max.tolist(), robot.gravity.tolist()
+    ([0.5, 0.5, 0.5, 0.5], [0.0, -9.81])
+    >>> load_robot(None, ["platform.mass=-1"])
+    Traceback (most recent call last):
+    ...
+    cdpr.robot.RobotError: platform.mass: must be > 0 kg, got -1 kg
     """
     return robot_from_mapping(apply_overrides(read_mapping(path), overrides))
 
 
 def default_robot(overrides=()) -> Robot:
-    """The thesis case study (ch. 4), embedded in the package."""
+    """The thesis case study (ch. 4), embedded in the package.
+
+    Examples
+    --------
+    >>> from cdpr.robot_file import default_robot
+    >>> robot = default_robot()
+    >>> robot.name, robot.mass, robot.anchors.tolist()
+    ('thesis-planar-4', 0.08, [[0.0, 0.0], [5.0, 0.0], [5.0, 5.0], [0.0, 5.0]])
+    """
     return load_robot(None, overrides)

@@ -203,6 +203,14 @@ def map_grid(robot: Robot, resolution=50, x_range=None, y_range=None, plane: str
     ------
     ValueError
         Naming the argument, the value and the unit.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.workspace import map_grid
+    >>> x, y, x_edges, y_edges, P, level = map_grid(cdpr.load_robot(), resolution=(5, 2))
+    >>> x.tolist(), y.tolist(), P.shape, level
+    ([0.5, 1.5, 2.5, 3.5, 4.5], [1.25, 3.75], (2, 5, 2), None)
     """
     if plane not in PLANES:
         raise ValueError(f"plane: expected one of {', '.join(PLANES)}, got {plane!r}")
@@ -297,6 +305,17 @@ def workspace_map(
     ValueError
         For bad arguments (neither or both of ``direction`` and ``directions``, a zero direction,
         a grid outside the frame, ...), naming the argument.
+
+    Examples
+    --------
+    The guaranteed acceleration towards the lower right on a 4 x 4 grid of the thesis robot:
+
+    >>> import numpy as np, cdpr
+    >>> wmap = cdpr.workspace_map(cdpr.load_robot(), [1.0, -1.0], resolution=4)
+    >>> wmap.grid("accel_max").shape, wmap.units["accel_max"], bool(wmap.valid.all())
+    ((4, 4), 'm/s^2', True)
+    >>> round(float(np.max(wmap.grid("accel_max"))), 2)   # largest a_max on the grid [m/s^2]
+    12.5
     """
     import time
 

@@ -20,7 +20,9 @@ STATUS_NAMES = {
 
 @dataclass(frozen=True)
 class LinearProgram:
-    r"""A batch of ``B`` linear programs of equal size, all maximisations::
+    r"""A batch of ``B`` linear programs of equal size, all maximisations.
+
+    Each one reads::
 
         maximise    c . x
         subject to  A_eq x = b_eq,   A_ub x <= b_ub,   lower <= x <= upper
