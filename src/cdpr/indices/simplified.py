@@ -16,7 +16,7 @@ freedom, the arc length ``x_d``. Every attachment point moves with the platform 
       m_rid a_d + (1/2) (dm_rid/dx_d) v_d^2 = sum_i k_i c_i + m g . d
 
 The thesis prints ``dm_rid/dx_d = -2 (I_r / r_r) sum sin^2(theta_i - eps) k_i^2`` (sec. 4.3), which
-is not dimensionally a mass per length; with ``k_i = -cos(theta_i - eps) / r_r`` the expression
+has ``k_i^2`` where ``k_i / l_i`` belongs; with ``k_i = -cos(theta_i - eps) / r_r`` the expression
 above reads ``dm_rid/dx_d = 2 (I_r / r_r^2) sum cos(theta_i - eps) sin^2(theta_i - eps) / l_i``.
 """
 
