@@ -54,6 +54,7 @@ TOLERATED = (
     "src/cdpr/simulation/",
     "src/cdpr/time_optimal.py",
     "src/cdpr/law_check.py",
+    "src/cdpr/elastic/",
 )
 
 
