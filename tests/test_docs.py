@@ -36,12 +36,12 @@ def test_docs_build_without_warnings(tmp_path):
         capture_output=True, text=True, env=env, cwd=ROOT,
     )
     assert proc.returncode == 0, proc.stderr[-4000:]
-    # the reference really comes from the docstrings: a parameter and its unit, a result's attribute
+    # the reference really comes from the docstrings: functions, a parameter with its unit, examples
     api = (out / "api" / "analyses.html").read_text(encoding="utf-8")
-    assert "guaranteed_acceleration" in api and "torque_limits" in api
-    assert "Cap the tensions at" in api  # max_force's docstring text
+    assert "guaranteed_acceleration" in api and "workspace_map" in api and "distribute_tensions" in api
     model = (out / "api" / "model.html").read_text(encoding="utf-8")
-    assert "structure_matrix" in model and "Examples" in model
+    assert "structure_matrix" in model and "Platform mass [kg]" in model  # Robot's Parameters
+    assert "Examples" in model and "&gt;&gt;&gt;" in model
     # the Markdown pages are in, with their math rendered rather than left as dollar signs
     conventions = (out / "conventions.html").read_text(encoding="utf-8")
     assert conventions.count('class="math') > 20
