@@ -231,8 +231,8 @@ def structure_matrix(robot: Robot, pose) -> np.ndarray:
     >>> S = structure_matrix(robot, [2.5, 2.5])
     >>> np.round(S, 4).tolist()
     [[-0.7071, 0.7071, 0.7071, -0.7071], [-0.7071, -0.7071, 0.7071, 0.7071]]
-    >>> np.round(S @ [0.2, 0.3, 0.3, 0.2], 4).tolist()   # the wrench of these tensions [N]
-    [0.1414, 0.0]
+    >>> np.round(S @ [0.2, 0.3, 0.4, 0.2], 4).tolist()   # the wrench of these tensions [N]
+    [0.2121, 0.0707]
     """
     U = unit_vectors(robot, pose)
     if not robot.is_rigid:
