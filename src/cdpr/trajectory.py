@@ -1,10 +1,12 @@
-r"""Straight-line paths and rest-to-rest motion laws along them (thesis sec. 4.5).
+r"""Paths and motion laws along them (thesis sec. 4.5): a law is ``s(t)`` along any path.
 
-A motion is split, as in the thesis, into a geometric *path* (here a straight segment,
-:class:`StraightPath`, traversed without rotating the platform) and a *motion law* giving the arc
-length ``s(t)`` travelled along it, with its speed ``v = ds/dt`` and acceleration ``a = dv/dt``.
-Two laws are offered, both rest to rest (``v = 0`` at both ends) over ``[0, T]`` and covering the
-length ``L``:
+A motion is split, as in the thesis, into a geometric *path* and a *motion law* giving the path
+parameter ``s(t)`` travelled along it, with its path speed ``sd = ds/dt`` and path acceleration
+``sdd``. The path is any :class:`cdpr.paths.Path` (lines, arcs, splines, rotations; the straight
+segment :class:`StraightPath` is one), and :func:`law_states` turns a law along it into platform
+poses, twists and accelerations, ``v = p' sd``, ``a = p' sdd + p'' sd^2``, ``omega = w' sd``,
+``omega_dot = w' sdd + w'' sd^2``. Two rest-to-rest laws (``sd = 0`` at both ends) over
+``[0, T]`` covering the length ``L`` are offered:
 
 * ``'poly5'`` (:class:`Poly5Law`), the thesis's 5th-order polynomial
   :math:`s = L (10 \sigma^3 - 15 \sigma^4 + 6 \sigma^5)`, :math:`\sigma = t / T`, which also starts
@@ -13,6 +15,10 @@ length ``L``:
 * ``'trapezoid'`` (:class:`TrapezoidLaw`), the trapezoidal speed profile: constant acceleration
   for ``accel_fraction * T``, cruise, then the mirror-image deceleration (triangular at
   ``accel_fraction = 0.5``).
+
+A path whose motion must stop in between (``path.stops``: a polyline's corners, a join without a
+common tangent) takes one rest-to-rest law per stop-to-stop piece, one after the other
+(:class:`StopToStopLaw`, built by :func:`make_path_law`).
 
 Outside ``[0, T]`` every law is at rest: ``s`` is clamped to ``0`` or ``L`` and ``v = a = 0``.
 Bad parameters raise :class:`ValueError` naming the parameter, the value and the unit.
@@ -27,7 +33,19 @@ import numpy as np
 
 from .paths.kinds import Line
 
-__all__ = ["law_states", "StraightPath", "MotionLaw", "Poly5Law", "TrapezoidLaw", "PiecewiseLaw", "make_law", "LAWS"]
+__all__ = [
+    "law_states",
+    "path_sample",
+    "StraightPath",
+    "MotionLaw",
+    "Poly5Law",
+    "TrapezoidLaw",
+    "PiecewiseLaw",
+    "StopToStopLaw",
+    "make_law",
+    "make_path_law",
+    "LAWS",
+]
 
 #: Names accepted by :func:`make_law`.
 LAWS = ("poly5", "trapezoid")
@@ -341,6 +359,111 @@ class PiecewiseLaw(MotionLaw):
         return float(s[0]), float(v[0]), float(a[0])
 
 
+@dataclass(frozen=True, eq=False)
+class StopToStopLaw(MotionLaw):
+    """Rest-to-rest laws, one per stop-to-stop piece of a path, run one after the other.
+
+    Piece ``k`` covers ``pieces[k].length`` of the path from the stop
+    ``stops[k] = sum(pieces[:k].length)`` in ``pieces[k].duration``, starting at the time
+    ``starts[k] = sum(pieces[:k].duration)``; each piece starts and ends at rest, so the motion
+    stops at every stop. ``duration`` and ``length`` are the sums over the pieces. At a time
+    where two pieces meet, :meth:`evaluate` returns the state of the piece that starts there.
+
+    Parameters
+    ----------
+    duration : float
+        Total travel time [s]; the sum of the pieces' durations.
+    length : float
+        Total path length [m, or rad for a rotation-only path]; the sum of the pieces' lengths.
+    pieces : tuple of MotionLaw
+        The rest-to-rest law of each piece, in order.
+    """
+
+    pieces: tuple = ()
+
+    name = "stop-to-stop"
+
+    @classmethod
+    def from_pieces(cls, pieces) -> "StopToStopLaw":
+        """The law running ``pieces`` (a sequence of :class:`MotionLaw`) one after the other."""
+        pieces = tuple(pieces)
+        if not pieces:
+            raise ValueError("pieces: need at least one law, got none")
+        return cls(duration=math.fsum(p.duration for p in pieces), length=math.fsum(p.length for p in pieces),
+                   pieces=pieces)
+
+    def __post_init__(self):
+        super().__post_init__()
+        pieces = tuple(self.pieces)
+        if not pieces or not all(isinstance(p, MotionLaw) for p in pieces):
+            raise ValueError("pieces: expected a non-empty sequence of motion laws")
+        T = math.fsum(p.duration for p in pieces)
+        L = math.fsum(p.length for p in pieces)
+        if abs(T - self.duration) > 1e-12 * T:
+            raise ValueError(f"duration: {self.duration:.12g} s differs from the pieces' total {T:.12g} s")
+        if abs(L - self.length) > 1e-12 * L:
+            raise ValueError(f"length: {self.length:.12g} m differs from the pieces' total {L:.12g} m")
+        object.__setattr__(self, "pieces", pieces)
+        starts = np.concatenate([[0.0], np.cumsum([p.duration for p in pieces])[:-1]])
+        stops = np.concatenate([[0.0], np.cumsum([p.length for p in pieces])])
+        stops[-1] = self.length
+        object.__setattr__(self, "_starts", _readonly(starts))
+        object.__setattr__(self, "_stops", _readonly(stops))
+
+    @property
+    def starts(self) -> np.ndarray:
+        """Start time of each piece [s], shape (K,)."""
+        return self._starts
+
+    @property
+    def stops(self) -> np.ndarray:
+        """Path parameter at each stop, from 0 to ``length``, shape (K + 1,)."""
+        return self._stops
+
+    def scaled(self, duration=None, length=None) -> "StopToStopLaw":
+        """The same pieces, every one's duration and/or length scaled by the same factor."""
+        ft = 1.0 if duration is None else _positive("duration", duration, "s") / self.duration
+        fl = 1.0 if length is None else _positive("length", length, "m") / self.length
+        return StopToStopLaw.from_pieces(
+            p.scaled(duration=p.duration * ft if duration is not None else None,
+                     length=p.length * fl if length is not None else None) for p in self.pieces)
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        out = []
+        for t0, p in zip(self._starts, self.pieces):
+            if t0 > 0.0:
+                out.append(float(t0))
+            out.extend(float(t0 + b) for b in p.breakpoints)
+        return tuple(out)
+
+    @property
+    def peak_speed(self) -> float:
+        return max(p.peak_speed for p in self.pieces)
+
+    @property
+    def peak_accel(self) -> float:
+        return max(p.peak_accel for p in self.pieces)
+
+    def _piece(self, t):
+        return np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, len(self.pieces) - 1)
+
+    def _inside(self, t):
+        t = np.asarray(t, dtype=float)
+        k = self._piece(t)
+        s, v, a = np.zeros(t.shape), np.zeros(t.shape), np.zeros(t.shape)
+        for j in np.unique(k):
+            sel = k == j
+            sj, vj, aj = self.pieces[j].evaluate(t[sel] - self._starts[j])
+            s[sel], v[sel], a[sel] = self._stops[j] + sj, vj, aj
+        return s, v, a
+
+    def _inside_scalar(self, t: float):
+        j = int(self._piece(t))
+        s, v, a = self.pieces[j].evaluate(t - float(self._starts[j]))
+        return float(self._stops[j]) + s, v, a
+
+
 _CLASSES = {"poly5": Poly5Law, "trapezoid": TrapezoidLaw}
 
 
@@ -373,38 +496,125 @@ def make_law(name: str, *, duration, length, **params) -> MotionLaw:
     return cls(duration=duration, length=length, **params)
 
 
+def make_path_law(name: str, path, duration=None, *, durations=None, **params) -> MotionLaw:
+    r"""A rest-to-rest law by name along a path, stopping at every one of ``path.stops``.
+
+    Parameters
+    ----------
+    name : {'poly5', 'trapezoid'}
+        The law of every stop-to-stop piece (see :data:`LAWS`).
+    path : cdpr.paths.Path or StraightPath
+        The path; its ``stops`` (``0``, any inner stops, ``length``) split it into pieces (a path
+        without ``stops`` is one piece).
+    duration : float, optional
+        Total travel time [s]. It is split so that every piece reaches the same peak path
+        acceleration: with one law shape, the peak of piece ``k`` is ``c L_k / T_k^2``, so
+        ``T_k = duration sqrt(L_k) / sum_j sqrt(L_j)``, which is also the split of the given total
+        with the smallest largest peak.
+    durations : array_like, shape (K,), optional
+        The duration of each of the ``K`` pieces [s] instead of ``duration`` (give one of the two,
+        or both when their total agrees).
+    **params
+        Law-specific parameters (``accel_fraction`` for the trapezoid), the same for every piece.
+
+    Returns
+    -------
+    MotionLaw
+        The plain law of :func:`make_law` for a path with no inner stop, else a
+        :class:`StopToStopLaw`.
+    """
+    stops = np.asarray(getattr(path, "stops", (0.0, path.length)), dtype=float).reshape(-1)
+    lengths = np.diff(stops)
+    if stops.size < 2 or np.any(~np.isfinite(lengths)) or np.any(lengths <= 0):
+        raise ValueError(f"path.stops: expected ascending values from 0 to the length, got {stops.tolist()}")
+    K = lengths.size
+    if durations is not None:
+        Ts = np.asarray(durations, dtype=float).reshape(-1)
+        if Ts.size != K:
+            raise ValueError(f"durations: expected {K} values (one per stop-to-stop piece) [s], got {Ts.size}")
+        for T in Ts:
+            _positive("durations", T, "s")
+        if duration is not None:
+            total = _positive("duration", duration, "s")
+            if abs(math.fsum(Ts) - total) > 1e-9 * total:
+                raise ValueError(f"duration: {total:g} s differs from the sum of durations {math.fsum(Ts):g} s")
+    elif duration is None:
+        raise ValueError("duration: give the total travel time [s] or durations per piece")
+    else:
+        total = _positive("duration", duration, "s")
+        w = np.sqrt(lengths)
+        Ts = total * w / w.sum()
+    if K == 1:
+        return make_law(name, duration=float(Ts[0]), length=float(lengths[0]), **params)
+    return StopToStopLaw.from_pieces(make_law(name, duration=float(T), length=float(L), **params)
+                                     for T, L in zip(Ts, lengths))
+
+
 # ---------------------------------------------------------------------------- states
+def path_sample(path, s):
+    """Path quantities at parameter values ``s`` for any path, a :class:`StraightPath` included.
+
+    Parameters
+    ----------
+    path : cdpr.paths.Path or StraightPath
+    s : array_like, shape (N,)
+        Path parameter [m, or rad for a rotation-only path].
+
+    Returns
+    -------
+    cdpr.paths.PathSample
+        ``path.sample(s)``; for a straight segment without it, the line at the reference
+        orientation (``p' = direction``, ``p'' = 0``, no rotation).
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    if hasattr(path, "sample"):
+        return path.sample(s)
+    from .paths import PathSample
+
+    d = path.d
+    r = 1 if d == 2 else 3
+    return PathSample(s=s, position=path.position(s), tangent=path.direction, tangent_derivative=np.zeros(d),
+                      orientation=np.zeros(r), angular_rate=np.zeros(r), angular_rate_derivative=np.zeros(r))
+
+
 def law_states(robot, path, law, t, orientation=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Poses, twists and accelerations of a motion law along a straight path, no rotation.
+    r"""Poses, twists and accelerations of a motion law along a path.
+
+    With ``(s, sd, sdd)`` the law at ``t``: pose ``(p(s), orientation(s))``, twist
+    ``(p' sd, w' sd)``, acceleration ``(p' sdd + p'' sd^2, w' sdd + w'' sd^2)``
+    (:class:`cdpr.paths.PathSample`).
 
     Parameters
     ----------
     robot : Robot
-    path : cdpr.trajectory.StraightPath
-        A path in the robot's space (``path.d == robot.d``).
+    path : cdpr.paths.Path or cdpr.trajectory.StraightPath
+        A path in the robot's space (``path.d == robot.d``); a path that turns the platform needs
+        a rigid one.
     law : cdpr.trajectory.MotionLaw
+        ``s(t)`` along the path (``law.length == path.length``).
     t : array_like, shape (K,)
         Times [s].
     orientation : float or array_like, shape (r,), optional
-        Fixed orientation of a rigid platform: angle (plane) or rotation vector [rad]; the
-        reference orientation by default.
+        Constant orientation of a rigid platform along a path that does not turn it: angle
+        (plane) or rotation vector [rad], replacing the path's; the path's own by default.
 
     Returns
     -------
     poses, twists, accelerations : ndarray, shape (K, n)
-        Position [m] with the fixed orientation; velocity [m/s] and acceleration [m/s^2]
-        along ``path.direction``, zero angular velocity and acceleration.
+        Pose [m, rad], twist [m/s, rad/s] and acceleration [m/s^2, rad/s^2] (world frame), each
+        with ``n = d`` columns for a point platform.
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    s, v, a = law.evaluate(t)
-    K, n, d = t.size, robot.n, robot.d
-    poses, twists, accs = np.zeros((K, n)), np.zeros((K, n)), np.zeros((K, n))
-    poses[:, :d] = path.position(s)
+    s, v, a = (np.atleast_1d(np.asarray(x, dtype=float)) for x in law.evaluate(t))
+    sample = path_sample(path, s)
+    poses = sample.poses(robot)
     if orientation is not None and robot.is_rigid:
         o = np.asarray(orientation, dtype=float).reshape(-1)
         if o.size != robot.rotational_dof:
             raise ValueError(f"orientation: expected {robot.rotational_dof} values [rad], got {o.size}")
-        poses[:, d:] = o
-    twists[:, :d] = np.asarray(v)[:, None] * path.direction
-    accs[:, :d] = np.asarray(a)[:, None] * path.direction
-    return poses, twists, accs
+        if sample.rotates:
+            raise ValueError("orientation: the path turns the platform, so it sets the orientation; "
+                             f"got a constant {o.tolist()} rad too")
+        poses = np.array(poses)
+        poses[:, robot.d:] = o
+    return poses, sample.twists(robot, v), sample.accelerations(robot, v, a)
