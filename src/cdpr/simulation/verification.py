@@ -1,9 +1,11 @@
-r"""The verification of a motion law (thesis sec. 4.5, figs 34-42).
+r"""The verification of a motion law along any path (thesis sec. 4.5, figs 34-42).
 
 :func:`verify_law` is the experiment of sec. 4.5 as a function: inverse dynamics along a law
-(:func:`cdpr.tensions.inverse_dynamics`), the resulting torques applied open loop to the forward
-model (:func:`cdpr.simulation.simulate`) from the law's initial state, and desired against
-obtained position, speed, acceleration and tensions.
+``s(t)`` on a path (:func:`cdpr.trajectory.law_states`, :func:`cdpr.tensions.inverse_dynamics`),
+the resulting torques applied open loop to the forward model (:func:`cdpr.simulation.simulate`)
+from the law's initial state, and the simulated pose against the path's pose at ``s(t)``
+(position and orientation), path speed, path acceleration, tensions and torques against their
+limits.
 """
 
 from __future__ import annotations
@@ -12,9 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import kinematics as _kin
 from ..robot import Robot
-from ..trajectory import law_states
+from ..trajectory import law_states, path_sample
 from .forward import TORQUE_INPUTS, SimulationResult, simulate
 
 __all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque"]
@@ -30,12 +31,15 @@ class FeedForwardTorque:
 
     Parameters
     ----------
-    robot, path, law
+    robot : Robot
+    path : cdpr.paths.Path or cdpr.trajectory.StraightPath
+    law : cdpr.trajectory.MotionLaw
         As :func:`verify_law`.
     method, objective, solver
         Passed to :func:`cdpr.tensions.inverse_dynamics`.
     orientation : optional
-        Fixed platform orientation (:func:`cdpr.trajectory.law_states`).
+        Constant platform orientation along a path that does not turn it
+        (:func:`cdpr.trajectory.law_states`).
     """
 
     def __init__(self, robot, path, law, method="thesis", objective="min-sum", solver=None, orientation=None):
@@ -93,11 +97,14 @@ class LawVerification:
     desired_position, obtained_position : ndarray, shape (K, d)
         Centre-of-mass positions [m] (fig. 38, 40).
     desired_s, obtained_s : ndarray, shape (K,)
-        Arc length along the path, the obtained one projected on the path [m].
+        Path parameter ``s(t)`` [m, or rad for a rotation-only path]; the obtained one is the
+        desired one plus the pose difference projected on the path's tangent ``(p', w')`` there
+        (exact on a line, first order elsewhere).
     desired_speed, obtained_speed : ndarray, shape (K,)
-        Speed along the path [m/s] (fig. 36).
+        Path speed [m/s] (fig. 36); the obtained one is the twist projected on ``(p', w')``.
     desired_accel, obtained_accel : ndarray, shape (K,)
-        Acceleration along the path [m/s^2] (fig. 34).
+        Path acceleration [m/s^2] (fig. 34); the obtained one is the acceleration less the
+        curvature part ``(p'', w'') sd^2`` (at the obtained speed), projected on ``(p', w')``.
     desired_tension, obtained_tension : ndarray, shape (K, m)
         Tensions from inverse dynamics and those the cables carry in the simulation [N] (fig. 41).
     torque : ndarray, shape (K, m)
@@ -129,6 +136,14 @@ class LawVerification:
         when there are no torques from the start.
     torque_input : str
         How the torques were fed to the simulation (:data:`TORQUE_INPUTS`).
+    desired_orientation, obtained_orientation : ndarray, shape (K, r)
+        Orientation of the platform, angle (plane, ``r = 1``) or rotation vector (space,
+        ``r = 3``) [rad]; ``r = 0`` for a point platform.
+    max_torque_ratio : float
+        Largest ``|c_i| / torque_max_i`` of the torques applied (-); at most 1 within the limits.
+    within_limits : bool
+        Every tension carried within ``[tension_min, tension_max]`` (to ``1e-6 max(tension_max)``)
+        and every torque within ``torque_max`` (to ``1e-8`` relative), over the whole comparison.
     """
 
     time: np.ndarray
@@ -156,6 +171,10 @@ class LawVerification:
     inverse_status: np.ndarray
     simulation: SimulationResult | None
     torque_input: str
+    desired_orientation: np.ndarray = None
+    obtained_orientation: np.ndarray = None
+    max_torque_ratio: float = float("nan")
+    within_limits: bool = False
 
     def plot(self, ax=None, quantity: str = "accel", difference: bool = False, x: str = "time"):
         """Desired and obtained motion (figs 34-42); returns the Axes (a Figure for ``x='both'``).
@@ -194,22 +213,27 @@ def verify_law(
 ) -> LawVerification:
     r"""Check by forward simulation that the torques of inverse dynamics make the robot follow a law.
 
-    The experiment of thesis sec. 4.5: inverse dynamics along the law gives the motor torques as a
-    function of time (fig. 32); they are applied open loop to the full model from the law's initial
-    state (rest at ``path.start``, reference orientation), and desired and obtained position,
-    speed, acceleration and tensions are compared (figs 34-42).
+    The experiment of thesis sec. 4.5 along any path: inverse dynamics along the law gives the
+    motor torques as a function of time (fig. 32); they are applied open loop to the full model
+    from the law's initial state (rest at the path's start pose), and the simulated pose is
+    compared with the path's pose at ``s(t)`` (position and orientation), together with path
+    speed, path acceleration and tensions (figs 34-42), and the tensions and torques with their
+    limits.
 
     Parameters
     ----------
     robot : Robot
-    path : cdpr.trajectory.StraightPath
-        Straight path in the robot's space [m]; the platform does not rotate along it.
+    path : cdpr.paths.Path or cdpr.trajectory.StraightPath
+        Path in the robot's space (positions [m]); one that turns the platform needs a rigid one.
     law : cdpr.trajectory.MotionLaw
-        Motion law along the path; its ``length`` should equal ``path.length``.
+        Motion law ``s(t)`` along the path; its ``length`` must equal ``path.length``. For a path
+        with inner stops, a :class:`cdpr.trajectory.StopToStopLaw`
+        (:func:`cdpr.trajectory.make_path_law`).
     method, objective, solver : str
         Inverse dynamics options (:func:`cdpr.tensions.inverse_dynamics`).
     orientation : float or array_like, shape (r,), optional
-        Fixed orientation of a rigid platform along the path [rad]; reference by default.
+        Constant orientation of a rigid platform along a path that does not turn it [rad]; the
+        path's own by default.
     samples : int, optional
         Number of comparison times, evenly spaced over ``[0, law.duration]``; 155 by default
         (the thesis's 0.01 s over 1.54 s).
@@ -239,7 +263,8 @@ def verify_law(
     if path.d != robot.d:
         raise ValueError(f"path: a {path.d}-dimensional path for a robot moving in {robot.d} dimensions")
     if abs(law.length - path.length) > 1e-9 * path.length:
-        raise ValueError(f"law.length: {law.length:.12g} m differs from path.length = {path.length:.12g} m")
+        unit = getattr(path, "unit", "m")
+        raise ValueError(f"law.length: {law.length:.12g} {unit} differs from path.length = {path.length:.12g} {unit}")
     from ..tensions import inverse_dynamics
 
     T = law.duration
@@ -251,27 +276,45 @@ def verify_law(
     inv = inverse_dynamics(robot, q_des, v_des, a_des, method=method, objective=objective, solver=solver)
     inv_status = np.asarray(inv.status).astype(str)
     d, m = robot.d, robot.m
-    s_des, sp_des, ac_des = (np.asarray(x, float) for x in law.evaluate(t))
+    s_des, sp_des, ac_des = (np.atleast_1d(np.asarray(x, float)) for x in law.evaluate(t))
+    sample = path_sample(path, s_des)
+    tangent = sample.twists(robot, 1.0)  # (p', w') per unit path speed
+    curvature = sample.accelerations(robot, 1.0, 0.0)  # (p'', w'') per unit squared path speed
+    tan2 = np.einsum("ij,ij->i", tangent, tangent)
+    tan2 = np.where(tan2 > 0, tan2, np.nan)
+
+    def along(x):
+        return np.einsum("ij,ij->i", x, tangent) / tan2
 
     def build(sim, status, message, obtained):
         qo, vo, ao, to = obtained
-        u = path.direction
         with np.errstate(invalid="ignore"):
-            pos_err = np.linalg.norm(qo[:, :d] - q_des[:, :d], axis=1)
+            dq = _pose_differences(robot, q_des, qo)
+            pos_err = np.linalg.norm(dq[:, :d], axis=1)
             sp_err = np.linalg.norm(vo - v_des, axis=1)
             ac_err = np.linalg.norm(ao - a_des, axis=1)
-            ori_err = _orientation_errors(robot, q_des, qo)
+            ori_err = np.linalg.norm(dq[:, d:], axis=1) if robot.is_rigid else np.zeros(K)
             ten_err = np.abs(to - inv.tension)
+            sp_obt = along(vo)
+            s_obt = s_des + along(dq)
+            ac_obt = along(ao - curvature * sp_obt[:, None] ** 2)
 
         def mx(x):
             return float(np.nanmax(x)) if np.any(np.isfinite(x)) else float("nan")
 
+        ratio = mx(np.abs(inv.torque) / robot.torque_max)
+        tol = 1e-6 * float(np.max(robot.tension_max))
+        reached = np.all(np.isfinite(to), axis=1)
+        within = bool(
+            np.all(reached) and np.all(to >= robot.tension_min - tol) and np.all(to <= robot.tension_max + tol)
+            and ratio <= 1.0 + 1e-8
+        )
         return LawVerification(
             time=t,
             desired_position=q_des[:, :d], obtained_position=qo[:, :d],
-            desired_s=s_des, obtained_s=(qo[:, :d] - path.start) @ u,
-            desired_speed=sp_des, obtained_speed=vo[:, :d] @ u,
-            desired_accel=ac_des, obtained_accel=ao[:, :d] @ u,
+            desired_s=s_des, obtained_s=s_obt,
+            desired_speed=sp_des, obtained_speed=sp_obt,
+            desired_accel=ac_des, obtained_accel=ac_obt,
             desired_tension=np.asarray(inv.tension, float), obtained_tension=to,
             torque=np.asarray(inv.torque, float),
             max_position_error=mx(pos_err), max_speed_error=mx(sp_err), max_accel_error=mx(ac_err),
@@ -281,6 +324,8 @@ def verify_law(
             events=[] if sim is None else list(sim.events),
             status=status, message=message, inverse_status=inv_status, simulation=sim,
             torque_input=torque_input,
+            desired_orientation=q_des[:, d:], obtained_orientation=qo[:, d:],
+            max_torque_ratio=ratio, within_limits=within,
         )
 
     # where inverse dynamics has no torques the run can only go as far as the last sample before
@@ -324,20 +369,22 @@ def verify_law(
     return build(sim, status, message, (qo, vo, ao, to))
 
 
-def _orientation_errors(robot: Robot, q_des: np.ndarray, q_obt: np.ndarray) -> np.ndarray:
-    K = q_des.shape[0]
+def _pose_differences(robot: Robot, q_des: np.ndarray, q_obt: np.ndarray) -> np.ndarray:
+    """Obtained minus desired pose, shape (K, n): position difference [m], then the rotation
+    taking the desired orientation to the obtained one (plane: the angle wrapped to [-pi, pi];
+    space: its rotation vector, world frame) [rad]; NaN rows where ``q_obt`` is not finite."""
+    d = robot.d
+    out = np.full(q_des.shape, np.nan)
+    out[:, :d] = q_obt[:, :d] - q_des[:, :d]
     if not robot.is_rigid:
-        return np.zeros(K)
-    if robot.d == 2:
-        return np.abs(np.angle(np.exp(1j * (q_obt[:, 2] - q_des[:, 2]))))
-    out = np.full(K, np.nan)
-    for k in range(K):
-        if np.all(np.isfinite(q_obt[k])):
-            Rd = _kin.split_pose(robot, q_des[k])[1]
-            Ro = _kin.split_pose(robot, q_obt[k])[1]
-            c = 0.5 * (np.trace(Rd.T @ Ro) - 1.0)
-            # arccos loses half the digits near zero: take the angle from the skew part too
-            skew = Rd.T @ Ro - Ro.T @ Rd
-            sn = 0.5 * np.linalg.norm([skew[2, 1], skew[0, 2], skew[1, 0]])
-            out[k] = float(np.arctan2(sn, c))
+        return out
+    if d == 2:
+        out[:, 2] = np.angle(np.exp(1j * (q_obt[:, 2] - q_des[:, 2])))
+        return out
+    from scipy.spatial.transform import Rotation
+
+    ok = np.all(np.isfinite(q_obt), axis=1)
+    if np.any(ok):
+        rel = Rotation.from_rotvec(q_obt[ok, 3:]) * Rotation.from_rotvec(q_des[ok, 3:]).inv()
+        out[ok, 3:] = rel.as_rotvec()
     return out
