@@ -1,0 +1,111 @@
+r"""The equations the forward simulation integrates, and the margins its events watch.
+
+:class:`MachineModel` evaluates the full model of platform and drums with rigid massless cables
+(:func:`cdpr.dynamics.platform_acceleration` and :func:`cdpr.dynamics.tensions_from_torques`,
+sharing ``J`` and ``b``) at a state, memoised on ``(t, y)``: :func:`scipy.integrate.solve_ivp`
+evaluates every event function separately at the same point, and each needs the dynamics.
+The torque signal is read inside a time window (:meth:`MachineModel.set_window`), so that between
+two breakpoints of a piecewise input the integrator sees one side of each jump only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import dynamics as _dyn
+from .. import kinematics as _kin
+from ..robot import Robot
+from ._state import pose_rate, unpack
+
+__all__ = ["MachineModel", "ModelAbort", "frame_margin", "singular_margin"]
+
+
+class ModelAbort(Exception):
+    """Non-finite dynamics inside the integration: ends the run with status 'failed'."""
+
+
+class MachineModel:
+    """Right-hand side and event quantities of the machine under a torque signal.
+
+    Parameters
+    ----------
+    robot : Robot
+    torque : callable
+        ``torque(t) -> (m,)`` motor torques [N m].
+    """
+
+    def __init__(self, robot: Robot, torque):
+        self.robot = robot
+        self.torque = torque
+        self._key = None
+        self._val = None
+        self._window = (-np.inf, np.inf)
+
+    @property
+    def window(self) -> tuple[float, float]:
+        """The times ``(lo, hi)`` [s] the torque signal is read inside (clamped to them)."""
+        return self._window
+
+    def set_window(self, lo: float = -np.inf, hi: float = np.inf) -> None:
+        """Read the torque inside ``[lo, hi]`` from now on (and forget the memoised value)."""
+        self._window = (lo, hi)
+        self._key = None
+
+    def eval(self, t: float, y: np.ndarray):
+        """``(pose, twist, torque, acceleration, tension)`` at time ``t`` and state ``y``."""
+        key = (float(t), y.tobytes())
+        if key == self._key:
+            return self._val
+        robot = self.robot
+        pose, twist = unpack(robot, y)
+        lo, hi = self._window
+        c = np.asarray(self.torque(min(max(float(t), lo), hi)), dtype=float).reshape(-1)
+        J = _kin.jacobian(robot, pose)
+        b = _kin.centripetal_term(robot, pose, twist)
+        r, I = robot.drum_radius, robot.drum_inertia
+        D = I / r**2
+        A = _dyn.mass_matrix(robot, pose) + J.T @ (D[:, None] * J)
+        rhs = -J.T @ (c / r) - J.T @ (D * b) - _dyn.gyroscopic_term(robot, pose, twist) + _dyn.gravity_wrench(robot)
+        a = np.linalg.solve(A, rhs)
+        alpha = -(J @ a + b) / r
+        tension = (c - I * alpha) / r
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(tension))):
+            raise ModelAbort(f"non-finite dynamics at t = {t:.9g} s")
+        self._key, self._val = key, (pose, twist, c, a, tension)
+        return self._val
+
+    def tension(self, t: float, y: np.ndarray, i: int) -> float:
+        """Tension of cable ``i`` [N] at ``(t, y)``."""
+        return float(self.eval(t, y)[4][i])
+
+    def rhs(self, t, y):
+        """``dy/dt`` for :func:`scipy.integrate.solve_ivp`."""
+        pose, twist, c, a, tension = self.eval(t, y)
+        return np.concatenate([pose_rate(self.robot, y, twist), a])
+
+    def tension_after(self, t: float, y: np.ndarray, i: int) -> float:
+        """Tension of cable ``i`` a short step after ``t``, by one explicit step (only its sign
+        against a limit is used: which way a direction-0 event crossed)."""
+        f = self.rhs(t, y)
+        h = 1e-7 * max(1.0, abs(t))
+        return self.tension(t + h, y + h * f, i)
+
+
+def frame_margin(robot: Robot, pose) -> float:
+    """Positive while the centre of mass is inside the frame, with the tolerance of
+    :func:`cdpr.kinematics.in_frame` (so the event and ``pose_status`` agree) [m]."""
+    p = np.asarray(pose)[: robot.d]
+    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    return float(np.min(np.concatenate([p - robot.frame_min, robot.frame_max - p]))) + 1e-9 * span
+
+
+def singular_margin(robot: Robot, pose) -> float:
+    """Positive while the pose is regular, in the sense of :func:`cdpr.kinematics.pose_status`."""
+    L = _kin.cable_vectors(robot, pose)
+    lengths = np.linalg.norm(L, axis=1)
+    scale = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
+    len_margin = float(np.min(lengths)) / scale - 1e-9
+    if len_margin <= 0:
+        return len_margin
+    sv = np.linalg.svd(_kin.structure_matrix(robot, pose), compute_uv=False)
+    return min(len_margin, float(sv[-1] / max(sv[0], 1e-300)) - 1e-10)
