@@ -38,7 +38,10 @@ def spatial():
 
 
 def spatial_turn():
-    return TurningLine([-0.3, -0.2, 0.9], [0.3, 0.2, 1.1], turn=0.4, axis=[0.3, 0.2, 1.0], rv0=[0.02, -0.03, 0.05])
+    """0.2 m along a slanted line while turning 0.2 rad about a fixed tilted axis."""
+    start = np.array([-0.1, -0.05, 0.95])
+    return TurningLine(start, start + 0.2 * np.array([0.8, 0.36, 0.48]), turn=1.0, axis=[0.3, 0.2, 1.0],
+                       rv0=[0.02, -0.03, 0.05])
 
 
 # ---------------------------------------------------------------------------- centripetal force
@@ -115,7 +118,7 @@ def test_law_states_and_drum_motion_match_finite_differences(case):
     # truncation h^2 l''' / 6 / r reaches 4e-6 rad/s where the corner's short pieces start
     np.testing.assert_allclose(res.drum_speed, -(lengths[2] - lengths[0]) / (2 * h) / r, atol=2e-5)
     l_ddot = (lengths[2] - 2 * lengths[1] + lengths[0]) / h**2
-    np.testing.assert_allclose(res.drum_acceleration, -l_ddot / r, atol=2e-3)  # h^2 rounding floor
+    np.testing.assert_allclose(res.drum_acceleration, -l_ddot / r, atol=1e-4)  # rounding eps l / h^2 / r and truncation
 
 
 def test_straight_path_states_are_those_of_a_line_path():
@@ -225,11 +228,11 @@ def test_inverse_then_forward_turns_a_planar_body_along_a_line():
 def test_inverse_then_forward_turns_a_spatial_body_about_an_axis():
     robot = spatial()
     path = spatial_turn()
-    law = make_path_law("poly5", path, duration=2.0)
+    law = make_path_law("poly5", path, duration=0.6)
     ver = verify_law(robot, path, law, samples=11, rtol=1e-10)
     _followed(ver, robot)
     total = Rotation.from_rotvec(ver.obtained_orientation[-1]) * Rotation.from_rotvec(path.rv0).inv()
-    np.testing.assert_allclose(total.as_rotvec(), 0.4 * path.length * path.axis, atol=1e-7)
+    np.testing.assert_allclose(total.as_rotvec(), 1.0 * path.length * path.axis, atol=1e-7)
 
 
 def test_verify_law_rejects_a_law_of_another_length():
