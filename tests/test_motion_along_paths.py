@@ -239,3 +239,64 @@ def test_verify_law_rejects_a_law_of_another_length():
     path = CircleArc([2.5, 2.5], 1.0, 0.0, 1.0)
     with pytest.raises(ValueError, match="law.length"):
         verify_law(default_robot(), path, make_law("poly5", duration=1.0, length=2.0))
+
+
+# ---------------------------------------------------------------------------- the library's path kinds
+def test_the_path_kinds_give_the_states_of_the_test_paths():
+    """cdpr.paths.Arc and Line (with end orientations) move the platform as the closed forms here."""
+    from cdpr.paths import Arc, Line
+
+    t = np.linspace(0, 1.7, 29)
+    cases = [
+        (default_robot(), Arc(center=[2.5, 2.5], radius=1.5, start_angle=0.5, end_angle=2.5),
+         CircleArc([2.5, 2.5], 1.5, 0.5, 2.5)),
+        (default_robot(), Arc(center=[2.5, 2.5], radius=1.0, start_angle=2.0, end_angle=-1.0),
+         CircleArc([2.5, 2.5], 1.0, 2.0, -1.0)),
+        (planar_rigid(), Line([1.6, 1.8], [2.4, 2.2], orientations=[0.3, 0.3 + 0.8 * math.sqrt(0.8)]),
+         TurningLine([1.6, 1.8], [2.4, 2.2], turn=0.8, phi0=0.3)),
+    ]
+    sp = spatial_turn()
+    r1 = (Rotation.from_rotvec(sp.length * sp.turn * sp.axis) * Rotation.from_rotvec(sp.rv0)).as_rotvec()
+    cases.append((spatial(), Line(sp.a, sp.a + sp.length * sp.u, orientations=[sp.rv0, r1]), sp))
+    for robot, kind, mine in cases:
+        law = make_law("poly5", duration=1.7, length=mine.length)
+        for x, y in zip(law_states(robot, kind, law, t), law_states(robot, mine, law, t)):
+            np.testing.assert_allclose(x, y, rtol=0, atol=1e-12)
+
+
+def test_wrench_along_a_spatial_turn_is_the_rate_of_momentum():
+    """Newton-Euler along the path: the cables' force is m dv/dt - m g and their moment the rate
+    of the angular momentum R I R^T omega, both by central differences of the law's states."""
+    robot, path = spatial(), spatial_turn()
+    law = make_path_law("poly5", path, duration=0.6)
+    t = np.linspace(0.02, 0.58, 15)
+    h = 1e-5
+    q, v, a = law_states(robot, path, law, t)
+    res = inverse_dynamics(robot, q, v, a)
+    assert np.all(res.ok), res.status
+    w = np.einsum("knm,km->kn", kin.structure_matrices(robot, q), res.tension)
+
+    def momentum(tt):
+        qq, vv, _ = law_states(robot, path, law, tt)
+        R = Rotation.from_rotvec(qq[:, 3:]).as_matrix()
+        Iw = R @ robot.inertia @ np.swapaxes(R, 1, 2)
+        return robot.mass * vv[:, :3], np.einsum("kij,kj->ki", Iw, vv[:, 3:])
+
+    (pm, hm), (pp, hp) = momentum(t - h), momentum(t + h)
+    np.testing.assert_allclose(w[:, :3], (pp - pm) / (2 * h) - robot.mass * robot.gravity, atol=1e-6)
+    np.testing.assert_allclose(w[:, 3:], (hp - hm) / (2 * h), atol=1e-7)
+    assert np.abs(w[:, 3:]).max() > 1e-2  # the turn does need a moment
+
+
+def test_inverse_then_forward_turns_a_body_in_place():
+    """A rotation-only path (s the angle, rad): obtained s and path speed from the angular part."""
+    from cdpr.paths import Turn
+
+    robot = planar_rigid()
+    path = Turn([2.0, 2.1], orientations=[0.1, 0.6])
+    law = make_path_law("poly5", path, duration=0.8)
+    ver = verify_law(robot, path, law, samples=11)
+    _followed(ver, robot)
+    np.testing.assert_allclose(ver.obtained_s, ver.desired_s, atol=1e-7)
+    np.testing.assert_allclose(ver.obtained_orientation[:, 0], 0.1 + ver.desired_s, atol=1e-7)
+    np.testing.assert_allclose(ver.obtained_position, [[2.0, 2.1]] * 11, atol=1e-7)
