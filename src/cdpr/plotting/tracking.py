@@ -115,13 +115,31 @@ def _panel(ax, v, which, difference, x, robot, legend=True):
     return ax
 
 
-def _arrow(ax, P, colour, lo=0.4, hi=0.6):
-    """An arrow along the polyline ``P`` (K, 2), from ``lo`` to ``hi`` of its samples."""
+def _arrow(ax, P, colour, at=0.5):
+    """An arrow head on the polyline ``P`` (K, 2) at the fraction ``at`` of its samples, pointing
+    along the polyline there (its local direction, so it sits on a curve as on a line)."""
     P = P[np.all(np.isfinite(P), axis=1)]
-    i0, i1 = int(lo * (len(P) - 1)), int(hi * (len(P) - 1))
-    if i1 > i0:
-        ax.annotate("", xy=P[i1], xytext=P[i0],
-                    arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.4, "mutation_scale": 16})
+    if len(P) < 3:
+        return
+    i = min(max(int(at * (len(P) - 1)), 1), len(P) - 2)
+    ax.annotate("", xy=P[i + 1], xytext=P[i - 1],
+                arrowprops={"arrowstyle": "-|>", "color": colour, "lw": 1.4, "mutation_scale": 16})
+
+
+def _cross_track(obt, des) -> float:
+    """Largest distance of the obtained positions (K, 2) from the desired path, each measured
+    across the path's local direction at the desired position of the same time [m] (on a line
+    the distance from the line; on a curve exact to first order in the error)."""
+    if len(des) < 2:
+        return float("nan")
+    tangent = np.gradient(des, axis=0)
+    norm = np.linalg.norm(tangent, axis=1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tangent = np.where(norm > 0, tangent / norm, 0.0)
+        off = obt - des
+        across = off - np.einsum("kd,kd->k", off, tangent)[:, None] * tangent
+        dist = np.linalg.norm(across, axis=1)
+    return float(np.nanmax(dist)) if np.any(np.isfinite(dist)) else float("nan")
 
 
 @styled
@@ -158,14 +176,11 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
     _arrow(ax, obt, st.MAIN)
     if robot is not None:
         _frame(ax, robot)
-    # deviation from the straight line, which no plot at this scale can show
-    d = des[-1] - des[0]
-    d = d / np.linalg.norm(d)
-    normal = np.array([-d[1], d[0]])
+    # deviation from the desired path (a line or a curve), which no plot at this scale can show
+    across = _cross_track(obt, des)
     with np.errstate(invalid="ignore"):
-        across = np.nanmax(np.abs((obt - des[0]) @ normal)) if ok.size else np.nan
         end_err = float(np.linalg.norm(last - des[-1]))
-    ax.text(1.03, 0.30, f"largest distance\nfrom the line: {across:.2g} m\n\nend point error:\n{end_err:.2g} m",
+    ax.text(1.03, 0.30, f"largest distance\nfrom the path: {across:.2g} m\n\nend point error:\n{end_err:.2g} m",
             transform=ax.transAxes, fontsize=7, va="top", ha="left")
     ax.set_xlabel("$x$ [m]")
     ax.set_ylabel("$y$ [m]")
