@@ -20,7 +20,8 @@ PYTHON = str(VENV_PY) if VENV_PY.exists() else sys.executable
 def test_the_numbered_examples_are_there():
     names = [p.name for p in EXAMPLES]
     assert names == ["01_load_and_validate.py", "02_index_along_path.py", "03_check_law.py", "04_torques.py",
-                     "05_simulate.py", "06_spatial_8_cables.py", "07_workspace_map.py", "08_time_optimal.py"]
+                     "05_simulate.py", "06_spatial_8_cables.py", "07_workspace_map.py", "08_time_optimal.py",
+                     "09_curved_path.py", "10_rotating_platform.py"]
     assert (ROOT / "examples" / "robots" / "spatial_8_cables.yaml").is_file()
 
 
