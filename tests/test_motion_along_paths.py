@@ -300,3 +300,34 @@ def test_inverse_then_forward_turns_a_body_in_place():
     np.testing.assert_allclose(ver.obtained_s, ver.desired_s, atol=1e-7)
     np.testing.assert_allclose(ver.obtained_orientation[:, 0], 0.1 + ver.desired_s, atol=1e-7)
     np.testing.assert_allclose(ver.obtained_position, [[2.0, 2.1]] * 11, atol=1e-7)
+
+
+def test_batched_motion_terms_equal_the_per_pose_dynamics():
+    """inverse_dynamics computes wrenches and drum motion for all samples at once; they equal
+    cdpr.dynamics' per-pose required_wrench, drum_accelerations and drum_speeds."""
+    from cdpr import dynamics as dyn
+
+    rng = np.random.default_rng(5)
+    for robot in (default_robot(), planar_rigid(), spatial()):
+        N = 25
+        centre = 0.5 * (robot.frame_min + robot.frame_max)
+        q = np.zeros((N, robot.n))
+        q[:, :robot.d] = centre + 0.2 * rng.uniform(-1, 1, (N, robot.d))
+        if robot.is_rigid:
+            q[:, robot.d:] = rng.uniform(-0.4, 0.4, (N, robot.rotational_dof))
+        v, a = rng.normal(size=(N, robot.n)), rng.normal(size=(N, robot.n))
+        res = inverse_dynamics(robot, q, v, a, method="pinv")
+        for k in range(N):
+            np.testing.assert_allclose(res.wrench[k], dyn.required_wrench(robot, q[k], v[k], a[k]), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(res.drum_acceleration[k], dyn.drum_accelerations(robot, q[k], v[k], a[k]),
+                                       rtol=1e-12, atol=1e-11)
+            np.testing.assert_allclose(res.drum_speed[k], dyn.drum_speeds(robot, q[k], v[k]), rtol=1e-12, atol=1e-12)
+        # positions only (d columns): the reference orientation, no rotation
+        if robot.is_rigid:
+            res_d = inverse_dynamics(robot, q[:, :robot.d], v[:, :robot.d], a[:, :robot.d], method="pinv")
+            q0 = np.concatenate([q[:, :robot.d], np.zeros((N, robot.rotational_dof))], axis=1)
+            z = np.zeros((N, robot.rotational_dof))
+            ref = inverse_dynamics(robot, q0, np.concatenate([v[:, :robot.d], z], 1),
+                                   np.concatenate([a[:, :robot.d], z], 1), method="pinv")
+            np.testing.assert_allclose(res_d.drum_acceleration, ref.drum_acceleration, rtol=1e-13, atol=1e-13)
+            np.testing.assert_allclose(res_d.wrench, ref.wrench, rtol=1e-13, atol=1e-13)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..dynamics import drum_accelerations, required_wrench
-from ..kinematics import structure_matrices
+from ..dynamics import gravity_wrench
+from ..kinematics import _batch_geometry, _batch_structure, _poses_array, rotation_matrices
 from ..robot import Robot
 from ._core import (
     OBJECTIVES,
@@ -116,6 +116,62 @@ class InverseDynamicsResult:
         return ax
 
 
+def _full_width(robot: Robot, x: np.ndarray) -> np.ndarray:
+    """Twists or accelerations of width ``d`` (no rotation) padded to ``n``."""
+    return x if x.shape[1] == robot.n else np.concatenate([x, np.zeros((x.shape[0], robot.n - x.shape[1]))], axis=1)
+
+
+def _motion_terms(robot: Robot, q, v, a):
+    r"""Required wrenches, drum accelerations and drum speeds of N samples at once.
+
+    The batched :func:`cdpr.dynamics.required_wrench` (``M a + h - w_g``) and
+    :func:`cdpr.dynamics.drum_accelerations` (``alpha = -(J (a, alpha_p) + b) / r``, ``b`` the
+    centripetal term of the attachment points' rigid-body motion), and ``beta = S^T twist / r``.
+
+    Returns
+    -------
+    wrench : ndarray, shape (N, n)
+    alpha, beta : ndarray, shape (N, m)
+        NaN where a cable has zero length.
+    """
+    d, n = robot.d, robot.n
+    Q = _poses_array(robot, q)
+    V, A = _full_width(robot, v), _full_width(robot, a)
+    with np.errstate(all="ignore"):
+        _, rw, L = _batch_geometry(robot, Q)
+        S = _batch_structure(robot, rw, L)
+        lengths = np.linalg.norm(L, axis=2)
+        U = L / lengths[..., None]
+        lin = V[:, None, :d]
+        wrench = np.zeros((Q.shape[0], n))
+        wrench[:, :d] = robot.mass * A[:, :d]
+        if robot.is_rigid:
+            w = V[:, d:]
+            if d == 2:
+                wxr = w[:, :, None] * np.stack([-rw[..., 1], rw[..., 0]], axis=-1)
+                wwr = -(w[:, :, None] ** 2) * rw
+                wrench[:, 2] = robot.inertia[0, 0] * A[:, 2]
+            else:
+                wxr = np.cross(w[:, None, :], rw)
+                wwr = np.cross(w[:, None, :], wxr)
+                R = rotation_matrices(robot, Q)
+                Iw = R @ robot.inertia @ np.swapaxes(R, 1, 2)
+                Iww = np.einsum("kij,kj->ki", Iw, w)
+                wrench[:, 3:] = np.einsum("kij,kj->ki", Iw, A[:, 3:]) + np.cross(w, Iww)
+            vp = lin + wxr
+            normal = -np.einsum("kid,kid->ki", U, wwr)
+        else:
+            vp = np.broadcast_to(lin, L.shape)
+            normal = 0.0
+        along = np.einsum("kid,kid->ki", U, vp)
+        b = (np.einsum("kid,kid->ki", vp, vp) - along**2) / lengths + normal
+        l_ddot = -np.einsum("knm,kn->km", S, A) + b
+        alpha = -l_ddot / robot.drum_radius
+        beta = np.einsum("knm,kn->km", S, V) / robot.drum_radius
+    wrench -= gravity_wrench(robot)
+    return wrench, alpha, beta
+
+
 def torque_tension_bounds(robot: Robot, drum_acceleration) -> tuple[np.ndarray, np.ndarray]:
     r"""Tension bounds implied by the motor torque limits at known drum accelerations.
 
@@ -183,16 +239,8 @@ def inverse_dynamics(
     )
     q, v, a = (np.array(arr[k]) for k in ("poses", "twists", "accelerations"))
     m = robot.m
-    wrench = np.zeros((N, robot.n))
-    alpha = np.full((N, m), np.nan)
     # a pose on an anchor has no cable direction; its sample ends as 'singular' and keeps NaN here
-    with np.errstate(all="ignore"):
-        for k in range(N):
-            wrench[k] = required_wrench(robot, q[k], v[k], a[k])
-            alpha[k] = drum_accelerations(robot, q[k], v[k], a[k])
-        # drum speeds -l_dot / r = S^T twist / r, every sample at once
-        twist = v if v.shape[1] == robot.n else np.concatenate([v, np.zeros((N, robot.n - v.shape[1]))], axis=1)
-        beta = np.einsum("bnm,bn->bm", structure_matrices(robot, q), twist) / robot.drum_radius
+    wrench, alpha, beta = _motion_terms(robot, q, v, a)
     finite = np.all(np.isfinite(alpha), axis=1) & np.all(np.isfinite(wrench), axis=1)
     wrench = np.where(finite[:, None], wrench, 0.0)
 
