@@ -612,7 +612,7 @@ def law_states(robot, path, law, t, orientation=None) -> tuple[np.ndarray, np.nd
         o = np.asarray(orientation, dtype=float).reshape(-1)
         if o.size != robot.rotational_dof:
             raise ValueError(f"orientation: expected {robot.rotational_dof} values [rad], got {o.size}")
-        if sample.rotates:
+        if sample.rotates or bool(getattr(path, "rotates", False)):
             raise ValueError("orientation: the path turns the platform, so it sets the orientation; "
                              f"got a constant {o.tolist()} rad too")
         poses = np.array(poses)
