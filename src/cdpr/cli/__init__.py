@@ -5,12 +5,19 @@ Each sub-command lives in its own module of this package with two functions,
 pieces (robot arguments, vector parsing, JSON output, errors) are in :mod:`cdpr.cli.common`.
 
 Bad input (robot files, values on the command line) ends with a one-line message on stderr and
-exit status 2, never a traceback.
+exit status 2, never a traceback; a malformed command line (an unknown option, a missing
+argument) adds the usage of the (sub-)command after that line, and an unknown option is matched
+against the command's own options to suggest the closest. No option may be abbreviated, so that
+a script never depends on an abbreviation that a new option would make ambiguous.
+
+Exit status: 0 success (or a yes/no answer that is yes), 1 a yes/no answer that is no
+(``check``, ``simulate``, ``optimal``, ``map --require-accel``), 2 bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import re
 import sys
@@ -21,15 +28,57 @@ from .common import CLIError
 COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "demo")
 
 
+#: The exit statuses, as every ``--help`` ends.
+EXIT_STATUS = "exit status: 0 success, 2 bad input"
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2, like every other bad input
-        self.exit(2, f"cdpr: error: {message}\n")
+    """No abbreviations; errors as one line naming the (sub-)command, then its usage, exit 2."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("epilog", EXIT_STATUS)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message}\n{self.format_usage()}")
+
+
+def _innermost(parser, namespace):
+    """The (sub-)parser that parsed the end of the command line: ``cdpr sweep run`` -> its parser."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            chosen = action.choices.get(getattr(namespace, action.dest, None) or "")
+            if chosen is not None:
+                return _innermost(chosen, namespace)
+    return parser
+
+
+def _unrecognized(parser, extras: list[str]) -> str:
+    """``unrecognized option '--pionts'; did you mean '--points'?`` (the closest of the command's own)."""
+    options = [o for a in parser._actions for o in a.option_strings if o.startswith("--")]
+    hints = []
+    for word in extras:
+        if word.startswith("-") and not _NEGATIVE.match(word):
+            name = word.split("=", 1)[0]
+            close = difflib.get_close_matches(name, options, n=1, cutoff=0.6)
+            hints.append((name, close[0] if close else None))
+    if len(extras) == 1 and hints:
+        name, close = hints[0]
+        hint = f"did you mean {close!r}?" if close else f"'{parser.prog} --help' lists the options"
+        return f"unrecognized option {name!r}; {hint}"
+    said = [f"{name!r}: did you mean {close!r}?" for name, close in hints if close]
+    return f"unrecognized arguments: {' '.join(extras)}" + (f" ({'; '.join(said)})" if said else "")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
-    parser = _Parser(prog="cdpr", description="Performance of cable-driven parallel robots.")
+    parser = _Parser(
+        prog="cdpr", description="Performance of cable-driven parallel robots.",
+        epilog="exit status: 0 success (or a yes/no answer that is yes), 1 a yes/no answer that is no "
+               "(check, simulate, optimal, map --require-accel), 2 bad input",
+    )
     parser.add_argument("--version", action="version", version=f"cdpr {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
@@ -68,7 +117,10 @@ def main(argv=None) -> int:
 
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(_join_negative_vectors(argv))
+    args, extras = parser.parse_known_args(_join_negative_vectors(argv))
+    if extras:
+        target = _innermost(parser, args)
+        target.error(_unrecognized(target, extras))
     try:
         return int(args.run(args) or 0)
     except (CLIError, RobotError) as exc:

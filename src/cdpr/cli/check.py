@@ -1,4 +1,9 @@
-"""``cdpr check``: a motion law against the guaranteed-acceleration index (sec. 4.5)."""
+"""``cdpr check``: a motion law against the guaranteed-acceleration index (sec. 4.5).
+
+Exit status 0 when the law is guaranteed (``admissible`` with ``--rule exact``), 1 when it is
+not (the first violation is printed: what the law needs, where, and the limit there), 2 for bad
+input, so that a script or a test runner can use the answer.
+"""
 
 from __future__ import annotations
 
@@ -43,12 +48,16 @@ def path_and_law_from_args(robot, args):
 
 
 def register(sub):
-    p = sub.add_parser("check", help="check a motion law against the index; shortest guaranteed duration")
+    p = sub.add_parser("check", help="check a motion law against the index; shortest guaranteed duration",
+                       epilog="exit status: 0 the law is guaranteed (admissible with --rule exact), 1 it is not, "
+                              "2 bad input")
     add_robot_arguments(p)
     add_path_arguments(p)
     add_law_arguments(p)
     p.add_argument("--samples", default="501", metavar="N", help="samples of the law in time (default 501)")
-    p.add_argument("--model", default="full", choices=("full", "simplified"))
+    p.add_argument("--model", default="full", choices=("full", "simplified"),
+                   help="procedure of sec. 3.4 for the index: the full model or the simplified one-dof model "
+                        "of the straight line (default full)")
     p.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"),
                    help="how speed ranges apply: 'hull' (guaranteed, default), the thesis's reading, or 'exact' (the whole admissible set of (a, v^2))")
     add_solver_argument(p)
@@ -67,7 +76,7 @@ def run(args) -> int:
     if args.json:
         print_json({k: res.to_dict()[k] for k in ("feasible", "min_duration", "duration", "law", "rule",
                                                   "first_violation", "margins")})
-        return 0
+        return 0 if res.feasible else 1
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
     word = "admissible" if args.rule == "exact" else "guaranteed"
     print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word}")
@@ -77,7 +86,21 @@ def run(args) -> int:
     print(f"margins{at}: a_max - a >= {m['accel_max']:.6g} m/s^2, a - a_min >= {m['accel_min']:.6g} m/s^2, "
           f"speed limit - v >= {m['speed']:.6g} m/s")
     if res.first_violation:
-        fv = res.first_violation
-        print(f"first violation: t = {fv['time']:.6g} s, s = {fv['s']:.6g} m, limit {fv['limit']}"
-              + (f" ({fv['value']:.6g} against {fv['bound']:.6g})" if fv["value"] is not None else ""))
-    return 0
+        print("first violation: " + violation_text(res.first_violation, args.rule))
+    return 0 if res.feasible else 1
+
+
+def violation_text(fv: dict, rule: str = "hull") -> str:
+    """``the law needs a = 10.0047 m/s^2 at t = 0.303 s, s = 0.232228 m; the limit there is
+    a_max = 9.99857 m/s^2``: which number is the law's and which the limit, with units."""
+    where = f"t = {fv['time']:.6g} s, s = {fv['s']:.6g} m"
+    if fv.get("value") is None:
+        return f"at {where} the index has no value ({fv['limit']}): no acceleration is guaranteed there"
+    at_speed = " at the law's speed" if rule == "exact" else ""
+    if fv["limit"] in ("accel_max", "accel_min"):
+        name = "a_max" if fv["limit"] == "accel_max" else "a_min"
+        return (f"the law needs a = {fv['value']:.6g} m/s^2 at {where}; "
+                f"the limit there{at_speed} is {name} = {fv['bound']:.6g} m/s^2")
+    what = "admissible" if rule == "exact" else "guaranteed"
+    return (f"the law moves at v = {fv['value']:.6g} m/s at {where}; the largest speed {what} there for "
+            f"its acceleration is {fv['bound']:.6g} m/s")

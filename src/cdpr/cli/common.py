@@ -98,11 +98,28 @@ def output_file(option: str, text, force: bool, formats=None):
     return path
 
 
-def write_figure(artist, path) -> None:
+#: Resolution of the figures the commands write [dots per inch]: the demo's.
+DEFAULT_DPI = 160
+
+
+def add_dpi_argument(parser):
+    parser.add_argument("--dpi", default=str(DEFAULT_DPI), metavar="DPI",
+                        help=f"resolution of a PNG figure [dots per inch] (default {DEFAULT_DPI}, as the demo's)")
+
+
+def dpi_from_args(args) -> float:
+    dpi = positive_float("--dpi", args.dpi, "dots per inch")
+    if not 10 <= dpi <= 2000:
+        raise CLIError(f"--dpi: expected 10..2000 dots per inch, got {args.dpi!r}")
+    return dpi
+
+
+def write_figure(artist, path, dpi: float = DEFAULT_DPI) -> None:
     """Write the figure of an Axes (or a Figure) to ``path`` whole or not at all, then close it.
 
-    The format follows the suffix; the files carry no date or software stamp, so the same inputs
-    give the same bytes.
+    The format follows the suffix; ``dpi`` sets the resolution of raster output (PNG, and the
+    rasterised colour maps inside SVG and PDF). The files carry no date or software stamp, so the
+    same inputs give the same bytes.
     """
     import io
 
@@ -114,7 +131,7 @@ def write_figure(artist, path) -> None:
     fmt = str(path).rsplit(".", 1)[-1].lower()
     metadata = {"png": {"Software": None}, "svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt, {})
     buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, metadata=metadata)
+    fig.savefig(buf, format=fmt, metadata=metadata, dpi=dpi)
     plt.close(fig)
     write_bytes(path, buf.getvalue())
 
@@ -138,9 +155,48 @@ def to_jsonable(obj):
 
 
 def print_json(obj, stream=None):
+    """``obj`` as JSON: one line into a pipe or file, indented for a person when ``stream`` is a
+    terminal (numbers and short lists of numbers stay on one line each)."""
     stream = stream or sys.stdout
-    json.dump(to_jsonable(obj), stream, indent=None, separators=(",", ":"))
+    data = to_jsonable(obj)
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    if tty:
+        stream.write(_pretty_json(data))
+    else:
+        json.dump(data, stream, indent=None, separators=(",", ":"))
     stream.write("\n")
+
+
+def _pretty_json(obj, level: int = 0, width: int = 100) -> str:
+    """Indented JSON where each list of scalars (a row of numbers) is kept on one line when it fits,
+    and wrapped at ``width`` otherwise."""
+    pad, inner = "  " * level, "  " * (level + 1)
+    if isinstance(obj, dict):
+        if not obj:
+            return "{}"
+        items = [f"{inner}{json.dumps(k)}: {_pretty_json(v, level + 1, width)}" for k, v in obj.items()]
+        return "{\n" + ",\n".join(items) + "\n" + pad + "}"
+    if isinstance(obj, list):
+        if not obj:
+            return "[]"
+        if all(not isinstance(v, (dict, list)) for v in obj):
+            words = [json.dumps(v) for v in obj]
+            one = "[" + ", ".join(words) + "]"
+            if len(pad) + len(one) <= width:
+                return one
+            lines, line = [], ""
+            for w in words:
+                if line and len(inner) + len(line) + len(w) + 2 > width:
+                    lines.append(inner + line.rstrip())
+                    line = ""
+                line += w + ", "
+            lines.append(inner + line.rstrip(", "))
+            return "[\n" + "\n".join(lines) + "\n" + pad + "]"
+        return "[\n" + ",\n".join(inner + _pretty_json(v, level + 1, width) for v in obj) + "\n" + pad + "]"
+    return json.dumps(obj)
 
 
 def format_table(headers, rows) -> str:

@@ -19,6 +19,8 @@ from .common import (
 
 DEFAULT_START = "1.5,4"
 DEFAULT_END = "4,1"
+# Rows shown by the text table without --all; the JSON output always has every point.
+_TABLE_ROWS = 25
 
 
 def add_path_arguments(p, with_points=True):
@@ -29,7 +31,11 @@ def add_path_arguments(p, with_points=True):
 
 
 def add_solver_argument(p):
-    p.add_argument("--solver", default=None, choices=("reference", "fast"), help="LP backend (default: the library's)")
+    from ..solvers import DEFAULT_SOLVER
+
+    p.add_argument("--solver", default=None, choices=("reference", "fast"),
+                   help=f"LP backend: 'fast' (batched, exact) or 'reference' (HiGHS, one call per LP) "
+                        f"(default {DEFAULT_SOLVER})")
 
 
 def path_from_args(robot, args):
@@ -55,6 +61,7 @@ def register(sub):
     add_robot_arguments(p)
     add_path_arguments(p)
     p.add_argument("--points", default="101", metavar="N", help="number of points on the path (default 101)")
+    p.add_argument("--all", action="store_true", help=f"print every point (default: about {_TABLE_ROWS} evenly spaced)")
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
     add_solver_argument(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
@@ -77,24 +84,38 @@ def run(args) -> int:
         return 0
     print(f"{robot.name}: guaranteed acceleration along {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m, "
           f"{args.model} model, {points} points ({elapsed:.3f} s)")
-    rows = []
-    step = max(1, points // 25)
-    for i in list(range(0, points, step)) + ([points - 1] if (points - 1) % step else []):
-        rows.append([
-            f"{res.s[i]:.4f}",
-            ", ".join(f"{x:.4f}" for x in res.positions[i]),
-            _f(res.accel_max[i]), _f(res.speed_max_accel[i]),
-            _f(res.accel_min[i]), _f(res.speed_max_decel[i]),
-            res.status[i],
-        ])
+    step = 1 if args.all else max(1, points // _TABLE_ROWS)
+    shown = list(range(0, points, step)) + ([points - 1] if (points - 1) % step else [])
+    columns = [
+        fixed_column(res.s[shown]),
+        [", ".join(c) for c in zip(*(fixed_column(res.positions[shown, k]) for k in range(res.positions.shape[1])))],
+        fixed_column(res.accel_max[shown]), fixed_column(res.speed_max_accel[shown]),
+        fixed_column(res.accel_min[shown]), fixed_column(res.speed_max_decel[shown]),
+        [str(res.status[i]) for i in shown],
+    ]
     print(format_table(["s [m]", "position [m]", "a_max [m/s^2]", "v_max,acc [m/s]", "a_min [m/s^2]",
-                        "v_max,dec [m/s]", "status"], rows))
+                        "v_max,dec [m/s]", "status"], list(zip(*columns))))
+    if len(shown) < points:
+        print(f"({len(shown)} of {points} points shown: one in {step} and the last; --all prints every point, "
+              f"--json gives all with tensions and torques)")
     return 0
 
 
-def _f(x) -> str:
-    if np.isnan(x):
-        return "-"
-    if np.isinf(x):
-        return "unbounded"
-    return f"{x:.6g}"
+def fixed_column(values, digits: int = 6) -> list[str]:
+    """One column of numbers with the same count of decimals, so that the points line up: enough
+    for ``digits`` significant digits of the largest finite magnitude (``-`` for NaN, ``unbounded``
+    for ``inf``)."""
+    v = np.asarray(values, dtype=float)
+    fin = np.abs(v[np.isfinite(v)])
+    top = float(fin.max()) if fin.size else 0.0
+    whole = int(np.floor(np.log10(top))) + 1 if top > 0 else 1
+    decimals = min(max(digits - max(whole, 1), 0), 12)
+    out = []
+    for x in v:
+        if np.isnan(x):
+            out.append("-")
+        elif np.isinf(x):
+            out.append("unbounded" if x > 0 else "-unbounded")
+        else:
+            out.append(f"{x:.{decimals}f}")
+    return out

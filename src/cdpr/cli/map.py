@@ -5,6 +5,9 @@ without it the map is the worst case over ``--worst K`` directions of the plane 
 Prints a summary; ``--out`` writes the figure (.png, .svg or .pdf), ``--csv`` one row per cell,
 ``--json`` puts everything on stdout. Files are written whole or not at all, and an existing file
 is kept unless ``--force``.
+
+Exit status 0, or with ``--require-accel A`` 0 when every cell of the map guarantees ``A`` and 1
+when some cell does not (a cell without a value does not); 2 for bad input.
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ import numpy as np
 
 from .common import (
     CLIError,
+    add_dpi_argument,
     add_robot_arguments,
+    dpi_from_args,
     format_table,
     load_robot_from_args,
     FIGURE_FORMATS,
@@ -27,7 +32,12 @@ from .common import (
 from .index import add_solver_argument
 
 def register(sub):
-    p = sub.add_parser("map", help="workspace map of the guaranteed acceleration (one direction or the worst case)")
+    from ..elastic import ELASTIC_QUANTITIES
+    from ..workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES
+
+    p = sub.add_parser("map", help="workspace map of the guaranteed acceleration (one direction or the worst case)",
+                       epilog="exit status: 0 done, or with --require-accel A: 0 every cell of the map guarantees A, "
+                              "1 some cell does not; 2 bad input")
     add_robot_arguments(p)
     p.add_argument("--direction", default=None, metavar="DX,DY[,DZ]",
                    help="direction of motion; maps a_max, a_min, speed ranges and max force along it")
@@ -43,7 +53,11 @@ def register(sub):
                    help="fixed orientation of a rigid platform: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
     add_solver_argument(p)
-    p.add_argument("--quantity", default=None, metavar="Q", help="quantity drawn by --out (default: a_max, or the worst a_max)")
+    p.add_argument("--quantity", default=None, metavar="Q",
+                   choices=tuple(DIRECTION_QUANTITIES) + tuple(WORST_QUANTITIES) + tuple(ELASTIC_QUANTITIES),
+                   help="quantity drawn by --out: with --direction one of " + ", ".join(DIRECTION_QUANTITIES)
+                        + " (default accel_max); for the worst case one of " + ", ".join(WORST_QUANTITIES)
+                        + " (default accel_worst); for elastic cables " + " or ".join(ELASTIC_QUANTITIES))
     p.add_argument("--method", default="lp", metavar="M",
                    help="tension distribution at rest for --quantity frequency|stiffness (elastic cables; default lp)")
     p.add_argument("--drums", default="locked", choices=("locked", "free"),
@@ -52,6 +66,7 @@ def register(sub):
                    help="also report the share of cells guaranteeing at least A [m/s^2] (a_max >= A, and a_min <= -A)")
     p.add_argument("--out", default=None, metavar="FILE", help="write the figure (.png, .svg or .pdf)")
     p.add_argument("--csv", default=None, metavar="FILE", help="write one row per cell, units in the headers")
+    add_dpi_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite existing --out / --csv files")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
@@ -108,6 +123,7 @@ def run(args) -> int:
     require = _number("--require-accel", args.require_accel, "m/s^2")
     if require is not None and require < 0:
         raise CLIError(f"--require-accel: expected a number >= 0 m/s^2, got {args.require_accel!r}")
+    dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     csv_path = output_file("--csv", args.csv, args.force)
     if out is not None and csv_path is not None and out.resolve() == csv_path.resolve():
@@ -131,7 +147,7 @@ def run(args) -> int:
             shares = {"accel_worst": wmap.share_at_least("accel_worst", require)}
     table = _csv_bytes(wmap) if csv_path is not None else None  # built before anything is written
     if out is not None:
-        write_figure(wmap.plot(quantity), out)
+        write_figure(wmap.plot(quantity), out, dpi=dpi)
     if table is not None:
         from ..demo._io import write_bytes
 
@@ -141,9 +157,17 @@ def run(args) -> int:
         if require is not None:
             data["require_accel"] = {"value": require, "share_of_cells": shares}
         print_json(data)
-        return 0
+        return _status(shares)
     _print_summary(robot, wmap, require, shares, out, csv_path)
-    return 0
+    return _status(shares)
+
+
+def _status(shares: dict) -> int:
+    """0, or with --require-accel: 0 when every cell meets it, 1 when some cell does not."""
+    if not shares:
+        return 0
+    key = "both" if "both" in shares else "accel_worst"
+    return 0 if shares[key] >= 1.0 else 1
 
 
 def _run_elastic(args, robot, direction, resolution, orientation) -> int:
@@ -161,6 +185,7 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
         raise CLIError("--quantity stiffness: needs --direction (the stiffness d^T K d along it)")
     if args.method not in TENSION_METHODS:
         raise CLIError(f"--method: expected one of {', '.join(TENSION_METHODS)}, got {args.method!r}")
+    dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     csv_path = output_file("--csv", args.csv, args.force)
     try:
@@ -174,7 +199,7 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
         raise CLIError(_option_name(str(exc))) from None
     table = _csv_bytes(wmap) if csv_path is not None else None
     if out is not None:
-        write_figure(wmap.plot(args.quantity), out)
+        write_figure(wmap.plot(args.quantity), out, dpi=dpi)
     if table is not None:
         from ..demo._io import write_bytes
 
@@ -219,16 +244,54 @@ def _print_summary(robot, wmap, require, shares, out, csv_path):
     s = wmap.summary()
     statuses, counts = np.unique(wmap.status, return_counts=True)
     print("cells: " + ", ".join(f"{st} {c}" for st, c in zip(statuses, counts)))
+    directions = getattr(wmap, "directions", None) if wmap.direction is None else None
+    for st in statuses:
+        if st in _STATUS_WORDS:
+            some = (f"in at least one of the {len(directions)} directions, "
+                    if directions is not None and st in _PER_DIRECTION else "")
+            print(f"  {st}: {some}{_STATUS_WORDS[st]}")
+    valid = int(np.sum(wmap.valid))
+    print(f"over the {valid} cells with a value (median: half of them have less, half more):")
     rows = [[q, v["unit"], _f(v["min"]), _f(v["median"]), _f(v["max"])] for q, v in s["quantities"].items()]
     print(format_table(["quantity", "unit", "min", "median", "max"], rows))
+    for q in s["quantities"]:
+        print(f"  {q}: {_describe(q, wmap)}")
     if require is not None:
         for k, v in shares.items():
             what = {"accel_max": f"a_max >= {require:g} m/s^2", "accel_min": f"a_min <= {-require:g} m/s^2",
                     "both": "both", "accel_worst": f"a_max >= {require:g} m/s^2 in every direction"}[k]
             print(f"share of cells with {what}: {100 * v:.1f} %")
+        key = "both" if "both" in shares else "accel_worst"
+        print(f"every cell guarantees {require:g} m/s^2: {'yes' if shares[key] >= 1.0 else 'no'}"
+              f" (exit status {0 if shares[key] >= 1.0 else 1})")
     for label, path in (("figure", out), ("table", csv_path)):
         if path is not None:
             print(f"{label}: {path}")
+
+
+#: What each cell status of an acceleration map means, in words.
+_STATUS_WORDS = {
+    "ok": "the index has a value",
+    "unbounded": "a speed range has no upper end",
+    "infeasible": "no tensions within their limits give a force along the line of motion, not even at rest "
+                  "(near the frame's edges the minimum tensions pull across it): no acceleration is guaranteed",
+    "singular": "the platform sits on an anchor or the cables lose rank: no wrench analysis is meaningful",
+    "outside_frame": "the cell lies outside the robot's frame",
+}
+# Statuses of a worst-case map that come from some of its directions.
+_PER_DIRECTION = ("infeasible", "unbounded")
+
+
+def _describe(quantity: str, wmap) -> str:
+    from ..elastic import ELASTIC_QUANTITIES
+    from ..workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES
+
+    known = {**DIRECTION_QUANTITIES, **WORST_QUANTITIES, **ELASTIC_QUANTITIES}
+    text = known[quantity][0] if quantity in known else quantity
+    if quantity == "direction_worst":
+        a, b = wmap.plane
+        text += f", from the {a} axis towards the {b} axis (the median of an angle is only a rough summary)"
+    return text
 
 
 def _f(x) -> str:

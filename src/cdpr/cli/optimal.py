@@ -2,8 +2,10 @@
 
 Prints the duration and, for comparison, the shortest duration the index guarantees for the
 thesis's poly5 law; ``--verify`` feeds the motion's torques to the forward simulation, ``--out``
-draws the phase plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists,
-1 when none does (its status and the reason are printed), 2 for bad input.
+draws the phase plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists
+(and, with ``--verify``, the simulation followed it with the tensions inside their limits), 1 when
+none does or the simulation did not follow it (its status and the reason are printed), 2 for bad
+input.
 """
 
 from __future__ import annotations
@@ -13,7 +15,9 @@ import numpy as np
 from .common import (
     FIGURE_FORMATS,
     CLIError,
+    add_dpi_argument,
     add_robot_arguments,
+    dpi_from_args,
     load_robot_from_args,
     output_file,
     positive_int,
@@ -24,7 +28,9 @@ from .index import add_path_arguments, add_solver_argument, path_from_args
 
 
 def register(sub):
-    p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a straight path (TOPP-RA)")
+    p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a straight path (TOPP-RA)",
+                       epilog="exit status: 0 a motion exists (with --verify: and the simulation followed it), "
+                              "1 none exists (or the simulation did not follow it), 2 bad input")
     add_robot_arguments(p)
     add_path_arguments(p)
     p.add_argument("--points", default="201", metavar="N", help="grid points along the path (default 201)")
@@ -34,6 +40,7 @@ def register(sub):
                    help="fraction by which every limit is tightened, in [0, 0.5) (default 1e-3)")
     p.add_argument("--verify", action="store_true", help="simulate the motion's torques forward and report the errors")
     p.add_argument("--out", default=None, metavar="FILE", help="write the phase-plane figure (.png, .svg or .pdf)")
+    add_dpi_argument(p)
     p.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
@@ -53,6 +60,7 @@ def run(args) -> int:
         raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {args.margin!r}") from None
     if not (0.0 <= margin < 0.5):
         raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {args.margin!r}")
+    dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     path = StraightPath(start, end)
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
@@ -65,14 +73,14 @@ def run(args) -> int:
 
         verification = verify_law(robot, path, motion.law(), orientation=orientation, solver=args.solver)
     if out is not None:
-        write_figure(motion.plot(), out)
+        write_figure(motion.plot(), out, dpi=dpi)
     if args.json:
         data = motion.to_dict()
         data["poly5_min_duration"] = poly5.min_duration
         if verification is not None:
             data["verification"] = _verification(verification)
         print_json(data)
-        return 0 if motion.ok else 1
+        return _status(motion, verification)
     print(f"{robot.name}: {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m ({path.length:.6g} m), "
           f"{args.model} model, {points} points, margin {margin:g} ({motion.compute_seconds:.2f} s)")
     print(f"status: {motion.status} ({motion.message})")
@@ -89,7 +97,14 @@ def run(args) -> int:
               f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N)")
     if out is not None:
         print(f"figure: {out}")
-    return 0 if motion.ok else 1
+    return _status(motion, verification)
+
+
+def _status(motion, verification) -> int:
+    """0 a motion exists (and the simulation, when asked for, followed it), 1 otherwise."""
+    if not motion.ok:
+        return 1
+    return 0 if verification is None or verification.status == "ok" else 1
 
 
 def _verification(ver) -> dict:

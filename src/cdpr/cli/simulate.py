@@ -15,17 +15,22 @@ from .index import add_path_arguments, add_solver_argument
 
 
 def register(sub):
+    from ..tensions import TENSION_METHODS
+
     p = sub.add_parser(
         "simulate",
         help="torques by inverse dynamics along a law, forward simulation, desired against obtained motion",
+        epilog="exit status: 0 the robot followed the law with the tensions inside their limits (status ok), "
+               "1 it did not (slack cable, a tension or torque limit, infeasible inverse dynamics), 2 bad input",
     )
     add_robot_arguments(p)
     add_path_arguments(p)
     add_law_arguments(p)
     p.add_argument("--accel-fraction", default=None, metavar="F",
                    help="trapezoid law: fraction of the duration spent accelerating, in (0, 0.5] (default 1/3)")
-    p.add_argument("--method", default="thesis", metavar="METHOD",
-                   help="tension method of the inverse dynamics (default thesis; see cdpr.tensions)")
+    p.add_argument("--method", default="thesis", choices=TENSION_METHODS,
+                   help="tension method of the inverse dynamics (default thesis: LP in the null space with "
+                        "torque limits; see cdpr.tensions)")
     p.add_argument("--objective", default="min-sum", choices=("min-sum", "max-sum"),
                    help="objective of the LP-based tension methods (default min-sum)")
     add_solver_argument(p)

@@ -25,10 +25,9 @@ def run(args) -> int:
     print(f"motion: {robot.motion} ({robot.shorthand}), {robot.n} degrees of freedom, {robot.m} cables")
     print(f"classification: {cls.actuation}, {cls.constraint} by count"
           f"; wrench closure at the frame centre: {'yes' if cls.wrench_closure else 'no'}")
-    print(f"platform mass: {robot.mass:g} kg" + (
-        f", inertia: {np.array2string(robot.inertia.reshape(-1), precision=6)} kg m^2" if robot.is_rigid else ""))
-    print(f"gravity: {np.array2string(robot.gravity, precision=6)} m/s^2")
-    print(f"frame: {np.array2string(robot.frame_min)} .. {np.array2string(robot.frame_max)} m")
+    print(f"platform mass: {robot.mass:g} kg" + (f", inertia: {_inertia(robot.inertia)} kg m^2" if robot.is_rigid else ""))
+    print(f"gravity: {_vector(robot.gravity)} m/s^2")
+    print(f"frame: {_vector(robot.frame_min)} .. {_vector(robot.frame_max)} m")
     headers = ["cable", "anchor [m]"] + (["attachment [m]"] if robot.is_rigid else []) + [
         "r [m]", "I [kg m^2]", "tau_min [N]", "tau_max [N]", "c_max [N m]"] + (
         ["speed_max [rad/s]"] if robot.has_speed_limits else [])
@@ -44,3 +43,18 @@ def run(args) -> int:
         rows.append(row)
     print(format_table(headers, rows))
     return 0
+
+
+def _vector(v) -> str:
+    """``(0, -9.81)``: plain numbers, not a numpy repr."""
+    return "(" + ", ".join(f"{float(x):g}" for x in np.ravel(v)) + ")"
+
+
+def _inertia(inertia) -> str:
+    """A scalar (planar) as a number; a 3 x 3 tensor as its rows, ``[[Ixx, Ixy, Ixz], ...]``."""
+    a = np.asarray(inertia, dtype=float)
+    if a.size == 1:
+        return f"{float(a.reshape(-1)[0]):g}"
+    if a.size == 9:
+        return "[" + ", ".join("[" + ", ".join(f"{x:g}" for x in row) + "]" for row in a.reshape(3, 3)) + "]"
+    return _vector(a)

@@ -248,10 +248,15 @@ def _beyond_figures():
 
     def draw_optimal(ctx, fig):
         ax = P.plot_time_optimal(ctx.optimal, ax=_one(fig))
-        for law, style in ((ctx.law, (0, (4, 2.5))), (ctx.law.scaled(duration=ctx.check["hull"].min_duration), ":")):
+        # the two poly5 laws differ by 1.3 % in speed: the thesis's wide and pale underneath, the
+        # shortest guaranteed one thin on top, in colours of their own (the limits are grey)
+        shortest = ctx.law.scaled(duration=ctx.check["hull"].min_duration)
+        for law, kw in ((ctx.law, {"color": "#009E73", "lw": 3.2, "alpha": 0.5, "solid_capstyle": "butt"}),
+                        (shortest, {"color": "#CC79A7", "lw": 1.1})):
             t = np.linspace(0.0, law.duration, 401)
             s, v, _ = law.evaluate(t)
-            ax.plot(s, v, color="#444444", lw=1.1, ls=style, label=f"poly5 law, {law.duration:.4f} s")
+            what = "the thesis's" if law is ctx.law else "shortest guaranteed"
+            ax.plot(s, v, label=f"poly5 law, {law.duration:.2f} s ({what})", **kw)
         ax.legend(loc="upper center", fontsize=7)
         ax.set_title(f"{ctx.robot.name}: time-optimal motion against the poly5 law")
 

@@ -19,6 +19,8 @@ _LABEL = {
     "tension": (st.TENSION, r"\tau", "N", "tensions"),
 }
 _ATTR = {"accel": "accel", "speed": "speed", "position": "s", "tension": "tension"}
+# The verification's largest error of each quantity (norm of the whole vector, all samples).
+_WHOLE = {"accel": "max_accel_error", "speed": "max_speed_error", "position": "max_position_error"}
 
 
 def _data(v, which):
@@ -98,8 +100,11 @@ def _panel(ax, v, which, difference, x, robot, legend=True):
             ax.set_ylabel(ylabel)
     elif difference:
         err = des - obt
-        big = np.nanmax(np.abs(err)) if np.any(np.isfinite(err)) else np.nan
-        ax.plot(xs, err, color=st.MAIN, label=f"max $|\\Delta|$ = {big:.2g} {unit}")
+        # the number the verification reports (as summary.json, the report and `cdpr simulate` do):
+        # the largest error of the whole vector, of which the curve is the component along the path
+        whole = getattr(v, _WHOLE[which])
+        ax.plot(xs, err, color=st.MAIN,
+                label=f"along the path; largest error of the whole vector: {whole:.2g} {unit}")
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_ylabel(f"${sym}$ desired $-$ obtained [{unit}]")
         st.sci_if_small(ax)

@@ -74,7 +74,7 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
         ax.scatter([a[0]], [a[1]], marker="^", s=36, color=st.cable_colour(c), zorder=4, clip_on=False)
         if annotate:
             off = np.sign(a - 0.5 * (lo + hi))
-            ax.annotate(n, a, xytext=(9 * off[0], 9 * off[1]), textcoords="offset points", ha="center", va="center",
+            ax.annotate(n, a, xytext=(7 * off[0], 7 * off[1]), textcoords="offset points", ha="center", va="center",
                         fontsize=8, fontweight="bold", color=st.cable_colour(c), annotation_clip=False)
     if annotate and wmap.direction is not None:
         d = wmap.direction[[i, j]]
@@ -87,7 +87,8 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
     if (~wmap.valid).any():
         ax.legend(handles=[Patch(facecolor="#DDDDDD", edgecolor="#999999", label="no value (infeasible, singular)")],
                   loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=7)
-    pad = 0.04 * float(np.max(hi - lo))
+    # room inside the axes for the anchor names, off the spines and tick labels
+    pad = (0.09 if annotate else 0.04) * float(np.max(hi - lo))
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal")
