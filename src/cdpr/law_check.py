@@ -38,6 +38,7 @@ import numpy as np
 
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
 from .robot import Robot
+from ._repr import result_repr
 
 __all__ = ["LawCheck", "check_law", "RULES"]
 
@@ -68,6 +69,8 @@ class LawCheck:
     min_duration : float
         Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     time: np.ndarray
     s: np.ndarray

@@ -332,12 +332,35 @@ def read_mapping(path=None) -> dict:
 def load_robot(path=None, overrides=()) -> Robot:
     """Load, override and validate a robot file; the embedded thesis robot when ``path`` is None.
 
+    The file is read as YAML (``format: cdpr-robot/1``, ``units: SI``; the module docstring gives
+    the format), the overrides are applied to the mapping in order, and the result is validated
+    once into an immutable :class:`~cdpr.robot.Robot`.
+
     Parameters
     ----------
-    path : str or Path, optional
-        Robot file (YAML).
-    overrides : sequence of str
-        ``KEY=VALUE`` overrides (module docstring).
+    path : str or os.PathLike, optional
+        Robot file (YAML) anywhere on disk. ``None`` (the default) loads the embedded case study
+        of thesis ch. 4, ``src/cdpr/data/thesis_planar4.yaml`` (4 cables, planar point mass of
+        0.08 kg, frame 5 x 5 m).
+    overrides : sequence of str, optional
+        ``KEY=VALUE`` overrides applied before validation, VALUE read as YAML:
+        ``"platform.mass=0.1"`` [kg], ``"cables.*.torque_max=0.5"`` (every cable) [N m],
+        ``"cables.2.anchor=[5,0]"`` (cable number 2 counting from 1, or a cable name) [m],
+        ``"defaults.drum_radius=0.05"`` [m], ``"gravity=[0,-9.81]"`` [m/s^2]. Empty by default.
+
+    Returns
+    -------
+    Robot
+        The validated robot: SI units throughout, anchors ``(m, d)`` [m], per-cable limits
+        ``(m,)`` (tensions [N], torques [N m], drum radii [m] and inertias [kg m^2]).
+
+    Raises
+    ------
+    RobotError
+        (a ``ValueError``) with a one-line message naming the field, the value and the unit: a
+        missing or unreadable file, a file that is not YAML, an unknown or missing key, a vector
+        of the wrong length, a non-positive mass, ``tension_min >= tension_max``, coincident
+        anchors, a malformed override.
 
     Examples
     --------

@@ -42,6 +42,7 @@ from .indices.motion import line_motion_constraints
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, LinearProgram, solve
 from .trajectory import PiecewiseLaw, StraightPath
+from ._repr import result_repr
 
 __all__ = ["TimeOptimalMotion", "time_optimal_motion"]
 
@@ -83,6 +84,8 @@ class TimeOptimalMotion:
     model, solver : str
     compute_seconds : float
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     robot: Robot = field(repr=False)
     path: StraightPath = field(repr=False)

@@ -28,6 +28,7 @@ import numpy as np
 
 from .indices import guaranteed_acceleration, max_force
 from .robot import Robot
+from ._repr import result_repr
 
 __all__ = ["WorkspaceMap", "workspace_map", "map_grid", "DIRECTION_QUANTITIES", "WORST_QUANTITIES", "PLANES"]
 
@@ -87,6 +88,8 @@ class WorkspaceMap:
     compute_seconds : float
         Wall time of the computation [s].
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     robot: Robot = field(repr=False)
     plane: str

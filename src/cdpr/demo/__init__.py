@@ -28,6 +28,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ._io import OutputExistsError, check_out_dir, write_bytes, write_csv, write_json, write_text
+from .._repr import result_repr
 
 __all__ = ["run_demo", "DemoResult", "OutputExistsError", "FIGURE_STEMS", "DEMO_START", "DEMO_END",
            "DEMO_DURATION", "DEMO_POINTS", "DEMO_SAMPLES"]
@@ -71,6 +72,8 @@ class DemoResult:
     elapsed : float
         Wall-clock time of the whole run [s].
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     out_dir: Path
     files: list = field(default_factory=list)

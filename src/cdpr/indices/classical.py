@@ -18,6 +18,7 @@ from ..dynamics import gravity_wrench
 from ..kinematics import pose_statuses, structure_matrices
 from ..robot import Robot
 from ..solvers import STATUS_OPTIMAL, LinearProgram, solve
+from .._repr import result_repr
 
 __all__ = ["KinematicIndices", "kinematic_indices", "tension_factor"]
 
@@ -38,6 +39,8 @@ class KinematicIndices:
         ``sigma_min`` (MSV).
     status : ndarray of str, shape (N,)
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     manipulability: np.ndarray
     condition_number: np.ndarray

@@ -39,6 +39,7 @@ from ..kinematics import pose_statuses
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .simplified import _rotation, line_model
+from .._repr import result_repr
 
 __all__ = [
     "GuaranteedAcceleration",
@@ -115,6 +116,8 @@ class Optimum:
         Limits active at the optimum, bits ``ACTIVE_*``.
     """
 
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
+
     value: np.ndarray
     tension: np.ndarray
     torque: np.ndarray
@@ -150,6 +153,8 @@ class GuaranteedAcceleration:
     accel_speed, decel_speed : Optimum
         At the upper end of each speed range: ``value`` is ``v_max`` [m/s].
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     robot: Robot = field(repr=False)
     positions: np.ndarray

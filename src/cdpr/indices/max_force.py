@@ -19,6 +19,7 @@ from ..robot import Robot
 from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, LinearProgram, solve
 from .guaranteed import _balance_rows, _geometry, _point_status, _subset_geo, direction_frame
 from .simplified import _rotation
+from .._repr import result_repr
 
 __all__ = ["MaxForce", "max_force"]
 
@@ -38,6 +39,8 @@ class MaxForce:
     status : ndarray of str, shape (N,)
         ``'ok'``, ``'infeasible'``, ``'singular'``, ``'outside_frame'``.
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     force: np.ndarray
     acceleration: np.ndarray

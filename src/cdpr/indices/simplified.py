@@ -28,6 +28,7 @@ import numpy as np
 
 from ..kinematics import split_pose
 from ..robot import Robot
+from .._repr import result_repr
 
 __all__ = ["LineModel", "line_model", "lagrange_residual"]
 
@@ -55,6 +56,8 @@ class LineModel:
     gravity_force : float
         ``m g . d`` [N].
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     direction: np.ndarray
     velocity_ratios: np.ndarray

@@ -24,6 +24,7 @@ import numpy as np
 from .. import dynamics as _dyn
 from .. import kinematics as _kin
 from ..robot import Robot
+from .._repr import result_repr
 
 __all__ = ["simulate", "SimulationResult", "STATUSES", "TORQUE_INPUTS"]
 
@@ -198,6 +199,8 @@ class SimulationResult:
     nfev : int
         Right-hand-side evaluations the integrator made (a cost measure).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     time: np.ndarray
     pose: np.ndarray

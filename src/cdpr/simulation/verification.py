@@ -16,6 +16,7 @@ from .. import kinematics as _kin
 from ..robot import Robot
 from ..trajectory import law_states
 from .forward import TORQUE_INPUTS, SimulationResult, simulate
+from .._repr import result_repr
 
 __all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque"]
 
@@ -130,6 +131,8 @@ class LawVerification:
     torque_input : str
         How the torques were fed to the simulation (:data:`TORQUE_INPUTS`).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     time: np.ndarray
     desired_position: np.ndarray

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from .._repr import result_repr
 
 STATUS_OPTIMAL = 0
 STATUS_INFEASIBLE = 2
@@ -100,6 +101,8 @@ class LPSolution:
     objective : ndarray, shape (B,)
         Optimal values (NaN if infeasible, +inf if unbounded).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     status: np.ndarray
     x: np.ndarray

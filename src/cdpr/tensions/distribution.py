@@ -18,6 +18,7 @@ from ._core import (
     limits,
     new_status,
 )
+from .._repr import result_repr
 
 __all__ = ["distribute_tensions", "TensionResult", "TENSION_METHODS"]
 
@@ -41,6 +42,8 @@ class TensionResult:
     objective : str
         ``'min-sum'`` or ``'max-sum'``; meaningful for ``'lp'`` and ``'thesis'`` only.
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     tension: np.ndarray
     status: np.ndarray

@@ -34,6 +34,7 @@ from ._core import (
     limits,
 )
 from .distribution import TENSION_METHODS, distribute
+from .._repr import result_repr
 
 __all__ = ["inverse_dynamics", "InverseDynamicsResult", "torque_tension_bounds"]
 
@@ -65,6 +66,8 @@ class InverseDynamicsResult:
         ``'singular'``.
     method, objective : str
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     tension: np.ndarray
     torque: np.ndarray
