@@ -173,6 +173,10 @@ def _assert_one_line_error(res: dict, command: str, parts: list[str]):
     assert res["stdout"] == "", res
     assert "Traceback" not in res["stderr"], res["stderr"]
     lines = res["stderr"].splitlines()
+    # a malformed command line (argparse's errors) adds the command's usage after the one line
+    if len(lines) > 1 and lines[1].startswith("usage: cdpr"):
+        assert all(l.startswith(" ") for l in lines[2:]), res["stderr"]
+        lines = lines[:1]
     assert len(lines) == 1 and res["stderr"].endswith("\n"), res["stderr"]
     line = lines[0]
     assert line.startswith(f"cdpr {command}: error: ") or line.startswith("cdpr: error: "), line

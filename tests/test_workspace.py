@@ -164,9 +164,10 @@ def test_command_line_writes_what_the_library_computes(tmp_path, robot):
     cmd = [sys.executable, "-m", "cdpr", "map", "--direction", "2.5,-3", "--resolution", "13,9",
            "--out", str(png), "--csv", str(csv), "--json", "--require-accel", "4"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env={**_env(), "MPLBACKEND": "Agg"})
-    assert proc.returncode == 0, proc.stderr
-    data = json.loads(proc.stdout)
     lib = workspace_map(robot, (2.5, -3.0), resolution=(13, 9))
+    every = np.all((lib.grid("accel_max") >= 4) & (lib.grid("accel_min") <= -4) & lib.valid)
+    assert proc.returncode == (0 if every else 1), proc.stderr  # --require-accel: does every cell guarantee it?
+    data = json.loads(proc.stdout)
     got = np.array(data["values"]["accel_max"], dtype=float)
     np.testing.assert_allclose(got, lib.grid("accel_max"), rtol=1e-12)
     assert data["require_accel"]["share_of_cells"]["accel_max"] == pytest.approx(lib.share_at_least("accel_max", 4.0))

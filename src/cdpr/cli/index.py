@@ -108,8 +108,8 @@ def fixed_column(values, digits: int = 6) -> list[str]:
     v = np.asarray(values, dtype=float)
     fin = np.abs(v[np.isfinite(v)])
     top = float(fin.max()) if fin.size else 0.0
-    whole = int(np.floor(np.log10(top))) + 1 if top > 0 else 1
-    decimals = min(max(digits - max(whole, 1), 0), 12)
+    whole = int(np.floor(np.log10(top))) + 1 if top > 0 else 1  # digits before the point (<= 0 below 0.1)
+    decimals = min(max(digits - whole, 0), 12)
     out = []
     for x in v:
         if np.isnan(x):
