@@ -135,6 +135,7 @@ def test_every_help_ends_with_the_exit_statuses():
 def test_help_names_defaults_and_choices():
     from cdpr.solvers import DEFAULT_SOLVER
     from cdpr.tensions import TENSION_METHODS
+    from cdpr.elastic import ELASTIC_QUANTITIES
     from cdpr.workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES
 
     parsers = {p.prog: p for p in _parsers()}
@@ -149,7 +150,7 @@ def test_help_names_defaults_and_choices():
     assert option("cdpr check", "--model").help
     assert tuple(option("cdpr simulate", "--method").choices) == tuple(TENSION_METHODS)
     q = option("cdpr map", "--quantity")
-    assert set(q.choices) == set(DIRECTION_QUANTITIES) | set(WORST_QUANTITIES)
+    assert set(q.choices) == set(DIRECTION_QUANTITIES) | set(WORST_QUANTITIES) | set(ELASTIC_QUANTITIES)
     assert all(name in q.help for name in q.choices)
     import argparse
 
@@ -479,10 +480,10 @@ def test_readme_python_block_runs_as_a_script_small(tmp_path):
 
 @pytest.mark.slow
 def test_readme_python_block_prints_the_readmes_numbers(tmp_path):
-    """The README's script as it stands prints the numbers its text quotes."""
+    """The README's script as it stands prints the numbers the README and docs/ quote."""
     out = _run_script(_python_block(), tmp_path)
     assert "a_max 3.5362 .. 10.6337 m/s^2, a_min -10.8846 .. -2.8721 m/s^2" in out
     assert "shortest guaranteed duration 1.5200 s" in out
     assert "time-optimal motion: 1.2616 s" in out
-    text = README.read_text(encoding="utf-8")
-    assert "1.5200 s" in text and "1.2616 s" in text
+    quoted = " ".join(f.read_text(encoding="utf-8") for f in [README, *sorted((ROOT / "docs").rglob("*.md"))])
+    assert "1.5200 s" in quoted and "1.2616 s" in quoted
