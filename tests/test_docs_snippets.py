@@ -22,7 +22,8 @@ def _blocks(path: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("page", ["README.md", "docs/user-guide.md"])
-def test_python_sessions_run(page):
+def test_python_sessions_run(page, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # the sessions write their figures into ./session/
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
