@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import kinematics as _kin
 from ..robot import Robot
+from .._repr import result_repr
 from ._events import Events
 from ._model import MachineModel as _Model
 from ._model import ModelAbort as _Abort
@@ -131,6 +132,8 @@ class SimulationResult:
     nfev : int
         Right-hand-side evaluations the integrator made (a cost measure).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     time: np.ndarray
     pose: np.ndarray

@@ -17,6 +17,7 @@ import numpy as np
 from ..robot import Robot
 from ..trajectory import law_states, path_sample
 from .forward import TORQUE_INPUTS, SimulationResult, simulate
+from .._repr import result_repr
 
 __all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque"]
 
@@ -145,6 +146,8 @@ class LawVerification:
         Every tension carried within ``[tension_min, tension_max]`` (to ``1e-6 max(tension_max)``)
         and every torque within ``torque_max`` (to ``1e-8`` relative), over the whole comparison.
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     time: np.ndarray
     desired_position: np.ndarray
