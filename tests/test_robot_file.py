@@ -75,12 +75,13 @@ def test_merge_keys_are_not_duplicates(tmp_path):
     p = tmp_path / "merge.yaml"
     p.write_text(
         "format: cdpr-robot/1\nunits: SI\nmotion: 2T\nplatform: {mass: 1.0}\n"
-        "defaults: &d {drum_radius: 0.1, drum_inertia: 5.0e-4, tension_min: 0.1, tension_max: 0.5, torque_max: 0.3}\n"
-        "cables:\n  - {anchor: [0, 0], <<: *d, torque_max: 0.2}\n  - {anchor: [5, 0]}\n  - {anchor: [5, 5]}\n",
+        "defaults: {drum_radius: 0.1, drum_inertia: 5.0e-4, tension_min: 0.1, tension_max: 0.5, torque_max: 0.3}\n"
+        "cables:\n  - {anchor: [0, 0], <<: {torque_max: 0.25}, torque_max: 0.2}\n  - {anchor: [5, 0]}\n"
+        "  - {anchor: [5, 5], <<: {torque_max: 0.25}}\n",
         encoding="utf-8",
     )
     robot = load_robot(p)
-    np.testing.assert_array_equal(robot.torque_max, [0.2, 0.3, 0.3])
+    np.testing.assert_array_equal(robot.torque_max, [0.2, 0.3, 0.25])
 
 
 def test_exponent_without_dot_is_a_number(tmp_path):

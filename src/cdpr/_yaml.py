@@ -1,16 +1,21 @@
 """Strict YAML reading shared by the robot, path and sweep files.
 
-A SafeLoader that refuses duplicate keys and reads YAML 1.2 floats such as ``5e-4``, and the
-reading of one file into a top-level mapping with one-line errors (the file name, the line and
-column of a YAML error). PyYAML is imported on first use only, so ``import cdpr`` stays light.
+A SafeLoader that reads a file to mean one thing: it refuses duplicate keys, anchors and aliases,
+explicit tags, deep nesting and YAML 1.1's odd number forms (``1:20``, ``0x10``, ``1_000``), and
+reads YAML 1.2 floats such as ``5e-4``; and the reading of one file (a regular file of bounded
+size) into a top-level mapping with one-line errors (the file name, the line and column of a YAML
+error). PyYAML is imported on first use only, so ``import cdpr`` stays light.
 """
 
 from __future__ import annotations
 
-import re
+import math
 from pathlib import Path
 
-__all__ = ["yaml_module", "strict_loader", "read_yaml_mapping", "parse_yaml_mapping"]
+from .robot import _show
+
+__all__ = ["yaml_module", "strict_loader", "load_yaml", "read_text_file", "read_yaml_mapping", "parse_yaml_mapping",
+           "NUMBER_FORMS", "MAX_DEPTH", "MAX_FILE_BYTES"]
 
 
 def yaml_module():
@@ -27,23 +32,69 @@ _FLOAT_1_2 = r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
     |[-+]?\.(?:inf|Inf|INF)
     |\.(?:nan|NaN|NAN))$"""
+# The number forms a file may use: plain decimal integers (no leading zero: YAML 1.1 reads 010 as
+# 8) and decimal fractions with an optional exponent; .inf / .nan are read and then refused by
+# the field that gets them. YAML 1.1's 0x10, 0b101, 0o17, 010, 1_000 and 1:20 (sexagesimal,
+# 80) are refused rather than read as numbers nobody meant.
+_PLAIN_INT = r"[-+]?(?:0|[1-9][0-9]*)"
+_PLAIN_FLOAT = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)"
+NUMBER_FORMS = "only plain decimal and exponent forms are accepted (e.g. 80, 0.08, 5e-4)"
+#: Deepest nesting of lists and mappings a robot or sweep file may have (a robot file needs 4).
+MAX_DEPTH = 32
+#: Largest robot or sweep file read [bytes].
+MAX_FILE_BYTES = 256 * 1024
 _LOADER = None
 
 
 def strict_loader():
-    """A SafeLoader that refuses duplicate keys (PyYAML silently keeps the last one) and reads
-    YAML 1.2 floats such as ``5e-4``."""
+    """A SafeLoader for robot and sweep files.
+
+    It refuses duplicate keys (PyYAML silently keeps the last one), anchors and aliases (``&a``,
+    ``*a``: a file of a few kB could expand to gigabytes), explicit tags (``!!int``, ``!!map``,
+    ``!!python/...``), nesting deeper than :data:`MAX_DEPTH`, and YAML 1.1 number forms other than
+    plain decimal and exponent ones; it reads YAML 1.2 floats such as ``5e-4``. Every refusal is a
+    :class:`yaml.MarkedYAMLError` of the subclass ``Refused`` with the line and column.
+    """
     global _LOADER
     if _LOADER is not None:
         return _LOADER
+    import re
+
     yaml = yaml_module()
+    plain_int, plain_float = re.compile(_PLAIN_INT + r"\Z"), re.compile(r"(?:" + _PLAIN_FLOAT + r")\Z")
+
+    class Refused(yaml.MarkedYAMLError):
+        """Valid YAML that a robot or sweep file may not use."""
+
+    def refuse(what, mark, hint=""):
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        return Refused(None, None, f"{what}{at}{hint}", None)
 
     class StrictLoader(yaml.SafeLoader):
+        _depth = 0
+
+        def compose_node(self, parent, index):
+            event = self.peek_event()
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None) is not None:
+                name = _show(event.anchor)[1:-1]
+                raise refuse(f"YAML anchors and aliases (&{name}, *{name}) are not accepted", event.start_mark,
+                             "; write the values out")
+            if getattr(event, "tag", None) is not None:
+                tag = _show(event.tag.replace("tag:yaml.org,2002:", "!!"))[1:-1]
+                raise refuse(f"YAML tags ({tag}) are not accepted", event.start_mark, "; write plain values")
+            if self._depth >= MAX_DEPTH:
+                raise refuse(f"lists and mappings nested more than {MAX_DEPTH} levels deep", event.start_mark)
+            self._depth += 1
+            try:
+                return super().compose_node(parent, index)
+            finally:
+                self._depth -= 1
+
         def construct_mapping(self, node, deep=False):
             seen = set()
             for key_node, _ in node.value:
                 if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue  # '<<: *base' then explicit keys is an override, not a duplicate
+                    continue  # '<<: {...}' then explicit keys is an override, not a duplicate
                 key = self.construct_object(key_node, deep=deep)
                 try:
                     duplicate = key in seen
@@ -51,17 +102,90 @@ def strict_loader():
                 except TypeError:  # an unhashable key: let PyYAML report it
                     break
                 if duplicate:
-                    mark = key_node.start_mark
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {key!r}", mark
-                    )
+                    raise refuse(f"duplicate key {_show(key)}", key_node.start_mark)
             return super().construct_mapping(node, deep=deep)
 
+        def _number(self, node, pattern):
+            text = self.construct_scalar(node)
+            if not pattern.match(text):
+                raise refuse(f"number {_show(text)}", node.start_mark, f": {NUMBER_FORMS}; quote it if it is text")
+            return text
+
+        def construct_yaml_int(self, node):
+            return int(self._number(node, plain_int))
+
+        def construct_yaml_float(self, node):
+            text = self._number(node, plain_float).lower()
+            if text.endswith(".inf"):
+                return -math.inf if text.startswith("-") else math.inf
+            return math.nan if text == ".nan" else float(text)
+
+    StrictLoader.add_constructor("tag:yaml.org,2002:int", StrictLoader.construct_yaml_int)
+    StrictLoader.add_constructor("tag:yaml.org,2002:float", StrictLoader.construct_yaml_float)
     StrictLoader.add_implicit_resolver(
         "tag:yaml.org,2002:float", re.compile(_FLOAT_1_2, re.X), list("-+0123456789.")
     )
+    StrictLoader.Refused = Refused
     _LOADER = StrictLoader
     return StrictLoader
+
+
+def load_yaml(text: str, where: str, error=ValueError):
+    """The data of a robot or sweep file's text, read with :func:`strict_loader`.
+
+    Any problem (not YAML, a refused construct, a value PyYAML cannot build) raises ``error`` with
+    one line: ``{where}: ...`` and the line and column where known.
+    """
+    yaml = yaml_module()
+    loader = strict_loader()
+    try:
+        return yaml.load(text, Loader=loader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = " ".join(str(getattr(exc, "problem", None) or "").split())
+        if isinstance(exc, loader.Refused):
+            raise error(f"{where}: {problem}{at}") from None
+        why = f" ({problem})" if problem else ""
+        raise error(f"{where}: not valid YAML{at}{why}") from None
+    except (ValueError, TypeError, IndexError, KeyError, OverflowError, RecursionError) as exc:
+        # PyYAML's constructors on odd input (an impossible date such as 2001-13-45, ...)
+        raise error(f"{where}: not valid YAML ({type(exc).__name__}: {_show(str(exc))[1:-1]})") from None
+
+
+def read_text_file(path, what: str, error=ValueError, limit: int = MAX_FILE_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most ``limit`` bytes; ``error`` with one line otherwise
+    (missing, a folder, a FIFO or device, too large, not UTF-8, unreadable)."""
+    import os
+    import stat
+
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise error(f"{what}: {path}: no such file") from None
+    except OSError as exc:
+        raise error(f"{what}: {path}: cannot read ({exc.strerror or type(exc).__name__})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise error(f"{what}: {path}: is a directory, not a file")
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"{what}: {path}: not a regular file (a device, FIFO or socket)")
+    if st.st_size > limit:
+        raise error(f"{what}: {path}: {st.st_size} bytes, more than the {limit} a {what} may have")
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                raise error(f"{what}: {path}: not a regular file (a device, FIFO or socket)")
+            data = fh.read(limit + 1)
+    except OSError as exc:
+        raise error(f"{what}: {path}: cannot read ({exc.strerror or type(exc).__name__})") from None
+    if len(data) > limit:
+        raise error(f"{what}: {path}: more than the {limit} bytes a {what} may have")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise error(f"{what}: {path}: cannot read (UnicodeDecodeError: not UTF-8 text)") from None
 
 
 def parse_yaml_mapping(text: str, where: str, label: str, error=ValueError) -> dict:
@@ -78,17 +202,7 @@ def parse_yaml_mapping(text: str, where: str, label: str, error=ValueError) -> d
     error : type
         The exception class raised (a ValueError subclass).
     """
-    yaml = yaml_module()
-    try:
-        data = yaml.load(text, Loader=strict_loader())
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None)
-        if problem and str(problem).startswith("duplicate key"):
-            raise error(f"{label}: {where}: {problem}{at}") from None
-        why = f" ({' '.join(str(problem).split())})" if problem else ""
-        raise error(f"{label}: {where}: not valid YAML{at}{why}") from None
+    data = load_yaml(text, f"{label}: {where}", error)
     if data is None:
         raise error(f"{label}: {where}: empty (no YAML mapping in the file)")
     if not isinstance(data, dict):
@@ -98,7 +212,7 @@ def parse_yaml_mapping(text: str, where: str, label: str, error=ValueError) -> d
 
 def read_yaml_mapping(path, label: str, error=ValueError) -> dict:
     """The top-level mapping of the YAML file ``path``; one-line ``error`` for a missing,
-    unreadable or invalid file.
+    unreadable, special (FIFO, device), too large or invalid file.
 
     Parameters
     ----------
@@ -109,13 +223,4 @@ def read_yaml_mapping(path, label: str, error=ValueError) -> dict:
     error : type
         The exception class raised (a ValueError subclass).
     """
-    p = Path(path)
-    if not p.exists():
-        raise error(f"{label}: {path}: no such file")
-    if p.is_dir():
-        raise error(f"{label}: {path}: is a directory, not a file")
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"{label}: {path}: cannot read ({exc.__class__.__name__})") from None
-    return parse_yaml_mapping(text, str(path), label, error)
+    return parse_yaml_mapping(read_text_file(path, label, error), str(path), label, error)

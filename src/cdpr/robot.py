@@ -48,10 +48,33 @@ def _fmt(value) -> str:
     return " ".join(text.split())
 
 
+_SHOW_LEN = 120
+
+
+def _shower():
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 3, 8, 8, 6, 6
+    r.maxstring, r.maxlong, r.maxother = _SHOW_LEN, 40, _SHOW_LEN
+    return r
+
+
+_SHOWER = _shower()
+
+
 def _show(value) -> str:
-    """repr of a bad value on one line, shortened: messages are one line."""
-    text = " ".join(repr(value).split())
-    return text if len(text) <= 120 else text[:117] + "..."
+    """repr of a bad value on one line, at most 120 characters: messages are one line.
+
+    The repr is bounded while it is built (:mod:`reprlib`: a few levels, a few items per list),
+    so a huge or deeply nested value costs no more to show than a small one.
+    """
+    try:
+        text = _SHOWER.repr(value)
+    except Exception:  # a value whose repr fails: its type is enough
+        text = f"<{type(value).__name__}>"
+    text = " ".join(text.split())
+    return text if len(text) <= _SHOW_LEN else text[:_SHOW_LEN - 3] + "..."
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:

@@ -38,8 +38,8 @@ import copy
 import math
 from importlib import resources
 
-from ._yaml import parse_yaml_mapping, read_yaml_mapping, strict_loader, yaml_module
-from .robot import Robot, RobotError
+from ._yaml import load_yaml, parse_yaml_mapping, read_yaml_mapping, strict_loader, yaml_module
+from .robot import Robot, RobotError, _show
 
 __all__ = ["load_robot", "robot_from_mapping", "apply_overrides", "default_robot", "DEFAULT_ROBOT_FILE", "FORMAT"]
 
@@ -68,42 +68,53 @@ _yaml = yaml_module
 _strict_loader = strict_loader
 
 
+#: Most cables a robot file may have (a robot has a few to a few tens).
+MAX_CABLES = 100
+#: Longest cable name [characters].
+MAX_NAME = 64
+
+
+def _key(key) -> str:
+    """A key as it goes into a message: itself when short and printable, else its bounded repr."""
+    return key if isinstance(key, str) and len(key) <= 64 and key.isprintable() else _show(key)
+
+
 def _check_keys(where: str, mapping: dict, allowed: set):
     for key in mapping:
         if key not in allowed:
-            raise RobotError(f"{where}{key}: unknown key; expected one of {', '.join(sorted(allowed))}")
+            raise RobotError(f"{where}{_key(key)}: unknown key; expected one of {', '.join(sorted(allowed))}")
 
 
 def _require_mapping(where: str, value):
     if not isinstance(value, dict):
-        raise RobotError(f"{where}: expected a mapping, got {type(value).__name__} {value!r}")
+        raise RobotError(f"{where}: expected a mapping, got {type(value).__name__} {_show(value)}")
     return value
 
 
 def _number(where: str, value, unit: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise RobotError(f"{where}: expected a number [{unit}], got {value!r}")
+        raise RobotError(f"{where}: expected a number [{unit}], got {_show(value)}")
     try:
         v = float(value)
     except OverflowError:  # a YAML integer beyond the float range; too long to print
         raise RobotError(f"{where}: number too large ({len(str(abs(value)))} digits) [{unit}]") from None
     if not math.isfinite(v):
-        raise RobotError(f"{where}: non-finite value {value!r} {unit}")
+        raise RobotError(f"{where}: non-finite value {_show(value)} {unit}")
     return v
 
 
 def _optional_number(where: str, value, unit: str) -> float:
     """A limit that may be left out: infinite is refused with the hint to omit it."""
     if isinstance(value, float) and math.isinf(value) and value > 0:
-        raise RobotError(f"{where}: non-finite value {value!r} {unit}; leave the key out for no limit")
+        raise RobotError(f"{where}: non-finite value {_show(value)} {unit}; leave the key out for no limit")
     return _number(where, value, unit)
 
 
 def _vector(where: str, value, size: int, unit: str) -> list[float]:
     if not isinstance(value, (list, tuple)):
-        raise RobotError(f"{where}: expected a list of {size} numbers [{unit}], got {value!r}")
+        raise RobotError(f"{where}: expected a list of {size} numbers [{unit}], got {_show(value)}")
     if len(value) != size:
-        raise RobotError(f"{where}: expected {size} numbers [{unit}], got {len(value)} ({value!r})")
+        raise RobotError(f"{where}: expected {size} numbers [{unit}], got {len(value)} ({_show(value)})")
     return [_number(f"{where}[{i}]", x, unit) for i, x in enumerate(value)]
 
 
@@ -136,13 +147,13 @@ def robot_from_mapping(data) -> Robot:
         if key not in data:
             raise RobotError(f"{key}: missing (required)")
     if data["format"] != FORMAT:
-        raise RobotError(f"format: unsupported format {data['format']!r}; expected {FORMAT!r}")
+        raise RobotError(f"format: unsupported format {_show(data['format'])}; expected {FORMAT!r}")
     if data["units"] != "SI":
-        raise RobotError(f"units: only 'SI' is supported, got {data['units']!r}")
+        raise RobotError(f"units: only 'SI' is supported, got {_show(data['units'])}")
     motion = data["motion"]
     if not isinstance(motion, str) or MOTION_ALIASES.get(motion, motion) not in MOTION_TYPES:
         raise RobotError(
-            f"motion: unknown motion type {motion!r}; expected one of "
+            f"motion: unknown motion type {_show(motion)}; expected one of "
             + ", ".join(f"{k} ({a})" for a, k in MOTION_ALIASES.items())
         )
     d, rdof, rigid = MOTION_TYPES[MOTION_ALIASES.get(motion, motion)]
@@ -186,17 +197,26 @@ def robot_from_mapping(data) -> Robot:
 
     cables = data["cables"]
     if not isinstance(cables, list) or not cables:
-        raise RobotError(f"cables: expected a non-empty list of cables, got {cables!r}")
+        raise RobotError(f"cables: expected a non-empty list of cables, got {_show(cables)}")
     names, anchors, attachments = [], [], []
     values = {k: [] for k in _CABLE_VALUE_KEYS}
     optional = {k: [] for k in _CABLE_OPTIONAL_KEYS}
+    if len(cables) > MAX_CABLES:
+        raise RobotError(f"cables: {len(cables)} cables, more than the {MAX_CABLES} a robot may have")
     for i, cable in enumerate(cables):
-        label = str(cable.get("name", i + 1)) if isinstance(cable, dict) else str(i + 1)
+        cable = _require_mapping(f"cables.{i + 1}", cable)
+        if "name" in cable:
+            name = cable["name"]
+            if isinstance(name, bool) or not isinstance(name, (str, int)):
+                raise RobotError(f"cables.{i + 1}.name: expected a string, got {_show(name)}")
+            name = str(name)
+            if not name or len(name) > MAX_NAME or not name.isprintable() or any(
+                    "\ud800" <= ch <= "\udfff" for ch in name):
+                raise RobotError(f"cables.{i + 1}.name: expected 1 to {MAX_NAME} printable characters, "
+                                 f"got {_show(name)}")
+        label = str(cable.get("name", i + 1))
         where = f"cables.{label}"
-        cable = _require_mapping(where, cable)
         _check_keys(where + ".", cable, _CABLE_KEYS)
-        if "name" in cable and (isinstance(cable["name"], bool) or not isinstance(cable["name"], (str, int))):
-            raise RobotError(f"cables.{i + 1}.name: expected a string, got {cable['name']!r}")
         names.append(label)
         if "anchor" not in cable:
             raise RobotError(f"{where}.anchor: missing (required) [m]")
@@ -254,9 +274,11 @@ def _parse_override(text: str):
     if not key:
         raise RobotError(f"--set {text}: empty key")
     try:
-        value = _yaml().load(raw, Loader=_strict_loader())
-    except Exception:
-        raise RobotError(f"--set {key}: value {raw!r} is not valid YAML") from None
+        value = load_yaml(raw, f"--set {key}", RobotError)
+    except RobotError as exc:
+        if "not valid YAML" in str(exc):
+            raise RobotError(f"--set {key}: value {_show(raw)} is not valid YAML") from None
+        raise
     return key, value
 
 
@@ -295,9 +317,9 @@ def apply_overrides(data: dict, overrides) -> dict:
                 if not targets and sel.isdigit() and 1 <= int(sel) <= len(cables):
                     targets = [cables[int(sel) - 1]]
                 if not targets:
-                    raise RobotError(f"--set {key}: no cable named or numbered {sel!r} (cables count from 1)")
+                    raise RobotError(f"--set {key}: no cable named or numbered {_show(sel)} (cables count from 1)")
             if parts[2] not in _CABLE_KEYS:
-                raise RobotError(f"--set {key}: unknown cable field {parts[2]!r}; expected one of {', '.join(sorted(_CABLE_KEYS))}")
+                raise RobotError(f"--set {key}: unknown cable field {_show(parts[2])}; expected one of {', '.join(sorted(_CABLE_KEYS))}")
             for c in targets:
                 if isinstance(c, dict):
                     c[parts[2]] = value
@@ -305,7 +327,7 @@ def apply_overrides(data: dict, overrides) -> dict:
         node = data
         for p in parts[:-1]:
             if not isinstance(node, dict):
-                raise RobotError(f"--set {key}: {p!r} is not a mapping")
+                raise RobotError(f"--set {key}: {_show(p)} is not a mapping")
             node = node.setdefault(p, {})
         if not isinstance(node, dict):
             raise RobotError(f"--set {key}: parent is not a mapping")

@@ -112,6 +112,24 @@ def _join_negative_vectors(argv: list[str]) -> list[str]:
     return out
 
 
+#: Longest error line printed [characters]; values in messages are cut well before this.
+MAX_MESSAGE = 1000
+
+
+def print_error(text: str, stream=None) -> None:
+    """Print a message as one line on stderr: line breaks become spaces, the line is cut to
+    :data:`MAX_MESSAGE` characters, and characters the terminal cannot encode (a lone surrogate
+    in a file name, ...) are written as backslash escapes instead of raising."""
+    stream = sys.stderr if stream is None else stream
+    text = " ".join(str(text).split())
+    if len(text) > MAX_MESSAGE:
+        text = text[:MAX_MESSAGE - 3] + "..."
+    encoding = getattr(stream, "encoding", None) or "utf-8"
+    text = text.encode(encoding, "backslashreplace").decode(encoding, "replace")
+    stream.write(text + "\n")
+    stream.flush()
+
+
 def main(argv=None) -> int:
     from ..robot import RobotError
 
@@ -124,7 +142,7 @@ def main(argv=None) -> int:
     try:
         return int(args.run(args) or 0)
     except (CLIError, RobotError) as exc:
-        print(f"cdpr {args.command}: error: {exc}", file=sys.stderr)
+        print_error(f"cdpr {args.command}: error: {exc}")
         return 2
     except KeyboardInterrupt:
         print(f"cdpr {args.command}: interrupted", file=sys.stderr)

@@ -111,10 +111,41 @@ frame_list.yaml: ["frame: expected a mapping", "[0, 5]"]
 gravity_string.yaml: ["gravity: expected a list of 2 numbers [m/s^2]", "'down'"]
 motion_list.yaml: ["motion: unknown motion type ['2T']"]
 # the safe loader never builds Python objects
-python_tag.yaml: ["robot file", "not valid YAML", "line 4", "python/name:os.system"]
+python_tag.yaml: ["robot file", "YAML tags (!!python/name:os.system) are not accepted", "line 4"]
 
 # --- motor speed limits (optional; omitted means none)
 speed_max_negative.yaml: ["cables.2.speed_max: must be > 0 rad/s", "-5 rad/s"]
 speed_max_zero.yaml: ["cables.2.speed_max: must be > 0 rad/s", "got 0 rad/s"]
 speed_max_string.yaml: ["cables.2.speed_max: expected a number [rad/s]", "'fast'"]
 speed_max_default_inf.yaml: ["defaults.speed_max: non-finite value inf rad/s", "leave the key out for no limit"]
+
+# --- YAML 1.1 number forms: only plain decimal and exponent forms are numbers
+mass_sexagesimal.yaml: ["robot file", "number '1:20'", "line 4", "only plain decimal and exponent forms are accepted"]
+mass_sexagesimal_float.yaml: ["number '1:20.5'", "line 4", "only plain decimal and exponent forms"]
+mass_hex.yaml: ["number '0x10'", "line 4", "only plain decimal and exponent forms"]
+mass_binary.yaml: ["number '0b101'", "line 4", "only plain decimal and exponent forms"]
+mass_octal.yaml: ["number '010'", "line 4", "only plain decimal and exponent forms"]
+mass_underscore.yaml: ["number '1_000'", "line 4", "only plain decimal and exponent forms"]
+mass_underscore_float.yaml: ["number '1_000.5'", "line 4", "only plain decimal and exponent forms"]
+mass_bad_date.yaml: ["robot file", "not valid YAML", "ValueError", "month must be in 1..12"]
+
+# --- YAML features a robot file may not use: tags, anchors and aliases, deep nesting
+tag_int_string.yaml: ["robot file", "YAML tags (!!int) are not accepted", "line 4, column 18"]
+tag_int_fraction.yaml: ["YAML tags (!!int) are not accepted", "line 4"]
+tag_int_empty.yaml: ["YAML tags (!!int) are not accepted", "line 4"]
+tag_int_0x.yaml: ["YAML tags (!!int) are not accepted", "line 4"]
+tag_float_abc.yaml: ["YAML tags (!!float) are not accepted", "line 4"]
+tag_map_on_scalar.yaml: ["YAML tags (!!map) are not accepted", "line 4"]
+deep_nesting.yaml: ["robot file", "nested more than 32 levels deep", "line 4"]
+alias_bomb.yaml: ["robot file", "YAML anchors and aliases (&a0, *a0) are not accepted", "line 6", "write the values out"]
+anchor_only.yaml: ["YAML anchors and aliases (&p, *p) are not accepted", "line 4"]
+alias_defaults.yaml: ["YAML anchors and aliases (&d, *d) are not accepted", "line 5"]
+
+# --- values shown in a message are cut to a readable length; names are one printable line
+inertia_long_value.yaml: ["platform.inertia: expected a number [kg m^2]", "{'values': [1.0, 1.0,", "...]}"]
+cables_long_value.yaml: ["cables: expected a non-empty list of cables", "...}"]
+cable_name_newline.yaml: ["cables.2.name: expected 1 to 64 printable characters", "'a\\nb'"]
+cable_name_surrogate.yaml: ["cables.2.name: expected 1 to 64 printable characters", "'\\ud800'"]
+cable_name_long.yaml: ["cables.2.name: expected 1 to 64 printable characters", "xxx..."]
+too_many_cables.yaml: ["cables: 101 cables, more than the 100 a robot may have"]
+unknown_key_huge.yaml: ["robot file", "not valid YAML", "line 4"]

@@ -1,0 +1,21 @@
+format: cdpr-robot/1
+units: SI
+motion: planar-point
+platform:
+  mass:
+    - &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    - &a1 [*a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0, *a0]
+    - &a2 [*a1, *a1, *a1, *a1, *a1, *a1, *a1, *a1, *a1]
+    - &a3 [*a2, *a2, *a2, *a2, *a2, *a2, *a2, *a2, *a2]
+    - &a4 [*a3, *a3, *a3, *a3, *a3, *a3, *a3, *a3, *a3]
+    - &a5 [*a4, *a4, *a4, *a4, *a4, *a4, *a4, *a4, *a4]
+    - &a6 [*a5, *a5, *a5, *a5, *a5, *a5, *a5, *a5, *a5]
+    - &a7 [*a6, *a6, *a6, *a6, *a6, *a6, *a6, *a6, *a6]
+    - &a8 [*a7, *a7, *a7, *a7, *a7, *a7, *a7, *a7, *a7]
+    - &a9 [*a8, *a8, *a8, *a8, *a8, *a8, *a8, *a8, *a8]
+defaults: {drum_radius: 0.1, drum_inertia: 5.0e-4, tension_min: 0.1, tension_max: 0.5, torque_max: 0.3}
+cables:
+  - {name: "1", anchor: [0.0, 0.0]}
+  - {name: "2", anchor: [5.0, 0.0]}
+  - {name: "3", anchor: [5.0, 5.0]}
+  - {name: "4", anchor: [0.0, 5.0]}
