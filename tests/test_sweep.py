@@ -62,12 +62,13 @@ def test_a_case_equals_the_library_on_the_same_robot(spec):
 def test_restart_skips_done_cases_and_drops_a_cut_line(spec, tmp_path):
     out = tmp_path / "r.jsonl"
     first = run_sweep(spec, out, shard=(0, 2))
-    assert first == {"cases": 3, "skipped": 0, "ran": 3}
+    assert first == {"cases": 3, "skipped": 0, "ran": 3, "bad_lines": []}
     lines = out.read_bytes().splitlines(keepends=True)
-    out.write_bytes(b"".join(lines[:2]) + lines[2][:17])  # a job killed while writing case 4
+    assert lines[0] == b'{"format":"cdpr-sweep-results/1"}\n' and len(lines) == 4
+    out.write_bytes(b"".join(lines[:3]) + lines[3][:17])  # a job killed while writing case 4
     again = run_sweep(spec, out, shard=(0, 2))
-    assert again == {"cases": 3, "skipped": 2, "ran": 1}
-    recs = [json.loads(x) for x in out.read_text().splitlines()]
+    assert again == {"cases": 3, "skipped": 2, "ran": 1, "bad_lines": []}
+    recs = [json.loads(x) for x in out.read_text().splitlines()[1:]]
     assert sorted(r["case"] for r in recs) == [0, 2, 4]
     clean = tmp_path / "clean.jsonl"
     run_sweep(spec, clean, shard=(0, 2))
@@ -162,3 +163,141 @@ def test_the_example_sweep_file_is_valid():
     assert spec.size == 20 and spec.compute == ("index", "check", "optimal", "map") and spec.robot is None
     cases = sweep_cases(spec)
     np.testing.assert_allclose(sorted({c["parameters"]["platform.mass"] for c in cases}), [0.04, 0.06, 0.08, 0.1, 0.12])
+
+
+# ---------------------------------------------------------------------------- the results file
+QUICK = {"format": "cdpr-sweep/1", "vary": {"platform.mass": [0.05, 0.06, 0.07, 0.08]},
+         "path": {"start": [1.5, 4], "end": [4, 1]}, "compute": ["index"], "points": 5}
+HEADER = b'{"format":"cdpr-sweep-results/1"}\n'
+
+
+@pytest.fixture
+def quick():
+    return sweep_from_mapping(QUICK)
+
+
+def _cases(path) -> list[int]:
+    return [json.loads(x)["case"] for x in path.read_bytes().splitlines()[1:] if x.startswith(b'{"case"')]
+
+
+@pytest.mark.parametrize("content", [b"notes\n", b"notes", b'{"x":1}\n{"case":0}\n', b"[1,2]\n",
+                                     bytes(range(256)) * 4, b"\n" + HEADER])
+def test_an_unrelated_out_file_is_refused_and_left_untouched(quick, tmp_path, content):
+    out = tmp_path / "notes.txt"
+    out.write_bytes(content)
+    with pytest.raises(SweepError, match=r"notes.txt: not a sweep results file .*refusing to write to it"):
+        run_sweep(quick, out)
+    assert out.read_bytes() == content
+    with pytest.raises(SweepError, match="not a sweep results file"):
+        merge_results([out])
+
+
+def test_a_results_file_without_the_header_from_an_earlier_version_is_continued(quick, tmp_path):
+    out = tmp_path / "old.jsonl"
+    run_sweep(quick, out, shard=(0, 2))
+    old = out.read_bytes()[len(HEADER):]  # what the version before the header wrote
+    out.write_bytes(old)
+    assert run_sweep(quick, out)["ran"] == 2
+    assert out.read_bytes().startswith(old)  # continued as it was, no header put in front
+    assert sorted(json.loads(x)["case"] for x in out.read_bytes().splitlines()) == [0, 1, 2, 3]
+    assert [r["case"] for r in merge_results([out])] == [0, 1, 2, 3]
+    empty = tmp_path / "empty.jsonl"
+    empty.write_bytes(b"")  # an empty file (touch) is a new results file
+    assert run_sweep(quick, empty)["ran"] == 4 and empty.read_bytes().startswith(HEADER)
+
+
+def test_a_corrupt_line_keeps_every_good_line_and_is_reported_by_number(quick, tmp_path):
+    clean = tmp_path / "clean.jsonl"
+    run_sweep(quick, clean)
+    lines = clean.read_bytes().splitlines(keepends=True)  # header, cases 0..3
+    out = tmp_path / "r.jsonl"
+    # line 3 (case 1) damaged in the middle, two JSON lines that are not records, an over-long line
+    damaged = [lines[0], lines[1], lines[2][:40] + b"#\n", b"[1,2]\n", b'{"x":1}\n', lines[3],
+               b'{"case":' + b"[" * 100000 + b"\n", lines[4]]
+    out.write_bytes(b"".join(damaged))
+    summary = run_sweep(quick, out)
+    assert summary == {"cases": 4, "skipped": 3, "ran": 1, "bad_lines": [3, 4, 5, 7]}
+    after = out.read_bytes()
+    assert after.startswith(b"".join(damaged))  # nothing dropped, nothing rewritten
+    assert after[len(b"".join(damaged)):] == lines[2]  # case 1 again, the same bytes as the clean run
+    reports = []
+    assert merge_results([out], report=reports.append) == merge_results([clean])
+    assert reports == [f"{out}: lines 3, 4, 5, 7 are not sweep records (kept in the file, skipped)"]
+    with pytest.warns(UserWarning, match="lines 3, 4, 5, 7 are not sweep records"):
+        merge_results([out])
+
+
+@pytest.mark.parametrize("special", ["/dev/null", "/dev/full", "fifo", "folder"])
+def test_out_must_be_a_regular_file(quick, tmp_path, special):
+    import os
+
+    if special == "fifo":
+        special = tmp_path / "fifo"
+        os.mkfifo(special)
+    elif special == "folder":
+        special = tmp_path
+    elif not os.path.exists(special):
+        pytest.skip(f"no {special}")
+    with pytest.raises(SweepError, match=r"not a regular file|is a directory"):
+        run_sweep(quick, special)
+    with pytest.raises(SweepError, match=r"not a regular file|is a directory"):
+        merge_results([special])
+
+
+def test_two_sweep_runs_on_one_results_file_write_each_case_once(tmp_path):
+    """Two real processes: the second is refused while the first holds the lock; the file gets
+    every case once."""
+    import os
+    import signal
+    import time
+
+    import yaml
+
+    spec = {**QUICK, "vary": {"platform.mass": {"from": 0.05, "to": 0.1, "num": 12}}, "points": 21}
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
+    cmd = [sys.executable, "-m", "cdpr", "sweep", "run", "s.yaml", "--out", "r.jsonl", "--quiet"]
+    out = tmp_path / "r.jsonl"
+    first = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (out.exists() and out.stat().st_size > 0) and time.monotonic() < deadline:
+            time.sleep(0.001)
+        os.kill(first.pid, signal.SIGSTOP)  # holding the lock, part way through its cases
+        assert first.poll() is None, "the first run ended before the second started: make its sweep longer"
+        second = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        assert second.returncode == 2 and second.stdout == "", second
+        assert second.stderr.count("\n") == 1 and "another sweep run is writing this results file" in second.stderr
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
+        _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    assert sorted(_cases(out)) == list(range(12))
+    third = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)  # the lock is gone
+    assert third.returncode == 0 and "12 already in r.jsonl, 0 run" in third.stdout, third
+    assert sorted(_cases(out)) == list(range(12))
+
+
+def test_command_line_refuses_a_foreign_out_file_and_warns_of_bad_lines(tmp_path):
+    import yaml
+
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(QUICK, sort_keys=False))
+    (tmp_path / "notes.txt").write_text("notes\n")
+    py = [sys.executable, "-m", "cdpr", "sweep"]
+    p = subprocess.run(py + ["run", "s.yaml", "--out", "notes.txt"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not a sweep results file" in p.stderr, p
+    assert (tmp_path / "notes.txt").read_text() == "notes\n"
+    (tmp_path / "r.jsonl").write_bytes(HEADER + b"[1,2]\n")
+    p = subprocess.run(py + ["run", "s.yaml", "--out", "r.jsonl"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p
+    assert p.stderr == "cdpr sweep: warning: r.jsonl: line 2 is not a sweep record (kept in the file, skipped)\n"
+    p = subprocess.run(py + ["merge", "r.jsonl", "--csv", "t.csv"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0 and p.stderr.count("\n") == 1 and "line 2" in p.stderr, p
+    assert len((tmp_path / "t.csv").read_text().splitlines()) == 5
+    (tmp_path / "bin.jsonl").write_bytes(bytes(range(256)))
+    p = subprocess.run(py + ["merge", "bin.jsonl", "--csv", "u.csv"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not a sweep results file" in p.stderr, p
+    assert not (tmp_path / "u.csv").exists()

@@ -16,10 +16,17 @@ every combination::
     map: {resolution: 50, require_accel: 2.0}   # for 'map'
 
 Results are one JSON object per case and line (the case number, its parameters, one scalar per
-result, a status), appended and flushed as each case ends. A run is restartable: cases already in
-the output file are skipped, and a line cut short by a killed job is dropped. ``shard=(i, n)``
-takes the cases ``k`` with ``k % n == i``, so ``n`` jobs of a cluster array (or ``jobs`` local
-processes) share a sweep without talking to each other; :func:`merge_results` joins their files.
+result, a status), appended and flushed as each case ends, after a first line
+``{"format":"cdpr-sweep-results/1"}`` that marks the file as a results file: a file that is
+neither empty nor starts with that line (or, for files written before the header existed, with a
+case record) is refused, never appended to. A run is restartable: cases already in the output
+file are skipped, a line cut short by a killed job is dropped, and a corrupt line elsewhere is
+kept in the file, skipped and reported by its line number. A run holds an exclusive lock on its
+results file (:func:`fcntl.flock`), so a second run on the same file is refused instead of
+computing and writing every case again. ``shard=(i, n)`` takes the cases ``k`` with
+``k % n == i``, so ``n`` jobs of a cluster array (or ``jobs`` local processes) share a sweep
+without talking to each other (each with its own results file); :func:`merge_results` joins
+their files.
 
 Every case's robot is built and validated before anything is computed, so a bad value stops the
 sweep at once with the case and the field named.
@@ -36,10 +43,17 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SweepSpec", "SweepError", "load_sweep", "sweep_from_mapping", "sweep_cases", "run_case", "run_sweep",
-           "merge_results", "COMPUTE", "FORMAT"]
+from .robot import _show
+
+__all__ = ["SweepSpec", "SweepError", "SweepWarning", "load_sweep", "sweep_from_mapping", "sweep_cases", "run_case",
+           "run_sweep", "read_results", "ResultsFile", "merge_results", "COMPUTE", "FORMAT", "RESULTS_FORMAT"]
 
 FORMAT = "cdpr-sweep/1"
+#: The first line of a results file.
+RESULTS_FORMAT = "cdpr-sweep-results/1"
+_HEADER = (json.dumps({"format": RESULTS_FORMAT}, separators=(",", ":")) + "\n").encode("ascii")
+#: Longest line of a results file read as a record [bytes]; a record is a few hundred bytes.
+MAX_LINE = 1 << 20
 #: What a sweep can compute for each case.
 COMPUTE = ("index", "check", "optimal", "map")
 _TOP_KEYS = {"format", "robot", "vary", "path", "law", "compute", "points", "map", "solver", "model"}
@@ -47,6 +61,10 @@ _TOP_KEYS = {"format", "robot", "vary", "path", "law", "compute", "points", "map
 
 class SweepError(ValueError):
     """A bad sweep file or argument: one line naming the field and the value."""
+
+
+class SweepWarning(UserWarning):
+    """Lines of a results file that are not records (kept in the file, skipped)."""
 
 
 @dataclass(frozen=True)
@@ -101,19 +119,19 @@ def _values(key: str, spec) -> tuple:
             raise SweepError(f"{where}: a range needs exactly 'from', 'to' and 'num', got {sorted(spec)}")
         a, b, n = spec["from"], spec["to"], spec["num"]
         if not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in (a, b)):
-            raise SweepError(f"{where}: 'from' and 'to' must be finite numbers, got {a!r}, {b!r}")
+            raise SweepError(f"{where}: 'from' and 'to' must be finite numbers, got {_show(a)}, {_show(b)}")
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise SweepError(f"{where}.num: expected a whole number >= 1, got {n!r}")
+            raise SweepError(f"{where}.num: expected a whole number >= 1, got {_show(n)}")
         return tuple(float(x) for x in np.linspace(a, b, n))
     if isinstance(spec, list) and spec:
         return tuple(spec)
-    raise SweepError(f"{where}: expected a non-empty list of values or {{from, to, num}}, got {spec!r}")
+    raise SweepError(f"{where}: expected a non-empty list of values or {{from, to, num}}, got {_show(spec)}")
 
 
 def _point(where: str, value) -> tuple:
     if not isinstance(value, list) or len(value) not in (2, 3) or not all(
             isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value):
-        raise SweepError(f"{where}: expected 2 or 3 finite numbers [m], got {value!r}")
+        raise SweepError(f"{where}: expected 2 or 3 finite numbers [m], got {_show(value)}")
     return tuple(float(x) for x in value)
 
 
@@ -124,22 +142,22 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
         raise SweepError(f"sweep file: expected a mapping at the top level, got {type(data).__name__}")
     unknown = set(data) - _TOP_KEYS
     if unknown:
-        raise SweepError(f"{sorted(unknown)[0]}: unknown key; expected one of {', '.join(sorted(_TOP_KEYS))}")
+        raise SweepError(f"{_show(sorted(map(str, unknown))[0])[1:-1]}: unknown key; expected one of {', '.join(sorted(_TOP_KEYS))}")
     if data.get("format") != FORMAT:
-        raise SweepError(f"format: expected {FORMAT!r}, got {data.get('format')!r}")
+        raise SweepError(f"format: expected {FORMAT!r}, got {_show(data.get('format'))}")
     robot = data.get("robot")
     if robot is not None:
         if not isinstance(robot, str):
-            raise SweepError(f"robot: expected a file name, got {robot!r}")
+            raise SweepError(f"robot: expected a file name, got {_show(robot)}")
         p = Path(robot)
         robot = str(p if p.is_absolute() or base_dir is None else Path(base_dir) / p)
     vary = data.get("vary") or {}
     if not isinstance(vary, dict):
-        raise SweepError(f"vary: expected a mapping of --set keys to values, got {vary!r}")
+        raise SweepError(f"vary: expected a mapping of --set keys to values, got {_show(vary)}")
     vary_t = tuple((str(k), _values(str(k), v)) for k, v in vary.items())
     path = data.get("path")
     if not isinstance(path, dict) or set(path) != {"start", "end"}:
-        raise SweepError(f"path: expected {{start: [...], end: [...]}} [m], got {path!r}")
+        raise SweepError(f"path: expected {{start: [...], end: [...]}} [m], got {_show(path)}")
     start, end = _point("path.start", path["start"]), _point("path.end", path["end"])
     if len(start) != len(end):
         raise SweepError(f"path.end: {len(end)} coordinates, path.start has {len(start)}")
@@ -149,35 +167,35 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     if isinstance(compute, str):
         compute = [compute]
     if not isinstance(compute, list) or not compute or any(c not in COMPUTE for c in compute):
-        raise SweepError(f"compute: expected a list from {', '.join(COMPUTE)}, got {compute!r}")
+        raise SweepError(f"compute: expected a list from {', '.join(COMPUTE)}, got {_show(compute)}")
     law = data.get("law", {"name": "poly5", "duration": 1.54})
     if not isinstance(law, dict) or set(law) - {"name", "duration"} or "duration" not in law:
-        raise SweepError(f"law: expected {{name, duration}}, got {law!r}")
+        raise SweepError(f"law: expected {{name, duration}}, got {_show(law)}")
     from .trajectory import LAWS
 
     if law.get("name", "poly5") not in LAWS:
-        raise SweepError(f"law.name: unknown motion law {law.get('name')!r}; expected one of {', '.join(LAWS)}")
+        raise SweepError(f"law.name: unknown motion law {_show(law.get('name'))}; expected one of {', '.join(LAWS)}")
     duration = law["duration"]
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0 or not math.isfinite(duration):
-        raise SweepError(f"law.duration: must be a finite number > 0 s, got {duration!r}")
+        raise SweepError(f"law.duration: must be a finite number > 0 s, got {_show(duration)}")
     points = data.get("points", 201)
     if isinstance(points, bool) or not isinstance(points, int) or points < 3:
-        raise SweepError(f"points: expected a whole number >= 3, got {points!r}")
+        raise SweepError(f"points: expected a whole number >= 3, got {_show(points)}")
     mp = data.get("map") or {}
     if not isinstance(mp, dict) or set(mp) - {"resolution", "require_accel"}:
-        raise SweepError(f"map: expected {{resolution, require_accel}}, got {mp!r}")
+        raise SweepError(f"map: expected {{resolution, require_accel}}, got {_show(mp)}")
     res = mp.get("resolution", 50)
     if isinstance(res, bool) or not isinstance(res, int) or res < 2:
-        raise SweepError(f"map.resolution: expected a whole number >= 2 (cells per side), got {res!r}")
+        raise SweepError(f"map.resolution: expected a whole number >= 2 (cells per side), got {_show(res)}")
     req = mp.get("require_accel", 2.0)
     if isinstance(req, bool) or not isinstance(req, (int, float)) or not math.isfinite(req) or req < 0:
-        raise SweepError(f"map.require_accel: expected a number >= 0 m/s^2, got {req!r}")
+        raise SweepError(f"map.require_accel: expected a number >= 0 m/s^2, got {_show(req)}")
     solver = data.get("solver")
     if solver not in (None, "fast", "reference"):
-        raise SweepError(f"solver: expected 'fast' or 'reference', got {solver!r}")
+        raise SweepError(f"solver: expected 'fast' or 'reference', got {_show(solver)}")
     model = data.get("model", "full")
     if model not in ("full", "simplified"):
-        raise SweepError(f"model: expected 'full' or 'simplified', got {model!r}")
+        raise SweepError(f"model: expected 'full' or 'simplified', got {_show(model)}")
     return SweepSpec(robot=robot, vary=vary_t, start=start, end=end,
                      law={"name": str(law.get("name", "poly5")), "duration": float(duration)},
                      compute=tuple(dict.fromkeys(compute)), points=points, map_resolution=res,
@@ -186,16 +204,11 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
 
 def load_sweep(path) -> SweepSpec:
     """Read and validate a sweep file; :class:`SweepError` with one line on any mistake."""
-    from .robot_file import _strict_loader, _yaml
+    from .robot_file import load_yaml, read_text_file
 
-    p = Path(path)
-    if not p.is_file():
-        raise SweepError(f"sweep file: {path}: no such file")
-    try:
-        data = _yaml().load(p.read_text(encoding="utf-8"), Loader=_strict_loader())
-    except Exception as exc:  # a YAML syntax error: its first line
-        raise SweepError(f"sweep file: {path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-    return sweep_from_mapping(data, base_dir=p.parent)
+    text = read_text_file(path, "sweep file", SweepError)
+    data = load_yaml(text, f"sweep file: {path}", SweepError)
+    return sweep_from_mapping(data, base_dir=Path(path).parent)
 
 
 def sweep_cases(spec: SweepSpec, shard=(0, 1)) -> list[dict]:
@@ -225,7 +238,7 @@ def _robot(spec: SweepSpec, case):
 
 
 def _label(case) -> str:
-    return ", ".join(f"{k}={v}" for k, v in case["parameters"].items()) or "no parameters"
+    return ", ".join(f"{k}={_show(v)}" for k, v in case["parameters"].items()) or "no parameters"
 
 
 def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
@@ -285,25 +298,138 @@ def _max(a) -> float:
     return float(a.max()) if a.size else float("nan")
 
 
-def _done(out: Path) -> set:
-    """Cases already in a results file; a truncated last line (a killed job) is cut off."""
-    if not out.exists():
-        return set()
-    done, good_bytes = set(), 0
-    with open(out, "rb") as fh:
-        for line in fh:
-            try:
-                rec = json.loads(line)
-                if not line.endswith(b"\n"):
-                    raise ValueError("no newline")
-            except ValueError:
-                break
-            done.add(int(rec["case"]))
-            good_bytes += len(line)
-    if good_bytes != out.stat().st_size:
-        with open(out, "r+b") as fh:
-            fh.truncate(good_bytes)
-    return done
+def _is_record(rec) -> bool:
+    return (isinstance(rec, dict) and isinstance(rec.get("case"), int) and not isinstance(rec["case"], bool)
+            and rec["case"] >= 0 and isinstance(rec.get("parameters"), dict) and isinstance(rec.get("status"), str)
+            and isinstance(rec.get("results"), dict))
+
+
+@dataclass(frozen=True)
+class ResultsFile:
+    """What :func:`read_results` found in a results file.
+
+    Attributes
+    ----------
+    records : list of dict
+        The case records, in file order (empty when read with ``keep=False``).
+    cases : set of int
+        Their case numbers.
+    bad_lines : tuple of int
+        Numbers (from 1) of the lines that are not records: kept in the file, skipped.
+    header : bool
+        The file starts with the ``cdpr-sweep-results/1`` line (files of earlier versions do not).
+    good_bytes : int
+        Length of the file without a last line cut short by a killed job.
+    """
+
+    records: list
+    cases: set
+    bad_lines: tuple
+    header: bool
+    good_bytes: int
+
+
+def _lines(fh):
+    """(line, complete) for each line of a binary file, at most :data:`MAX_LINE` bytes kept of each."""
+    while True:
+        line = fh.readline(MAX_LINE + 1)
+        if not line:
+            return
+        if len(line) > MAX_LINE and not line.endswith(b"\n"):  # over-long: skip to its end
+            while True:
+                more = fh.readline(MAX_LINE)
+                if not more or more.endswith(b"\n"):
+                    break
+            yield b"", bool(more)  # never a record
+            continue
+        yield line, line.endswith(b"\n")
+
+
+def _parse(line: bytes):
+    try:
+        return json.loads(line)
+    except (ValueError, RecursionError):  # not JSON, not UTF-8, nested too deep
+        return None
+
+
+def _read(fh, name: str, keep: bool = True) -> ResultsFile:
+    records, cases, bad = [], set(), []
+    header, good_bytes, n = False, 0, 0
+    for n, (line, complete) in enumerate(_lines(fh), 1):
+        if not complete:  # the last line, without its newline: cut short by a killed job
+            if n == 1 and not (_HEADER.startswith(line) or line.startswith(b'{"case":')):
+                raise SweepError(f"{name}: not a sweep results file (its only line is neither the "
+                                 f"{RESULTS_FORMAT} header nor a case record); refusing to write to it")
+            break
+        rec = _parse(line)
+        if n == 1:
+            header = line == _HEADER or (isinstance(rec, dict) and rec.get("format") == RESULTS_FORMAT)
+            if not header and not _is_record(rec):
+                raise SweepError(f"{name}: not a sweep results file (line 1 is neither the {RESULTS_FORMAT} "
+                                 "header nor a case record); refusing to write to it")
+        good_bytes = fh.tell()
+        if n == 1 and header:
+            continue
+        if _is_record(rec):
+            cases.add(rec["case"])
+            if keep:
+                records.append(rec)
+        elif line.strip() and not (isinstance(rec, dict) and rec.get("format") == RESULTS_FORMAT):
+            bad.append(n)  # blank lines and the header of a concatenated file are no loss
+    return ResultsFile(records=records, cases=cases, bad_lines=tuple(bad), header=header, good_bytes=good_bytes)
+
+
+def _bad_lines_message(name: str, bad) -> str:
+    shown = ", ".join(str(n) for n in bad[:10]) + (f" and {len(bad) - 10} more" if len(bad) > 10 else "")
+    what = f"lines {shown} are not sweep records" if len(bad) > 1 else f"line {shown} is not a sweep record"
+    return f"{name}: {what} (kept in the file, skipped)"
+
+
+def _open_regular(path: Path, write: bool):
+    """An open binary file of ``path`` (created when ``write``), refused unless a regular file."""
+    import stat
+
+    flags = (os.O_RDWR | os.O_CREAT) if write else os.O_RDONLY
+    try:
+        fd = os.open(path, flags | getattr(os, "O_NONBLOCK", 0), 0o666)
+    except IsADirectoryError:
+        raise SweepError(f"{path}: is a directory, expected a results file") from None
+    except OSError as exc:
+        raise SweepError(f"{path}: cannot {'write' if write else 'read'} ({exc.strerror or type(exc).__name__})") \
+            from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise SweepError(f"{path}: not a regular file (a device, FIFO or socket); a results file must be one")
+    return os.fdopen(fd, "r+b" if write else "rb")
+
+
+def read_results(path, keep: bool = True) -> ResultsFile:
+    """Read a results file: its records, and the numbers of the lines that are not records.
+
+    Raises
+    ------
+    SweepError
+        When ``path`` is not a regular file, or not a results file at all (line 1 neither the
+        ``cdpr-sweep-results/1`` header nor a case record).
+    """
+    with _open_regular(Path(path), write=False) as fh:
+        return _read(fh, str(path), keep)
+
+
+def _lock(fh, name: str) -> None:
+    """An exclusive lock on the open results file, held until it is closed; refused when another
+    process holds it. Where :mod:`fcntl` does not exist (Windows), no lock is taken."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover
+        return
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        raise SweepError(f"{name}: another sweep run is writing this results file (it is locked); "
+                         "wait for it to end, or give this run its own results file") from None
+    except OSError:  # a file system without locks: run unlocked, as before
+        return
 
 
 def _jsonable(obj):
@@ -325,7 +451,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
     ----------
     spec : SweepSpec
     out : str or Path
-        Results file (JSON lines); created, or continued.
+        Results file (JSON lines after a header line); created, or continued.
     shard : (int, int)
         ``(i, n)``: this job takes the cases ``k % n == i``.
     jobs : int
@@ -336,26 +462,54 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
     Returns
     -------
     dict
-        ``cases`` (of the shard), ``skipped`` (already done), ``ran``.
+        ``cases`` (of the shard), ``skipped`` (already done), ``ran``, ``bad_lines`` (numbers of
+        the lines of ``out`` that are not records: kept, skipped).
+
+    Raises
+    ------
+    SweepError
+        A bad case (before anything is written); ``out`` not a regular file, not a results file,
+        locked by another run, or not writable.
     """
     i, n = shard
     if not (isinstance(n, int) and n >= 1 and isinstance(i, int) and 0 <= i < n):
         raise SweepError(f"shard: expected I/N with 0 <= I < N, got {i}/{n}")
     if not (isinstance(jobs, int) and jobs >= 1):
-        raise SweepError(f"jobs: expected a whole number >= 1, got {jobs!r}")
+        raise SweepError(f"jobs: expected a whole number >= 1, got {_show(jobs)}")
     cases = sweep_cases(spec, shard)
     robots = {case["case"]: _robot(spec, case) for case in cases}  # all valid before anything runs
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    done = _done(out)
-    todo = [c for c in cases if c["case"] not in done]
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SweepError(f"{out}: cannot create its folder ({exc.strerror or type(exc).__name__})") from None
+    existed = out.exists()
+    fh = _open_regular(out, write=True)
     ran = 0
-    with open(out, "ab") as fh:
-        def write(rec):
-            fh.write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
-            fh.flush()
-            os.fsync(fh.fileno())
+    try:
+        _lock(fh, str(out))
+        try:
+            found = _read(fh, str(out), keep=False)
+        except SweepError:
+            fh.close()
+            if not existed:
+                out.unlink(missing_ok=True)
+            raise
+        todo = [c for c in cases if c["case"] not in found.cases]
 
+        def write(data: bytes):
+            try:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+            except OSError as exc:
+                raise SweepError(f"{out}: cannot write ({exc.strerror or type(exc).__name__}) after {ran} of "
+                                 f"{len(todo)} cases; run again to continue") from None
+
+        fh.truncate(found.good_bytes)  # a last line cut short by a killed job
+        fh.seek(found.good_bytes)
+        if found.good_bytes == 0:
+            write(_HEADER)
         if jobs == 1 or len(todo) <= 1:
             results = (run_case(spec, c, robots[c["case"]]) for c in todo)
             pool = None
@@ -366,7 +520,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
             results = pool.imap_unordered(_work, [(spec, c, robots[c["case"]]) for c in todo])
         try:
             for rec in results:
-                write(rec)
+                write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
                 ran += 1
                 if progress is not None:
                     progress(ran, len(todo))
@@ -374,29 +528,36 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
             if pool is not None:
                 pool.terminate()
                 pool.join()
-    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran}
+    finally:
+        fh.close()  # releases the lock
+    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
 
 
-def merge_results(files) -> list[dict]:
+def merge_results(files, report=None) -> list[dict]:
     """The records of several results files, one per case (sorted by case number).
+
+    Lines that are not records are skipped and reported, one message per file, to
+    ``report(message)`` (default: a :class:`SweepWarning`).
 
     Raises
     ------
     SweepError
-        When a case appears twice with different results, or a line is not a record.
+        When a file is not a results file, or a case appears twice with different results.
     """
+    import warnings
+
     by_case = {}
     for f in files:
-        with open(f, encoding="utf-8") as fh:
-            for n, line in enumerate(fh, 1):
-                if not line.strip():
-                    continue
-                try:
-                    rec = json.loads(line)
-                    k = int(rec["case"])
-                except (ValueError, KeyError, TypeError):
-                    raise SweepError(f"{f}: line {n} is not a sweep record") from None
-                if k in by_case and by_case[k] != rec:
-                    raise SweepError(f"{f}: case {k} appears twice with different results")
-                by_case[k] = rec
+        found = read_results(f)
+        if found.bad_lines:
+            msg = _bad_lines_message(str(f), list(found.bad_lines))
+            if report is None:
+                warnings.warn(msg, SweepWarning, stacklevel=2)
+            else:
+                report(msg)
+        for rec in found.records:
+            k = rec["case"]
+            if k in by_case and by_case[k] != rec:
+                raise SweepError(f"{f}: case {k} appears twice with different results")
+            by_case[k] = rec
     return [by_case[k] for k in sorted(by_case)]

@@ -32,17 +32,22 @@ def register(sub):
 
 
 def _shard(text: str) -> tuple[int, int]:
-    try:
-        i, n = (int(x) for x in str(text).split("/"))
-    except ValueError:
-        raise CLIError(f"--shard: expected I/N with whole numbers, got {text!r}") from None
+    import re
+
+    from ..robot import _show
+
+    # ASCII digits only: int() would also take ' 0', '0_0' and other scripts' digits
+    m = re.fullmatch(r"([0-9]{1,9})/([0-9]{1,9})", str(text))
+    if m is None:
+        raise CLIError(f"--shard: expected I/N with whole numbers (digits 0-9), got {_show(text)}")
+    i, n = int(m.group(1)), int(m.group(2))
     if n < 1 or not 0 <= i < n:
-        raise CLIError(f"--shard: expected I/N with 0 <= I < N, got {text!r}")
+        raise CLIError(f"--shard: expected I/N with 0 <= I < N, got {_show(text)}")
     return i, n
 
 
 def run(args) -> int:
-    from ..sweep import SweepError, load_sweep, run_sweep
+    from ..sweep import SweepError, _bad_lines_message, load_sweep, run_sweep
     from .common import positive_int
 
     shard = _shard(args.shard)
@@ -53,9 +58,17 @@ def run(args) -> int:
                             progress=None if args.quiet or not sys.stderr.isatty() else _progress)
     except SweepError as exc:
         raise CLIError(str(exc)) from None
+    if summary["bad_lines"]:
+        _warn(_bad_lines_message(args.out, summary["bad_lines"]))
     print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
           f"{summary['skipped']} already in {args.out}, {summary['ran']} run")
     return 0
+
+
+def _warn(message: str) -> None:
+    from . import print_error
+
+    print_error(f"cdpr sweep: warning: {message}")
 
 
 def _progress(done: int, total: int) -> None:
@@ -69,11 +82,11 @@ def merge(args) -> int:
     from ..sweep import SweepError, merge_results
 
     for f in args.files:
-        if not Path(f).is_file():
+        if not Path(f).exists():
             raise CLIError(f"FILE: {f}: no such file")
     out = output_file("--csv", args.csv, args.force)
     try:
-        records = merge_results(args.files)
+        records = merge_results(args.files, report=_warn)
     except SweepError as exc:
         raise CLIError(str(exc)) from None
     params = list(dict.fromkeys(k for r in records for k in r["parameters"]))
