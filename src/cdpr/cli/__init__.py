@@ -121,11 +121,10 @@ def print_error(text: str, stream=None) -> None:
     :data:`MAX_MESSAGE` characters, and characters the terminal cannot encode (a lone surrogate
     in a file name, ...) are written as backslash escapes instead of raising."""
     stream = sys.stderr if stream is None else stream
-    text = " ".join(str(text).split())
+    encoding = getattr(stream, "encoding", None) or "utf-8"
+    text = " ".join(str(text).split()).encode(encoding, "backslashreplace").decode(encoding, "replace")
     if len(text) > MAX_MESSAGE:
         text = text[:MAX_MESSAGE - 3] + "..."
-    encoding = getattr(stream, "encoding", None) or "utf-8"
-    text = text.encode(encoding, "backslashreplace").decode(encoding, "replace")
     stream.write(text + "\n")
     stream.flush()
 
@@ -144,11 +143,15 @@ def main(argv=None) -> int:
     except (CLIError, RobotError) as exc:
         print_error(f"cdpr {args.command}: error: {exc}")
         return 2
+    except BrokenPipeError:
+        return 0
+    except OSError as exc:  # a file that cannot be read or written (a full disk, ...): one line, no traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print_error(f"cdpr {args.command}: error: {where}{exc.strerror or exc}")
+        return 2
     except KeyboardInterrupt:
         print(f"cdpr {args.command}: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

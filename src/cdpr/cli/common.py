@@ -80,21 +80,31 @@ FIGURE_FORMATS = (".png", ".svg", ".pdf")
 
 def output_file(option: str, text, force: bool, formats=None):
     """The Path of an output file option, refused before any computation when it cannot be written:
-    a wrong suffix (``formats``), a folder, an existing file without ``force``, a missing folder.
+    a wrong suffix (``formats``), a folder, a device or FIFO (``force`` overwrites regular files
+    only), an existing file without ``force``, a missing or read-only folder, a name too long.
     ``None`` when the option is not given."""
     from pathlib import Path
+
+    from ..demo._io import OutputError, check_folder_writable, check_replaceable
+    from ..robot import _show
 
     if text is None:
         return None
     path = Path(text)
     if formats and path.suffix.lower() not in formats:
-        raise CLIError(f"{option}: {text!r} has no figure suffix; expected one of {', '.join(formats)}")
-    if path.is_dir():
-        raise CLIError(f"{option}: {text!r} is a folder, expected a file name")
+        raise CLIError(f"{option}: {_show(text)} has no figure suffix; expected one of {', '.join(formats)}")
+    try:
+        check_replaceable(path)  # a folder, device or FIFO is refused even with --force
+    except OutputError as exc:
+        raise CLIError(f"{option}: {exc}") from None
     if path.exists() and not force:
-        raise CLIError(f"{option}: {text!r} exists; use --force to overwrite")
+        raise CLIError(f"{option}: {_show(text)} exists; use --force to overwrite")
     if not path.parent.exists():
-        raise CLIError(f"{option}: folder {str(path.parent)!r} does not exist")
+        raise CLIError(f"{option}: folder {_show(str(path.parent))} does not exist")
+    try:
+        check_folder_writable(path.parent, path.name)
+    except OutputError as exc:
+        raise CLIError(f"{option}: {exc}") from None
     return path
 
 

@@ -61,8 +61,8 @@ def run(args) -> int:
     robot = load_robot_from_args(args)
     try:
         check_out_dir(args.out, args.force)  # refuse before any computation
-    except OutputExistsError as exc:
-        raise CLIError(str(exc)) from None
+    except OSError as exc:  # exists and not empty, not a folder, not writable
+        raise CLIError(f"--out: {exc}") from None
     show = not args.quiet and sys.stderr.isatty()
     progress = TerminalProgress() if show else None
     try:

@@ -13,25 +13,85 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_bytes", "write_text", "csv_text", "write_csv", "write_json", "check_out_dir", "OutputExistsError"]
+__all__ = ["write_bytes", "write_text", "csv_text", "write_csv", "write_json", "check_out_dir", "check_replaceable",
+           "check_folder_writable", "OutputError", "OutputExistsError"]
 
 
-class OutputExistsError(FileExistsError):
-    """The output folder exists and is not empty (and overwriting was not asked for)."""
+class OutputError(OSError):
+    """An output path that cannot be written (a read-only folder, a device, ...): one line."""
+
+
+class OutputExistsError(OutputError, FileExistsError):
+    """The output exists and may not be replaced: a non-empty folder (overwriting not asked for), or
+    something that is not a regular file (a folder, device, FIFO or socket: never replaced)."""
+
+
+def _show(path) -> str:
+    from ..robot import _show as show
+
+    return show(str(path))
+
+
+def check_replaceable(path) -> Path:
+    """``path`` as a Path, refused (:class:`OutputExistsError`) when it names something other than
+    a regular file: writing replaces the name, and a device or FIFO must never become a file."""
+    import stat
+
+    path = Path(path)
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return path  # nothing there (or a dangling link): a new file
+    except OSError as exc:
+        raise OutputError(f"{_show(path)}: cannot write ({exc.strerror or type(exc).__name__})") from None
+    if stat.S_ISDIR(mode):
+        raise OutputExistsError(f"{_show(path)} is a folder, expected a file name")
+    if not stat.S_ISREG(mode):
+        raise OutputExistsError(f"{_show(path)} exists and is not a regular file (a device, FIFO or socket); "
+                                "only regular files are overwritten")
+    return path
+
+
+def check_folder_writable(folder, name: str = "") -> None:
+    """Refuse (:class:`OutputError`) a folder where a file ``name`` cannot be created: its nearest
+    existing ancestor is not a folder or not writable, or ``name`` is longer than the file system
+    allows."""
+    folder = Path(folder)
+    probe = folder
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(f"{_show(probe)} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(f"folder {_show(probe)} is not writable")
+    if name:
+        try:
+            limit = os.pathconf(probe, "PC_NAME_MAX")
+        except (OSError, ValueError, AttributeError):
+            limit = 255
+        if len(os.fsencode(name)) + 24 > limit:  # the temporary name adds a few characters
+            raise OutputError(f"{_show(name)}: file name too long ({len(os.fsencode(name))} bytes; the file system "
+                              f"allows {limit}, less 24 for the temporary name)")
 
 
 def check_out_dir(out_dir, force: bool) -> Path:
-    """The output folder as a Path, refusing a non-empty one unless ``force``; nothing created."""
+    """The output folder as a Path, refusing a non-empty one unless ``force``, a file, or a place
+    that cannot be written; nothing created."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise OutputExistsError(f"output folder {str(out)!r} exists and is not a folder")
+        raise OutputExistsError(f"output folder {_show(out)} exists and is not a folder")
     if out.is_dir() and any(out.iterdir()) and not force:
-        raise OutputExistsError(f"output folder {str(out)!r} exists and is not empty; use --force to overwrite")
+        raise OutputExistsError(f"output folder {_show(out)} exists and is not empty; use --force to overwrite")
+    check_folder_writable(out)
     return out
 
 
 def write_bytes(path, data: bytes) -> Path:
-    path = Path(path)
+    """Write ``data`` to ``path`` whole or not at all (module docstring); an existing ``path``
+    must be a regular file (:func:`check_replaceable`)."""
+    path = check_replaceable(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

@@ -1,0 +1,210 @@
+"""Regression tests of the hardening against fuzzed input: output files (``--force`` replaces regular
+files only, unwritable places refused in one line), the strict YAML reader on sweep files and
+``--set`` values, values in messages cut to a readable length, errors printed as one line.
+
+The bad robot files of the same causes are in the catalogue (``tests/robots/bad/``), run through
+the library (``test_robot_file.py``) and the command line (``test_cli_errors.py``); the sweep
+results file (header, corrupt lines, lock) is tested in ``test_sweep.py``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import stat
+import subprocess
+import sys
+
+import pytest
+
+from cdpr.cli import main, print_error
+from cdpr.robot import RobotError, _show
+from cdpr.robot_file import load_robot
+from cdpr.sweep import SweepError, load_sweep
+
+SWEEP = "format: cdpr-sweep/1\npath: {start: [1.5, 4], end: [4, 1]}\ncompute: [index]\npoints: 5\n"
+RESULTS = b'{"format":"cdpr-sweep-results/1"}\n'
+
+
+def _one_line_error(capsys, rc, *parts):
+    err = capsys.readouterr().err
+    assert rc == 2, err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    for part in parts:
+        assert part in err, err
+    return err
+
+
+# ---------------------------------------------------------------------------- --force and output files
+def test_write_bytes_never_turns_a_fifo_or_device_into_a_file(tmp_path):
+    from cdpr.demo._io import OutputExistsError, write_bytes
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(OutputExistsError, match="not a regular file"):
+        write_bytes(fifo, b"x")
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    with pytest.raises(OutputExistsError, match="is a folder"):
+        write_bytes(tmp_path, b"x")
+    dev = tmp_path / "null"
+    try:
+        os.mknod(dev, stat.S_IFCHR | 0o666, os.makedev(1, 3))  # a character device (needs privileges)
+    except (PermissionError, AttributeError):
+        pass
+    else:
+        with pytest.raises(OutputExistsError, match="not a regular file"):
+            write_bytes(dev, b"x")
+        assert stat.S_ISCHR(os.stat(dev).st_mode)
+    regular = tmp_path / "r.csv"
+    regular.write_text("old\n")
+    write_bytes(regular, b"new\n")
+    assert regular.read_text() == "new\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["fifo", "r.csv"] + (["null"] if dev.exists() else []))
+
+
+def test_force_overwrites_regular_files_only_on_the_command_line(tmp_path, capsys):
+    results = tmp_path / "r.jsonl"
+    results.write_bytes(RESULTS)
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    rc = main(["sweep", "merge", str(results), "--csv", str(fifo), "--force"])
+    _one_line_error(capsys, rc, "--csv", "not a regular file", "only regular files are overwritten")
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    table = tmp_path / "t.csv"
+    table.write_text("old\n")
+    assert main(["sweep", "merge", str(results), "--csv", str(table), "--force"]) == 0
+    assert table.read_text().startswith("case,status")
+
+
+@pytest.mark.parametrize("where, message", [
+    ("folder", "is a folder, expected a file name"),
+    ("long", "name too long"),
+    ("under-a-file", "Not a directory"),
+    ("proc", "/proc/self"),
+])
+def test_unwritable_output_paths_are_one_line(tmp_path, capsys, where, message):
+    results = tmp_path / "r.jsonl"
+    results.write_bytes(RESULTS)
+    (tmp_path / "file.txt").write_text("x")
+    target = {"folder": str(tmp_path), "long": str(tmp_path / ("x" * 300 + ".csv")),
+              "under-a-file": str(tmp_path / "file.txt" / "t.csv"), "proc": "/proc/self/t.csv"}[where]
+    if where == "proc" and not os.path.isdir("/proc/self"):
+        pytest.skip("no /proc")
+    rc = main(["sweep", "merge", str(results), "--csv", target])
+    _one_line_error(capsys, rc, "cdpr sweep: error: ", message)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt", "r.jsonl"]  # no temporary file left
+
+
+def test_demo_checks_its_output_folder_before_computing(tmp_path, capsys, monkeypatch):
+    import cdpr.demo
+
+    def never(*args, **kwargs):  # the computation must not start
+        raise AssertionError("run_demo called")
+
+    monkeypatch.setattr(cdpr.demo, "run_demo", never)
+    (tmp_path / "file.txt").write_text("x")
+    rc = main(["demo", "--out", str(tmp_path / "file.txt" / "sub"), "--quiet"])
+    _one_line_error(capsys, rc, "--out", "file.txt' is not a folder")
+
+
+def test_write_errors_after_computing_are_one_line(tmp_path, capsys, monkeypatch):
+    """A full disk (or any OSError while writing) is a one-line refusal, and the temporary file
+    is removed."""
+    from cdpr.demo import _io
+
+    results = tmp_path / "r.jsonl"
+    results.write_bytes(RESULTS)
+
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_io.os, "fsync", full)
+    rc = main(["sweep", "merge", str(results), "--csv", str(tmp_path / "t.csv")])
+    _one_line_error(capsys, rc, "No space left on device")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.jsonl"]
+
+
+# ---------------------------------------------------------------------------- strict YAML everywhere
+@pytest.mark.parametrize("extra, message", [
+    ("points: 0x10\n", "number '0x10' at line 4, column 9: only plain decimal and exponent forms are accepted"),
+    ("points: 1:20\n", "number '1:20'"),
+    ("points: 1_000\n", "number '1_000'"),
+    ("points: !!int '5'\n", "YAML tags (!!int) are not accepted"),
+    ("law: &l {name: poly5, duration: 1}\nmodel: *l\n", "YAML anchors and aliases (&l, *l) are not accepted"),
+    ("vary: {platform.mass: " + "[" * 100 + "]" * 100 + "}\n", "nested more than 32 levels deep"),
+])
+def test_sweep_files_are_read_as_strictly_as_robot_files(tmp_path, extra, message):
+    p = tmp_path / "s.yaml"
+    p.write_text(SWEEP.replace("points: 5\n", "") + extra)
+    with pytest.raises(SweepError, match="sweep file: ") as info:
+        load_sweep(p)
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_sweep_and_robot_files_must_be_small_regular_files(tmp_path):
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    with pytest.raises(SweepError, match="not a regular file"):
+        load_sweep(fifo)
+    with pytest.raises(RobotError, match="not a regular file"):
+        load_robot(fifo)
+    if os.path.exists("/dev/zero"):
+        with pytest.raises(RobotError, match="not a regular file"):
+            load_robot("/dev/zero")
+    big = tmp_path / "big.yaml"
+    big.write_bytes(b"#" * (256 * 1024 + 1))
+    with pytest.raises(RobotError, match=r"262145 bytes, more than the 262144 a robot file may have"):
+        load_robot(big)
+
+
+@pytest.mark.parametrize("value, message", [
+    ("0x10", "number '0x10'"), ("1:20", "number '1:20'"), ("0b101", "number '0b101'"), ("1_000", "number '1_000'"),
+    ("010", "number '010'"), ("!!float 1", "YAML tags (!!float)"), ("&a 1", "anchors and aliases"),
+])
+def test_set_values_refuse_yaml_1_1_numbers_tags_and_anchors(value, message):
+    with pytest.raises(RobotError) as info:
+        load_robot(None, [f"platform.mass={value}"])
+    assert str(info.value).startswith("--set platform.mass: ") and message in str(info.value)
+
+
+@pytest.mark.parametrize("value, expected", [("80", 80.0), ("-0", 0.0), ("0.08", 0.08), ("8e-2", 0.08),
+                                             ("+1.5E1", 15.0), (".5", 0.5), ("5.", 5.0)])
+def test_plain_decimal_and_exponent_forms_are_still_numbers(value, expected):
+    robot = load_robot(None, [f"platform.mass={value}"]) if expected > 0 else None
+    if robot is not None:
+        assert robot.mass == expected
+    else:
+        with pytest.raises(RobotError, match="platform.mass: must be > 0 kg"):
+            load_robot(None, [f"platform.mass={value}"])
+
+
+# ---------------------------------------------------------------------------- messages
+def test_show_is_bounded_while_it_is_built():
+    bomb = [1]
+    for _ in range(12):
+        bomb = [bomb] * 9  # 9**12 leaves once expanded: a full repr would never end
+    text = _show(bomb)
+    assert len(text) <= 120 and text.startswith("[[[[")
+    assert _show("a\nb") == "'a\\nb'"
+    assert len(_show("x" * 10**6)) == 120 and _show(10**5000) == "<int>"
+
+
+def test_errors_are_printed_as_one_encodable_line():
+    buf = io.TextIOWrapper(io.BytesIO(), encoding="ascii")
+    print_error("cdpr x: error: name '\ud800' and\nsecond line é" + "y" * 5000, stream=buf)
+    buf.seek(0)
+    text = buf.read()
+    assert text.count("\n") == 1 and "\\ud800" in text and "\\xe9" in text and len(text) <= 1001
+
+
+def test_a_lone_surrogate_in_a_file_name_is_one_line_through_the_real_script(tmp_path):
+    """The message names the file; printing it must not raise UnicodeEncodeError."""
+    name = os.fsdecode(b"bad\xff.yaml")  # a surrogate escape in a file name
+    try:
+        (tmp_path / name).write_text("format: [\n")
+    except (UnicodeEncodeError, OSError):
+        pytest.skip("the file system refuses the name")
+    p = subprocess.run([sys.executable, "-m", "cdpr", "validate", name], cwd=tmp_path, capture_output=True,
+                       timeout=120, env={**os.environ, "PYTHONIOENCODING": "utf-8"})
+    assert p.returncode == 2 and p.stderr.count(b"\n") == 1 and b"Traceback" not in p.stderr, p.stderr
+    assert b"not valid YAML" in p.stderr
