@@ -543,3 +543,106 @@ def test_two_free_variables_and_one_row():
     np.testing.assert_array_equal(fast.status, ref.status)
     np.testing.assert_array_equal(fast.status, [3, 0, 0])
     np.testing.assert_allclose(fast.objective[1:], [0.0, 1.0])
+
+
+# ------------------------------------------------------------------------------------------
+# Near-degenerate, badly scaled LPs: the index's speed LPs on short segments
+
+
+def test_short_segment_of_the_issue_agrees_with_the_reference(monkeypatch):
+    """``cdpr index --start 3.2875,2.5625 --end 3.2885,2.5625 --points 2``: the fast backend took
+    the speed LP of the second point for infeasible (a pivot of 1e-10 in the unscaled v^2
+    column read as a Farkas ray), and the index said 'error' where HiGHS gives 17.9832 m/s."""
+    import cdpr.indices.guaranteed as guaranteed
+    from cdpr.indices import index_along_path
+
+    robot = default_robot()
+    spy = _Spy(monkeypatch, guaranteed)
+    fast = index_along_path(robot, (3.2875, 2.5625), (3.2885, 2.5625), 2, solver="fast")
+    monkeypatch.undo()
+    ref = index_along_path(robot, (3.2875, 2.5625), (3.2885, 2.5625), 2, solver="reference")
+    assert list(fast.status) == list(ref.status) == ["ok", "ok"]
+    assert ref.speed_max_accel[1] == pytest.approx(17.9832, abs=5e-5)
+    _assert_values_close(fast.speed_max_accel, ref.speed_max_accel)
+    _assert_values_close(fast.accel_max, ref.accel_max)
+    for lp in spy.lps:  # the fast backend alone, no fallback: every LP decided, as HiGHS decides it
+        alone, href = solve_fast(lp, fallback=False), solve_reference(lp)
+        np.testing.assert_array_equal(alone.status, href.status)
+
+
+def _speed_lps(robot, points, directions):
+    """The speed LPs (v^2 first, then the tensions) the full-model index builds at ``points``."""
+    import cdpr.indices.guaranteed as guaranteed
+    from cdpr import solvers
+    from cdpr.indices import guaranteed_acceleration
+
+    lps = []
+
+    def spy(lp, solver=None):
+        if lp.c[0, 0] == 1.0 and np.all(lp.c[:, 1:] == 0):  # max v^2
+            lps.append(lp)
+        return solvers.solve(lp, solver)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(guaranteed, "solve", spy)
+    try:
+        for d in directions:
+            guaranteed_acceleration(robot, points, d, model="full", solver="reference")
+    finally:
+        mp.undo()
+    return LinearProgram(*(np.concatenate([getattr(lp, f) for lp in lps])
+                           for f in ("c", "A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper")))
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_badly_scaled_speed_lps_agree_with_the_reference(seed):
+    """The speed LPs of random points and directions, their v^2 column scaled by 10^0..10^-5
+    (the same LPs in other units of v^2; on real robots that column is 1e-3..1e-5 of the others):
+    the fast backend alone, without the fallback, gives the reference's status and optimum on
+    every one. Before the columns were scaled, 7 % of them at 10^-3 came out 'infeasible'."""
+    robot = default_robot()
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(robot.frame_min + 0.05, robot.frame_max - 0.05, (40, 2))
+    # short segments: pairs of points 1 mm apart, as in the index along a short path
+    points = np.concatenate([points, points + rng.normal(size=(40, 2)) * 1e-3])
+    angles = rng.uniform(0, 2 * np.pi, 3)
+    lp = _speed_lps(robot, points, [np.array([np.cos(a), np.sin(a)]) for a in angles])
+    assert lp.batch >= 400
+    ref = solve_reference(lp)
+    assert np.mean(ref.status == 0) > 0.9
+    for e in (0, -1, -2, -3, -4, -5):
+        D = np.ones(lp.size)
+        D[0] = 10.0**e  # x_0 = v^2 / 10^e
+        scaled = LinearProgram(lp.c * D, lp.A_eq * D, lp.b_eq, lp.A_ub * D, lp.b_ub, lp.lower / D, lp.upper / D)
+        fast = solve_fast(scaled, fallback=False)
+        assert not np.any(fast.status == 4), f"10^{e}: {np.sum(fast.status == 4)} undecided"
+        assert_agree(scaled, np.zeros(lp.batch, bool), fast, ref)
+
+
+def test_solve_hands_every_fast_error_to_the_reference(monkeypatch):
+    """The fallback lives in the solver layer: whatever the fast backend leaves undecided,
+    :func:`cdpr.solvers.solve` answers with the reference's result for those LPs only."""
+    from cdpr.solvers import LPSolution, fast as F
+
+    lp, _, _ = random_batch(3, 30)
+    real = F.solve_fast
+
+    def undecided(lp_, fallback=True, chunk=F.CHUNK):
+        sol = real(lp_, fallback=False)
+        st = sol.status.copy()
+        st[::3] = 4  # every third LP: 'error'
+        x = sol.x.copy()
+        x[::3] = np.nan
+        return LPSolution(st, x, np.where(st == 4, np.nan, sol.objective))
+
+    monkeypatch.setattr(F, "solve_fast", undecided)
+    sol = solve(lp, solver="fast")
+    ref = solve_reference(lp)
+    assert not np.any(sol.status == 4) or np.all(ref.status[sol.status == 4] == 4)
+    np.testing.assert_array_equal(sol.status[::3], ref.status[::3])
+    ok = ref.status[::3] == 0
+    np.testing.assert_allclose(sol.objective[::3][ok], ref.objective[::3][ok], rtol=1e-12)
+    keep = np.ones(lp.batch, bool)
+    keep[::3] = False
+    alone = real(lp, fallback=False)
+    np.testing.assert_array_equal(sol.status[keep], alone.status[keep])

@@ -3,6 +3,9 @@ r"""Fast backend: an exact batched solver for the library's small LPs, in numpy.
 Every LP of a batch is reduced to its equality-free form and solved by a batched two-phase
 simplex, one numpy operation per step for the whole batch:
 
+0. **Columns scaled** by powers of two so that each column's largest coefficient is near 1
+   (the v^2 column of the index's speed LPs is 10^2..10^5 times smaller than the tension
+   columns; unscaled, its optimal vertex can need a pivot too small to take).
 1. **Equalities out.** ``A_eq x = b_eq`` is solved as ``x = x0 + N y`` (QR of ``A_eq^T``; SVD for
    rank-deficient or over-determined rows, which also decides inconsistency, i.e. infeasibility).
    Inequality rows and finite bounds become ``G y <= h`` in ``r = k - rank(A_eq)`` reduced
@@ -15,7 +18,9 @@ simplex, one numpy operation per step for the whole batch:
    tableau is tiny; seen from the primal it is a dual simplex walking vertices ``G_B y = h_B``
    entering the most violated constraint. Dantzig's rule, switching to Bland's rule (which cannot
    cycle) after a fixed number of steps. Phase 1 with artificial variables finds a dual-feasible
-   vertex. Dual unbounded means primal infeasible. Dual infeasible means the primal is
+   vertex. Dual unbounded means primal infeasible, once its ray is checked as a Farkas
+   certificate (non-negative, ``G^T lam = 0``, ``h . lam`` below minus the rows' tolerance);
+   a ray that fails the check leaves the LP undecided (status 4). Dual infeasible means the primal is
    infeasible or unbounded; which one is decided by the always-solvable feasibility problem
    ``max -t  s.t.  G y - t <= h, t >= 0`` solved the same way. A primal with a lineality space
    (``rank G < r``), found when phase 1 cannot drive out an artificial variable, is projected on
@@ -27,8 +32,9 @@ simplex, one numpy operation per step for the whole batch:
    tolerance, a few zero-tolerance steps from a freshly factored tableau move to a vertex that
    does not (or prove infeasibility beyond tolerance and noise). The optimal basis is then
    re-solved directly (``G_B y = h_B`` and ``G_B^T lam = g``), so the answer is exact up to
-   rounding, and checked: primal feasible, dual feasible. An LP that fails the check is handed
-   to the reference solver, unless ``fallback=False`` (then it has status 4). In the tests that
+   rounding, and checked: primal feasible, dual feasible. An LP that fails the check, or is
+   otherwise undecided, is handed to the reference solver, unless ``fallback=False`` (then it
+   has status 4; :func:`cdpr.solvers.solve` always hands them over). In the tests that
    happens for about one LP in 10^3 of the index's speed LPs, whose feasible set at the
    acceleration just found is a sliver, and for none of the random LPs.
 
@@ -95,18 +101,17 @@ def solve_fast(lp: LinearProgram, fallback: bool = True, chunk: int = CHUNK) -> 
         status[sl], x[sl] = _solve_chunk(
             *(np.asarray(getattr(lp, f), float)[sl] for f in ("c", "A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper"))
         )
-    bad = np.flatnonzero(status == STATUS_ERROR)
-    if fallback and bad.size:
-        from .reference import solve_reference
-
-        ref = solve_reference(lp[bad])
-        status[bad], x[bad] = ref.status, ref.x
     objective = np.full(B, np.nan)
     ok = status == STATUS_OPTIMAL
     objective[ok] = np.einsum("bk,bk->b", lp.c[ok], x[ok])
     objective[status == STATUS_UNBOUNDED] = np.inf
     x[~ok] = np.nan
-    return LPSolution(status, x, objective)
+    sol = LPSolution(status, x, objective)
+    if fallback:
+        from . import with_fallback
+
+        sol = with_fallback(lp, sol)
+    return sol
 
 
 def _mv(M, v):
@@ -412,7 +417,13 @@ def _dual_simplex(G, h, tol, g):
     if idx.size:
         Ts, bs = T[idx], basis[idx]
         cvec = np.concatenate([h[idx], np.zeros((idx.size, r))], axis=1)
-        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q, cvec)
+        ray = np.zeros(idx.size, dtype=int)
+        st2 = _pivot_loop(Ts, bs, r + 1, tol[idx], Q, cvec, ray=ray)
+        # Dual unbounded is primal infeasible only with a ray that proves it; otherwise undecided.
+        unb = np.flatnonzero(st2 == 1)
+        if unb.size:
+            proven = _farkas(G[idx[unb]], h[idx[unb]], tol[idx[unb]], Ts[unb], bs[unb], ray[unb], Q)
+            st2[unb[~proven]] = 2
         # Clean-up: where the optimal vertex violates a row within tolerance, carry on from a
         # freshly factored tableau (exact slacks) with zero tolerance; keep the new vertex where
         # that ends optimal (otherwise the LP is feasible only within tolerance).
@@ -461,14 +472,48 @@ def _cleanup(G, h, tol, g, bs, done, Q, r):
     cvec = np.concatenate([h[vi], np.zeros((m, r))], axis=1)
     noise = np.abs(h[vi]) + (np.abs(T2[:, :r, :Q]) * np.abs(hB[vi])[:, :, None]).sum(axis=1)
     # Slacks computed directly are good to about CLEAN_NOISE * scale; a few steps keep that.
-    st3 = _pivot_loop(T2, b2, r + 1, 10 * CLEAN_NOISE * scale[vi], Q, cvec, noise_rel=0.0)
+    ray = np.zeros(m, dtype=int)
+    st3 = _pivot_loop(T2, b2, r + 1, 10 * CLEAN_NOISE * scale[vi], Q, cvec, noise_rel=0.0, ray=ray)
     ok = st3 == 0
     bs[done[vi[ok]]] = b2[ok]
     # Only a violation beyond tolerance and beyond the rounding noise of the basis (large dual
-    # values in a near-degenerate basis) is a verdict; otherwise the LP stays undecided here
-    # and the final check sends it to the fallback.
-    infeasible[vi] = (st3 == 1) & (slack[vi] < -(tol[vi] + NOISE * noise)).any(axis=1)
+    # values in a near-degenerate basis), with a ray that proves it, is a verdict; otherwise the
+    # LP stays undecided here and the final check sends it to the fallback.
+    unb = np.flatnonzero(st3 == 1)
+    proven = np.zeros(m, dtype=bool)
+    if unb.size:
+        proven[unb] = _farkas(G[vi[unb]], h[vi[unb]], tol[vi[unb]], T2[unb], b2[unb], ray[unb], Q)
+    infeasible[vi] = proven & (slack[vi] < -(tol[vi] + NOISE * noise)).any(axis=1)
     return infeasible
+
+
+#: Relative size of the negative parts and of the residual ``G^T lam`` a Farkas ray may have.
+RAY_TOL = 1e-9
+
+
+def _farkas(G, h, tol, T, basis, enter, Q):
+    """Do the rays of the tableaux ``T`` prove ``G y <= h`` infeasible (beyond tolerance)?
+
+    The ray of entering column ``j`` is ``lam_j = 1``, ``lam_B = -T[:, j]``: where it is (to
+    rounding) non-negative with ``G^T lam = 0``, every ``y`` has ``lam . (h - G y) = h . lam``,
+    so ``h . lam < -tol . lam`` means that no ``y`` satisfies the rows even within their
+    tolerance. A ray that fails that (a basic variable it drives negative through a pivot too
+    small to take, or a violation within tolerance) proves nothing: the LP is undecided.
+    """
+    n, Q_, r = G.shape
+    ar = np.arange(n)
+    col = T[ar, :r, enter]  # (n, r)
+    lam = np.zeros((n, Q + r))
+    lam[ar, enter] = 1.0
+    np.add.at(lam, (ar[:, None].repeat(r, axis=1), basis), -col)
+    size = np.abs(lam).max(axis=1)
+    ok = (lam[:, :Q] >= -RAY_TOL * size[:, None]).all(axis=1)
+    ok &= (np.abs(lam[:, Q:]) <= RAY_TOL * size[:, None]).all(axis=1)  # no artificial variable moves
+    lq = np.maximum(lam[:, :Q], 0.0)
+    resid = np.abs(_mv(np.swapaxes(G, 1, 2), lq)).max(axis=1)
+    ok &= resid <= RAY_TOL * lq.sum(axis=1)
+    margin = (h * lq).sum(axis=1) + (tol * lq).sum(axis=1)
+    return ok & (margin < 0)
 
 
 def _pivot(T, basis, idx, rows, cols):
@@ -481,7 +526,7 @@ def _pivot(T, basis, idx, rows, cols):
     basis[idx, rows] = cols
 
 
-def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None):
+def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None, ray=None):
     """Simplex steps on cost row ``crow`` until optimal; modifies ``T`` and ``basis``.
 
     ``cvec`` (n, Q + r) are the costs of the columns, artificial ones last. A reduced cost counts
@@ -490,7 +535,8 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None):
     basis (almost parallel rows) the dual values are large and a tiny negative reduced cost is
     noise, not a violated constraint or an infeasibility certificate.
 
-    Returns per LP: 0 optimal, 1 unbounded, 2 iteration limit.
+    Returns per LP: 0 optimal, 1 unbounded, 2 iteration limit. Where unbounded, ``ray`` (an int
+    array of n, when given) gets the entering column whose ray it is.
     """
     n, R, _ = T.shape
     r = basis.shape[1]
@@ -532,6 +578,8 @@ def _pivot_loop(T, basis, crow, tolv, Q, cvec, noise_rel=None):
         if fin.any():
             f = np.flatnonzero(fin)
             out[act[f]] = np.where(unb[f], 1, 0)
+            if ray is not None:
+                ray[act[f]] = enter[f]
             if W is not T:
                 T[act[f]] = W[f]
                 basis[act[f]] = Bw[f]
@@ -581,7 +629,33 @@ def _polish(G, h, tol, g, basis):
 # ----------------------------------------------------------------------------------------------
 
 
+def _column_scale(A_eq, A_ub):
+    """Powers of two ``D`` (B, k) that bring the largest coefficient of each column near 1.
+
+    The speed LPs of the index have a v^2 column of ~1e-3 (and down to ~1e-5) against
+    tension columns of ~1..10: unscaled, the optimal vertex can need a pivot below
+    :data:`PIVOT_TOL`, and the simplex then took the column for an infeasibility certificate
+    (``cdpr index --start 3.2875,2.5625 --end 3.2885,2.5625 --points 2``). Powers of two scale
+    without rounding.
+    """
+    cols = np.concatenate([np.abs(A_eq), np.abs(A_ub)], axis=1)
+    cmax = cols.max(axis=1) if cols.shape[1] else np.ones((A_eq.shape[0], A_eq.shape[2]))
+    good = np.isfinite(cmax) & (cmax > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e = np.where(good, -np.round(np.log2(np.where(good, cmax, 1.0))), 0.0)
+    return np.ldexp(1.0, np.clip(e, -1000, 1000).astype(int))
+
+
 def _solve_chunk(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
+    B, k = c.shape
+    D = _column_scale(A_eq, A_ub)  # x = D x': solved in the scaled variables x'
+    c, A_eq, A_ub = c * D, A_eq * D[:, None, :], A_ub * D[:, None, :]
+    lower, upper = lower / D, upper / D
+    status, x = _solve_scaled(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
+    return status, x * D
+
+
+def _solve_scaled(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
     B, k = c.shape
     status = np.full(B, STATUS_ERROR, dtype=int)
     x = np.full((B, k), np.nan)
