@@ -208,3 +208,36 @@ def test_a_lone_surrogate_in_a_file_name_is_one_line_through_the_real_script(tmp
                        timeout=120, env={**os.environ, "PYTHONIOENCODING": "utf-8"})
     assert p.returncode == 2 and p.stderr.count(b"\n") == 1 and b"Traceback" not in p.stderr, p.stderr
     assert b"not valid YAML" in p.stderr
+
+
+# ---------------------------------------------------------------------------- extreme values
+@pytest.mark.parametrize("override, message", [
+    ("platform.mass=1e-320", "platform.mass: 9.99989e-321 kg is outside the accepted range"),
+    ("cables.*.drum_radius=1e-320", "cables.1.drum_radius: 9.99989e-321 m is outside the accepted range"),
+    ("cables.*.drum_inertia=1e308", "cables.1.drum_inertia: 1e+308 kg m^2 is outside the accepted range"),
+    ("cables.2.anchor=[1e308,1e308]", "cables.2.anchor: [1.e+308, 1.e+308] m is outside the accepted range"),
+    ("cables.*.tension_max=1e308", "cables.1.tension_max: 1e+308 N is outside the accepted range"),
+    ("gravity=[0,-1e308]", "gravity: [ 0.e+000, -1.e+308] m/s^2 is outside the accepted range"),
+    ("defaults.torque_max=1e-320", "cables.1.torque_max: 9.99989e-321 N m is outside the accepted range"),
+    ("defaults.speed_max=1e300", "cables.1.speed_max: 1e+300 rad/s is outside the accepted range"),
+    ("cables.*.tension_min=1e-300", "cables.1.tension_min: 1e-300 N is outside the accepted range"),
+])
+def test_extreme_values_are_refused_by_a_physical_range(override, message):
+    with pytest.raises(RobotError) as info:
+        load_robot(None, [override])
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("override", ["platform.mass=1e-9", "platform.mass=1e6", "cables.*.tension_min=0",
+                                      "defaults.speed_max=1e6", "cables.1.anchor=[0, 1e-17]"])
+def test_extreme_but_physical_values_are_accepted(override):
+    load_robot(None, [override])
+
+
+def test_check_prints_margins_when_no_index_point_is_solved(capsys):
+    """Torque limits so small that no point has an index: the margins are None, and printing
+    them raised TypeError (NoneType.__format__)."""
+    rc = main(["check", "--set", "defaults.torque_max=1e-12", "--samples", "5"])
+    out, err = capsys.readouterr()
+    assert rc in (0, 1) and err == "", err  # a 'no' answer, not an error
+    assert "verdict: NOT guaranteed" in out and "margins: none (no point of the index solved)" in out

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Robot", "RobotError", "MOTION_TYPES", "MOTION_ALIASES"]
+__all__ = ["Robot", "RobotError", "MOTION_TYPES", "MOTION_ALIASES", "RANGES"]
 
 #: Motion types: name -> (space dimension d, rotational dof, platform is a rigid body)
 MOTION_TYPES = {
@@ -33,6 +33,32 @@ MOTION_ALIASES = {
     "3T": "spatial-point",
     "3R3T": "spatial-rigid",
 }
+
+
+#: Accepted magnitudes of the robot's values, SI: ``field -> (smallest, largest, unit)``; zero is
+#: accepted where the field allows it (positions, tension_min), smallest 0 means no lower bound.
+#: Far wider than any robot, narrow enough that the products the analyses form (I alpha, m a,
+#: r tau, l^2) stay finite and normal in double precision.
+RANGES = {
+    "anchors": (0.0, 1e6, "m"),
+    "attachments": (0.0, 1e6, "m"),
+    "frame_min": (0.0, 1e6, "m"),
+    "frame_max": (0.0, 1e6, "m"),
+    "mass": (1e-12, 1e12, "kg"),
+    "inertia": (1e-24, 1e12, "kg m^2"),
+    "gravity": (0.0, 1e6, "m/s^2"),
+    "drum_radius": (1e-9, 1e6, "m"),
+    "drum_inertia": (1e-24, 1e12, "kg m^2"),
+    "tension_min": (1e-12, 1e12, "N"),
+    "tension_max": (1e-12, 1e12, "N"),
+    "torque_max": (1e-12, 1e12, "N m"),
+    "speed_max": (1e-12, 1e12, "rad/s"),
+}
+_ZERO_ALLOWED = {"tension_min"}
+_PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
+              "speed_max"}
+_FIELD = {"anchors": "anchor", "attachments": "attachment", "mass": "platform.mass", "inertia": "platform.inertia",
+          "frame_min": "frame.min", "frame_max": "frame.max"}
 
 
 class RobotError(ValueError):
@@ -322,6 +348,33 @@ class Robot:
         set_("frame_min", _readonly(lo))
         set_("frame_max", _readonly(hi))
         set_("name", str(self.name))
+        self._check_ranges()
+
+    def _check_ranges(self):
+        """Refuse values outside :data:`RANGES`: finite but extreme values (1e-320, 1e308) overflow
+        or vanish in the products the analyses form, and the LPs would get inf or NaN."""
+        names = self.cable_names
+        for key, (lo, hi, unit) in RANGES.items():
+            value = getattr(self, key)
+            if value is None:
+                continue
+            a = np.abs(np.asarray(value, dtype=float))
+            bad = (a > hi) | ((a < lo) & (a != 0 if key in _ZERO_ALLOWED else True))
+            if key == "speed_max":
+                bad &= ~np.isinf(a)
+            if key == "inertia":  # a tensor: its size and its smallest principal value
+                w = np.linalg.eigvalsh(np.asarray(value, dtype=float))
+                bad = np.array([a.max() > hi or w.min() < lo])
+            if not bad.any():
+                continue
+            if key in _PER_CABLE:
+                i = int(np.flatnonzero(bad.reshape(len(names), -1).any(axis=1))[0])
+                where, shown = f"cables.{names[i]}.{_FIELD.get(key, key)}", _fmt(np.asarray(value)[i])
+            else:
+                where, shown = _FIELD.get(key, key), _fmt(value)
+            raise RobotError(f"{where}: {shown} {unit} is outside the accepted range: magnitudes "
+                             + (f"up to {hi:g} {unit}" if lo == 0 else f"from {lo:g} to {hi:g} {unit}")
+                             + (" (or 0)" if key in _ZERO_ALLOWED and lo > 0 else ""))
 
     # helpers ----------------------------------------------------------------------
     @staticmethod

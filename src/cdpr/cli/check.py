@@ -81,10 +81,13 @@ def run(args) -> int:
     word = "admissible" if args.rule == "exact" else "guaranteed"
     print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word}")
     print(f"shortest {word} duration: {res.min_duration:.6g} s")
-    m = res.margins
+    m = {k: "" if v is None else f"{v:.6g}" for k, v in res.margins.items()}
     at = " (bounds at the law's speed)" if args.rule == "exact" else ""
-    print(f"margins{at}: a_max - a >= {m['accel_max']:.6g} m/s^2, a - a_min >= {m['accel_min']:.6g} m/s^2, "
-          f"speed limit - v >= {m['speed']:.6g} m/s")
+    if res.margins["accel_max"] is None:  # every sample's index point infeasible
+        print(f"margins{at}: none (no point of the index solved)")
+    else:
+        print(f"margins{at}: a_max - a >= {m['accel_max']} m/s^2, a - a_min >= {m['accel_min']} m/s^2, "
+              f"speed limit - v >= {m['speed']} m/s")
     if res.first_violation:
         print("first violation: " + violation_text(res.first_violation, args.rule))
     return 0 if res.feasible else 1
