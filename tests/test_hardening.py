@@ -220,7 +220,7 @@ def test_a_lone_surrogate_in_a_file_name_is_one_line_through_the_real_script(tmp
     ("gravity=[0,-1e308]", "gravity: [ 0.e+000, -1.e+308] m/s^2 is outside the accepted range"),
     ("defaults.torque_max=1e-320", "cables.1.torque_max: 9.99989e-321 N m is outside the accepted range"),
     ("defaults.speed_max=1e300", "cables.1.speed_max: 1e+300 rad/s is outside the accepted range"),
-    ("cables.*.tension_min=1e-300", "cables.1.tension_min: 1e-300 N is outside the accepted range"),
+    ("cables.3.torque_max=1e13", "cables.3.torque_max: 1e+13 N m is outside the accepted range"),
 ])
 def test_extreme_values_are_refused_by_a_physical_range(override, message):
     with pytest.raises(RobotError) as info:
@@ -228,7 +228,7 @@ def test_extreme_values_are_refused_by_a_physical_range(override, message):
     assert str(info.value).startswith(message) and "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("override", ["platform.mass=1e-9", "platform.mass=1e6", "cables.*.tension_min=0",
+@pytest.mark.parametrize("override", ["platform.mass=1e-9", "platform.mass=1e6", "cables.*.tension_min=0", "cables.*.tension_min=1e-300",
                                       "defaults.speed_max=1e6", "cables.1.anchor=[0, 1e-17]"])
 def test_extreme_but_physical_values_are_accepted(override):
     load_robot(None, [override])
@@ -241,3 +241,41 @@ def test_check_prints_margins_when_no_index_point_is_solved(capsys):
     out, err = capsys.readouterr()
     assert rc in (0, 1) and err == "", err  # a 'no' answer, not an error
     assert "verdict: NOT guaranteed" in out and "margins: none (no point of the index solved)" in out
+
+
+# ---------------------------------------------------------------------------- option values
+SPATIAL = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+
+
+@pytest.mark.parametrize("argv, parts", [
+    (["check", "--duration", "1e-300"], ["--duration: 1e-300 s is too short for 3.90512 m"]),
+    (["check", "--duration", "5e-324"], ["--duration: 4.94066e-324 s is too short"]),
+    (["torques", "--duration", "1e-300"], ["--duration: 1e-300 s is too short"]),
+    (["simulate", "--duration", "1e-300"], ["--duration: 1e-300 s is too short"]),
+    (["check", "--duration", "1e300"], ["--duration: 1e+300 s is beyond the longest law, 1e+09 s"]),
+    (["simulate", "--law", "trapezoid", "--accel-fraction", "5e-324"],
+     ["--accel-fraction: 4.94066e-324 of 1.54 s is too short an acceleration phase"]),
+    (["index", "--points", "100000000"], ["--points: 100000000 is more than the 1000000 this option accepts"]),
+    (["index", "--points", "1" + "0" * 23], ["--points:", "is more than the 1000000"]),
+    (["index", "--points", " 5"], ["--points: expected a whole number >= 2, got ' 5'"]),
+    (["index", "--points", "\u0665"], ["--points: expected a whole number >= 2"]),
+    (["index", "--points", "1_000"], ["--points: expected a whole number >= 2, got '1_000'"]),
+    (["check", "--samples", "1e23"], ["--samples: expected a whole number >= 2, got '1e23'"]),
+    (["map", "--resolution", "2,100000"], ["--resolution: 100000 is more than the 1000 this option accepts"]),
+    (["index", SPATIAL, "--start", "0,0,1", "--end", "0.1,0,1", "--orientation", "1e300,0,0"],
+     ["--orientation: '1e300,0,0' rad: magnitudes beyond 1e+06 are not accepted"]),
+    (["index", "--start", "1e300,1"], ["--start: '1e300,1' m: magnitudes beyond 1e+06"]),
+    (["sweep", "run", "s.yaml", "--out", "r.jsonl", "--shard", " 0/1"], ["--shard: expected I/N with whole numbers"]),
+    (["sweep", "run", "s.yaml", "--out", "r.jsonl", "--shard", "\u0660/\u0661"], ["--shard: expected I/N"]),
+    (["sweep", "run", "s.yaml", "--out", "r.jsonl", "--jobs", "100000"], ["--jobs: 100000 is more than the 256"]),
+])
+def test_bad_option_values_are_one_line(capsys, argv, parts):
+    _one_line_error(capsys, main(argv), *parts)
+
+
+def test_sweep_run_out_dev_full_is_refused(tmp_path, capsys):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full")
+    (tmp_path / "s.yaml").write_text(SWEEP)
+    rc = main(["sweep", "run", str(tmp_path / "s.yaml"), "--out", "/dev/full", "--quiet"])
+    _one_line_error(capsys, rc, "/dev/full: not a regular file")

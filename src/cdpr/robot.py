@@ -35,8 +35,8 @@ MOTION_ALIASES = {
 }
 
 
-#: Accepted magnitudes of the robot's values, SI: ``field -> (smallest, largest, unit)``; zero is
-#: accepted where the field allows it (positions, tension_min), smallest 0 means no lower bound.
+#: Accepted magnitudes of the robot's values, SI: ``field -> (smallest, largest, unit)``; smallest
+#: 0 means no lower bound (positions, tension_min: a tiny value is as good as zero there).
 #: Far wider than any robot, narrow enough that the products the analyses form (I alpha, m a,
 #: r tau, l^2) stay finite and normal in double precision.
 RANGES = {
@@ -49,12 +49,12 @@ RANGES = {
     "gravity": (0.0, 1e6, "m/s^2"),
     "drum_radius": (1e-9, 1e6, "m"),
     "drum_inertia": (1e-24, 1e12, "kg m^2"),
-    "tension_min": (1e-12, 1e12, "N"),
+    "tension_min": (0.0, 1e12, "N"),
     "tension_max": (1e-12, 1e12, "N"),
     "torque_max": (1e-12, 1e12, "N m"),
     "speed_max": (1e-12, 1e12, "rad/s"),
 }
-_ZERO_ALLOWED = {"tension_min"}
+_ZERO_ALLOWED = set()
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
               "speed_max"}
 _FIELD = {"anchors": "anchor", "attachments": "attachment", "mass": "platform.mass", "inertia": "platform.inertia",

@@ -91,6 +91,12 @@ class StraightPath(Line):
 
 
 # ---------------------------------------------------------------------------- laws
+#: Largest peak acceleration a motion law may have [m/s^2]; far beyond any robot, it keeps the
+#: law's values (and their squares) finite.
+MAX_LAW_ACCEL = 1e12
+#: Longest duration of a motion law [s] (about 30 years).
+MAX_LAW_DURATION = 1e9
+
 @dataclass(frozen=True)
 class MotionLaw:
     """Base of the rest-to-rest motion laws: ``duration`` [s] and ``length`` [m]."""
@@ -103,6 +109,24 @@ class MotionLaw:
     def __post_init__(self):
         object.__setattr__(self, "duration", _positive("duration", self.duration, "s"))
         object.__setattr__(self, "length", _positive("length", self.length, "m"))
+        if type(self).__post_init__ is MotionLaw.__post_init__:
+            self._check_peaks()
+
+    def _check_peaks(self):
+        """Refuse a law whose peak speed or acceleration is not a finite number below
+        :data:`MAX_LAW_ACCEL` (a duration of 1e-300 s: 1/T^2 overflows, or divides by zero),
+        and a duration beyond :data:`MAX_LAW_DURATION`."""
+        if self.duration > MAX_LAW_DURATION:
+            raise ValueError(f"duration: {self.duration:g} s is beyond the longest law, {MAX_LAW_DURATION:g} s")
+        try:
+            v, a = float(self.peak_speed), float(self.peak_accel)
+        except (ZeroDivisionError, OverflowError):
+            v = a = math.inf
+        except NotImplementedError:  # pragma: no cover (a law without peaks)
+            return
+        if not (math.isfinite(v) and math.isfinite(a) and a <= MAX_LAW_ACCEL):
+            raise ValueError(f"duration: {self.duration:g} s is too short for {self.length:g} m "
+                             f"(peak acceleration {a:g} m/s^2, beyond {MAX_LAW_ACCEL:g} m/s^2)")
 
     def evaluate(self, t):
         """Arc length, speed and acceleration along the path at time ``t``.
@@ -244,6 +268,13 @@ class TrapezoidLaw(MotionLaw):
         if not (0.0 < f <= 0.5):
             raise ValueError(f"accel_fraction: must lie in (0, 0.5] (fraction of the duration, -), got {f:g}")
         object.__setattr__(self, "accel_fraction", f)
+        try:
+            self._check_peaks()
+        except ValueError as exc:
+            if self.accel_time > 0 and Poly5Law(duration=self.duration, length=self.length).peak_accel <= MAX_LAW_ACCEL:
+                raise ValueError(f"accel_fraction: {f:g} of {self.duration:g} s is too short an acceleration "
+                                 f"phase ({str(exc).partition('(')[2][:-1]})") from None
+            raise
 
     @property
     def breakpoints(self) -> tuple[float, ...]:

@@ -31,17 +31,26 @@ def load_robot_from_args(args):
     return load_robot(args.robot, args.overrides)
 
 
+#: Largest magnitude of a vector option's entries (positions [m], angles [rad], directions).
+MAX_COORDINATE = 1e6
+
+
 def parse_vector(option: str, text: str, size: int, unit: str = "m") -> np.ndarray:
-    """Parse ``X,Y[,Z]`` into a finite vector of the given size."""
+    """Parse ``X,Y[,Z]`` into a finite vector of the given size, entries at most
+    :data:`MAX_COORDINATE` in magnitude."""
+    from ..robot import _show
+
     parts = [p for p in str(text).replace(" ", "").split(",")]
     try:
         values = [float(p) for p in parts]
     except ValueError:
-        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {text!r}") from None
+        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {_show(text)}") from None
     if len(values) != size:
-        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {len(values)} ({text!r})")
+        raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {len(values)} ({_show(text)})")
     if not all(math.isfinite(v) for v in values):
-        raise CLIError(f"{option}: non-finite value in {text!r} {unit}")
+        raise CLIError(f"{option}: non-finite value in {_show(text)} {unit}")
+    if any(abs(v) > MAX_COORDINATE for v in values):
+        raise CLIError(f"{option}: {_show(text)} {unit}: magnitudes beyond {MAX_COORDINATE:g} are not accepted")
     return np.array(values)
 
 
@@ -54,13 +63,24 @@ def check_in_frame(robot, option: str, position: np.ndarray):
         raise CLIError(f"{option}: point {fmt(position)} m is outside the frame {fmt(lo)}..{fmt(hi)} m")
 
 
-def positive_int(option: str, text: str, minimum: int = 1) -> int:
-    try:
-        v = int(text)
-    except (TypeError, ValueError):
-        raise CLIError(f"{option}: expected a whole number >= {minimum}, got {text!r}") from None
+#: Largest count an option takes (--points, --samples, ...): beyond it the arrays do not fit.
+MAX_COUNT = 1_000_000
+
+
+def positive_int(option: str, text: str, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
+    """A whole number from ``minimum`` to ``maximum``, written with the digits 0-9 only (``int``
+    would also take ' 5', '1_000' and other scripts' digits)."""
+    import re
+
+    from ..robot import _show
+
+    if not isinstance(text, str) or re.fullmatch(r"\+?[0-9]{1,30}", text) is None:
+        raise CLIError(f"{option}: expected a whole number >= {minimum}, got {_show(text)}")
+    v = int(text)
     if v < minimum:
         raise CLIError(f"{option}: expected a whole number >= {minimum}, got {v}")
+    if v > maximum:
+        raise CLIError(f"{option}: {v} is more than the {maximum} this option accepts")
     return v
 
 

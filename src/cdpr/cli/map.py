@@ -31,6 +31,10 @@ from .common import (
 )
 from .index import add_solver_argument
 
+#: Most cells along one axis of a map.
+MAX_RESOLUTION = 1000
+
+
 def register(sub):
     from ..elastic import ELASTIC_QUANTITIES
     from ..workspace import DIRECTION_QUANTITIES, WORST_QUANTITIES
@@ -99,13 +103,13 @@ def run(args) -> int:
         direction = parse_vector("--direction", args.direction, robot.d, "-")
         if not np.any(direction):
             raise CLIError(f"--direction: must be a non-zero vector, got {args.direction!r}")
-    worst = None if direction is not None else positive_int("--worst", "16" if args.worst is None else args.worst, minimum=4)
+    worst = None if direction is not None else positive_int("--worst", "16" if args.worst is None else args.worst, minimum=4, maximum=360)
     if worst is not None and worst % 2:
         raise CLIError(f"--worst: expected an even number of directions (they come in opposite pairs), got {worst}")
     parts = str(args.resolution).split(",")
     if len(parts) not in (1, 2):
         raise CLIError(f"--resolution: expected NX or NX,NY (whole numbers >= 2), got {args.resolution!r}")
-    resolution = [positive_int("--resolution", t, minimum=2) for t in parts]
+    resolution = [positive_int("--resolution", t, minimum=2, maximum=MAX_RESOLUTION) for t in parts]
     orientation = None
     if args.orientation is not None:
         if not robot.is_rigid:

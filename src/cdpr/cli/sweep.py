@@ -51,7 +51,7 @@ def run(args) -> int:
     from .common import positive_int
 
     shard = _shard(args.shard)
-    jobs = positive_int("--jobs", args.jobs)
+    jobs = positive_int("--jobs", args.jobs, maximum=256)
     try:
         spec = load_sweep(args.spec)
         summary = run_sweep(spec, args.out, shard=shard, jobs=jobs,
