@@ -49,6 +49,8 @@ __all__ = ["SweepSpec", "SweepError", "SweepWarning", "load_sweep", "sweep_from_
            "run_sweep", "read_results", "ResultsFile", "merge_results", "COMPUTE", "FORMAT", "RESULTS_FORMAT"]
 
 FORMAT = "cdpr-sweep/1"
+#: Most cases a sweep may have.
+MAX_CASES = 1_000_000
 #: The first line of a results file.
 RESULTS_FORMAT = "cdpr-sweep-results/1"
 _HEADER = (json.dumps({"format": RESULTS_FORMAT}, separators=(",", ":")) + "\n").encode("ascii")
@@ -122,6 +124,8 @@ def _values(key: str, spec) -> tuple:
             raise SweepError(f"{where}: 'from' and 'to' must be finite numbers, got {_show(a)}, {_show(b)}")
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
             raise SweepError(f"{where}.num: expected a whole number >= 1, got {_show(n)}")
+        if n > MAX_CASES:
+            raise SweepError(f"{where}.num: {n} values, more than the {MAX_CASES} cases a sweep may have")
         return tuple(float(x) for x in np.linspace(a, b, n))
     if isinstance(spec, list) and spec:
         return tuple(spec)
@@ -155,6 +159,9 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     if not isinstance(vary, dict):
         raise SweepError(f"vary: expected a mapping of --set keys to values, got {_show(vary)}")
     vary_t = tuple((str(k), _values(str(k), v)) for k, v in vary.items())
+    size = math.prod(len(v) for _, v in vary_t)
+    if size > MAX_CASES:
+        raise SweepError(f"vary: {size} combinations, more than the {MAX_CASES} cases a sweep may have")
     path = data.get("path")
     if not isinstance(path, dict) or set(path) != {"start", "end"}:
         raise SweepError(f"path: expected {{start: [...], end: [...]}} [m], got {_show(path)}")
@@ -179,14 +186,14 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     if isinstance(duration, bool) or not isinstance(duration, (int, float)) or not duration > 0 or not math.isfinite(duration):
         raise SweepError(f"law.duration: must be a finite number > 0 s, got {_show(duration)}")
     points = data.get("points", 201)
-    if isinstance(points, bool) or not isinstance(points, int) or points < 3:
-        raise SweepError(f"points: expected a whole number >= 3, got {_show(points)}")
+    if isinstance(points, bool) or not isinstance(points, int) or not 3 <= points <= 1_000_000:
+        raise SweepError(f"points: expected a whole number from 3 to 1000000, got {_show(points)}")
     mp = data.get("map") or {}
     if not isinstance(mp, dict) or set(mp) - {"resolution", "require_accel"}:
         raise SweepError(f"map: expected {{resolution, require_accel}}, got {_show(mp)}")
     res = mp.get("resolution", 50)
-    if isinstance(res, bool) or not isinstance(res, int) or res < 2:
-        raise SweepError(f"map.resolution: expected a whole number >= 2 (cells per side), got {_show(res)}")
+    if isinstance(res, bool) or not isinstance(res, int) or not 2 <= res <= 1000:
+        raise SweepError(f"map.resolution: expected a whole number from 2 to 1000 (cells per side), got {_show(res)}")
     req = mp.get("require_accel", 2.0)
     if isinstance(req, bool) or not isinstance(req, (int, float)) or not math.isfinite(req) or req < 0:
         raise SweepError(f"map.require_accel: expected a number >= 0 m/s^2, got {_show(req)}")

@@ -74,7 +74,7 @@ def positive_int(option: str, text: str, minimum: int = 1, maximum: int = MAX_CO
 
     from ..robot import _show
 
-    if not isinstance(text, str) or re.fullmatch(r"\+?[0-9]{1,30}", text) is None:
+    if not isinstance(text, str) or re.fullmatch(r"[-+]?[0-9]{1,30}", text) is None:
         raise CLIError(f"{option}: expected a whole number >= {minimum}, got {_show(text)}")
     v = int(text)
     if v < minimum:
