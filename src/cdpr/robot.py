@@ -53,10 +53,12 @@ RANGES = {
     "tension_max": (1e-12, 1e12, "N"),
     "torque_max": (1e-12, 1e12, "N m"),
     "speed_max": (1e-12, 1e12, "rad/s"),
+    "cable_stiffness": (1e-12, 1e15, "N"),
+    "cable_density": (0.0, 1e6, "kg/m"),
 }
 _ZERO_ALLOWED = set()
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
-              "speed_max"}
+              "speed_max", "cable_stiffness", "cable_density"}
 _FIELD = {"anchors": "anchor", "attachments": "attachment", "mass": "platform.mass", "inertia": "platform.inertia",
           "frame_min": "frame.min", "frame_max": "frame.max"}
 
@@ -360,7 +362,7 @@ class Robot:
                 continue
             a = np.abs(np.asarray(value, dtype=float))
             bad = (a > hi) | ((a < lo) & (a != 0 if key in _ZERO_ALLOWED else True))
-            if key == "speed_max":
+            if key in ("speed_max", "cable_stiffness"):  # inf: no limit, a rigid cable
                 bad &= ~np.isinf(a)
             if key == "inertia":  # a tensor: its size and its smallest principal value
                 w = np.linalg.eigvalsh(np.asarray(value, dtype=float))

@@ -211,7 +211,7 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
 
 def load_sweep(path) -> SweepSpec:
     """Read and validate a sweep file; :class:`SweepError` with one line on any mistake."""
-    from .robot_file import load_yaml, read_text_file
+    from ._yaml import load_yaml, read_text_file
 
     text = read_text_file(path, "sweep file", SweepError)
     data = load_yaml(text, f"sweep file: {path}", SweepError)
