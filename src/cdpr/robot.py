@@ -124,12 +124,20 @@ class Robot:
         Cable exit points on the frame, world frame [m].
     mass : float
         Platform mass [kg].
-    drum_radius, drum_inertia : ndarray, shape (m,)
-        Drum radius [m] and drum (plus motor rotor) inertia about its axis [kg m^2].
+    drum_radius : ndarray, shape (m,), optional
+        Drum radius [m]. ``None`` (with ``drum_inertia``, ``torque_max`` and ``speed_max`` left
+        out too): an ideal drive train without drums or motors, where the cable tensions are
+        the actuated quantities and only their limits bind (``has_drums`` is then False;
+        internally a unit transmission, ``r = 1 m``, ``I = 0``, so that the drum equation
+        ``c = r tau`` holds with torques equal to tensions; torque outputs are undefined).
+    drum_inertia : ndarray, shape (m,), optional
+        Drum (plus motor rotor, seen at the drum) inertia about its axis [kg m^2], ``>= 0``;
+        zero (massless drums) when ``None``.
     tension_min, tension_max : ndarray, shape (m,)
-        Admissible cable tension range [N]; ``0 <= tension_min < tension_max``.
-    torque_max : ndarray, shape (m,)
+        Admissible cable tension range [N]; ``0 <= tension_min < tension_max``. Required.
+    torque_max : ndarray, shape (m,), optional
         Motor torque limit [N m]; the torque must lie in ``[-torque_max, torque_max]``.
+        ``inf`` (no torque limit) when ``None``, for every cable or some.
     speed_max : ndarray, shape (m,), optional
         Motor (drum) speed limit [rad/s]; the drum speed must lie in ``[-speed_max, speed_max]``.
         ``inf`` (no limit, as in the thesis) by default, for every cable or some.
@@ -152,6 +160,9 @@ class Robot:
         The box the platform must stay in [m]; by default the bounding box of the anchors.
     name : str
         A label for reports.
+    has_drums : bool, optional
+        Whether the cables are wound on drums driven by motors; by default True exactly when
+        ``drum_radius`` is given. False: the ideal drive train above.
 
     Examples
     --------
@@ -180,11 +191,11 @@ class Robot:
     motion: str
     anchors: np.ndarray
     mass: float
-    drum_radius: np.ndarray
-    drum_inertia: np.ndarray
-    tension_min: np.ndarray
-    tension_max: np.ndarray
-    torque_max: np.ndarray
+    drum_radius: np.ndarray | None = None
+    drum_inertia: np.ndarray | None = None
+    tension_min: np.ndarray | None = None
+    tension_max: np.ndarray | None = None
+    torque_max: np.ndarray | None = None
     speed_max: np.ndarray | None = None
     cable_stiffness: np.ndarray | None = None
     cable_density: np.ndarray | None = None
@@ -196,6 +207,7 @@ class Robot:
     frame_max: np.ndarray | None = None
     name: str = "robot"
     description: str = field(default="", compare=False)
+    has_drums: bool | None = None
 
     # ------------------------------------------------------------------ validation
     def __post_init__(self):
@@ -310,22 +322,11 @@ class Robot:
             g = self._vector("gravity", self.gravity, d, "m/s^2")
         set_("gravity", _readonly(g))
 
-        per = {}
-        for key, unit in (
-            ("drum_radius", "m"),
-            ("drum_inertia", "kg m^2"),
-            ("tension_min", "N"),
-            ("tension_max", "N"),
-            ("torque_max", "N m"),
-        ):
-            per[key] = self._per_cable(key, getattr(self, key), m, unit, names)
+        per = {
+            "tension_min": self._per_cable("tension_min", self.tension_min, m, "N", names),
+            "tension_max": self._per_cable("tension_max", self.tension_max, m, "N", names),
+        }
         for i, nm in enumerate(names):
-            if not per["drum_radius"][i] > 0:
-                raise RobotError(f"cables.{nm}.drum_radius: must be > 0 m, got {_fmt(per['drum_radius'][i])} m")
-            if not per["drum_inertia"][i] > 0:
-                raise RobotError(
-                    f"cables.{nm}.drum_inertia: must be > 0 kg m^2, got {_fmt(per['drum_inertia'][i])} kg m^2"
-                )
             if per["tension_min"][i] < 0:
                 raise RobotError(f"cables.{nm}.tension_min: must be >= 0 N, got {_fmt(per['tension_min'][i])} N")
             if not per["tension_min"][i] < per["tension_max"][i]:
@@ -333,11 +334,9 @@ class Robot:
                     f"cables.{nm}.tension_max: must exceed tension_min = {_fmt(per['tension_min'][i])} N, "
                     f"got {_fmt(per['tension_max'][i])} N"
                 )
-            if not per["torque_max"][i] > 0:
-                raise RobotError(f"cables.{nm}.torque_max: must be > 0 N m, got {_fmt(per['torque_max'][i])} N m")
+        per.update(self._drive_train(m, names))
         for key, val in per.items():
             set_(key, _readonly(val))
-        set_("speed_max", _readonly(self._speed_limits(self.speed_max, m, names)))
         set_("cable_stiffness", _readonly(self._cable_property(
             "cable_stiffness", self.cable_stiffness, m, names, "N", np.inf, positive=True)))
         set_("cable_density", _readonly(self._cable_property(
@@ -427,12 +426,57 @@ class Robot:
 
     @classmethod
     def _per_cable(cls, name, value, m, unit, names) -> np.ndarray:
+        if value is None:
+            raise RobotError(f"cables.*.{name}: missing [{unit}]")
         v = cls._cable_values(name, value, m, unit)
         bad = ~np.isfinite(v)
         if bad.any():
             i = int(np.argmax(bad))
             raise RobotError(f"cables.{names[i]}.{name}: non-finite value {v[i]} {unit}")
         return v
+
+    def _drive_train(self, m, names) -> dict:
+        """Drum radius, drum inertia, torque and speed limits, and whether there are drums."""
+        drums = self.has_drums
+        if drums is None:
+            drums = self.drum_radius is not None
+        elif not isinstance(drums, (bool, np.bool_)):
+            raise RobotError(f"has_drums: expected true or false, got {_show(drums)}")
+        drums = bool(drums)
+        object.__setattr__(self, "has_drums", drums)
+        if not drums:
+            # an ideal drive train: a unit transmission without inertia, limits or speed caps
+            ones = np.ones(m)
+            for key, value, ideal, unit in (
+                ("drum_radius", self.drum_radius, 1.0, "m"),
+                ("drum_inertia", self.drum_inertia, 0.0, "kg m^2"),
+                ("torque_max", self.torque_max, np.inf, "N m"),
+                ("speed_max", self.speed_max, np.inf, "rad/s"),
+            ):
+                if value is not None and not np.array_equal(self._cable_values(key, value, m, unit), ideal * ones):
+                    raise RobotError(
+                        f"cables.*.{key}: given for a robot without drums (no drum_radius); "
+                        "give drum_radius too, or leave the drive train out"
+                    )
+            return {"drum_radius": ones, "drum_inertia": np.zeros(m), "torque_max": np.full(m, np.inf),
+                    "speed_max": np.full(m, np.inf)}
+        if self.drum_radius is None:
+            raise RobotError("cables.*.drum_radius: missing [m] (has_drums is true)")
+        r = self._per_cable("drum_radius", self.drum_radius, m, "m", names)
+        I = np.zeros(m) if self.drum_inertia is None else self._per_cable("drum_inertia", self.drum_inertia, m, "kg m^2", names)
+        if self.torque_max is None:
+            cmax = np.full(m, np.inf)
+        else:
+            cmax = self._cable_values("torque_max", self.torque_max, m, "N m")
+        for i, nm in enumerate(names):
+            if not r[i] > 0:
+                raise RobotError(f"cables.{nm}.drum_radius: must be > 0 m, got {_fmt(r[i])} m")
+            if not I[i] >= 0:
+                raise RobotError(f"cables.{nm}.drum_inertia: must be >= 0 kg m^2, got {_fmt(I[i])} kg m^2")
+            if not cmax[i] > 0:  # NaN and -inf too; +inf is no limit
+                raise RobotError(f"cables.{nm}.torque_max: must be > 0 N m, got {_fmt(cmax[i])} N m")
+        return {"drum_radius": r, "drum_inertia": I, "torque_max": cmax,
+                "speed_max": self._speed_limits(self.speed_max, m, names)}
 
     @classmethod
     def _speed_limits(cls, value, m, names) -> np.ndarray:
@@ -467,6 +511,21 @@ class Robot:
     def has_cable_mass(self) -> bool:
         """True when some cable has a non-zero mass density."""
         return bool(np.any(self.cable_density > 0))
+
+    @property
+    def has_torque_limits(self) -> bool:
+        """True when some motor has a finite torque limit."""
+        return bool(np.any(np.isfinite(self.torque_max)))
+
+    @property
+    def has_drum_inertia(self) -> bool:
+        """True when some drum has a non-zero inertia."""
+        return bool(np.any(self.drum_inertia > 0))
+
+    @property
+    def ideal_drive(self) -> bool:
+        """True when only the tension limits bind: no drum inertia, torque or speed limits."""
+        return not (self.has_drum_inertia or self.has_torque_limits or self.has_speed_limits)
 
     @property
     def has_speed_limits(self) -> bool:

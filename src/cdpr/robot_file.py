@@ -12,11 +12,11 @@ Format (``format: cdpr-robot/1``, ``units: SI``)::
     gravity: [0, -9.81]           # m/s^2, optional (default zero)
     frame: {min: [0, 0], max: [5, 5]}   # m, optional (default: bounding box of the anchors)
     defaults:                     # values shared by every cable; a cable's own value overrides
-      drum_radius: 0.1            # m
-      drum_inertia: 5.0e-4        # kg m^2
+      drum_radius: 0.1            # m, optional: none at all is an ideal drive train (no drums)
+      drum_inertia: 5.0e-4        # kg m^2, optional (default: massless drums)
       tension_min: 0.1            # N
       tension_max: 0.5            # N
-      torque_max: 0.3             # N m
+      torque_max: 0.3             # N m, optional motor torque limit (default: none)
       speed_max: 50               # rad/s, optional motor speed limit (default: none)
       cable_stiffness: 2.0e5      # N, optional axial stiffness EA (default: rigid)
       cable_density: 0.01         # kg/m, optional linear mass density (default: massless)
@@ -55,6 +55,9 @@ _CABLE_VALUE_KEYS = {
     "tension_max": "N",
     "torque_max": "N m",
 }
+# The drive train: given for every cable (directly or in defaults) or for none. None at all is an
+# ideal drive train: no drums (drum_radius), massless drums (drum_inertia), no torque limit.
+_CABLE_DRIVE_KEYS = ("drum_radius", "drum_inertia", "torque_max")
 # Optional per-cable values: omitted means no limit.
 _CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s", "cable_stiffness": "N", "cable_density": "kg/m"}
 # What an omitted optional value means: no speed limit, a rigid cable, a massless cable.
@@ -233,10 +236,13 @@ def robot_from_mapping(data) -> Robot:
                     "(use a '-rigid' motion type for a body)"
                 )
         for key, unit in _CABLE_VALUE_KEYS.items():
+            check = _optional_number if key == "torque_max" else _number
             if key in cable:
-                values[key].append(_number(f"{where}.{key}", cable[key], unit))
+                values[key].append(check(f"{where}.{key}", cable[key], unit))
             elif key in defaults:
                 values[key].append(float(defaults[key]))
+            elif key in _CABLE_DRIVE_KEYS:
+                values[key].append(None)
             else:
                 raise RobotError(f"{where}.{key}: missing, and no defaults.{key} [{unit}]")
         for key, unit in _CABLE_OPTIONAL_KEYS.items():
@@ -246,6 +252,16 @@ def robot_from_mapping(data) -> Robot:
                 optional[key].append(float(defaults[key]) if key in defaults else _CABLE_OPTIONAL_DEFAULTS[key])
     if len(set(names)) != len(names):
         raise RobotError(f"cables: cable names must be unique, got {names}")
+    for key in _CABLE_DRIVE_KEYS:
+        given = [v is not None for v in values[key]]
+        if not any(given):
+            values[key] = None
+        elif not all(given):
+            i = given.index(False)
+            raise RobotError(
+                f"cables.{names[i]}.{key}: missing, and no defaults.{key} [{_CABLE_VALUE_KEYS[key]}] "
+                f"(other cables have one; leave it out of every cable for an ideal drive train)"
+            )
 
     return Robot(
         motion=motion,

@@ -40,7 +40,7 @@ import numpy as np
 from .indices.guaranteed import _point_status
 from .indices.motion import line_motion_constraints
 from .robot import Robot
-from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, LinearProgram, solve
+from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .trajectory import PiecewiseLaw, StraightPath
 from ._repr import result_repr
 
@@ -204,8 +204,9 @@ def _torques(robot, cons, i, z, model):
     if model == "simplified":
         return tension, z[2 + m :]
     # c = Q tau + q_g - diag(I/r) b_1 x: the first m inequality rows are c - c_max <= 0
-    A, b = cons["A_ub"][i, :m], cons["b_ub"][i, :m]
-    return tension, A @ z + (robot.torque_max - b)
+    A = cons["A_ub"][i, :m]
+    torque = A @ z + cons["torque_offset"][i]
+    return tension, (np.full(m, np.nan) if not robot.has_drums else torque)
 
 
 # ------------------------------------------------------------------------------ the algorithm
@@ -288,11 +289,13 @@ def time_optimal_motion(
 
     # the maximum velocity curve: the largest x with some admissible acceleration, every point at once
     mvc = solve(_point_lp(cons, np.arange(K + 1), e_x), solver)
-    held = mvc.status == STATUS_OPTIMAL
+    # unbounded: nothing in the limits depends on the speed there (no drum inertia, no speed limit)
+    unbounded = mvc.status == STATUS_UNBOUNDED
+    held = (mvc.status == STATUS_OPTIMAL) | unbounded
     if not held.all():
         i = int(np.flatnonzero(~held)[0])
         return result("infeasible", f"the platform cannot be held at s = {s[i]:.6g} m, even at rest")
-    limit = np.sqrt(np.maximum(mvc.x[:, 1], 0.0))
+    limit = np.where(unbounded, np.inf, np.sqrt(np.maximum(np.where(unbounded, 0.0, mvc.x[:, 1]), 0.0)))
 
     # 1. backward: controllable sets, from {0} at the end
     lo, hi = np.zeros(K + 1), np.zeros(K + 1)

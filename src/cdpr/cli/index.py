@@ -77,9 +77,12 @@ def run(args) -> int:
     t0 = time.perf_counter()
     res = index_along_path(robot, start, end, points, orientation=orientation, model=args.model, solver=args.solver)
     elapsed = time.perf_counter() - t0
+    note = unbounded_note(robot, res.status)
     if args.json:
         out = res.to_dict()
         out["compute_seconds"] = elapsed
+        if note:
+            out["note"] = note
         print_json(out)
         return 0
     print(f"{robot.name}: guaranteed acceleration along {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m, "
@@ -98,6 +101,8 @@ def run(args) -> int:
     if len(shown) < points:
         print(f"({len(shown)} of {points} points shown: one in {step} and the last; --all prints every point, "
               f"--json gives all with tensions and torques)")
+    if note:
+        print(note)
     return 0
 
 
@@ -119,3 +124,14 @@ def fixed_column(values, digits: int = 6) -> list[str]:
         else:
             out.append(f"{x:.{decimals}f}")
     return out
+
+
+def unbounded_note(robot, status) -> str:
+    """Why speed ranges are unbounded, or '' when none is."""
+    if not np.any(np.asarray(status) == "unbounded"):
+        return ""
+    if not (robot.has_drum_inertia or robot.has_speed_limits):
+        return ("unbounded: without drum inertia and motor speed limits (an ideal drive train) speed does not "
+                "enter the limits of a translating platform; add drums and motors with --set "
+                "defaults.drum_radius=R --set defaults.drum_inertia=I --set defaults.torque_max=C")
+    return "unbounded: no torque or speed limit ends that speed range"

@@ -105,7 +105,9 @@ def run(args) -> int:
           f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
     with np.errstate(invalid="ignore"):
         peak = float(np.nanmax(np.abs(ver.torque) / robot.torque_max)) if np.any(np.isfinite(ver.torque)) else float("nan")
-    print(f"peak |torque| / torque_max: {peak:.4g}")
+    print(f"peak |torque| / torque_max: {peak:.4g}" if robot.has_torque_limits else
+          "peak |torque| / torque_max: - (no torque limit)" if robot.has_drums else
+          "motor torques: none (no drums: the tensions drive the platform)")
     if ver.events:
         print("events:")
         for e in ver.events:

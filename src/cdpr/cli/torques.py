@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .check import add_law_arguments, path_and_law_from_args
-from .common import add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
+from .common import CLIError, add_robot_arguments, format_table, load_robot_from_args, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument
 
 # Rows shown by the text table; the JSON output always has every sample.
@@ -40,6 +40,10 @@ def run(args) -> int:
     from ..trajectory import law_states
 
     robot = load_robot_from_args(args)
+    if not robot.has_drums:
+        raise CLIError("robot: no drums (an ideal drive train), so there are no motor torques; give "
+                       "defaults.drum_radius [m] (and drum_inertia, torque_max) with --set, or see the tensions "
+                       "with 'cdpr simulate --json'")
     samples = positive_int("--samples", args.samples, minimum=2)
     path, orientation, law = path_and_law_from_args(robot, args)
     t = np.linspace(0.0, law.duration, samples)

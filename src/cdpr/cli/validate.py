@@ -36,8 +36,10 @@ def run(args) -> int:
         row = [name, ", ".join(f"{x:g}" for x in robot.anchors[i])]
         if robot.is_rigid:
             row.append(", ".join(f"{x:g}" for x in robot.attachments[i]))
-        row += [f"{robot.drum_radius[i]:g}", f"{robot.drum_inertia[i]:g}", f"{robot.tension_min[i]:g}",
-                f"{robot.tension_max[i]:g}", f"{robot.torque_max[i]:g}"]
+        drum = robot.has_drums  # an ideal drive train has no drums: 'none', like an absent limit
+        row += [f"{robot.drum_radius[i]:g}" if drum else "none", f"{robot.drum_inertia[i]:g}" if drum else "none",
+                f"{robot.tension_min[i]:g}", f"{robot.tension_max[i]:g}",
+                f"{robot.torque_max[i]:g}" if np.isfinite(robot.torque_max[i]) else "none"]
         if robot.has_speed_limits:
             row.append(f"{robot.speed_max[i]:g}" if np.isfinite(robot.speed_max[i]) else "none")
         rows.append(row)

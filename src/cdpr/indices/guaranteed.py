@@ -401,6 +401,8 @@ def _torques_full(robot, geo, d, tension, accel, speed2):
     b1 = (1.0 - ud**2) / geo.lengths
     # l_ddot = J (a d, 0) + b = -(u.d) a + b_1 v^2 ; alpha = -l_ddot / r
     alpha = (ud * accel[:, None] - b1 * speed2[:, None]) / r
+    if not robot.has_drums:  # an ideal drive train has no motor torques
+        return np.full(np.shape(tension), np.nan)
     return r * tension + I * alpha
 
 
@@ -410,8 +412,9 @@ def _active(robot, tension, torque) -> np.ndarray:
     with np.errstate(invalid="ignore"):
         act |= np.where(np.abs(tension - robot.tension_min) <= _ACTIVE_RTOL * span, ACTIVE_TENSION_MIN, 0)
         act |= np.where(np.abs(tension - robot.tension_max) <= _ACTIVE_RTOL * span, ACTIVE_TENSION_MAX, 0)
-        act |= np.where(np.abs(torque + robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max, ACTIVE_TORQUE_MIN, 0)
-        act |= np.where(np.abs(torque - robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max, ACTIVE_TORQUE_MAX, 0)
+        limited = np.isfinite(robot.torque_max)  # an absent limit (inf) is never active
+        act |= np.where(limited & (np.abs(torque + robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max), ACTIVE_TORQUE_MIN, 0)
+        act |= np.where(limited & (np.abs(torque - robot.torque_max) <= _ACTIVE_RTOL * robot.torque_max), ACTIVE_TORQUE_MAX, 0)
     return act
 
 

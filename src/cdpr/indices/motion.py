@@ -76,6 +76,7 @@ def line_motion_constraints(robot: Robot, P: np.ndarray, d, *, orientation=None,
         b_ub = np.concatenate([cmax - q_g, cmax + q_g], axis=1)
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)), lo_t], axis=1)
         upper = np.concatenate([np.full((N, 1), np.inf), cap2[:, None], hi_t], axis=1)
+        torque_offset = q_g  # c = A_ub[:m] z + q_g: without a torque limit b_ub no longer holds q_g
     else:
         line = line_model(robot, P, d_unit, orientation)
         kk, dk = line.velocity_ratios, line.velocity_ratio_derivatives
@@ -97,4 +98,7 @@ def line_motion_constraints(robot: Robot, P: np.ndarray, d, *, orientation=None,
         cmax = np.broadcast_to(robot.torque_max, (N, m))
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)), lo_t, -cmax], axis=1)
         upper = np.concatenate([np.full((N, 1), np.inf), cap2[:, None], hi_t, cmax], axis=1)
-    return {"A_eq": A_eq, "b_eq": b_eq, "A_ub": A_ub, "b_ub": b_ub, "lower": lower, "upper": upper}
+    cons = {"A_eq": A_eq, "b_eq": b_eq, "A_ub": A_ub, "b_ub": b_ub, "lower": lower, "upper": upper}
+    if model == "full":
+        cons["torque_offset"] = torque_offset
+    return cons

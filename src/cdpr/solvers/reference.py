@@ -22,6 +22,11 @@ def solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper):
     "infeasible or unbounded" (HiGHS issues 1530, 2511; seen in the fast-vs-reference tests), so
     any answer other than optimal or unbounded is checked again with presolve off.
     """
+    # a row with an infinite right-hand side (a limit that is absent: no torque limit) binds
+    # nothing; linprog refuses it
+    absent = np.isposinf(b_ub)
+    if absent.any():
+        A_ub, b_ub = A_ub[~absent], b_ub[~absent]
     status, x, obj = _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve=True)
     if status in (STATUS_INFEASIBLE, STATUS_ERROR):
         status, x, obj = _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve=False)
