@@ -1,0 +1,136 @@
+"""Shared pieces of the importers: reading an XML file, numbers in elements and attributes, and
+the imported model (a robot-file mapping with its initial pose and notes)."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..robot import RobotError
+
+
+class ModelFileError(RobotError):
+    """A model file that cannot be imported: the message names the file, the element and the value."""
+
+
+def read_xml(path, what: str, root_tag: str) -> ET.Element:
+    """The root element of an XML file, which must be ``root_tag``.
+
+    Parameters
+    ----------
+    path : str or Path
+    what : str
+        The file's role for messages, e.g. ``'CASPR bodies file'``.
+    root_tag : str
+        The expected root element.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise ModelFileError(f"{what}: {path}: no such file")
+    if p.is_dir():
+        raise ModelFileError(f"{what}: {path}: is a directory, not a file")
+    try:
+        root = ET.parse(p).getroot()
+    except ET.ParseError as exc:
+        line, col = getattr(exc, "position", (0, 0))
+        raise ModelFileError(f"{what}: {path}: not valid XML (line {line}, column {col + 1})") from None
+    except OSError as exc:
+        raise ModelFileError(f"{what}: {path}: cannot read ({exc.__class__.__name__})") from None
+    if root.tag != root_tag:
+        raise ModelFileError(f"{what}: {path}: root element <{root.tag}>, expected <{root_tag}>")
+    return root
+
+
+def numbers(text, where: str, count: int | None = None, unit: str = "") -> np.ndarray:
+    """Whitespace-separated finite numbers of an element's text or an attribute."""
+    unit_s = f" [{unit}]" if unit else ""
+    if text is None or not str(text).strip():
+        raise ModelFileError(f"{where}: missing{unit_s}")
+    parts = str(text).split()
+    out = []
+    for part in parts:
+        try:
+            v = float(part)
+        except ValueError:
+            raise ModelFileError(f"{where}: not a number: {' '.join(parts)!r}{unit_s}") from None
+        if not math.isfinite(v):
+            raise ModelFileError(f"{where}: non-finite value {part!r}{unit_s}")
+        out.append(v)
+    if count is not None and len(out) != count:
+        raise ModelFileError(f"{where}: expected {count} numbers{unit_s}, got {len(out)} ({' '.join(parts)!r})")
+    return np.array(out)
+
+
+def number(text, where: str, unit: str = "") -> float:
+    return float(numbers(text, where, 1, unit)[0])
+
+
+def child(elem: ET.Element, tag: str, where: str) -> ET.Element:
+    """The first child ``tag`` of ``elem``, which must exist."""
+    found = elem.find(tag)
+    if found is None:
+        raise ModelFileError(f"{where}: missing <{tag}>")
+    return found
+
+
+def _plain(x):
+    """numpy values to plain Python for YAML."""
+    if isinstance(x, np.ndarray):
+        return [_plain(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, (np.floating, float)):
+        return float(x)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    return x
+
+
+@dataclass(frozen=True)
+class ImportedModel:
+    """A model read from another tool.
+
+    Attributes
+    ----------
+    mapping : dict
+        The robot-file mapping (``format: cdpr-robot/1``), before validation.
+    initial_pose : ndarray, shape (n,)
+        The model's initial pose: centre-of-mass position [m] and orientation (nothing, an angle
+        [rad] or a rotation vector [rad]).
+    notes : tuple of str
+        What the import mapped in a way worth knowing, or left out.
+    source : str
+        The file(s) read.
+    """
+
+    mapping: dict
+    initial_pose: np.ndarray
+    notes: tuple = ()
+    source: str = ""
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def robot(self, overrides=()):
+        """The validated :class:`~cdpr.robot.Robot`, with ``KEY=VALUE`` overrides applied."""
+        from ..robot_file import apply_overrides, robot_from_mapping
+
+        return robot_from_mapping(apply_overrides(self.mapping, overrides))
+
+    def to_yaml(self, overrides=()) -> str:
+        """The robot file's text: a header of comments (source, initial pose, notes), then the
+        mapping (overrides applied)."""
+        import yaml
+
+        from ..robot_file import apply_overrides
+
+        data = _plain(apply_overrides(self.mapping, overrides))
+        pose = ", ".join(repr(float(x)) for x in self.initial_pose)
+        lines = [f"# Imported from {self.source}", f"# initial pose (centre of mass, orientation): [{pose}]"]
+        lines += [f"# note: {n}" for n in self.notes]
+        body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=1000)
+        return "\n".join(lines) + "\n" + body

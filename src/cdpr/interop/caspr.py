@@ -1,0 +1,430 @@
+"""CASPR model folders: a bodies file and a cables file in, a robot file out, and back.
+
+The format, as CASPR's loaders read it (``SystemModelBodies``, ``BodyModelRigid``,
+``JointBase``, ``SystemModelCables``, ``CableModelIdeal``, ``CableAttachmentPoint``):
+
+* ``<bodies_system><links><link_rigid num name>`` with ``<joint type q_initial q_min q_max/>``,
+  ``<physical>`` (``<mass>``, ``<com_location>``, ``<end_location>``, ``<inertia ref="com|joint">``
+  with ``<Ixx> <Iyy> <Izz> <Ixy> <Ixz> <Iyz>``) and ``<parent><num><location>``; the joint frame
+  sits at the parent location plus the joint's translation, the centre of mass at
+  ``com_location`` in the link frame; an inertia about the joint is moved to the centre of mass.
+* ``<cables default_cable_set=...><cable_set id=...>`` of ``<cable_ideal name
+  attachment_reference="com|joint">`` with ``<properties><force_min><force_max>`` and
+  ``<attachments>`` of two ``<attachment><link>0|1</link><location>x y z</location>``: link 0 a
+  point of the base frame (the anchor), link 1 a point of the platform relative to its centre of
+  mass (``com``) or to the joint frame (``joint``).
+
+Joint types map to motion types: ``P_XY``, ``P_XZ`` planar point; ``PLANAR_XY``, ``PLANAR_XZ``,
+``PLANAR_YZ`` planar rigid body; ``T_XYZ`` spatial point; ``SPATIAL_EULER_XYZ`` (``Rx Ry Rz``) and
+``SPATIAL_QUATERNION`` (``x y z q0 q1 q2 q3``, scalar first) spatial rigid body. A planar model's
+coordinates are its plane's two axes in order (``xz``: x then z); ``PLANAR_XZ`` turns about +y, so
+its angle is the opposite of the planar angle here (which turns x towards the second axis). CASPR
+applies gravity, 9.81 m/s^2, along -z of the base frame: models in an XZ or YZ plane and spatial
+models get it, XY models do not. ``q_min``/``q_max`` (translations) give the frame box of the
+centre of mass; ``q_initial`` gives :attr:`ImportedModel.initial_pose`. CASPR models have no
+drums or motors: the robot has an ideal drive train (tension limits only).
+
+Refused, with a message naming the element: multi-link models (MCDM/HCDM), joints without a
+motion type here (revolute, universal, spherical, ...), pulleys (``base_rotating_pulley``),
+cables other than ``cable_ideal`` (springs, variable stiffness, muscles), cables with more than
+two attachments, cables that leave the plane of a planar joint.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..robot_file import FORMAT
+from ._xml import ImportedModel, ModelFileError, child, number, numbers, read_xml
+
+__all__ = ["import_caspr", "export_caspr", "JOINT_TYPES", "CASPR_GRAVITY"]
+
+#: CASPR's gravity constant [m/s^2], along -z of the base frame.
+CASPR_GRAVITY = 9.81
+
+#: joint type -> (motion type, plane or orientation kind, number of q values)
+JOINT_TYPES = {
+    "P_XY": ("planar-point", "xy", 2),
+    "P_XZ": ("planar-point", "xz", 2),
+    "PLANAR_XY": ("planar-rigid", "xy", 3),
+    "PLANAR_XZ": ("planar-rigid", "xz", 3),
+    "PLANAR_YZ": ("planar-rigid", "yz", 3),
+    "T_XYZ": ("spatial-point", None, 3),
+    "SPATIAL_EULER_XYZ": ("spatial-rigid", "euler", 6),
+    "SPATIAL_QUATERNION": ("spatial-rigid", "quaternion", 7),
+}
+# CASPR joint types that have no motion type here (one body on a fixed point or an axis)
+_OTHER_JOINTS = ("R_X", "R_Y", "R_Z", "R_AXIS", "U_XY", "U_YZ", "U_XZ", "P_X", "P_AXIS", "S_EULER_XYZ",
+                 "S_FIXED_XYZ", "S_QUATERNION")
+_PLANES = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+_NORMAL = {"xy": 2, "xz": 1, "yz": 0}
+# the planar angle here turns the plane's first axis towards its second; CASPR's PLANAR_XZ is a
+# rotation about +y, which turns x towards -z
+_ANGLE_SIGN = {"xy": 1.0, "xz": -1.0, "yz": 1.0}
+_INERTIA_TAGS = ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
+_OUT_OF_PLANE_TOL = 1e-9
+
+
+def _rotation(kind: str, angles: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    if kind == "euler":
+        return Rotation.from_euler("XYZ", angles).as_matrix()
+    q0, q1, q2, q3 = angles
+    if not np.linalg.norm(angles) > 0:
+        raise ModelFileError("joint.q_initial: the quaternion q0 q1 q2 q3 is zero")
+    return Rotation.from_quat([q1, q2, q3, q0]).as_matrix()
+
+
+def _rotvec(R: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(R).as_rotvec()
+
+
+def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
+    """Read a CASPR model (bodies file, cables file) as a robot-file mapping.
+
+    Parameters
+    ----------
+    bodies, cables : str or Path
+        The ``*_bodies.xml`` and ``*_cables.xml`` files of a CASPR model folder.
+    cable_set : str, optional
+        The ``<cable_set id>`` to use; the file's ``default_cable_set`` by default.
+
+    Returns
+    -------
+    ImportedModel
+        ``initial_pose`` is the centre of mass at ``q_initial``.
+
+    Raises
+    ------
+    ModelFileError
+        One line naming the file, the element and the value (module docstring).
+    """
+    bfile, cfile = f"CASPR bodies file {bodies}", f"CASPR cables file {cables}"
+    broot = read_xml(bodies, "CASPR bodies file", "bodies_system")
+    croot = read_xml(cables, "CASPR cables file", "cables")
+    notes = []
+
+    links = child(broot, "links", bfile)
+    items = list(links)
+    for it in items:
+        if it.tag != "link_rigid":
+            raise ModelFileError(f"{bfile}: <{it.tag}> in <links>: only <link_rigid> bodies are supported")
+    if len(items) != 1:
+        raise ModelFileError(
+            f"{bfile}: {len(items)} <link_rigid> bodies: multi-link models (MCDM/HCDM) are not supported, "
+            "only a single platform (SCDM)"
+        )
+    link = items[0]
+    lw = f"{bfile}: link_rigid"
+    joint = child(link, "joint", lw)
+    jtype = joint.get("type")
+    if jtype not in JOINT_TYPES:
+        if jtype in _OTHER_JOINTS:
+            raise ModelFileError(f"{lw}.joint: type {jtype!r} has no motion type here; expected one of "
+                                 + ", ".join(JOINT_TYPES))
+        raise ModelFileError(f"{lw}.joint: unknown joint type {jtype!r}; expected one of " + ", ".join(JOINT_TYPES))
+    motion, kind, nq = JOINT_TYPES[jtype]
+    q = {key: numbers(joint.get(key), f"{lw}.joint.{key}", nq) for key in ("q_initial", "q_min", "q_max")}
+    if np.any(q["q_max"] < q["q_min"]):
+        raise ModelFileError(f"{lw}.joint.q_max: must be >= q_min = {q['q_min'].tolist()}, got {q['q_max'].tolist()}")
+
+    phys = child(link, "physical", lw)
+    pw = f"{lw}.physical"
+    mass = number(child(phys, "mass", pw).text, f"{pw}.mass", "kg")
+    com = numbers(child(phys, "com_location", pw).text, f"{pw}.com_location", 3, "m")
+    inertia_el = child(phys, "inertia", pw)
+    ref = inertia_el.get("ref")
+    if ref not in ("com", "joint"):
+        raise ModelFileError(f"{pw}.inertia: ref {ref!r}; expected 'com' or 'joint'")
+    vals = {t: number(child(inertia_el, t, f"{pw}.inertia").text, f"{pw}.inertia.{t}", "kg m^2") for t in _INERTIA_TAGS}
+    J = np.array([[vals["Ixx"], vals["Ixy"], vals["Ixz"]],
+                  [vals["Ixy"], vals["Iyy"], vals["Iyz"]],
+                  [vals["Ixz"], vals["Iyz"], vals["Izz"]]])
+    if ref == "joint":  # CASPR moves it to the centre of mass (parallel axes)
+        J = J - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
+    parent = link.find("parent")
+    base = np.zeros(3)
+    if parent is not None:
+        num = parent.find("num")
+        if num is not None and number(num.text, f"{lw}.parent.num") != 0:
+            raise ModelFileError(f"{lw}.parent.num: {num.text.strip()!r}; a single platform hangs from the base (0)")
+        loc = parent.find("location")
+        if loc is not None:
+            base = numbers(loc.text, f"{lw}.parent.location", 3, "m")
+
+    # the pose at q_initial, the frame box from q_min / q_max (translations)
+    if kind in _PLANES:
+        t_idx = [0, 1]
+        R0 = np.eye(3)
+        if motion == "planar-rigid":
+            theta = _ANGLE_SIGN[kind] * q["q_initial"][2]  # the planar angle here
+            c, s = math.cos(theta), math.sin(theta)
+            i, j = _PLANES[kind]
+            R0 = np.eye(3)
+            R0[i, i], R0[i, j], R0[j, i], R0[j, j] = c, -s, s, c  # turns axis i towards axis j
+        trans = np.zeros(3)
+        for k, axis in enumerate(_PLANES[kind]):
+            trans[axis] = q["q_initial"][k]
+    else:
+        t_idx = [0, 1, 2]
+        trans = q["q_initial"][:3]
+        R0 = np.eye(3) if kind is None else _rotation(kind, q["q_initial"][3:])
+    com_world = base + trans + R0 @ com
+
+    # cables
+    sets = croot.findall("cable_set")
+    ids = [s.get("id") for s in sets]
+    want = cable_set if cable_set is not None else croot.get("default_cable_set")
+    if want is None:
+        if len(sets) != 1:
+            raise ModelFileError(f"{cfile}: no default_cable_set; choose one of {ids} with --cable-set")
+        want = ids[0]
+    chosen = [s for s in sets if s.get("id") == want]
+    if not chosen:
+        raise ModelFileError(f"{cfile}: no <cable_set id={want!r}>; the file has {ids}")
+    cw = f"{cfile}: cable_set {want!r}"
+    anchors, atts, tmin, tmax, names = [], [], [], [], []
+    for n, cab in enumerate(chosen[0]):
+        if cab.tag != "cable_ideal":
+            raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only <cable_ideal> (rigid massless cables)")
+        name = cab.get("name") or str(n + 1)
+        w = f"{cw}.{name}"
+        aref = cab.get("attachment_reference")
+        if aref not in ("com", "joint"):
+            raise ModelFileError(f"{w}: attachment_reference {aref!r}; expected 'com' or 'joint'")
+        props = child(cab, "properties", w)
+        tmin.append(number(child(props, "force_min", w + ".properties").text, f"{w}.force_min", "N"))
+        tmax.append(number(child(props, "force_max", w + ".properties").text, f"{w}.force_max", "N"))
+        points = {}
+        for att in child(cab, "attachments", w):
+            if att.tag != "attachment":
+                raise ModelFileError(f"{w}: <{att.tag}> is not supported; only <attachment> points (no pulleys)")
+            linknum = number(child(att, "link", w + ".attachment").text, f"{w}.attachment.link")
+            if linknum not in (0.0, 1.0) or linknum in points:
+                raise ModelFileError(f"{w}: attachments on links {sorted(points) + [linknum]}; a cable here runs "
+                                     "from the base (link 0) to the platform (link 1) only")
+            points[linknum] = numbers(child(att, "location", w + ".attachment").text, f"{w}.attachment.location", 3, "m")
+        if set(points) != {0.0, 1.0}:
+            raise ModelFileError(f"{w}: attachments missing: expected one on link 0 (base) and one on link 1 "
+                                 f"(platform), got links {sorted(int(k) for k in points)}")
+        anchor = points[0.0]
+        att_com = points[1.0] - (com if aref == "joint" else 0.0)
+        if kind in _PLANES:
+            normal = _NORMAL[kind]
+            off = anchor[normal] - (base[normal] + com[normal] + att_com[normal])
+            if abs(off) > _OUT_OF_PLANE_TOL:
+                raise ModelFileError(f"{w}: the cable leaves the {kind.upper()} plane of joint {jtype} by {off:g} m "
+                                     f"(anchor {'xyz'[normal]} = {anchor[normal]:g} m)")
+            ii = list(_PLANES[kind])
+            anchors.append(anchor[ii])
+            atts.append(att_com[ii])
+        else:
+            anchors.append(anchor)
+            atts.append(att_com)
+        names.append(name)
+    if not anchors:
+        raise ModelFileError(f"{cw}: no cables")
+
+    rigid = motion.endswith("rigid")
+    platform = {"mass": mass}
+    if kind in _PLANES:
+        ii = list(_PLANES[kind])
+        lo = base[ii] + com[ii] + q["q_min"][t_idx]
+        hi = base[ii] + com[ii] + q["q_max"][t_idx]
+        pose = com_world[ii]
+        gravity = [0.0, -CASPR_GRAVITY] if kind in ("xz", "yz") else None
+        if rigid:
+            platform["inertia"] = float(J[_NORMAL[kind], _NORMAL[kind]])
+            pose = np.concatenate([pose, [_ANGLE_SIGN[kind] * q["q_initial"][2]]])
+            if any(abs(x) > 0 for x in com[ii]) and abs(q["q_initial"][2]) > 0:
+                notes.append("the frame box is the joint's q_min/q_max shifted by com_location at zero angle")
+            notes.append(f"joint angle limits [{q['q_min'][2]:g}, {q['q_max'][2]:g}] rad not modelled")
+    else:
+        lo = base + com + q["q_min"][:3]
+        hi = base + com + q["q_max"][:3]
+        pose = com_world
+        gravity = [0.0, 0.0, -CASPR_GRAVITY]
+        if rigid:
+            platform["inertia"] = J.tolist()
+            pose = np.concatenate([pose, _rotvec(R0)])
+            notes.append("joint orientation limits (q_min/q_max) not modelled")
+    if not rigid and np.any(J != 0):
+        notes.append("the link's inertia tensor is not used: the platform is a point")
+    if not rigid:
+        atts_nz = [a for a in atts if np.any(a != 0)]
+        if atts_nz:
+            raise ModelFileError(f"{cw}: a platform attachment is not at the centre of mass {atts_nz[0].tolist()} m, "
+                                 f"but joint {jtype} is a point (no rotation)")
+    notes.append("no drums or motors in a CASPR model: an ideal drive train (tension limits only); add them "
+                 "with --set defaults.drum_radius=... defaults.drum_inertia=... defaults.torque_max=...")
+    cables_out = []
+    for k in range(len(names)):
+        c = {"name": names[k], "anchor": anchors[k].tolist()}
+        if rigid:
+            c["attachment"] = atts[k].tolist()
+        c["tension_min"], c["tension_max"] = tmin[k], tmax[k]
+        cables_out.append(c)
+    stem = Path(bodies).name
+    stem = stem[: -len("_bodies.xml")] if stem.endswith("_bodies.xml") else Path(bodies).stem
+    mapping = {
+        "format": FORMAT,
+        "units": "SI",
+        "name": stem,
+        "description": f"CASPR model {stem}, joint {jtype}, cable set {want}",
+        "motion": motion,
+        "platform": platform,
+    }
+    if gravity is not None:
+        mapping["gravity"] = gravity
+    mapping["frame"] = {"min": lo.tolist(), "max": hi.tolist()}
+    mapping["cables"] = cables_out
+    return ImportedModel(mapping=mapping, initial_pose=np.asarray(pose, float), notes=tuple(notes),
+                         source=f"CASPR {bodies} + {cables} (cable set {want})",
+                         extra={"q_initial": q["q_initial"].tolist(), "joint": jtype, "cable_set": want})
+
+
+# ------------------------------------------------------------------------------ export
+def _fmt(values) -> str:
+    return " ".join(repr(float(v)) for v in np.atleast_1d(values))
+
+
+def _element(parent, tag, text=None, **attrs):
+    e = ET.SubElement(parent, tag, {k: str(v) for k, v in attrs.items()})
+    if text is not None:
+        e.text = text
+    return e
+
+
+def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False):
+    """Write a robot as a CASPR model: ``NAME_bodies.xml`` and ``NAME_cables.xml`` in ``out_dir``.
+
+    Parameters
+    ----------
+    robot : Robot
+    out_dir : str or Path
+        An existing folder.
+    name : str, optional
+        The model name (file prefix); the robot's name by default.
+    force : bool
+        Overwrite existing files.
+
+    Returns
+    -------
+    bodies, cables : Path
+    dropped : list of str
+        What CASPR's ideal model cannot hold (drums, motors, limits, a gravity other than its own),
+        one line each.
+
+    Notes
+    -----
+    A planar robot goes to the XY plane (``P_XY``/``PLANAR_XY``) without gravity, to the XZ plane
+    with gravity ``(0, -9.81)``; a spatial robot to ``T_XYZ``/``SPATIAL_EULER_XYZ``. The frame
+    box becomes ``q_min``/``q_max`` (rotations ``-pi..pi``), its centre ``q_initial``. Both files
+    are written whole or not at all.
+    """
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise ModelFileError(f"--out: {str(out_dir)!r} is not an existing folder")
+    stem = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in (name or robot.name)) or "robot"
+    paths = out / f"{stem}_bodies.xml", out / f"{stem}_cables.xml"
+    for p in paths:
+        if p.exists() and not force:
+            raise ModelFileError(f"--out: {str(p)!r} exists; use --force to overwrite")
+    dropped = []
+    g = robot.gravity
+    if robot.is_planar:
+        with_gravity = np.allclose(g, [0.0, -CASPR_GRAVITY], rtol=0, atol=1e-12)
+        plane = "xz" if with_gravity else "xy"
+        if not with_gravity and np.any(g != 0):
+            dropped.append(f"gravity {g.tolist()} m/s^2: CASPR applies {CASPR_GRAVITY} m/s^2 along -z only; "
+                           "written in the XY plane, without gravity")
+        jtype = ("PLANAR_" if robot.is_rigid else "P_") + plane.upper()
+        ii = list(_PLANES[plane])
+
+        def embed(v):
+            e = np.zeros(3)
+            e[ii] = v
+            return e
+    else:
+        jtype = "SPATIAL_EULER_XYZ" if robot.is_rigid else "T_XYZ"
+        if not np.allclose(g, [0.0, 0.0, -CASPR_GRAVITY], rtol=0, atol=1e-12):
+            dropped.append(f"gravity {g.tolist()} m/s^2: CASPR always applies {CASPR_GRAVITY} m/s^2 along -z")
+
+        def embed(v):
+            return np.asarray(v, float)
+    if robot.has_drums:
+        dropped.append(f"drum_radius {robot.drum_radius.tolist()} m: CASPR has no drums")
+    if robot.has_drum_inertia:
+        dropped.append(f"drum_inertia {robot.drum_inertia.tolist()} kg m^2: CASPR has no drums")
+    if robot.has_torque_limits:
+        dropped.append(f"torque_max {robot.torque_max.tolist()} N m: CASPR has no motors")
+    if robot.has_speed_limits:
+        dropped.append(f"speed_max {robot.speed_max.tolist()} rad/s: CASPR has no motors")
+
+    lo, hi = robot.frame_min, robot.frame_max
+    centre = 0.5 * (lo + hi)
+    nrot = {"P_XY": 0, "P_XZ": 0, "T_XYZ": 0}.get(jtype, 1 if robot.is_planar else 3)
+    q_init = np.concatenate([centre, np.zeros(nrot)])
+    q_min = np.concatenate([lo, np.full(nrot, -math.pi)])
+    q_max = np.concatenate([hi, np.full(nrot, math.pi)])
+
+    broot = ET.Element("bodies_system")
+    links = _element(broot, "links")
+    link = _element(links, "link_rigid", num=1, name=robot.name)
+    _element(link, "joint", type=jtype, q_initial=_fmt(q_init), q_min=_fmt(q_min), q_max=_fmt(q_max))
+    phys = _element(link, "physical")
+    _element(phys, "mass", repr(float(robot.mass)))
+    _element(phys, "com_location", "0.0 0.0 0.0")
+    _element(phys, "end_location", "0.0 0.0 0.0")
+    J = np.zeros((3, 3))
+    if robot.is_rigid and robot.is_planar:
+        J = np.eye(3) * float(robot.inertia[0, 0])  # only the moment about the plane's normal acts
+    elif robot.is_rigid:
+        J = robot.inertia
+    inertia = _element(phys, "inertia", ref="com")
+    for tag, (a, b) in zip(_INERTIA_TAGS, ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))):
+        _element(inertia, tag, repr(float(J[a, b])))
+    parent = _element(link, "parent")
+    _element(parent, "num", "0")
+    _element(parent, "location", "0.0 0.0 0.0")
+
+    croot = ET.Element("cables", default_cable_set="cdpr")
+    cset = _element(croot, "cable_set", id="cdpr")
+    for i, cname in enumerate(robot.cable_names):
+        cab = _element(cset, "cable_ideal", name=cname, attachment_reference="com")
+        props = _element(cab, "properties")
+        _element(props, "force_min", repr(float(robot.tension_min[i])))
+        _element(props, "force_max", repr(float(robot.tension_max[i])))
+        atts = _element(cab, "attachments")
+        for linknum, point in ((0, robot.anchors[i]), (1, robot.attachments[i])):
+            a = _element(atts, "attachment")
+            _element(a, "link", str(linknum))
+            _element(a, "location", _fmt(embed(point)))
+
+    texts = []
+    for root in (broot, croot):
+        ET.indent(root)
+        texts.append('<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n")
+    tmps = []
+    try:
+        for p, text in zip(paths, texts):
+            fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{p.name}.", suffix=".tmp")
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            tmps.append(tmp)
+        for p, tmp in zip(paths, tmps):
+            os.replace(tmp, p)
+    finally:
+        for tmp in tmps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+    return paths[0], paths[1], dropped
