@@ -38,8 +38,10 @@ already the motor-derived cable force, so no torque limit is set); motor speed l
 ``angular_velocity`` (zero meaning unset). Friction (``dfriction``, ``sfriction``) and the base
 pulley radius (WireLib's default kinematics ignores pulleys) are not modelled and noted when
 non-zero. Without a ``<winch>`` for a chain the drive train is ideal and ``f_max`` must come from
-an override. :attr:`ImportedModel.initial_pose` puts the platform frame at the centre of the
-anchors' bounding box, unrotated; the frame box is that box moved by the centre of gravity.
+an override. :attr:`ImportedModel.initial_pose` is the centre of the frame box, unrotated; the frame box is the
+anchors' bounding box moved by the centre of gravity (so the platform frame's origin stays in the
+anchors' box), or the one given with ``--set frame.min=... frame.max=...`` (a suspended robot's
+anchors have a flat box).
 
 Most of WireLib's sample files carry its writer's placeholder platform (25 kg, ``Ixx="14"``
 alone, centre of gravity ``(0, 1, 0.2)``); an incomplete inertia tensor is refused with the hint
@@ -212,11 +214,11 @@ def import_wirex(path, overrides=()) -> ImportedModel:
         if np.any(cog != 0):
             notes.append("the centre of gravity of a point platform is not used")
     lo, hi = anchors.min(axis=0), anchors.max(axis=0)
-    centre = 0.5 * (lo + hi)
     shift = cog if rigid else np.zeros(3)
-    pose = (centre + shift)[:d]
-    if rigid:
-        pose = np.concatenate([pose, np.zeros(1 if planar else 3)])
+    flat = [ax for ax in range(d) if hi[ax] - lo[ax] < 0.05 * max(float(np.max(hi - lo)), 1e-12)]
+    if flat:
+        notes.append(f"the anchors' bounding box is flat along {'xyz'[flat[0]]} (a suspended robot?): give the "
+                     "frame box with --set frame.min=[...] --set frame.max=[...]")
 
     platform = {"mass": mass}
     cables = []
@@ -253,6 +255,17 @@ def import_wirex(path, overrides=()) -> ImportedModel:
             else:
                 mapping["platform"]["inertia"] = J.tolist()
     applied = apply_overrides(mapping, overrides)
+    if any(str(o).strip().startswith("frame.") for o in overrides):
+        notes = [n for n in notes if not n.startswith("the anchors' bounding box is flat")]
+    frame = applied.get("frame") or {}
+    try:
+        pose = 0.5 * (np.asarray(frame["min"], float) + np.asarray(frame["max"], float))
+    except (KeyError, TypeError, ValueError):
+        raise ModelFileError(f"{f}: frame: expected min and max of {d} numbers [m]") from None
+    if pose.shape != (d,):
+        raise ModelFileError(f"{f}: frame: expected min and max of {d} numbers [m]")
+    if rigid:
+        pose = np.concatenate([pose, np.zeros(1 if planar else 3)])
     if rigid and applied["platform"].get("inertia") is None:
         if isinstance(J, tuple):
             _, present, missing = J

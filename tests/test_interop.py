@@ -1,0 +1,414 @@
+"""CASPR and WireX models: imported, then checked against computations from the files' own numbers.
+
+For each fixture (``tests/data/interop``, written in each tool's format, the source of the numbers
+cited in the file) at the model's initial pose: the structure matrix against one built here from
+the XML numbers with the tool's own conventions (joint frame, centre of mass, centre of gravity);
+the maximum force along a few directions against an LP built here on that matrix and solved with
+``scipy.optimize.linprog``; the wrench closure status against a positive-null-vector LP. Then the
+round trip of the CASPR export, and bad files through the command line (one line, exit 2).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import null_space
+from scipy.optimize import linprog
+from scipy.spatial.transform import Rotation
+
+from cdpr.cli import main
+from cdpr.indices import max_force
+from cdpr.interop import ImportedModel, ModelFileError, export_caspr, import_caspr, import_wirex
+from cdpr.kinematics import classify, structure_matrix
+from cdpr.robot import Robot
+from cdpr.robot_file import load_robot
+
+DATA = Path(__file__).parent / "data" / "interop"
+
+
+def _vec(text):
+    return np.array([float(x) for x in text.split()])
+
+
+# ------------------------------------------------------------------ independent readings of the files
+def caspr_reference(name):
+    """(S at q_initial, tension_min, tension_max, gravity force, plane axes) from the XML numbers."""
+    b = ET.parse(DATA / f"{name}_bodies.xml").getroot()
+    c = ET.parse(DATA / f"{name}_cables.xml").getroot()
+    joint = b.find(".//joint")
+    jtype, q = joint.get("type"), _vec(joint.get("q_initial"))
+    mass = float(b.find(".//mass").text)
+    com = _vec(b.find(".//com_location").text)
+    cset = [s for s in c.findall("cable_set") if s.get("id") == c.get("default_cable_set")][0]
+    axes = {"P_XY": [0, 1], "P_XZ": [0, 2], "PLANAR_XY": [0, 1], "PLANAR_XZ": [0, 2]}.get(jtype, [0, 1, 2])
+    if jtype.startswith("PLANAR_XY"):
+        R = Rotation.from_euler("z", q[2]).as_matrix()
+        x = np.array([q[0], q[1], 0.0])
+    elif jtype == "SPATIAL_EULER_XYZ":
+        R = Rotation.from_euler("XYZ", q[3:]).as_matrix()
+        x = q[:3]
+    elif jtype == "P_XZ":
+        R, x = np.eye(3), np.array([q[0], 0.0, q[1]])
+    else:
+        R, x = np.eye(3), np.array([q[0], q[1], 0.0])
+    cols, lo, hi = [], [], []
+    for cab in cset:
+        a = _vec(cab.findall(".//location")[0].text)
+        p = _vec(cab.findall(".//location")[1].text)
+        if cab.get("attachment_reference") == "com":
+            p = p + com  # to the joint frame
+        point = x + R @ p  # world
+        arm = R @ (p - com)  # from the centre of mass
+        u = (a - point) / np.linalg.norm(a - point)
+        if jtype.startswith("PLANAR_XY"):
+            cols.append([u[0], u[1], arm[0] * u[1] - arm[1] * u[0]])
+        elif jtype.startswith("P_"):
+            cols.append(u[axes])
+        else:
+            cols.append(np.concatenate([u, np.cross(arm, u)]))
+        lo.append(float(cab.find(".//force_min").text))
+        hi.append(float(cab.find(".//force_max").text))
+    g = np.zeros(3)
+    g[2] = -9.81 * mass  # CASPR: gravity along -z
+    return np.array(cols).T, np.array(lo), np.array(hi), g[axes] if len(axes) == 2 else g
+
+
+def wirex_reference(name, frame_centre):
+    """S at the frame centre (centre of gravity there, unrotated) from the .wcrfx numbers."""
+    root = ET.parse(DATA / f"{name}.wcrfx").getroot()
+    rob = root.find("robot")
+    xyz = lambda e: np.array([float(e.get(k)) for k in "xyz"])  # noqa: E731
+    cog = xyz(rob.find("platform/centerofgravity"))
+    mass = float(rob.find("platform").get("mass"))
+    origin = np.asarray(frame_centre, float) - cog  # the platform frame's origin
+    cols = []
+    for chain in rob.find("geometry").findall("chain"):
+        a, b = xyz(chain.find("base")), xyz(chain.find("platform"))
+        u = (a - origin - b) / np.linalg.norm(a - origin - b)
+        cols.append(np.concatenate([u, np.cross(b - cog, u)]))
+    fmax = float(root.find("winch/cable").get("f_max"))
+    fmin = float(root.find("cable").get("minimum_load"))
+    m = len(cols)
+    return np.array(cols).T, np.full(m, fmin), np.full(m, fmax), np.array([0.0, 0.0, -9.81 * mass])
+
+
+def lp_max_force(S, lo, hi, wg, d, dim):
+    """max d . S_f tau with the force across d and the moment balanced (gravity included)."""
+    d = np.asarray(d, float) / np.linalg.norm(d)
+    Sf, Sm = S[:dim], S[dim:]
+    O = null_space(d[None, :])
+    A_eq = np.vstack([O.T @ Sf, Sm])
+    b_eq = np.concatenate([-O.T @ wg, np.zeros(Sm.shape[0])])
+    res = linprog(-(d @ Sf), A_eq=A_eq, b_eq=b_eq, bounds=list(zip(lo, hi)), method="highs")
+    return -res.fun if res.status == 0 else np.nan
+
+
+def lp_wrench_closure(S) -> bool:
+    n, m = S.shape
+    if np.linalg.matrix_rank(S) < n:
+        return False
+    # max t: S tau = 0, tau_i >= t, t <= 1
+    c = np.zeros(m + 1)
+    c[-1] = -1.0
+    A_ub = np.hstack([-np.eye(m), np.ones((m, 1))])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=np.hstack([S, np.zeros((n, 1))]), b_eq=np.zeros(n),
+                  bounds=[(None, None)] * m + [(None, 1.0)], method="highs")
+    return res.status == 0 and -res.fun > 1e-9
+
+
+CASPR_CASES = {
+    # name: (expected motion, expected wrench closure at q_initial, directions)
+    "planar_xy": ("planar-rigid", True, [[1, 0], [0, 1], [1, 1], [-1, 0.3]]),
+    "point_xz": ("planar-point", True, [[1, 0], [0, 1], [-1, -1]]),
+    "ipanema1": ("spatial-rigid", True, [[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, -1, 0.5]]),
+    # CoGiRo is suspended: every anchor above the platform, no wrench closure
+    "cogiro": ("spatial-rigid", False, [[1, 0, 0], [0, 0, -1], [0.3, 0.2, 1]]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASPR_CASES))
+def test_caspr_model_at_its_initial_pose(name):
+    motion, closure, directions = CASPR_CASES[name]
+    model = import_caspr(DATA / f"{name}_bodies.xml", DATA / f"{name}_cables.xml")
+    robot = model.robot()
+    assert robot.motion == motion and not robot.has_drums and robot.ideal_drive
+    pose = model.initial_pose
+    S_ref, lo, hi, wg = caspr_reference(name)
+    S = structure_matrix(robot, pose)
+    np.testing.assert_allclose(S, S_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.gravity * robot.mass, wg, rtol=1e-15)
+    np.testing.assert_array_equal(robot.tension_min, lo)
+    np.testing.assert_array_equal(robot.tension_max, hi)
+    dim = robot.d
+    for d in directions:
+        mf = max_force(robot, pose[:dim], d, orientation=pose[dim:] if robot.is_rigid else None,
+                       solver="reference")
+        ref = lp_max_force(S_ref, lo, hi, wg, d, dim)
+        if np.isnan(ref):
+            assert mf.status[0] == "infeasible"
+        else:
+            assert mf.status[0] == "ok"
+            assert mf.force[0] == pytest.approx(ref, rel=1e-9, abs=1e-9 * hi.max())
+    assert classify(robot, pose).wrench_closure is closure
+    assert lp_wrench_closure(S_ref) is closure
+
+
+def test_caspr_point_xz_under_gravity_and_cable_sets():
+    model = import_caspr(DATA / "point_xz_bodies.xml", DATA / "point_xz_cables.xml", cable_set="4_cables")
+    robot = model.robot()
+    assert robot.m == 4 and robot.gravity.tolist() == [0.0, -9.81]
+    # the XZ plane's coordinates are (x, z); q_min/q_max give the frame box
+    assert robot.anchors[1].tolist() == [-0.5, 0.5]
+    assert robot.frame_min.tolist() == [0.0, -2.0] and robot.frame_max.tolist() == [2.0, 2.0]
+    assert model.initial_pose.tolist() == [1.0, 1.0]
+    assert "q_initial" in model.to_yaml() or "initial pose" in model.to_yaml()
+    planar = import_caspr(DATA / "planar_xy_bodies.xml", DATA / "planar_xy_cables.xml").robot()
+    assert np.all(planar.gravity == 0)  # an XY model does not feel CASPR's -z gravity
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_caspr_orientations_against_the_tools_rotations(tmp_path):
+    """A non-zero q_initial: Euler XYZ (R = Rx Ry Rz) and PLANAR_XZ (a rotation about +y)."""
+    text = (DATA / "ipanema1_bodies.xml").read_text().replace('q_initial="0 0 1.0 0 0 0"',
+                                                               'q_initial="0.2 -0.1 1.1 0.1 -0.2 0.3"')
+    b = _write(tmp_path, "turned_bodies.xml", text)
+    model = import_caspr(b, DATA / "ipanema1_cables.xml")
+    robot = model.robot()
+    R = Rotation.from_euler("XYZ", [0.1, -0.2, 0.3]).as_matrix()
+    np.testing.assert_allclose(Rotation.from_rotvec(model.initial_pose[3:]).as_matrix(), R, atol=1e-14)
+    a = np.array([-2.0, 1.5, 2.0])
+    p = np.array([0.2, -0.1, 1.1]) + R @ np.array([-0.06, 0.06, 0.0])
+    np.testing.assert_allclose(structure_matrix(robot, model.initial_pose)[:3, 0], (a - p) / np.linalg.norm(a - p),
+                               atol=1e-14)
+    # PLANAR_XZ: CASPR's R_y(theta) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    theta = 0.4
+    bx = _write(tmp_path, "xz_bodies.xml", (DATA / "planar_xy_bodies.xml").read_text()
+                .replace("PLANAR_XY", "PLANAR_XZ").replace('q_initial="0.5 0.5 0"', f'q_initial="0.5 0.5 {theta}"'))
+    cx = _write(tmp_path, "xz_cables.xml", (DATA / "planar_xy_cables.xml").read_text()
+                .replace("0.0 1.0 0.0", "0.0 0.0 1.0").replace("1.0 1.0 0.0", "1.0 0.0 1.0")
+                .replace("0.1 -0.05 0", "0.1 0 -0.05").replace("-0.1 -0.05 0", "-0.1 0 -0.05"))
+    mx = import_caspr(bx, cx)
+    rx = mx.robot()
+    assert rx.gravity.tolist() == [0.0, -9.81]
+    Ry = np.array([[math.cos(theta), 0, math.sin(theta)], [0, 1, 0], [-math.sin(theta), 0, math.cos(theta)]])
+    world = np.array([0.5, 0.0, 0.5]) + Ry @ np.array([0.1, 0.0, -0.05])  # cable 3's platform point
+    anchor = np.array([1.0, 0.0, 1.0])
+    u = (anchor - world) / np.linalg.norm(anchor - world)
+    np.testing.assert_allclose(structure_matrix(rx, mx.initial_pose)[:2, 2], u[[0, 2]], atol=1e-14)
+
+
+def test_caspr_joint_reference_and_com_offset():
+    """CoGiRo: attachments relative to the joint frame, the centre of mass 0.264 m above it."""
+    model = import_caspr(DATA / "cogiro_bodies.xml", DATA / "cogiro_cables.xml")
+    robot = model.robot()
+    com = np.array([-0.034, -0.013, 0.264])
+    np.testing.assert_allclose(robot.attachments[0], np.array([0.5032, -0.4928, 0.0]) - com, atol=1e-15)
+    np.testing.assert_allclose(model.initial_pose[:3], np.array([0, 0, 2.0]) + com, atol=1e-15)
+    np.testing.assert_allclose(robot.frame_min, np.array([-7.0, -5.0, 0.0]) + com, atol=1e-15)
+    assert robot.inertia[0, 2] == 3.012 and robot.inertia[1, 2] == -1.539
+
+
+# ------------------------------------------------------------------ WireX
+WIREX_CASES = {
+    "ipanema1": (True, [[1, 0, 0], [0, 0, 1], [0.5, -1, 0.2]], ()),
+    "cogiro": (False, [[1, 0, 0], [0, 0, -1]], ("frame.min=[-7,-5,0]", "frame.max=[7,5,5]")),
+}
+
+
+@pytest.mark.parametrize("name", sorted(WIREX_CASES))
+def test_wirex_model_at_its_initial_pose(name):
+    closure, directions, overrides = WIREX_CASES[name]
+    model = import_wirex(DATA / f"{name}.wcrfx", overrides=overrides)
+    robot = model.robot()
+    pose = model.initial_pose
+    S_ref, lo, hi, wg = wirex_reference(name, pose[:3])
+    np.testing.assert_allclose(structure_matrix(robot, pose), S_ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.gravity * robot.mass, wg, rtol=1e-15)
+    for d in directions:
+        mf = max_force(robot, pose[:3], d, orientation=pose[3:], torque_limits=False, solver="reference")
+        ref = lp_max_force(S_ref, lo, hi, wg, d, 3)
+        if np.isnan(ref):
+            assert mf.status[0] == "infeasible"
+        else:
+            assert mf.force[0] == pytest.approx(ref, rel=1e-9, abs=1e-9 * hi.max())
+    assert classify(robot, pose).wrench_closure is closure
+    assert lp_wrench_closure(S_ref) is closure
+
+
+def test_wirex_drive_train():
+    """The IPAnema winch: r = 0.1 m; rotor 0.001527 kg m^2 through a 3:1 gear; 2 m/s cable speed."""
+    robot = import_wirex(DATA / "ipanema1.wcrfx").robot()
+    assert robot.has_drums and not robot.has_torque_limits
+    np.testing.assert_allclose(robot.drum_radius, 0.1)
+    np.testing.assert_allclose(robot.drum_inertia, 0.001527 * 9)
+    # min(6000 rad/s / 3, 2 m/s / 0.1 m)
+    np.testing.assert_allclose(robot.speed_max, 20.0)
+    np.testing.assert_allclose(robot.tension_max, 720.0)
+
+
+def test_wirex_thesis_robot_matches_the_embedded_one():
+    """The thesis robot written as a 2T .wcrfx gives the same robot as the embedded file."""
+    imported = import_wirex(DATA / "thesis_planar4.wcrfx").robot()
+    embedded = load_robot(None, ["defaults.torque_max=1e9"])
+    for key in ("anchors", "tension_min", "tension_max", "drum_radius", "drum_inertia", "frame_min", "frame_max"):
+        np.testing.assert_allclose(getattr(imported, key), getattr(embedded, key), rtol=1e-15, err_msg=key)
+    assert imported.mass == embedded.mass and not imported.has_torque_limits
+
+
+def test_wirex_placeholder_inertia_refused_then_given(tmp_path):
+    with pytest.raises(ModelFileError, match=r"inertiatensor: only Ixx given.*--set platform.inertia"):
+        import_wirex(DATA / "ipanema1_placeholder_inertia.wcrfx")
+    robot = import_wirex(DATA / "ipanema1_placeholder_inertia.wcrfx", overrides=["platform.inertia=[14,14,14]"]).robot()
+    np.testing.assert_array_equal(robot.inertia, np.diag([14.0, 14.0, 14.0]))
+
+
+# ------------------------------------------------------------------ export and round trip
+def _same_robot(a: Robot, b: Robot):
+    assert a.motion == b.motion and a.cable_names == b.cable_names and a.mass == b.mass
+    for key in ("anchors", "attachments", "tension_min", "tension_max", "gravity", "frame_min", "frame_max"):
+        np.testing.assert_array_equal(getattr(a, key), getattr(b, key), err_msg=key)
+    if a.is_rigid:
+        np.testing.assert_array_equal(a.inertia, b.inertia)
+
+
+@pytest.mark.parametrize("name", sorted(CASPR_CASES))
+def test_import_of_the_export_gives_back_the_robot(name, tmp_path):
+    robot = import_caspr(DATA / f"{name}_bodies.xml", DATA / f"{name}_cables.xml").robot()
+    bodies, cables, dropped = export_caspr(robot, tmp_path)
+    assert dropped == []
+    again = import_caspr(bodies, cables).robot()
+    _same_robot(robot, again)
+    assert again.name == robot.name
+
+
+def test_export_reports_the_drive_train(tmp_path):
+    robot = load_robot(None, ["defaults.speed_max=20", "gravity=[0,-9.81]"])
+    bodies, cables, dropped = export_caspr(robot, tmp_path)
+    text = " | ".join(dropped)
+    for key in ("drum_radius", "drum_inertia", "torque_max", "speed_max"):
+        assert key in text
+    again = import_caspr(bodies, cables).robot()
+    assert again.gravity.tolist() == [0.0, -9.81]  # an XZ model
+    _same_robot(robot, again)
+    assert not again.has_drums
+    # a spatial robot without gravity cannot be held: reported
+    spatial = load_robot(Path(__file__).parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    _, _, dropped = export_caspr(spatial, tmp_path, name="s8")
+    assert any(line.startswith("gravity") for line in dropped) == (not np.allclose(spatial.gravity, [0, 0, -9.81]))
+
+
+# ------------------------------------------------------------------ the command line
+def _cli(capsys, *argv):
+    try:
+        rc = main(list(argv))
+    except SystemExit as exc:
+        rc = exc.code
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_cli_import_and_export(tmp_path, capsys):
+    out = tmp_path / "ipa.yaml"
+    rc, stdout, err = _cli(capsys, "import", "caspr", str(DATA / "ipanema1_bodies.xml"),
+                           str(DATA / "ipanema1_cables.xml"), "--out", str(out))
+    assert rc == 0 and err == "" and "initial pose: [0, 0, 1, 0, 0, 0]" in stdout
+    assert load_robot(out).m == 8
+    rc, stdout, _ = _cli(capsys, "index", str(out), "--start", "0,0,1", "--end", "0.5,0.2,1.2", "--points", "3")
+    assert rc == 0 and "unbounded" in stdout and "ideal drive train" in stdout
+    rc, stdout, _ = _cli(capsys, "export", "caspr", str(out), "--out", str(tmp_path))
+    assert rc == 0 and "dropped" not in stdout
+    out2 = tmp_path / "w.yaml"
+    rc, stdout, err = _cli(capsys, "import", "wirex", str(DATA / "ipanema1_placeholder_inertia.wcrfx"),
+                           "--out", str(out2), "--set", "platform.inertia=[14,14,14]", "--json")
+    assert rc == 0 and '"motion":"spatial-rigid"' in stdout.replace(" ", "")
+    assert load_robot(out2).speed_max[0] == 20.0
+
+
+def _bad_cases(tmp_path):
+    good_b, good_c = (DATA / "planar_xy_bodies.xml").read_text(), (DATA / "planar_xy_cables.xml").read_text()
+    cases = {}
+
+    def caspr(key, bodies=good_b, cables=good_c, extra=(), expect=""):
+        b = _write(tmp_path, f"{key}_bodies.xml", bodies)
+        c = _write(tmp_path, f"{key}_cables.xml", cables)
+        cases[key] = (["import", "caspr", str(b), str(c), *extra], expect)
+
+    caspr("not_xml", bodies="<bodies_system><links>", expect="not valid XML")
+    caspr("wrong_root", bodies="<robot/>", expect="root element <robot>, expected <bodies_system>")
+    caspr("wrong_root_cables", cables='<cable_set id="x"/>', expect="root element <cable_set>, expected <cables>")
+    caspr("missing_attachment", cables=good_c.replace("""        <attachment>
+          <link>1</link>
+          <location>-0.125 0 0</location>
+        </attachment>
+""", ""), expect="attachments missing")
+    caspr("unknown_cable_set", extra=("--cable-set", "nope"), expect="no <cable_set id='nope'>")
+    caspr("unknown_joint", bodies=good_b.replace("PLANAR_XY", "PLANAR_XW"), expect="unknown joint type 'PLANAR_XW'")
+    caspr("revolute_joint", bodies=good_b.replace('type="PLANAR_XY" q_initial="0.5 0.5 0" q_min="0.0 0.0 -3.1416" '
+                                                  'q_max="1.0 1.0 3.1416"', 'type="R_Z" q_initial="0" q_min="-1" q_max="1"'),
+          expect="type 'R_Z' has no motion type here")
+    caspr("non_numeric_mass", bodies=good_b.replace("<mass>10</mass>", "<mass>ten</mass>"),
+          expect="physical.mass: not a number: 'ten' [kg]")
+    caspr("non_numeric_location", cables=good_c.replace("1.0 1.0 0.0", "1.0 one 0.0"),
+          expect="attachment.location: not a number")
+    caspr("short_q", bodies=good_b.replace('q_initial="0.5 0.5 0"', 'q_initial="0.5 0.5"'),
+          expect="joint.q_initial: expected 3 numbers, got 2")
+    two = good_b.replace("</links>", '<link_rigid num="2" name="Link 2"/></links>')
+    caspr("multi_link", bodies=two, expect="2 <link_rigid> bodies: multi-link models")
+    caspr("pulley", cables=good_c.replace("""        <attachment>
+          <link>0</link>
+          <location>0.0 0.0 0.0</location>
+        </attachment>""", """        <base_rotating_pulley><link>0</link></base_rotating_pulley>"""), expect="<base_rotating_pulley> is not supported")
+    caspr("spring_cable", cables=good_c.replace("cable_ideal", "cable_linear_spring"),
+          expect="<cable_linear_spring> is not supported")
+    cases["no_such_file"] = (["import", "caspr", str(tmp_path / "none_bodies.xml"), str(tmp_path / "x.xml")],
+                             "no such file")
+    good_w = (DATA / "ipanema1.wcrfx").read_text()
+
+    def wirex(key, text, expect, extra=()):
+        w = _write(tmp_path, f"{key}.wcrfx", text)
+        cases[key] = (["import", "wirex", str(w), *extra], expect)
+
+    wirex("w_not_xml", "models version=0.31", "not valid XML")
+    wirex("w_wrong_root", "<robot/>", "root element <robot>, expected <models>")
+    wirex("w_non_numeric", good_w.replace('mass="25.000000"', 'mass="heavy"'), "platform.mass: not a number: 'heavy'")
+    wirex("w_pattern", good_w.replace('motionpattern="3R3T"', 'motionpattern="2R3T"'), "motionpattern '2R3T' has no motion type")
+    wirex("w_missing_base", good_w.replace('<base x="-2.0"', '<basis x="-2.0"', 1).replace(
+        '<base x="-2" ', '<basis x="-2" ', 1), "missing <base>")
+    wirex("w_placeholder", (DATA / "ipanema1_placeholder_inertia.wcrfx").read_text(), "only Ixx given")
+    wirex("w_no_winch", good_w.split("    <winch")[0] + "</models>\n", "no f_max")
+    return cases
+
+
+def test_bad_files_one_line_exit_2(tmp_path, capsys):
+    for key, (argv, expect) in _bad_cases(tmp_path).items():
+        out = tmp_path / f"{key}.yaml"
+        rc, stdout, err = _cli(capsys, *argv, "--out", str(out))
+        assert rc == 2, (key, err)
+        assert stdout == "", key
+        assert err.count("\n") == 1 and "Traceback" not in err, (key, err)
+        assert expect in err, (key, err)
+        assert not out.exists(), key
+
+
+def test_export_refuses_an_existing_file(tmp_path, capsys):
+    assert _cli(capsys, "export", "caspr", "--out", str(tmp_path))[0] == 0
+    rc, stdout, err = _cli(capsys, "export", "caspr", "--out", str(tmp_path))
+    assert rc == 2 and "exists; use --force" in err and err.count("\n") == 1
+    rc, _, err = _cli(capsys, "export", "caspr", "--out", str(tmp_path / "missing"))
+    assert rc == 2 and "not an existing folder" in err
+
+
+def test_imported_model_type():
+    model = import_caspr(DATA / "point_xz_bodies.xml", DATA / "point_xz_cables.xml")
+    assert isinstance(model, ImportedModel)
+    text = model.to_yaml()
+    assert text.startswith("# Imported from CASPR") and "initial pose" in text
