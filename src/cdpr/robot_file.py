@@ -195,7 +195,7 @@ def robot_from_mapping(data) -> Robot:
     _check_keys("defaults.", defaults, set(_CABLE_VALUE_KEYS) | set(_CABLE_OPTIONAL_KEYS))
     for key, unit in {**_CABLE_VALUE_KEYS, **_CABLE_OPTIONAL_KEYS}.items():
         if key in defaults:
-            check = _optional_number if key in _CABLE_OPTIONAL_KEYS else _number
+            check = _optional_number if key in _CABLE_OPTIONAL_KEYS or key == "torque_max" else _number
             check(f"defaults.{key}", defaults[key], unit)
 
     cables = data["cables"]
