@@ -412,3 +412,20 @@ def test_imported_model_type():
     assert isinstance(model, ImportedModel)
     text = model.to_yaml()
     assert text.startswith("# Imported from CASPR") and "initial pose" in text
+
+
+def test_caspr_quaternion_joint_equals_the_euler_one(tmp_path):
+    """SPATIAL_QUATERNION (x y z q0 q1 q2 q3, scalar first) at the rotation of an Euler XYZ pose."""
+    angles = [0.3, -0.25, 0.5]
+    w_x_y_z = np.roll(Rotation.from_euler("XYZ", angles).as_quat(), 1).tolist()  # scipy: scalar last
+    text = (DATA / "ipanema1_bodies.xml").read_text()
+    euler = _write(tmp_path, "e_bodies.xml", text.replace('q_initial="0 0 1.0 0 0 0"',
+                                                          'q_initial="0.1 0.2 1.0 ' + " ".join(map(repr, angles)) + '"'))
+    quat = _write(tmp_path, "q_bodies.xml", text.replace("SPATIAL_EULER_XYZ", "SPATIAL_QUATERNION").replace(
+        'q_initial="0 0 1.0 0 0 0"', 'q_initial="0.1 0.2 1.0 ' + " ".join(map(repr, w_x_y_z)) + '"').replace(
+        'q_min="-4.5 -3.5 0.0 -3.1416 -3.1416 -3.1416"', 'q_min="-4.5 -3.5 0.0 -1 -1 -1 -1"').replace(
+        'q_max="4.5 3.5 3.5 3.1416 3.1416 3.1416"', 'q_max="4.5 3.5 3.5 1 1 1 1"'))
+    me, mq = (import_caspr(b, DATA / "ipanema1_cables.xml") for b in (euler, quat))
+    np.testing.assert_allclose(mq.initial_pose, me.initial_pose, atol=1e-14)
+    np.testing.assert_allclose(structure_matrix(mq.robot(), mq.initial_pose),
+                               structure_matrix(me.robot(), me.initial_pose), atol=1e-14)
