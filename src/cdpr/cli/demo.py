@@ -59,6 +59,9 @@ def run(args) -> int:
     from ..demo._io import check_out_dir
 
     robot = load_robot_from_args(args)
+    if not robot.has_drums:
+        raise CLIError("robot: no drums (an ideal drive train); the chapter-4 pipeline draws motor torques and drum "
+                       "dynamics: give defaults.drum_radius [m] (and drum_inertia, torque_max) with --set")
     try:
         check_out_dir(args.out, args.force)  # refuse before any computation
     except OSError as exc:  # exists and not empty, not a folder, not writable

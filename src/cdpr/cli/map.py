@@ -260,6 +260,11 @@ def _print_summary(robot, wmap, require, shares, out, csv_path):
     print(format_table(["quantity", "unit", "min", "median", "max"], rows))
     for q in s["quantities"]:
         print(f"  {q}: {_describe(q, wmap)}")
+    from .index import unbounded_note
+
+    note = unbounded_note(robot, wmap.status)
+    if note:
+        print(note)
     if require is not None:
         for k, v in shares.items():
             what = {"accel_max": f"a_max >= {require:g} m/s^2", "accel_min": f"a_min <= {-require:g} m/s^2",

@@ -50,8 +50,6 @@ to give it with ``--set platform.inertia=[Ixx,Iyy,Izz]``.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..robot_file import FORMAT, apply_overrides
@@ -279,7 +277,5 @@ def import_wirex(path, overrides=()) -> ImportedModel:
             raise ModelFileError(
                 f"{f}: chain {names[k]}: no f_max (winchtype {chain_winch[k][1]!r} has no <winch> with "
                 "<cable f_max>); give it with --set defaults.tension_max=... [N]")
-    if math.isnan(mass):  # pragma: no cover (number() refuses it)
-        raise ModelFileError(f"{pw}.mass: not a number")
     return ImportedModel(mapping=applied, initial_pose=np.asarray(pose, float), notes=tuple(notes),
                          source=f"WireX {path}", extra={"centerofgravity": cog.tolist(), "pattern": pattern})
