@@ -197,6 +197,9 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
         if cab.tag != "cable_ideal":
             raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only <cable_ideal> (rigid massless cables)")
         name = cab.get("name") or str(n + 1)
+        if name in names:  # CASPR does not require unique names; a robot file does
+            notes.append(f"cable name {name!r} repeats: cable {n + 1} is named {name + f'#{n + 1}'!r}")
+            name = f"{name}#{n + 1}"
         w = f"{cw}.{name}"
         aref = cab.get("attachment_reference")
         if aref not in ("com", "joint"):
