@@ -429,3 +429,10 @@ def test_caspr_quaternion_joint_equals_the_euler_one(tmp_path):
     np.testing.assert_allclose(mq.initial_pose, me.initial_pose, atol=1e-14)
     np.testing.assert_allclose(structure_matrix(mq.robot(), mq.initial_pose),
                                structure_matrix(me.robot(), me.initial_pose), atol=1e-14)
+
+
+def test_caspr_repeated_cable_names_get_a_suffix(tmp_path):
+    c = _write(tmp_path, "dup_cables.xml", (DATA / "planar_xy_cables.xml").read_text().replace('"cable 4"', '"cable 1"'))
+    model = import_caspr(DATA / "planar_xy_bodies.xml", c)
+    assert model.robot().cable_names == ("cable 1", "cable 2", "cable 3", "cable 1#4")
+    assert any("repeats" in n for n in model.notes)
