@@ -162,7 +162,8 @@ class Robot:
         A label for reports.
     has_drums : bool, optional
         Whether the cables are wound on drums driven by motors; by default True exactly when
-        ``drum_radius`` is given. False: the ideal drive train above.
+        ``drum_radius`` is given. False: the ideal drive train above. It is kept by
+        :meth:`replace`: give drums to such a robot with ``replace(drum_radius=..., has_drums=True)``.
 
     Examples
     --------
