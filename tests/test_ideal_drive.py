@@ -128,3 +128,11 @@ def test_commands_on_a_robot_without_drums(tmp_path, capsys):
     assert rc == 0 and "unbounded 16" in out
     rc, out, err = _cli(capsys, "torques", str(f))
     assert rc == 2 and out == "" and err.count("\n") == 1 and "no drums" in err
+    rc, out, _ = _cli(capsys, "stiffness", str(f), "--at", "2,3", "--set", "defaults.cable_stiffness=2e5")
+    assert rc == 0 and "natural frequencies" in out
+    for argv in (["stiffness", str(f), "--at", "2,3", "--drums", "free", "--set", "defaults.cable_stiffness=2e5"],
+                 ["simulate", str(f), "--elastic", "--set", "defaults.cable_stiffness=2e5"],
+                 ["demo", str(f), "--out", str(tmp_path / "demo")]):
+        rc, out, err = _cli(capsys, *argv)
+        assert rc == 2 and out == "" and err.count("\n") == 1 and "no drums" in err, (argv, err)
+    assert not (tmp_path / "demo").exists()

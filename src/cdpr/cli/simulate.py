@@ -122,6 +122,10 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
     """``--elastic``: the law's rigid-model torques on elastic cables (cdpr.elastic.verify_law_elastic)."""
     from ..elastic import verify_law_elastic
 
+    if not np.all(robot.drum_inertia > 0):  # elastic cables: the drums' own dynamics, I beta'' = c - r tau
+        name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
+        raise CLIError(f"--elastic: needs a drum inertia > 0 kg m^2 on every cable; cables.{name}.drum_inertia "
+                       + ("is 0 (no drums: an ideal drive train)" if not robot.has_drums else "is 0 kg m^2"))
     if not np.all(np.isfinite(robot.cable_stiffness)):
         name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
         raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; --elastic needs it for every cable "

@@ -37,6 +37,10 @@ def run(args) -> int:
         name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
         raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; set it in the robot file or with "
                        "--set defaults.cable_stiffness=EA")
+    if args.drums == "free" and not np.all(robot.drum_inertia > 0):
+        name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
+        raise CLIError(f"--drums free: needs a drum inertia > 0 kg m^2 on every cable; cables.{name}.drum_inertia "
+                       + ("is 0 (no drums: an ideal drive train)" if not robot.has_drums else "is 0 kg m^2"))
     at = parse_vector("--at", args.at, robot.d)
     check_in_frame(robot, "--at", at)
     pose = default_pose(robot, at)
