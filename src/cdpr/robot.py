@@ -56,7 +56,7 @@ RANGES = {
     "cable_stiffness": (1e-12, 1e15, "N"),
     "cable_density": (0.0, 1e6, "kg/m"),
 }
-_ZERO_ALLOWED = set()
+_ZERO_ALLOWED = {"drum_inertia"}  # massless drums (an ideal drive train)
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
               "speed_max", "cable_stiffness", "cable_density"}
 _FIELD = {"anchors": "anchor", "attachments": "attachment", "mass": "platform.mass", "inertia": "platform.inertia",
@@ -362,7 +362,7 @@ class Robot:
                 continue
             a = np.abs(np.asarray(value, dtype=float))
             bad = (a > hi) | ((a < lo) & (a != 0 if key in _ZERO_ALLOWED else True))
-            if key in ("speed_max", "cable_stiffness"):  # inf: no limit, a rigid cable
+            if key in ("speed_max", "torque_max", "cable_stiffness"):  # inf: no limit, a rigid cable
                 bad &= ~np.isinf(a)
             if key == "inertia":  # a tensor: its size and its smallest principal value
                 w = np.linalg.eigvalsh(np.asarray(value, dtype=float))
