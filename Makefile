@@ -5,27 +5,36 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.docs-installed
 
-.PHONY: demo test test-fast bench docs docs-deps clean
+.PHONY: demo test test-slow test-fast bench docs docs-deps clean
 
 $(STAMP): pyproject.toml
+	@echo "== first run: creating $(VENV) and installing cdpr (editable) with numpy, scipy, matplotlib, PyYAML"
+	@echo "== and the test extra (pytest, hypothesis, highspy) from PyPI; a few minutes on a small machine"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@echo "== installed into $(VENV)"
 	touch $(STAMP)
 
 demo: $(STAMP)
 	$(BIN)/cdpr demo --out cdpr-demo --force
 
+# The suite without the large randomized runs (marked slow); those are `make test-slow`.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
-
-test-fast: $(STAMP)
 	$(BIN)/python -m pytest -q -m 'not slow'
+
+# The large randomized cross-checks, each test named as it runs.
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -v -m slow
+
+# Kept for scripts that call it: the same as `make test`.
+test-fast: test
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run.py
 
 $(DOCS_STAMP): $(STAMP) pyproject.toml
+	@echo "== installing the docs extra (Sphinx, numpydoc, MyST) into $(VENV)"
 	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	touch $(DOCS_STAMP)
 
