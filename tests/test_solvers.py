@@ -320,24 +320,49 @@ def test_empty_and_trivial():
     assert np.all(solve_fast(lp).status == 3)
 
 
-@pytest.mark.slow
-def test_random_many():
-    """10^5 random LPs in 250 batches of 400, each batch its own size; HiGHS on every core."""
-    import multiprocessing
-    import os
-    from concurrent.futures import ProcessPoolExecutor
+def test_highs_path_equals_the_reference(monkeypatch):
+    """The reused-model HiGHS path (the reference of the large randomized run below) gives the
+    reference backend's answers: the same status on every LP, the same optimum to 1e-9, the same
+    x where the optimum is unique. Random LPs of every regime and size, and the LPs of the index."""
+    import cdpr.indices.guaranteed as guaranteed
+    from cdpr.indices import index_along_path
+    from cdpr.solvers.highs import solve_highs
 
-    seeds = range(1000, 1250)
-    batches = [random_batch(seed, 400) for seed in seeds]
-    workers = max(1, min(len(os.sched_getaffinity(0)), 8))
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        refs = pool.map(solve_reference, [lp for lp, _, _ in batches])
-        n = overruled = 0
-        for (lp, uniq, feas), ref in zip(batches, refs):
-            fast = solve_fast(lp, fallback=False)
-            overruled += assert_agree(lp, uniq, fast, ref, feas)
-            n += lp.batch
-    assert n >= 100_000
+    for seed in range(2000, 2006):
+        lp, uniq, feas = random_batch(seed, 40)
+        assert_agree(lp, uniq, solve_highs(lp), solve_reference(lp), feas)
+    spy = _Spy(monkeypatch, guaranteed)
+    index_along_path(default_robot(), (1.5, 4.0), (4.0, 1.0), 21, model="full", solver="fast")
+    monkeypatch.undo()
+    assert len(spy.lps) >= 4
+    for lp in spy.lps:
+        hs, ref = solve_highs(lp), solve_reference(lp)
+        np.testing.assert_array_equal(hs.status, ref.status)
+        ok = ref.status == 0
+        np.testing.assert_allclose(hs.objective[ok], ref.objective[ok], rtol=1e-9, atol=1e-12)
+
+
+# 10^5 random LPs in 250 batches of 400, each batch its own size and regimes, in 10 parts of 10^4
+# so that the run shows progress.
+RANDOM_MANY_PARTS = 10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("part", range(RANDOM_MANY_PARTS))
+def test_random_many(part):
+    """10^4 random LPs (25 batches of 400) per part, 10^5 in all: the fast backend against HiGHS
+    through one reused model per batch (:func:`cdpr.solvers.highs.solve_highs`, the reference's
+    answers at a fraction of linprog's per-call cost; see test_highs_path_equals_the_reference)."""
+    from cdpr.solvers.highs import solve_highs
+
+    per = 250 // RANDOM_MANY_PARTS
+    n = overruled = 0
+    for seed in range(1000 + part * per, 1000 + (part + 1) * per):
+        lp, uniq, feas = random_batch(seed, 400)
+        fast = solve_fast(lp, fallback=False)
+        overruled += assert_agree(lp, uniq, fast, solve_highs(lp), feas)
+        n += lp.batch
+    assert n == 10_000
     assert overruled <= 0.01 * n
 
 
