@@ -455,6 +455,8 @@ def test_verify_law_random_robots(motion_type, seed, law):
 
 
 def test_plots_draw_headless():
+    """The result's own plots (Agg, no display) draw the result's arrays: desired and obtained
+    against time for each quantity, the path in the plane, the simulated tensions."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -463,11 +465,28 @@ def test_plots_draw_headless():
     robot = default_robot()
     path = StraightPath([1.5, 4.0], [4.0, 1.0])
     ver = verify_law(robot, path, make_law("trapezoid", duration=3.0, length=path.length), samples=11)
-    for q in ("position", "speed", "accel", "tension", "path"):
+    for q, attr in (("position", "s"), ("speed", "speed"), ("accel", "accel")):
         ax = ver.plot(quantity=q)
-        assert len(ax.lines) >= 2
+        desired, obtained = ax.lines[0], ax.lines[1]
+        for line in (desired, obtained):
+            np.testing.assert_array_equal(line.get_xdata(), ver.time)
+        np.testing.assert_array_equal(desired.get_ydata(), getattr(ver, "desired_" + attr))
+        np.testing.assert_array_equal(obtained.get_ydata(), getattr(ver, "obtained_" + attr))
+        diff = ver.plot(quantity=q, difference=True).lines[0]
+        np.testing.assert_array_equal(diff.get_ydata(), getattr(ver, "desired_" + attr) - getattr(ver, "obtained_" + attr))
+    ax = ver.plot(quantity="tension")
+    m = robot.m
+    for i in range(m):  # desired per cable, then obtained per cable
+        np.testing.assert_array_equal(ax.lines[i].get_ydata(), ver.desired_tension[:, i])
+        np.testing.assert_array_equal(ax.lines[m + i].get_ydata(), ver.obtained_tension[:, i])
+    ax = ver.plot(quantity="path")
+    np.testing.assert_array_equal(np.column_stack(ax.lines[0].get_data()), ver.obtained_position)
+    np.testing.assert_array_equal(np.column_stack(ax.lines[1].get_data()), ver.desired_position)
     ax = ver.simulation.plot()
     assert len(ax.lines) == robot.m
+    for i, line in enumerate(ax.lines):
+        np.testing.assert_array_equal(line.get_xdata(), ver.simulation.time)
+        np.testing.assert_array_equal(line.get_ydata(), ver.simulation.tension[:, i])
     plt.close("all")
 
 
