@@ -1,17 +1,25 @@
-"""Benchmarks of the fast LP backend against the reference (HiGHS), measured in one run.
+"""Benchmarks of the fast LP backend against two anchors, all measured in one run.
 
 Run from the repository root::
 
-    .venv/bin/python benchmarks/run.py            # everything (a few minutes, mostly HiGHS)
-    .venv/bin/python benchmarks/run.py --quick    # smaller reference samples
+    .venv/bin/python benchmarks/run.py            # everything (several minutes, mostly the anchors)
+    .venv/bin/python benchmarks/run.py --quick    # smaller anchor samples
+
+The two anchors solve the same LPs with the same solver, HiGHS's dual simplex:
+
+* ``linprog``: the naive use, one :func:`scipy.optimize.linprog` call per LP (the library's
+  ``'reference'`` backend, :mod:`cdpr.solvers.reference`);
+* ``HiGHS reused``: HiGHS used well, through ``highspy`` with one model per LP size reused from
+  LP to LP, only its data changed, warm-started (:mod:`cdpr.solvers.highs`; needs ``highspy``,
+  the ``test`` extra).
 
 Prints the machine, then: raw LP throughput on the LPs the index builds; the index along a
 1000-point path on the embedded robot; tension distribution over 10^4 poses (the embedded robot,
 and the spatial 8-cable example for a 6-dof platform); a 100 x 100 grid of the index in one
-direction. Each line gives the reference and the fast figure and their
-ratio, from this run. Where the reference would take minutes it is timed on an evenly spread
-subset and its per-LP (per-point) time is scaled, which the line says. Times are the best of a
-few repeats (the fast path) or one run (the reference).
+direction; the time-optimal motion and a worst-case workspace map. Each line gives each anchor's
+figure, the fast figure and the ratios, from this run. Where an anchor would take minutes it is
+timed on an evenly spread subset and its per-LP (per-point) time is scaled, which the header of
+the part says. Times are the best of a few repeats (the fast path) or one run (the anchors).
 """
 
 from __future__ import annotations
@@ -33,13 +41,19 @@ from cdpr.kinematics import structure_matrix
 from cdpr.robot_file import default_robot, load_robot
 from cdpr.solvers import LinearProgram
 from cdpr.solvers.fast import solve_fast
+from cdpr.solvers.highs import solve_highs
 from cdpr.solvers.reference import solve_reference
 from cdpr.tensions import distribute_tensions
+from cdpr.time_optimal import time_optimal_motion
+from cdpr.trajectory import StraightPath
+from cdpr.workspace import workspace_map
 
 START, END = (1.5, 4.0), (4.0, 1.0)  # the thesis's path (sec. 4.5)
 
 
 def machine() -> str:
+    import highspy
+
     cpu = "unknown"
     try:
         with open("/proc/cpuinfo") as fh:
@@ -49,10 +63,42 @@ def machine() -> str:
                     break
     except OSError:
         pass
+    # HiGHS prints its banner on stdout when the first model is made: make it here, silenced.
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    try:
+        highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+    highs = f"{highspy.HIGHS_VERSION_MAJOR}.{highspy.HIGHS_VERSION_MINOR}.{highspy.HIGHS_VERSION_PATCH}"
     return (
         f"nproc {os.cpu_count()}, CPU {cpu}, Python {platform.python_version()}, numpy {np.__version__}, "
-        f"scipy {scipy.__version__}, OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}"
+        f"scipy {scipy.__version__}, highspy (HiGHS) {highs}, "
+        f"OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}"
     )
+
+
+#: ``solver=`` name of the strong anchor inside the library's analyses (see :func:`highs_backend`).
+HIGHS = "highs-reused"
+
+
+def highs_backend():
+    """Let every analysis of the library take ``solver=HIGHS`` (HiGHS through one reused
+    ``highspy`` model per LP size) for the length of this run: each ``cdpr`` module's bound
+    ``solve`` is wrapped, whatever module builds the LPs."""
+    from cdpr import solvers as S
+
+    plain = S.solve
+
+    def solve(lp, solver=None):
+        return solve_highs(lp) if solver == HIGHS else plain(lp, solver)
+
+    for name, mod in list(sys.modules.items()):
+        if name.startswith("cdpr") and getattr(mod, "solve", None) is plain:
+            mod.solve = solve
 
 
 def best(f, repeat=3):
@@ -92,16 +138,18 @@ def spread(n_total, n_sub):
     return np.linspace(0, n_total - 1, min(n_sub, n_total)).astype(int)
 
 
-def line(label, t_ref, t_fast, unit_count, unit, note=""):
-    r_ref, r_fast = unit_count / t_ref, unit_count / t_fast
+def line(label, t_ref, t_highs, t_fast, unit_count, unit, note=""):
+    """One result: the naive anchor (``linprog`` per LP), the strong one (HiGHS reused), fast."""
+    rate = lambda t: f"{unit_count / t:9.0f} {unit}/s"  # noqa: E731
     print(
-        f"  {label:<44s} reference {t_ref:9.3f} s ({r_ref:10.0f} {unit}/s)   fast {t_fast:8.4f} s "
-        f"({r_fast:10.0f} {unit}/s)   ratio {t_ref / t_fast:7.0f}x{note}"
+        f"  {label:<44s} linprog {t_ref:8.3f} s ({rate(t_ref)})   HiGHS reused {t_highs:8.3f} s ({rate(t_highs)})"
+        f"   fast {t_fast:8.4f} s ({rate(t_fast)})   fast vs linprog {t_ref / t_fast:5.0f}x,"
+        f" vs HiGHS reused {t_highs / t_fast:5.0f}x{note}"
     )
 
 
 def bench_raw(robot, n_points, n_ref):
-    print(f"Raw LP throughput, LPs of the index on the embedded robot ({n_points} points; reference on {n_ref} of them):")
+    print(f"Raw LP throughput, LPs of the index on the embedded robot ({n_points} points; anchors on {n_ref} of them):")
     for model in ("full", "simplified"):
         lps = captured_lps(lambda: index_along_path(robot, START, END, n_points, model=model, solver="fast"))
         names = ["a_max", "v_max(a_max)", "a_min", "v_max(a_min)"]
@@ -109,12 +157,13 @@ def bench_raw(robot, n_points, n_ref):
             t_fast, sol = best(lambda: solve_fast(lp))
             sub = spread(lp.batch, n_ref)
             t_ref, ref = once(lambda: solve_reference(lp[sub]))
-            t_ref_all = t_ref * lp.batch / sub.size
-            same = np.all(sol.status[sub] == ref.status)
+            t_highs, hs = once(lambda: solve_highs(lp[sub]))
+            same = np.all(sol.status[sub] == ref.status) and np.all(hs.status == ref.status)
             ok = ref.status == 0
             rel = np.abs(sol.objective[sub][ok] - ref.objective[ok]) / np.maximum(np.abs(ref.objective[ok]), 1e-12)
             shape = f"{model} {name} k={lp.size} p={lp.A_eq.shape[1]} q={lp.A_ub.shape[1]}"
-            line(shape, t_ref_all, t_fast, lp.batch, "LP",
+            scale = lp.batch / sub.size
+            line(shape, t_ref * scale, t_highs * scale, t_fast, lp.batch, "LP",
                  f"   statuses equal {same}, max rel diff {rel.max() if rel.size else 0:.1e}")
 
 
@@ -122,9 +171,10 @@ def bench_path(robot, points):
     print(f"Index along a {points}-point path {START} -> {END} on the embedded robot:")
     for model in ("full", "simplified"):
         t_ref, ref = once(lambda: index_along_path(robot, START, END, points, model=model, solver="reference"))
+        t_highs, _ = once(lambda: index_along_path(robot, START, END, points, model=model, solver=HIGHS))
         t_fast, fast = best(lambda: index_along_path(robot, START, END, points, model=model, solver="fast"))
         dif = np.nanmax(np.abs(fast.accel_max - ref.accel_max) / np.abs(ref.accel_max))
-        line(f"index_along_path model={model}", t_ref, t_fast, points, "pt", f"   max rel diff a_max {dif:.1e}")
+        line(f"index_along_path model={model}", t_ref, t_highs, t_fast, points, "pt", f"   max rel diff a_max {dif:.1e}")
 
 
 def bench_tensions(robot, n_poses, n_ref, label="embedded robot"):
@@ -138,15 +188,17 @@ def bench_tensions(robot, n_poses, n_ref, label="embedded robot"):
     S = np.stack([structure_matrix(robot, p) for p in poses])
     w = np.einsum("bnm,bm->bn", S, tau)
     print(f"Tension distribution over {n_poses} poses, {label} ({robot.motion}, {robot.m} cables; "
-          f"min-sum; reference on {n_ref} of them):")
+          f"min-sum; anchors on {n_ref} of them):")
     sub = spread(n_poses, n_ref)
     for method in ("lp", "thesis"):
         t_fast, fast = best(lambda: distribute_tensions(robot, poses, w, method=method, solver="fast"))
         t_ref, ref = once(lambda: distribute_tensions(robot, poses[sub], w[sub], method=method, solver="reference"))
+        t_highs, _ = once(lambda: distribute_tensions(robot, poses[sub], w[sub], method=method, solver=HIGHS))
         same = np.all(fast.status[sub] == ref.status)
         ok = fast.ok[sub] & ref.ok
         rel = np.abs(fast.tension[sub][ok].sum(1) - ref.tension[ok].sum(1)) / np.abs(ref.tension[ok].sum(1))
-        line(f"distribute_tensions method={method}", t_ref * n_poses / sub.size, t_fast, n_poses, "pose",
+        scale = n_poses / sub.size
+        line(f"distribute_tensions method={method}", t_ref * scale, t_highs * scale, t_fast, n_poses, "pose",
              f"   statuses equal {same}, max rel diff of the sum {rel.max() if rel.size else 0:.1e}")
     lp = LinearProgram(
         -np.ones((n_poses, robot.m)), S, w,
@@ -165,27 +217,27 @@ def bench_grid(robot, n, n_ref):
     P = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
     d = np.subtract(END, START)
     u = d / np.linalg.norm(d)
-    print(f"Index on a {n} x {n} grid, direction ({u[0]:.4f}, {u[1]:.4f}) (reference on {n_ref} points):")
+    print(f"Index on a {n} x {n} grid, direction ({u[0]:.4f}, {u[1]:.4f}) (anchors on {n_ref} points):")
     sub = spread(P.shape[0], n_ref)
     t_fast, fast = best(lambda: guaranteed_acceleration(robot, P, d, solver="fast"), repeat=2)
     t_ref, ref = once(lambda: guaranteed_acceleration(robot, P[sub], d, solver="reference"))
+    t_highs, _ = once(lambda: guaranteed_acceleration(robot, P[sub], d, solver=HIGHS))
     same = np.all(fast.status[sub] == ref.status)
-    line("guaranteed_acceleration grid", t_ref * P.shape[0] / sub.size, t_fast, P.shape[0], "pt", f"   statuses equal {same}")
+    scale = P.shape[0] / sub.size
+    line("guaranteed_acceleration grid", t_ref * scale, t_highs * scale, t_fast, P.shape[0], "pt",
+         f"   statuses equal {same}")
 
 
 def bench_beyond(robot, n_ref):
     """The features beyond the thesis: the time-optimal motion (sequential small LPs) and a
     worst-case workspace map (16 directions)."""
-    from cdpr.time_optimal import time_optimal_motion
-    from cdpr.trajectory import StraightPath
-    from cdpr.workspace import workspace_map
-
     path = StraightPath(START, END)
     print("Time-optimal motion along the thesis path, 201 points (3 LPs per point, one after the other):")
     t_ref, ref = once(lambda: time_optimal_motion(robot, path, points=201, solver="reference"))
+    t_highs, hs = once(lambda: time_optimal_motion(robot, path, points=201, solver=HIGHS))
     t_fast, fast = best(lambda: time_optimal_motion(robot, path, points=201, solver="fast"), repeat=2)
-    line("time_optimal_motion", t_ref, t_fast, 201, "pt",
-         f"   durations {ref.duration:.6f} / {fast.duration:.6f} s")
+    line("time_optimal_motion", t_ref, t_highs, t_fast, 201, "pt",
+         f"   durations {ref.duration:.6f} / {hs.duration:.6f} / {fast.duration:.6f} s")
     print("Worst-case workspace map, 16 directions (8 solved, 8 by symmetry):")
     t_fast, wm = best(lambda: workspace_map(robot, directions=16, resolution=100, solver="fast"), repeat=1)
     print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
@@ -193,12 +245,13 @@ def bench_beyond(robot, n_ref):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="smaller reference samples")
+    ap.add_argument("--quick", action="store_true", help="smaller anchor samples")
     ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
     robot = default_robot()
+    highs_backend()
     print(machine())
     print(f"command: .venv/bin/python {' '.join(sys.argv)}")
     print(f"load average at start: {' '.join(open('/proc/loadavg').read().split()[:3]) if os.path.exists('/proc/loadavg') else 'n/a'}")

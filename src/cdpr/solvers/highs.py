@@ -1,15 +1,15 @@
-"""HiGHS used well: one ``highspy`` model per batch, reused from LP to LP, only the data changed.
+"""HiGHS used well: one ``highspy`` model per LP size, reused from LP to LP, only the data changed.
 
 The reference backend (:mod:`cdpr.solvers.reference`) calls :func:`scipy.optimize.linprog` once
-per LP, which re-validates the input, builds a new HiGHS model and throws it away every time: about
-a millisecond of wrapper per LP, far more than HiGHS needs for an LP of a few variables. Here the
-LPs of a batch (all of one size) go through one ``highspy.Highs`` object: the model is built
-once, and for each LP its costs, bounds, row bounds and matrix are replaced and HiGHS's dual
-simplex starts from the previous LP's basis. The answers are those of the reference: the same
-solver, the same tolerances, the same column equilibration and the same polishing of the vertex.
-It is the fast reference path of the tests (the large randomized comparison of the fast backend)
-and the strong anchor of the benchmarks; it needs the optional package ``highspy`` (the ``test``
-extra), imported when this module is.
+per LP, which re-validates the input, builds a new HiGHS model and throws it away every time:
+about a millisecond of wrapper per LP, far more than HiGHS needs for an LP of a few variables.
+Here the LPs of one size go through one ``highspy.Highs`` object: the model is built once, and
+for each LP its costs, bounds, row bounds and matrix are replaced and HiGHS's dual simplex starts
+from the previous LP's basis. The answers are those of the reference: the same solver, the same
+tolerances, the same column equilibration and the same polishing of the vertex. It is the fast
+reference path of the tests (the large randomized comparison of the fast backend) and the strong
+anchor of the benchmarks; it needs the optional package ``highspy`` (the ``test`` extra),
+imported when this module is.
 """
 
 from __future__ import annotations
@@ -104,6 +104,11 @@ class ReusedModel:
         return status, np.full(k, np.nan), np.nan
 
 
+#: One model per LP size, kept between calls: a caller solving one small LP at a time (the
+#: time-optimal motion) reuses it too.
+_MODELS: dict[tuple[int, int, int], ReusedModel] = {}
+
+
 def solve_highs(lp: LinearProgram) -> LPSolution:
     """Solve a batch of LPs (maximisation) with HiGHS through one reused ``highspy`` model.
 
@@ -119,7 +124,10 @@ def solve_highs(lp: LinearProgram) -> LPSolution:
         values, shape (B,), ``inf`` where unbounded. The reference's answers, LP by LP.
     """
     B, k = lp.c.shape
-    model = ReusedModel(k, lp.A_eq.shape[1], lp.A_ub.shape[1])
+    shape = (k, lp.A_eq.shape[1], lp.A_ub.shape[1])
+    model = _MODELS.get(shape)
+    if model is None:
+        model = _MODELS[shape] = ReusedModel(*shape)
     status = np.empty(B, dtype=int)
     x = np.full((B, k), np.nan)
     obj = np.full(B, np.nan)
