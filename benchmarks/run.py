@@ -3,7 +3,7 @@
 Run from the repository root::
 
     .venv/bin/python benchmarks/run.py            # everything (several minutes, mostly the anchors)
-    .venv/bin/python benchmarks/run.py --quick    # smaller anchor samples
+    .venv/bin/python benchmarks/run.py --quick    # smaller anchor samples, a 200-point path
 
 The two anchors solve the same LPs with the same solver, HiGHS's dual simplex:
 
@@ -245,7 +245,8 @@ def bench_beyond(robot, n_ref):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="smaller anchor samples")
+    ap.add_argument("--quick", action="store_true",
+                    help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
     ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
@@ -259,7 +260,7 @@ def main(argv=None):
     spatial = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
     parts = {
         "raw": lambda: bench_raw(robot, 10_000, n_ref),
-        "path": lambda: bench_path(robot, 1000),
+        "path": lambda: bench_path(robot, 200 if args.quick else 1000),
         "tensions": lambda: (bench_tensions(robot, 10_000, n_ref), print(),
                              bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")),
         "grid": lambda: bench_grid(robot, 100, n_ref // 2),
