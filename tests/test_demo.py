@@ -306,11 +306,18 @@ def test_terminal_progress_line():
 
 @pytest.fixture
 def small_demo(monkeypatch):
-    """run_demo with two figures and coarse sampling: the pipeline's bookkeeping, quickly."""
+    """run_demo with two figures and coarse sampling everywhere (index, law check, forward
+    simulation, time-optimal grid, workspace map): the pipeline's bookkeeping, quickly."""
+    import cdpr.demo as demo_mod
+    import cdpr.simulation
     from cdpr.demo import _figures
 
     keep = [f for f in _figures.FIGURES if f.stem in ("fig13_accel_max_full", "fig41_tracking_tension")]
     monkeypatch.setattr(_figures, "FIGURES", tuple(keep))
+    monkeypatch.setattr(demo_mod, "OPTIMAL_POINTS", 21)
+    monkeypatch.setattr(demo_mod, "MAP_RESOLUTION", 8)
+    verify = cdpr.simulation.verify_law
+    monkeypatch.setattr(cdpr.simulation, "verify_law", lambda *a, **k: verify(*a, **{**k, "samples": 31}))
 
     def run(out, **kw):
         from cdpr.demo import run_demo
@@ -336,11 +343,33 @@ def test_force_replaces_our_files_and_keeps_the_others(tmp_path, small_demo):
     assert res.summary["index"]["full"]["points"] == 21
 
 
-def test_same_inputs_same_figure_bytes(tmp_path, small_demo):
-    a = small_demo(tmp_path / "a")
-    b = small_demo(tmp_path / "b")
-    for name in ("fig13_accel_max_full.png", "fig13_accel_max_full.svg", "fig13_accel_max_full.csv"):
-        assert (a.out_dir / name).read_bytes() == (b.out_dir / name).read_bytes(), name
+def test_same_inputs_same_figure_bytes(demo, tmp_path):
+    """Reproducible files: fig. 13 drawn again here from the library's index (the demo drew it in
+    a worker process) equals the demo's PNG, SVG and CSV byte for byte."""
+    from types import SimpleNamespace
+
+    import cdpr.demo as demo_mod
+    from cdpr.demo import DEMO_END, DEMO_POINTS, DEMO_START
+    from cdpr.demo._figures import FIGURES
+    from cdpr.demo._io import write_csv
+    from cdpr.indices import index_along_path
+    from cdpr.robot_file import default_robot
+    from cdpr.trajectory import StraightPath
+
+    robot = default_robot()
+    full = index_along_path(robot, DEMO_START, DEMO_END, DEMO_POINTS, model="full", solver=SOLVER)
+    ctx = SimpleNamespace(robot=robot, path=StraightPath(DEMO_START, DEMO_END), index={"full": full})
+    stem = "fig13_accel_max_full"
+    i = next(i for i, f in enumerate(FIGURES) if f.stem == stem)
+    demo_mod._RENDER_CTX = ctx
+    try:
+        images = demo_mod._render_one(i)
+    finally:
+        demo_mod._RENDER_CTX = None
+    for fmt in ("png", "svg"):
+        assert images[fmt] == (demo["out"] / f"{stem}.{fmt}").read_bytes(), fmt
+    write_csv(tmp_path / f"{stem}.csv", *FIGURES[i].data(ctx))
+    assert (tmp_path / f"{stem}.csv").read_bytes() == (demo["out"] / f"{stem}.csv").read_bytes()
 
 
 def test_console_script_refuses_a_non_empty_folder(tmp_path):

@@ -211,10 +211,23 @@ def test_forward_kinematics_inconsistent_lengths(planar4):
         K.forward_kinematics(planar4, [1.0, 2.0])
 
 
-@SETTINGS
+# Each case runs the solver to its iteration limit from every start: a few in the fast suite,
+# more in the slow one.
+@settings(SETTINGS, max_examples=8)
 @given(robots(), st.data())
 def test_forward_kinematics_triangle_violation_not_converged(robot, data):
     """Cables i, j too short to span their anchors' distance plus the attachments' distance."""
+    _triangle_violation_not_converged(robot, data)
+
+
+@pytest.mark.slow
+@settings(SETTINGS, max_examples=60)
+@given(robots(), st.data())
+def test_forward_kinematics_triangle_violation_not_converged_many(robot, data):
+    _triangle_violation_not_converged(robot, data)
+
+
+def _triangle_violation_not_converged(robot, data):
     i, j = max(((i, j) for i in range(robot.m) for j in range(i + 1, robot.m)),
                key=lambda ij: np.linalg.norm(robot.anchors[ij[0]] - robot.anchors[ij[1]]))
     gap = np.linalg.norm(robot.anchors[i] - robot.anchors[j]) - np.linalg.norm(robot.attachments[i] - robot.attachments[j])
