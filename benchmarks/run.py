@@ -141,10 +141,11 @@ def spread(n_total, n_sub):
 def line(label, t_ref, t_highs, t_fast, unit_count, unit, note=""):
     """One result: the naive anchor (``linprog`` per LP), the strong one (HiGHS reused), fast."""
     rate = lambda t: f"{unit_count / t:9.0f} {unit}/s"  # noqa: E731
+    ratio = lambda r: f"{r:5.0f}x" if r >= 10 else f"{r:5.2f}x"  # noqa: E731
     print(
         f"  {label:<44s} linprog {t_ref:8.3f} s ({rate(t_ref)})   HiGHS reused {t_highs:8.3f} s ({rate(t_highs)})"
-        f"   fast {t_fast:8.4f} s ({rate(t_fast)})   fast vs linprog {t_ref / t_fast:5.0f}x,"
-        f" vs HiGHS reused {t_highs / t_fast:5.0f}x{note}"
+        f"   fast {t_fast:8.4f} s ({rate(t_fast)})   fast vs linprog {ratio(t_ref / t_fast)},"
+        f" vs HiGHS reused {ratio(t_highs / t_fast)}{note}"
     )
 
 
