@@ -51,7 +51,9 @@ def test_no_limit_by_default_and_per_cable_values():
 def test_speed_ranges_are_capped_by_the_slowest_motor(model, solver):
     free = default_robot()
     limited = free.replace(speed_max=[300.0, 120.0, 400.0, 200.0])
-    P = np.random.default_rng(4).uniform(0.4, 4.6, (120, 2))
+    # 120 points on the fast backend, the first 40 of them on the reference (one linprog call per
+    # LP); both have capped and uncapped ranges
+    P = np.random.default_rng(4).uniform(0.4, 4.6, (120, 2))[: 120 if solver == "fast" else 40]
     a = guaranteed_acceleration(free, P, D, model=model, solver=solver)
     b = guaranteed_acceleration(limited, P, D, model=model, solver=solver)
     cap = _cap(limited, P, D)
