@@ -281,6 +281,45 @@ def test_08_time_optimal(tmp_path, monkeypatch, capsys):
     assert set(pngs) == {"time_optimal.png", "time_optimal_20rads.png", "time_optimal_history.png"}
 
 
+def test_09_curved_path(tmp_path, monkeypatch, capsys):
+    g, text, pngs = run_example("09_curved_path.py", tmp_path, monkeypatch, capsys)
+    robot, path, res, smp, v = g["robot"], g["path"], g["res"], g["smp"], g["v"]
+    # the net cable force towards the centre from the unit vectors in closed form: m v^2 / R
+    inward = [(_u(robot, p)[0].T @ t) @ (path.center - p) / path.radius for p, t in zip(smp.position, res.tension)]
+    np.testing.assert_allclose(inward, robot.mass * v**2 / path.radius, rtol=1e-9)
+    lo, hi, mv2r = grab(rf"net cable force towards the centre {NUM} \.\. {NUM} N, m v\^2 / R = {NUM} N", text)
+    assert mv2r == pytest.approx(robot.mass * v**2 / path.radius, abs=5e-10) and lo <= mv2r + 1e-9 <= hi + 2e-9
+    # the shortest duration: feasible there, not 2 ms below
+    T_min = grab(rf"within the limits \(301 samples\): {NUM} s", text)
+    assert g["feasible"](T_min) and not g["feasible"](T_min - 2e-3)
+    # the simulated platform stays on the arc
+    ver = g["ver"]
+    radius = np.linalg.norm(ver.obtained_position - path.center, axis=1)
+    assert np.max(np.abs(radius - path.radius)) < 1e-6
+    r_lo, r_hi = grab(rf"distance from the centre {NUM} \.\. {NUM} m", text)
+    assert (r_lo, r_hi) == (pytest.approx(radius.min(), abs=1e-9), pytest.approx(radius.max(), abs=1e-9))
+    assert set(pngs) == {"09_arc_path.png", "09_arc_tensions.png", "09_arc_speed.png"}
+
+
+def test_10_rotating_platform(tmp_path, monkeypatch, capsys):
+    g, text, pngs = run_example("10_rotating_platform.py", tmp_path, monkeypatch, capsys)
+    ver, ver2, line, corner = g["ver"], g["ver2"], g["line"], g["corner"]
+    # the line: from (1.4, 1.6) to (2.6, 2.4) m, the bar turning from -0.4 to 0.5 rad
+    length, turned = grab(rf"line {NUM} m, turning {NUM} rad", text)
+    assert length == pytest.approx(np.hypot(1.2, 0.8), abs=5e-5) and turned == pytest.approx(0.9, abs=1e-6)
+    np.testing.assert_allclose(ver.obtained_position[-1], [2.6, 2.4], atol=1e-6)
+    np.testing.assert_allclose(ver.obtained_orientation[[0, -1], 0], [-0.4, 0.5], atol=1e-6)
+    # the corner: two pieces filling the 2 s, at rest at the corner (2.0, 2.4) m
+    pieces = [float(v) for v in re.findall(rf"{NUM} s", text.split("pieces of")[1].split("(peak")[0])]
+    assert len(pieces) == 2 and sum(pieces) == pytest.approx(2.0, abs=1e-4)
+    s_stop, v_stop = grab(rf"s = {NUM} m, path speed {NUM} m/s", text)
+    assert s_stop == pytest.approx(np.hypot(0.6, 0.8), abs=5e-5) and abs(v_stop) < 1e-9
+    k = int(np.argmin(np.abs(ver2.time - g["law2"].starts[1])))
+    np.testing.assert_allclose(ver2.obtained_position[k], [2.0, 2.4], atol=1e-3)
+    np.testing.assert_allclose(ver2.obtained_position[-1], [2.6, 1.8], atol=1e-6)
+    assert set(pngs) == {"10_rotating_platform.png", "10_line_tensions.png", "10_corner_speed.png"}
+
+
 def test_example_runs_as_a_script_with_no_argument_and_no_display(tmp_path):
     """As a user runs it: a separate interpreter, no display, no argument (the folder from the
     environment), nothing written into the working directory."""
