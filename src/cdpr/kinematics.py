@@ -43,6 +43,10 @@ __all__ = [
     "rotation_matrices",
     "structure_matrices",
     "in_frame",
+    "positions_in_frame",
+    "frame_tolerance",
+    "pose_geometry",
+    "PoseGeometry",
     "classify",
     "forward_kinematics",
     "ForwardKinematicsResult",
@@ -53,18 +57,21 @@ __all__ = [
 
 # ---------------------------------------------------------------------------- orientation
 def _rotvec_to_matrix(rv: np.ndarray) -> np.ndarray:
-    theta = float(np.linalg.norm(rv))
-    K = np.array([[0.0, -rv[2], rv[1]], [rv[2], 0.0, -rv[0]], [-rv[1], rv[0], 0.0]])
-    if theta < 1e-12:
-        return np.eye(3) + K
-    Kn = K / theta
-    return np.eye(3) + np.sin(theta) * Kn + (1.0 - np.cos(theta)) * (Kn @ Kn)
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(np.asarray(rv, dtype=float).reshape(3)).as_matrix()
 
 
 def _matrix_to_rotvec(R: np.ndarray) -> np.ndarray:
     from scipy.spatial.transform import Rotation
 
     return Rotation.from_matrix(R).as_rotvec()
+
+
+def _planar_rotations(phi) -> np.ndarray:
+    """Rotation matrices of angles ``phi`` [rad], shape (..., 2, 2)."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
 
 
 def split_pose(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray]:
@@ -106,8 +113,7 @@ def split_pose(robot: Robot, pose) -> tuple[np.ndarray, np.ndarray]:
         raise ValueError(f"pose: expected {robot.n} values (or {d} for a position), got {q.size}")
     p = q[:d].copy()
     if d == 2:
-        c, s = np.cos(q[2]), np.sin(q[2])
-        return p, np.array([[c, -s], [s, c]])
+        return p, _planar_rotations(q[2])
     return p, _rotvec_to_matrix(q[3:6])
 
 
@@ -365,44 +371,117 @@ def rotation_matrices(robot: Robot, poses) -> np.ndarray:
     if not robot.is_rigid:
         return np.broadcast_to(np.eye(d), (N, d, d)).copy()
     if d == 2:
-        c, s_ = np.cos(Q[:, 2]), np.sin(Q[:, 2])
-        return np.stack([np.stack([c, -s_], -1), np.stack([s_, c], -1)], -2)
-    rv = Q[:, 3:6]
-    theta = np.linalg.norm(rv, axis=1)
-    K = np.zeros((N, 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -rv[:, 2], rv[:, 1], -rv[:, 0]
-    K = K - np.swapaxes(K, 1, 2)
-    small = theta < 1e-12
-    t = np.where(small, 1.0, theta)
-    a = np.where(small, 1.0, np.sin(t) / t)[:, None, None]
-    b = np.where(small, 0.5, (1.0 - np.cos(t)) / t**2)[:, None, None]
-    return np.eye(3) + a * K + b * (K @ K)
+        return _planar_rotations(Q[:, 2])
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_rotvec(Q[:, 3:6]).as_matrix().reshape(N, 3, 3)
 
 
-def _batch_geometry(robot: Robot, Q: np.ndarray):
-    """Positions ``P`` (N, d), attachment offsets ``rw`` (N, m, d) in the world frame (None for a
-    point platform) and cable vectors ``L`` (N, m, d) of N checked poses."""
-    P = Q[:, : robot.d]
-    if not robot.is_rigid:
-        return P, None, robot.anchors[None] - P[:, None]
+@dataclass(frozen=True)
+class PoseGeometry:
+    """The cable geometry of N poses (:func:`pose_geometry`).
+
+    Attributes
+    ----------
+    positions : ndarray, shape (N, d)
+        Centre-of-mass positions [m].
+    rotations : ndarray, shape (N, d, d)
+        Platform orientations (platform frame to world frame); identity for a point platform.
+    attachments : ndarray, shape (N, m, d)
+        Attachment points relative to the centre of mass, world frame [m] (zero for a point).
+    cable_vectors : ndarray, shape (N, m, d)
+        Attachment point to anchor [m].
+    lengths : ndarray, shape (N, m)
+        Cable lengths [m].
+    unit_vectors : ndarray, shape (N, m, d)
+        ``u_i``; NaN where a cable has zero length.
+    structure : ndarray, shape (N, n, m)
+        Structure matrices ``[u_i; r_i x u_i]``; zero where ``status`` is not ``'ok'``.
+    status : ndarray of str, shape (N,)
+        :func:`pose_status` of each pose.
+    """
+
+    positions: np.ndarray
+    rotations: np.ndarray
+    attachments: np.ndarray
+    cable_vectors: np.ndarray
+    lengths: np.ndarray
+    unit_vectors: np.ndarray
+    structure: np.ndarray
+    status: np.ndarray
+
+    @property
+    def N(self) -> int:
+        """Number of poses."""
+        return self.positions.shape[0]
+
+    def subset(self, sel) -> "PoseGeometry":
+        """The geometry of the poses at the indices or mask ``sel``."""
+        return PoseGeometry(*(getattr(self, f)[sel] for f in (
+            "positions", "rotations", "attachments", "cable_vectors", "lengths", "unit_vectors", "structure",
+            "status")))
+
+
+def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
+    """Attachment points, cable vectors, lengths, unit vectors and structure matrices of N poses.
+
+    The one batched geometry every formulation uses (:mod:`cdpr.formulation`, the indices, the
+    tension distribution).
+
+    Parameters
+    ----------
+    poses : array_like, shape (N, n) or (N, d)
+        Pose vectors (a position alone means the reference orientation).
+    check_rank : bool
+        Also call a rank-deficient structure matrix singular (one batched SVD).
+
+    Returns
+    -------
+    PoseGeometry
+    """
+    Q = _poses_array(robot, poses)
+    N, d, m = Q.shape[0], robot.d, robot.m
+    P = Q[:, :d]
     R = rotation_matrices(robot, Q)
-    rw = robot.attachments[None] @ np.swapaxes(R, 1, 2)  # row i: R a_i
-    return P, rw, robot.anchors[None] - P[:, None] - rw
-
-
-def _batch_structure(robot: Robot, rw, L) -> np.ndarray:
-    """Structure matrices (N, n, m) from :func:`_batch_geometry`; NaN columns at zero lengths."""
+    if robot.is_rigid:
+        rw = robot.attachments[None] @ np.swapaxes(R, 1, 2)  # row i: R a_i
+    else:
+        rw = np.zeros((N, m, d))
+    L = robot.anchors[None] - P[:, None] - rw
     # np.linalg.norm scales, so a cable of 1e-160 m still has a unit vector (the sum of squares
-    # would underflow); a zero length gives NaN columns, quietly
+    # would underflow); a zero length gives NaN, quietly
+    lengths = np.linalg.norm(L, axis=2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        U = L / np.linalg.norm(L, axis=2, keepdims=True)
-        if not robot.is_rigid:
-            return np.swapaxes(U, 1, 2).copy()
+        U = L / lengths[:, :, None]
+    S = _structure_from(robot, rw, U)
+    tol = frame_tolerance(robot)
+    outside = ~positions_in_frame(robot, P)
+    zero = np.any(lengths < tol, axis=1)
+    S[zero | outside] = 0.0
+    status = np.full(N, "ok", dtype=object)
+    status[zero] = "singular"
+    if check_rank:
+        good = np.flatnonzero(~zero & ~outside)
+        if good.size:
+            sv = np.linalg.svd(S[good], compute_uv=False)
+            lost = good[sv[:, -1] < 1e-10 * sv[:, 0]]
+            status[lost] = "singular"
+            S[lost] = 0.0
+    status[outside] = "outside_frame"
+    return PoseGeometry(P, R, rw, L, lengths, U, S, status.astype(str))
+
+
+def _structure_from(robot: Robot, rw, U) -> np.ndarray:
+    """Structure matrices (N, n, m) from world attachment offsets and unit vectors."""
+    Ut = np.swapaxes(U, 1, 2)
+    if not robot.is_rigid:
+        return Ut.copy()
+    with np.errstate(invalid="ignore"):
         if robot.d == 2:
             mom = (rw[:, :, 0] * U[:, :, 1] - rw[:, :, 1] * U[:, :, 0])[:, None, :]
         else:
             mom = np.swapaxes(np.cross(rw, U), 1, 2)
-    return np.concatenate([np.swapaxes(U, 1, 2), mom], axis=1)
+    return np.concatenate([Ut, mom], axis=1)
 
 
 def structure_matrices(robot: Robot, poses) -> np.ndarray:
@@ -419,8 +498,14 @@ def structure_matrices(robot: Robot, poses) -> np.ndarray:
     >>> S.shape, np.allclose(S[1], structure_matrix(robot, [1.0, 2.0]))
     ((2, 2, 4), True)
     """
-    _, rw, L = _batch_geometry(robot, _poses_array(robot, poses))
-    return _batch_structure(robot, rw, L)
+    Q = _poses_array(robot, poses)
+    R = rotation_matrices(robot, Q)
+    P = Q[:, : robot.d]
+    rw = robot.attachments[None] @ np.swapaxes(R, 1, 2) if robot.is_rigid else np.zeros((Q.shape[0], robot.m, robot.d))
+    L = robot.anchors[None] - P[:, None] - rw
+    with np.errstate(invalid="ignore", divide="ignore"):
+        U = L / np.linalg.norm(L, axis=2, keepdims=True)
+    return _structure_from(robot, rw, U)
 
 
 def checked_structure_matrices(robot: Robot, poses, check_rank: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -447,26 +532,8 @@ def checked_structure_matrices(robot: Robot, poses, check_rank: bool = True) -> 
     >>> status.tolist(), bool((S[1] == 0).all())
     (['ok', 'outside_frame'], True)
     """
-    Q = _poses_array(robot, poses)
-    N = Q.shape[0]
-    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    P, rw, L = _batch_geometry(robot, Q)
-    tol = 1e-9 * span
-    outside = np.any(P < robot.frame_min - tol, axis=1) | np.any(P > robot.frame_max + tol, axis=1)
-    zero = np.any(np.sum(L * L, axis=2) < tol * tol, axis=1)
-    S = _batch_structure(robot, rw, L)
-    S[zero | outside] = 0.0
-    status = np.full(N, "ok", dtype=object)
-    status[zero] = "singular"
-    if check_rank:
-        good = np.flatnonzero(~zero & ~outside)
-        if good.size:
-            sv = np.linalg.svd(S[good], compute_uv=False)
-            lost = good[sv[:, -1] < 1e-10 * sv[:, 0]]
-            status[lost] = "singular"
-            S[lost] = 0.0
-    status[outside] = "outside_frame"
-    return status.astype(str), S
+    geo = pose_geometry(robot, poses, check_rank)
+    return geo.status, geo.structure
 
 
 def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
@@ -489,8 +556,30 @@ def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- pose checks
+def frame_tolerance(robot: Robot, tol: float = 1e-9) -> float:
+    """How far outside the frame box a point still counts as inside: ``tol`` times the frame's
+    largest side [m] (``tol`` m for a frame of zero size). The one rule of every in-frame test."""
+    span = float(np.max(robot.frame_max - robot.frame_min))
+    return tol * (span if span > 0 else 1.0)
+
+
+def positions_in_frame(robot: Robot, positions, tol: float = 1e-9) -> np.ndarray:
+    """True where a centre-of-mass position lies inside the frame box, shape (N,).
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, d) or (d,)
+        Positions [m].
+    tol : float
+        Relative tolerance (:func:`frame_tolerance`).
+    """
+    P = np.atleast_2d(np.asarray(positions, dtype=float))
+    t = frame_tolerance(robot, tol)
+    return np.all(P >= robot.frame_min - t, axis=1) & np.all(P <= robot.frame_max + t, axis=1)
+
+
 def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
-    """True when the platform's centre of mass lies inside the frame box.
+    """True when the platform's centre of mass lies inside the frame box (:func:`positions_in_frame`).
 
     Examples
     --------
@@ -501,8 +590,7 @@ def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
     (True, False)
     """
     p, _ = split_pose(robot, pose)
-    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    return bool(np.all(p >= robot.frame_min - tol * span) and np.all(p <= robot.frame_max + tol * span))
+    return bool(positions_in_frame(robot, p, tol)[0])
 
 
 def pose_status(robot: Robot, pose) -> str:
@@ -704,8 +792,7 @@ def _step(robot: Robot, p, R, dx):
     if not robot.is_rigid:
         return p_new, R
     if d == 2:
-        c, s = np.cos(dx[2]), np.sin(dx[2])
-        return p_new, np.array([[c, -s], [s, c]]) @ R
+        return p_new, _planar_rotations(dx[2]) @ R
     return p_new, _rotvec_to_matrix(dx[3:6]) @ R
 
 
