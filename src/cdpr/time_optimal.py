@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .indices.guaranteed import _point_status
+from .kinematics import pose_statuses
 from .indices.motion import line_motion_constraints
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
@@ -278,7 +278,11 @@ def time_optimal_motion(
             model=model, solver=solver or DEFAULT_SOLVER, compute_seconds=_time.perf_counter() - t0,
         )
 
-    pose_status = _point_status(robot, P, orientation)
+    poses = np.zeros((P.shape[0], robot.n))
+    poses[:, : robot.d] = P
+    if robot.is_rigid and orientation is not None:
+        poses[:, robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
+    pose_status = pose_statuses(robot, poses)
     bad = np.flatnonzero(pose_status != "ok")
     if bad.size:
         i = int(bad[0])

@@ -1,32 +1,21 @@
-r"""The maximum guaranteed acceleration in a speed range (thesis sec. 3.4), on two models.
+r"""The maximum guaranteed path acceleration in a speed range (thesis sec. 3.4), along any path.
 
-At a position and a direction of motion ``d`` (the platform translates without rotating):
+At each point of a path (:class:`cdpr.paths.PathSample`; a straight segment at a fixed
+orientation is one case), with ``u = s_ddot`` the path acceleration and ``x = s_dot^2`` the
+squared path speed, the constraints of :mod:`cdpr.formulation` (full or simplified model) give:
 
-1. an LP at zero speed maximises (minimises) the acceleration ``a_d`` along ``d`` under tension
-   limits, motor torque limits with the drum inertia term, zero acceleration across ``d`` and zero
-   angular acceleration;
-2. a second LP maximises ``v_d^2`` keeping that ``a_d`` (the constraint the thesis's step 10
-   omits, docs/corrections.md): speed enters the torques through the centripetal term of the cable
-   accelerations. Its constraints are linear in ``v_d^2``, so ``a_d`` is attainable at every speed
-   in ``[0, v_max]``.
+1. LP1 at rest (``x = 0``): the largest (smallest) ``u``, under tension limits, motor torque limits
+   with the drum inertia term and the whole Newton-Euler balance of the platform;
+2. LP2, keeping that ``u``: the largest ``x`` (the constraint the thesis's step 10 omits). The
+   constraints are linear in ``x``, so ``u`` is attainable at every speed in ``[0, sqrt(x_max)]``.
+   On a curve the centripetal force and the terms in ``p''`` and ``w''`` of the cable
+   accelerations make the ranges finite.
 
-Two independent procedures build these LPs:
-
-``model='full'`` (variables: tensions; and ``v^2``)
-    ``c = Q tau + q_g - diag(I/r) b_1 v^2`` with ``Q = diag(r) + diag(I/r) S^T M^-1 S``, from the
-    structure matrix, the mass matrix and the centripetal term ``b = b_1 v^2`` of
-    :mod:`cdpr.kinematics` (``J = -S^T``, ``alpha = -l_ddot / r``).
-``model='simplified'`` (variables: ``a_d`` or ``v^2``, tensions, torques)
-    the drum equations ``c - r tau = I (k a_d + k' v^2)`` and the Lagrange equation
-    ``m_rid a_d + m_rid' v^2 / 2 = k . c + m g . d`` of :mod:`cdpr.indices.simplified` in place
-    of the force balance along ``d``.
-
-Gravity (``robot.gravity``) enters both: the across-``d`` balance and ``a_d`` include ``m g``.
-
-Motor speed limits (``robot.speed_max``, none in the thesis) bound ``v^2`` in both speed LPs: along
-``d`` drum ``i`` turns at ``|u_i . d| v / r_i``, so ``v <= min_i r_i speed_max_i / |u_i . d|``
-(:func:`motor_speed_cap`); a speed range ended by it has the bit ``ACTIVE_SPEED_MAX`` on the
-cables that set it.
+Path speeds are in m/s along an arc-length path, in rad/s along a rotation-only one (``unit``).
+Gravity (``robot.gravity``) enters through the balance. Motor speed limits (``robot.speed_max``)
+bound ``x``: drum ``i`` turns at ``|k_i| s_dot``; a speed range ended by them has the bit
+``ACTIVE_SPEED_MAX`` on the cables that set it. The whole trade-off between ``u`` and the speed
+range is :func:`cdpr.indices.acceleration_tradeoff`.
 """
 
 from __future__ import annotations
@@ -35,10 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..kinematics import pose_statuses
+from .. import formulation
+from ..formulation import MODELS, U, X, Constraints, line_sample
+from ..paths import PathSample
 from ..robot import Robot
-from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
-from .simplified import _rotation, line_model
+from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, solve
 from .._repr import result_repr
 
 __all__ = [
@@ -55,8 +45,6 @@ __all__ = [
     "ACTIVE_SPEED_MAX",
     "motor_speed_cap",
 ]
-
-MODELS = ("full", "simplified")
 
 #: Bits of :attr:`Optimum.active`, per cable.
 ACTIVE_TENSION_MIN = 1
@@ -141,17 +129,27 @@ class GuaranteedAcceleration:
     ----------
     positions : ndarray, shape (N, d)
     s : ndarray, shape (N,)
-        Arc length from the first point [m] (along ``direction``).
-    direction : ndarray, shape (d,)
+        Path parameter [m] (arc length from the first point along a segment; rad along a
+        rotation-only path).
+    direction : ndarray, shape (d,) or (N, d)
+        The unit direction of a straight motion, or the tangents ``p'(s)`` of a curved path.
     model : str
     status : ndarray of str, shape (N,)
-        ``'ok'``, ``'unbounded'`` (a speed range without upper end), ``'infeasible'`` (no
-        tensions hold the platform on the line, even at rest), ``'singular'``, ``'outside_frame'``.
+        ``'ok'``; ``'unbounded'`` (a speed range without upper end); ``'infeasible'`` (no
+        tensions hold the platform on the path, even at rest); ``'error'`` (an LP solver failed,
+        a numerical breakdown rather than an answer: the point's values are NaN);
+        ``'singular'``, ``'outside_frame'`` (the pose, :func:`cdpr.kinematics.pose_status`).
     accel, decel : Optimum
         At zero speed: ``accel.value`` is ``a_max``, ``decel.value`` is ``a_min`` (the most
         negative acceleration, the deceleration) [m/s^2].
     accel_speed, decel_speed : Optimum
         At the upper end of each speed range: ``value`` is ``v_max`` [m/s].
+    orientation : ndarray or None
+        The fixed orientation given, or the orientations along a rotating path [rad].
+    solver : str
+        LP backend used (the library's default, ``'fast'``, unless given).
+    unit : str
+        ``'m'`` (accelerations in m/s^2, speeds in m/s) or ``'rad'`` (rad/s^2, rad/s).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -167,7 +165,8 @@ class GuaranteedAcceleration:
     accel_speed: Optimum
     decel_speed: Optimum
     orientation: np.ndarray | None = None
-    solver: str = "reference"
+    solver: str = DEFAULT_SOLVER
+    unit: str = "m"
 
     @property
     def accel_max(self) -> np.ndarray:
@@ -219,84 +218,7 @@ class GuaranteedAcceleration:
         return plot_index(self, ax=ax, which=which)
 
 
-# ------------------------------------------------------------------------------ geometry
-@dataclass(frozen=True)
-class _Geometry:
-    U: np.ndarray  # (N, m, d) unit vectors attachment -> anchor
-    lengths: np.ndarray  # (N, m)
-    St: np.ndarray  # (N, rdof, m) moment rows of S
-    R: np.ndarray  # (d, d) orientation
-    rw: np.ndarray  # (m, d) attachment points, world frame
-
-
-def _geometry(robot: Robot, P: np.ndarray, R: np.ndarray) -> _Geometry:
-    rw = robot.attachments @ R.T
-    L = robot.anchors[None, :, :] - P[:, None, :] - rw[None, :, :]
-    lengths = np.linalg.norm(L, axis=2)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        U = L / lengths[:, :, None]
-    if not robot.is_rigid:
-        St = np.zeros((P.shape[0], 0, robot.m))
-    elif robot.d == 2:
-        St = (rw[None, :, 0] * U[:, :, 1] - rw[None, :, 1] * U[:, :, 0])[:, None, :]
-    else:
-        St = np.cross(np.broadcast_to(rw, U.shape), U).transpose(0, 2, 1)
-    return _Geometry(U, lengths, St, R, rw)
-
-
-def _point_status(robot: Robot, P: np.ndarray, orientation) -> np.ndarray:
-    """Per-point pose status (object array, so later statuses of any length fit)."""
-    poses = np.zeros((P.shape[0], robot.n))
-    poses[:, : robot.d] = P
-    if robot.is_rigid and orientation is not None:
-        poses[:, robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
-    return pose_statuses(robot, poses).astype(object)
-
-
-# ------------------------------------------------------------------------------ LP builders
-def _balance_rows(robot: Robot, geo: _Geometry, O: np.ndarray):
-    """Across-d force balance and zero moment: rows (N, e, m) and right-hand sides (N, e)."""
-    N = geo.U.shape[0]
-    across = np.einsum("dk,nmd->nkm", O, geo.U)  # O^T S_f
-    rhs_across = np.broadcast_to(-robot.mass * (O.T @ robot.gravity), (N, O.shape[1]))
-    rows = np.concatenate([across, geo.St], axis=1)
-    rhs = np.concatenate([rhs_across, np.zeros((N, geo.St.shape[1]))], axis=1)
-    return rows, rhs
-
-
-def _full_model_terms(robot: Robot, geo: _Geometry, d: np.ndarray):
-    """Q (N, m, m), q_g (N, m) and b_1 (N, m): ``c = Q tau + q_g - diag(I/r) b_1 v^2``."""
-    m = robot.m
-    r, I = robot.drum_radius, robot.drum_inertia
-    U = geo.U
-    SMS = np.einsum("nid,njd->nij", U, U) / robot.mass  # S_f^T S_f / m
-    if robot.is_rigid:
-        Iw_inv = geo.R @ np.linalg.inv(robot.inertia) @ geo.R.T if robot.d == 3 else 1.0 / robot.inertia
-        SMS = SMS + np.einsum("nai,ab,nbj->nij", geo.St, np.atleast_2d(Iw_inv), geo.St)
-    Q = np.eye(m) * r + (I / r)[None, :, None] * SMS
-    # J M^-1 w_g = -S^T (g, 0): the drums also feel the gravity-driven acceleration
-    q_g = (I / r)[None, :] * np.einsum("nmd,d->nm", U, robot.gravity)
-    ud = U @ d
-    b1 = (1.0 - ud**2) / geo.lengths  # centripetal term per unit speed squared, v = d
-    return Q, q_g, b1
-
-
-def _bounds(robot: Robot, N: int):
-    return np.broadcast_to(robot.tension_min, (N, robot.m)), np.broadcast_to(robot.tension_max, (N, robot.m))
-
-
-def _full_accel_lp(robot, geo, d, O, sign):
-    N = geo.U.shape[0]
-    Q, q_g, _ = _full_model_terms(robot, geo, d)
-    p_d = (geo.U @ d) / robot.mass  # a_d = p_d tau + g.d
-    A_eq, b_eq = _balance_rows(robot, geo, O)
-    cmax = robot.torque_max
-    A_ub = np.concatenate([Q, -Q], axis=1)
-    b_ub = np.concatenate([cmax - q_g, cmax + q_g], axis=1)
-    lo, hi = _bounds(robot, N)
-    return LinearProgram(sign * p_d, A_eq, b_eq, A_ub, b_ub, lo.copy(), hi.copy())
-
-
+# ------------------------------------------------------------------------------ the procedure
 def motor_speed_cap(robot: Robot, U: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Largest speed along ``d`` the motor speed limits allow, shape (N,) [m/s].
 
@@ -319,93 +241,6 @@ def motor_speed_cap(robot: Robot, U: np.ndarray, d: np.ndarray) -> np.ndarray:
     return np.min(np.where(np.isnan(cap), np.inf, cap), axis=1)
 
 
-def _full_speed_lp(robot, geo, d, O, accel):
-    N, m = geo.U.shape[0], robot.m
-    Q, q_g, b1 = _full_model_terms(robot, geo, d)
-    p_d = (geo.U @ d) / robot.mass
-    rows, rhs = _balance_rows(robot, geo, O)
-    A_eq = np.concatenate(
-        [
-            np.concatenate([np.zeros((N, 1, 1)), p_d[:, None, :]], axis=2),
-            np.concatenate([np.zeros((N, rows.shape[1], 1)), rows], axis=2),
-        ],
-        axis=1,
-    )
-    b_eq = np.concatenate([(accel - robot.gravity @ d)[:, None], rhs], axis=1)
-    g = ((robot.drum_inertia / robot.drum_radius)[None, :] * b1)[:, :, None]
-    cmax = robot.torque_max
-    A_ub = np.concatenate([np.concatenate([-g, Q], axis=2), np.concatenate([g, -Q], axis=2)], axis=1)
-    b_ub = np.concatenate([cmax - q_g, cmax + q_g], axis=1)
-    lo, hi = _bounds(robot, N)
-    lower = np.concatenate([np.zeros((N, 1)), lo], axis=1)
-    upper = np.concatenate([motor_speed_cap(robot, geo.U, d)[:, None] ** 2, hi], axis=1)
-    c = np.zeros((N, 1 + m))
-    c[:, 0] = 1.0
-    return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
-
-
-def _simplified_lp(robot, line, geo, O, first_coeff_drum, first_coeff_lagrange, rhs_drum, rhs_lagrange, first_bounds, sign):
-    """Variables (z, tau, c); z is a_d (acceleration LP) or v^2 (speed LP)."""
-    N, m = line.velocity_ratios.shape
-    r = robot.drum_radius
-    k = line.velocity_ratios
-    eye = np.broadcast_to(np.eye(m), (N, m, m))
-    drum = np.concatenate([-first_coeff_drum[:, :, None], -eye * r, eye], axis=2)  # c - r tau - coeff z = rhs
-    lag = np.concatenate([first_coeff_lagrange[:, None, None], np.zeros((N, 1, m)), -k[:, None, :]], axis=2)
-    rows, rhs = _balance_rows(robot, geo, O)
-    bal = np.concatenate([np.zeros((N, rows.shape[1], 1)), rows, np.zeros((N, rows.shape[1], m))], axis=2)
-    A_eq = np.concatenate([drum, lag, bal], axis=1)
-    b_eq = np.concatenate([rhs_drum, rhs_lagrange[:, None], rhs], axis=1)
-    lo, hi = _bounds(robot, N)
-    cmax = np.broadcast_to(robot.torque_max, (N, m))
-    first_lo, first_hi = (np.broadcast_to(np.asarray(b, dtype=float), (N,))[:, None] for b in first_bounds)
-    lower = np.concatenate([first_lo, lo, -cmax], axis=1)
-    upper = np.concatenate([first_hi, hi, cmax], axis=1)
-    c = np.zeros((N, 1 + 2 * m))
-    c[:, 0] = sign
-    return LinearProgram(c, A_eq, b_eq, np.zeros((N, 0, 1 + 2 * m)), np.zeros((N, 0)), lower, upper)
-
-
-def _simplified_accel_lp(robot, line, geo, O, sign):
-    N, m = line.velocity_ratios.shape
-    I = robot.drum_inertia
-    return _simplified_lp(
-        robot, line, geo, O,
-        first_coeff_drum=I * line.velocity_ratios,  # alpha = k a_d at rest
-        first_coeff_lagrange=line.reduced_mass,  # m_rid a_d - k.c = m g.d
-        rhs_drum=np.zeros((N, m)),
-        rhs_lagrange=np.full(N, line.gravity_force),
-        first_bounds=(-np.inf, np.inf),
-        sign=sign,
-    )
-
-
-def _simplified_speed_lp(robot, line, geo, O, accel):
-    I = robot.drum_inertia
-    return _simplified_lp(
-        robot, line, geo, O,
-        first_coeff_drum=I * line.velocity_ratio_derivatives,  # alpha = k a_d + k' v^2
-        first_coeff_lagrange=0.5 * line.reduced_mass_derivative,  # m_rid' v^2/2 - k.c = m g.d - m_rid a_d
-        rhs_drum=(I * line.velocity_ratios) * accel[:, None],
-        rhs_lagrange=line.gravity_force - line.reduced_mass * accel,
-        first_bounds=(0.0, motor_speed_cap(robot, line.unit_vectors, line.direction) ** 2),
-        sign=1.0,
-    )
-
-
-# ------------------------------------------------------------------------------ evaluation
-def _torques_full(robot, geo, d, tension, accel, speed2):
-    """Torques from the drum equation with the full-model kinematics, shape (N, m)."""
-    r, I = robot.drum_radius, robot.drum_inertia
-    ud = geo.U @ d
-    b1 = (1.0 - ud**2) / geo.lengths
-    # l_ddot = J (a d, 0) + b = -(u.d) a + b_1 v^2 ; alpha = -l_ddot / r
-    alpha = (ud * accel[:, None] - b1 * speed2[:, None]) / r
-    if not robot.has_drums:  # an ideal drive train has no motor torques
-        return np.full(np.shape(tension), np.nan)
-    return r * tension + I * alpha
-
-
 def _active(robot, tension, torque) -> np.ndarray:
     span = robot.tension_max - robot.tension_min
     act = np.zeros(tension.shape, dtype=int)
@@ -418,11 +253,11 @@ def _active(robot, tension, torque) -> np.ndarray:
     return act
 
 
-def _speed_active(robot, U, d, v2) -> np.ndarray:
-    """``ACTIVE_SPEED_MAX`` on the cables whose motor speed limit ends the range at ``v2``."""
+def _speed_active(robot, drum_rate, x) -> np.ndarray:
+    """``ACTIVE_SPEED_MAX`` on the cables whose motor speed limit ends the range at ``x = sd^2``."""
     if not robot.has_speed_limits:
-        return np.zeros(U.shape[:2], dtype=int)
-    drum = np.abs(U @ d) * np.sqrt(v2)[:, None] / robot.drum_radius  # drum speeds at the end [rad/s]
+        return np.zeros(drum_rate.shape, dtype=int)
+    drum = np.abs(drum_rate) * np.sqrt(x)[:, None]  # drum speeds at the end [rad/s]
     with np.errstate(invalid="ignore"):
         hit = np.abs(drum - robot.speed_max) <= _ACTIVE_RTOL * robot.speed_max
     return np.where(hit, ACTIVE_SPEED_MAX, 0)
@@ -437,121 +272,123 @@ def _empty_optimum(N, m) -> dict:
     }
 
 
-def _solve_direction(robot, geo, line, d, O, idx, sign, model, solver, out_acc, out_spd, status):
-    """Acceleration LP then speed LP for the points ``idx``; fills the output dicts."""
-    m = robot.m
-    sub = _Geometry(geo.U[idx], geo.lengths[idx], geo.St[idx], geo.R, geo.rw)
-    if model == "full":
-        lp = _full_accel_lp(robot, sub, d, O, sign)
-    else:
-        sub_line = _subset_line(line, idx)
-        lp = _simplified_accel_lp(robot, sub_line, sub, O, sign)
-    sol = solve(lp, solver)
-    ok = sol.status == STATUS_OPTIMAL
-    bad = ~ok
-    status[idx[bad & (sol.status == STATUS_INFEASIBLE)]] = "infeasible"
-    status[idx[bad & (sol.status != STATUS_INFEASIBLE)]] = "error"
-    if not ok.any():
-        return idx[:0]
-    okidx = idx[ok]
-    if model == "full":
-        tension = sol.x[ok]
-        accel = sign * sol.objective[ok] + robot.gravity @ d
-    else:
-        tension = sol.x[ok, 1 : 1 + m]
-        accel = sol.x[ok, 0]
-    sub_ok = _Geometry(geo.U[okidx], geo.lengths[okidx], geo.St[okidx], geo.R, geo.rw)
-    torque = _torques_full(robot, sub_ok, d, tension, accel, np.zeros(len(okidx)))
-    out_acc["value"][okidx] = accel
-    out_acc["tension"][okidx] = tension
-    out_acc["torque"][okidx] = torque
-    out_acc["active"][okidx] = _active(robot, tension, torque)
+@dataclass(frozen=True)
+class _Extreme:
+    """The optimum of one sign at the points of a :class:`~cdpr.formulation.Constraints`."""
 
-    # the speed range of that acceleration
-    if model == "full":
-        lp2 = _full_speed_lp(robot, sub_ok, d, O, accel)
-    else:
-        lp2 = _simplified_speed_lp(robot, _subset_line(line, okidx), sub_ok, O, accel)
-    sol2 = solve(lp2, solver)
+    status: np.ndarray  # 'ok', 'unbounded', 'infeasible', 'error'
+    accel: dict
+    speed: dict
+
+
+def _unit_vector(k: int, j: int, sign: float = 1.0) -> np.ndarray:
+    e = np.zeros(k)
+    e[j] = sign
+    return e
+
+
+def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
+    """LP1: the extreme path acceleration at rest; LP2: the largest squared speed keeping it."""
+    N, m = cons.N, robot.m
+    accel, speed = _empty_optimum(N, m), _empty_optimum(N, m)
+    rest = {X: 0.0}
+    sol = solve(cons.lp(_unit_vector(cons.size, U, sign), rest), solver)
+    status = np.where(sol.status == STATUS_OPTIMAL, "ok",
+                      np.where(sol.status == STATUS_INFEASIBLE, "infeasible", "error")).astype(object)
+    ok = np.flatnonzero(sol.status == STATUS_OPTIMAL)
+    if not ok.size:
+        return _Extreme(status, accel, speed)
+    c_ok = cons.subset(ok)
+    z = c_ok.expand(sol.x[ok], rest)
+    u = z[:, U]
+    tension, torque = c_ok.tensions(z), c_ok.torques(z)
+    accel["value"][ok], accel["tension"][ok], accel["torque"][ok] = u, tension, torque
+    accel["active"][ok] = _active(robot, tension, torque)
+
+    e_x = _unit_vector(cons.size, X)
+    sol2 = solve(c_ok.lp(e_x, {U: u}), solver)
+    st2, x2 = sol2.status.copy(), sol2.x.copy()
     # The acceleration sits on a vertex of the first LP; rounding can leave the second LP a hair
     # infeasible. Those are solved with the acceleration pulled inwards by delta and 2 delta
-    # (delta = 1e-12 relative): v^2_max(a) is piecewise linear and concave in a, so on one piece
-    # 2 v^2(a - delta) - v^2(a - 2 delta) is its value at a itself. Without the extrapolation the
+    # (delta = 1e-12 relative): x_max(u) is piecewise linear and concave in u, so on one piece
+    # 2 x(u - delta) - x(u - 2 delta) is its value at u itself. Without the extrapolation the
     # square root would turn an O(delta) error of a zero speed range into O(sqrt(delta)).
-    retry = sol2.status == STATUS_INFEASIBLE
-    if retry.any():
-        sol2 = _retry_speed_lp(robot, sub_ok, line, okidx, d, O, accel, sign, retry, model, solver, sol2)
-    unb = sol2.status == STATUS_UNBOUNDED
-    opt = sol2.status == STATUS_OPTIMAL
-    status[okidx[~(unb | opt)]] = "error"
-    out_spd["value"][okidx[unb]] = np.inf
+    retry = np.flatnonzero(st2 == STATUS_INFEASIBLE)
+    if retry.size:
+        c_r, u_r = c_ok.subset(retry), u[retry]
+        delta = 1e-12 * np.where(u_r != 0, np.abs(u_r), 1.0)
+        one, two = (solve(c_r.lp(e_x, {U: u_r - sign * f * delta}), solver) for f in (1.0, 2.0))
+        st2[retry], x2[retry] = one.status, one.x
+        both = (one.status == STATUS_OPTIMAL) & (two.status == STATUS_OPTIMAL)
+        rows = retry[both]
+        x2[rows, 0] = np.maximum(2.0 * one.x[both, 0] - two.x[both, 0], 0.0)
+    unb = st2 == STATUS_UNBOUNDED
+    opt = st2 == STATUS_OPTIMAL
+    status[ok[~(unb | opt)]] = "error"
+    status[ok[unb]] = "unbounded"
+    speed["value"][ok[unb]] = np.inf
     if opt.any():
-        v2 = np.maximum(sol2.x[opt, 0], 0.0)
-        t2 = sol2.x[opt, 1 : 1 + m]
-        oi = okidx[opt]
-        sub2 = _Geometry(geo.U[oi], geo.lengths[oi], geo.St[oi], geo.R, geo.rw)
-        c2 = _torques_full(robot, sub2, d, t2, accel[opt], v2)
-        out_spd["value"][oi] = np.sqrt(v2)
-        out_spd["tension"][oi] = t2
-        out_spd["torque"][oi] = c2
-        out_spd["active"][oi] = _active(robot, t2, c2) | _speed_active(robot, sub2.U, d, v2)
-    return okidx[unb]
+        oi = np.flatnonzero(opt)
+        c2 = c_ok.subset(oi)
+        z2 = c2.expand(x2[oi], {U: u[oi]})
+        xs = np.maximum(z2[:, X], 0.0)
+        t2, q2 = c2.tensions(z2), c2.torques(z2)
+        rows = ok[oi]
+        speed["value"][rows], speed["tension"][rows], speed["torque"][rows] = np.sqrt(xs), t2, q2
+        speed["active"][rows] = _active(robot, t2, q2) | _speed_active(robot, c2.drum_rate, xs)
+    return _Extreme(status, accel, speed)
 
 
-def _retry_speed_lp(robot, sub_ok, line, okidx, d, O, accel, sign, retry, model, solver, sol2):
-    """Re-solve the speed LPs flagged ``retry`` at two nudged accelerations and extrapolate."""
-    geo_r = _subset_geo(sub_ok, retry)
-    delta = 1e-12 * np.maximum(np.abs(accel[retry]), 1.0)
-    sols = []
-    for k in (1.0, 2.0):
-        a_k = accel[retry] - sign * k * delta
-        if model == "full":
-            lp = _full_speed_lp(robot, geo_r, d, O, a_k)
-        else:
-            lp = _simplified_speed_lp(robot, _subset_line(line, okidx[retry]), geo_r, O, a_k)
-        sols.append(solve(lp, solver))
-    one, two = sols
-    st = sol2.status.copy()
-    x = sol2.x.copy()
-    obj = sol2.objective.copy()
-    st[retry], x[retry], obj[retry] = one.status, one.x, one.objective
-    both = (one.status == STATUS_OPTIMAL) & (two.status == STATUS_OPTIMAL)
-    if both.any():
-        rows = np.flatnonzero(retry)[both]
-        x[rows, 0] = np.maximum(2.0 * one.x[both, 0] - two.x[both, 0], 0.0)
-        obj[rows] = x[rows, 0]
-    return type(sol2)(st, x, obj)
-
-
-def _subset_geo(geo: _Geometry, sel) -> _Geometry:
-    return _Geometry(geo.U[sel], geo.lengths[sel], geo.St[sel], geo.R, geo.rw)
-
-
-def _subset_line(line, idx):
-    from dataclasses import replace
-
-    return replace(
-        line,
-        velocity_ratios=line.velocity_ratios[idx],
-        velocity_ratio_derivatives=line.velocity_ratio_derivatives[idx],
-        reduced_mass=line.reduced_mass[idx],
-        reduced_mass_derivative=line.reduced_mass_derivative[idx],
-        unit_vectors=line.unit_vectors[idx],
-        lengths=line.lengths[idx],
-        moment_arms=None if line.moment_arms is None else line.moment_arms[idx],
+def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None) -> GuaranteedAcceleration:
+    """The index at every point of a :class:`cdpr.paths.PathSample`."""
+    cons_all = formulation.model(robot, model).constraints(sample)
+    status = cons_all.status.astype(object)
+    N, m = sample.N, robot.m
+    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
+    idx = np.flatnonzero(status == "ok")
+    if idx.size:
+        cons = cons_all.subset(idx)
+        unbounded = np.zeros(idx.size, dtype=bool)
+        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+            ext = _extreme(robot, cons, sign, solver)
+            for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
+                for f, v in part.items():
+                    outs[key][f][idx] = v
+            failed = np.isin(ext.status, ("infeasible", "error")) & (status[idx] == "ok")
+            status[idx[failed]] = ext.status[failed]
+            unbounded |= ext.status == "unbounded"
+        status[idx[unbounded & (status[idx] == "ok")]] = "unbounded"
+    if direction is None:
+        tan = sample.tangent
+        direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
+    if orientation is None and robot.is_rigid and np.any(sample.orientation != 0):
+        orientation = sample.orientation
+    return GuaranteedAcceleration(
+        robot=robot,
+        positions=np.array(sample.position),
+        s=np.array(sample.s),
+        direction=np.asarray(direction, dtype=float),
+        model=model,
+        status=status.astype(str),
+        orientation=None if orientation is None else np.asarray(orientation, float),
+        solver=solver or DEFAULT_SOLVER,
+        unit="rad" if not np.any(sample.tangent) else "m",
+        **{k: Optimum(**v) for k, v in outs.items()},
     )
 
 
 def guaranteed_acceleration(
-    robot: Robot, positions, direction, *, orientation=None, model: str = "full", solver: str | None = None, s=None
+    robot: Robot, positions, direction=None, *, orientation=None, model: str = "full", solver: str | None = None,
+    s=None
 ) -> GuaranteedAcceleration:
-    r"""Maximum guaranteed acceleration and deceleration with their speed ranges.
+    r"""Maximum guaranteed path acceleration and deceleration with their speed ranges.
 
     Parameters
     ----------
     robot : Robot
-    positions : array_like, shape (N, d) or (d,)
-        Centre-of-mass positions [m].
+    positions : array_like, shape (N, d) or (d,), or cdpr.paths.PathSample
+        Centre-of-mass positions [m] of a straight motion along ``direction``; or the sample of
+        any path (then ``direction``, ``orientation`` and ``s`` are taken from it).
     direction : array_like, shape (d,)
         Direction of motion ``d`` (normalised here); the platform translates along it without
         rotating.
@@ -559,7 +396,8 @@ def guaranteed_acceleration(
         Fixed orientation of a rigid platform: angle [rad] (plane) or rotation vector [rad]
         (space); the reference orientation by default.
     model : {'full', 'simplified'}
-        Which procedure of sec. 3.4 builds the LPs (module docstring).
+        Which formulation gives the constraints (:mod:`cdpr.formulation`); both describe the
+        same set.
     solver : {'reference', 'fast'}, optional
         LP backend (:mod:`cdpr.solvers`).
     s : array_like, shape (N,), optional
@@ -573,52 +411,71 @@ def guaranteed_acceleration(
     """
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    if isinstance(positions, PathSample):
+        if direction is not None or orientation is not None or s is not None:
+            raise ValueError("direction: a path sample carries its own direction, orientation and s; give none")
+        return _index(robot, positions, model, solver)
+    if direction is None:
+        raise ValueError("direction: missing; a straight motion needs its direction")
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     if P.shape[1] != robot.d:
         raise ValueError(f"positions: expected {robot.d} coordinates per point [m], got {P.shape[1]}")
-    d, O = direction_frame(direction)
+    d, _ = direction_frame(direction)
     if d.size != robot.d:
         raise ValueError(f"direction: expected {robot.d} components, got {d.size}")
-    R = _rotation(robot, orientation)
-    N, m = P.shape[0], robot.m
-    geo = _geometry(robot, P, R)
-    status = _point_status(robot, P, orientation)
-    line = line_model(robot, P, d, orientation) if model == "simplified" else None
-    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-    idx = np.flatnonzero(status == "ok")
-    unbounded = []
-    if idx.size:
-        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-            unbounded.append(
-                _solve_direction(robot, geo, line, d, O, idx, sign, model, solver, outs[a_key], outs[s_key], status)
-            )
-    for u in unbounded:
-        status[u[status[u] == "ok"]] = "unbounded"
-    if s is None:
-        s = (P - P[0]) @ d
-    return GuaranteedAcceleration(
-        robot=robot,
-        positions=P,
-        s=np.asarray(s, dtype=float),
-        direction=d,
-        model=model,
-        status=status.astype(str),
-        orientation=None if orientation is None else np.asarray(orientation, float),
-        solver=solver or DEFAULT_SOLVER,
-        **{k: Optimum(**v) for k, v in outs.items()},
-    )
+    if orientation is not None and not robot.is_rigid:
+        orientation = None
+    sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None, s=s)
+    return _index(robot, sample, model, solver, orientation=orientation, direction=d)
 
 
 def index_along_path(
-    robot: Robot, start, end, points: int, *, orientation=None, model: str = "full", solver: str | None = None
+    robot: Robot, start, end=None, points: int | None = None, *, orientation=None, model: str = "full",
+    solver: str | None = None
 ) -> GuaranteedAcceleration:
-    """The index at ``points`` equally spaced points of the segment from ``start`` to ``end``.
+    """The index at ``points`` equally spaced points of a path.
 
-    The direction of motion is ``end - start``; ``s`` is the arc length from ``start`` [m].
+    Parameters
+    ----------
+    robot : Robot
+    start : array_like, shape (d,), or cdpr.paths.Path
+        Start of a straight segment [m] (then ``end`` is its end); or a path of any kind (then
+        the second positional argument, ``end``, may give ``points``).
+    end : array_like, shape (d,), optional
+        End of the segment [m].
+    points : int
+        Number of points (at least 2), evenly spaced in the path parameter ``s``.
+    orientation : array_like, optional
+        Fixed orientation of a rigid platform on a straight segment [rad].
+    model : {'full', 'simplified'}
+    solver : {'reference', 'fast'}, optional
+
+    Returns
+    -------
+    GuaranteedAcceleration
+        Along a segment ``s`` is the arc length from ``start`` [m]; along a path its parameter.
     """
+    if hasattr(start, "sample") or hasattr(start, "direction"):
+        path = start
+        if points is None:
+            points = end
+        elif end is not None:
+            raise ValueError("end: a path is given; give points only")
+        if points is None or int(points) < 2:
+            raise ValueError(f"points: need at least 2, got {points}")
+        if hasattr(path, "grid"):
+            s_grid = path.grid(int(points))
+        else:
+            s_grid = np.linspace(0.0, path.length, int(points))
+        sample = formulation.path_sample(path, s_grid)
+        if orientation is not None:
+            if hasattr(path, "sample"):
+                raise ValueError("orientation: the path carries its own orientation; give none")
+            sample = line_sample(sample.position, path.direction, orientation=orientation, s=s_grid)
+        return guaranteed_acceleration(robot, sample, model=model, solver=solver)
     start = np.asarray(start, dtype=float).reshape(-1)
     end = np.asarray(end, dtype=float).reshape(-1)
-    if points < 2:
+    if points is None or points < 2:
         raise ValueError(f"points: need at least 2, got {points}")
     length = float(np.linalg.norm(end - start))
     if length == 0:

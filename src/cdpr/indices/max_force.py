@@ -11,14 +11,14 @@ acceleration.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..formulation import U, X, FullModel, line_sample
 from ..robot import Robot
-from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, LinearProgram, solve
-from .guaranteed import _balance_rows, _geometry, _point_status, _subset_geo, direction_frame
-from .simplified import _rotation
+from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, solve
+from .guaranteed import direction_frame
 from .._repr import result_repr
 
 __all__ = ["MaxForce", "max_force"]
@@ -37,7 +37,13 @@ class MaxForce:
     tension : ndarray, shape (N, m)
         Tensions at the optimum [N].
     status : ndarray of str, shape (N,)
-        ``'ok'``, ``'infeasible'``, ``'singular'``, ``'outside_frame'``.
+        ``'ok'``; ``'infeasible'`` (no tensions in their limits balance the platform across
+        ``d``); ``'error'`` (the LP solver failed: a numerical breakdown, never an answer);
+        ``'singular'``, ``'outside_frame'`` (the pose, :func:`cdpr.kinematics.pose_status`).
+    direction : ndarray, shape (d,)
+        The unit direction.
+    torque_limits : bool
+        Whether the tensions were capped at ``c_max / r``.
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -66,28 +72,31 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     solver : {'reference', 'fast'}, optional
     """
     P = np.atleast_2d(np.asarray(positions, dtype=float))
-    d, O = direction_frame(direction)
-    geo = _geometry(robot, P, _rotation(robot, orientation))
-    status = _point_status(robot, P, orientation)
+    d, _ = direction_frame(direction)
+    sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None)
+    cons = FullModel(robot).constraints(sample)
+    status = cons.status.astype(object)
     N, m = P.shape[0], robot.m
-    force = np.full(N, np.nan)
+    accel = np.full(N, np.nan)
     tension = np.full((N, m), np.nan)
     idx = np.flatnonzero(status == "ok")
     if idx.size:
-        U = geo.U[idx]
-        A_eq, b_eq = _balance_rows(robot, _subset_geo(geo, idx), O)
+        # Newton-Euler at rest with the platform accelerating along d only: the largest u; the
+        # torque rows give way to tau <= c_max / r (no drum inertia in this index)
+        c = cons.subset(idx)
         hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
-        n_ = idx.size
-        lo = np.broadcast_to(robot.tension_min, (n_, m)).copy()
-        up = np.broadcast_to(hi, (n_, m)).copy()
-        lp = LinearProgram(U @ d, A_eq, b_eq, np.zeros((n_, 0, m)), np.zeros((n_, 0)), lo, up)
-        sol = solve(lp, solver)
+        upper = c.upper.copy()
+        upper[:, 2:] = hi
+        c = replace(c, A_ub=c.A_ub[:, :0], b_ub=c.b_ub[:, :0], upper=upper)
+        e_u = np.zeros(c.size)
+        e_u[U] = 1.0
+        sol = solve(c.lp(e_u, {X: 0.0}), solver)
         ok = sol.status == STATUS_OPTIMAL
-        force[idx[ok]] = sol.objective[ok]
-        tension[idx[ok]] = sol.x[ok]
+        z = c.expand(np.where(ok[:, None], sol.x, np.nan), {X: 0.0})
+        accel[idx[ok]] = z[ok, U]
+        tension[idx[ok]] = c.tensions(z)[ok]
         status[idx[sol.status == STATUS_INFEASIBLE]] = "infeasible"
         status[idx[~ok & (sol.status != STATUS_INFEASIBLE)]] = "error"
         # tau_min > c_max / r leaves no tension at all
-    accel = (force + robot.mass * (robot.gravity @ d)) / robot.mass
+    force = robot.mass * accel - robot.mass * (robot.gravity @ d)
     return MaxForce(force, accel, tension, status.astype(str), d, torque_limits)
-

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..kinematics import split_pose
+from ..kinematics import pose_geometry
 from ..robot import Robot
 from .._repr import result_repr
 
@@ -86,12 +86,12 @@ def line_model(robot: Robot, positions, direction, orientation=None) -> LineMode
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     dvec = np.asarray(direction, dtype=float).reshape(-1)
     dvec = dvec / np.linalg.norm(dvec)
-    R = _rotation(robot, orientation)
-    rw = robot.attachments @ R.T  # (m, d)
-    # straight from the geometry: attachment point -> anchor
-    L = robot.anchors[None, :, :] - P[:, None, :] - rw[None, :, :]
-    lengths = np.linalg.norm(L, axis=2)
-    U = L / lengths[:, :, None]
+    poses = np.zeros((P.shape[0], robot.n))
+    poses[:, : robot.d] = P
+    if robot.is_rigid and orientation is not None:
+        poses[:, robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
+    geo = pose_geometry(robot, poses, check_rank=False)
+    rw, lengths, U = geo.attachments, geo.lengths, geo.unit_vectors
     ud = U @ dvec
     r = robot.drum_radius
     I = robot.drum_inertia
@@ -107,7 +107,7 @@ def line_model(robot: Robot, positions, direction, orientation=None) -> LineMode
         reduced_mass_derivative=dm_rid,
         unit_vectors=U,
         lengths=lengths,
-        moment_arms=np.broadcast_to(rw, U.shape) if robot.is_rigid else None,
+        moment_arms=rw if robot.is_rigid else None,
         gravity_force=float(robot.mass * robot.gravity @ dvec),
     )
 
@@ -122,11 +122,3 @@ def lagrange_residual(model: LineModel, accel, speed, torque) -> np.ndarray:
         - np.einsum("nm,nm->n", model.velocity_ratios, np.atleast_2d(torque))
         - model.gravity_force
     )
-
-
-def _rotation(robot: Robot, orientation) -> np.ndarray:
-    if not robot.is_rigid or orientation is None:
-        return np.eye(robot.d)
-    q = np.zeros(robot.n)
-    q[robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
-    return split_pose(robot, q)[1]

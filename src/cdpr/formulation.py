@@ -1,0 +1,525 @@
+r"""The constraints of a motion along a path, as linear rows in (path acceleration, squared speed).
+
+This module is the seam between the physics and the algorithms: given a robot and a path sample
+(:class:`cdpr.paths.PathSample`: ``p, p', p'', R, w', w''`` at N values of ``s``) it returns, at
+each point, the linear constraints on ``z = [u, x, tau (, c)]`` with ``u = s_ddot`` the path
+acceleration and ``x = s_dot^2`` the squared path speed, every limit of the cables and motors
+included. The index (:mod:`cdpr.indices`), the time-optimal motion (:mod:`cdpr.time_optimal`) and
+the law check (:mod:`cdpr.law_check`) only choose objectives and fix variables.
+
+Notation at one point: ``q' = [p'; w']``, ``q'' = [p''; w'']``, ``M = diag(m 1, I_w)`` with
+``I_w = R I R^T``, ``w_g = [m g; 0]``, ``r_i`` the attachment point relative to the centre of mass
+(world frame), ``beta_i = p' + w' x r_i`` its velocity per unit path speed and
+``gamma_i = p'' + w'' x r_i + w' x (w' x r_i)``, so that ``a_Bi = beta_i u + gamma_i x``. The
+drum rate per unit path speed is ``k_i = -l_i'(s) / r_i = (u_i . beta_i) / r_i`` and its
+derivative along the path ``k_i' = (u_i . gamma_i - (|beta_i|^2 - (u_i . beta_i)^2) / l_i) / r_i``,
+so the drum acceleration is ``alpha_i = k_i u + k_i' x``.
+
+:class:`FullModel` (variables ``[u, x, tau]``)
+    Newton-Euler of the platform, ``S tau - M q' u - (M q'' + [0; w' x I_w w']) x = -w_g``
+    (``n`` rows; no gyroscopic term in the plane), and the motor torques
+    ``c = r tau + I (k u + k' x)`` within ``+-c_max`` as inequality rows.
+:class:`SimplifiedModel` (variables ``[u, x, tau, c]``)
+    The one-degree-of-freedom model: the drum equations ``c - r tau - I (k u + k' x) = 0``, the
+    Lagrange equation ``m_rid u + m_rid' x / 2 = k . c + q'^T w_g`` with
+    ``m_rid = q'^T M q' + sum I_i k_i^2`` and
+    ``m_rid' = 2 (m p' . p'' + w'^T I_w w'' + sum I_i k_i k_i')`` (the term ``w'^T (dI_w/ds) w'``
+    vanishes: ``dI_w/ds = [w'] I_w - I_w [w']`` and ``w'^T [w'] = 0``), and the ``n - 1``
+    projections of Newton-Euler on a basis of the orthogonal complement of ``q'``. The Lagrange
+    equation is the projection on ``q'`` with the drum equations substituted, so both models
+    describe the same set of ``(u, x)``.
+
+Both bound the tensions, and ``0 <= x <= cap^2`` with ``cap = min_i speed_max_i / |k_i|`` from the
+motor speed limits (``inf`` without them).
+
+Each equality row is divided by its largest coefficient: the rows of a 10^6 kg platform and of a
+10^-9 kg one are then of the same size as those of the thesis robot, so that the solvers'
+tolerances, relative to the rows, mean the same thing at every scale.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .kinematics import PoseGeometry, pose_geometry
+from .robot import Robot
+from .solvers import LinearProgram
+
+__all__ = [
+    "Constraints",
+    "FullModel",
+    "SimplifiedModel",
+    "MODELS",
+    "model",
+    "constraints",
+    "line_sample",
+    "path_sample",
+    "U",
+    "X",
+]
+
+MODELS = ("full", "simplified")
+#: Column of the path acceleration ``u`` [unit/s^2] and of the squared path speed ``x`` [unit^2/s^2].
+U, X = 0, 1
+
+
+# ------------------------------------------------------------------------------ path samples
+def line_sample(positions, direction, orientation=None, s=None):
+    """The :class:`cdpr.paths.PathSample` of a straight motion through ``positions`` along ``direction``.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, d) or (d,)
+        Centre-of-mass positions [m].
+    direction : array_like, shape (d,)
+        Direction of motion (normalised here); the platform translates without rotating.
+    orientation : array_like, optional
+        Fixed orientation of a rigid platform: angle [rad] (plane) or rotation vector [rad]
+        (space); the reference orientation by default.
+    s : array_like, shape (N,), optional
+        Path parameter [m]; the projection on the direction from the first point by default.
+    """
+    from .paths import PathSample
+
+    P = np.atleast_2d(np.asarray(positions, dtype=float))
+    d = np.asarray(direction, dtype=float).reshape(-1)
+    nrm = np.linalg.norm(d)
+    if not np.isfinite(nrm) or nrm == 0:
+        raise ValueError(f"direction: must be a non-zero finite vector, got {d}")
+    if d.size != P.shape[1]:
+        raise ValueError(f"direction: expected {P.shape[1]} components like the positions, got {d.size}")
+    d = d / nrm
+    N, dim = P.shape
+    r = 1 if dim == 2 else 3
+    o = np.zeros(r) if orientation is None else np.asarray(orientation, dtype=float).reshape(-1)
+    if o.size != r:
+        raise ValueError(f"orientation: expected {r} values [rad], got {o.size}")
+    s = (P - P[0]) @ d if s is None else np.asarray(s, dtype=float)
+    zero_d, zero_r = np.zeros((N, dim)), np.zeros((N, r))
+    return PathSample(s, P, np.broadcast_to(d, (N, dim)), zero_d, np.broadcast_to(o, (N, r)), zero_r, zero_r)
+
+
+def path_sample(path, s):
+    """The sample of ``path`` at parameter values ``s``: a :class:`cdpr.paths.Path` (its
+    ``sample``) or a straight path with ``position`` and ``direction`` (:class:`cdpr.trajectory.StraightPath`).
+
+    Parameters
+    ----------
+    path : cdpr.paths.Path or cdpr.trajectory.StraightPath
+    s : array_like, shape (N,)
+        Path parameter [m, or rad for a rotation-only path].
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    if hasattr(path, "sample"):
+        return path.sample(s)
+    return line_sample(path.position(s), path.direction, s=s)
+
+
+# ------------------------------------------------------------------------------ the constraints
+@dataclass(frozen=True)
+class Constraints:
+    r"""Linear constraints on ``z = [u, x, w]`` at N points, one small LP's rows per point::
+
+        A_eq z = b_eq,   A_ub z <= b_ub,   lower <= z <= upper
+
+    ``u`` is the path acceleration, ``x`` the squared path speed (columns :data:`U`, :data:`X`);
+    ``w`` the tensions (and, for the simplified model, the motor torques).
+
+    Attributes
+    ----------
+    A_eq : ndarray, shape (N, p, k)
+    b_eq : ndarray, shape (N, p)
+    A_ub : ndarray, shape (N, q, k)
+    b_ub : ndarray, shape (N, q)
+    lower, upper : ndarray, shape (N, k)
+        Variable bounds (``-inf`` / ``inf`` where free); ``upper[:, X]`` is ``cap^2``.
+    torque_map : ndarray, shape (N, m, k)
+        The motor torques are ``torque_map @ z`` [N m].
+    drum_rate : ndarray, shape (N, m)
+        ``k_i``: drum speed per unit path speed [rad per unit s].
+    drum_rate_derivative : ndarray, shape (N, m)
+        ``k_i'`` [rad per unit s^2].
+    model : str
+    status : ndarray of str, shape (N,)
+        Pose status of each point (:func:`cdpr.kinematics.pose_status`); rows of a point that is
+        not ``'ok'`` are meaningless.
+    m : int
+        Number of cables; the tensions are ``z[2 : 2 + m]``.
+    """
+
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    A_ub: np.ndarray
+    b_ub: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    torque_map: np.ndarray
+    drum_rate: np.ndarray
+    drum_rate_derivative: np.ndarray
+    model: str
+    status: np.ndarray
+    m: int
+
+    @property
+    def N(self) -> int:
+        """Number of points."""
+        return self.lower.shape[0]
+
+    @property
+    def size(self) -> int:
+        """Variables per point, ``k``."""
+        return self.lower.shape[1]
+
+    def subset(self, sel) -> "Constraints":
+        """The constraints of the points at the indices or mask ``sel``."""
+        sel = np.atleast_1d(np.arange(self.N)[sel])
+        fields = ("A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper", "torque_map", "drum_rate",
+                  "drum_rate_derivative", "status")
+        return replace(self, **{f: getattr(self, f)[sel] for f in fields})
+
+    def tensions(self, z) -> np.ndarray:
+        """Cable tensions of solutions ``z`` (shape (N, k)), shape (N, m) [N]."""
+        return np.asarray(z)[..., 2 : 2 + self.m]
+
+    def torques(self, z) -> np.ndarray:
+        """Motor torques of solutions ``z`` (shape (N, k)), shape (N, m) [N m]."""
+        return np.einsum("nmk,nk->nm", self.torque_map, np.asarray(z))
+
+    def lp(self, objective, fix: dict | None = None) -> LinearProgram:
+        """The LPs of every point: maximise ``objective . z`` with the variables in ``fix`` fixed.
+
+        Parameters
+        ----------
+        objective : array_like, shape (k,) or (N, k)
+            Objective over the whole ``z`` (entries of fixed variables are ignored).
+        fix : dict, optional
+            ``{column: value}``, the value a scalar or shape (N,); those columns are removed from
+            the LP and their terms moved to the right-hand sides (:meth:`expand` puts them back).
+        """
+        fix = fix or {}
+        N, k = self.N, self.size
+        c = np.broadcast_to(np.asarray(objective, dtype=float), (N, k))
+        keep = [j for j in range(k) if j not in fix]
+        b_eq, b_ub = self.b_eq.copy(), self.b_ub.copy()
+        for j, val in fix.items():
+            val = np.broadcast_to(np.asarray(val, dtype=float), (N,))
+            b_eq -= self.A_eq[:, :, j] * val[:, None]
+            b_ub -= self.A_ub[:, :, j] * val[:, None]
+        return LinearProgram(c[:, keep].copy(), self.A_eq[:, :, keep], b_eq, self.A_ub[:, :, keep], b_ub,
+                             self.lower[:, keep].copy(), self.upper[:, keep].copy())
+
+    def expand(self, x, fix: dict | None = None) -> np.ndarray:
+        """Whole ``z`` (shape (N, k)) from the solutions ``x`` of :meth:`lp` with the same ``fix``."""
+        fix = fix or {}
+        x = np.asarray(x)
+        z = np.empty((x.shape[0], self.size))
+        keep = [j for j in range(self.size) if j not in fix]
+        z[:, keep] = x
+        for j, val in fix.items():
+            z[:, j] = val
+        return z
+
+    def over_speeds(self, speeds2, objective_u: float) -> LinearProgram:
+        """One LP per point: maximise ``objective_u * u`` with ``u`` feasible at every squared speed
+        of ``speeds2`` at once (one copy of the other variables per speed).
+
+        Parameters
+        ----------
+        speeds2 : array_like, shape (J,) or (N, J)
+            Squared path speeds [unit^2/s^2].
+        objective_u : float
+            ``1`` for the largest ``u``, ``-1`` for the smallest.
+
+        Returns
+        -------
+        LinearProgram
+            Variables ``[u, w_1, ..., w_J]``, each ``w_j`` the ``k - 2`` variables at speed ``j``.
+            The bounds on ``x`` are not in it: a speed above ``sqrt(upper[:, X])`` is the
+            caller's to refuse.
+        """
+        N, k = self.N, self.size
+        x2 = np.asarray(speeds2, dtype=float)
+        x2 = np.broadcast_to(np.atleast_1d(x2), (N, x2.size)) if x2.ndim < 2 else x2
+        J = x2.shape[1]
+        w = k - 2
+        p, q = self.A_eq.shape[1], self.A_ub.shape[1]
+        K = 1 + J * w
+        A_eq = np.zeros((N, J * p, K))
+        A_ub = np.zeros((N, J * q, K))
+        b_eq = np.zeros((N, J * p))
+        b_ub = np.zeros((N, J * q))
+        for j in range(J):
+            cols = slice(1 + j * w, 1 + (j + 1) * w)
+            A_eq[:, j * p:(j + 1) * p, 0] = self.A_eq[:, :, U]
+            A_eq[:, j * p:(j + 1) * p, cols] = self.A_eq[:, :, 2:]
+            b_eq[:, j * p:(j + 1) * p] = self.b_eq - self.A_eq[:, :, X] * x2[:, j:j + 1]
+            A_ub[:, j * q:(j + 1) * q, 0] = self.A_ub[:, :, U]
+            A_ub[:, j * q:(j + 1) * q, cols] = self.A_ub[:, :, 2:]
+            b_ub[:, j * q:(j + 1) * q] = self.b_ub - self.A_ub[:, :, X] * x2[:, j:j + 1]
+        lower = np.concatenate([self.lower[:, :1]] + [self.lower[:, 2:]] * J, axis=1)
+        upper = np.concatenate([self.upper[:, :1]] + [self.upper[:, 2:]] * J, axis=1)
+        c = np.zeros((N, K))
+        c[:, 0] = objective_u
+        return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
+
+
+# ------------------------------------------------------------------------------ shared terms
+@dataclass(frozen=True)
+class _Terms:
+    """Per-point quantities both models share."""
+
+    geo: PoseGeometry
+    qp: np.ndarray  # (N, n) q'
+    Mqp: np.ndarray  # (N, n) M q'
+    bias: np.ndarray  # (N, n) M q'' + [0; w' x I_w w']
+    wg: np.ndarray  # (n,) gravity wrench
+    k: np.ndarray  # (N, m)
+    dk: np.ndarray  # (N, m)
+    cap2: np.ndarray  # (N,)
+    Iw: np.ndarray | None  # (N, r, r)
+
+
+def _cross(a, b):
+    """Row-wise a x b on the last axis; in the plane ``a`` is the scalar rate (..., 1) and ``b`` a vector."""
+    if b.shape[-1] == 2:
+        return a * np.stack([-b[..., 1], b[..., 0]], axis=-1)
+    return np.cross(a, b)
+
+
+def _terms(robot: Robot, sample) -> _Terms:
+    geo = pose_geometry(robot, sample.poses(robot))
+    N, m, d = sample.N, robot.m, robot.d
+    p1, p2 = sample.tangent, sample.tangent_derivative
+    lin1, lin2 = robot.mass * p1, robot.mass * p2
+    if robot.is_rigid:
+        w1, w2 = sample.angular_rate, sample.angular_rate_derivative
+        rw = geo.attachments
+        if d == 2:
+            Iw = np.broadcast_to(np.asarray(robot.inertia, dtype=float).reshape(1, 1), (N, 1, 1))
+            ang1, ang2 = Iw[:, :, 0] * w1, Iw[:, :, 0] * w2
+            W1, W2 = w1[:, None, :], w2[:, None, :]
+        else:
+            R = geo.rotations
+            Iw = R @ np.asarray(robot.inertia, dtype=float) @ np.swapaxes(R, 1, 2)
+            Iw1 = np.einsum("nij,nj->ni", Iw, w1)
+            ang1 = Iw1
+            ang2 = np.einsum("nij,nj->ni", Iw, w2) + np.cross(w1, Iw1)
+            W1, W2 = np.broadcast_to(w1[:, None, :], rw.shape), np.broadcast_to(w2[:, None, :], rw.shape)
+        beta = p1[:, None, :] + _cross(W1, rw)
+        gamma = p2[:, None, :] + _cross(W2, rw) + _cross(W1, _cross(W1, rw))
+        qp = np.concatenate([p1, w1], axis=1)
+        Mqp = np.concatenate([lin1, ang1], axis=1)
+        bias = np.concatenate([lin2, ang2], axis=1)
+        wg = np.concatenate([robot.mass * robot.gravity, np.zeros(robot.rotational_dof)])
+    else:
+        Iw = None
+        beta = np.broadcast_to(p1[:, None, :], (N, m, d))
+        gamma = np.broadcast_to(p2[:, None, :], (N, m, d))
+        qp, Mqp, bias = p1, lin1, lin2
+        wg = robot.mass * robot.gravity
+    Uv, lengths, r = geo.unit_vectors, geo.lengths, robot.drum_radius
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ub = np.einsum("nmd,nmd->nm", Uv, beta)
+        ug = np.einsum("nmd,nmd->nm", Uv, gamma)
+        k = ub / r
+        dk = (ug - (np.einsum("nmd,nmd->nm", beta, beta) - ub**2) / lengths) / r
+        cap = np.where(np.abs(k) > 0, robot.speed_max / np.abs(k), np.inf)
+    cap = np.min(np.where(np.isnan(cap), np.inf, cap), axis=1)
+    bad = geo.status != "ok"
+    k[bad], dk[bad], cap[bad] = 0.0, 0.0, np.inf
+    return _Terms(geo, qp, Mqp, bias, wg, k, dk, cap**2, Iw)
+
+
+def _normalise(A, b):
+    """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone)."""
+    scale = np.max(np.abs(A), axis=2)
+    scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
+    return A / scale[:, :, None], b / scale
+
+
+def _tightened(robot: Robot, margin: float) -> Robot:
+    if not margin:
+        return robot
+    span = robot.tension_max - robot.tension_min
+    return robot.replace(tension_min=robot.tension_min + margin * span, tension_max=robot.tension_max - margin * span,
+                         torque_max=(1.0 - margin) * robot.torque_max, speed_max=(1.0 - margin) * robot.speed_max)
+
+
+class _Model:
+    name: str
+
+    def __init__(self, robot: Robot):
+        self.robot = robot
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.robot!r})"
+
+    def constraints(self, sample, margin: float = 0.0) -> Constraints:
+        """The constraints at every point of ``sample``.
+
+        Parameters
+        ----------
+        sample : cdpr.paths.PathSample
+            The path at N points.
+        margin : float
+            Fraction by which the tension range, the torque limits and the speed limits are
+            tightened (``0``: the robot's own limits).
+
+        Returns
+        -------
+        Constraints
+        """
+        robot = _tightened(self.robot, float(margin))
+        t = _terms(robot, sample)
+        return self._build(robot, t)
+
+    def _build(self, robot, t) -> Constraints:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class FullModel(_Model):
+    """Newton-Euler of the platform with the drum equations as torque rows (module docstring).
+
+    Variables ``z = [u, x, tau]`` (``k = m + 2``); ``n`` equality rows, ``2 m`` inequality rows.
+
+    Parameters
+    ----------
+    robot : Robot
+    """
+
+    name = "full"
+
+    def _build(self, robot, t) -> Constraints:
+        N, m, n = t.k.shape[0], robot.m, robot.n
+        I, r = robot.drum_inertia, robot.drum_radius
+        k = 2 + m
+        A_eq = np.zeros((N, n, k))
+        A_eq[:, :, U] = -t.Mqp
+        A_eq[:, :, X] = -t.bias
+        A_eq[:, :, 2:] = t.geo.structure
+        b_eq = np.broadcast_to(-t.wg, (N, n)).copy()
+        A_eq, b_eq = _normalise(A_eq, b_eq)
+        C = np.zeros((N, m, k))  # c = r tau + I (k u + k' x)
+        C[:, :, U] = I * t.k
+        C[:, :, X] = I * t.dk
+        C[:, :, 2:] = np.eye(m) * r
+        cmax = np.broadcast_to(robot.torque_max, (N, m))
+        A_ub = np.concatenate([C, -C], axis=1)
+        b_ub = np.concatenate([cmax, cmax], axis=1)
+        lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
+                                np.broadcast_to(robot.tension_min, (N, m))], axis=1)
+        upper = np.concatenate([np.full((N, 1), np.inf), t.cap2[:, None],
+                                np.broadcast_to(robot.tension_max, (N, m))], axis=1)
+        return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m)
+
+
+class SimplifiedModel(_Model):
+    """The one-degree-of-freedom model along the path: drum, Lagrange and balance equations
+    (module docstring).
+
+    Variables ``z = [u, x, tau, c]`` (``k = 2 m + 2``); ``m + n`` equality rows.
+
+    Parameters
+    ----------
+    robot : Robot
+    """
+
+    name = "simplified"
+
+    def reduced(self, sample) -> dict:
+        """The model's path quantities at every point of ``sample``.
+
+        Parameters
+        ----------
+        sample : cdpr.paths.PathSample
+
+        Returns
+        -------
+        dict
+            ``drum_rate`` ``k`` and ``drum_rate_derivative`` ``k'`` (N, m) [rad per unit s,
+            per unit s^2]; ``reduced_mass`` ``m_rid`` and ``reduced_mass_derivative`` ``m_rid'``
+            (N,) [kg (m/unit s)^2 and per unit s]; ``gravity_force`` ``q'^T w_g`` (N,) [N per unit s].
+        """
+        t = _terms(self.robot, sample)
+        return self._reduced(self.robot, t, sample)
+
+    @staticmethod
+    def _reduced(robot, t, sample) -> dict:
+        I = robot.drum_inertia
+        m_rid = np.einsum("ni,ni->n", t.qp, t.Mqp) + (I * t.k**2).sum(axis=1)
+        # d/ds of q'^T M q' is 2 q'^T M q'' (the rotation of I_w adds w'^T [w'] I_w w' - ... = 0)
+        lin = robot.mass * np.einsum("nd,nd->n", sample.tangent, sample.tangent_derivative)
+        if robot.is_rigid:
+            w1, w2 = sample.angular_rate, sample.angular_rate_derivative
+            ang = np.einsum("ni,nij,nj->n", w1, t.Iw, w2)
+        else:
+            ang = 0.0
+        dm_rid = 2.0 * (lin + ang + (I * t.k * t.dk).sum(axis=1))
+        return {"drum_rate": t.k, "drum_rate_derivative": t.dk, "reduced_mass": m_rid,
+                "reduced_mass_derivative": dm_rid, "gravity_force": t.qp @ t.wg}
+
+    def constraints(self, sample, margin: float = 0.0) -> Constraints:
+        robot = _tightened(self.robot, float(margin))
+        t = _terms(robot, sample)
+        red = self._reduced(robot, t, sample)
+        N, m, n = t.k.shape[0], robot.m, robot.n
+        I, r = robot.drum_inertia, robot.drum_radius
+        k = 2 + 2 * m
+        eye = np.eye(m)
+        drum = np.zeros((N, m, k))  # c - r tau - I k u - I k' x = 0
+        drum[:, :, U] = -I * t.k
+        drum[:, :, X] = -I * t.dk
+        drum[:, :, 2:2 + m] = -eye * r
+        drum[:, :, 2 + m:] = eye
+        lag = np.zeros((N, 1, k))  # m_rid u + m_rid' x / 2 - k . c = q'^T w_g
+        lag[:, 0, U] = red["reduced_mass"]
+        lag[:, 0, X] = 0.5 * red["reduced_mass_derivative"]
+        lag[:, 0, 2 + m:] = -t.k
+        # the balance across the path: Newton-Euler projected on the complement of q'
+        qn = t.qp / np.linalg.norm(t.qp, axis=1, keepdims=True)
+        O = np.linalg.svd(qn[:, None, :])[2][:, 1:, :]  # (N, n-1, n), rows orthogonal to q'
+        bal = np.zeros((N, n - 1, k))
+        bal[:, :, U] = -np.einsum("nji,ni->nj", O, t.Mqp)
+        bal[:, :, X] = -np.einsum("nji,ni->nj", O, t.bias)
+        bal[:, :, 2:2 + m] = O @ t.geo.structure
+        A_eq = np.concatenate([drum, lag, bal], axis=1)
+        b_eq = np.concatenate([np.zeros((N, m)), red["gravity_force"][:, None], -O @ t.wg], axis=1)
+        A_eq, b_eq = _normalise(A_eq, b_eq)
+        cmax = np.broadcast_to(robot.torque_max, (N, m))
+        lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
+                                np.broadcast_to(robot.tension_min, (N, m)), -cmax], axis=1)
+        upper = np.concatenate([np.full((N, 1), np.inf), t.cap2[:, None],
+                                np.broadcast_to(robot.tension_max, (N, m)), cmax], axis=1)
+        C = np.zeros((N, m, k))
+        C[:, :, 2 + m:] = eye
+        return Constraints(A_eq, b_eq, np.zeros((N, 0, k)), np.zeros((N, 0)), lower, upper, C, t.k, t.dk,
+                           self.name, t.geo.status, m)
+
+
+def model(robot: Robot, name: str = "full") -> FullModel | SimplifiedModel:
+    """The model object called ``name`` for ``robot``.
+
+    Parameters
+    ----------
+    name : {'full', 'simplified'}
+    """
+    if name == "full":
+        return FullModel(robot)
+    if name == "simplified":
+        return SimplifiedModel(robot)
+    raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {name!r}")
+
+
+def constraints(robot: Robot, sample, model_name: str = "full", margin: float = 0.0) -> Constraints:
+    """Shorthand for ``model(robot, model_name).constraints(sample, margin)``.
+
+    Parameters
+    ----------
+    sample : cdpr.paths.PathSample
+    model_name : {'full', 'simplified'}
+    margin : float
+        Fraction by which the limits are tightened.
+    """
+    return model(robot, model_name).constraints(sample, margin)
