@@ -1,7 +1,8 @@
 r"""Checking a motion law against the guaranteed-acceleration index (thesis sec. 4.5, figs 30-31).
 
-At every sample of a law along a straight path the acceleration must lie in ``[a_min, a_max]``
-of the index at the position reached, and the speed in a guaranteed range:
+A law is ``s(t)`` along a path (any :mod:`cdpr.paths` kind; a straight segment is one case). At
+every sample the path acceleration must lie in ``[a_min, a_max]`` of the index at the point
+reached, and the path speed in a guaranteed range:
 
 ``rule='hull'`` (default, guaranteed)
     The set of attainable ``(a_d, v_d^2)`` at a position is convex (the projection of the LP's
@@ -15,7 +16,7 @@ of the index at the position reached, and the speed in a guaranteed range:
     ``v_max,dec < v_max,acc`` this admits speeds the chord does not guarantee.
 ``rule='exact'``
     Not the index but the whole convex set of ``(a, v^2)`` the cables and motors allow at the
-    position (:func:`cdpr.indices.motion.line_motion_constraints`): the law's ``(a, v^2)`` must lie
+    point (:class:`cdpr.formulation.Constraints`): the law's ``(a, v^2)`` must lie
     in it. ``accel_max`` / ``accel_min`` are then the bounds on the acceleration *at the law's
     speed* and ``speed_limit`` the largest speed at which the law's acceleration is admissible.
     The two rules above ask for ``a`` within the bounds of zero speed, which is sufficient (the
@@ -36,9 +37,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import formulation
+from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
 from .robot import Robot
 from ._repr import result_repr
+from .solvers import STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 
 __all__ = ["LawCheck", "check_law", "RULES"]
 
@@ -140,14 +144,16 @@ def check_law(
     orientation=None,
     solver: str | None = None,
 ) -> LawCheck:
-    """Check a motion law along a straight path against the index.
+    """Check a motion law along a path against the index (or the exact admissible set).
 
     Parameters
     ----------
     robot : Robot
-    path : cdpr.trajectory.StraightPath
+    path : cdpr.paths.Path or cdpr.trajectory.StraightPath
+        Any path; the law gives ``s(t)`` along it.
     law : cdpr.trajectory.MotionLaw
-        Its ``length`` should equal ``path.length``.
+        Anything with ``evaluate(t) -> (s, s_dot, s_ddot)`` and ``duration``; it must end at
+        ``path.length`` (for a path with stops, at rest at each stop).
     samples : int
         Number of equally spaced times in ``[0, T]`` where the law is checked (the index is
         computed at the positions reached).
@@ -163,17 +169,24 @@ def check_law(
         raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")
     if samples < 2:
         raise ValueError(f"samples: need at least 2, got {samples}")
-    if abs(law.length - path.length) > 1e-9 * max(path.length, 1.0):
-        raise ValueError(f"law.length: {law.length:g} m differs from the path length {path.length:g} m")
     T = law.duration
     t = np.linspace(0.0, T, samples)
     s, v, a = law.evaluate(t)
-    P = path.position(s)
-    idx = guaranteed_acceleration(robot, P, path.direction, orientation=orientation, model=model, solver=solver, s=s)
+    s, v, a = (np.asarray(q, dtype=float) for q in (s, v, a))
+    if abs(s[-1] - path.length) > 1e-9 * max(path.length, 1.0):
+        raise ValueError(f"law: ends at s = {s[-1]:g}, the path's length is {path.length:g} {getattr(path, 'unit', 'm')}")
+    if orientation is not None and hasattr(path, "sample"):
+        raise ValueError("orientation: the path carries its own orientation; give none")
+    sample = formulation.path_sample(path, s)
+    if orientation is not None and robot.is_rigid:
+        sample = formulation.line_sample(sample.position, path.direction, orientation=orientation, s=s)
+    P = sample.position
+    idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
     solved = np.isin(idx.status, ("ok", "unbounded"))
     if rule == "exact":
-        a_max, a_min, speed_limit, u_max = _exact(robot, P, path.direction, a, v, orientation, model, solver, solved)
+        a_max, a_min, speed_limit, u_max = _exact(formulation.model(robot, model).constraints(sample), a, v, solver,
+                                                  solved)
         # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
@@ -216,63 +229,53 @@ def check_law(
     )
 
 
-def _exact(robot, P, d, a, v, orientation, model, solver, solved):
-    """Bounds of the exact rule at the samples, and the largest admissible ``u = (T/T')^2``
-    (the factor on the law's ``(a, v^2)`` at duration ``T``).
+def _exact(cons, a, v, solver, solved):
+    """Bounds of the exact rule at the samples, and the largest admissible ``w = (T/T')^2``
+    (the factor on the law's ``(u, x)`` at duration ``T``).
 
-    Returns ``a_max``, ``a_min`` at the law's speed [m/s^2], the largest speed at the law's
-    acceleration [m/s] (NaN where the sample's constraints have none) and ``u_max`` over all
-    samples (``inf`` when no sample limits it).
+    Returns ``a_max``, ``a_min`` at the law's speed, the largest speed at the law's path
+    acceleration (NaN where the sample's constraints have none) and ``w_max`` over all samples
+    (``inf`` when no sample limits it).
     """
-    from .indices.motion import line_motion_constraints
-    from .solvers import STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
-
-    K = P.shape[0]
+    K = cons.N
     a_max, a_min, speed = (np.full(K, np.nan) for _ in range(3))
     idx = np.flatnonzero(solved)
     if idx.size == 0:
         return a_max, a_min, speed, 0.0
-    cons = line_motion_constraints(robot, P[idx], d, orientation=orientation, model=model)
-    n, k = cons["lower"].shape
-
-    def lp(c, lower, upper):
-        return LinearProgram(np.broadcast_to(c, (n, k)).copy(), cons["A_eq"], cons["b_eq"], cons["A_ub"], cons["b_ub"],
-                             lower, upper)
-
+    cons = cons.subset(idx)
+    n, k = cons.N, cons.size
     x = v[idx] ** 2
-    at_speed = (cons["lower"].copy(), cons["upper"].copy())
-    at_speed[0][:, 1] = at_speed[1][:, 1] = x
-    e_a, e_x = np.eye(k)[0], np.eye(k)[1]
-    hi, lo = solve(lp(e_a, *at_speed), solver), solve(lp(-e_a, *at_speed), solver)
-    a_max[idx] = np.where(hi.status == STATUS_OPTIMAL, hi.objective, np.nan)
-    a_min[idx] = np.where(lo.status == STATUS_OPTIMAL, -lo.objective, np.nan)
-    at_accel = (cons["lower"].copy(), cons["upper"].copy())
-    at_accel[0][:, 0] = at_accel[1][:, 0] = a[idx]
-    sp = solve(lp(e_x, *at_accel), solver)
+    e_u, e_x = np.eye(k)[U], np.eye(k)[X]
+    # at the law's speed; a speed beyond the motor speed limit leaves no acceleration at all
+    within = x <= cons.upper[:, X] * (1 + 1e-12)
+    hi, lo = solve(cons.lp(e_u, {X: x}), solver), solve(cons.lp(-e_u, {X: x}), solver)
+    a_max[idx] = np.where((hi.status == STATUS_OPTIMAL) & within, hi.objective, np.nan)
+    a_min[idx] = np.where((lo.status == STATUS_OPTIMAL) & within, -lo.objective, np.nan)
+    sp = solve(cons.lp(e_x, {U: a[idx]}), solver)
     speed[idx] = np.where(sp.status == STATUS_OPTIMAL, np.sqrt(np.maximum(sp.objective, 0.0)),
                           np.where(sp.status == STATUS_UNBOUNDED, np.inf, np.nan))
-    # the ray (a, x) = u (a_1, x_1) of the law at T = 1, u = (T/T')^2 relative to T: a new variable u
-    # in place of (a, x), with 0 <= x <= cap^2 as rows
+    # the ray (u, x) = w (u_1, x_1) of the law at T = 1 relative to T: a new variable w in place
+    # of (u, x), with 0 <= x <= cap^2 as a row
     a1, x1 = a[idx], x
-    A_eq = np.concatenate([(cons["A_eq"][:, :, 0] * a1[:, None] + cons["A_eq"][:, :, 1] * x1[:, None])[:, :, None],
-                           cons["A_eq"][:, :, 2:]], axis=2)
-    A_ub = np.concatenate([(cons["A_ub"][:, :, 0] * a1[:, None] + cons["A_ub"][:, :, 1] * x1[:, None])[:, :, None],
-                           cons["A_ub"][:, :, 2:]], axis=2)
-    cap2 = cons["upper"][:, 1]
+    A_eq = np.concatenate([(cons.A_eq[:, :, U] * a1[:, None] + cons.A_eq[:, :, X] * x1[:, None])[:, :, None],
+                           cons.A_eq[:, :, 2:]], axis=2)
+    A_ub = np.concatenate([(cons.A_ub[:, :, U] * a1[:, None] + cons.A_ub[:, :, X] * x1[:, None])[:, :, None],
+                           cons.A_ub[:, :, 2:]], axis=2)
+    cap2 = cons.upper[:, X]
     fin = np.isfinite(cap2)
     row = np.zeros((n, 1, k - 1))
     row[:, 0, 0] = np.where(fin, x1, 0.0)
     A_ub = np.concatenate([A_ub, row], axis=1)
-    b_ub = np.concatenate([cons["b_ub"], np.where(fin, cap2, 0.0)[:, None]], axis=1)
-    lower = np.concatenate([np.zeros((n, 1)), cons["lower"][:, 2:]], axis=1)
-    upper = np.concatenate([np.full((n, 1), np.inf), cons["upper"][:, 2:]], axis=1)
+    b_ub = np.concatenate([cons.b_ub, np.where(fin, cap2, 0.0)[:, None]], axis=1)
+    lower = np.concatenate([np.zeros((n, 1)), cons.lower[:, 2:]], axis=1)
+    upper = np.concatenate([np.full((n, 1), np.inf), cons.upper[:, 2:]], axis=1)
     c = np.zeros((n, k - 1))
     c[:, 0] = 1.0
-    ray = solve(LinearProgram(c, A_eq, cons["b_eq"], A_ub, b_ub, lower, upper), solver)
+    ray = solve(LinearProgram(c, A_eq, cons.b_eq, A_ub, b_ub, lower, upper), solver)
     if np.any((ray.status != STATUS_OPTIMAL) & (ray.status != STATUS_UNBOUNDED)):
-        return a_max, a_min, speed, 0.0  # a sample where even rest (u = 0) is not admissible
-    u = np.where(ray.status == STATUS_OPTIMAL, ray.objective, np.inf)
-    return a_max, a_min, speed, float(np.min(u))
+        return a_max, a_min, speed, 0.0  # a sample where even rest (w = 0) is not admissible
+    w = np.where(ray.status == STATUS_OPTIMAL, ray.objective, np.inf)
+    return a_max, a_min, speed, float(np.min(w))
 
 
 def _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) -> float:

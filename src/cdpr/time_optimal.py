@@ -1,22 +1,13 @@
-r"""The fastest rest-to-rest motion along a straight path that the robot can guarantee.
+r"""The fastest motion along a path that the robot can guarantee, at rest at every stop.
 
-Along a straight path (no rotation) the state is the arc length ``s`` with ``x = v^2`` and
-``a = dv/dt``. At a position the set of ``(a, x)`` the cables and motors can produce is convex:
-it is the projection of the polyhedron of the index's LPs (thesis sec. 3.4), now with both ``a``
-and ``x`` free,
-
-``model='full'`` (variables ``a, x, tau``)
-    ``a = p_d . tau + g . d``, zero force across ``d`` and zero moment, tension limits, and the
-    torque rows ``-c_max <= Q tau + q_g - diag(I/r) b_1 x <= c_max``;
-``model='simplified'`` (variables ``a, x, tau, c``)
-    the drum equations ``c - r tau = I (k a + k' x)``, the Lagrange equation
-    ``m_rid a + m_rid' x / 2 = k . c + m g . d``, the same balance and limits;
-
-and the motor speed limits bound ``x`` (:func:`cdpr.indices.guaranteed.motor_speed_cap`).
+Along a path ``q(s)`` (:mod:`cdpr.paths`; a straight segment is one case) the state is the path
+parameter ``s`` with ``x = s_dot^2`` and ``u = s_ddot``. At a point the set of ``(u, x)`` the cables
+and motors allow is convex: the projection of the polyhedron of :mod:`cdpr.formulation` (full or
+simplified model, the same set), with the motor speed limits bounding ``x``.
 
 The motion is found by reachability analysis (TOPP-RA: Pham and Pham, IEEE T-RO 34(3), 2018) on a
-grid ``s_0 = 0 < s_1 < ... < s_K = L``, with constant acceleration ``a_i`` on each piece, so that
-``x_{i+1} = x_i + 2 (s_{i+1} - s_i) a_i``:
+grid ``s_0 = 0 < s_1 < ... < s_K = L``, with constant path acceleration ``u_i`` on each piece, so
+that ``x_{i+1} = x_i + 2 (s_{i+1} - s_i) u_i``:
 
 1. backward, the *controllable* sets ``[x_lo_i, x_hi_i]`` of the speeds from which the end can
    still be reached at rest, two LPs per grid point, from ``{0}`` at ``s_K``;
@@ -28,6 +19,8 @@ of constant acceleration, so the tensions there can leave their limits by an amo
 with the grid step (``cdpr.simulation.verify_law`` measures it). A path on which no motion exists
 (a point where the platform cannot even be held at rest, or an end that cannot be reached at rest)
 is a result with status ``'infeasible'`` and the position where that was found, not an exception.
+A path with stops (``path.stops``, a corner without a common tangent) is solved piece by piece,
+each from rest to rest, and the pieces are joined.
 """
 
 from __future__ import annotations
@@ -37,8 +30,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .kinematics import pose_statuses
-from .indices.motion import line_motion_constraints
+from . import formulation
+from .formulation import MODELS, Constraints
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .trajectory import PiecewiseLaw, StraightPath
@@ -46,7 +39,6 @@ from ._repr import result_repr
 
 __all__ = ["TimeOptimalMotion", "time_optimal_motion"]
 
-MODELS = ("full", "simplified")
 # Relative step by which a speed reached in the forward pass is lowered when rounding leaves its LP
 # a hair infeasible (it sits on the boundary of the controllable set).
 _SHRINK = 1e-9
@@ -83,12 +75,14 @@ class TimeOptimalMotion:
         Tensions [N] and motor torques [N m] at the start of each piece.
     model, solver : str
     compute_seconds : float
+    unit : str
+        ``'m'`` (speeds in m/s) or ``'rad'`` (rad/s, a rotation-only path).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     robot: Robot = field(repr=False)
-    path: StraightPath = field(repr=False)
+    path: object = field(repr=False)
     status: str
     message: str
     s: np.ndarray
@@ -104,6 +98,7 @@ class TimeOptimalMotion:
     model: str
     solver: str
     compute_seconds: float
+    unit: str = "m"
 
     @property
     def ok(self) -> bool:
@@ -144,28 +139,25 @@ class TimeOptimalMotion:
 
 
 # ------------------------------------------------------------------------------ LPs
-def _point_lp(cons: dict, idx, c) -> LinearProgram:
-    """The LPs of the points ``idx`` alone, objective ``c`` (maximised)."""
-    idx = np.atleast_1d(idx)
-    lower, upper = cons["lower"][idx], cons["upper"][idx]
-    return LinearProgram(np.broadcast_to(c, lower.shape).copy(), cons["A_eq"][idx], cons["b_eq"][idx],
-                         cons["A_ub"][idx], cons["b_ub"][idx], lower.copy(), upper.copy())
+def _point_lp(cons: Constraints, c) -> LinearProgram:
+    """The LPs of every point of ``cons`` alone, objective ``c`` (maximised)."""
+    return cons.lp(c)
 
 
-def _piece_lp(cons: dict, i: int, delta: float, objectives, next_lo: float, next_hi: float, x_fixed=None):
+def _piece_lp(cons: Constraints, i: int, delta: float, objectives, next_lo: float, next_hi: float, x_fixed=None):
     """The LPs of piece ``i`` (from point ``i`` to ``i + 1``), one per row of ``objectives``.
 
-    Variables ``[a, x, w_i, w_i+1]``: the acceleration of the piece, ``x`` at its start and the
-    other variables (tensions, torques) at both ends; the end's speed is ``x + 2 delta a``, which
-    must also lie in ``[next_lo, next_hi]``. Objectives are over ``(a, x)``.
+    Variables ``[u, x, w_i, w_i+1]``: the path acceleration of the piece, ``x`` at its start and
+    the other variables (tensions, torques) at both ends; the end's ``x`` is ``x + 2 delta u``,
+    which must also lie in ``[next_lo, next_hi]``. Objectives are over ``(u, x)``.
     """
-    A0, A1 = cons["A_eq"][i], cons["A_eq"][i + 1]
-    U0, U1 = cons["A_ub"][i], cons["A_ub"][i + 1]
+    A0, A1 = cons.A_eq[i], cons.A_eq[i + 1]
+    U0, U1 = cons.A_ub[i], cons.A_ub[i + 1]
     w = A0.shape[1] - 2  # tensions (and torques) per point
     k = 2 + 2 * w
 
     def at_end(A):
-        """Rows of point i+1 in the piece's variables: x_end = x + 2 delta a."""
+        """Rows of point i+1 in the piece's variables: x_end = x + 2 delta u."""
         out = np.zeros((A.shape[0], k))
         out[:, 0] = A[:, 0] + 2.0 * delta * A[:, 1]
         out[:, 1] = A[:, 1]
@@ -178,15 +170,15 @@ def _piece_lp(cons: dict, i: int, delta: float, objectives, next_lo: float, next
         return out
 
     A_eq = np.concatenate([at_start(A0), at_end(A1)])
-    b_eq = np.concatenate([cons["b_eq"][i], cons["b_eq"][i + 1]])
+    b_eq = np.concatenate([cons.b_eq[i], cons.b_eq[i + 1]])
     # x_end within [0, cap^2 of the end] and within the end's controllable set
     x_end = np.zeros(k)
     x_end[0], x_end[1] = 2.0 * delta, 1.0
-    hi_end = min(next_hi, cons["upper"][i + 1, 1])
+    hi_end = min(next_hi, cons.upper[i + 1, 1])
     A_ub = np.concatenate([at_start(U0), at_end(U1), [x_end, -x_end]])
-    b_ub = np.concatenate([cons["b_ub"][i], cons["b_ub"][i + 1], [hi_end, -max(next_lo, 0.0)]])
-    lower = np.concatenate([cons["lower"][i], cons["lower"][i + 1, 2:]])
-    upper = np.concatenate([cons["upper"][i], cons["upper"][i + 1, 2:]])
+    b_ub = np.concatenate([cons.b_ub[i], cons.b_ub[i + 1], [hi_end, -max(next_lo, 0.0)]])
+    lower = np.concatenate([cons.lower[i], cons.lower[i + 1, 2:]])
+    upper = np.concatenate([cons.upper[i], cons.upper[i + 1, 2:]])
     if x_fixed is not None:
         lower[1] = upper[1] = x_fixed
     objectives = np.atleast_2d(objectives)
@@ -197,16 +189,94 @@ def _piece_lp(cons: dict, i: int, delta: float, objectives, next_lo: float, next
     return LinearProgram(c, rep(A_eq), rep(b_eq), rep(A_ub), rep(b_ub), rep(lower), rep(upper))
 
 
-def _torques(robot, cons, i, z, model):
-    """Tensions and torques of the LP solution ``z`` at point ``i``."""
-    m = robot.m
-    tension = z[2 : 2 + m]
-    if model == "simplified":
-        return tension, z[2 + m :]
-    # c = Q tau + q_g - diag(I/r) b_1 x: the first m inequality rows are c - c_max <= 0
-    A = cons["A_ub"][i, :m]
-    torque = A @ z + cons["torque_offset"][i]
-    return tension, (np.full(m, np.nan) if not robot.has_drums else torque)
+# ------------------------------------------------------------------------------ one rest-to-rest piece
+@dataclass(frozen=True)
+class _Piece:
+    """The motion along one stop-to-stop piece, or why there is none (``message``)."""
+
+    status: str
+    message: str
+    speed: np.ndarray  # (K + 1,)
+    accel: np.ndarray  # (K,)
+    ctrl: np.ndarray  # (K + 1,)
+    limit: np.ndarray  # (K + 1,)
+    tension: np.ndarray  # (K, m)
+    torque: np.ndarray  # (K, m)
+
+
+def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece:
+    """TOPP-RA on the grid ``s`` of one piece, from rest to rest."""
+    K = s.size - 1
+    m = cons.m
+    nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
+
+    def piece(status, message, speed=nan_k1, accel=nan_k, ctrl=nan_k1, limit=nan_k1, tension=None, torque=None):
+        return _Piece(status, message, speed, accel, ctrl, limit,
+                      np.full((K, m), np.nan) if tension is None else tension,
+                      np.full((K, m), np.nan) if torque is None else torque)
+
+    k = cons.size
+    e_x = np.eye(k)[1]
+    # the maximum velocity curve: the largest x with some admissible acceleration, every point at once
+    mvc = solve(_point_lp(cons, e_x), solver)
+    # unbounded: nothing in the limits depends on the speed there (no drum inertia, no speed limit)
+    unbounded = mvc.status == STATUS_UNBOUNDED
+    held = (mvc.status == STATUS_OPTIMAL) | unbounded
+    if not held.all():
+        i = int(np.flatnonzero(~held)[0])
+        return piece("infeasible", f"the platform cannot be held at s = {s[i]:.6g} {unit}, even at rest")
+    limit = np.where(unbounded, np.inf, np.sqrt(np.maximum(np.where(unbounded, 0.0, mvc.x[:, 1]), 0.0)))
+
+    # 1. backward: controllable sets, from {0} at the end
+    lo, hi = np.zeros(K + 1), np.zeros(K + 1)
+    for i in range(K - 1, -1, -1):
+        sol = solve(_piece_lp(cons, i, s[i + 1] - s[i], [[0.0, 1.0], [0.0, -1.0]], lo[i + 1], hi[i + 1]), solver)
+        if not np.all(sol.status == STATUS_OPTIMAL):
+            return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[i]:.6g} {unit}",
+                         ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit)
+        hi[i], lo[i] = max(sol.x[0, 1], 0.0), max(sol.x[1, 1], 0.0)
+    ctrl = np.sqrt(hi)
+    if lo[0] > 1e-9 * hi[0]:
+        return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
+                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
+
+    # 2. forward from rest: on each piece the largest acceleration that keeps the end controllable
+    x = np.zeros(K + 1)
+    accel = np.zeros(K)
+    tension, torque = np.full((K, m), np.nan), np.full((K, m), np.nan)
+    for i in range(K):
+        delta = s[i + 1] - s[i]
+        xi = min(x[i], hi[i])
+        for _ in range(4):
+            sol = solve(_piece_lp(cons, i, delta, [[1.0, 0.0]], lo[i + 1], hi[i + 1], x_fixed=xi), solver)
+            if sol.status[0] == STATUS_OPTIMAL:
+                break
+            # x_i sits on the boundary of the controllable set; rounding can leave it a hair outside
+            xi = max(xi * (1.0 - _SHRINK) - _SHRINK * hi[i], 0.0)
+        else:
+            return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[i]:.6g} {unit} "
+                         f"(speed {np.sqrt(xi):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
+        x[i] = xi
+        z = sol.x[0, :k]
+        accel[i] = z[0]
+        tension[i] = cons.tensions(z[None])[0]
+        torque[i] = cons.subset([i]).torques(z[None])[0]
+        x[i + 1] = min(max(xi + 2.0 * delta * z[0], lo[i + 1]), hi[i + 1])
+    # the last piece ends at rest exactly (its LP had x_K in [0, 0] within tolerance)
+    x[K] = 0.0
+    accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
+    return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)
+
+
+def _grids(length: float, stops: np.ndarray, points: int) -> list[np.ndarray]:
+    """One grid per stop-to-stop piece, about ``points`` values in all, at least 3 per piece."""
+    stops = np.asarray(stops, dtype=float)
+    spans = np.diff(stops)
+    if stops.size == 2:
+        return [np.linspace(0.0, length, points)]
+    K = max(points - 1, 2 * spans.size)
+    per = np.maximum(2, np.round(K * spans / length).astype(int))
+    return [np.linspace(a, b, k + 1) for a, b, k in zip(stops[:-1], stops[1:], per)]
 
 
 # ------------------------------------------------------------------------------ the algorithm
@@ -220,20 +290,22 @@ def time_optimal_motion(
     solver: str | None = None,
     margin: float = 1e-3,
 ) -> TimeOptimalMotion:
-    """The fastest rest-to-rest motion along a straight path within every limit (TOPP-RA).
+    """The fastest motion along a path within every limit (TOPP-RA), at rest at every stop.
 
     Parameters
     ----------
     robot : Robot
-    path : cdpr.trajectory.StraightPath or (start, end)
-        The straight path [m]; the platform translates along it without rotating.
+    path : cdpr.paths.Path, cdpr.trajectory.StraightPath or (start, end)
+        The path (a pair of points is a straight segment [m]). Along a path with stops
+        (``path.stops``) each stop-to-stop piece is solved from rest to rest and the pieces are
+        joined.
     points : int
-        Grid points along the path, ``K + 1`` (at least 3); the error in the duration shrinks
-        about in proportion to the grid step.
+        Grid points along the whole path, ``K + 1`` (at least 3; at least 3 per piece); the error
+        in the duration shrinks about in proportion to the grid step.
     orientation : array_like, optional
-        Fixed orientation of a rigid platform [rad].
+        Fixed orientation of a rigid platform along a straight segment [rad].
     model : {'full', 'simplified'}
-        Which formulation gives the constraints (module docstring); both describe the same set.
+        Which formulation gives the constraints (:mod:`cdpr.formulation`); both describe the same set.
     solver : {'reference', 'fast'}, optional
         LP backend.
     margin : float
@@ -254,7 +326,7 @@ def time_optimal_motion(
     t0 = _time.perf_counter()
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
-    if not isinstance(path, StraightPath):
+    if not (hasattr(path, "sample") or isinstance(path, StraightPath)):
         path = StraightPath(*path)
     if path.d != robot.d:
         raise ValueError(f"path: a {path.d}-D path for a {robot.d}-D robot")
@@ -263,9 +335,29 @@ def time_optimal_motion(
     margin = float(margin)
     if not (0.0 <= margin < 0.5):
         raise ValueError(f"margin: expected a fraction in [0, 0.5), got {margin!r}")
-    K = int(points) - 1
-    s, P = path.points(K + 1)
+    if orientation is not None and hasattr(path, "sample"):
+        raise ValueError("orientation: the path carries its own orientation; give none")
+    unit = getattr(path, "unit", "m")
+    stops = np.asarray(getattr(path, "stops", [0.0, path.length]), dtype=float)
+    grids = _grids(path.length, stops, int(points))
+    provider = formulation.model(robot, model)
     m = robot.m
+
+    samples = []
+    for g in grids:
+        sg = g
+        if len(grids) > 1:
+            # sample each piece just inside its stops: at a corner the path's derivatives jump
+            eps = 1e-10 * (g[-1] - g[0])
+            sg = g.copy()
+            sg[0], sg[-1] = g[0] + eps, g[-1] - eps
+        smp = formulation.path_sample(path, sg)
+        if orientation is not None and robot.is_rigid:
+            smp = formulation.line_sample(smp.position, path.direction, orientation=orientation, s=sg)
+        samples.append(smp)
+    s = np.concatenate([grids[0]] + [g[1:] for g in grids[1:]])
+    P = np.concatenate([samples[0].position] + [smp.position[1:] for smp in samples[1:]])
+    K = s.size - 1
     nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
 
     def result(status, message, speed=nan_k1, accel=nan_k, times=nan_k1, duration=np.inf, ctrl=nan_k1,
@@ -275,72 +367,35 @@ def time_optimal_motion(
             time=times, duration=float(duration), speed_controllable=ctrl, speed_limit=limit,
             tension=np.full((K, m), np.nan) if tension is None else tension,
             torque=np.full((K, m), np.nan) if torque is None else torque,
-            model=model, solver=solver or DEFAULT_SOLVER, compute_seconds=_time.perf_counter() - t0,
+            model=model, solver=solver or DEFAULT_SOLVER, compute_seconds=_time.perf_counter() - t0, unit=unit,
         )
 
-    poses = np.zeros((P.shape[0], robot.n))
-    poses[:, : robot.d] = P
-    if robot.is_rigid and orientation is not None:
-        poses[:, robot.d :] = np.asarray(orientation, dtype=float).reshape(-1)
-    pose_status = pose_statuses(robot, poses)
-    bad = np.flatnonzero(pose_status != "ok")
-    if bad.size:
-        i = int(bad[0])
-        return result(str(pose_status[i]), f"the path's point at s = {s[i]:.6g} m is {pose_status[i]}")
-    cons = line_motion_constraints(robot, P, path.direction, orientation=orientation, model=model, margin=margin)
-    k = cons["A_eq"].shape[2]
-    e_x = np.eye(k)[1]
+    conses = [provider.constraints(smp, margin) for smp in samples]
+    for g, c in zip(grids, conses):
+        bad = np.flatnonzero(c.status != "ok")
+        if bad.size:
+            i = int(bad[0])
+            return result(str(c.status[i]), f"the path's point at s = {g[i]:.6g} {unit} is {c.status[i]}")
+    pieces = []
+    for g, c in zip(grids, conses):
+        pc = _rest_to_rest(c, g, solver, unit)
+        if pc.status != "ok":
+            return result(pc.status, pc.message)
+        pieces.append(pc)
 
-    # the maximum velocity curve: the largest x with some admissible acceleration, every point at once
-    mvc = solve(_point_lp(cons, np.arange(K + 1), e_x), solver)
-    # unbounded: nothing in the limits depends on the speed there (no drum inertia, no speed limit)
-    unbounded = mvc.status == STATUS_UNBOUNDED
-    held = (mvc.status == STATUS_OPTIMAL) | unbounded
-    if not held.all():
-        i = int(np.flatnonzero(~held)[0])
-        return result("infeasible", f"the platform cannot be held at s = {s[i]:.6g} m, even at rest")
-    limit = np.where(unbounded, np.inf, np.sqrt(np.maximum(np.where(unbounded, 0.0, mvc.x[:, 1]), 0.0)))
+    def join(name, knots=True):
+        parts = [getattr(pc, name) for pc in pieces]
+        return np.concatenate([parts[0]] + [p[1:] for p in parts[1:]]) if knots else np.concatenate(parts)
 
-    # 1. backward: controllable sets, from {0} at the end
-    lo, hi = np.zeros(K + 1), np.zeros(K + 1)
-    for i in range(K - 1, -1, -1):
-        sol = solve(_piece_lp(cons, i, s[i + 1] - s[i], [[0.0, 1.0], [0.0, -1.0]], lo[i + 1], hi[i + 1]), solver)
-        if not np.all(sol.status == STATUS_OPTIMAL):
-            return result("infeasible", f"no admissible motion reaches the end at rest from s = {s[i]:.6g} m",
-                          ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit)
-        hi[i], lo[i] = max(sol.x[0, 1], 0.0), max(sol.x[1, 1], 0.0)
-    ctrl = np.sqrt(hi)
-    if lo[0] > 1e-9 * max(hi[0], 1e-12):
-        return result("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = 0 is "
-                      f"{np.sqrt(lo[0]):.6g} m/s", ctrl=ctrl, limit=limit)
-
-    # 2. forward from rest: on each piece the largest acceleration that keeps the end controllable
-    x = np.zeros(K + 1)
-    accel = np.zeros(K)
-    tension, torque = np.full((K, m), np.nan), np.full((K, m), np.nan)
-    for i in range(K):
-        delta = s[i + 1] - s[i]
-        xi = min(x[i], hi[i])
-        for _ in range(4):
-            sol = solve(_piece_lp(cons, i, delta, [[1.0, 0.0]], lo[i + 1], hi[i + 1], x_fixed=xi), solver)
-            if sol.status[0] == STATUS_OPTIMAL:
-                break
-            # x_i sits on the boundary of the controllable set; rounding can leave it a hair outside
-            xi = max(xi * (1.0 - _SHRINK) - _SHRINK * hi[i], 0.0)
-        else:
-            return result("infeasible", f"the forward pass found no admissible acceleration at s = {s[i]:.6g} m "
-                          f"(speed {np.sqrt(xi):.6g} m/s)", ctrl=ctrl, limit=limit)
-        x[i] = xi
-        z = sol.x[0]
-        accel[i] = z[0]
-        tension[i], torque[i] = _torques(robot, cons, i, z[:k], model)
-        x[i + 1] = min(max(xi + 2.0 * delta * z[0], lo[i + 1]), hi[i + 1])
-    # the last piece ends at rest exactly (its LP had x_K in [0, 0] within tolerance)
-    x[K] = 0.0
-    accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
-    speed = np.sqrt(x)
+    speed, ctrl = join("speed"), join("ctrl")
+    limit = join("limit")
+    accel = join("accel", knots=False)
+    tension, torque = join("tension", knots=False), join("torque", knots=False)
+    if not robot.has_drums:  # an ideal drive train has no motor torques
+        torque = np.full_like(torque, np.nan)
     dt = 2.0 * np.diff(s) / (speed[:-1] + speed[1:])
     times = np.concatenate([[0.0], np.cumsum(dt)])
-    return result("ok", f"time-optimal motion in {times[-1]:.6g} s over {path.length:.6g} m", speed=speed,
-                  accel=accel, times=times, duration=times[-1], ctrl=ctrl, limit=limit, tension=tension,
-                  torque=torque)
+    where = f" with {len(grids) - 1} stop(s) on the way" if len(grids) > 1 else ""
+    return result("ok", f"time-optimal motion in {times[-1]:.6g} s over {path.length:.6g} {unit}{where}",
+                  speed=speed, accel=accel, times=times, duration=times[-1], ctrl=ctrl, limit=limit,
+                  tension=tension, torque=torque)
