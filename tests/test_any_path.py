@@ -162,3 +162,36 @@ def test_index_along_a_path_object_is_the_index_of_its_sample():
     line = StraightPath([1.5, 4.0], [4.0, 1.0])
     np.testing.assert_allclose(index_along_path(robot, line, 7).accel_max,
                                index_along_path(robot, [1.5, 4.0], [4.0, 1.0], 7).accel_max, rtol=1e-12)
+
+
+# ------------------------------------------------------------------------------ extreme scales
+@pytest.mark.parametrize("mass", [1e6, 1e-9])
+def test_time_optimal_motion_of_a_very_heavy_and_a_nearly_massless_platform(mass):
+    """A 10^6 kg platform (accelerations ~1e-6 m/s^2) and a 10^-9 kg one (the drums alone limit the
+    motion) have admissible motions; the time-optimal one is found, and the check of a law of the
+    same duration agrees. Before the formulation scaled its variables, the first stopped half-way
+    (no admissible acceleration in the forward pass) and the second found no motion at all."""
+    from cdpr.trajectory import make_law
+
+    robot = default_robot().replace(mass=mass)
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    mot = time_optimal_motion(robot, path, points=61)
+    assert mot.status == "ok", mot.message
+    chk = check_law(robot, path, mot.law(), samples=121, rule="exact")
+    assert chk.feasible, chk.first_violation
+    if mass > 1:
+        law = make_law("poly5", duration=5400.0, length=path.length)
+        assert check_law(robot, path, law, samples=101).feasible
+
+
+def test_exact_shortest_duration_of_a_nearly_massless_platform_is_the_drums_limit():
+    """At 10^-9 kg the shortest admissible poly5 duration is finite, and equal to that at 10^-6 kg
+    (the drums' inertia decides both; the platform's share changes it by ~1e-5)."""
+    from cdpr.trajectory import make_law
+
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=2.0, length=path.length)
+    T = [check_law(default_robot().replace(mass=m), path, law, samples=101, rule="exact").min_duration
+         for m in (1e-9, 1e-6)]
+    assert np.all(np.isfinite(T))
+    np.testing.assert_allclose(T[0], T[1], rtol=1e-4)

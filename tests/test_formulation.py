@@ -83,7 +83,7 @@ def _check_rows_against_dynamics(robot, sample):
             twist = sample.twists(robot, np.sqrt(x))[i]
             acc = sample.accelerations(robot, np.sqrt(x), u)[i]
             ne = kinematics.structure_matrix(robot, poses[i]) @ tau - dynamics.required_wrench(robot, poses[i], twist, acc)
-            row = cons.A_eq[i] @ z - cons.b_eq[i]
+            row = cons.physical()["A_eq"][i] @ z - cons.b_eq[i]
             ratios.append(row / ne)
             c_ref = dynamics.torques_from_tensions(robot, poses[i], twist, acc, tau)
             np.testing.assert_allclose(cons.torque_map[i] @ z, c_ref, rtol=1e-10, atol=1e-12)
@@ -258,8 +258,8 @@ def test_tradeoff_against_single_speed_lps():
         best_lo = np.full(smp.N, -np.inf)
         for x in xs:
             hi, lo = solve(cons.lp(e, {X: x})), solve(cons.lp(-e, {X: x}))
-            best_hi = np.minimum(best_hi, np.where(hi.status == 0, hi.x[:, 0], -np.inf))
-            best_lo = np.maximum(best_lo, np.where(lo.status == 0, lo.x[:, 0], np.inf))
+            best_hi = np.minimum(best_hi, np.where(hi.status == 0, hi.objective, -np.inf))
+            best_lo = np.maximum(best_lo, np.where(lo.status == 0, -lo.objective, np.inf))
         ok = np.isfinite(best_hi) & (best_hi >= best_lo)
         np.testing.assert_allclose(tr.accel_max[ok, j], best_hi[ok], rtol=1e-8, atol=1e-9)
         np.testing.assert_allclose(tr.accel_min[ok, j], best_lo[ok], rtol=1e-8, atol=1e-9)

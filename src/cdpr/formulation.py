@@ -32,9 +32,20 @@ so the drum acceleration is ``alpha_i = k_i u + k_i' x``.
 Both bound the tensions, and ``0 <= x <= cap^2`` with ``cap = min_i speed_max_i / |k_i|`` from the
 motor speed limits (``inf`` without them).
 
-Each equality row is divided by its largest coefficient: the rows of a 10^6 kg platform and of a
-10^-9 kg one are then of the same size as those of the thesis robot, so that the solvers'
-tolerances, relative to the rows, mean the same thing at every scale.
+Scaling. The solvers' tolerances are relative to the rows, so every term of a row must be of
+the size its solution makes it. The LP variables are therefore ``z~ = z / scale``: ``u`` in units
+of ``u_ref`` (the largest tension over ``|M q'|``, the path acceleration the cables can give, or
+the torque limit over ``I |k|``, the one the motors can give the drums, whichever is lower),
+``x`` in units of ``x_ref`` (the smallest of the squared speeds at which the force the curvature
+needs, the drums' centripetal torque, or the motor speed limit reach the limits), both medians
+along the sample (an algorithm whose ``x`` lives on another scale, as the time-optimal motion
+of a heavy platform whose speeds stay far below those limits, changes it with
+:meth:`Constraints.rescaled`); tensions and torques as they are; and each equality row is divided by its
+largest coefficient.
+Without it a 10^6 kg platform (``u ~ 1e-5``, a coefficient ``m``) left the tensions' terms at the
+solvers' tolerance, and the time-optimal motion found no admissible acceleration half-way.
+:meth:`Constraints.lp` and :meth:`Constraints.expand` take and give physical values; the arrays
+are over ``z~`` (``z = scale * z~``).
 """
 
 from __future__ import annotations
@@ -134,9 +145,9 @@ class Constraints:
     A_ub : ndarray, shape (N, q, k)
     b_ub : ndarray, shape (N, q)
     lower, upper : ndarray, shape (N, k)
-        Variable bounds (``-inf`` / ``inf`` where free); ``upper[:, X]`` is ``cap^2``.
+        Variable bounds (``-inf`` / ``inf`` where free); ``upper[:, X] * scale[X]`` is ``cap^2``.
     torque_map : ndarray, shape (N, m, k)
-        The motor torques are ``torque_map @ z`` [N m].
+        The motor torques are ``torque_map @ z`` [N m] (physical ``z``).
     drum_rate : ndarray, shape (N, m)
         ``k_i``: drum speed per unit path speed [rad per unit s].
     drum_rate_derivative : ndarray, shape (N, m)
@@ -147,6 +158,9 @@ class Constraints:
         not ``'ok'`` are meaningless.
     m : int
         Number of cables; the tensions are ``z[2 : 2 + m]``.
+    scale : ndarray, shape (k,)
+        The arrays above are over ``z~ = z / scale`` (module docstring); 1 except for ``u``
+        and ``x``.
     """
 
     A_eq: np.ndarray
@@ -161,6 +175,7 @@ class Constraints:
     model: str
     status: np.ndarray
     m: int
+    scale: np.ndarray
 
     @property
     def N(self) -> int:
@@ -179,12 +194,34 @@ class Constraints:
                   "drum_rate_derivative", "status")
         return replace(self, **{f: getattr(self, f)[sel] for f in fields})
 
+    def rescaled(self, column: int, value: float) -> "Constraints":
+        """The same constraints with the variable ``column`` in units of ``value`` (``scale[column] = value``).
+
+        Parameters
+        ----------
+        column : int
+            :data:`U` or :data:`X` (or any other column).
+        value : float
+            The new unit of that variable, > 0.
+        """
+        f = float(value) / self.scale[column]
+        A_eq, A_ub = self.A_eq.copy(), self.A_ub.copy()
+        lower, upper = self.lower.copy(), self.upper.copy()
+        A_eq[:, :, column] *= f
+        A_ub[:, :, column] *= f
+        lower[:, column] /= f
+        upper[:, column] /= f
+        A_eq, b_eq = _normalise(A_eq, self.b_eq)
+        scale = self.scale.copy()
+        scale[column] = float(value)
+        return replace(self, A_eq=A_eq, b_eq=b_eq, A_ub=A_ub, lower=lower, upper=upper, scale=scale)
+
     def tensions(self, z) -> np.ndarray:
-        """Cable tensions of solutions ``z`` (shape (N, k)), shape (N, m) [N]."""
+        """Cable tensions of (physical) solutions ``z`` (shape (N, k)), shape (N, m) [N]."""
         return np.asarray(z)[..., 2 : 2 + self.m]
 
     def torques(self, z) -> np.ndarray:
-        """Motor torques of solutions ``z`` (shape (N, k)), shape (N, m) [N m]."""
+        """Motor torques of (physical) solutions ``z`` (shape (N, k)), shape (N, m) [N m]."""
         return np.einsum("nmk,nk->nm", self.torque_map, np.asarray(z))
 
     def lp(self, objective, fix: dict | None = None) -> LinearProgram:
@@ -193,30 +230,31 @@ class Constraints:
         Parameters
         ----------
         objective : array_like, shape (k,) or (N, k)
-            Objective over the whole ``z`` (entries of fixed variables are ignored).
+            Objective over the whole (physical) ``z``; entries of fixed variables are ignored. The
+            LP's optimal value is ``objective . z``; its solution is over ``z~`` (:meth:`expand`).
         fix : dict, optional
-            ``{column: value}``, the value a scalar or shape (N,); those columns are removed from
-            the LP and their terms moved to the right-hand sides (:meth:`expand` puts them back).
+            ``{column: value}``, the physical value a scalar or shape (N,); those columns are
+            removed from the LP and their terms moved to the right-hand sides.
         """
         fix = fix or {}
         N, k = self.N, self.size
-        c = np.broadcast_to(np.asarray(objective, dtype=float), (N, k))
+        c = np.broadcast_to(np.asarray(objective, dtype=float), (N, k)) * self.scale
         keep = [j for j in range(k) if j not in fix]
         b_eq, b_ub = self.b_eq.copy(), self.b_ub.copy()
         for j, val in fix.items():
-            val = np.broadcast_to(np.asarray(val, dtype=float), (N,))
+            val = np.broadcast_to(np.asarray(val, dtype=float), (N,)) / self.scale[j]
             b_eq -= self.A_eq[:, :, j] * val[:, None]
             b_ub -= self.A_ub[:, :, j] * val[:, None]
         return LinearProgram(c[:, keep].copy(), self.A_eq[:, :, keep], b_eq, self.A_ub[:, :, keep], b_ub,
                              self.lower[:, keep].copy(), self.upper[:, keep].copy())
 
     def expand(self, x, fix: dict | None = None) -> np.ndarray:
-        """Whole ``z`` (shape (N, k)) from the solutions ``x`` of :meth:`lp` with the same ``fix``."""
+        """Whole physical ``z`` (shape (N, k)) from the solutions ``x`` of :meth:`lp` with the same ``fix``."""
         fix = fix or {}
         x = np.asarray(x)
         z = np.empty((x.shape[0], self.size))
         keep = [j for j in range(self.size) if j not in fix]
-        z[:, keep] = x
+        z[:, keep] = x * self.scale[keep]
         for j, val in fix.items():
             z[:, j] = val
         return z
@@ -228,20 +266,21 @@ class Constraints:
         Parameters
         ----------
         speeds2 : array_like, shape (J,) or (N, J)
-            Squared path speeds [unit^2/s^2].
+            Squared path speeds [unit^2/s^2] (physical).
         objective_u : float
             ``1`` for the largest ``u``, ``-1`` for the smallest.
 
         Returns
         -------
         LinearProgram
-            Variables ``[u, w_1, ..., w_J]``, each ``w_j`` the ``k - 2`` variables at speed ``j``.
+            Variables ``[u~, w_1, ..., w_J]``, each ``w_j`` the ``k - 2`` variables at speed ``j``;
+            ``u = scale[U] * u~`` (the optimal value is ``objective_u * u``).
             The bounds on ``x`` are not in it: a speed above ``sqrt(upper[:, X])`` is the
             caller's to refuse.
         """
         N, k = self.N, self.size
         x2 = np.asarray(speeds2, dtype=float)
-        x2 = np.broadcast_to(np.atleast_1d(x2), (N, x2.size)) if x2.ndim < 2 else x2
+        x2 = (np.broadcast_to(np.atleast_1d(x2), (N, x2.size)) if x2.ndim < 2 else x2) / self.scale[X]
         J = x2.shape[1]
         w = k - 2
         p, q = self.A_eq.shape[1], self.A_ub.shape[1]
@@ -261,8 +300,13 @@ class Constraints:
         lower = np.concatenate([self.lower[:, :1]] + [self.lower[:, 2:]] * J, axis=1)
         upper = np.concatenate([self.upper[:, :1]] + [self.upper[:, 2:]] * J, axis=1)
         c = np.zeros((N, K))
-        c[:, 0] = objective_u
+        c[:, 0] = objective_u * self.scale[U]
         return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
+
+    def physical(self) -> dict:
+        """The arrays over the physical ``z`` (``A_eq``, ``b_eq``, ``A_ub``, ``b_ub``, ``lower``, ``upper``)."""
+        return {"A_eq": self.A_eq / self.scale, "b_eq": self.b_eq, "A_ub": self.A_ub / self.scale, "b_ub": self.b_ub,
+                "lower": self.lower * self.scale, "upper": self.upper * self.scale}
 
 
 # ------------------------------------------------------------------------------ shared terms
@@ -332,6 +376,39 @@ def _terms(robot: Robot, sample) -> _Terms:
     return _Terms(geo, qp, Mqp, bias, wg, k, dk, cap**2, Iw)
 
 
+def _scale(robot: Robot, t: _Terms, k: int, span: float) -> np.ndarray:
+    """Column scales ``u_ref`` and ``x_ref`` (module docstring): medians over the sample of the
+    acceleration the largest tension gives, and of the smallest of the squared speeds at which
+    the curvature's force, the drums' centripetal torque or the motor speed limit reach their
+    limits."""
+    ok = t.geo.status == "ok"
+    if not ok.any():
+        return np.ones(k)
+    F = float(np.max(robot.tension_max))
+    c_max = float(np.min(robot.torque_max))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # the acceleration the tensions give the platform, or the torques the drums, if lower
+        u_pt = np.minimum(F / np.max(np.abs(t.Mqp[ok]), axis=1),
+                          c_max / np.max(robot.drum_inertia * np.abs(t.k[ok]), axis=1))
+        x_curve = F / np.max(np.abs(t.bias[ok]), axis=1)
+        x_drum = c_max / np.max(robot.drum_inertia * np.abs(t.dk[ok]), axis=1)
+    u_pt = u_pt[np.isfinite(u_pt) & (u_pt > 0)]
+    u_ref = float(np.median(u_pt)) if u_pt.size else F / robot.mass
+    side = float(np.max(robot.frame_max - robot.frame_min))
+    x_pt = np.minimum(np.minimum(x_curve, x_drum), t.cap2[ok])
+    x_pt = x_pt[np.isfinite(x_pt) & (x_pt > 0)]
+    x_ref = float(np.median(x_pt)) if x_pt.size else 2.0 * u_ref * (span if span > 0 else (side if side > 0 else 1.0))
+    scale = np.ones(k)
+    scale[U], scale[X] = u_ref, x_ref
+    return scale
+
+
+def _finish(A_eq, b_eq, A_ub, lower, upper, scale):
+    """Arrays over ``z~ = z / scale``, equality rows divided by their largest coefficient."""
+    A_eq, b_eq = _normalise(A_eq * scale, b_eq)
+    return A_eq, b_eq, A_ub * scale, lower / scale, upper / scale
+
+
 def _normalise(A, b):
     """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone)."""
     scale = np.max(np.abs(A), axis=2)
@@ -373,9 +450,9 @@ class _Model:
         """
         robot = _tightened(self.robot, float(margin))
         t = _terms(robot, sample)
-        return self._build(robot, t)
+        return self._build(robot, t, sample)
 
-    def _build(self, robot, t) -> Constraints:  # pragma: no cover - abstract
+    def _build(self, robot, t, sample) -> Constraints:  # pragma: no cover - abstract
         raise NotImplementedError
 
 
@@ -391,7 +468,7 @@ class FullModel(_Model):
 
     name = "full"
 
-    def _build(self, robot, t) -> Constraints:
+    def _build(self, robot, t, sample) -> Constraints:
         N, m, n = t.k.shape[0], robot.m, robot.n
         I, r = robot.drum_inertia, robot.drum_radius
         k = 2 + m
@@ -400,7 +477,6 @@ class FullModel(_Model):
         A_eq[:, :, X] = -t.bias
         A_eq[:, :, 2:] = t.geo.structure
         b_eq = np.broadcast_to(-t.wg, (N, n)).copy()
-        A_eq, b_eq = _normalise(A_eq, b_eq)
         C = np.zeros((N, m, k))  # c = r tau + I (k u + k' x)
         C[:, :, U] = I * t.k
         C[:, :, X] = I * t.dk
@@ -412,7 +488,9 @@ class FullModel(_Model):
                                 np.broadcast_to(robot.tension_min, (N, m))], axis=1)
         upper = np.concatenate([np.full((N, 1), np.inf), t.cap2[:, None],
                                 np.broadcast_to(robot.tension_max, (N, m))], axis=1)
-        return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m)
+        scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
+        A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, A_ub, lower, upper, scale)
+        return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m, scale)
 
 
 class SimplifiedModel(_Model):
@@ -486,7 +564,6 @@ class SimplifiedModel(_Model):
         bal[:, :, 2:2 + m] = O @ t.geo.structure
         A_eq = np.concatenate([drum, lag, bal], axis=1)
         b_eq = np.concatenate([np.zeros((N, m)), red["gravity_force"][:, None], -O @ t.wg], axis=1)
-        A_eq, b_eq = _normalise(A_eq, b_eq)
         cmax = np.broadcast_to(robot.torque_max, (N, m))
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
                                 np.broadcast_to(robot.tension_min, (N, m)), -cmax], axis=1)
@@ -494,8 +571,10 @@ class SimplifiedModel(_Model):
                                 np.broadcast_to(robot.tension_max, (N, m)), cmax], axis=1)
         C = np.zeros((N, m, k))
         C[:, :, 2 + m:] = eye
-        return Constraints(A_eq, b_eq, np.zeros((N, 0, k)), np.zeros((N, 0)), lower, upper, C, t.k, t.dk,
-                           self.name, t.geo.status, m)
+        scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
+        A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, np.zeros((N, 0, k)), lower, upper, scale)
+        return Constraints(A_eq, b_eq, A_ub, np.zeros((N, 0)), lower, upper, C, t.k, t.dk,
+                           self.name, t.geo.status, m, scale)
 
 
 def model(robot: Robot, name: str = "full") -> FullModel | SimplifiedModel:

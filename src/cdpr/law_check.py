@@ -247,7 +247,7 @@ def _exact(cons, a, v, solver, solved):
     x = v[idx] ** 2
     e_u, e_x = np.eye(k)[U], np.eye(k)[X]
     # at the law's speed; a speed beyond the motor speed limit leaves no acceleration at all
-    within = x <= cons.upper[:, X] * (1 + 1e-12)
+    within = x <= cons.upper[:, X] * cons.scale[X] * (1 + 1e-12)
     hi, lo = solve(cons.lp(e_u, {X: x}), solver), solve(cons.lp(-e_u, {X: x}), solver)
     a_max[idx] = np.where((hi.status == STATUS_OPTIMAL) & within, hi.objective, np.nan)
     a_min[idx] = np.where((lo.status == STATUS_OPTIMAL) & within, -lo.objective, np.nan)
@@ -255,8 +255,8 @@ def _exact(cons, a, v, solver, solved):
     speed[idx] = np.where(sp.status == STATUS_OPTIMAL, np.sqrt(np.maximum(sp.objective, 0.0)),
                           np.where(sp.status == STATUS_UNBOUNDED, np.inf, np.nan))
     # the ray (u, x) = w (u_1, x_1) of the law at T = 1 relative to T: a new variable w in place
-    # of (u, x), with 0 <= x <= cap^2 as a row
-    a1, x1 = a[idx], x
+    # of (u, x), with 0 <= x <= cap^2 as a row (the arrays are over the scaled u~, x~)
+    a1, x1 = a[idx] / cons.scale[U], x / cons.scale[X]
     A_eq = np.concatenate([(cons.A_eq[:, :, U] * a1[:, None] + cons.A_eq[:, :, X] * x1[:, None])[:, :, None],
                            cons.A_eq[:, :, 2:]], axis=2)
     A_ub = np.concatenate([(cons.A_ub[:, :, U] * a1[:, None] + cons.A_ub[:, :, X] * x1[:, None])[:, :, None],

@@ -39,8 +39,8 @@ from ._repr import result_repr
 
 __all__ = ["TimeOptimalMotion", "time_optimal_motion"]
 
-# Relative step by which a speed reached in the forward pass is lowered when rounding leaves its LP
-# a hair infeasible (it sits on the boundary of the controllable set).
+# First relative step by which a speed reached in the forward pass is lowered when rounding leaves
+# its LP a hair infeasible (it sits on the boundary of the controllable set); tenfold each retry.
 _SHRINK = 1e-9
 
 
@@ -205,8 +205,13 @@ class _Piece:
 
 
 def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece:
-    """TOPP-RA on the grid ``s`` of one piece, from rest to rest."""
+    """TOPP-RA on the grid ``s`` of one piece, from rest to rest.
+
+    The LPs are over the scaled ``u~, x~`` of the constraints (``x~_end = x~ + 2 delta~ u~`` with
+    ``delta~ = delta scale_u / scale_x``); the results are physical.
+    """
     K = s.size - 1
+    su, sx = float(cons.scale[0]), float(cons.scale[1])
     m = cons.m
     nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
 
@@ -225,44 +230,54 @@ def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece
     if not held.all():
         i = int(np.flatnonzero(~held)[0])
         return piece("infeasible", f"the platform cannot be held at s = {s[i]:.6g} {unit}, even at rest")
-    limit = np.where(unbounded, np.inf, np.sqrt(np.maximum(np.where(unbounded, 0.0, mvc.x[:, 1]), 0.0)))
+    limit = np.where(unbounded, np.inf, np.sqrt(np.maximum(np.where(unbounded, 0.0, mvc.x[:, 1]), 0.0) * sx))
+    # the speeds the motion reaches can be far below the limits (a heavy platform): x in units of
+    # the squared speed the typical acceleration reaches over the piece, or of the limits if lower
+    x_reach = 2.0 * su * (s[-1] - s[0])
+    if x_reach < sx:
+        cons = cons.rescaled(1, x_reach)
+        sx = x_reach
 
     # 1. backward: controllable sets, from {0} at the end
     lo, hi = np.zeros(K + 1), np.zeros(K + 1)
     for i in range(K - 1, -1, -1):
-        sol = solve(_piece_lp(cons, i, s[i + 1] - s[i], [[0.0, 1.0], [0.0, -1.0]], lo[i + 1], hi[i + 1]), solver)
+        sol = solve(_piece_lp(cons, i, (s[i + 1] - s[i]) * su / sx, [[0.0, 1.0], [0.0, -1.0]], lo[i + 1], hi[i + 1]),
+                    solver)
         if not np.all(sol.status == STATUS_OPTIMAL):
             return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[i]:.6g} {unit}",
-                         ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit)
+                         ctrl=np.sqrt(np.maximum(hi, 0.0) * sx), limit=limit)
         hi[i], lo[i] = max(sol.x[0, 1], 0.0), max(sol.x[1, 1], 0.0)
-    ctrl = np.sqrt(hi)
+    ctrl = np.sqrt(hi * sx)
     if lo[0] > 1e-9 * hi[0]:
         return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
-                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
+                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0] * sx):.6g} {unit}/s", ctrl=ctrl, limit=limit)
 
     # 2. forward from rest: on each piece the largest acceleration that keeps the end controllable
     x = np.zeros(K + 1)
     accel = np.zeros(K)
     tension, torque = np.full((K, m), np.nan), np.full((K, m), np.nan)
     for i in range(K):
-        delta = s[i + 1] - s[i]
+        delta = (s[i + 1] - s[i]) * su / sx
         xi = min(x[i], hi[i])
-        for _ in range(4):
+        for attempt in range(5):
             sol = solve(_piece_lp(cons, i, delta, [[1.0, 0.0]], lo[i + 1], hi[i + 1], x_fixed=xi), solver)
             if sol.status[0] == STATUS_OPTIMAL:
                 break
-            # x_i sits on the boundary of the controllable set; rounding can leave it a hair outside
-            xi = max(xi * (1.0 - _SHRINK) - _SHRINK * hi[i], 0.0)
+            # x_i sits on the boundary of the controllable set, where a single acceleration is left;
+            # rounding can leave it a hair outside: lower it by 1e-9, 1e-8, ... relative
+            f = _SHRINK * 10.0**attempt
+            xi = max(xi * (1.0 - f) - f * hi[i], 0.0)
         else:
             return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[i]:.6g} {unit} "
-                         f"(speed {np.sqrt(xi):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
+                         f"(speed {np.sqrt(xi * sx):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
         x[i] = xi
-        z = sol.x[0, :k]
+        z = sol.x[0, :k] * cons.scale
         accel[i] = z[0]
         tension[i] = cons.tensions(z[None])[0]
         torque[i] = cons.subset([i]).torques(z[None])[0]
-        x[i + 1] = min(max(xi + 2.0 * delta * z[0], lo[i + 1]), hi[i + 1])
+        x[i + 1] = min(max(xi + 2.0 * delta * sol.x[0, 0], lo[i + 1]), hi[i + 1])
     # the last piece ends at rest exactly (its LP had x_K in [0, 0] within tolerance)
+    x = x * sx
     x[K] = 0.0
     accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
     return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)

@@ -45,5 +45,4 @@ def line_motion_constraints(robot: Robot, P: np.ndarray, d, *, orientation=None,
     """
     sample = line_sample(np.atleast_2d(np.asarray(P, dtype=float)), d,
                          orientation=orientation if robot.is_rigid else None)
-    c = _model_of(robot, model).constraints(sample, margin)
-    return {"A_eq": c.A_eq, "b_eq": c.b_eq, "A_ub": c.A_ub, "b_ub": c.b_ub, "lower": c.lower, "upper": c.upper}
+    return _model_of(robot, model).constraints(sample, margin).physical()

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import formulation
-from ..formulation import MODELS, X
+from ..formulation import MODELS, U, X
 from ..paths import PathSample
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, solve
@@ -120,11 +120,11 @@ def acceleration_tradeoff(robot: Robot, path, speeds, *, points: int | None = No
     if ok.size:
         c = cons.subset(ok)
         for j, v in enumerate(V):
-            within = v**2 <= c.upper[:, X]
+            within = v**2 <= c.upper[:, X] * c.scale[X]
             for sign, out in ((1.0, hi), (-1.0, lo)):
                 sol = solve(c.over_speeds([0.0, v**2], sign), solver)
                 good = (sol.status == STATUS_OPTIMAL) & within
-                out[ok[good], j] = sol.x[good, 0]
+                out[ok[good], j] = sol.x[good, 0] * c.scale[U]
     unit = "rad" if not np.any(sample.tangent) else "m"
     return AccelerationTradeoff(robot, np.array(sample.s), np.array(sample.position), V, hi, lo,
                                 cons.status.astype(str), model, solver or DEFAULT_SOLVER, unit)
