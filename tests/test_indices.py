@@ -132,12 +132,13 @@ def test_case_study_optima_feasible_and_not_beaten(thesis):
     robot, full, _ = thesis
     for i in range(0, 41, 5):
         p = full.positions[i]
-        for sign, opt, spd in ((1, full.accel, full.accel_speed), (-1, full.decel, full.decel_speed)):
-            check_feasible(robot, p, full.direction, opt.value[i], 0.0, opt.tension[i], opt.torque[i])
-            check_feasible(robot, p, full.direction, opt.value[i], spd.value[i], spd.tension[i], spd.torque[i])
+        for sign, a, v, opt, spd in ((1, full.accel_max, full.speed_max_accel, full.accel, full.accel_speed),
+                                     (-1, full.accel_min, full.speed_max_decel, full.decel, full.decel_speed)):
+            check_feasible(robot, p, full.direction, a[i], 0.0, opt.tension[i], opt.torque[i])
+            check_feasible(robot, p, full.direction, a[i], v[i], spd.tension[i], spd.torque[i])
             status, best = independent_accel_lp(robot, p, full.direction, sign)
             assert status == 0
-            assert best == pytest.approx(opt.value[i], rel=1e-9, abs=1e-12)
+            assert best == pytest.approx(a[i], rel=1e-9, abs=1e-12)
 
 
 def test_case_study_speed_range_is_tight(thesis):
@@ -145,9 +146,9 @@ def test_case_study_speed_range_is_tight(thesis):
     robot, full, _ = thesis
     i = 10
     p, d_ = full.positions[i], full.direction
-    for opt, spd in ((full.accel, full.accel_speed), (full.decel, full.decel_speed)):
+    for a, v in ((full.accel_max, full.speed_max_accel), (full.accel_min, full.speed_max_decel)):
         for factor, feasible in ((1.0 - 1e-6, True), (1.0 + 1e-4, False)):
-            assert _attainable(robot, p, d_, opt.value[i], spd.value[i] * factor) == feasible
+            assert _attainable(robot, p, d_, a[i], v[i] * factor) == feasible
 
 
 def _attainable(robot, position, direction, accel, speed):
@@ -265,12 +266,13 @@ def test_random_robots_full_equals_simplified_and_optimal(seed, motion, gravity)
     ]:
         assert np.all(np.abs(a[ok] - b[ok]) <= 1e-9 * np.abs(a[ok]) + floor)
     for i in np.flatnonzero(ok):
-        for sign, opt, spd in ((1, full.accel, full.accel_speed), (-1, full.decel, full.decel_speed)):
-            check_feasible(robot, P[i], direction, opt.value[i], 0.0, opt.tension[i], opt.torque[i])
-            check_feasible(robot, P[i], direction, opt.value[i], spd.value[i], spd.tension[i], spd.torque[i])
+        for sign, a, v, opt, spd in ((1, full.accel_max, full.speed_max_accel, full.accel, full.accel_speed),
+                                     (-1, full.accel_min, full.speed_max_decel, full.decel, full.decel_speed)):
+            check_feasible(robot, P[i], direction, a[i], 0.0, opt.tension[i], opt.torque[i])
+            check_feasible(robot, P[i], direction, a[i], v[i], spd.tension[i], spd.torque[i])
             status, best = independent_accel_lp(robot, P[i], direction, sign)
             assert status == 0
-            assert best == pytest.approx(opt.value[i], rel=1e-8, abs=1e-10)
+            assert best == pytest.approx(a[i], rel=1e-8, abs=1e-10)
     for i in np.flatnonzero(full.status == "infeasible"):
         assert independent_accel_lp(robot, P[i], direction, 1)[0] == 2
 

@@ -56,9 +56,10 @@ def parse_vector(option: str, text: str, size: int, unit: str = "m") -> np.ndarr
 
 def check_in_frame(robot, option: str, position: np.ndarray):
     """Refuse a point outside the robot's frame box, naming the option and the box."""
+    from ..kinematics import positions_in_frame
+
     lo, hi = robot.frame_min, robot.frame_max
-    tol = 1e-9 * max(float(np.max(hi - lo)), 1.0)
-    if np.any(position < lo - tol) or np.any(position > hi + tol):
+    if not positions_in_frame(robot, position)[0]:
         fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in v) + ")"  # noqa: E731
         raise CLIError(f"{option}: point {fmt(position)} m is outside the frame {fmt(lo)}..{fmt(hi)} m")
 

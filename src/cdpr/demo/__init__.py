@@ -149,9 +149,10 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     if robot.d != 2:
         raise ValueError(f"robot: the chapter-4 case study is planar; {robot.name!r} moves in {robot.d} dimensions")
     start, end = np.array(DEMO_START), np.array(DEMO_END)
-    tol = 1e-9 * float(np.max(robot.frame_max - robot.frame_min))
+    from ..kinematics import positions_in_frame
+
     for label, p in (("start", start), ("end", end)):
-        if np.any(p < robot.frame_min - tol) or np.any(p > robot.frame_max + tol):
+        if not positions_in_frame(robot, p)[0]:
             raise ValueError(f"robot: the case-study path {label} {p.tolist()} m lies outside the frame "
                              f"{robot.frame_min.tolist()}..{robot.frame_max.tolist()} m")
 

@@ -89,13 +89,12 @@ def direction_frame(direction) -> tuple[np.ndarray, np.ndarray]:
 # ------------------------------------------------------------------------------ results
 @dataclass(frozen=True)
 class Optimum:
-    """One family of optima along the points.
+    """Tensions, torques and active limits of one family of optima along the points (the
+    optimum itself is the index's ``accel_max``, ``accel_min``, ``speed_max_accel`` or
+    ``speed_max_decel``).
 
     Attributes
     ----------
-    value : ndarray, shape (N,)
-        The optimum: an acceleration [m/s^2] or the upper end of a speed range [m/s] (``inf``
-        when unbounded, NaN where there is none).
     tension : ndarray, shape (N, m)
         Cable tensions at the optimum [N].
     torque : ndarray, shape (N, m)
@@ -106,7 +105,6 @@ class Optimum:
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
-    value: np.ndarray
     tension: np.ndarray
     torque: np.ndarray
     active: np.ndarray
@@ -139,11 +137,15 @@ class GuaranteedAcceleration:
         tensions hold the platform on the path, even at rest); ``'error'`` (an LP solver failed,
         a numerical breakdown rather than an answer: the point's values are NaN);
         ``'singular'``, ``'outside_frame'`` (the pose, :func:`cdpr.kinematics.pose_status`).
+    accel_max, accel_min : ndarray, shape (N,)
+        The largest path acceleration at rest, and the smallest (most negative: the largest
+        deceleration) [m/s^2]; NaN where the point has none.
+    speed_max_accel, speed_max_decel : ndarray, shape (N,)
+        Upper ends of their speed ranges [m/s] (``inf`` when unbounded).
     accel, decel : Optimum
-        At zero speed: ``accel.value`` is ``a_max``, ``decel.value`` is ``a_min`` (the most
-        negative acceleration, the deceleration) [m/s^2].
+        Tensions, torques and active limits at ``accel_max`` and ``accel_min`` at rest.
     accel_speed, decel_speed : Optimum
-        At the upper end of each speed range: ``value`` is ``v_max`` [m/s].
+        The same at the upper end of each speed range.
     orientation : ndarray or None
         The fixed orientation given, or the orientations along a rotating path [rad].
     solver : str
@@ -160,6 +162,10 @@ class GuaranteedAcceleration:
     direction: np.ndarray
     model: str
     status: np.ndarray
+    accel_max: np.ndarray
+    accel_min: np.ndarray
+    speed_max_accel: np.ndarray
+    speed_max_decel: np.ndarray
     accel: Optimum
     decel: Optimum
     accel_speed: Optimum
@@ -167,26 +173,6 @@ class GuaranteedAcceleration:
     orientation: np.ndarray | None = None
     solver: str = DEFAULT_SOLVER
     unit: str = "m"
-
-    @property
-    def accel_max(self) -> np.ndarray:
-        """Maximum guaranteed acceleration ``a_max`` [m/s^2], shape (N,)."""
-        return self.accel.value
-
-    @property
-    def accel_min(self) -> np.ndarray:
-        """Maximum guaranteed deceleration as a (negative) acceleration ``a_min`` [m/s^2]."""
-        return self.decel.value
-
-    @property
-    def speed_max_accel(self) -> np.ndarray:
-        """Upper end of the speed range of ``a_max`` [m/s] (``inf`` if unbounded)."""
-        return self.accel_speed.value
-
-    @property
-    def speed_max_decel(self) -> np.ndarray:
-        """Upper end of the speed range of ``a_min`` [m/s] (``inf`` if unbounded)."""
-        return self.decel_speed.value
 
     def to_dict(self) -> dict:
         """The JSON view used by ``cdpr index --json``."""
@@ -373,6 +359,10 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         orientation=None if orientation is None else np.asarray(orientation, float),
         solver=solver or DEFAULT_SOLVER,
         unit="rad" if not np.any(sample.tangent) else "m",
+        accel_max=outs["accel"].pop("value"),
+        accel_min=outs["decel"].pop("value"),
+        speed_max_accel=outs["accel_speed"].pop("value"),
+        speed_max_decel=outs["decel_speed"].pop("value"),
         **{k: Optimum(**v) for k, v in outs.items()},
     )
 

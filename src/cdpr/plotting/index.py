@@ -90,7 +90,9 @@ def cable_alignments(robot, start, direction, length) -> list[dict]:
     if robot.attachments is not None and np.any(robot.attachments != 0):
         return []
     A, names, out = robot.anchors, robot.cable_names, []
-    tol = 1e-9 * max(float(np.max(robot.frame_max - robot.frame_min)), 1.0)
+    from ..kinematics import frame_tolerance
+
+    tol = frame_tolerance(robot)
     for i in range(robot.m):
         for j in range(i + 1, robot.m):
             e = A[j] - A[i]

@@ -95,16 +95,16 @@ def frame_margin(robot: Robot, pose) -> float:
     """Positive while the centre of mass is inside the frame, with the tolerance of
     :func:`cdpr.kinematics.in_frame` (so the event and ``pose_status`` agree) [m]."""
     p = np.asarray(pose)[: robot.d]
-    span = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    return float(np.min(np.concatenate([p - robot.frame_min, robot.frame_max - p]))) + 1e-9 * span
+    return float(np.min(np.concatenate([p - robot.frame_min, robot.frame_max - p]))) + _kin.frame_tolerance(robot)
 
 
 def singular_margin(robot: Robot, pose) -> float:
     """Positive while the pose is regular, in the sense of :func:`cdpr.kinematics.pose_status`."""
     L = _kin.cable_vectors(robot, pose)
     lengths = np.linalg.norm(L, axis=1)
-    scale = float(np.max(robot.frame_max - robot.frame_min)) or 1.0
-    len_margin = float(np.min(lengths)) / scale - 1e-9
+    # a zero cable length as kinematics.pose_status sees it: below frame_tolerance
+    tol = _kin.frame_tolerance(robot)
+    len_margin = (float(np.min(lengths)) - tol) / (tol * 1e9)
     if len_margin <= 0:
         return len_margin
     sv = np.linalg.svd(_kin.structure_matrix(robot, pose), compute_uv=False)
