@@ -14,7 +14,8 @@ The two anchors solve the same LPs with the same solver, HiGHS's dual simplex:
   the ``test`` extra).
 
 Prints the machine, then: raw LP throughput on the LPs the index builds; the index along a
-1000-point path on the embedded robot; tension distribution over 10^4 poses (the embedded robot,
+1000-point path on the embedded robot, and along a 1000-point circle against the straight
+path; tension distribution over 10^4 poses (the embedded robot,
 and the spatial 8-cable example for a 6-dof platform); a 100 x 100 grid of the index in one
 direction; the time-optimal motion and a worst-case workspace map. Each line gives each anchor's
 figure, the fast figure and the ratios, from this run. Where an anchor would take minutes it is
@@ -178,6 +179,35 @@ def bench_path(robot, points):
         line(f"index_along_path model={model}", t_ref, t_highs, t_fast, points, "pt", f"   max rel diff a_max {dif:.1e}")
 
 
+def circle_sample(center, radius, points):
+    """A full counter-clockwise circle by arc length, ``points`` samples (built here, no path kind needed)."""
+    from cdpr.paths import PathSample
+
+    s = np.linspace(0.0, 2 * np.pi * radius, points)
+    th = s / radius
+    c, sn = np.cos(th), np.sin(th)
+    z = np.zeros((points, 1))
+    return PathSample(s, np.asarray(center) + radius * np.column_stack([c, sn]), np.column_stack([-sn, c]),
+                      -np.column_stack([c, sn]) / radius, z, z, z)
+
+
+def bench_curve(robot, points):
+    from cdpr.formulation import line_sample
+
+    a, b = np.array(START), np.array(END)
+    line_smp = line_sample(a + np.outer(np.linspace(0, 1, points), b - a), b - a)
+    center = 0.5 * (robot.frame_min + robot.frame_max)
+    circ = circle_sample(center, 1.5, points)
+    print(f"Index along a curved path: a circle of radius 1.5 m around the frame centre against the straight "
+          f"path, {points} points, fast solver:")
+    for model in ("full", "simplified"):
+        t_line, _ = best(lambda: guaranteed_acceleration(robot, line_smp, model=model, solver="fast"))
+        t_circ, res = best(lambda: guaranteed_acceleration(robot, circ, model=model, solver="fast"))
+        ok = int(np.sum(res.status == "ok"))
+        print(f"  {'model=' + model:<44s} straight {t_line:8.3f} s, circle {t_circ:8.3f} s, ratio "
+              f"{t_circ / t_line:5.2f} (target <= 2; {ok} of {points} circle points 'ok')")
+
+
 def bench_tensions(robot, n_poses, n_ref, label="embedded robot"):
     rng = np.random.default_rng(0)
     lo, hi = robot.frame_min, robot.frame_max
@@ -248,7 +278,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
-    ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond"), default=None,
+    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
@@ -262,6 +292,7 @@ def main(argv=None):
     parts = {
         "raw": lambda: bench_raw(robot, 10_000, n_ref),
         "path": lambda: bench_path(robot, 200 if args.quick else 1000),
+        "curve": lambda: bench_curve(robot, 1000),
         "tensions": lambda: (bench_tensions(robot, 10_000, n_ref), print(),
                              bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")),
         "grid": lambda: bench_grid(robot, 100, n_ref // 2),
