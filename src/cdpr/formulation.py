@@ -56,7 +56,7 @@ import numpy as np
 
 from .kinematics import PoseGeometry, pose_geometry
 from .robot import Robot
-from .solvers import LinearProgram
+from .solvers import DEFAULT_SOLVER, STATUS_ERROR, STATUS_INFEASIBLE, LinearProgram, LPSolution, solve
 
 __all__ = [
     "Constraints",
@@ -69,11 +69,38 @@ __all__ = [
     "path_sample",
     "U",
     "X",
+    "solve_feasible",
 ]
 
 MODELS = ("full", "simplified")
 #: Column of the path acceleration ``u`` [unit/s^2] and of the squared path speed ``x`` [unit^2/s^2].
 U, X = 0, 1
+
+
+def solve_feasible(lp: LinearProgram, solver: str | None = None) -> LPSolution:
+    """Solve LPs known to be feasible (an optimum of an earlier LP, or a state known admissible,
+    fixed in them); where the fast backend calls one infeasible or fails, the reference backend
+    solves it again.
+
+    At such a vertex the feasible set can shrink to a point, and rounding decides; the reference
+    (HiGHS) settles it. Only those LPs are solved twice.
+
+    Parameters
+    ----------
+    lp : LinearProgram
+    solver : {'reference', 'fast'}, optional
+        The backend tried first (:data:`cdpr.solvers.DEFAULT_SOLVER` when omitted).
+    """
+    sol = solve(lp, solver)
+    if (solver or DEFAULT_SOLVER) == "reference":
+        return sol
+    bad = np.flatnonzero((sol.status == STATUS_INFEASIBLE) | (sol.status == STATUS_ERROR))
+    if not bad.size:
+        return sol
+    again = solve(lp[bad], "reference")
+    status, x, obj = sol.status.copy(), sol.x.copy(), sol.objective.copy()
+    status[bad], x[bad], obj[bad] = again.status, again.x, again.objective
+    return LPSolution(status, x, obj)
 
 
 # ------------------------------------------------------------------------------ path samples
@@ -133,10 +160,12 @@ def path_sample(path, s):
 class Constraints:
     r"""Linear constraints on ``z = [u, x, w]`` at N points, one small LP's rows per point::
 
-        A_eq z = b_eq,   A_ub z <= b_ub,   lower <= z <= upper
+        A_eq z~ = b_eq,   A_ub z~ <= b_ub,   lower <= z~ <= upper,   z = scale * z~
 
     ``u`` is the path acceleration, ``x`` the squared path speed (columns :data:`U`, :data:`X`);
-    ``w`` the tensions (and, for the simplified model, the motor torques).
+    ``w`` the tensions (and, for the simplified model, the motor torques). :meth:`lp` builds the
+    LPs from physical objectives and fixed values, :meth:`expand` gives physical solutions back,
+    :meth:`physical` the arrays over ``z`` itself.
 
     Attributes
     ----------

@@ -271,7 +271,7 @@ def _exact(cons, a, v, solver, solved):
     upper = np.concatenate([np.full((n, 1), np.inf), cons.upper[:, 2:]], axis=1)
     c = np.zeros((n, k - 1))
     c[:, 0] = 1.0
-    ray = solve(LinearProgram(c, A_eq, cons.b_eq, A_ub, b_ub, lower, upper), solver)
+    ray = formulation.solve_feasible(LinearProgram(c, A_eq, cons.b_eq, A_ub, b_ub, lower, upper), solver)
     if np.any((ray.status != STATUS_OPTIMAL) & (ray.status != STATUS_UNBOUNDED)):
         return a_max, a_min, speed, 0.0  # a sample where even rest (w = 0) is not admissible
     w = np.where(ray.status == STATUS_OPTIMAL, ray.objective, np.inf)

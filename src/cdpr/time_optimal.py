@@ -268,6 +268,11 @@ def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece
             f = _SHRINK * 10.0**attempt
             xi = max(xi * (1.0 - f) - f * hi[i], 0.0)
         else:
+            # the fast backend at a vertex where one acceleration is left: the reference settles it
+            xi = min(x[i], hi[i])
+            sol = formulation.solve_feasible(_piece_lp(cons, i, delta, [[1.0, 0.0]], lo[i + 1], hi[i + 1],
+                                                       x_fixed=xi), solver)
+        if sol.status[0] != STATUS_OPTIMAL:
             return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[i]:.6g} {unit} "
                          f"(speed {np.sqrt(xi * sx):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
         x[i] = xi

@@ -304,6 +304,12 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
         c_r, u_r = c_ok.subset(retry), u[retry]
         delta = 1e-12 * np.where(u_r != 0, np.abs(u_r), 1.0)
         one, two = (solve(c_r.lp(e_x, {U: u_r - sign * f * delta}), solver) for f in (1.0, 2.0))
+        # still infeasible (the fast backend at a degenerate vertex): the reference settles it
+        still = np.flatnonzero((one.status != STATUS_OPTIMAL) & (one.status != STATUS_UNBOUNDED))
+        if still.size:
+            again = formulation.solve_feasible(c_ok.subset(retry[still]).lp(e_x, {U: u[retry[still]]}), solver)
+            one.status[still], one.x[still] = again.status, again.x
+            two.status[still] = STATUS_INFEASIBLE  # no extrapolation: the value at u itself
         st2[retry], x2[retry] = one.status, one.x
         both = (one.status == STATUS_OPTIMAL) & (two.status == STATUS_OPTIMAL)
         rows = retry[both]
