@@ -139,7 +139,7 @@ def line_sample(positions, direction, orientation=None, s=None):
     return PathSample(s, P, np.broadcast_to(d, (N, dim)), zero_d, np.broadcast_to(o, (N, r)), zero_r, zero_r)
 
 
-def path_sample(path, s):
+def path_sample(path, s, orientation=None):
     """The sample of ``path`` at parameter values ``s``: a :class:`cdpr.paths.Path` (its
     ``sample``) or a straight path with ``position`` and ``direction`` (:class:`cdpr.trajectory.StraightPath`).
 
@@ -148,8 +148,15 @@ def path_sample(path, s):
     path : cdpr.paths.Path or cdpr.trajectory.StraightPath
     s : array_like, shape (N,)
         Path parameter [m, or rad for a rotation-only path].
+    orientation : array_like, optional
+        A fixed orientation [rad] for a straight path that does not turn the platform (the
+        ``orientation`` argument of the analyses); refused for any other path, which carries its own.
     """
     s = np.atleast_1d(np.asarray(s, dtype=float))
+    if orientation is not None:
+        if not hasattr(path, "direction") or getattr(path, "rotates", False):
+            raise ValueError("orientation: the path carries its own orientation; give none")
+        return line_sample(path.position(s), path.direction, orientation=orientation, s=s)
     if hasattr(path, "sample"):
         return path.sample(s)
     return line_sample(path.position(s), path.direction, s=s)

@@ -175,11 +175,7 @@ def check_law(
     s, v, a = (np.asarray(q, dtype=float) for q in (s, v, a))
     if abs(s[-1] - path.length) > 1e-9 * max(path.length, 1.0):
         raise ValueError(f"law: ends at s = {s[-1]:g}, the path's length is {path.length:g} {getattr(path, 'unit', 'm')}")
-    if orientation is not None and hasattr(path, "sample"):
-        raise ValueError("orientation: the path carries its own orientation; give none")
-    sample = formulation.path_sample(path, s)
-    if orientation is not None and robot.is_rigid:
-        sample = formulation.line_sample(sample.position, path.direction, orientation=orientation, s=s)
+    sample = formulation.path_sample(path, s, orientation if robot.is_rigid else None)
     P = sample.position
     idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2

@@ -355,8 +355,6 @@ def time_optimal_motion(
     margin = float(margin)
     if not (0.0 <= margin < 0.5):
         raise ValueError(f"margin: expected a fraction in [0, 0.5), got {margin!r}")
-    if orientation is not None and hasattr(path, "sample"):
-        raise ValueError("orientation: the path carries its own orientation; give none")
     unit = getattr(path, "unit", "m")
     stops = np.asarray(getattr(path, "stops", [0.0, path.length]), dtype=float)
     grids = _grids(path.length, stops, int(points))
@@ -371,10 +369,7 @@ def time_optimal_motion(
             eps = 1e-10 * (g[-1] - g[0])
             sg = g.copy()
             sg[0], sg[-1] = g[0] + eps, g[-1] - eps
-        smp = formulation.path_sample(path, sg)
-        if orientation is not None and robot.is_rigid:
-            smp = formulation.line_sample(smp.position, path.direction, orientation=orientation, s=sg)
-        samples.append(smp)
+        samples.append(formulation.path_sample(path, sg, orientation if robot.is_rigid else None))
     s = np.concatenate([grids[0]] + [g[1:] for g in grids[1:]])
     P = np.concatenate([samples[0].position] + [smp.position[1:] for smp in samples[1:]])
     K = s.size - 1

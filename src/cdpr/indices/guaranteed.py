@@ -463,11 +463,7 @@ def index_along_path(
             s_grid = path.grid(int(points))
         else:
             s_grid = np.linspace(0.0, path.length, int(points))
-        sample = formulation.path_sample(path, s_grid)
-        if orientation is not None:
-            if hasattr(path, "sample"):
-                raise ValueError("orientation: the path carries its own orientation; give none")
-            sample = line_sample(sample.position, path.direction, orientation=orientation, s=s_grid)
+        sample = formulation.path_sample(path, s_grid, orientation if robot.is_rigid else None)
         return guaranteed_acceleration(robot, sample, model=model, solver=solver)
     start = np.asarray(start, dtype=float).reshape(-1)
     end = np.asarray(end, dtype=float).reshape(-1)
