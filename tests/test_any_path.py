@@ -195,3 +195,21 @@ def test_exact_shortest_duration_of_a_nearly_massless_platform_is_the_drums_limi
          for m in (1e-9, 1e-6)]
     assert np.all(np.isfinite(T))
     np.testing.assert_allclose(T[0], T[1], rtol=1e-4)
+
+
+def test_the_path_kinds_give_what_the_stand_ins_give():
+    """cdpr.paths.Polyline (a corner: a stop) and Arc through the analyses equal the hand-written
+    stand-ins above."""
+    from cdpr.paths import Arc as PathArc
+    from cdpr.paths import Polyline
+
+    robot = default_robot()
+    a, b, c = [1.5, 4.0], [3.0, 2.0], [4.0, 3.5]
+    poly = Polyline(points=[a, b, c])
+    np.testing.assert_allclose(poly.stops, Corner(a, b, c).stops, rtol=1e-12)
+    m1, m2 = (time_optimal_motion(robot, p, points=41) for p in (poly, Corner(a, b, c)))
+    assert m1.status == m2.status == "ok"
+    np.testing.assert_allclose(m1.duration, m2.duration, rtol=1e-9)
+    arc = PathArc(center=[2.5, 2.5], radius=1.5, start_angle=0.2, end_angle=0.2 + 3.0 / 1.5)
+    np.testing.assert_allclose(index_along_path(robot, arc, 9).accel_max,
+                               index_along_path(robot, Arc([2.5, 2.5], 1.5, 0.2, 3.0), 9).accel_max, rtol=1e-9)

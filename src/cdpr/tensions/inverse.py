@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dynamics import gravity_wrench
-from ..kinematics import _batch_geometry, _batch_structure, _poses_array, rotation_matrices
+from ..kinematics import pose_geometry, structure_matrices
 from ..robot import Robot
 from ._core import (
     OBJECTIVES,
@@ -138,15 +138,15 @@ def _motion_terms(robot: Robot, q, v, a):
         NaN where a cable has zero length.
     """
     d, n = robot.d, robot.n
-    Q = _poses_array(robot, q)
     V, A = _full_width(robot, v), _full_width(robot, a)
     with np.errstate(all="ignore"):
-        _, rw, L = _batch_geometry(robot, Q)
-        S = _batch_structure(robot, rw, L)
-        lengths = np.linalg.norm(L, axis=2)
+        geo = pose_geometry(robot, q, check_rank=False)
+        rw, L = geo.attachments, geo.cable_vectors
+        S = structure_matrices(robot, q)  # NaN columns at zero lengths (pose_geometry zeroes them)
+        lengths = geo.lengths
         U = L / lengths[..., None]
         lin = V[:, None, :d]
-        wrench = np.zeros((Q.shape[0], n))
+        wrench = np.zeros((geo.N, n))
         wrench[:, :d] = robot.mass * A[:, :d]
         if robot.is_rigid:
             w = V[:, d:]
@@ -157,7 +157,7 @@ def _motion_terms(robot: Robot, q, v, a):
             else:
                 wxr = np.cross(w[:, None, :], rw)
                 wwr = np.cross(w[:, None, :], wxr)
-                R = rotation_matrices(robot, Q)
+                R = geo.rotations
                 Iw = R @ robot.inertia @ np.swapaxes(R, 1, 2)
                 Iww = np.einsum("kij,kj->ki", Iw, w)
                 wrench[:, 3:] = np.einsum("kij,kj->ki", Iw, A[:, 3:]) + np.cross(w, Iww)
