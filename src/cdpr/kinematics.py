@@ -438,6 +438,14 @@ def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
     Returns
     -------
     PoseGeometry
+
+    Examples
+    --------
+    >>> import numpy as np, cdpr
+    >>> from cdpr.kinematics import pose_geometry
+    >>> geo = pose_geometry(cdpr.load_robot(), [[1.0, 2.0], [2.5, 2.5], [6.0, 1.0]])
+    >>> np.round(geo.lengths[0], 4).tolist(), geo.structure.shape, geo.status.tolist()
+    ([2.2361, 4.4721, 5.0, 3.1623], (3, 2, 4), ['ok', 'ok', 'outside_frame'])
     """
     Q = _poses_array(robot, poses)
     N, d, m = Q.shape[0], robot.d, robot.m
@@ -558,7 +566,20 @@ def pose_statuses(robot: Robot, poses, check_rank: bool = True) -> np.ndarray:
 # ---------------------------------------------------------------------------- pose checks
 def frame_tolerance(robot: Robot, tol: float = 1e-9) -> float:
     """How far outside the frame box a point still counts as inside: ``tol`` times the frame's
-    largest side [m] (``tol`` m for a frame of zero size). The one rule of every in-frame test."""
+    largest side [m] (``tol`` m for a frame of zero size). The one rule of every in-frame test.
+
+    Parameters
+    ----------
+    tol : float
+        Relative tolerance.
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import frame_tolerance
+    >>> frame_tolerance(cdpr.load_robot())   # a 5 m frame
+    5e-09
+    """
     span = float(np.max(robot.frame_max - robot.frame_min))
     return tol * (span if span > 0 else 1.0)
 
@@ -572,6 +593,13 @@ def positions_in_frame(robot: Robot, positions, tol: float = 1e-9) -> np.ndarray
         Positions [m].
     tol : float
         Relative tolerance (:func:`frame_tolerance`).
+
+    Examples
+    --------
+    >>> import cdpr
+    >>> from cdpr.kinematics import positions_in_frame
+    >>> positions_in_frame(cdpr.load_robot(), [[2.5, 2.5], [5.0 + 4e-9, 1.0], [5.0 + 6e-9, 1.0]]).tolist()
+    [True, True, False]
     """
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     t = frame_tolerance(robot, tol)
