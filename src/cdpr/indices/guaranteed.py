@@ -288,7 +288,8 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     z = c_ok.expand(sol.x[ok], rest)
     u = z[:, U]
     tension, torque = c_ok.tensions(z), c_ok.torques(z)
-    accel["value"][ok], accel["tension"][ok], accel["torque"][ok] = u, tension, torque
+    accel["value"][ok], accel["tension"][ok] = u, tension
+    accel["torque"][ok] = torque if robot.has_drums else np.nan  # an ideal drive train has no motor torques
     accel["active"][ok] = _active(robot, tension, torque)
 
     e_x = _unit_vector(cons.size, X)
@@ -326,7 +327,8 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
         xs = np.maximum(z2[:, X], 0.0)
         t2, q2 = c2.tensions(z2), c2.torques(z2)
         rows = ok[oi]
-        speed["value"][rows], speed["tension"][rows], speed["torque"][rows] = np.sqrt(xs), t2, q2
+        speed["value"][rows], speed["tension"][rows] = np.sqrt(xs), t2
+        speed["torque"][rows] = q2 if robot.has_drums else np.nan
         speed["active"][rows] = _active(robot, t2, q2) | _speed_active(robot, c2.drum_rate, xs)
     return _Extreme(status, accel, speed)
 
