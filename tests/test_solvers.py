@@ -604,7 +604,8 @@ def _speed_lps(robot, points, directions):
     lps = []
 
     def spy(lp, solver=None):
-        if lp.c[0, 0] == 1.0 and np.all(lp.c[:, 1:] == 0):  # max v^2
+        # max v^2 (a scaled v^2: the objective's unit is the formulation's; x >= 0 tells it from u)
+        if np.all(lp.c[:, 0] > 0) and np.all(lp.c[:, 1:] == 0) and np.all(lp.lower[:, 0] == 0):
             lps.append(lp)
         return solvers.solve(lp, solver)
 
