@@ -8,7 +8,7 @@ input, so that a script or a test runner can use the answer.
 from __future__ import annotations
 
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
-from .index import add_path_arguments, add_solver_argument, path_from_args
+from .index import add_path_arguments, add_solver_argument, path_object_from_args
 
 
 def add_law_arguments(p):
@@ -16,9 +16,10 @@ def add_law_arguments(p):
     p.add_argument("--duration", default="1.54", metavar="T", help="duration of the law [s] (default 1.54)")
 
 
-def law_from_args(args, length):
-    """The law of ``--law``, ``--duration`` (and ``--accel-fraction`` where the command has it)."""
-    from ..trajectory import make_law
+def law_from_args(args, path):
+    """The law of ``--law``, ``--duration`` (and ``--accel-fraction`` where the command has it)
+    along ``path`` (a path object, or a length [m] for a straight one)."""
+    from ..trajectory import make_law, make_path_law
 
     duration = positive_float("--duration", args.duration, "s")
     params = {}
@@ -31,20 +32,19 @@ def law_from_args(args, length):
         except ValueError:
             raise CLIError(f"--accel-fraction: expected a number in (0, 0.5], got {fraction!r}") from None
     try:
-        return make_law(args.law, duration=duration, length=length, **params)
+        if isinstance(path, (int, float)):
+            return make_law(args.law, duration=duration, length=float(path), **params)
+        return make_path_law(args.law, path, duration, **params)
     except ValueError as exc:  # the library names its parameter: name the option instead
         name, _, rest = str(exc).partition(":")
         raise CLIError(f"--{name.replace('_', '-')}: {rest.strip()}") from None
 
 
 def path_and_law_from_args(robot, args):
-    """The straight path, the platform's orientation and the law of the law commands
-    (check, torques, simulate)."""
-    from ..trajectory import StraightPath
-
-    start, end, orientation = path_from_args(robot, args)
-    path = StraightPath(start, end)
-    return path, orientation, law_from_args(args, path.length)
+    """The path, the platform's orientation and the law of the law commands (check, torques,
+    simulate, optimal): on a path with stops inside, one rest-to-rest law per piece."""
+    path, orientation = path_object_from_args(robot, args)
+    return path, orientation, law_from_args(args, path)
 
 
 def register(sub):

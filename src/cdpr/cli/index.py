@@ -1,4 +1,4 @@
-"""``cdpr index``: the guaranteed-acceleration index along a straight path."""
+"""``cdpr index``: the guaranteed-acceleration index along a path (a segment, or any path file)."""
 
 from __future__ import annotations
 
@@ -24,6 +24,9 @@ _TABLE_ROWS = 25
 
 
 def add_path_arguments(p, with_points=True):
+    p.add_argument("--path", default=None, metavar="FILE",
+                   help="a path file (format cdpr-path/1: line, arc, polyline, spline, turn, segments); "
+                        "exclusive with --start/--end")
     p.add_argument("--start", default=None, metavar="X,Y[,Z]", help=f"path start [m] (default {DEFAULT_START} in the plane)")
     p.add_argument("--end", default=None, metavar="X,Y[,Z]", help=f"path end [m] (default {DEFAULT_END} in the plane)")
     p.add_argument("--orientation", default=None, metavar="ANGLES",
@@ -56,6 +59,46 @@ def path_from_args(robot, args):
     return start, end, orientation
 
 
+def path_object_from_args(robot, args):
+    """The path (a path file's, or the segment of ``--start``/``--end``) and the fixed orientation.
+
+    Returns ``(path, orientation)``; the path is checked against the robot (dimension, frame,
+    a turning path only for a rigid platform) before anything is computed.
+    """
+    from ..paths import PathError, check_path, load_path
+    from ..trajectory import StraightPath
+
+    if getattr(args, "path", None) is None:
+        start, end, orientation = path_from_args(robot, args)
+        return StraightPath(start, end), orientation
+    if args.start is not None or args.end is not None:
+        raise CLIError("--path: give either --path or --start/--end, not both")
+    try:
+        path = load_path(args.path)
+        check_path(robot, path)
+    except PathError as exc:
+        raise CLIError(f"--path {args.path}: {exc}") from None
+    orientation = None
+    if args.orientation is not None:
+        if not robot.is_rigid:
+            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
+        if path.rotates:
+            raise CLIError("--orientation: the path file sets the orientation along the path (it turns)")
+        orientation = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    return path, orientation
+
+
+def describe_path(path) -> str:
+    """``(1.5, 4) -> (4, 1) m`` for a segment, ``arc, 3.1416 m`` for any other path."""
+    from ..trajectory import StraightPath
+
+    if isinstance(path, StraightPath):
+        fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in np.round(v, 6)) + ")"  # noqa: E731
+        return f"{fmt(path.start)} -> {fmt(path.end)} m"
+    stops = len(path.stops) - 2
+    return f"{path.kind} path, {path.length:.6g} {path.unit}" + (f", {stops} stop(s) inside" if stops > 0 else "")
+
+
 def register(sub):
     p = sub.add_parser("index", help="maximum guaranteed acceleration and speed ranges along a straight path")
     add_robot_arguments(p)
@@ -63,6 +106,9 @@ def register(sub):
     p.add_argument("--points", default="101", metavar="N", help="number of points on the path (default 101)")
     p.add_argument("--all", action="store_true", help=f"print every point (default: about {_TABLE_ROWS} evenly spaced)")
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
+    p.add_argument("--speed", default=None, metavar="V",
+                   help="instead of the thesis pair: the largest and smallest path acceleration guaranteed over "
+                        "the whole speed range [0, V] [m/s, or rad/s on a rotation-only path]")
     add_solver_argument(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
@@ -70,12 +116,20 @@ def register(sub):
 
 def run(args) -> int:
     from ..indices import index_along_path
+    from ..trajectory import StraightPath
 
     robot = load_robot_from_args(args)
-    start, end, orientation = path_from_args(robot, args)
+    path, orientation = path_object_from_args(robot, args)
     points = positive_int("--points", args.points, minimum=2)
+    if args.speed is not None:
+        return _run_speed(args, robot, path, orientation, points)
     t0 = time.perf_counter()
-    res = index_along_path(robot, start, end, points, orientation=orientation, model=args.model, solver=args.solver)
+    if isinstance(path, StraightPath):
+        res = index_along_path(robot, path.start, path.end, points, orientation=orientation, model=args.model,
+                               solver=args.solver)
+    else:
+        res = index_along_path(robot, path, points=points, orientation=orientation, model=args.model,
+                               solver=args.solver)
     elapsed = time.perf_counter() - t0
     note = unbounded_note(robot, res.status)
     if args.json:
@@ -85,7 +139,7 @@ def run(args) -> int:
             out["note"] = note
         print_json(out)
         return 0
-    print(f"{robot.name}: guaranteed acceleration along {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m, "
+    print(f"{robot.name}: guaranteed acceleration along {describe_path(path)}, "
           f"{args.model} model, {points} points ({elapsed:.3f} s)")
     step = 1 if args.all else max(1, points // _TABLE_ROWS)
     shown = list(range(0, points, step)) + ([points - 1] if (points - 1) % step else [])
@@ -103,6 +157,37 @@ def run(args) -> int:
               f"--json gives all with tensions and torques)")
     if note:
         print(note)
+    return 0
+
+
+def _run_speed(args, robot, path, orientation, points) -> int:
+    """``--speed V``: the acceleration guaranteed over the whole speed range [0, V] at each point."""
+    from ..indices.tradeoff import acceleration_tradeoff
+
+    if orientation is not None:
+        raise CLIError("--speed: with --orientation not supported yet; put the orientation in a path file")
+    V = float(parse_vector("--speed", args.speed, 1, "m/s")[0])
+    if not V >= 0:
+        raise CLIError(f"--speed: expected a speed >= 0 [m/s], got {args.speed!r}")
+    t0 = time.perf_counter()
+    res = acceleration_tradeoff(robot, path, [V], points=points, model=args.model, solver=args.solver)
+    elapsed = time.perf_counter() - t0
+    if args.json:
+        print_json({"s": res.s, "position": res.positions, "speed": V, "accel_max": res.accel_max[:, 0],
+                    "accel_min": res.accel_min[:, 0], "status": res.status, "unit": res.unit,
+                    "model": res.model, "solver": res.solver, "compute_seconds": elapsed})
+        return 0
+    u = res.unit
+    print(f"{robot.name}: path acceleration guaranteed at every speed in [0, {V:g}] {u}/s along "
+          f"{describe_path(path)}, {args.model} model, {points} points ({elapsed:.3f} s)")
+    step = 1 if args.all else max(1, points // _TABLE_ROWS)
+    shown = list(range(0, points, step)) + ([points - 1] if (points - 1) % step else [])
+    columns = [fixed_column(res.s[shown]), fixed_column(res.accel_max[shown, 0]), fixed_column(res.accel_min[shown, 0]),
+               [str(res.status[i]) for i in shown]]
+    print(format_table([f"s [{u}]", f"largest [{u}/s^2]", f"smallest [{u}/s^2]", "status"], list(zip(*columns))))
+    if len(shown) < points:
+        print(f"({len(shown)} of {points} points shown; --all prints every point; '-': no acceleration holds "
+              f"over the whole range there)")
     return 0
 
 

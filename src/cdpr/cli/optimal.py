@@ -24,7 +24,7 @@ from .common import (
     print_json,
     write_figure,
 )
-from .index import add_path_arguments, add_solver_argument, path_from_args
+from .index import add_path_arguments, add_solver_argument, describe_path, path_object_from_args
 
 
 def register(sub):
@@ -49,10 +49,10 @@ def register(sub):
 def run(args) -> int:
     from ..law_check import check_law
     from ..time_optimal import time_optimal_motion
-    from ..trajectory import StraightPath, make_law
+    from ..trajectory import make_path_law
 
     robot = load_robot_from_args(args)
-    start, end, orientation = path_from_args(robot, args)
+    path, orientation = path_object_from_args(robot, args)
     points = positive_int("--points", args.points, minimum=3)
     try:
         margin = float(args.margin)
@@ -62,10 +62,9 @@ def run(args) -> int:
         raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {args.margin!r}")
     dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
-    path = StraightPath(start, end)
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
                                  solver=args.solver, margin=margin)
-    poly5 = check_law(robot, path, make_law("poly5", duration=1.0, length=path.length), orientation=orientation,
+    poly5 = check_law(robot, path, make_path_law("poly5", path, 1.0), orientation=orientation,
                       solver=args.solver)
     verification = None
     if args.verify and motion.ok:
@@ -81,7 +80,7 @@ def run(args) -> int:
             data["verification"] = _verification(verification)
         print_json(data)
         return _status(motion, verification)
-    print(f"{robot.name}: {np.round(start, 6).tolist()} -> {np.round(end, 6).tolist()} m ({path.length:.6g} m), "
+    print(f"{robot.name}: {describe_path(path)}, "
           f"{args.model} model, {points} points, margin {margin:g} ({motion.compute_seconds:.2f} s)")
     print(f"status: {motion.status} ({motion.message})")
     if motion.ok:

@@ -11,7 +11,7 @@ import numpy as np
 
 from .check import add_law_arguments, path_and_law_from_args
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json
-from .index import add_path_arguments, add_solver_argument
+from .index import add_path_arguments, add_solver_argument, describe_path
 
 
 def register(sub):
@@ -91,8 +91,7 @@ def run(args) -> int:
         })
         return rc
 
-    fmt = lambda v: "(" + ", ".join(f"{x:g}" for x in v) + ")"  # noqa: E731
-    print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, {fmt(path.start)} -> {fmt(path.end)} m")
+    print(f"{robot.name}: {law.name} law, {law.duration:g} s along {describe_path(path)}")
     print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
     print(f"status: {ver.status} ({ver.message})")
     print(f"max position error: {ver.max_position_error:.3g} m")
