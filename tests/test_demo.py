@@ -58,7 +58,9 @@ def test_every_expected_file_exists(demo):
     out = demo["out"]
     numbers = {int(re.match(r"fig(\d+)", s).group(1)) for s in FIGURE_STEMS if s.startswith("fig")}
     assert numbers == set(range(12, 43)) - {33}, "figs 12-42 except 33 (the Simulink diagram)"
-    assert [s for s in FIGURE_STEMS if not s.startswith("fig")] == ["new1_time_optimal", "new2_workspace_map"]
+    assert [s for s in FIGURE_STEMS if not s.startswith("fig")] == ["new1_time_optimal", "new2_workspace_map",
+                                                                      "new3_circle_index", "new4_circle_time_optimal",
+                                                                      "new5_soft_cables"]
     for stem in FIGURE_STEMS:
         for ext in ("png", "svg", "csv"):
             f = out / f"{stem}.{ext}"
@@ -414,3 +416,24 @@ def test_beyond_the_thesis_equals_the_library(demo):
     assert b["workspace_map"]["share_accel_max_at_least_2 [-]"] == pytest.approx(wmap.share_at_least("accel_max", 2.0))
     html = (demo["out"] / "report.html").read_text()
     assert "time-optimal rest-to-rest duration" in html and "new2_workspace_map" in html
+
+
+def test_curved_path_and_soft_cables_pages(demo):
+    """The circle page: the index along the circle is the library's, and the time-optimal motion's
+    torques simulated forward follow it within the limits; the soft-cable page's vibration
+    frequency is one the stiffness predicts (within 15 %: the pose and tensions change along the law)."""
+    from cdpr.demo import CURVE_POINTS, circle_path
+    from cdpr.indices import index_along_path
+    from cdpr.robot_file import default_robot
+
+    robot = default_robot()
+    idx = index_along_path(robot, circle_path(robot), points=CURVE_POINTS, solver=SOLVER or None)
+    np.testing.assert_allclose(_column(demo["out"] / "new3_circle_index.csv", "a_max [m/s^2]"), idx.accel_max,
+                               rtol=1e-12)
+    c = demo["summary"]["beyond_thesis"]["circle"]
+    assert c["time_optimal_status"] == "ok" and c["simulation_status"] == "ok"
+    assert c["simulation_max_position_error [m]"] < 1e-6
+    lo, hi = c["simulation_tensions [N]"]
+    assert lo >= robot.tension_min.min() - 1e-9 and hi <= robot.tension_max.max() + 1e-9
+    soft = demo["summary"]["beyond_thesis"]["soft_cables"]
+    assert soft["simulated_frequency [Hz]"] == pytest.approx(soft["predicted_frequency [Hz]"], rel=0.15)

@@ -43,6 +43,8 @@ DEMO_SAMPLES = 501
 OPTIMAL_POINTS = 201  # grid of the time-optimal motion (beyond the thesis)
 OPTIMAL_MARGIN = 1e-3  # the library default: limits tightened by 0.1 %
 MAP_RESOLUTION = 80  # cells per side of the workspace map (beyond the thesis)
+CURVE_POINTS = 101  # grid of the index and the time-optimal motion along the circle (beyond the thesis)
+SOFT_CABLE_STIFFNESS = 300.0  # N: EA of the soft cables the case-study law is run on (beyond the thesis)
 THESIS_REVERSALS = {"1": 1.75, "3": 2.4}  # m, sec. 4.4: where the thesis sees cables change configuration
 
 
@@ -158,7 +160,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     from ._figures import FIGURES
 
-    n_compute = 9
+    n_compute = 12
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
     ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
@@ -309,9 +311,45 @@ def _compute(robot, start, end, points, samples, solver, prog):
     optimal = time_optimal_motion(robot, path, points=OPTIMAL_POINTS, solver=solver, margin=OPTIMAL_MARGIN)
     prog.step(f"workspace map of the index in the path's direction ({MAP_RESOLUTION} x {MAP_RESOLUTION})")
     wmap = workspace_map(robot, path.direction, resolution=MAP_RESOLUTION, solver=solver)
+    curve = _curved(robot, solver, prog)
+    prog.step(f"the case-study law on soft cables (EA {SOFT_CABLE_STIFFNESS:g} N), the rigid model's torques")
+    from ..elastic import verify_law_elastic
+
+    soft = verify_law_elastic(robot.replace(cable_stiffness=np.full(robot.m, SOFT_CABLE_STIFFNESS)), path, law,
+                              solver=solver, rtol=1e-8, atol=1e-10, samples=801)
     return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
                            max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
-                           optimal=optimal, map=wmap)
+                           optimal=optimal, map=wmap, curve=curve, soft=soft,
+                           soft_stiffness=SOFT_CABLE_STIFFNESS)
+
+
+def circle_path(robot):
+    """A full circle about the frame's centre, radius 0.3 of the frame's smaller side, counter-clockwise."""
+    from ..paths import Arc
+
+    centre = 0.5 * (robot.frame_min + robot.frame_max)
+    radius = 0.3 * float(np.min(robot.frame_max - robot.frame_min))
+    return Arc(center=centre, radius=radius, start_angle=0.0, end_angle=2 * np.pi)
+
+
+def _curved(robot, solver, prog):
+    """Beyond the thesis: the index and the time-optimal motion along a circle, and the forward
+    simulation of the time-optimal motion's torques."""
+    from ..indices import index_along_path
+    from ..simulation import verify_law
+    from ..time_optimal import time_optimal_motion
+
+    circle = circle_path(robot)
+    prog.step(f"index along a circle ({CURVE_POINTS} points)")
+    index = index_along_path(robot, circle, points=CURVE_POINTS, solver=solver)
+    prog.step(f"time-optimal motion along the circle ({CURVE_POINTS} points)")
+    optimal = time_optimal_motion(robot, circle, points=CURVE_POINTS, solver=solver, margin=OPTIMAL_MARGIN)
+    verification = None
+    if optimal.ok:
+        prog.step("forward simulation of the circle's time-optimal torques")
+        verification = verify_law(robot, circle, optimal.law(), solver=solver, torque_input="feedforward",
+                                  rtol=1e-10, atol=1e-12)
+    return SimpleNamespace(path=circle, index=index, optimal=optimal, verification=verification)
 
 
 def _active_key(opt, i, names):
@@ -511,7 +549,31 @@ def _beyond(ctx) -> dict:
             "accel_max_range [m/s^2]": [float(np.nanmin(amax)), float(np.nanmax(amax))],
             "share_accel_max_at_least_2 [-]": w.share_at_least("accel_max", 2.0),
         },
+        "circle": _circle_summary(ctx.curve),
+        "soft_cables": {
+            "cable_stiffness [N]": SOFT_CABLE_STIFFNESS,
+            "max_position_error [m]": ctx.soft.max_position_error,
+            "max_tension [N]": float(ctx.soft.simulation.tensions.max()),
+            "slack": bool(ctx.soft.simulation.slack.any()),
+            "simulated_frequency [Hz]": ctx.soft.simulated_frequency,
+            "predicted_frequency [Hz]": ctx.soft.predicted_frequency,
+        },
     }
+
+
+def _circle_summary(curve) -> dict:
+    idx, o, v = curve.index, curve.optimal, curve.verification
+    ok = idx.status == "ok"
+    out = {
+        "center [m]": curve.path.center, "radius [m]": curve.path.radius, "length [m]": curve.path.length,
+        "accel_max_range [m/s^2]": [float(np.nanmin(idx.accel_max[ok])), float(np.nanmax(idx.accel_max[ok]))],
+        "share_zero_speed_range [-]": float(np.mean(idx.speed_max_accel[ok] <= 1e-9)),
+        "time_optimal_status": o.status, "time_optimal_duration [s]": o.duration,
+    }
+    if v is not None:
+        out.update({"simulation_status": v.status, "simulation_max_position_error [m]": v.max_position_error,
+                    "simulation_tensions [N]": [v.min_tension, v.max_tension]})
+    return out
 
 
 def _thesis_geometry(robot) -> bool:

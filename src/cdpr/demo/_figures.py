@@ -244,7 +244,7 @@ def _build():
 
 
 def _beyond_figures():
-    """Two results the thesis does not have: the fastest motion along its path, and a map."""
+    """Results the thesis does not have: the fastest motion along its path, a map, a curved path, soft cables."""
 
     def draw_optimal(ctx, fig):
         ax = P.plot_time_optimal(ctx.optimal, ax=_one(fig))
@@ -274,6 +274,42 @@ def _beyond_figures():
     def map_data(ctx):
         return ctx.map.columns()
 
+    def draw_circle_index(ctx, fig):
+        c = ctx.curve
+        ax1, ax2 = fig.subplots(1, 2)
+        c.index.plot(ax=ax1, which="accel")
+        c.index.plot(ax=ax2, which="speed")
+        fig.suptitle(f"{ctx.robot.name}: the index along a circle of radius {c.path.radius:g} m (path acceleration, "
+                     "path speed)", fontsize=9)
+
+    def circle_index_data(ctx):
+        r = ctx.curve.index
+        return (["s [m]", "x [m]", "y [m]", "a_max [m/s^2]", "a_min [m/s^2]", "v_max,acc [m/s]", "v_max,dec [m/s]"],
+                [r.s, r.positions[:, 0], r.positions[:, 1], r.accel_max, r.accel_min, r.speed_max_accel,
+                 r.speed_max_decel])
+
+    def draw_circle_optimal(ctx, fig):
+        c = ctx.curve
+        ax = P.plot_time_optimal(c.optimal, ax=_one(fig))
+        v = c.verification
+        sim = "" if v is None else f"; simulated: {v.status}, position error {v.max_position_error:.1e} m"
+        ax.set_title(f"time-optimal motion along the circle, {c.optimal.duration:.4g} s{sim}", fontsize=9)
+
+    def circle_optimal_data(ctx):
+        o = ctx.curve.optimal
+        return (["s [m]", "t [s]", "speed [m/s]", "speed limit [m/s]"], [o.s, o.time, o.speed, o.speed_limit])
+
+    def draw_soft(ctx, fig):
+        ax = ctx.soft.plot(ax=_one(fig))
+        ax.set_title(f"case-study law on cables of EA {ctx.soft_stiffness:g} N: "
+                     f"vibration {ctx.soft.simulated_frequency:.3g} Hz (predicted {ctx.soft.predicted_frequency:.3g} Hz)",
+                     fontsize=9)
+
+    def soft_data(ctx):
+        v = ctx.soft
+        return (["t [s]", "position error [m]"] + [f"tension {n} [N]" for n in ctx.robot.cable_names],
+                [v.simulation.time, v.position_error] + list(v.simulation.tensions.T))
+
     return [
         FigureSpec("new1_time_optimal", "new 1",
                    "Beyond the thesis: the time-optimal rest-to-rest motion along the path (TOPP-RA on the index's "
@@ -282,6 +318,19 @@ def _beyond_figures():
         FigureSpec("new2_workspace_map", "new 2",
                    "Beyond the thesis: a_max over the frame for the path's direction (cdpr.workspace_map), "
                    "with the path dashed.", draw_map, map_data, size=(5.6, 4.6)),
+        FigureSpec("new3_circle_index", "new 3",
+                   "Beyond the thesis: the index along a circle about the frame centre (cdpr.paths.Arc): the path "
+                   "acceleration guaranteed at rest and the upper end of its speed range; on a curve the centripetal "
+                   "force makes the speed ranges finite, and where the best acceleration at rest holds at no speed "
+                   "the range is zero ('cdpr index --path F --speed V' gives the trade-off).",
+                   draw_circle_index, circle_index_data, size=(8.4, 3.6)),
+        FigureSpec("new4_circle_time_optimal", "new 4",
+                   "Beyond the thesis: the time-optimal motion once round the circle, and the forward simulation of "
+                   "its inverse-dynamics torques.", draw_circle_optimal, circle_optimal_data),
+        FigureSpec("new5_soft_cables", "new 5",
+                   "Beyond the thesis: the case-study law run on elastic cables (EA 300 N) with the rigid model's "
+                   "torques (cdpr.elastic): the tracking error vibrates at the frequency the stiffness predicts.",
+                   draw_soft, soft_data),
     ]
 
 
