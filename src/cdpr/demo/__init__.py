@@ -43,7 +43,8 @@ DEMO_SAMPLES = 501
 OPTIMAL_POINTS = 201  # grid of the time-optimal motion (beyond the thesis)
 OPTIMAL_MARGIN = 1e-3  # the library default: limits tightened by 0.1 %
 MAP_RESOLUTION = 80  # cells per side of the workspace map (beyond the thesis)
-CURVE_POINTS = 101  # grid of the index and the time-optimal motion along the circle (beyond the thesis)
+CURVE_POINTS = 201  # grid of the index and the time-optimal motion along the circle (at 101 points the
+# motion between grid points leaves the tension limits on this curve: the margin covers 201)
 SOFT_CABLE_STIFFNESS = 300.0  # N: EA of the soft cables the case-study law is run on (beyond the thesis)
 THESIS_REVERSALS = {"1": 1.75, "3": 2.4}  # m, sec. 4.4: where the thesis sees cables change configuration
 
