@@ -26,7 +26,9 @@ results file (:func:`fcntl.flock`), so a second run on the same file is refused 
 computing and writing every case again. ``shard=(i, n)`` takes the cases ``k`` with
 ``k % n == i``, so ``n`` jobs of a cluster array (or ``jobs`` local processes) share a sweep
 without talking to each other (each with its own results file); :func:`merge_results` joins
-their files.
+their files. The cases can also run on Dask (``scheduler=`` a running scheduler's address, or
+``workers=`` a local cluster; :mod:`cdpr.engine`): the client writes each result as it
+completes, so a killed client restarts where it stopped, like a killed job.
 
 Every case's robot is built and validated before anything is computed, so a bad value stops the
 sweep at once with the case and the field named.
@@ -451,7 +453,8 @@ def _work(args):
     return run_case(*args)
 
 
-def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) -> dict:
+def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, *, scheduler: str | None = None,
+              workers: int | None = None) -> dict:
     """Run the cases of a shard not yet in ``out``, appending one JSON line per case.
 
     Parameters
@@ -463,6 +466,10 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
         ``(i, n)``: this job takes the cases ``k % n == i``.
     jobs : int
         Local worker processes.
+    scheduler : str, optional
+        Address of a running Dask scheduler: the cases run on its workers (:mod:`cdpr.engine`).
+    workers : int, optional
+        Run the cases on a Dask ``LocalCluster`` of this many worker processes.
     progress : callable, optional
         Called as ``progress(done, total)`` after each case.
 
@@ -477,12 +484,20 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
     SweepError
         A bad case (before anything is written); ``out`` not a regular file, not a results file,
         locked by another run, or not writable.
+    cdpr.engine.EngineError
+        A bad engine option, Dask not installed, or a scheduler that cannot be reached (before
+        anything is computed; the results file may have been created with its header line).
+
+    Results are written as they complete, in any order; a merge sorts them by case.
     """
     i, n = shard
     if not (isinstance(n, int) and n >= 1 and isinstance(i, int) and 0 <= i < n):
         raise SweepError(f"shard: expected I/N with 0 <= I < N, got {i}/{n}")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise SweepError(f"jobs: expected a whole number >= 1, got {_show(jobs)}")
+    from .engine import Engine
+
+    Engine(jobs=jobs, scheduler=scheduler, workers=workers)  # the options checked before any file is touched
     cases = sweep_cases(spec, shard)
     robots = {case["case"]: _robot(spec, case) for case in cases}  # all valid before anything runs
     out = Path(out)
@@ -517,24 +532,18 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None) 
         fh.seek(found.good_bytes)
         if found.good_bytes == 0:
             write(_HEADER)
-        if jobs == 1 or len(todo) <= 1:
-            results = (run_case(spec, c, robots[c["case"]]) for c in todo)
-            pool = None
-        else:
-            import multiprocessing
+        from .engine import Engine
 
-            pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(todo)))
-            results = pool.imap_unordered(_work, [(spec, c, robots[c["case"]]) for c in todo])
-        try:
-            for rec in results:
-                write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
-                ran += 1
-                if progress is not None:
-                    progress(ran, len(todo))
-        finally:
-            if pool is not None:
-                pool.terminate()
-                pool.join()
+        with Engine(jobs=min(jobs, max(len(todo), 1)), scheduler=scheduler, workers=workers) as engine:
+            results = engine.as_completed(_work, [(spec, c, robots[c["case"]]) for c in todo])
+            try:
+                for _, rec in results:
+                    write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
+                    ran += 1
+                    if progress is not None:
+                        progress(ran, len(todo))
+            finally:
+                results.close()
     finally:
         fh.close()  # releases the lock
     return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}

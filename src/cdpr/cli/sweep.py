@@ -1,15 +1,16 @@
 """``cdpr sweep``: parameter sweeps, split across jobs and merged (see :mod:`cdpr.sweep`).
 
-``cdpr sweep run SWEEP.yaml --out results.jsonl [--shard I/N] [--jobs J]`` runs the cases of a
-shard not yet in the results file; ``cdpr sweep merge results-*.jsonl --csv table.csv`` joins the
+``cdpr sweep run SWEEP.yaml --out results.jsonl [--shard I/N] [--jobs J | --scheduler ADDRESS |
+--workers N]`` runs the cases of a shard not yet in the results file (in local processes, or on
+Dask: a running scheduler or a local cluster), with cases done / total, rate and time left on
+stderr; ``cdpr sweep merge results-*.jsonl --csv table.csv`` joins the
 files of the shards into one table, one row per case. On a cluster, job ``I`` of an array of
 ``N`` runs ``--shard I/N`` with its own ``--out``.
 """
 
 from __future__ import annotations
 
-import sys
-
+from ._engine import add_engine_arguments
 from .common import CLIError, output_file
 
 
@@ -21,8 +22,7 @@ def register(sub):
     r.add_argument("spec", metavar="SWEEP", help="sweep file (YAML, format cdpr-sweep/1)")
     r.add_argument("--out", required=True, metavar="FILE", help="results file (JSON lines), created or continued")
     r.add_argument("--shard", default="0/1", metavar="I/N", help="take the cases k with k %% N == I (default 0/1)")
-    r.add_argument("--jobs", default="1", metavar="J", help="local worker processes (default 1)")
-    r.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_engine_arguments(r)
     r.set_defaults(run=run)
     m = inner.add_parser("merge", help="join results files into one CSV table")
     m.add_argument("files", nargs="+", metavar="FILE", help="results files (JSON lines)")
@@ -47,17 +47,19 @@ def _shard(text: str) -> tuple[int, int]:
 
 
 def run(args) -> int:
+    from ..engine import EngineError
     from ..sweep import SweepError, _bad_lines_message, load_sweep, run_sweep
-    from .common import positive_int
+    from ._engine import engine_options, progress_for
 
     shard = _shard(args.shard)
-    jobs = positive_int("--jobs", args.jobs, maximum=256)
+    engine = engine_options(args)
     try:
         spec = load_sweep(args.spec)
-        summary = run_sweep(spec, args.out, shard=shard, jobs=jobs,
-                            progress=None if args.quiet or not sys.stderr.isatty() else _progress)
+        summary = run_sweep(spec, args.out, shard=shard, progress=progress_for(args, "cdpr sweep"), **engine)
     except SweepError as exc:
         raise CLIError(str(exc)) from None
+    except EngineError as exc:
+        raise CLIError(f"--{exc}") from None
     if summary["bad_lines"]:
         _warn(_bad_lines_message(args.out, summary["bad_lines"]))
     print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
@@ -69,10 +71,6 @@ def _warn(message: str) -> None:
     from . import print_error
 
     print_error(f"cdpr sweep: warning: {message}")
-
-
-def _progress(done: int, total: int) -> None:
-    print(f"\rcdpr sweep: {done}/{total} cases", end="" if done < total else "\n", file=sys.stderr)
 
 
 def merge(args) -> int:
