@@ -25,8 +25,8 @@ import sys
 from .common import CLIError
 
 #: Sub-command modules, in the order ``cdpr --help`` lists them.
-COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "demo",
-            "import_model", "export_model")
+COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "workspace",
+            "design", "demo", "import_model", "export_model")
 
 
 #: The exit statuses, as every ``--help`` ends.

@@ -1,0 +1,363 @@
+r"""The orientation workspace of a spatial rigid robot: positions on a 3-D grid, each tested over a set
+of orientations.
+
+At every cell centre ``p`` of a grid over the frame (or a given box) and every orientation ``R_k``
+of a set (:func:`orientation_set`: a grid, or a uniform sample of SO(3), within a tilt and a yaw
+bound), two things are computed:
+
+* **wrench feasibility**: tensions within ``[tension_min, min(tension_max, torque_max / r)]`` (the
+  motor torque at rest is ``r tau``) that hold the platform at rest, ``S tau = (-m g, 0)``
+  (:func:`cdpr.tensions.distribute_tensions`);
+* the **guaranteed acceleration** worst-cased over a few directions ``d_j`` (the axes by
+  default): ``min_j min(a_max(d_j), -a_min(d_j))``, the acceleration guaranteed from rest along
+  every ``+-d_j`` with the platform held at ``R_k`` (:func:`cdpr.guaranteed_acceleration`), NaN
+  where the index has no value.
+
+Then per position the worst case over the orientations: ``accel_worst`` (NaN as soon as one
+orientation has no index value) and ``feasible`` (held at rest at every orientation).
+
+The positions are split into chunks, one task each, that run on :mod:`cdpr.engine` (serial,
+local processes, or Dask); the results do not depend on the engine or the chunk size. Results
+as arrays (:meth:`OrientationWorkspace.save`: NumPy ``.npz``) and a figure of slices at a few
+heights (:meth:`OrientationWorkspace.plot_slices`).
+
+An orientation is a rotation vector [rad] (the pose convention of :mod:`cdpr.kinematics`). Tilt
+and yaw: ``R = Rz(phi) Ry(theta) Rz(psi - phi)`` (the tilt-and-torsion angles), with ``theta``
+the angle between the platform's z axis and the world's (the tilt), ``phi`` the azimuth of that
+tilt and ``psi`` the torsion about the tilted axis (the yaw).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..robot import Robot
+
+__all__ = ["OrientationWorkspace", "orientation_set", "orientation_workspace", "tilt_and_yaw"]
+
+_SOLVED = ("ok", "unbounded")
+
+
+def _tilt_torsion(azimuth, tilt, yaw) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    angles = np.column_stack([azimuth, tilt, np.asarray(yaw) - np.asarray(azimuth)])
+    return Rotation.from_euler("ZYZ", angles).as_rotvec()
+
+
+def orientation_set(tilt_max: float, yaw_max: float, *, tilt_steps: int = 3, azimuth_steps: int = 4,
+                    yaw_steps: int = 3, sample: int | None = None, seed: int = 0) -> np.ndarray:
+    """A set of orientations within a tilt and a yaw bound, as rotation vectors.
+
+    Parameters
+    ----------
+    tilt_max : float
+        Largest angle between the platform's z axis and the world's [rad], in ``[0, pi]``.
+    yaw_max : float
+        Largest torsion about the (tilted) z axis, either way [rad], in ``[0, pi]``.
+    tilt_steps, azimuth_steps, yaw_steps : int
+        The grid: tilts ``linspace(0, tilt_max, tilt_steps)``, each non-zero tilt at
+        ``azimuth_steps`` azimuths equally spaced over the turn, yaws
+        ``linspace(-yaw_max, yaw_max, yaw_steps)`` (one yaw, 0, when ``yaw_max`` is 0 or
+        ``yaw_steps`` is 1).
+    sample : int, optional
+        Instead of the grid, ``sample`` orientations drawn uniformly (Haar measure) from the part
+        of SO(3) within the bounds: azimuth uniform, ``cos(tilt)`` uniform in
+        ``[cos(tilt_max), 1]``, yaw uniform in ``[-yaw_max, yaw_max]``.
+    seed : int
+        Seed of the sample.
+
+    Returns
+    -------
+    ndarray, shape (K, 3)
+        Rotation vectors [rad]; the first is the identity for the grid.
+    """
+    for name, v in (("tilt_max", tilt_max), ("yaw_max", yaw_max)):
+        if not (np.isfinite(v) and 0.0 <= v <= np.pi):
+            raise ValueError(f"{name}: expected an angle in [0, pi] rad, got {v!r}")
+    if sample is not None:
+        if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or sample < 1:
+            raise ValueError(f"sample: expected a whole number >= 1 of orientations, got {sample!r}")
+        rng = np.random.default_rng(seed)
+        az = rng.uniform(0.0, 2 * np.pi, sample)
+        tilt = np.arccos(rng.uniform(np.cos(tilt_max), 1.0, sample))
+        yaw = rng.uniform(-yaw_max, yaw_max, sample)
+        return _tilt_torsion(az, tilt, yaw)
+    for name, v in (("tilt_steps", tilt_steps), ("azimuth_steps", azimuth_steps), ("yaw_steps", yaw_steps)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+            raise ValueError(f"{name}: expected a whole number >= 1, got {v!r}")
+    tilts = np.linspace(0.0, tilt_max, tilt_steps) if tilt_max > 0 else np.zeros(1)
+    yaws = np.linspace(-yaw_max, yaw_max, yaw_steps) if (yaw_max > 0 and yaw_steps > 1) else np.zeros(1)
+    rows = []
+    for t in tilts:
+        azimuths = [0.0] if t == 0 else np.arange(azimuth_steps) * (2 * np.pi / azimuth_steps)
+        rows += [(a, t, y) for a in azimuths for y in yaws]
+    rows.sort(key=lambda r: (r[1], abs(r[2]), r[0], r[2]))  # identity first
+    a, t, y = np.array(rows).T
+    return _tilt_torsion(a, t, y)
+
+
+def tilt_and_yaw(orientations) -> tuple[np.ndarray, np.ndarray]:
+    """Tilt and yaw [rad] of rotation vectors, shape (K, 3) -> two arrays (K,) (module docstring)."""
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_rotvec(np.atleast_2d(orientations)).as_matrix()
+    tilt = np.arccos(np.clip(R[:, 2, 2], -1.0, 1.0))
+    yaw = np.arctan2(R[:, 1, 0] - R[:, 0, 1], R[:, 0, 0] + R[:, 1, 1])
+    return tilt, yaw
+
+
+@dataclass(frozen=True)
+class OrientationWorkspace:
+    """Wrench feasibility and guaranteed acceleration over positions and orientations.
+
+    Attributes
+    ----------
+    axes : tuple of 3 ndarray
+        Cell centres along x, y, z [m], sizes ``(nx, ny, nz)``.
+    positions : ndarray, shape (N, 3)
+        The cell centres, x slowest, z fastest [m] (``N = nx ny nz``).
+    orientations : ndarray, shape (K, 3)
+        Rotation vectors [rad].
+    directions : ndarray, shape (D, 3)
+        Unit directions of the index (each taken both ways).
+    wrench_feasible : ndarray of bool, shape (N, K)
+        Held at rest within the tension and torque limits.
+    accel : ndarray, shape (N, K)
+        Worst guaranteed acceleration over the directions [m/s^2]; NaN where the index has no
+        value for some direction.
+    index_status : ndarray of str, shape (N, K)
+        ``'ok'``, or the first status of the index that has no value ('infeasible', 'singular',
+        'outside_frame').
+    accel_worst : ndarray, shape (N,)
+        Worst case over the orientations [m/s^2] (NaN if any orientation has none).
+    feasible : ndarray of bool, shape (N,)
+        Held at rest at every orientation.
+    status : ndarray of str, shape (N,)
+        ``'ok'`` (index values at every orientation and held at rest at every one),
+        ``'wrench_infeasible'``, or the first index status without value.
+    elapsed : float
+        Wall-clock time of the computation [s].
+    engine : str
+        ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots.
+    """
+
+    axes: tuple
+    positions: np.ndarray
+    orientations: np.ndarray
+    directions: np.ndarray
+    wrench_feasible: np.ndarray
+    accel: np.ndarray
+    index_status: np.ndarray
+    model: str = "full"
+    elapsed: float = field(default=float("nan"), compare=False)
+    engine: str = field(default="serial", compare=False)
+    cores: int = field(default=1, compare=False)
+    tasks: int = field(default=1, compare=False)
+
+    @property
+    def shape(self) -> tuple:
+        """``(nx, ny, nz)``."""
+        return tuple(len(a) for a in self.axes)
+
+    @property
+    def accel_worst(self) -> np.ndarray:
+        return np.min(self.accel, axis=1)  # NaN propagates: an orientation without value
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return np.all(self.wrench_feasible, axis=1)
+
+    @property
+    def status(self) -> np.ndarray:
+        st = np.full(len(self.positions), "ok", dtype=object)
+        bad_idx = self.index_status != "ok"
+        first = np.argmax(bad_idx, axis=1)
+        has = bad_idx.any(axis=1)
+        st[~self.feasible] = "wrench_infeasible"
+        st[has] = self.index_status[np.flatnonzero(has), first[has]]
+        return st.astype(str)
+
+    @property
+    def evaluations(self) -> int:
+        """Positions x orientations: the size of the study."""
+        return int(self.accel.size)
+
+    def grid(self, name: str = "accel_worst") -> np.ndarray:
+        """A per-position quantity (``'accel_worst'``, ``'feasible'``, ``'status'``) as (nx, ny, nz)."""
+        if name not in ("accel_worst", "feasible", "status"):
+            raise ValueError(f"name: expected accel_worst, feasible or status, got {name!r}")
+        return np.asarray(getattr(self, name)).reshape(self.shape)
+
+    def summary(self) -> dict:
+        aw = self.accel_worst
+        fin = np.isfinite(aw)
+        return {
+            "positions": len(self.positions), "orientations": len(self.orientations),
+            "directions": len(self.directions), "evaluations": self.evaluations,
+            "share_feasible": float(np.mean(self.feasible)), "share_ok": float(np.mean(self.status == "ok")),
+            "accel_worst_max [m/s^2]": float(np.max(aw[fin])) if fin.any() else None,
+            "share_accel_worst_positive": float(np.mean(fin & (np.where(fin, aw, 0) > 0))),
+            "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores, "tasks": self.tasks,
+            "rate [evaluations/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None,
+        }
+
+    def arrays(self) -> dict:
+        """The arrays written by :meth:`save`."""
+        return {"x": self.axes[0], "y": self.axes[1], "z": self.axes[2], "positions": self.positions,
+                "orientations": self.orientations, "directions": self.directions,
+                "wrench_feasible": self.wrench_feasible, "accel": self.accel,
+                "index_status": self.index_status.astype(str), "accel_worst": self.accel_worst,
+                "feasible": self.feasible, "status": self.status}
+
+    def save(self, path) -> None:
+        """Write :meth:`arrays` to a NumPy ``.npz`` file, whole or not at all."""
+        import io
+
+        from ..demo._io import write_bytes
+
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **self.arrays())
+        write_bytes(path, buf.getvalue())
+
+    def plot(self, ax=None, level: int | None = None):
+        """``accel_worst`` over x-y at the height index ``level`` (the middle one by default); grey
+        where it has no value. Returns the Axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5, 4))
+        nz = self.shape[2]
+        level = nz // 2 if level is None else int(level)
+        g = self.grid("accel_worst")[:, :, level].T
+        x, y = self.axes[0], self.axes[1]
+        ax.set_facecolor("0.85")
+        dx = (x[1] - x[0]) / 2 if len(x) > 1 else 0.5
+        dy = (y[1] - y[0]) / 2 if len(y) > 1 else 0.5
+        im = ax.imshow(np.ma.masked_invalid(g), origin="lower", extent=(x[0] - dx, x[-1] + dx, y[0] - dy, y[-1] + dy),
+                       aspect="equal", cmap="viridis")
+        ax.figure.colorbar(im, ax=ax, label="worst guaranteed acceleration [m/s$^2$]")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"z = {self.axes[2][level]:.3g} m, worst over {len(self.orientations)} orientations")
+        return ax
+
+    def plot_slices(self, levels: int = 4):
+        """A figure of ``plot`` at up to ``levels`` heights; returns the Figure."""
+        import matplotlib.pyplot as plt
+
+        nz = self.shape[2]
+        idx = np.unique(np.linspace(0, nz - 1, min(levels, nz)).round().astype(int))
+        fig, axes = plt.subplots(1, len(idx), figsize=(4.6 * len(idx), 4), squeeze=False)
+        for ax, k in zip(axes[0], idx):
+            self.plot(ax=ax, level=k)
+        fig.tight_layout()
+        return fig
+
+
+def _cell_centres(lo: float, hi: float, n: int) -> np.ndarray:
+    return lo + (np.arange(n) + 0.5) * (hi - lo) / n
+
+
+def _chunk_task(args):
+    """One task: a chunk of positions over every orientation and direction."""
+    from ..indices import guaranteed_acceleration
+    from ..tensions import distribute_tensions
+
+    robot, P, orientations, directions, model, solver = args
+    N, K = len(P), len(orientations)
+    wrench = np.zeros(6)
+    if robot.gravity is not None:
+        wrench[:3] = -robot.mass * np.asarray(robot.gravity, float)
+    tmax = np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
+    feas = np.zeros((N, K), bool)
+    acc = np.full((N, K), np.nan)
+    status = np.full((N, K), "ok", dtype="<U16")
+    for k, rv in enumerate(orientations):
+        poses = np.hstack([P, np.tile(rv, (N, 1))])
+        feas[:, k] = distribute_tensions(robot, poses, wrench, tension_max=tmax, solver=solver).ok
+        worst = np.full(N, np.inf)
+        for d in directions:
+            g = guaranteed_acceleration(robot, P, d, orientation=rv, model=model, solver=solver)
+            ok = np.isin(g.status, _SOLVED)
+            first = ~ok & (status[:, k] == "ok")
+            status[first, k] = g.status[first]
+            worst = np.minimum(worst, np.where(ok, np.minimum(g.accel_max, -g.accel_min), np.nan))
+        acc[:, k] = worst
+    return feas, acc, status
+
+
+def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None, directions=None, *, box=None,
+                          chunk: int = 32, model: str = "full", solver: str | None = "fast", jobs: int = 1,
+                          scheduler: str | None = None, workers: int | None = None,
+                          progress=None) -> OrientationWorkspace:
+    """Wrench feasibility and the worst guaranteed acceleration over a grid and a set of orientations.
+
+    Parameters
+    ----------
+    robot : Robot
+        A spatial rigid robot (``motion: spatial-rigid``).
+    resolution : int or (int, int, int)
+        Cells along x, y, z of ``box``.
+    orientations : array_like, shape (K, 3), optional
+        Rotation vectors [rad]; :func:`orientation_set` ``(pi/36, pi/9)`` (5 deg tilt, 20 deg yaw,
+        3 x 4 x 3 grid: 27 orientations) by default.
+    directions : array_like, shape (D, 3), optional
+        Directions of the index (normalised; each taken both ways through a_max and a_min); the
+        three axes by default.
+    box : (array_like, array_like), optional
+        Lower and upper corners of the grid [m]; the robot's frame by default.
+    chunk : int
+        Positions per task.
+    model, solver
+        As for :func:`cdpr.guaranteed_acceleration` (``solver`` also for the tensions).
+    jobs, scheduler, workers
+        The engine (:class:`cdpr.engine.Engine`).
+    progress : callable, optional
+        ``progress(done, total)`` in tasks after each one.
+
+    Returns
+    -------
+    OrientationWorkspace
+    """
+    from ..engine import Engine
+
+    if robot.motion != "spatial-rigid":
+        raise ValueError(f"robot: the orientation workspace needs a spatial-rigid robot, got {robot.motion!r}")
+    res = (resolution,) * 3 if np.isscalar(resolution) else tuple(resolution)
+    if len(res) != 3 or any(isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1 for n in res):
+        raise ValueError(f"resolution: expected 3 whole numbers >= 1 (cells along x, y, z), got {resolution!r}")
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk: expected a whole number >= 1 of positions per task, got {chunk!r}")
+    lo, hi = (robot.frame_min, robot.frame_max) if box is None else (np.asarray(box[0], float), np.asarray(box[1], float))
+    if lo.shape != (3,) or hi.shape != (3,) or not np.all(lo < hi):
+        raise ValueError(f"box: expected two corners [m] with min < max on every axis, got {lo.tolist()}, {hi.tolist()}")
+    O = orientation_set(np.pi / 36, np.pi / 9) if orientations is None else np.atleast_2d(np.asarray(orientations, float))
+    if O.ndim != 2 or O.shape[1] != 3 or not np.all(np.isfinite(O)):
+        raise ValueError(f"orientations: expected finite rotation vectors, shape (K, 3) [rad], got shape {O.shape}")
+    D = np.eye(3) if directions is None else np.atleast_2d(np.asarray(directions, float))
+    norms = np.linalg.norm(D, axis=1) if D.ndim == 2 else np.zeros(0)
+    if D.ndim != 2 or D.shape[1] != 3 or not np.all(norms > 0) or not np.all(np.isfinite(norms)):
+        raise ValueError(f"directions: expected non-zero finite vectors, shape (D, 3), got shape {D.shape}")
+    D = D / norms[:, None]
+    axes = tuple(_cell_centres(lo[i], hi[i], res[i]) for i in range(3))
+    P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    starts = list(range(0, len(P), chunk))
+    items = [(robot, P[s:s + chunk], O, D, model, solver) for s in starts]
+    feas = np.zeros((len(P), len(O)), bool)
+    acc = np.full((len(P), len(O)), np.nan)
+    status = np.full((len(P), len(O)), "ok", dtype="<U16")
+    t0 = time.perf_counter()
+    with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
+        cores = engine.cores
+        for done, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items), 1):
+            sl = slice(starts[i], starts[i] + len(f))
+            feas[sl], acc[sl], status[sl] = f, a, s
+            if progress is not None:
+                progress(done, len(items))
+    return OrientationWorkspace(axes=axes, positions=P, orientations=O, directions=D, wrench_feasible=feas,
+                                accel=acc, index_status=status, model=model, elapsed=time.perf_counter() - t0,
+                                engine=engine.kind, cores=cores, tasks=len(items))
