@@ -26,7 +26,7 @@ from .common import CLIError
 
 #: Sub-command modules, in the order ``cdpr --help`` lists them.
 COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "workspace",
-            "design", "demo", "import_model", "export_model")
+            "design", "size", "demo", "import_model", "export_model")
 
 
 #: The exit statuses, as every ``--help`` ends.

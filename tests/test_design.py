@@ -1,0 +1,127 @@
+"""Design studies and motor sizing: the bisection's answer checked by the law check itself
+(feasible at it, not just below, the law's shortest duration equal to its own there); every logged
+design re-evaluated directly with the index; the search identical serially and in processes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import cdpr
+from cdpr.law_check import check_law
+from cdpr.studies.design import PENALTY, DesignError, motor_sizing, run_design, study_from_mapping
+from cdpr.trajectory import StraightPath, make_law
+
+PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
+
+STUDY = {
+    "format": "cdpr-design/1",
+    "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}, "cables.3.anchor": {"min": [4.8, 4.8], "max": [5.2, 5.2]}},
+    "objective": {"kind": "max-accel", "region": {"min": [2, 2], "max": [3, 3], "points": 2}, "directions": 4},
+    "optimizer": {"maxiter": 1, "popsize": 2, "seed": 3},
+}
+
+
+def _check(robot, c, T, samples=101):
+    r = robot.replace(torque_max=np.full(robot.m, c))
+    return check_law(r, PATH, make_law("poly5", duration=T, length=PATH.length), samples=samples)
+
+
+def test_motor_sizing_is_feasible_at_its_answer_and_not_just_below():
+    robot = cdpr.load_robot()
+    T, rtol = 1.54, 1e-4
+    sz = motor_sizing(robot, [PATH], T, samples=101, rtol=rtol)
+    assert sz.status == "ok" and 0 < sz.torque < 0.3  # the thesis motors (0.3 N m) are larger than needed
+    at, below = _check(robot, sz.torque, T), _check(robot, sz.torque * (1 - 1e-3), T)
+    assert at.feasible and not below.feasible
+    assert not _check(robot, sz.lower, T).feasible and sz.lower >= sz.torque * (1 - rtol)
+    # at the answer the torque binds: the law's own shortest duration is its duration
+    assert at.min_duration == pytest.approx(T, rel=2e-3) and at.min_duration <= T * (1 + 1e-12)
+    # a shorter law needs more torque (monotone)
+    assert motor_sizing(robot, [PATH], 1.6, samples=101, rtol=1e-3).torque < sz.torque
+
+
+def test_motor_sizing_reports_a_law_no_torque_makes_feasible():
+    robot = cdpr.load_robot()
+    sz = motor_sizing(robot, [PATH], 1.3, samples=101, torque_cap=3.0)
+    assert sz.status == "infeasible" and np.isnan(sz.torque) and sz.lower == 3.0
+    assert not _check(robot, 3.0, 1.3).feasible  # the tension limits forbid it
+
+
+def _direct_worst(params):
+    robot = cdpr.load_robot(None, [f"{k}={json.dumps(v)}" for k, v in params.items()])
+    P = np.array([[2, 2], [2, 3], [3, 2], [3, 3]], float)
+    worst = np.inf
+    for ang in np.arange(4) * np.pi / 2:  # the 4 directions of the circle, a_max only
+        g = cdpr.guaranteed_acceleration(robot, P, [np.cos(ang), np.sin(ang)], solver="reference")
+        assert np.all(np.isin(g.status, ("ok", "unbounded")))
+        worst = min(worst, g.accel_max.min())
+    return worst
+
+
+def test_design_log_equals_direct_evaluations_and_the_engine_does_not_matter(tmp_path):
+    study = study_from_mapping(STUDY)
+    assert study.bounds == [(0.05, 0.15), (4.8, 5.2), (4.8, 5.2)]
+    res = run_design(study, tmp_path / "a.jsonl")
+    lines = (tmp_path / "a.jsonl").read_text().splitlines()
+    assert lines[0] == '{"format":"cdpr-design-log/1"}'
+    recs = [json.loads(s) for s in lines[1:]]
+    assert len(recs) == res.evaluations == 12 and [r["evaluation"] for r in recs] == list(range(12))
+    for r in recs[:2] + [min(recs, key=lambda r: r["objective"])]:
+        assert r["value"] == pytest.approx(_direct_worst(r["parameters"]), rel=1e-6)
+        assert r["objective"] == -r["value"]
+    best = min(recs, key=lambda r: r["objective"])
+    assert res.parameters == best["parameters"] and res.objective == best["objective"]
+    lo = [b[0] for b in study.bounds]
+    hi = [b[1] for b in study.bounds]
+    for r in recs:
+        x = [r["parameters"]["defaults.drum_radius"], *r["parameters"]["cables.3.anchor"]]
+        assert np.all(np.array(x) >= lo) and np.all(np.array(x) <= hi)
+    res2 = run_design(study, tmp_path / "b.jsonl", jobs=2)
+    assert (tmp_path / "b.jsonl").read_text() == (tmp_path / "a.jsonl").read_text() and res2 == res
+
+
+def test_an_invalid_design_scores_the_penalty():
+    from cdpr.studies.design import evaluate_design
+
+    study = study_from_mapping({**STUDY, "vary": {"defaults.tension_min": {"min": 0.1, "max": 0.7}}})
+    rec = evaluate_design(study, [0.6])  # tension_min above tension_max (0.5 N)
+    assert rec["objective"] == PENALTY and rec["status"].startswith("invalid:") and rec["value"] is None
+
+
+@pytest.mark.parametrize("change, match", [
+    ({"vary": {"defaults.drum_radius": {"min": 0.2, "max": 0.1}}}, "min must be below max"),
+    ({"colour": 1}, "colour: unknown key"),
+    ({"objective": {"kind": "fastest"}}, "objective.kind"),
+    ({"objective": {"kind": "min-torque", "paths": [{"start": [1, 1], "end": [2, 2]}], "law": {"duration": 2}},
+      "vary": {"cables.*.torque_max": {"min": 0.1, "max": 0.2}}}, "cannot vary"),
+    ({"vary": {"platform.colour": {"min": 0, "max": 1}}}, "robot:"),
+    ({"optimizer": {"popsize": 0}}, "optimizer.popsize"),
+])
+def test_bad_study_files_name_the_field(change, match):
+    with pytest.raises(DesignError, match=match):
+        study_from_mapping({**STUDY, **change})
+
+
+def test_command_lines(tmp_path):
+    import yaml
+
+    f = tmp_path / "study.yaml"
+    f.write_text(yaml.safe_dump({**STUDY, "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}}}))
+    r = subprocess.run([sys.executable, "-m", "cdpr", "design", str(f), "--log", str(tmp_path / "log.jsonl"), "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    logged = (tmp_path / "log.jsonl").read_text().splitlines()[1:]
+    assert d["evaluations"] == len(logged) > 0 and d["status"] == "ok" and d["value"] > 0
+    assert d["objective"] == min(json.loads(s)["objective"] for s in logged)
+    again = subprocess.run([sys.executable, "-m", "cdpr", "design", str(f), "--log", str(tmp_path / "log.jsonl")],
+                           capture_output=True, text=True, timeout=300)
+    assert again.returncode == 2 and "--force" in again.stderr
+    s = subprocess.run([sys.executable, "-m", "cdpr", "size", "--duration", "1.3", "--samples", "51",
+                        "--torque-cap", "1", "--json"], capture_output=True, text=True, timeout=300)
+    assert s.returncode == 1 and json.loads(s.stdout)["status"] == "infeasible"
