@@ -244,11 +244,61 @@ def bench_beyond(robot, n_ref):
     print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
 
 
+def bench_scale_out(quick: bool = False):
+    """The orientation workspace and a design study at two sizes, serially and on a Dask local
+    cluster of 1 and 2 workers (``--only scale``; needs cdpr[dask]). Times exclude the cluster's
+    start; the scaling is the 1-worker time over the 2-worker time."""
+    from cdpr.engine import dask_available
+    from cdpr.studies.design import run_design, study_from_mapping
+    from cdpr.studies.orientation import orientation_set, orientation_workspace
+
+    root = Path(__file__).resolve().parents[1]
+    spatial = load_robot(root / "examples" / "robots" / "spatial_8_cables.yaml")
+    engines = [("serial", {})] + ([("dask 1 worker", {"workers": 1}), ("dask 2 workers", {"workers": 2})]
+                                  if dask_available() else [])
+    if len(engines) == 1:
+        print("  (dask.distributed not installed: serial only; pip install 'cdpr[dask]')")
+    O = orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=4, yaw_steps=3)  # 15
+    box = ([-1.2, -0.9, 0.5], [1.2, 0.9, 1.5])
+    sizes = [(3, 2, 2), (4, 3, 2)] if quick else [(4, 3, 2), (6, 4, 3)]
+    print(f"orientation workspace, {spatial.name}, {len(O)} orientations (tilt <= 3 deg, yaw <= 20 deg), "
+          "3 directions, chunks of 4 positions")
+    for res in sizes:
+        times = {}
+        for label, opts in engines:
+            ws = orientation_workspace(spatial, res, O, box=box, chunk=4, **opts)
+            times[label] = ws.elapsed
+            print(f"  {'x'.join(map(str, res))} = {len(ws.positions):4d} positions x {len(O)} = {ws.evaluations:5d} "
+                  f"evaluations, {ws.tasks:3d} tasks, {label:<15s} {ws.elapsed:8.2f} s "
+                  f"({ws.evaluations / ws.elapsed / ws.cores:7.1f} evaluations/s/core)")
+        if "dask 2 workers" in times:
+            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
+    study = {
+        "format": "cdpr-design/1",
+        "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15},
+                 "cables.3.anchor": {"min": [4.5, 4.5], "max": [5.5, 5.5]}},
+        "objective": {"kind": "max-accel", "region": {"min": [1.5, 1.5], "max": [3.5, 3.5], "points": 3},
+                      "directions": 8},
+    }
+    pops = [(2, 1), (4, 1)] if quick else [(4, 2), (8, 2)]
+    print("design study, embedded robot, 3 variables, max-accel over 9 points x 8 directions")
+    for popsize, maxiter in pops:
+        st = study_from_mapping({**study, "optimizer": {"maxiter": maxiter, "popsize": popsize, "seed": 0}})
+        times = {}
+        for label, opts in engines:
+            r = run_design(st, None, **opts)
+            times[label] = r.elapsed
+            print(f"  popsize {popsize} x 3, {maxiter} generations: {r.evaluations:4d} designs, {label:<15s} "
+                  f"{r.elapsed:8.2f} s ({r.evaluations / r.elapsed / r.cores:6.2f} designs/s/core), best {r.value:.4g} m/s^2")
+        if "dask 2 workers" in times:
+            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
-    ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond"), default=None,
+    ap.add_argument("--only", choices=("raw", "path", "tensions", "grid", "beyond", "scale"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
@@ -266,9 +316,10 @@ def main(argv=None):
                              bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")),
         "grid": lambda: bench_grid(robot, 100, n_ref // 2),
         "beyond": lambda: bench_beyond(robot, n_ref),
+        "scale": lambda: bench_scale_out(args.quick),
     }
     for name, run in parts.items():
-        if args.only in (None, name):
+        if args.only == name or (args.only is None and name != "scale"):  # scale: only on request
             print()
             run()
 

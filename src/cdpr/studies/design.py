@@ -474,7 +474,8 @@ class DesignResult:
     message : str
         The optimiser's message.
     elapsed : float
-        Wall-clock time [s]; ``engine`` and ``cores`` where it ran.
+        Wall-clock time of the search once the engine is up [s]; ``engine`` and ``cores`` where it
+        ran.
     """
 
     parameters: dict
@@ -526,12 +527,12 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     own = log is not None and not hasattr(log, "write")
     fh = open(log, "w", encoding="utf-8") if own else log
     seen = []
-    t0 = time.perf_counter()
     try:
         if fh is not None:
             fh.write(json.dumps({"format": LOG_FORMAT}, separators=(",", ":")) + "\n")
         with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
             cores = engine.cores
+            t0 = time.perf_counter()  # the search, without starting a cluster
 
             def mapper(func, xs):  # scipy's ordered map: the designs of one generation
                 xs = [np.asarray(x, float) for x in xs]

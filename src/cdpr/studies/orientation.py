@@ -140,7 +140,8 @@ class OrientationWorkspace:
         ``'ok'`` (index values at every orientation and held at rest at every one),
         ``'wrench_infeasible'``, or the first index status without value.
     elapsed : float
-        Wall-clock time of the computation [s].
+        Wall-clock time of the computation [s], once the engine is up (a local cluster's start
+        is not in it).
     engine : str
         ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots.
     """
@@ -350,9 +351,9 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     feas = np.zeros((len(P), len(O)), bool)
     acc = np.full((len(P), len(O)), np.nan)
     status = np.full((len(P), len(O)), "ok", dtype="<U16")
-    t0 = time.perf_counter()
     with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
         cores = engine.cores
+        t0 = time.perf_counter()  # the computation, without starting a cluster
         for done, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items), 1):
             sl = slice(starts[i], starts[i] + len(f))
             feas[sl], acc[sl], status[sl] = f, a, s
