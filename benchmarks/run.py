@@ -244,35 +244,34 @@ def bench_beyond(robot, n_ref):
     print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
 
 
+def _warm_workers():
+    import cdpr.studies.design  # noqa: F401
+    import cdpr.studies.orientation  # noqa: F401
+
+    return True
+
+
 def bench_scale_out(quick: bool = False):
     """The orientation workspace and a design study at two sizes, serially and on a Dask local
-    cluster of 1 and 2 workers (``--only scale``; needs cdpr[dask]). Times exclude the cluster's
-    start; the scaling is the 1-worker time over the 2-worker time."""
+    cluster of 1 and 2 worker processes (``--only scale``; needs cdpr[dask]), reached through its
+    scheduler's address as ``--scheduler`` would. The workers import cdpr before the clock starts;
+    the scaling is the 1-worker time over the 2-worker time."""
+    import contextlib
+
     from cdpr.engine import dask_available
     from cdpr.studies.design import run_design, study_from_mapping
     from cdpr.studies.orientation import orientation_set, orientation_workspace
 
     root = Path(__file__).resolve().parents[1]
     spatial = load_robot(root / "examples" / "robots" / "spatial_8_cables.yaml")
-    engines = [("serial", {})] + ([("dask 1 worker", {"workers": 1}), ("dask 2 workers", {"workers": 2})]
-                                  if dask_available() else [])
-    if len(engines) == 1:
-        print("  (dask.distributed not installed: serial only; pip install 'cdpr[dask]')")
+    if not dask_available():
+        print("  dask.distributed is not installed: pip install 'cdpr[dask]'")
+        return
+    from distributed import Client, LocalCluster
+
     O = orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=4, yaw_steps=3)  # 15
     box = ([-1.2, -0.9, 0.5], [1.2, 0.9, 1.5])
     sizes = [(3, 2, 2), (4, 3, 2)] if quick else [(4, 3, 2), (6, 4, 3)]
-    print(f"orientation workspace, {spatial.name}, {len(O)} orientations (tilt <= 3 deg, yaw <= 20 deg), "
-          "3 directions, chunks of 4 positions")
-    for res in sizes:
-        times = {}
-        for label, opts in engines:
-            ws = orientation_workspace(spatial, res, O, box=box, chunk=4, **opts)
-            times[label] = ws.elapsed
-            print(f"  {'x'.join(map(str, res))} = {len(ws.positions):4d} positions x {len(O)} = {ws.evaluations:5d} "
-                  f"evaluations, {ws.tasks:3d} tasks, {label:<15s} {ws.elapsed:8.2f} s "
-                  f"({ws.evaluations / ws.elapsed / ws.cores:7.1f} evaluations/s/core)")
-        if "dask 2 workers" in times:
-            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
     study = {
         "format": "cdpr-design/1",
         "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15},
@@ -281,17 +280,39 @@ def bench_scale_out(quick: bool = False):
                       "directions": 8},
     }
     pops = [(2, 1), (4, 1)] if quick else [(4, 2), (8, 2)]
-    print("design study, embedded robot, 3 variables, max-accel over 9 points x 8 directions")
-    for popsize, maxiter in pops:
-        st = study_from_mapping({**study, "optimizer": {"maxiter": maxiter, "popsize": popsize, "seed": 0}})
-        times = {}
-        for label, opts in engines:
-            r = run_design(st, None, **opts)
-            times[label] = r.elapsed
-            print(f"  popsize {popsize} x 3, {maxiter} generations: {r.evaluations:4d} designs, {label:<15s} "
-                  f"{r.elapsed:8.2f} s ({r.evaluations / r.elapsed / r.cores:6.2f} designs/s/core), best {r.value:.4g} m/s^2")
-        if "dask 2 workers" in times:
+    rows = {}
+    with contextlib.ExitStack() as stack:
+        engines = [("serial", {})]
+        for n in (1, 2):
+            cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                       dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+            client.run(_warm_workers)
+            engines.append((f"dask {n} worker{'s' if n > 1 else ''}", {"scheduler": cluster.scheduler_address}))
+        print(f"orientation workspace, {spatial.name}, {len(O)} orientations (tilt <= 3 deg, yaw <= 20 deg), "
+              "3 directions, chunks of 4 positions")
+        for res in sizes:
+            times = {}
+            for label, opts in engines:
+                ws = orientation_workspace(spatial, res, O, box=box, chunk=4, **opts)
+                times[label] = ws.elapsed
+                print(f"  {'x'.join(map(str, res))} = {len(ws.positions):4d} positions x {len(O)} = {ws.evaluations:5d} "
+                      f"evaluations, {ws.tasks:3d} tasks, {label:<15s} {ws.elapsed:8.2f} s "
+                      f"({ws.evaluations / ws.elapsed / ws.cores:7.1f} evaluations/s/core)", flush=True)
             print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
+            rows[res] = times
+        print("design study, embedded robot, 3 variables, max-accel over 9 points x 8 directions")
+        for popsize, maxiter in pops:
+            st = study_from_mapping({**study, "optimizer": {"maxiter": maxiter, "popsize": popsize, "seed": 0}})
+            times = {}
+            for label, opts in engines:
+                r = run_design(st, None, **opts)
+                times[label] = r.elapsed
+                print(f"  popsize {popsize} x 3, {maxiter} generations: {r.evaluations:4d} designs, {label:<15s} "
+                      f"{r.elapsed:8.2f} s ({r.evaluations / r.elapsed / r.cores:6.2f} designs/s/core), "
+                      f"best {r.value:.4g} m/s^2", flush=True)
+            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
+    return rows
 
 
 def main(argv=None):

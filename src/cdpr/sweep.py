@@ -532,18 +532,17 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         fh.seek(found.good_bytes)
         if found.good_bytes == 0:
             write(_HEADER)
-        from .engine import Engine
-
-        with Engine(jobs=min(jobs, max(len(todo), 1)), scheduler=scheduler, workers=workers) as engine:
-            results = engine.as_completed(_work, [(spec, c, robots[c["case"]]) for c in todo])
-            try:
-                for _, rec in results:
-                    write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
-                    ran += 1
-                    if progress is not None:
-                        progress(ran, len(todo))
-            finally:
-                results.close()
+        if todo:  # no engine (no cluster) started for a finished sweep
+            with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, workers=workers) as engine:
+                results = engine.as_completed(_work, [(spec, c, robots[c["case"]]) for c in todo])
+                try:
+                    for _, rec in results:  # in the order they complete; the merge sorts
+                        write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
+                        ran += 1
+                        if progress is not None:
+                            progress(ran, len(todo))
+                finally:
+                    results.close()
     finally:
         fh.close()  # releases the lock
     return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
