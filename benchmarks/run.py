@@ -285,7 +285,7 @@ def bench_scale_out(quick: bool = False):
         engines = [("serial", {})]
         for n in (1, 2):
             cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                                       dashboard_address=None))
+                                                       dashboard_address=":0"))
             client = stack.enter_context(Client(cluster))
             client.run(_warm_workers)
             engines.append((f"dask {n} worker{'s' if n > 1 else ''}", {"scheduler": cluster.scheduler_address}))

@@ -103,7 +103,7 @@ class Engine:
                                   f"({type(exc).__name__}: {exc})") from None
         else:
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None)
+                                         dashboard_address=":0")  # any free port: no warning about 8787
             self._client = Client(self._cluster)
         return self
 

@@ -243,7 +243,7 @@ class OrientationWorkspace:
         ax.figure.colorbar(im, ax=ax, label="worst guaranteed acceleration [m/s$^2$]")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"z = {self.axes[2][level]:.3g} m, worst over {len(self.orientations)} orientations")
+        ax.set_title(f"z = {self.axes[2][level]:.3g} m")
         return ax
 
     def plot_slices(self, levels: int = 4):
@@ -255,6 +255,8 @@ class OrientationWorkspace:
         fig, axes = plt.subplots(1, len(idx), figsize=(4.6 * len(idx), 4), squeeze=False)
         for ax, k in zip(axes[0], idx):
             self.plot(ax=ax, level=k)
+        fig.suptitle(f"worst guaranteed acceleration over {len(self.orientations)} orientations and "
+                     f"{len(self.directions)} directions (grey: no value at some orientation)")
         fig.tight_layout()
         return fig
 
