@@ -11,7 +11,9 @@ from .index import add_solver_argument, path_from_args
 
 
 def register(sub):
-    s = sub.add_parser("size", help="motor sizing: the smallest torque (shared by all cables) for which a law is feasible")
+    s = sub.add_parser("size", help="motor sizing: the smallest torque (shared by all cables) for which a law is feasible",
+                       epilog="exit status: 0 a torque makes the law feasible, 1 none up to --torque-cap does, "
+                              "2 bad input")
     add_robot_arguments(s)
     s.add_argument("--start", default=None, metavar="X,Y[,Z]", help="path start [m] (default: the thesis path)")
     s.add_argument("--end", default=None, metavar="X,Y[,Z]", help="path end [m]")
