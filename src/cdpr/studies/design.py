@@ -382,7 +382,7 @@ def _check_robot(study: DesignStudy) -> None:
 
 def load_study(path) -> DesignStudy:
     """Read and validate a study file; :class:`DesignError` with one line on any mistake."""
-    from ..robot_file import load_yaml, read_text_file
+    from .._yaml import load_yaml, read_text_file
 
     text = read_text_file(path, "study file", DesignError)
     data = load_yaml(text, f"study file: {path}", DesignError)
