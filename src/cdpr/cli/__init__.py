@@ -33,10 +33,6 @@ COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map
 EXIT_STATUS = "exit status: 0 success, 2 bad input"
 
 
-#: The exit statuses, as every ``--help`` ends.
-EXIT_STATUS = "exit status: 0 success, 2 bad input"
-
-
 class _Parser(argparse.ArgumentParser):
     """No abbreviations; errors as one line naming the (sub-)command, then its usage, exit 2."""
 
