@@ -535,7 +535,7 @@ def test_integrated_model_is_the_dynamics_module():
             q[robot.d:] = rng.uniform(-0.5, 0.5, robot.rotational_dof)
         v = rng.normal(size=robot.n)
         c = rng.uniform(-1, 1, robot.m)
-        pose, twist, _, a, tau = _Model(robot, lambda t: c).eval(0.0, _pack(robot, q, v))
+        pose, twist, _, a, tau = _Model(robot, lambda t: c).eval(0.0, _pack(robot, q, v))[:5]
         np.testing.assert_allclose(pose, q, atol=1e-14)
         np.testing.assert_allclose(twist, v, atol=0)
         np.testing.assert_allclose(a, dyn.platform_acceleration(robot, q, v, c), rtol=1e-12, atol=1e-12)

@@ -146,6 +146,13 @@ class Robot:
         unstretched length ``l0`` stretched to ``l``. ``inf`` (rigid, as in the thesis) by default.
     cable_density : ndarray, shape (m,), optional
         Linear mass density of each cable [kg/m]; 0 (massless, as in the thesis) by default.
+    friction_coulomb : ndarray, shape (m,), optional
+        Coulomb friction torque of each drive train at the drum [N m], ``>= 0``; the motor torque
+        is ``c = r tau + I alpha + f_v omega + f_c sign(omega)`` (any value in ``[-f_c, f_c]``
+        at rest). 0 (no friction, as in the thesis) by default.
+    friction_viscous : ndarray, shape (m,), optional
+        Viscous friction coefficient of each drive train at the drum [N m s/rad], ``>= 0``;
+        0 by default.
     attachments : ndarray, shape (m, d), optional
         Cable attachment points on the platform, relative to its centre of mass, in the platform
         frame [m]. Zero for point platforms (the default).
@@ -200,6 +207,8 @@ class Robot:
     speed_max: np.ndarray | None = None
     cable_stiffness: np.ndarray | None = None
     cable_density: np.ndarray | None = None
+    friction_coulomb: np.ndarray | None = None
+    friction_viscous: np.ndarray | None = None
     attachments: np.ndarray | None = None
     inertia: np.ndarray | None = None
     gravity: np.ndarray | None = None
@@ -342,6 +351,11 @@ class Robot:
             "cable_stiffness", self.cable_stiffness, m, names, "N", np.inf, positive=True)))
         set_("cable_density", _readonly(self._cable_property(
             "cable_density", self.cable_density, m, names, "kg/m", 0.0, positive=False)))
+        set_("friction_coulomb", _readonly(self._cable_property(
+            "friction_coulomb", self.friction_coulomb, m, names, "N m", 0.0, positive=False, omitted="no friction")))
+        set_("friction_viscous", _readonly(self._cable_property(
+            "friction_viscous", self.friction_viscous, m, names, "N m s/rad", 0.0, positive=False,
+            omitted="no friction")))
 
         lo = anchors.min(axis=0) if self.frame_min is None else self._vector("frame.min", self.frame_min, d, "m")
         hi = anchors.max(axis=0) if self.frame_max is None else self._vector("frame.max", self.frame_max, d, "m")
@@ -491,7 +505,7 @@ class Robot:
         return v
 
     @classmethod
-    def _cable_property(cls, key, value, m, names, unit, default, positive) -> np.ndarray:
+    def _cable_property(cls, key, value, m, names, unit, default, positive, omitted="massless") -> np.ndarray:
         """An optional per-cable property: ``default`` when omitted; > 0 (``inf`` allowed) or >= 0 (finite)."""
         if value is None:
             return np.full(m, default)
@@ -499,7 +513,7 @@ class Robot:
         for i, nm in enumerate(names):
             ok = v[i] > 0 if positive else (np.isfinite(v[i]) and v[i] >= 0)
             if not ok:
-                rule = "> 0 N (or omitted: rigid)" if positive else f">= 0 {unit} and finite (or omitted: massless)"
+                rule = "> 0 N (or omitted: rigid)" if positive else f">= 0 {unit} and finite (or omitted: {omitted})"
                 raise RobotError(f"cables.{nm}.{key}: must be {rule}, got {_fmt(v[i])} {unit}")
         return v
 
@@ -525,8 +539,13 @@ class Robot:
 
     @property
     def ideal_drive(self) -> bool:
-        """True when only the tension limits bind: no drum inertia, torque or speed limits."""
-        return not (self.has_drum_inertia or self.has_torque_limits or self.has_speed_limits)
+        """True when only the tension limits bind: no drum inertia, torque or speed limits, no friction."""
+        return not (self.has_drum_inertia or self.has_torque_limits or self.has_speed_limits or self.has_friction)
+
+    @property
+    def has_friction(self) -> bool:
+        """True when some drive train has Coulomb or viscous friction."""
+        return bool(np.any(self.friction_coulomb > 0) or np.any(self.friction_viscous > 0))
 
     @property
     def has_speed_limits(self) -> bool:

@@ -20,6 +20,8 @@ Format (``format: cdpr-robot/1``, ``units: SI``)::
       speed_max: 50               # rad/s, optional motor speed limit (default: none)
       cable_stiffness: 2.0e5      # N, optional axial stiffness EA (default: rigid)
       cable_density: 0.01         # kg/m, optional linear mass density (default: massless)
+      friction_coulomb: 0.01      # N m, optional Coulomb friction torque at the drum (default: 0)
+      friction_viscous: 1.0e-4    # N m s/rad, optional viscous friction at the drum (default: 0)
     cables:
       - name: "1"
         anchor: [0, 0]            # m, frame exit point
@@ -59,9 +61,11 @@ _CABLE_VALUE_KEYS = {
 # ideal drive train: no drums (drum_radius), massless drums (drum_inertia), no torque limit.
 _CABLE_DRIVE_KEYS = ("drum_radius", "drum_inertia", "torque_max")
 # Optional per-cable values: omitted means no limit.
-_CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s", "cable_stiffness": "N", "cable_density": "kg/m"}
-# What an omitted optional value means: no speed limit, a rigid cable, a massless cable.
-_CABLE_OPTIONAL_DEFAULTS = {"speed_max": math.inf, "cable_stiffness": math.inf, "cable_density": 0.0}
+_CABLE_OPTIONAL_KEYS = {"speed_max": "rad/s", "cable_stiffness": "N", "cable_density": "kg/m",
+                        "friction_coulomb": "N m", "friction_viscous": "N m s/rad"}
+# What an omitted optional value means: no speed limit, a rigid cable, a massless cable, no friction.
+_CABLE_OPTIONAL_DEFAULTS = {"speed_max": math.inf, "cable_stiffness": math.inf, "cable_density": 0.0,
+                            "friction_coulomb": 0.0, "friction_viscous": 0.0}
 _CABLE_KEYS = {"name", "anchor", "attachment", *_CABLE_VALUE_KEYS, *_CABLE_OPTIONAL_KEYS}
 _FRAME_KEYS = {"min", "max"}
 
@@ -279,6 +283,8 @@ def robot_from_mapping(data) -> Robot:
         speed_max=optional["speed_max"],
         cable_stiffness=optional["cable_stiffness"],
         cable_density=optional["cable_density"],
+        friction_coulomb=optional["friction_coulomb"],
+        friction_viscous=optional["friction_viscous"],
     )
 
 

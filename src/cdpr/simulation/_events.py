@@ -12,15 +12,17 @@ import numpy as np
 
 from .. import kinematics as _kin
 from ..robot import Robot
-from ._model import MachineModel, ModelAbort, frame_margin, singular_margin
+from ._model import MachineModel, ModelAbort, frame_margin, friction_margin, singular_margin
 from ._state import unpack
 
-__all__ = ["Events", "TERMINAL", "LIMITS"]
+__all__ = ["Events", "TERMINAL", "LIMITS", "FRICTION"]
 
 #: Kinds of the events that end a run.
 TERMINAL = ("slack", "outside_frame", "singular")
 #: Kinds of the events that record a tension leaving its range (``'_end'`` added when it returns).
 LIMITS = ("tension_max", "tension_min")
+#: Kinds of the events that change a drum's friction state (the run goes on).
+FRICTION = ("stick", "reversal", "breakaway")
 
 
 def _event(fun, terminal: bool, direction: float):
@@ -61,6 +63,10 @@ class Events:
             specs.append((_event(lambda t, y, i=i, hi=hi: hi - model.tension(t, y, i), False, 0.0), "tension_max", i))
             if lo > 0:
                 specs.append((_event(lambda t, y, i=i, lo=lo: model.tension(t, y, i) - lo, False, 0.0), "tension_min", i))
+        # a drum with Coulomb friction leaving its friction state (slip -> zero speed, stuck ->
+        # static torque at the band's edge): terminal for the piece, the run restarts from there
+        for i in np.flatnonzero(robot.friction_coulomb > 0) if model.friction else ():
+            specs.append((_event(lambda t, y, i=int(i): friction_margin(model, t, y, i), True, -1.0), "friction", int(i)))
         self.specs = specs
         self.functions = [s[0] for s in specs]
         self.events: list[dict] = []

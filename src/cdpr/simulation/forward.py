@@ -9,6 +9,13 @@ with a negative tension, which no cable does. A pose leaving the frame or becomi
 the run too. Leaving ``[tension_min, tension_max]`` while still taut is recorded as an event but
 does not stop the run (the model stays valid; the run's status becomes ``'tension_limit'``).
 
+With friction in the drive trains the drum equations carry ``f_v omega + f_c sign(omega)``, and
+each drum with Coulomb friction slips or sticks (:mod:`._friction`): a drum whose speed reaches zero
+while the net torque on it is inside the Coulomb band stays stuck, holding its cable's length,
+until its static friction torque reaches the band's edge. Each change is an event (``'stick'``,
+``'reversal'``, ``'breakaway'``) and the integration restarts there; stuck drums that lock the
+platform (statically indeterminate with rigid cables) end the run with status ``'stuck'``.
+
 The run is put together from focused parts: the input checks here, the state vector
 (:mod:`._state`: positions, the planar angle or a unit quaternion through scipy's ``Rotation``,
 velocities), the equations (:mod:`._model`), the piecewise integration between breakpoints
@@ -25,6 +32,9 @@ from .. import kinematics as _kin
 from ..robot import Robot
 from .._repr import result_repr
 from ._events import Events
+from ._friction import Locked as _Locked
+from ._friction import initial_state as _initial_friction
+from ._friction import transition as _transition
 from ._model import MachineModel as _Model
 from ._model import ModelAbort as _Abort
 from ._state import pack as _pack
@@ -34,7 +44,7 @@ from ._state import unpack as _unpack
 __all__ = ["simulate", "SimulationResult", "STATUSES", "TORQUE_INPUTS"]
 
 #: Values of :attr:`SimulationResult.status`.
-STATUSES = ("ok", "tension_limit", "slack", "outside_frame", "singular", "failed")
+STATUSES = ("ok", "tension_limit", "slack", "outside_frame", "singular", "stuck", "failed")
 #: How :func:`verify_law` turns inverse dynamics into a torque signal.
 TORQUE_INPUTS = ("feedforward", "spline")
 
@@ -120,17 +130,25 @@ class SimulationResult:
     status : str
         One of :data:`STATUSES`: ``'ok'`` (ran to the end, tensions inside their limits),
         ``'tension_limit'`` (ran to the end, but some tension left ``[tension_min, tension_max]``),
-        ``'slack'``, ``'outside_frame'``, ``'singular'`` (ended early at the event) or
-        ``'failed'`` (the integrator gave up or the dynamics became non-finite).
+        ``'slack'``, ``'outside_frame'``, ``'singular'`` (ended early at the event), ``'stuck'``
+        (stuck drums lock the platform: friction only) or ``'failed'`` (the integrator gave up or
+        the dynamics became non-finite).
     events : list of dict
         Each ``{'time': s, 'cable': name or None, 'kind': str, 'value': float}``; kinds are
         ``'slack'`` (value: tension, N), ``'tension_max'`` / ``'tension_max_end'`` (entering /
         leaving the region above ``tension_max``), ``'tension_min'`` / ``'tension_min_end'``
-        (below ``tension_min``), ``'outside_frame'`` and ``'singular'`` (value: margin).
+        (below ``tension_min``), ``'outside_frame'`` and ``'singular'`` (value: margin); with
+        friction ``'stick'`` (value: the static friction torque, N m), ``'reversal'`` and
+        ``'breakaway'`` (value: the new direction, +1 reeling in or -1) and ``'stuck'``.
     message : str
         What happened, in words.
     nfev : int
         Right-hand-side evaluations the integrator made (a cost measure).
+    friction_torque : ndarray, shape (K, m)
+        Friction torque in each drum equation [N m]: ``f_v omega + f_c sign(omega)`` while the
+        drum slips, the static torque while it is stuck; zeros for a robot without friction.
+    drum_speed : ndarray, shape (K, m)
+        Drum angular velocities ``-J twist / r`` [rad/s], positive reeling in.
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -145,6 +163,8 @@ class SimulationResult:
     events: list = field(default_factory=list)
     message: str = ""
     nfev: int = 0
+    friction_torque: np.ndarray | None = None
+    drum_speed: np.ndarray | None = None
 
     @property
     def success(self) -> bool:
@@ -176,6 +196,9 @@ class _Run:
     roots: list = field(default_factory=list)     # (time, event index, state, torque window)
     failure: str | None = None                    # the integrator's or the model's message
     nfev: int = 0
+    modes: list = field(default_factory=list)     # friction state (sign, stuck) per piece of output
+    changes: list = field(default_factory=list)   # (time, kind, cable index, value) of friction events
+    locked: tuple | None = None                   # (time, state, cable index, message): status 'stuck'
 
 
 def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -> _Run:
@@ -188,34 +211,52 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
     run = _Run()
     y_start = y0
     funs = events.functions
+    friction = [k for k, spec in enumerate(events.specs) if spec[1] == "friction"]
     for a, b in zip(edges[:-1], edges[1:]):
         last = b == t1
         # one ulp inside the breakpoints, none at the ends of t_span
         model.set_window(a if a == t0 else np.nextafter(a, np.inf), b if last else np.nextafter(b, -np.inf))
         window = model.window
-        te_seg = None
-        if t_eval is not None:
-            te_seg = t_eval[(t_eval >= a) & ((t_eval <= b) if last else (t_eval < b))]
-        try:
-            # dense output rather than t_eval, so that the exact end state seeds the next piece
-            sol = solve_ivp(model.rhs, (a, b), y_start, events=funs, dense_output=te_seg is not None, **options)
-        except _Abort as exc:
-            run.failure = str(exc)
+        start = a
+        while True:  # sub-pieces between changes of the drums' friction state
+            te_seg = None
+            if t_eval is not None:
+                te_seg = t_eval[((t_eval >= a) if start == a else (t_eval > start)) & ((t_eval <= b) if last else (t_eval < b))]
+            try:
+                # dense output rather than t_eval, so that the exact end state seeds the next piece
+                sol = solve_ivp(model.rhs, (start, b), y_start, events=funs, dense_output=te_seg is not None, **options)
+            except _Abort as exc:
+                run.failure = str(exc)
+                return run
+            run.nfev += int(sol.nfev)
+            if te_seg is None:
+                T_seg, Y_seg = np.asarray(sol.t, float), np.asarray(sol.y, float).T
+                if run.times and T_seg.size:  # the start repeats the previous end
+                    T_seg, Y_seg = T_seg[1:], Y_seg[1:]
+            else:
+                T_seg = te_seg[te_seg <= sol.t[-1]]
+                Y_seg = sol.sol(T_seg).T if T_seg.size else np.zeros((0, y0.size))
+            run.times.append(T_seg)
+            run.states.append(Y_seg)
+            run.modes.append((model.sign.copy(), model.stuck.copy()))
+            for k in range(len(funs)):
+                if k in friction:
+                    continue
+                for te, ye in zip(sol.t_events[k], sol.y_events[k]):
+                    if te > start or start == t0:  # a root exactly at a restart was found in the last piece
+                        run.roots.append((float(te), k, np.asarray(ye, float), window))
+            if sol.status == 1 and friction:
+                tend = float(sol.t[-1])
+                hit = [k for k in friction if len(sol.t_events[k]) and sol.t_events[k][-1] == tend]
+                other = [k for k in range(len(funs)) if k not in friction and funs[k].terminal
+                         and len(sol.t_events[k]) and sol.t_events[k][-1] <= tend]
+                if hit and not other:
+                    ye = np.asarray(sol.y_events[hit[0]][-1], float)
+                    if not _change_friction(model, events, run, tend, ye, events.specs[hit[0]][2]):
+                        return run
+                    start, y_start = tend, ye
+                    continue
             break
-        run.nfev += int(sol.nfev)
-        if te_seg is None:
-            T_seg, Y_seg = np.asarray(sol.t, float), np.asarray(sol.y, float).T
-            if run.times and T_seg.size:  # the start repeats the previous end
-                T_seg, Y_seg = T_seg[1:], Y_seg[1:]
-        else:
-            T_seg = te_seg[te_seg <= sol.t[-1]]
-            Y_seg = sol.sol(T_seg).T if T_seg.size else np.zeros((0, y0.size))
-        run.times.append(T_seg)
-        run.states.append(Y_seg)
-        for k in range(len(funs)):
-            for te, ye in zip(sol.t_events[k], sol.y_events[k]):
-                if te > a or a == t0:  # a root exactly at a restart was found in the last piece
-                    run.roots.append((float(te), k, np.asarray(ye, float), window))
         if sol.status != 0:
             if sol.status < 0:
                 run.failure = sol.message
@@ -227,10 +268,25 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
             right = (np.nextafter(b, np.inf), np.inf)
             crossed = events.jumped(b, y_start, window, right)
             for k in crossed:
-                run.roots.append((float(b), k, np.array(y_start), right))
-            if any(funs[k].terminal for k in crossed):
+                if k in friction:
+                    if not _change_friction(model, events, run, float(b), np.array(y_start), events.specs[k][2]):
+                        return run
+                else:
+                    run.roots.append((float(b), k, np.array(y_start), right))
+            if any(funs[k].terminal and k not in friction for k in crossed):
                 break
     return run
+
+
+def _change_friction(model, events, run, t, y, i) -> bool:
+    """Move drum ``i`` to its next friction state at ``(t, y)``; False when the platform locks."""
+    try:
+        _, _, kind, value = _transition(model, t, y, i)
+    except _Locked as exc:
+        run.locked = (t, y, i, str(exc))
+        return False
+    run.changes.append((t, kind, i, value))
+    return True
 
 
 def simulate(
@@ -299,6 +355,15 @@ def simulate(
     model = _Model(robot, torque)
     events = Events(robot, model, inp.tension_tol)
     y0 = _pack(robot, inp.pose0, inp.twist0)
+    if model.friction:
+        with np.errstate(all="ignore"):
+            regular = _kin.pose_status(robot, inp.pose0) == "ok"
+        if regular:
+            try:
+                _initial_friction(model, inp.t0, y0)
+            except _Locked as exc:
+                events.record(inp.t0, "stuck", None, 0.0)
+                return _finish(robot, model, np.array([inp.t0]), y0[None, :], "stuck", str(exc), events.events, 0)
     start = events.initial(inp.t0, inp.pose0, y0)
     if start is not None:
         status, message, nfev = start
@@ -307,22 +372,44 @@ def simulate(
     options = dict(method=integrator, rtol=rtol, atol=atol, max_step=np.inf if max_step is None else float(max_step))
     run = _integrate(model, events, y0, inp, options)
     terminal = events.resolve(run.roots, inp.t0)
+    if run.locked is not None and (terminal is None or terminal[1] > run.locked[0]):
+        tl, yl, il, text = run.locked
+        if terminal is not None:  # resolve recorded a later terminal event: drop it
+            events.events.pop()
+        events.record(tl, "stuck", il, 0.0)
+        terminal = ("stuck", tl, yl)
+    if run.changes:
+        tend = terminal[1] if terminal is not None else np.inf
+        last = events.events.pop() if terminal is not None else None
+        for t, kind, i, value in run.changes:
+            if t <= tend:
+                events.record(t, kind, i, value)
+        events.events.sort(key=lambda e: e["time"])
+        if last is not None:
+            events.events.append(last)
     status, message = events.summary(terminal, run.failure)
+    if run.locked is not None and status == "stuck":
+        message = f"{message}: {run.locked[3]}"
 
     T = np.concatenate(run.times) if run.times else np.zeros(0)
     Y = np.vstack(run.states) if run.states else np.zeros((0, y0.size))
+    modes = [k for k, t in enumerate(run.times) for _ in range(t.size)]
     if terminal is not None:
         _, te, ye = terminal
         keep = T < te
         T = np.append(T[keep], te)
         Y = np.vstack([Y[keep], ye[None, :]])
+        modes = [k for k, kp in zip(modes, keep) if kp] + [len(run.modes) - 1]
     if T.size == 0:
         T, Y = np.array([inp.t0]), y0[None, :]
-    return _finish(robot, model, T, Y, status, message, events.events, run.nfev)
+        modes = [0] if run.modes else []
+    states = [run.modes[k] for k in modes] if run.modes else None
+    return _finish(robot, model, T, Y, status, message, events.events, run.nfev, states)
 
 
-def _finish(robot, model, T, Y, status, message, events, nfev) -> SimulationResult:
-    """The result at the output times: every quantity from the model at the full torque window."""
+def _finish(robot, model, T, Y, status, message, events, nfev, states=None) -> SimulationResult:
+    """The result at the output times: every quantity from the model at the full torque window
+    (and, with friction, in the friction state of each output time)."""
     K, n, m = T.size, robot.n, robot.m
     model.set_window()
     pose = np.empty((K, n))
@@ -330,13 +417,17 @@ def _finish(robot, model, T, Y, status, message, events, nfev) -> SimulationResu
     acc = np.empty((K, n))
     ten = np.empty((K, m))
     tor = np.empty((K, m))
+    fric = np.zeros((K, m))
+    omega = np.empty((K, m))
     for k in range(K):
+        if model.friction and states is not None:
+            model.set_friction_state(*states[k])
         try:
             with np.errstate(all="ignore"):
-                p, w, c, a, tau = model.eval(T[k], Y[k])
+                p, w, c, a, tau, f, om = model.eval(T[k], Y[k])
         except _Abort:
             p, w = _unpack(robot, Y[k])
-            c = a = tau = np.full(max(n, m), np.nan)
+            c = a = tau = f = om = np.full(max(n, m), np.nan)
         pose[k], twist[k] = p, w
-        acc[k], ten[k], tor[k] = a[:n], tau[:m], c[:m]
-    return SimulationResult(T, pose, twist, acc, ten, tor, status, events, message, nfev)
+        acc[k], ten[k], tor[k], fric[k], omega[k] = a[:n], tau[:m], c[:m], f[:m], om[:m]
+    return SimulationResult(T, pose, twist, acc, ten, tor, status, events, message, nfev, fric, omega)

@@ -14,12 +14,13 @@ algorithms on stacks of samples), :mod:`.distribution` (the public tension entry
 """
 
 from .distribution import TENSION_METHODS, TensionResult, distribute_tensions
-from .inverse import InverseDynamicsResult, inverse_dynamics, torque_tension_bounds
+from .inverse import InverseDynamicsResult, friction_torques, inverse_dynamics, torque_tension_bounds
 
 __all__ = [
     "distribute_tensions",
     "inverse_dynamics",
     "torque_tension_bounds",
+    "friction_torques",
     "TensionResult",
     "InverseDynamicsResult",
     "TENSION_METHODS",

@@ -12,6 +12,14 @@ limits, so its tensions always respect the motors; the other methods see only th
 and their result is checked afterwards (status ``'torque_limit'``). A drum faster than its motor's
 speed limit (``robot.speed_max``) is a property of the motion, not of the tensions: status
 ``'speed_limit'`` whatever the method.
+
+Friction in the drive train (``robot.friction_coulomb`` ``f_c``, ``robot.friction_viscous``
+``f_v``) adds ``f_v omega + f_c sign(omega)`` to each motor torque, ``omega`` the drum speed; it is
+reported separately (:attr:`InverseDynamicsResult.friction_torque`) and included in ``torque``.
+At rest (``omega = 0``) the Coulomb torque can be any value in ``[-f_c, f_c]``: ``friction_torque``
+reports 0 there, and the torque limits are required for every value of the band, so both torque
+bounds are tightened by ``f_c`` (``|r tau + I alpha| + f_c <= c_max``). With zero friction nothing
+changes.
 """
 
 from __future__ import annotations
@@ -36,10 +44,12 @@ from ._core import (
 from .distribution import TENSION_METHODS, distribute
 from .._repr import result_repr
 
-__all__ = ["inverse_dynamics", "InverseDynamicsResult", "torque_tension_bounds"]
+__all__ = ["inverse_dynamics", "InverseDynamicsResult", "torque_tension_bounds", "friction_torques"]
 
 # Torques within this fraction of c_max beyond the limit still count as within it (LP tolerance).
 _TORQUE_RTOL = 1e-8
+# A drum slower than this [rad/s] is at rest: its Coulomb torque is anywhere in [-f_c, f_c].
+REST_SPEED = 1e-12
 
 
 @dataclass(frozen=True)
@@ -51,7 +61,7 @@ class InverseDynamicsResult:
     tension : ndarray, shape (N, m)
         Cable tensions [N]; NaN where no tensions were found.
     torque : ndarray, shape (N, m)
-        Motor torques ``c = r tau + I alpha`` [N m]; NaN where ``tension`` is.
+        Motor torques ``c = r tau + I alpha + friction_torque`` [N m]; NaN where ``tension`` is.
     drum_acceleration : ndarray, shape (N, m)
         Drum angular accelerations ``alpha = -l_ddot / r`` [rad/s^2] (positive reeling in).
     drum_speed : ndarray, shape (N, m)
@@ -65,6 +75,10 @@ class InverseDynamicsResult:
         (tensions and torques found, but a drum turns faster than ``speed_max``);
         ``'singular'``.
     method, objective : str
+    friction_torque : ndarray, shape (N, m)
+        The part of ``torque`` that overcomes friction, ``f_v omega + f_c sign(omega)`` [N m]
+        (0 at rest, where the Coulomb torque is anywhere in ``[-f_c, f_c]`` and the limits are
+        checked for all of it); zeros for a robot without friction.
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -77,6 +91,7 @@ class InverseDynamicsResult:
     status: np.ndarray
     method: str
     objective: str
+    friction_torque: np.ndarray | None = None
 
     @property
     def ok(self) -> np.ndarray:
@@ -175,17 +190,47 @@ def _motion_terms(robot: Robot, q, v, a):
     return wrench, alpha, beta
 
 
-def torque_tension_bounds(robot: Robot, drum_acceleration) -> tuple[np.ndarray, np.ndarray]:
-    r"""Tension bounds implied by the motor torque limits at known drum accelerations.
+def friction_torques(robot: Robot, drum_speed) -> tuple[np.ndarray, np.ndarray]:
+    r"""Friction torques of the drive trains at given drum speeds, and the Coulomb band at rest.
 
-    From ``c = r tau + I alpha`` and ``|c| <= c_max``:
-    ``(-c_max - I alpha) / r <= tau <= (c_max - I alpha) / r``.
+    ``f = f_v omega + f_c sign(omega)`` where the drum turns; at rest (``|omega| <= REST_SPEED``)
+    the Coulomb torque is anywhere in ``[-f_c, f_c]``: ``f`` is 0 there and ``band`` is ``f_c``.
+
+    Parameters
+    ----------
+    robot : Robot
+    drum_speed : array_like, shape (N, m)
+        Drum angular velocities [rad/s], positive reeling in.
+
+    Returns
+    -------
+    friction : ndarray, shape (N, m)
+        Friction torque the motor must overcome [N m].
+    band : ndarray, shape (N, m)
+        Half width of the unknown Coulomb torque at rest, 0 where the drum turns [N m].
+    """
+    omega = np.asarray(drum_speed, dtype=float)
+    rest = np.abs(omega) <= REST_SPEED
+    fc = np.broadcast_to(robot.friction_coulomb, omega.shape)
+    friction = robot.friction_viscous * np.where(rest, 0.0, omega) + np.where(rest, 0.0, fc * np.sign(omega))
+    return friction, np.where(rest, fc, 0.0)
+
+
+def torque_tension_bounds(robot: Robot, drum_acceleration, drum_speed=None) -> tuple[np.ndarray, np.ndarray]:
+    r"""Tension bounds implied by the motor torque limits at known drum accelerations (and speeds).
+
+    From ``c = r tau + I alpha + f`` and ``|c| <= c_max``:
+    ``(-c_max - I alpha - f) / r <= tau <= (c_max - I alpha - f) / r``, ``f`` the friction torque
+    (:func:`friction_torques`; at rest both bounds are tightened by the Coulomb band ``f_c``).
 
     Parameters
     ----------
     robot : Robot
     drum_acceleration : array_like, shape (N, m)
         Drum angular accelerations [rad/s^2].
+    drum_speed : array_like, shape (N, m), optional
+        Drum angular velocities [rad/s]; needed for a robot with friction (without it friction
+        is left out).
 
     Returns
     -------
@@ -194,7 +239,12 @@ def torque_tension_bounds(robot: Robot, drum_acceleration) -> tuple[np.ndarray, 
     """
     alpha = np.asarray(drum_acceleration, dtype=float)
     inertial = robot.drum_inertia * alpha
-    return (-robot.torque_max - inertial) / robot.drum_radius, (robot.torque_max - inertial) / robot.drum_radius
+    if drum_speed is None or not robot.has_friction:
+        return (-robot.torque_max - inertial) / robot.drum_radius, (robot.torque_max - inertial) / robot.drum_radius
+    friction, band = friction_torques(robot, drum_speed)
+    offset = inertial + friction
+    return ((-robot.torque_max + band - offset) / robot.drum_radius,
+            (robot.torque_max - band - offset) / robot.drum_radius)
 
 
 def inverse_dynamics(
@@ -249,17 +299,26 @@ def inverse_dynamics(
 
     lo, hi = limits(robot, N)
     if method == "thesis":
-        c_lo, c_hi = torque_tension_bounds(robot, np.where(finite[:, None], alpha, 0.0))
+        speed = np.where(finite[:, None], beta, 0.0) if robot.has_friction else None
+        c_lo, c_hi = torque_tension_bounds(robot, np.where(finite[:, None], alpha, 0.0), speed)
         lo, hi = np.maximum(lo, c_lo), np.minimum(hi, c_hi)
     result = distribute(robot, q, wrench, lo, hi, method, objective, solver)
 
     torque = robot.drum_radius * result.tension + robot.drum_inertia * alpha
     status = result.status.copy()
     limit = robot.torque_max * (1.0 + _TORQUE_RTOL)
-    over = np.any(np.abs(torque) > limit, axis=1) & (status == STATUS_OK)
+    if robot.has_friction:
+        with np.errstate(invalid="ignore"):
+            friction, band = friction_torques(robot, beta)
+        torque = torque + friction
+        over = np.any(np.abs(torque) + band > limit, axis=1) & (status == STATUS_OK)
+    else:
+        friction = np.zeros_like(torque)
+        over = np.any(np.abs(torque) > limit, axis=1) & (status == STATUS_OK)
     status[over] = STATUS_TORQUE_LIMIT
     with np.errstate(invalid="ignore"):
         fast = np.any(np.abs(beta) > robot.speed_max * (1.0 + _TORQUE_RTOL), axis=1) & (status == STATUS_OK)
     status[fast] = STATUS_SPEED_LIMIT
     wrench = np.where(finite[:, None], wrench, np.nan)
-    return InverseDynamicsResult(result.tension, torque, alpha, beta, wrench, status, method, objective)
+    friction = np.where(np.isfinite(torque), friction, np.nan)
+    return InverseDynamicsResult(result.tension, torque, alpha, beta, wrench, status, method, objective, friction)
