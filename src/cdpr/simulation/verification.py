@@ -6,6 +6,12 @@ the resulting torques applied open loop to the forward model (:func:`cdpr.simula
 from the law's initial state, and the simulated pose against the path's pose at ``s(t)``
 (position and orientation), path speed, path acceleration, tensions and torques against their
 limits.
+
+With friction in the drive trains, inverse dynamics leaves the Coulomb torque of a drum at rest
+undecided (anywhere in ``[-f_c, f_c]``, its limits checked for all of it); the torques applied add
+``f_c`` in the direction the drum is about to turn (the law a moment later; at the end of the
+motion, the direction it came from), so a start from rest breaks the drums away
+(:func:`rest_coulomb`).
 """
 
 from __future__ import annotations
@@ -19,7 +25,73 @@ from ..trajectory import law_states, path_sample
 from .forward import TORQUE_INPUTS, SimulationResult, simulate
 from .._repr import result_repr
 
-__all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque"]
+__all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque", "rest_coulomb"]
+
+
+def rest_coulomb(robot: Robot, path, law, time, drum_speed, orientation=None, drum_acceleration=None) -> np.ndarray:
+    r"""Correction of the Coulomb torques of inverse dynamics for an open-loop input.
+
+    Inverse dynamics leaves the Coulomb torque of a drum at rest undecided and switches it at the
+    instant a drum reverses. Applied open loop, a switch a moment before the simulated drum stops
+    would pull against its motion (the tension drops by ``2 f_c / r`` at once); a moment after, the
+    drum is held by static friction and breaks away when the switch comes. So the input adds
+    ``f_c`` in the direction a drum at rest is about to turn, and switches the Coulomb torque of a
+    reversing drum ``dt`` after the reversal (the direction at ``t - dt`` is kept).
+
+    Parameters
+    ----------
+    robot : Robot
+    path, law, orientation
+        As :func:`verify_law`.
+    time : array_like, shape (N,)
+        Times [s].
+    drum_speed : array_like, shape (N, m)
+        Drum speeds at those times [rad/s] (:attr:`InverseDynamicsResult.drum_speed`).
+    drum_acceleration : array_like, shape (N, m), optional
+        Drum accelerations [rad/s^2]; when given, only drums slower than ``2 |alpha| dt`` are
+        looked at ``dt`` earlier (the others cannot have reversed).
+
+    Returns
+    -------
+    ndarray, shape (N, m)
+        Torque to add to inverse dynamics' [N m]: ``f_c sign(omega(t + dt))`` for the drums at rest
+        (``|omega| <= REST_SPEED``; ``t - dt`` when the drum does not move after ``t``),
+        ``f_c (sign(omega(t - dt)) - sign(omega(t)))`` for the drums that reversed within ``dt``,
+        0 otherwise; ``dt = 1e-6`` of the duration.
+    """
+    from ..tensions.inverse import REST_SPEED, _motion_terms
+
+    time = np.atleast_1d(np.asarray(time, float))
+    beta = np.atleast_2d(np.asarray(drum_speed, float))
+    out = np.zeros_like(beta)
+    coulomb = robot.friction_coulomb > 0
+    if not np.any(coulomb):
+        return out
+    T = law.duration
+    dt = 1e-6 * T
+
+    def speeds(ts):
+        q, v, a = law_states(robot, path, law, np.clip(ts, 0.0, T), orientation)
+        return np.nan_to_num(np.sign(_motion_terms(robot, q, v, a)[2]))
+
+    now = np.sign(beta)
+    near = coulomb & (time[:, None] > 0)
+    if drum_acceleration is not None:
+        alpha = np.atleast_2d(np.asarray(drum_acceleration, float))
+        near &= ~(np.abs(beta) > 2.0 * np.abs(alpha) * dt + REST_SPEED)
+    before = now.copy()
+    look = np.flatnonzero(np.any(near, axis=1))
+    if look.size:
+        before[look] = speeds(time[look] - dt)
+    rest = (np.abs(beta) <= REST_SPEED) & coulomb
+    reversed_ = coulomb & ~rest & (before != 0) & (before != now) & (time[:, None] > 0)
+    out = np.where(reversed_, robot.friction_coulomb * (before - now), 0.0)
+    rows = np.flatnonzero(np.any(rest, axis=1))
+    if rows.size:
+        direction = speeds(time[rows] + dt)
+        direction = np.where(direction == 0, before[rows], direction)
+        out[rows] = np.where(rest[rows], robot.friction_coulomb * direction, out[rows])
+    return out
 
 
 # ---------------------------------------------------------------------------- law verification
@@ -60,6 +132,9 @@ class FeedForwardTorque:
         r = inverse_dynamics(self.robot, q, v, a, method=self.method, objective=self.objective, solver=self.solver)
         self.calls += 1
         c = np.array(r.torque[0], dtype=float)
+        if self.robot.has_friction:
+            c = c + rest_coulomb(self.robot, self.path, self.law, [t], r.drum_speed, self.orientation,
+                                 r.drum_acceleration)[0]
         if len(self._cache) > 64:  # only the latest step's stages are ever asked again
             self._cache.clear()
         self._cache[t] = c
@@ -278,6 +353,9 @@ def verify_law(
     q_des, v_des, a_des = law_states(robot, path, law, t, orientation)
     inv = inverse_dynamics(robot, q_des, v_des, a_des, method=method, objective=objective, solver=solver)
     inv_status = np.asarray(inv.status).astype(str)
+    applied = np.asarray(inv.torque, float)
+    if robot.has_friction:
+        applied = applied + rest_coulomb(robot, path, law, t, inv.drum_speed, orientation)
     d, m = robot.d, robot.m
     s_des, sp_des, ac_des = (np.atleast_1d(np.asarray(x, float)) for x in law.evaluate(t))
     sample = path_sample(path, s_des)
@@ -305,7 +383,7 @@ def verify_law(
         def mx(x):
             return float(np.nanmax(x)) if np.any(np.isfinite(x)) else float("nan")
 
-        ratio = mx(np.abs(inv.torque) / robot.torque_max)
+        ratio = mx(np.abs(applied) / robot.torque_max)
         tol = 1e-6 * float(np.max(robot.tension_max))
         reached = np.all(np.isfinite(to), axis=1)
         within = bool(
@@ -319,7 +397,7 @@ def verify_law(
             desired_speed=sp_des, obtained_speed=sp_obt,
             desired_accel=ac_des, obtained_accel=ac_obt,
             desired_tension=np.asarray(inv.tension, float), obtained_tension=to,
-            torque=np.asarray(inv.torque, float),
+            torque=applied,
             max_position_error=mx(pos_err), max_speed_error=mx(sp_err), max_accel_error=mx(ac_err),
             max_orientation_error=mx(ori_err), max_tension_error=mx(ten_err),
             min_tension=float(np.nanmin(to)) if np.any(np.isfinite(to)) else float("nan"),
@@ -349,7 +427,10 @@ def verify_law(
         ts = np.linspace(0.0, T, Ns)
         qs, vs, as_ = law_states(robot, path, law, ts, orientation)
         rs = inverse_dynamics(robot, qs, vs, as_, method=method, objective=objective, solver=solver)
-        torque = SplineTorque(ts, rs.torque)
+        ctl = rs.torque
+        if robot.has_friction:
+            ctl = ctl + rest_coulomb(robot, path, law, ts, rs.drum_speed, orientation)
+        torque = SplineTorque(ts, ctl)
     sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, t_end), t_eval=t[t <= t_end], rtol=rtol, atol=atol,
                    breakpoints=getattr(law, "breakpoints", ()))
 
