@@ -25,7 +25,11 @@ from ..trajectory import law_states, path_sample
 from .forward import TORQUE_INPUTS, SimulationResult, simulate
 from .._repr import result_repr
 
-__all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque", "rest_coulomb"]
+__all__ = ["verify_law", "LawVerification", "FeedForwardTorque", "SplineTorque", "rest_coulomb", "coulomb_switch_times"]
+
+#: How long after a drum's reversal the open-loop input switches its Coulomb torque, as a fraction
+#: of the law's duration.
+SWITCH_DELAY = 1e-8
 
 
 def rest_coulomb(robot: Robot, path, law, time, drum_speed, orientation=None, drum_acceleration=None) -> np.ndarray:
@@ -57,7 +61,7 @@ def rest_coulomb(robot: Robot, path, law, time, drum_speed, orientation=None, dr
         Torque to add to inverse dynamics' [N m]: ``f_c sign(omega(t + dt))`` for the drums at rest
         (``|omega| <= REST_SPEED``; ``t - dt`` when the drum does not move after ``t``),
         ``f_c (sign(omega(t - dt)) - sign(omega(t)))`` for the drums that reversed within ``dt``,
-        0 otherwise; ``dt = 1e-6`` of the duration.
+        0 otherwise; ``dt = SWITCH_DELAY`` (1e-8) of the duration.
     """
     from ..tensions.inverse import REST_SPEED, _motion_terms
 
@@ -68,7 +72,7 @@ def rest_coulomb(robot: Robot, path, law, time, drum_speed, orientation=None, dr
     if not np.any(coulomb):
         return out
     T = law.duration
-    dt = 1e-6 * T
+    dt = SWITCH_DELAY * T
 
     def speeds(ts):
         q, v, a = law_states(robot, path, law, np.clip(ts, 0.0, T), orientation)
@@ -92,6 +96,33 @@ def rest_coulomb(robot: Robot, path, law, time, drum_speed, orientation=None, dr
         direction = np.where(direction == 0, before[rows], direction)
         out[rows] = np.where(rest[rows], robot.friction_coulomb * direction, out[rows])
     return out
+
+
+def coulomb_switch_times(robot: Robot, path, law, time, drum_speed, orientation=None) -> list[float]:
+    """Times [s] where the input of :func:`rest_coulomb` switches a reversing drum's Coulomb
+    torque: each zero crossing of a drum speed with Coulomb friction between two of ``time``
+    (found by Brent's method on the law's drum speed) plus ``SWITCH_DELAY`` of the duration.
+
+    Passed to :func:`simulate` as breakpoints, so that the integrator restarts at the jumps.
+    """
+    from scipy.optimize import brentq
+
+    from ..tensions.inverse import _motion_terms
+
+    time = np.asarray(time, float)
+    beta = np.asarray(drum_speed, float)
+    T = law.duration
+    out = []
+    for i in np.flatnonzero(robot.friction_coulomb > 0):
+        sgn = np.sign(beta[:, i])
+        for k in np.flatnonzero(sgn[:-1] * sgn[1:] < 0):
+            def speed(tt, i=i):
+                q, v, a = law_states(robot, path, law, [tt], orientation)
+                return float(_motion_terms(robot, q, v, a)[2][0, i])
+
+            tr = brentq(speed, time[k], time[k + 1], xtol=1e-14 * max(T, 1.0))
+            out.append(tr + SWITCH_DELAY * T)
+    return sorted(out)
 
 
 # ---------------------------------------------------------------------------- law verification
@@ -431,8 +462,11 @@ def verify_law(
         if robot.has_friction:
             ctl = ctl + rest_coulomb(robot, path, law, ts, rs.drum_speed, orientation)
         torque = SplineTorque(ts, ctl)
+    breaks = list(getattr(law, "breakpoints", ()))
+    if robot.has_friction and torque_input == "feedforward":
+        breaks += coulomb_switch_times(robot, path, law, t, inv.drum_speed, orientation)
     sim = simulate(robot, q_des[0], v_des[0], torque, (0.0, t_end), t_eval=t[t <= t_end], rtol=rtol, atol=atol,
-                   breakpoints=getattr(law, "breakpoints", ()))
+                   breakpoints=breaks)
 
     # the run may have stopped early: compare on the times it reached, NaN after
     qo, vo, ao = (np.full((K, robot.n), np.nan) for _ in range(3))
