@@ -147,14 +147,17 @@ def transition(model: MachineModel, t: float, y, i: int):
         stuck[i] = False
         sign[i] = np.sign(static) or 1.0
         sign, stuck = _settle(model, t, y, sign, stuck, coulomb)
+        model.set_friction_state(sign, stuck)
         return sign, stuck, "breakaway", float(sign[i])
     old = sign[i]
     trial = sign.copy()
     trial[i] = -old
     if _try(model, t, y, trial, stuck) is not None and _alpha(model, t, y)[i] * (-old) > 0:
         sign, stuck = _settle(model, t, y, trial, stuck, coulomb)
+        model.set_friction_state(sign, stuck)
         return sign, stuck, "reversal", float(-old)
     sign[i] = 0.0
     stuck[i] = True
     sign, stuck = _settle(model, t, y, sign, stuck, coulomb)
+    model.set_friction_state(sign, stuck)
     return sign, stuck, "stick", float(model.eval(t, y)[5][i])

@@ -360,7 +360,7 @@ def simulate(
             regular = _kin.pose_status(robot, inp.pose0) == "ok"
         if regular:
             try:
-                _initial_friction(model, inp.t0, y0)
+                model.set_friction_state(*_initial_friction(model, inp.t0, y0))
             except _Locked as exc:
                 events.record(inp.t0, "stuck", None, 0.0)
                 return _finish(robot, model, np.array([inp.t0]), y0[None, :], "stuck", str(exc), events.events, 0)
