@@ -283,3 +283,24 @@ def test_inverse_then_forward_with_friction_follows_the_case_study():
     plain = verify_law(cdpr.load_robot(), path, law, method="thesis", samples=31, torque_input="spline",
                        spline_samples=401, rtol=1e-8)
     assert np.max(np.abs(ver.torque - plain.torque)) > 0.9 * robot.friction_coulomb[0]
+
+
+def test_analyses_that_do_not_model_friction_refuse_a_robot_with_it(capsys):
+    from cdpr.cli import main
+    from cdpr.law_check import check_law
+    from cdpr.time_optimal import time_optimal_motion
+
+    robot = load_robot(None, ["cables.3.friction_viscous=1e-3"])
+    path, law, _ = case_study()
+    for call in (lambda: cdpr.index_along_path(robot, [1.5, 4], [4, 1], 5),
+                 lambda: check_law(robot, path, law, samples=11),
+                 lambda: time_optimal_motion(robot, path, points=11)):
+        with pytest.raises(RobotError, match=r"^cables\.3\.friction_viscous: 0\.001 N m s/rad, but .*set it to 0"):
+            call()
+    assert main(["index", "--points", "3", "--set", "defaults.friction_coulomb=0.01"]) == 2
+    err = capsys.readouterr().err
+    assert "friction_coulomb" in err and len(err.strip().splitlines()) == 1
+    # zero friction is no friction: the analyses run
+    zero = load_robot(None, ["defaults.friction_coulomb=0"])
+    assert np.array_equal(cdpr.index_along_path(zero, [1.5, 4], [4, 1], 5).accel_max,
+                          cdpr.index_along_path(load_robot(), [1.5, 4], [4, 1], 5).accel_max)

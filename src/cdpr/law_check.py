@@ -159,6 +159,7 @@ def check_law(
     solver : {'reference', 'fast'}, optional
         LP backend.
     """
+    robot.require_frictionless("the law check")
     if rule not in RULES:
         raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")
     if samples < 2:

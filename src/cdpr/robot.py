@@ -547,6 +547,19 @@ class Robot:
         """True when some drive train has Coulomb or viscous friction."""
         return bool(np.any(self.friction_coulomb > 0) or np.any(self.friction_viscous > 0))
 
+    def require_frictionless(self, analysis: str) -> None:
+        """Raise :class:`RobotError` when the robot has friction and ``analysis`` does not model it
+        (so that it never returns a result that friction would make optimistic)."""
+        if not self.has_friction:
+            return
+        for key, unit in (("friction_coulomb", "N m"), ("friction_viscous", "N m s/rad")):
+            v = getattr(self, key)
+            if np.any(v > 0):
+                i = int(np.argmax(v > 0))
+                raise RobotError(
+                    f"cables.{self.cable_names[i]}.{key}: {_fmt(v[i])} {unit}, but {analysis}: friction is not modelled there "
+                    "yet (inverse dynamics and the simulation model it); set it to 0 for this analysis")
+
     @property
     def has_speed_limits(self) -> bool:
         """True when some motor has a finite speed limit."""

@@ -571,6 +571,7 @@ def guaranteed_acceleration(
     GuaranteedAcceleration
         Never raises on an infeasible point: each point has a status.
     """
+    robot.require_frictionless("the guaranteed-acceleration index")
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     P = np.atleast_2d(np.asarray(positions, dtype=float))

@@ -45,6 +45,7 @@ def line_motion_constraints(robot: Robot, P: np.ndarray, d, *, orientation=None,
         ``upper`` (N, k): one LP's constraints per point (any objective), ``a`` [m/s^2] and
         ``x`` [m^2/s^2] first.
     """
+    robot.require_frictionless("the line-motion constraints of the law check and the time-optimal motion")
     if margin:
         span = robot.tension_max - robot.tension_min
         robot = robot.replace(tension_min=robot.tension_min + margin * span, tension_max=robot.tension_max - margin * span,
