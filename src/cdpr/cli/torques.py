@@ -59,6 +59,7 @@ def run(args) -> int:
             "method": res.method,
             "objective": res.objective,
             "cable_names": list(robot.cable_names),
+            **({"friction_torque": res.friction_torque} if robot.has_friction else {}),
         })
         return 0
 
@@ -81,6 +82,9 @@ def run(args) -> int:
         print(f"largest |torque|: {np.nanmax(np.abs(res.torque[res.ok])):.6g} N m "
               f"(limit {np.max(robot.torque_max):g} N m); tensions "
               f"{np.nanmin(res.tension[res.ok]):.6g}..{np.nanmax(res.tension[res.ok]):.6g} N")
+        if robot.has_friction:
+            print(f"largest |friction torque|: {np.nanmax(np.abs(res.friction_torque[res.ok])):.6g} N m "
+                  "(included in the torques; the limits hold for the whole Coulomb band at rest)")
     return 0
 
 

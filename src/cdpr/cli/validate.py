@@ -30,7 +30,8 @@ def run(args) -> int:
     print(f"frame: {_vector(robot.frame_min)} .. {_vector(robot.frame_max)} m")
     headers = ["cable", "anchor [m]"] + (["attachment [m]"] if robot.is_rigid else []) + [
         "r [m]", "I [kg m^2]", "tau_min [N]", "tau_max [N]", "c_max [N m]"] + (
-        ["speed_max [rad/s]"] if robot.has_speed_limits else [])
+        ["speed_max [rad/s]"] if robot.has_speed_limits else []) + (
+        ["f_c [N m]", "f_v [N m s/rad]"] if robot.has_friction else [])
     rows = []
     for i, name in enumerate(robot.cable_names):
         row = [name, ", ".join(f"{x:g}" for x in robot.anchors[i])]
@@ -42,6 +43,8 @@ def run(args) -> int:
                 f"{robot.torque_max[i]:g}" if np.isfinite(robot.torque_max[i]) else "none"]
         if robot.has_speed_limits:
             row.append(f"{robot.speed_max[i]:g}" if np.isfinite(robot.speed_max[i]) else "none")
+        if robot.has_friction:
+            row += [f"{robot.friction_coulomb[i]:g}", f"{robot.friction_viscous[i]:g}"]
         rows.append(row)
     print(format_table(headers, rows))
     return 0
