@@ -1,8 +1,8 @@
 """Glossary: the thesis's symbols and the names used in the code (one place; docs/conventions.md).
 
-=================  ==========================  =========================================  ========
+=================  ==========================  =========================================  =========
 thesis             code                        meaning                                    unit
-=================  ==========================  =========================================  ========
+=================  ==========================  =========================================  =========
 tau                tension                     cable tension, >= 0 (cables only pull)     N
 c                  torque                      motor torque on the drum                   N m
 r_r                drum_radius                 drum radius                                m
@@ -10,6 +10,8 @@ I_r                drum_inertia                drum (and rotor) inertia         
 alpha              drum angular acceleration   -l_ddot / r, positive reeling cable in     rad/s^2
 beta               drum angular velocity       -l_dot / r                                 rad/s
 (none)             speed_max                   motor speed limit on ``|beta|``            rad/s
+(none)             friction_coulomb            Coulomb friction torque at the drum        N m
+(none)             friction_viscous            viscous friction coefficient at the drum   N m s/rad
 m_OT               mass (platform.mass)        platform mass                              kg
 I_OT               inertia (platform.inertia)  platform inertia tensor about the CoM      kg m^2
 S                  structure_matrix            columns [u_i ; r_i x u_i], w = S tau       -, m
@@ -25,5 +27,5 @@ tau_p, tau_o       particular, homogeneous     pseudoinverse and null-space part
 [ker(S)] gamma     null_space @ gamma          homogeneous (null-space) tension           N
 Q                  torque_matrix               c = Q tau + q(v) at zero angular motion    m
 OT                 platform                    organo terminale, end effector             -
-=================  ==========================  =========================================  ========
+=================  ==========================  =========================================  =========
 """
