@@ -124,7 +124,10 @@ def _alpha(model: MachineModel, t, y) -> np.ndarray:
     """Drum accelerations [rad/s^2] in the current friction state."""
     robot = model.robot
     pose, twist, c, a, tension, fric, omega = model.eval(t, y)
-    return (c - fric - robot.drum_radius * tension) / robot.drum_inertia
+    # from the kinematics, not the drum equation: a drum may have no inertia
+    alpha = -(_kin.jacobian(robot, pose) @ a + _kin.centripetal_term(robot, pose, twist)) / robot.drum_radius
+    alpha[model.stuck] = 0.0
+    return alpha
 
 
 def transition(model: MachineModel, t: float, y, i: int):
