@@ -483,7 +483,15 @@ class _Model:
         Returns
         -------
         Constraints
+
+        Raises
+        ------
+        RobotError
+            For a robot with drive-train friction, which these rows do not model yet (every
+            client — the index, the trade-off, the law check, the time-optimal motion — would
+            otherwise be optimistic).
         """
+        self.robot.require_frictionless("the constraints of the index, the law check and the time-optimal motion")
         robot = _tightened(self.robot, float(margin))
         t = _terms(robot, sample)
         return self._build(robot, t, sample)

@@ -407,6 +407,7 @@ def guaranteed_acceleration(
     GuaranteedAcceleration
         Never raises on an infeasible point: each point has a status.
     """
+    robot.require_frictionless("the guaranteed-acceleration index")
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     if isinstance(positions, PathSample):

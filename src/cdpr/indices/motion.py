@@ -43,6 +43,7 @@ def line_motion_constraints(robot: Robot, P: np.ndarray, d, *, orientation=None,
         ``upper`` (N, k): one LP's constraints per point (any objective), ``a`` [m/s^2] and
         ``x`` [m^2/s^2] first (the arrays of :class:`cdpr.formulation.Constraints`).
     """
+    robot.require_frictionless("the line-motion constraints of the law check and the time-optimal motion")
     sample = line_sample(np.atleast_2d(np.asarray(P, dtype=float)), d,
                          orientation=orientation if robot.is_rigid else None)
     return _model_of(robot, model).constraints(sample, margin).physical()
