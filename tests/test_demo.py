@@ -15,11 +15,10 @@ import pytest
 matplotlib = pytest.importorskip("matplotlib")
 
 from cdpr.cli import main  # noqa: E402
-from cdpr.solvers import available_solvers  # noqa: E402
 
 # The demo itself runs the library's default solver; the tests use the fast backend when present
 # to stay quick, and recompute with the same one.
-SOLVER = "fast" if "fast" in available_solvers() else None
+SOLVER = "fast"
 
 
 class _TTY(io.StringIO):
@@ -244,7 +243,7 @@ def test_output_path_that_is_a_file_is_refused(tmp_path, capsys):
 
 def test_library_refusal_and_force_check(tmp_path):
     from cdpr.demo import OutputExistsError, run_demo
-    from cdpr.demo._io import check_out_dir
+    from cdpr.files import check_out_dir
 
     (tmp_path / "x").write_text("1")
     with pytest.raises(OutputExistsError, match=re.escape(str(tmp_path))):
@@ -267,7 +266,7 @@ def test_demo_refuses_a_spatial_robot(tmp_path):
 
 
 def test_atomic_write_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatch):
-    from cdpr.demo import _io
+    from cdpr import files as _io
 
     target = tmp_path / "data.csv"
     target.write_text("old content\n")
@@ -283,7 +282,7 @@ def test_atomic_write_keeps_the_old_file_when_writing_fails(tmp_path, monkeypatc
 
 
 def test_csv_numbers_round_trip_exactly(tmp_path):
-    from cdpr.demo._io import write_csv
+    from cdpr.files import write_csv
 
     x = np.array([0.1, 1 / 3, np.pi * 1e-17, -2.5e300, np.inf, -np.inf, np.nan])
     write_csv(tmp_path / "x.csv", ["x [m]"], [x])
@@ -353,7 +352,7 @@ def test_same_inputs_same_figure_bytes(demo, tmp_path):
     import cdpr.demo as demo_mod
     from cdpr.demo import DEMO_END, DEMO_POINTS, DEMO_START
     from cdpr.demo._figures import FIGURES
-    from cdpr.demo._io import write_csv
+    from cdpr.files import write_csv
     from cdpr.indices import index_along_path
     from cdpr.robot_file import default_robot
     from cdpr.trajectory import StraightPath

@@ -37,7 +37,7 @@ def _one_line_error(capsys, rc, *parts):
 
 # ---------------------------------------------------------------------------- --force and output files
 def test_write_bytes_never_turns_a_fifo_or_device_into_a_file(tmp_path):
-    from cdpr.demo._io import OutputExistsError, write_bytes
+    from cdpr.files import OutputExistsError, write_bytes
 
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
@@ -110,7 +110,7 @@ def test_demo_checks_its_output_folder_before_computing(tmp_path, capsys, monkey
 def test_write_errors_after_computing_are_one_line(tmp_path, capsys, monkeypatch):
     """A full disk (or any OSError while writing) is a one-line refusal, and the temporary file
     is removed."""
-    from cdpr.demo import _io
+    from cdpr import files as _io
 
     results = tmp_path / "r.jsonl"
     results.write_bytes(RESULTS)

@@ -53,8 +53,8 @@ def test_public_api_is_documented(name):
 # model -> kinematics -> dynamics -> solvers -> indices / tensions -> trajectory / simulation -> io, plots, cli
 LAYER = {
     "glossary": 0, "robot": 0, "_yaml": 0, "paths": 0, "kinematics": 1, "dynamics": 2, "solvers": 3, "indices": 4, "tensions": 4,
-    "trajectory": 4, "formulation": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "engine": 6, "sweep": 7, "plotting": 7, "demo": 8, "studies": 8, "cli": 9,
-    "__main__": 10,
+    "files": 0, "trajectory": 4, "formulation": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "engine": 6, "sweep": 7, "plotting": 7, "demo": 8, "studies": 8, "cli": 9,
+    "__main__": 10, "_repr": 0, "elastic": 6, "interop": 7,
 }
 
 
@@ -75,10 +75,27 @@ def test_layers_only_import_downwards():
         for node in ast.walk(tree):
             if id(node) in lazy_plot:
                 continue
-            if isinstance(node, ast.ImportFrom) and node.level > 0 and node.module:
+            if isinstance(node, ast.ImportFrom) and node.level > 0:
                 depth = len(path.relative_to(SRC).parts) - 1
                 if node.level - 1 < depth:
                     continue  # sibling inside the same subpackage
-                target = node.module.split(".")[0]
-                if target in LAYER:
-                    assert LAYER[target] <= LAYER[top], f"{path.relative_to(SRC)} imports {target} (layer above)"
+                # `from ..x import y` names x; `from .. import x, y` names x and y
+                targets = [node.module.split(".")[0]] if node.module else [a.name for a in node.names]
+                for target in targets:
+                    if target in LAYER:
+                        assert LAYER[target] <= LAYER[top], f"{path.relative_to(SRC)} imports {target} (layer above)"
+
+
+def test_top_level_names_load_lazily_and_are_the_modules_own():
+    """Every lazy top-level name is its module's object, and ``import cdpr`` loads none of them."""
+    import importlib
+    import subprocess
+    import sys
+
+    import cdpr
+
+    for name, module in cdpr._LAZY.items():
+        assert getattr(cdpr, name) is getattr(importlib.import_module(f"cdpr.{module}"), name), name
+    code = "import sys, cdpr; print(sorted(m for m in ('cdpr.law_check', 'cdpr.time_optimal', 'cdpr.elastic', 'cdpr.simulation', 'cdpr.trajectory') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

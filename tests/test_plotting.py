@@ -18,9 +18,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 import cdpr.plotting as P  # noqa: E402
-from cdpr.solvers import available_solvers  # noqa: E402
 
-SOLVER = "fast" if "fast" in available_solvers() else None
+SOLVER = "fast"
 UNIT = re.compile(r"\[[^\]]+\]")
 
 

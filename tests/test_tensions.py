@@ -21,7 +21,6 @@ from scipy.optimize import linprog, minimize
 from cdpr.kinematics import structure_matrix
 from cdpr.robot import MOTION_ALIASES, MOTION_TYPES, Robot
 from cdpr.robot_file import default_robot
-from cdpr.solvers import available_solvers
 from cdpr.tensions import TENSION_METHODS, distribute_tensions
 
 MOTIONS = ("2T", "1R2T", "3T", "3R3T")
@@ -364,7 +363,6 @@ def test_bad_input_raises_with_the_field_name():
         distribute_tensions(robot, [[2, 2], [3, 3]], [[0, 0], [0, 0], [0, 0]])
 
 
-@pytest.mark.skipif("fast" not in available_solvers(), reason="fast backend not available")
 @pytest.mark.parametrize("method", ["lp", "thesis", "pinv"])
 def test_fast_backend_applies_unchanged(method):
     robot = default_robot()

@@ -42,6 +42,53 @@ def load_robot(path=None, overrides=()):
     return _load(path, overrides)
 
 
+#: What a user needs most, importable from the top (``cdpr.check_law``, ``cdpr.Arc``, ...); each
+#: loads its module on first use, so ``import cdpr`` stays light.
+_LAZY = {
+    "acceleration_tradeoff": "indices.tradeoff",
+    "check_law": "law_check",
+    "time_optimal_motion": "time_optimal",
+    "distribute_tensions": "tensions",
+    "inverse_dynamics": "tensions",
+    "verify_law": "simulation",
+    "simulate": "simulation",
+    "StraightPath": "trajectory",
+    "make_law": "trajectory",
+    "make_path_law": "trajectory",
+    "law_states": "trajectory",
+    "Line": "paths",
+    "Arc": "paths",
+    "Polyline": "paths",
+    "Spline": "paths",
+    "Turn": "paths",
+    "Segments": "paths",
+    "load_path": "paths",
+    "check_path": "paths",
+    "FullModel": "formulation",
+    "SimplifiedModel": "formulation",
+    "structure_matrix": "kinematics",
+    "classify": "kinematics",
+    "platform_stiffness": "elastic",
+    "cable_sag": "elastic",
+    "with_cable_mass": "elastic",
+}
+
+
+def __getattr__(name):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'cdpr' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
 __all__ = [
     "Robot",
     "RobotError",
@@ -51,4 +98,5 @@ __all__ = [
     "max_force",
     "workspace_map",
     "__version__",
+    *_LAZY,
 ]

@@ -106,7 +106,7 @@ def output_file(option: str, text, force: bool, formats=None):
     ``None`` when the option is not given."""
     from pathlib import Path
 
-    from ..demo._io import OutputError, check_folder_writable, check_replaceable
+    from ..files import OutputError, check_folder_writable, check_replaceable
     from ..robot import _show
 
     if text is None:
@@ -156,7 +156,7 @@ def write_figure(artist, path, dpi: float = DEFAULT_DPI) -> None:
 
     import matplotlib.pyplot as plt
 
-    from ..demo._io import write_bytes
+    from ..files import write_bytes
 
     fig = getattr(artist, "figure", artist)
     fmt = str(path).rsplit(".", 1)[-1].lower()

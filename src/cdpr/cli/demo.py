@@ -56,7 +56,7 @@ class TerminalProgress:
 
 def run(args) -> int:
     from ..demo import OutputExistsError, run_demo
-    from ..demo._io import check_out_dir
+    from ..files import check_out_dir
 
     robot = load_robot_from_args(args)
     if not robot.has_drums:

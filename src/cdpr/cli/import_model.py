@@ -27,7 +27,7 @@ def register(sub):
 
 
 def run(args) -> int:
-    from ..demo._io import write_bytes
+    from ..files import write_bytes
     from ..interop import import_caspr, import_wirex
 
     out = output_file("--out", args.out, args.force)

@@ -153,7 +153,7 @@ def run(args) -> int:
     if out is not None:
         write_figure(wmap.plot(quantity), out, dpi=dpi)
     if table is not None:
-        from ..demo._io import write_bytes
+        from ..files import write_bytes
 
         write_bytes(csv_path, table)
     if args.json:
@@ -205,7 +205,7 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
     if out is not None:
         write_figure(wmap.plot(args.quantity), out, dpi=dpi)
     if table is not None:
-        from ..demo._io import write_bytes
+        from ..files import write_bytes
 
         write_bytes(csv_path, table)
     if args.json:
@@ -225,7 +225,7 @@ def _option_name(message: str) -> str:
 
 
 def _csv_bytes(wmap) -> bytes:
-    from ..demo._io import csv_text
+    from ..files import csv_text
 
     headers, cols = wmap.columns()
     return csv_text(headers, cols, comment=_caption(wmap)).encode("utf-8")

@@ -76,7 +76,7 @@ def _warn(message: str) -> None:
 def merge(args) -> int:
     from pathlib import Path
 
-    from ..demo._io import csv_text, write_text
+    from ..files import csv_text, write_text
     from ..sweep import SweepError, merge_results
 
     for f in args.files:

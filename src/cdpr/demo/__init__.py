@@ -27,7 +27,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ._io import OutputExistsError, check_out_dir, write_bytes, write_csv, write_json, write_text
+from ..files import OutputExistsError, check_out_dir, write_bytes, write_csv, write_json, write_text
 from .._repr import result_repr
 
 __all__ = ["run_demo", "DemoResult", "OutputExistsError", "FIGURE_STEMS", "DEMO_START", "DEMO_END",
@@ -200,7 +200,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     written.append("summary.json")
 
     prog.step("report.html")
-    from ._io import jsonable
+    from ..files import jsonable
     from ._report import render_report
 
     html = render_report(jsonable(summary, keep_nonfinite=True), figures_meta, png_b64)

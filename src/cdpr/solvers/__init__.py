@@ -5,7 +5,7 @@ small LPs of the same size, and never call an LP code directly. Backends are int
 
 * ``'reference'`` — HiGHS (dual simplex) through :func:`scipy.optimize.linprog`, one call per LP;
   the plain path the others are tested against.
-* ``'fast'`` — batched exact solution in numpy (see :mod:`cdpr.solvers.fast`), when available.
+* ``'fast'`` — batched exact solution in numpy (see :mod:`cdpr.solvers.fast`).
   Every LP it cannot decide (status ``error``: its own optimality check failed, or an
   infeasibility it could not prove) is solved again by the reference, here in :func:`solve`, so
   every client gets the same guarantee.
@@ -19,8 +19,8 @@ __all__ = [
     "LinearProgram",
     "LPSolution",
     "solve",
-    "available_solvers",
     "DEFAULT_SOLVER",
+    "SOLVERS",
     "STATUS_OPTIMAL",
     "STATUS_INFEASIBLE",
     "STATUS_UNBOUNDED",
@@ -33,16 +33,8 @@ __all__ = [
 DEFAULT_SOLVER = "fast"
 
 
-def available_solvers() -> tuple[str, ...]:
-    """Names accepted by ``solver=``."""
-    names = ["reference"]
-    try:
-        from . import fast  # noqa: F401
-
-        names.append("fast")
-    except ImportError:
-        pass
-    return tuple(names)
+#: Names accepted by ``solver=``.
+SOLVERS = ("reference", "fast")
 
 
 def solve(lp: LinearProgram, solver: str | None = None) -> LPSolution:
@@ -69,7 +61,7 @@ def solve(lp: LinearProgram, solver: str | None = None) -> LPSolution:
         from .fast import solve_fast
 
         return with_fallback(lp, solve_fast(lp, fallback=False))
-    raise ValueError(f"solver: unknown solver {solver!r}; expected one of {', '.join(available_solvers())}")
+    raise ValueError(f"solver: unknown solver {solver!r}; expected one of {', '.join(SOLVERS)}")
 
 
 def with_fallback(lp: LinearProgram, sol: LPSolution) -> LPSolution:

@@ -218,7 +218,7 @@ class OrientationWorkspace:
         """Write :meth:`arrays` to a NumPy ``.npz`` file, whole or not at all."""
         import io
 
-        from ..demo._io import write_bytes
+        from ..files import write_bytes
 
         buf = io.BytesIO()
         np.savez_compressed(buf, **self.arrays())

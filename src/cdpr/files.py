@@ -1,4 +1,4 @@
-"""Writing that never loses data: every file is written whole under a temporary name in the same
+"""Output files that never lose data, shared by the command line, sweeps, studies and the demo: every file is written whole under a temporary name in the same
 folder, flushed to disk, then moved over the final name with :func:`os.replace` (atomic on POSIX
 and Windows), so a reader sees the old file or the new one, never half of one."""
 
