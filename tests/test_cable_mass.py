@@ -42,3 +42,24 @@ def test_equivalent_robot_adds_the_stated_masses_and_lowers_the_index():
     a1 = cdpr.guaranteed_acceleration(eq, [[2.5, 2.5]], [1.0, 0.0], orientation=[0.0])
     assert a1.status[0] == "ok"
     assert a1.accel_max[0] < a0.accel_max[0]
+
+
+def test_every_analysis_takes_the_cable_mass_from_the_robot():
+    """A robot with cable_density gives, in the index and in inverse dynamics, what its equivalent
+    rigid robot over the same poses gives."""
+    from cdpr.tensions import inverse_dynamics
+    from cdpr.trajectory import StraightPath, law_states, make_law
+
+    robot = square_planar(gravity=[0.0, -9.81], mass=0.02).replace(cable_density=np.full(4, 2e-3))
+    path = StraightPath([2.0, 2.0], [3.0, 2.5])
+    idx = cdpr.index_along_path(robot, path.start, path.end, 5)
+    s, P = path.points(5)
+    eq = with_cable_mass(robot, P)
+    ref = cdpr.index_along_path(eq, path.start, path.end, 5)
+    assert np.allclose(idx.accel_max, ref.accel_max, rtol=1e-12)
+    light = cdpr.index_along_path(robot.replace(cable_density=np.zeros(4)), path.start, path.end, 5)
+    assert np.all(idx.accel_max < light.accel_max)
+    law = make_law("poly5", duration=3.0, length=path.length)
+    q, v, a = law_states(robot, path, law, np.linspace(0, 3.0, 7))
+    inv = inverse_dynamics(robot, q, v, a)
+    assert np.allclose(inv.tension, inverse_dynamics(with_cable_mass(robot, q), q, v, a).tension, rtol=1e-12)

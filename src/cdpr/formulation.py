@@ -491,10 +491,21 @@ class _Model:
             client — the index, the trade-off, the law check, the time-optimal motion — would
             otherwise be optimistic).
         """
-        self.robot.require_frictionless("the constraints of the index, the law check and the time-optimal motion")
-        robot = _tightened(self.robot, float(margin))
+        robot = self._robot_for(sample, margin)
         t = _terms(robot, sample)
         return self._build(robot, t, sample)
+
+    def _robot_for(self, sample, margin: float) -> Robot:
+        """The robot the rows are built for: no friction (not modelled in the rows yet), heavy
+        cables as the equivalent rigid robot over the sample's poses (:mod:`cdpr.cable_mass`),
+        the limits tightened by ``margin``."""
+        self.robot.require_frictionless("the constraints of the index, the law check and the time-optimal motion")
+        robot = self.robot
+        if robot.has_cable_mass:
+            from .cable_mass import with_cable_mass
+
+            robot = with_cable_mass(robot, sample.poses(robot))
+        return _tightened(robot, float(margin))
 
     def _build(self, robot, t, sample) -> Constraints:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -583,7 +594,7 @@ class SimplifiedModel(_Model):
                 "reduced_mass_derivative": dm_rid, "gravity_force": t.qp @ t.wg}
 
     def constraints(self, sample, margin: float = 0.0) -> Constraints:
-        robot = _tightened(self.robot, float(margin))
+        robot = self._robot_for(sample, margin)
         t = _terms(robot, sample)
         red = self._reduced(robot, t, sample)
         N, m, n = t.k.shape[0], robot.m, robot.n

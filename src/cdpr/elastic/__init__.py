@@ -1,7 +1,7 @@
 """Elastic and heavy cables: platform stiffness, natural frequencies, cable sag, elastic simulation."""
 
 from .simulation import ElasticSimulation, ElasticVerification, simulate_elastic, verify_law_elastic
-from .cable_mass import free_lengths, with_cable_mass
+from ..cable_mass import free_lengths, with_cable_mass
 from .maps import ELASTIC_QUANTITIES, MotionFrequencies, motion_frequencies, stiffness_map
 from .sag import CableSag, cable_sag, catenary_end, solve_catenary
 from .stiffness import (

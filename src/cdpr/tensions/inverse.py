@@ -291,6 +291,10 @@ def inverse_dynamics(
         accelerations=as_samples(accelerations, "accelerations", "m/s^2, rad/s^2", widths),
     )
     q, v, a = (np.array(arr[k]) for k in ("poses", "twists", "accelerations"))
+    if robot.has_cable_mass:  # heavy cables: the equivalent rigid robot over these poses (cdpr.cable_mass)
+        from ..cable_mass import with_cable_mass
+
+        robot = with_cable_mass(robot, q)
     m = robot.m
     # a pose on an anchor has no cable direction; its sample ends as 'singular' and keeps NaN here
     wrench, alpha, beta = _motion_terms(robot, q, v, a)

@@ -24,14 +24,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..robot import Robot
+from .robot import Robot
 
 __all__ = ["with_cable_mass", "free_lengths"]
 
 
 def free_lengths(robot: Robot, poses) -> np.ndarray:
     """Free cable lengths (attachment point to anchor) at N poses, shape (N, m) [m]."""
-    from ..kinematics import cable_lengths
+    from .kinematics import cable_lengths
 
     Q = np.atleast_2d(np.asarray(poses, dtype=float))
     return np.array([cable_lengths(robot, q) for q in Q])
@@ -59,7 +59,7 @@ def with_cable_mass(robot: Robot, poses) -> Robot:
     rho = robot.cable_density
     if not np.any(rho > 0):
         return robot
-    from ..kinematics import default_pose
+    from .kinematics import default_pose
 
     Q = np.atleast_2d(np.asarray(poses, dtype=float))
     if Q.shape[1] == robot.d and robot.n != robot.d:
