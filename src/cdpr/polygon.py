@@ -344,7 +344,11 @@ def _edges(V, cnt, status, su, sx):
         e = B - A
         n = np.stack([e[..., 1], -e[..., 0]], axis=-1)
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
-        rows = np.concatenate([n, np.einsum("nck,nck->nc", n, A)[..., None]], axis=-1)
+        # an edge within 1e-9 of an axis (the bounds x >= 0, x <= cap^2, found up to rounding) is on it
+        n = np.where(np.abs(n) <= 1e-9, 0.0, n)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        mid = 0.5 * (A + B)
+        rows = np.concatenate([n, np.einsum("nck,nck->nc", n, mid)[..., None]], axis=-1)
         valid = J[None, :] < c_ok[:, None]
         rows[~valid] = (0.0, 0.0, 1.0)
         edges[ok, :C] = rows

@@ -32,12 +32,17 @@ import numpy as np
 
 from . import formulation
 from .formulation import MODELS, Constraints
+from .polygon import Polygons, admissible_polygons
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
 from .trajectory import PiecewiseLaw, StraightPath
 from ._repr import result_repr
 
-__all__ = ["TimeOptimalMotion", "time_optimal_motion"]
+__all__ = ["TimeOptimalMotion", "time_optimal_motion", "METHODS"]
+
+#: ``'polygon'``: the reachability passes as closed forms over the admissible polygons
+#: (:mod:`cdpr.polygon`); ``'lp'``: one small LP per grid point and pass (the same discretisation).
+METHODS = ("polygon", "lp")
 
 # First relative step by which a speed reached in the forward pass is lowered when rounding leaves
 # its LP a hair infeasible (it sits on the boundary of the controllable set); tenfold each retry.
@@ -75,6 +80,8 @@ class TimeOptimalMotion:
         Tensions [N] and motor torques [N m] at the start of each piece.
     model, solver : str
     compute_seconds : float
+    method : str
+        ``'polygon'`` or ``'lp'`` (:data:`METHODS`): how the passes were solved.
     unit : str
         ``'m'`` (speeds in m/s) or ``'rad'`` (rad/s, a rotation-only path).
     """
@@ -99,6 +106,7 @@ class TimeOptimalMotion:
     solver: str
     compute_seconds: float
     unit: str = "m"
+    method: str = "polygon"
 
     @property
     def ok(self) -> bool:
@@ -117,6 +125,7 @@ class TimeOptimalMotion:
             "message": self.message,
             "model": self.model,
             "solver": self.solver,
+            "method": self.method,
             "duration": self.duration,
             "s": self.s,
             "time": self.time,
@@ -288,6 +297,218 @@ def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece
     return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)
 
 
+def _pieces_lp(cons: Constraints, delta, next_lo, next_hi, x_fixed) -> LinearProgram:
+    """The forward LPs of every piece at once (the LP of :func:`_piece_lp` with ``x`` fixed and the
+    objective ``u``), over the scaled variables: ``delta``, ``next_lo``, ``next_hi``, ``x_fixed``
+    shape (K,)."""
+    K = delta.size
+    k = cons.size
+    w = k - 2
+    k2 = 2 + 2 * w
+
+    def at_start(A):
+        out = np.zeros(A.shape[:2] + (k2,))
+        out[:, :, :k] = A
+        return out
+
+    def at_end(A):
+        out = np.zeros(A.shape[:2] + (k2,))
+        out[:, :, 0] = A[:, :, 0] + 2.0 * delta[:, None] * A[:, :, 1]
+        out[:, :, 1] = A[:, :, 1]
+        out[:, :, k:] = A[:, :, 2:]
+        return out
+
+    A_eq = np.concatenate([at_start(cons.A_eq[:-1]), at_end(cons.A_eq[1:])], axis=1)
+    b_eq = np.concatenate([cons.b_eq[:-1], cons.b_eq[1:]], axis=1)
+    x_end = np.zeros((K, 1, k2))
+    x_end[:, 0, 0], x_end[:, 0, 1] = 2.0 * delta, 1.0
+    hi_end = np.minimum(next_hi, cons.upper[1:, 1])
+    A_ub = np.concatenate([at_start(cons.A_ub[:-1]), at_end(cons.A_ub[1:]), x_end, -x_end], axis=1)
+    b_ub = np.concatenate([cons.b_ub[:-1], cons.b_ub[1:], hi_end[:, None], -np.maximum(next_lo, 0.0)[:, None]],
+                          axis=1)
+    lower = np.concatenate([cons.lower[:-1], cons.lower[1:, 2:]], axis=1)
+    upper = np.concatenate([cons.upper[:-1], cons.upper[1:, 2:]], axis=1)
+    lower[:, 1] = upper[:, 1] = x_fixed
+    c = np.zeros((K, k2))
+    c[:, 0] = 1.0
+    return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
+
+
+def _piece_rows(poly: Polygons, s: np.ndarray):
+    """The half-planes ``a u + b x <= c`` of each piece's ``(u, x)`` (point ``i`` admissible at
+    ``(u, x)`` and point ``i + 1`` at ``(u, x + 2 delta u)``), split by the sign of ``a``, with each
+    piece's own range of ``x``.
+
+    Returns ``up`` (``a > 0``: upper bounds on ``u``) and ``dn`` (``a < 0``): per piece, lists of
+    ``(a, b, c)``; and ``x_lo``, ``x_hi`` (K,): the range of ``x`` over the piece's polygon
+    (Fourier-Motzkin over every pair of an upper and a lower bound, and the rows without ``u``).
+    Combinations are formed without dividing by ``a`` (``(-a_l) row_j + a_j row_l``), and a row
+    whose ``a`` is below 1e-12 of its terms counts as one without ``u``.
+    """
+    delta = np.diff(s)
+    E = poly.edges
+    a1 = E[1:, :, 0] + 2.0 * delta[:, None] * E[1:, :, 1]
+    a1 = np.where(np.abs(a1) <= 1e-12 * (np.abs(E[1:, :, 0]) + 2.0 * delta[:, None] * np.abs(E[1:, :, 1])), 0.0, a1)
+    a = np.concatenate([E[:-1, :, 0], a1], axis=1)
+    b = np.concatenate([E[:-1, :, 1], E[1:, :, 1]], axis=1)
+    c = np.concatenate([E[:-1, :, 2], E[1:, :, 2]], axis=1)
+    up, dn, zero = a > 0, a < 0, a == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = c / np.where(b != 0, b, 1.0)
+        x_hi = np.where(zero & (b > 0), r, np.inf).min(axis=1)
+        x_lo = np.where(zero & (b < 0), r, -np.inf).max(axis=1)
+        x_bad = np.any(zero & (b == 0) & (c < 0), axis=1)
+        # [piece, j (upper), l (lower)]: (a_j b_l - a_l b_j) x <= a_j c_l - a_l c_j
+        aj, bj, cj = a[:, :, None], b[:, :, None], c[:, :, None]
+        al, bl, cl = a[:, None, :], b[:, None, :], c[:, None, :]
+        g = aj * bl - al * bj
+        h = aj * cl - al * cj
+        pair = up[:, :, None] & dn[:, None, :]
+        par = np.abs(g) <= 1e-12 * (np.abs(aj * bl) + np.abs(al * bj))
+        r = h / np.where(g != 0, g, 1.0)
+        x_hi = np.minimum(x_hi, np.where(pair & ~par & (g > 0), r, np.inf).min(axis=(1, 2)))
+        x_lo = np.maximum(x_lo, np.where(pair & ~par & (g < 0), r, -np.inf).max(axis=(1, 2)))
+        # the size of the polygons, for the tolerance of rows that are parallel
+        Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
+        Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
+        Us, Xs = np.maximum(Uz[:-1], Uz[1:])[:, None, None], np.maximum(Xz[:-1], Xz[1:])[:, None, None]
+        size_j, size_l = np.abs(aj) * Us + np.abs(bj) * Xs, np.abs(al) * Us + np.abs(bl) * Xs
+        x_bad |= np.any(pair & par & (h < -1e-9 * (np.abs(aj) * size_l + np.abs(al) * size_j)), axis=(1, 2))
+    x_lo = np.where(x_bad, np.inf, x_lo)
+    A, B, C = a.tolist(), b.tolist(), c.tolist()
+    upl, dnl = up.tolist(), dn.tolist()
+    ups = [[(p, q, r) for p, q, r, f in zip(*row) if f] for row in zip(A, B, C, upl)]
+    dns = [[(p, q, r) for p, q, r, f in zip(*row) if f] for row in zip(A, B, C, dnl)]
+    return ups, dns, x_lo, x_hi, Us.ravel().tolist(), Xs.ravel().tolist()
+
+
+def _controllable(ups, dns, x_lo, x_hi, delta, lo_next, hi_next, U, X):
+    """Range of ``x`` at the start of a piece from which its end lands in ``[lo_next, hi_next]``:
+    the piece's rows with ``lo_next <= x + 2 delta u <= hi_next``, ``u`` eliminated
+    (``(inf, -inf)`` when none); ``U``, ``X`` the size of the polygons, for the tolerance of
+    parallel rows."""
+    d2 = 2.0 * delta
+    xmax, xmin = x_hi, x_lo
+    # x + 2 delta u <= hi against each lower bound on u: (2 delta b - a) x <= 2 delta c - a hi (a < 0)
+    for a, b, c in dns:
+        g, r = d2 * b - a, d2 * c - a * hi_next
+        if abs(g) <= 1e-12 * (d2 * abs(b) - a):
+            if r < -1e-9 * (d2 * (-a * U + abs(b) * X) - a * X):
+                return np.inf, -np.inf
+        elif g > 0:
+            xmax = min(xmax, r / g)
+        else:
+            xmin = max(xmin, r / g)
+    # x + 2 delta u >= lo against each upper bound: (2 delta b - a) x <= 2 delta c - a lo (a > 0)
+    for a, b, c in ups:
+        g, r = d2 * b - a, d2 * c - a * lo_next
+        if abs(g) <= 1e-12 * (d2 * abs(b) + a):
+            if r < -1e-9 * (d2 * (a * U + abs(b) * X) + a * X):
+                return np.inf, -np.inf
+        elif g > 0:
+            xmax = min(xmax, r / g)
+        else:
+            xmin = max(xmin, r / g)
+    return xmin, xmax
+
+
+def _accel_range(ups, dns, x, delta, lo_next, hi_next):
+    """Range of ``u`` at the start ``x`` of a piece with its end in ``[lo_next, hi_next]``."""
+    t = 0.5 / delta
+    uh, ul = (hi_next - x) * t, (lo_next - x) * t
+    for a, b, c in ups:
+        uh = min(uh, (c - b * x) / a)
+    for a, b, c in dns:
+        ul = max(ul, (c - b * x) / a)
+    return ul, uh
+
+
+def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, poly: Polygons) -> _Piece:
+    """TOPP-RA on the grid ``s`` of one piece, from rest to rest, over the admissible polygons.
+
+    The same problem as :func:`_rest_to_rest`, each pass a closed form: the controllable set of a
+    piece is the range of ``x`` over the polygon of its ``(u, x)`` (point ``i`` at ``(u, x)``,
+    point ``i + 1`` at ``(u, x + 2 delta u)``) cut by the next controllable set, ``u``
+    eliminated (Fourier-Motzkin over the edges); the forward acceleration the smallest upper
+    bound on ``u`` at the speed reached. The tensions and torques at the start of each piece are
+    those of the forward LP of :func:`_rest_to_rest` at the speeds found, all pieces in one batch.
+    """
+    K = s.size - 1
+    m = cons.m
+    nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
+
+    def piece(status, message, speed=nan_k1, accel=nan_k, ctrl=nan_k1, limit=nan_k1, tension=None, torque=None):
+        return _Piece(status, message, speed, accel, ctrl, limit,
+                      np.full((K, m), np.nan) if tension is None else tension,
+                      np.full((K, m), np.nan) if torque is None else torque)
+
+    empty = np.flatnonzero(poly.status == "empty")
+    if empty.size:
+        return piece("infeasible", f"the platform cannot be held at s = {s[empty[0]]:.6g} {unit}, even at rest")
+    xmax = poly.x_max()
+    limit = np.sqrt(np.maximum(xmax, 0.0))
+    delta = np.diff(s)
+    ups, dns, x_lo, x_hi, Us, Xs = _piece_rows(poly, s)
+    x_lo, x_hi = x_lo.tolist(), x_hi.tolist()
+    tol = 1e-9 * float(np.max(np.abs(xmax))) if xmax.size else 0.0
+    dl = delta.tolist()
+
+    # 1. backward: controllable sets, from {0} at the end
+    lo, hi = [0.0] * (K + 1), [0.0] * (K + 1)
+    for i in range(K - 1, -1, -1):
+        a, b = _controllable(ups[i], dns[i], x_lo[i], x_hi[i], dl[i], max(lo[i + 1], 0.0), hi[i + 1], Us[i], Xs[i])
+        if a > b + tol or not b >= -tol:
+            ctrl = np.sqrt(np.maximum(np.array(hi), 0.0))
+            return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[i]:.6g} {unit}",
+                         ctrl=ctrl, limit=limit)
+        hi[i], lo[i] = max(b, 0.0), max(min(a, b), 0.0)
+    ctrl = np.sqrt(np.array(hi))
+    if lo[0] > 1e-9 * hi[0]:
+        return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
+                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
+
+    # 2. forward from rest: the largest acceleration that keeps the end of each piece controllable
+    x = [0.0] * (K + 1)
+    accel = [0.0] * K
+    for i in range(K):
+        xi = min(x[i], hi[i])
+        ln, hn = max(lo[i + 1], 0.0), hi[i + 1]
+        ul, uh = _accel_range(ups[i], dns[i], xi, dl[i], ln, hn)
+        if ul > uh + 1e-9 * (abs(uh) + abs(ul)) + tol / dl[i]:
+            return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[i]:.6g} {unit} "
+                         f"(speed {np.sqrt(xi):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
+        x[i], accel[i] = xi, uh
+        x[i + 1] = min(max(xi + 2.0 * dl[i] * uh, ln), hn)
+    x = np.array(x)
+    accel = np.array(accel)
+    x[K] = 0.0
+    accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
+    tension, torque = _piece_forces(cons, s, x, np.array(lo), np.array(hi), solver)
+    return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)
+
+
+def _piece_forces(cons: Constraints, s, x, lo, hi, solver):
+    """Tensions and torques at the start of each piece: the forward LPs at the speeds ``x`` (physical),
+    all pieces in one batch."""
+    su, sx = float(cons.scale[0]), float(cons.scale[1])
+    x_reach = 2.0 * su * (s[-1] - s[0])
+    if x_reach < sx:
+        cons = cons.rescaled(1, x_reach)
+        sx = x_reach
+    K = s.size - 1
+    k = cons.size
+    delta = np.diff(s) * su / sx
+    sol = formulation.solve_feasible(_pieces_lp(cons, delta, lo[1:] / sx, hi[1:] / sx, x[:-1] / sx), solver)
+    ok = sol.status == STATUS_OPTIMAL
+    z = np.full((K, k), np.nan)
+    z[ok] = sol.x[ok, :k] * cons.scale
+    z[:, 1] = x[:-1]
+    sub = cons.subset(np.arange(K))
+    tension = np.where(ok[:, None], cons.tensions(z), np.nan)
+    torque = np.where(ok[:, None], sub.torques(np.where(np.isnan(z), 0.0, z)), np.nan)
+    return tension, torque
+
+
 def _grids(length: float, stops: np.ndarray, points: int) -> list[np.ndarray]:
     """One grid per stop-to-stop piece, about ``points`` values in all, at least 3 per piece."""
     stops = np.asarray(stops, dtype=float)
@@ -309,6 +530,7 @@ def time_optimal_motion(
     model: str = "full",
     solver: str | None = None,
     margin: float = 1e-3,
+    method: str = "polygon",
 ) -> TimeOptimalMotion:
     """The fastest motion along a path within every limit (TOPP-RA), at rest at every stop.
 
@@ -332,6 +554,12 @@ def time_optimal_motion(
         Fraction by which the tension range, the torque limits and the motor speed limits are
         tightened (default 1e-3): the constraints hold at both ends of every piece, and the margin
         absorbs what the motion can lose between them. ``0`` gives the plain optimum on the grid.
+    method : {'polygon', 'lp'}
+        ``'polygon'`` (default): the admissible ``(u, x)`` polygon of every grid point at once
+        (:func:`cdpr.polygon.admissible_polygons`), then both passes in closed form over its edges;
+        ``'lp'``: one small LP per grid point and pass. The same problem, the same result to
+        rounding; a piece where some polygon is unbounded in ``x`` (no speed limit binds there)
+        is solved by LPs.
 
     Returns
     -------
@@ -346,6 +574,8 @@ def time_optimal_motion(
     t0 = _time.perf_counter()
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    if method not in METHODS:
+        raise ValueError(f"method: expected one of {', '.join(METHODS)}, got {method!r}")
     if not (hasattr(path, "sample") or isinstance(path, StraightPath)):
         path = StraightPath(*path)
     if path.d != robot.d:
@@ -383,6 +613,7 @@ def time_optimal_motion(
             tension=np.full((K, m), np.nan) if tension is None else tension,
             torque=np.full((K, m), np.nan) if torque is None else torque,
             model=model, solver=solver or DEFAULT_SOLVER, compute_seconds=_time.perf_counter() - t0, unit=unit,
+            method=method,
         )
 
     conses = [provider.constraints(smp, margin) for smp in samples]
@@ -393,7 +624,11 @@ def time_optimal_motion(
             return result(str(c.status[i]), f"the path's point at s = {g[i]:.6g} {unit} is {c.status[i]}")
     pieces = []
     for g, c in zip(grids, conses):
-        pc = _rest_to_rest(c, g, solver, unit)
+        poly = admissible_polygons(c, solver=solver) if method == "polygon" else None
+        if poly is not None and poly.bounded.all():
+            pc = _rest_to_rest_polygons(c, g, solver, unit, poly)
+        else:
+            pc = _rest_to_rest(c, g, solver, unit)
         if pc.status != "ok":
             return result(pc.status, pc.message)
         pieces.append(pc)
