@@ -40,6 +40,7 @@ import numpy as np
 from . import formulation
 from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
+from .polygon import admissible_polygons
 from .robot import Robot
 from ._repr import result_repr
 from .solvers import STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
@@ -143,6 +144,7 @@ def check_law(
     rule: str = "hull",
     orientation=None,
     solver: str | None = None,
+    method: str = "polygon",
 ) -> LawCheck:
     """Check a motion law along a path against the index (or the exact admissible set).
 
@@ -164,7 +166,14 @@ def check_law(
         Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
     solver : {'reference', 'fast'}, optional
         LP backend.
+    method : {'polygon', 'lp'}
+        For ``rule='exact'``: the admissible ``(u, x)`` polygon of every sample
+        (:func:`cdpr.polygon.admissible_polygons`) and closed forms over its edges (default), or
+        one batch of LPs per question. The same result to rounding; samples whose set is
+        unbounded in ``x`` are answered by LPs.
     """
+    if method not in ("polygon", "lp"):
+        raise ValueError(f"method: expected 'polygon' or 'lp', got {method!r}")
     if rule not in RULES:
         raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")
     if samples < 2:
@@ -182,7 +191,7 @@ def check_law(
     solved = np.isin(idx.status, ("ok", "unbounded"))
     if rule == "exact":
         a_max, a_min, speed_limit, u_max = _exact(formulation.model(robot, model).constraints(sample), a, v, solver,
-                                                  solved)
+                                                  solved, method)
         # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
@@ -225,7 +234,7 @@ def check_law(
     )
 
 
-def _exact(cons, a, v, solver, solved):
+def _exact(cons, a, v, solver, solved, method="polygon"):
     """Bounds of the exact rule at the samples, and the largest admissible ``w = (T/T')^2``
     (the factor on the law's ``(u, x)`` at duration ``T``).
 
@@ -241,6 +250,10 @@ def _exact(cons, a, v, solver, solved):
     cons = cons.subset(idx)
     n, k = cons.N, cons.size
     x = v[idx] ** 2
+    if method == "polygon":
+        poly = admissible_polygons(cons, solver=solver)
+        if poly.bounded.all():
+            return _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed)
     e_u, e_x = np.eye(k)[U], np.eye(k)[X]
     # at the law's speed; a speed beyond the motor speed limit leaves no acceleration at all
     within = x <= cons.upper[:, X] * cons.scale[X] * (1 + 1e-12)
@@ -271,6 +284,22 @@ def _exact(cons, a, v, solver, solved):
     if np.any((ray.status != STATUS_OPTIMAL) & (ray.status != STATUS_UNBOUNDED)):
         return a_max, a_min, speed, 0.0  # a sample where even rest (w = 0) is not admissible
     w = np.where(ray.status == STATUS_OPTIMAL, ray.objective, np.inf)
+    return a_max, a_min, speed, float(np.min(w))
+
+
+def _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed):
+    """:func:`_exact` over the admissible polygons of the samples ``idx`` (closed forms over the edges)."""
+    cap2 = cons.upper[:, X] * cons.scale[X]
+    within = x <= cap2 * (1 + 1e-12)
+    # at the law's speed (a speed a hair above the cap but within 1e-12 is on it)
+    lo, hi = poly.u_range(np.where(within, np.minimum(x, cap2), x))
+    a_max[idx] = np.where(within, hi, np.nan)
+    a_min[idx] = np.where(within, lo, np.nan)
+    _, xh = poly.x_range(a[idx])
+    speed[idx] = np.sqrt(np.maximum(xh, 0.0))
+    if np.any(poly.status == "empty"):
+        return a_max, a_min, speed, 0.0
+    w = poly.ray(np.column_stack([a[idx], x]))
     return a_max, a_min, speed, float(np.min(w))
 
 
