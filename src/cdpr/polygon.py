@@ -124,12 +124,12 @@ class Polygons:
             Bounds [unit/s^2]; both NaN where no ``u`` is admissible at that speed.
         """
         x = np.broadcast_to(np.asarray(x, dtype=float), (self.N,))
-        return _interval(self.edges, x, along=0)
+        return _interval(self, x, along=0)
 
     def x_range(self, u) -> tuple[np.ndarray, np.ndarray]:
         """The interval of ``x`` at path acceleration ``u`` in each polygon (NaN where none)."""
         u = np.broadcast_to(np.asarray(u, dtype=float), (self.N,))
-        return _interval(self.edges, u, along=1)
+        return _interval(self, u, along=1)
 
     def ray(self, direction) -> np.ndarray:
         """The largest ``w >= 0`` with ``w d`` in each polygon, shape (N,) (``inf`` if none
@@ -173,17 +173,25 @@ class Polygons:
         return ax
 
 
-def _interval(edges, t, along):
-    """Range of the ``along`` coordinate (0: u, 1: x) at the other one fixed to ``t``, per point."""
+def _interval(poly, t, along):
+    """Range of the ``along`` coordinate (0: u, 1: x) at the other one fixed to ``t``, per point.
+
+    A row is violated when by more than 1e-12 of its terms over the polygon (a vertex found a
+    hair off an axis leaves the row ``x >= 0`` at ``-1e-17``), and bounds crossed by less than
+    that are a vertex.
+    """
+    edges = poly.edges
     p = edges[..., along]
     q = edges[..., 1 - along]
     rhs = edges[..., 2] - q * t[:, None]
+    size = np.nanmax(np.abs(poly.vertices), axis=1, initial=0.0)  # (N, 2)
+    tol = 1e-12 * (np.abs(edges[..., 0]) * size[:, :1] + np.abs(edges[..., 1]) * size[:, 1:])
     with np.errstate(divide="ignore", invalid="ignore"):
         r = rhs / np.where(p != 0, p, 1.0)
         hi = np.where(p > 0, r, np.inf).min(axis=1, initial=np.inf)
         lo = np.where(p < 0, r, -np.inf).max(axis=1, initial=-np.inf)
-    bad = np.any((p == 0) & (rhs < 0), axis=1) | (lo > hi)
-    return np.where(bad, np.nan, lo), np.where(bad, np.nan, hi)
+    bad = np.any((p == 0) & (rhs < -tol), axis=1) | (lo > hi + 1e-12 * size[:, along])
+    return np.where(bad, np.nan, np.minimum(lo, hi)), np.where(bad, np.nan, hi)
 
 
 # ------------------------------------------------------------------------------ the projection

@@ -1,0 +1,238 @@
+"""The admissible (u, x) polygons against support-function LPs solved by HiGHS, and the
+time-optimal motion and the exact law check on them against their LP passes.
+
+The support of the projection in a direction ``d`` is ``max d . (u, x)`` over the whole polytope of
+``(u, x, tensions[, torques])``: one LP over the formulation's rows in physical units
+(``Constraints.physical``), solved here by ``scipy.optimize.linprog`` independently of the library's
+solver layer. The polygon's support (the largest ``d . vertex``) must equal it to 1e-9 of the
+polygon's size, in random directions, at points of the case study and of random robots of every
+motion type, with gravity and motor speed limits, along straight and turning paths.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import linprog
+
+from cdpr import formulation
+from cdpr.law_check import check_law
+from cdpr.paths import PathSample
+from cdpr.polygon import admissible_polygons
+from cdpr.robot_file import default_robot
+from cdpr.time_optimal import time_optimal_motion
+from cdpr.trajectory import StraightPath, make_law
+
+from strategies import MOTIONS, robots
+
+PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
+
+
+def support_lp(cons, i, d):
+    """max d . (u, x) at point i by HiGHS on the physical rows: (status, value)."""
+    ph = cons.physical()
+    k = cons.size
+    c = np.zeros(k)
+    c[:2] = -np.asarray(d)
+    A_ub, b_ub = ph["A_ub"][i], ph["b_ub"][i]
+    bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
+              for a, b in zip(ph["lower"][i], ph["upper"][i])]
+    res = linprog(c, A_ub=A_ub if A_ub.shape[0] else None, b_ub=b_ub if A_ub.shape[0] else None,
+                  A_eq=ph["A_eq"][i], b_eq=ph["b_eq"][i], bounds=bounds, method="highs")
+    return res.status, (-res.fun if res.status == 0 else None)
+
+
+def check_supports(cons, poly, points, rng, directions=24):
+    ok = 0
+    su, sx = cons.scale[0], cons.scale[1]
+    for i in points:
+        if cons.status[i] != "ok":  # a singular pose or one outside the frame: its status passed on
+            assert poly.status[i] == cons.status[i] and poly.count[i] == 0
+            continue
+        st_plus, _ = support_lp(cons, i, (0.0, 1.0))
+        if poly.status[i] == "empty":
+            assert st_plus == 2, i
+            continue
+        if poly.status[i] == "unbounded":
+            assert st_plus == 3, i
+            continue
+        assert poly.status[i] in ("ok", "segment", "point"), poly.status[i]
+        V = poly.vertices[i, : poly.count[i]]
+        U, X = np.max(np.abs(V[:, 0])), np.max(np.abs(V[:, 1]))
+        for _ in range(directions):
+            phi = rng.uniform(0, 2 * np.pi)
+            # a direction in the formulation's units of u and x, so both coordinates count
+            d = np.array([np.cos(phi) / su, np.sin(phi) / sx])
+            st_, h = support_lp(cons, i, d)
+            if st_ == 4:  # HiGHS: numerical difficulties (no answer to compare with)
+                continue
+            assert st_ == 0
+            mine = float(np.max(V @ d))
+            assert abs(mine - h) <= 1e-9 * (abs(d[0]) * U + abs(d[1]) * X), (i, phi, mine, h)
+            # the half-planes contain every vertex and their support is the LP's too
+        E = poly.edges[i, : poly.edge_count[i]]
+        assert np.all(E[:, :2] @ V.T <= E[:, 2:] + 1e-9 * (np.abs(E[:, :1]) * U + np.abs(E[:, 1:2]) * X))
+        ok += 1
+    return ok
+
+
+@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited"])
+def test_case_study_polygons_are_the_projection(variant):
+    robot = default_robot()
+    if variant == "torque-bound":
+        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
+    elif variant == "speed-limited":
+        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
+    s = np.linspace(0.0, PATH.length, 41)
+    rng = np.random.default_rng(1)
+    for name in ("full", "simplified"):
+        cons = formulation.model(robot, name).constraints(formulation.path_sample(PATH, s), 1e-3)
+        poly = admissible_polygons(cons)
+        assert np.all(poly.status == "ok")
+        assert check_supports(cons, poly, range(0, 41, 4), rng) == 11
+        if variant == "speed-limited":  # the motor speed limit is an edge x = cap^2 somewhere
+            cap2 = cons.upper[:, 1] * cons.scale[1]
+            assert np.any(np.isclose(poly.x_max(), cap2, rtol=1e-12))
+
+
+def turning_sample(robot, a, b, N, rate):
+    """A straight segment from a to b along which a rigid platform turns at ``rate`` rad per m."""
+    s = np.linspace(0.0, np.linalg.norm(b - a), N)
+    t = (b - a) / np.linalg.norm(b - a)
+    r = 1 if robot.d == 2 else 3
+    w = np.zeros(r)
+    w[-1] = rate if robot.is_rigid else 0.0
+    return PathSample(s, a + np.outer(s, t), np.broadcast_to(t, (N, robot.d)), np.zeros((N, robot.d)),
+                      np.outer(s, w), np.broadcast_to(w, (N, r)), np.zeros((N, r)))
+
+
+_QUIET = dict(deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+@settings(max_examples=4, **_QUIET)
+@given(data=st.data(), motion=st.sampled_from(MOTIONS))
+def test_random_robot_polygons_are_the_projection(data, motion):
+    random_robot_case(data, motion)
+
+
+@pytest.mark.slow
+@settings(max_examples=80, **_QUIET)
+@given(data=st.data(), motion=st.sampled_from(MOTIONS))
+def test_random_robot_polygons_are_the_projection_many(data, motion):
+    random_robot_case(data, motion)
+
+
+def random_robot_case(data, motion):
+    robot = data.draw(robots(motion=motion, gravity=data.draw(st.booleans())))
+    if data.draw(st.booleans()):
+        robot = robot.replace(speed_max=np.full(robot.m, data.draw(st.floats(1.0, 200.0))))
+    lo, hi = robot.frame_min, robot.frame_max
+    f = np.array([data.draw(st.floats(0.3, 0.7)) for _ in range(2 * robot.d)]).reshape(2, -1)
+    a, b = lo + f[0] * (hi - lo), lo + f[1] * (hi - lo)
+    if np.linalg.norm(b - a) < 1e-3:
+        b = a + 0.1 * (hi - lo)
+    smp = turning_sample(robot, a, b, 5, data.draw(st.floats(-0.5, 0.5)))
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**31)))
+    for name in ("full", "simplified"):
+        cons = formulation.model(robot, name).constraints(smp)
+        poly = admissible_polygons(cons)
+        check_supports(cons, poly, range(cons.N), rng, directions=8)
+
+
+def test_statuses_empty_and_unbounded():
+    robot = default_robot()
+    s = np.linspace(0.0, PATH.length, 5)
+    # tensions all but fixed to one value that cannot balance anything: empty everywhere
+    weak = robot.replace(tension_min=np.full(robot.m, 100.0), tension_max=np.full(robot.m, 100.001))
+    poly = admissible_polygons(formulation.model(weak).constraints(formulation.path_sample(PATH, s)))
+    assert np.all(poly.status == "empty")
+    lo, hi = poly.u_range(np.zeros(5))
+    assert np.all(np.isnan(lo)) and np.all(np.isnan(hi))
+    # rows that do not involve x at all, and no cap: unbounded in x
+    from dataclasses import replace
+
+    cons = formulation.model(robot).constraints(formulation.path_sample(PATH, s))
+    A_eq, A_ub, upper = cons.A_eq.copy(), cons.A_ub.copy(), cons.upper.copy()
+    A_eq[:, :, 1] = A_ub[:, :, 1] = 0.0
+    upper[:, 1] = np.inf
+    free = replace(cons, A_eq=A_eq, A_ub=A_ub, upper=upper)
+    poly = admissible_polygons(free)
+    assert np.all(poly.status == "unbounded") and not poly.bounded.any()
+    assert support_lp(free, 2, (0.0, 1.0))[0] == 3
+
+
+def test_queries_against_lps():
+    """The closed forms over the edges (u range at a speed, x range at an acceleration, the ray)
+    against the same questions asked by LPs of the library's solver layer."""
+    robot = default_robot()
+    s = np.linspace(0.0, PATH.length, 21)
+    cons = formulation.model(robot).constraints(formulation.path_sample(PATH, s))
+    poly = admissible_polygons(cons)
+    k = cons.size
+    x = 0.6 * poly.x_max()
+    e = np.eye(k)
+    from cdpr.solvers import solve
+
+    hi = solve(cons.lp(e[0], {1: x}), "reference").objective
+    lo = -solve(cons.lp(-e[0], {1: x}), "reference").objective
+    plo, phi_ = poly.u_range(x)
+    np.testing.assert_allclose(phi_, hi, rtol=1e-9)
+    np.testing.assert_allclose(plo, lo, rtol=1e-9)
+    u = 0.5 * plo
+    xm = solve(cons.lp(e[1], {0: u}), "reference").objective
+    np.testing.assert_allclose(poly.x_range(u)[1], xm, rtol=1e-9)
+    d = np.column_stack([0.3 * phi_, 0.5 * x])
+    w = poly.ray(d)
+    # at w the ray's point is on the boundary: admissible, and a hair beyond it is not
+    on = poly.u_range(w * d[:, 1])
+    assert np.all(on[1] >= w * d[:, 0] * (1 - 1e-9))
+    beyond = (1 + 1e-6) * w
+    lo2, hi2 = poly.u_range(beyond * d[:, 1])
+    assert np.all(np.isnan(hi2) | (hi2 < beyond * d[:, 0]) | (lo2 > beyond * d[:, 0]))
+
+
+@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited"])
+@pytest.mark.parametrize("margin", [0.0, 1e-3])
+def test_time_optimal_on_polygons_equals_the_lp_passes(variant, margin):
+    robot = default_robot()
+    if variant == "torque-bound":
+        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
+    elif variant == "speed-limited":
+        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
+    a = time_optimal_motion(robot, PATH, points=41, margin=margin)
+    b = time_optimal_motion(robot, PATH, points=41, margin=margin, method="lp")
+    assert a.ok and b.ok and a.method == "polygon"
+    assert a.duration == pytest.approx(b.duration, rel=1e-9)
+    for name in ("speed", "speed_controllable", "speed_limit", "tension", "torque"):
+        p, q = getattr(a, name), getattr(b, name)
+        np.testing.assert_allclose(p, q, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(q)), err_msg=name)
+    np.testing.assert_allclose(a.accel, b.accel, rtol=1e-9, atol=1e-9 * np.max(np.abs(b.accel)))
+
+
+def test_time_optimal_on_polygons_equals_the_lp_passes_simplified_model_and_infeasible():
+    robot = default_robot()
+    a = time_optimal_motion(robot, PATH, points=31, model="simplified")
+    b = time_optimal_motion(robot, PATH, points=31, model="simplified", method="lp")
+    assert a.duration == pytest.approx(b.duration, rel=1e-9)
+    np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-12)
+    weak = robot.replace(tension_min=np.full(robot.m, 100.0), tension_max=np.full(robot.m, 100.001))
+    a = time_optimal_motion(weak, PATH, points=11)
+    b = time_optimal_motion(weak, PATH, points=11, method="lp")
+    assert a.status == b.status == "infeasible" and a.message == b.message
+
+
+@pytest.mark.parametrize("torque_max", [0.3, 0.07])
+def test_exact_law_check_on_polygons_equals_the_lps(torque_max):
+    robot = default_robot().replace(torque_max=np.full(4, torque_max))
+    for duration in (1.2, 1.6, 3.0):
+        law = make_law("poly5", duration=duration, length=PATH.length)
+        a = check_law(robot, PATH, law, rule="exact", samples=201)
+        b = check_law(robot, PATH, law, rule="exact", samples=201, method="lp")
+        assert a.feasible == b.feasible
+        assert a.min_duration == pytest.approx(b.min_duration, rel=1e-9)
+        for name in ("accel_max", "accel_min", "speed_limit"):
+            p, q = getattr(a, name), getattr(b, name)
+            np.testing.assert_allclose(p, q, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(q)), err_msg=name)
