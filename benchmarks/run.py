@@ -274,11 +274,160 @@ def bench_beyond(robot, n_ref):
     print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
 
 
+# ------------------------------------------------------------------------------ time-optimal motion
+def _toppra_on_polygons(s, poly):
+    """toppra (seidel) given the admissible polygons as its canonical linear constraint
+    ``a u + b x + c <= 0`` at every grid point, with the rows of both ends of each piece (the
+    project's discretisation). Returns a function running its whole solve, and the duration of its answer."""
+    import toppra
+    from toppra.constraint import DiscretizationType, LinearConstraint
+
+    E = poly.edges
+    # rows loosened by 1e-12 of their terms over the polygon: the seidel solver reports a point
+    # where two rows meet exactly (x_{i+1} >= 0 and x_K = 0) as infeasible
+    size = np.nanmax(np.abs(poly.vertices), axis=1)
+    slack = 1e-12 * (np.abs(E[:, :, 0]) * size[:, :1] + np.abs(E[:, :, 1]) * size[:, 1:])
+    a0, b0, c0 = E[:, :, 0], E[:, :, 1], -(E[:, :, 2] + slack)
+    # the rows of both ends of each piece in (u_i, x_i), x_{i+1} = x_i + 2 delta u_i, written out
+    # here: toppra's seidel path ignores the Interpolation setting (measured: the same duration)
+    d = np.diff(s)[:, None]
+    a = np.concatenate([a0, np.vstack([a0[1:] + 2.0 * d * b0[1:], a0[-1:]])], axis=1)
+    b = np.concatenate([b0, np.vstack([b0[1:], b0[-1:]])], axis=1)
+    c = np.concatenate([c0, np.vstack([c0[1:], c0[-1:]])], axis=1)
+    n_rows = a.shape[1]
+
+    class PolygonConstraint(LinearConstraint):
+        def __init__(self):
+            super().__init__()
+            self.identical = True
+            self.set_discretization_type(DiscretizationType.Collocation)
+
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            return a, b, c, np.eye(n_rows), np.zeros(n_rows), None, None
+
+    path = toppra.SplineInterpolator(s, s[:, None])
+    con = PolygonConstraint()
+
+    def run():
+        inst = toppra.algorithm.TOPPRA([con], path, gridpoints=s, solver_wrapper="seidel")
+        sdd, sd, _, _ = inst.compute_parameterization(0.0, 0.0, return_data=True)
+        return sd
+
+    def duration(sd):
+        return float(np.sum(2.0 * np.diff(s) / (sd[:-1] + sd[1:])))
+
+    return run, duration
+
+
+def bench_topp(robot, quick=False):
+    """Time-optimal motion at 201 and 1001 points, the exact law check at 1000 samples, and toppra
+    on the same polygons; the ratios from this run."""
+    from cdpr import formulation
+    from cdpr.law_check import check_law
+    from cdpr.polygon import admissible_polygons
+    from cdpr.time_optimal import time_optimal_motion
+    from cdpr.trajectory import StraightPath, make_law
+
+    path = StraightPath(START, END)
+    try:
+        import toppra  # noqa: F401
+    except ImportError:
+        toppra = None
+    print(f"Time-optimal motion along {START} -> {END} on the embedded robot (margin 1e-3, fast solver); "
+          f"toppra {'seidel, on the same polygons' if toppra else 'not installed'}:")
+    for N in (201, 1001):
+        t_poly, mo = best(lambda: time_optimal_motion(robot, path, points=N), repeat=2)
+        s = np.linspace(0.0, path.length, N)
+        t_cons, cons = best(lambda: formulation.model(robot).constraints(formulation.path_sample(path, s), 1e-3))
+        t_pg, poly = best(lambda: admissible_polygons(cons), repeat=2)
+        if quick and N > 201:
+            t_lp, lp = None, None
+        else:
+            t_lp, lp = once(lambda: time_optimal_motion(robot, path, points=N, method="lp"))
+        print(f"  {N} points, polygon method: whole job {t_poly * 1e3:8.1f} ms (constraints {t_cons * 1e3:.1f} ms, "
+              f"polygons {t_pg * 1e3:.1f} ms: {poly.lps} LPs in {poly.rounds} rounds, "
+              f"{np.mean(poly.count):.1f} vertices a point), duration {mo.duration:.12g} s")
+        if lp is not None:
+            print(f"  {N} points, LP method:      whole job {t_lp * 1e3:8.1f} ms, duration {lp.duration:.12g} s"
+                  f"   ratio {t_lp / t_poly:.1f}x, rel diff {abs(mo.duration - lp.duration) / lp.duration:.1e}")
+        if toppra is not None:
+            run, dur = _toppra_on_polygons(s, poly)
+            t_tp, sd = best(run, repeat=3)
+            # the project's passes alone on the same polygons (polygons given, as toppra's)
+            from cdpr.time_optimal import _rest_to_rest_polygons
+            t_pass, pc = best(lambda: _rest_to_rest_polygons(cons, s, None, "m", poly), repeat=3)
+            T_tp = dur(sd)
+            print(f"  {N} points, toppra solve alone (polygons given) {t_tp * 1e3:8.1f} ms, duration {T_tp:.12g} s "
+                  f"(rel diff {abs(T_tp - mo.duration) / mo.duration:.1e}); the project's passes alone "
+                  f"{t_pass * 1e3:.1f} ms (with the tensions' batched LP); whole job / toppra "
+                  f"{t_poly / t_tp:.1f}x, passes / toppra {t_pass / t_tp:.1f}x")
+    law = make_law("poly5", duration=1.6, length=path.length)
+    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000), repeat=2)
+    t_exl, exl = once(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"))
+    print(f"  exact law check, 1000 samples: polygon {t_ex * 1e3:.1f} ms, LP {t_exl * 1e3:.1f} ms, ratio "
+          f"{t_exl / t_ex:.2f}x (both include the index at the samples); shortest duration {ex.min_duration:.12g} s "
+          f"vs {exl.min_duration:.12g} s")
+    # a workspace map of the time-optimal duration to a fixed point: a small grid, scaled to 50 x 50
+    g, pts = 4, 51
+    center = 0.5 * (robot.frame_min + robot.frame_max)
+    xs = np.linspace(robot.frame_min[0] + 0.2, robot.frame_max[0] - 0.2, g)
+    ys = np.linspace(robot.frame_min[1] + 0.2, robot.frame_max[1] - 0.2, g)
+    t0 = time.perf_counter()
+    for x in xs:
+        for y in ys:
+            if np.hypot(x - center[0], y - center[1]) > 1e-6:
+                time_optimal_motion(robot, StraightPath((x, y), tuple(center)), points=pts)
+    t_map = time.perf_counter() - t0
+    print(f"  workspace map of the time-optimal duration to the frame centre ({pts} points a path): {g} x {g} in "
+          f"{t_map:.2f} s, so about {t_map * 2500 / g**2:.0f} s for 50 x 50 (scaled)")
+    try:
+        import highspy
+    except ImportError:
+        return
+    # one small LP (a piece of the forward pass): highspy with a reused model against the batched fast solver
+    from cdpr.time_optimal import _piece_lp
+    from cdpr.solvers import solve
+
+    delta = (s[1] - s[0]) * cons.scale[0] / cons.scale[1]
+    lp = _piece_lp(cons, N // 3, delta, [[1.0, 0.0]], 0.0, np.inf, x_fixed=0.1)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    inf = highspy.kHighsInf
+    A = np.vstack([lp.A_eq[0], lp.A_ub[0]])
+    rl = np.concatenate([lp.b_eq[0], np.full(lp.A_ub.shape[1], -inf)])
+    ru = np.concatenate([lp.b_eq[0], np.where(np.isfinite(lp.b_ub[0]), lp.b_ub[0], inf)])
+    k = lp.size
+    h.addVars(k, np.where(np.isfinite(lp.lower[0]), lp.lower[0], -inf), np.where(np.isfinite(lp.upper[0]), lp.upper[0], inf))
+    h.changeColsCost(k, np.arange(k, dtype=np.int32), -lp.c[0])
+    for r in range(A.shape[0]):
+        nz = np.flatnonzero(A[r])
+        h.addRow(rl[r], ru[r], nz.size, nz.astype(np.int32), A[r, nz])
+
+    def hs(xv):
+        h.changeColBounds(1, xv, xv)
+        h.run()
+        return h.getInfo().objective_function_value
+
+    reps = 200
+    xs_ = 0.1 * (1 + 1e-3 * np.arange(reps))
+    t0 = time.perf_counter()
+    for xv in xs_:
+        hs(xv)
+    t_h = (time.perf_counter() - t0) / reps
+    t0 = time.perf_counter()
+    for xv in xs_[:50]:
+        lp1 = _piece_lp(cons, N // 3, delta, [[1.0, 0.0]], 0.0, np.inf, x_fixed=xv)
+        sol = solve(lp1, "fast")
+    t_f = (time.perf_counter() - t0) / 50
+    print(f"  one piece LP (k={k}): highspy, reused model {t_h * 1e3:.3f} ms; fast solver, one LP a call "
+          f"{t_f * 1e3:.3f} ms (ratio {t_f / t_h:.1f}x); objectives {-hs(xs_[-1]):.9g} vs {sol.objective[0]:.9g}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
-    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond"), default=None,
+    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond", "topp"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
@@ -297,6 +446,7 @@ def main(argv=None):
                              bench_tensions(spatial, 10_000, n_ref, label="examples/robots/spatial_8_cables.yaml")),
         "grid": lambda: bench_grid(robot, 100, n_ref // 2),
         "beyond": lambda: bench_beyond(robot, n_ref),
+        "topp": lambda: bench_topp(robot, quick=args.quick),
     }
     for name, run in parts.items():
         if args.only in (None, name):
