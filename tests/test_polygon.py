@@ -229,7 +229,7 @@ def test_exact_law_check_on_polygons_equals_the_lps(torque_max):
     robot = default_robot().replace(torque_max=np.full(4, torque_max))
     for duration in (1.2, 1.6, 3.0):
         law = make_law("poly5", duration=duration, length=PATH.length)
-        a = check_law(robot, PATH, law, rule="exact", samples=201)
+        a = check_law(robot, PATH, law, rule="exact", samples=201, method="polygon")
         b = check_law(robot, PATH, law, rule="exact", samples=201, method="lp")
         assert a.feasible == b.feasible
         assert a.min_duration == pytest.approx(b.min_duration, rel=1e-9)

@@ -144,7 +144,7 @@ def check_law(
     rule: str = "hull",
     orientation=None,
     solver: str | None = None,
-    method: str = "polygon",
+    method: str = "lp",
 ) -> LawCheck:
     """Check a motion law along a path against the index (or the exact admissible set).
 
@@ -166,11 +166,12 @@ def check_law(
         Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
     solver : {'reference', 'fast'}, optional
         LP backend.
-    method : {'polygon', 'lp'}
-        For ``rule='exact'``: the admissible ``(u, x)`` polygon of every sample
-        (:func:`cdpr.polygon.admissible_polygons`) and closed forms over its edges (default), or
-        one batch of LPs per question. The same result to rounding; samples whose set is
-        unbounded in ``x`` are answered by LPs.
+    method : {'lp', 'polygon'}
+        For ``rule='exact'``: one batch of LPs per question (default), or the admissible
+        ``(u, x)`` polygon of every sample (:func:`cdpr.polygon.admissible_polygons`) and closed
+        forms over its edges. The same result to rounding; the polygons cost about 14 LPs a sample
+        where the questions are 4, so the LPs are faster here (``benchmarks/run.py --only topp``);
+        samples whose set is unbounded in ``x`` are answered by LPs.
     """
     if method not in ("polygon", "lp"):
         raise ValueError(f"method: expected 'polygon' or 'lp', got {method!r}")
