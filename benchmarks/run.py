@@ -362,11 +362,19 @@ def bench_topp(robot, quick=False):
                   f"{t_pass * 1e3:.1f} ms (with the tensions' batched LP); whole job / toppra "
                   f"{t_poly / t_tp:.1f}x, passes / toppra {t_pass / t_tp:.1f}x")
     law = make_law("poly5", duration=1.6, length=path.length)
-    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000), repeat=2)
-    t_exl, exl = once(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"))
-    print(f"  exact law check, 1000 samples: polygon {t_ex * 1e3:.1f} ms, LP {t_exl * 1e3:.1f} ms, ratio "
-          f"{t_exl / t_ex:.2f}x (both include the index at the samples); shortest duration {ex.min_duration:.12g} s "
-          f"vs {exl.min_duration:.12g} s")
+    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="polygon"), repeat=2)
+    t_exl, exl = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"), repeat=2)
+    from cdpr.law_check import _exact
+
+    tt = np.linspace(0.0, law.duration, 1000)
+    sl, vl, al = law.evaluate(tt)
+    lcons = formulation.model(robot).constraints(formulation.path_sample(path, sl))
+    solved = np.ones(1000, dtype=bool)
+    t_e1, _ = best(lambda: _exact(lcons, al, vl, None, solved, "polygon"), repeat=2)
+    t_e2, _ = best(lambda: _exact(lcons, al, vl, None, solved, "lp"), repeat=2)
+    print(f"  exact law check, 1000 samples: polygon {t_ex * 1e3:.1f} ms, LP {t_exl * 1e3:.1f} ms (both include "
+          f"the index at the samples); the exact rule's part alone: polygon {t_e1 * 1e3:.1f} ms, LP "
+          f"{t_e2 * 1e3:.1f} ms; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
     # a workspace map of the time-optimal duration to a fixed point: a small grid, scaled to 50 x 50
     g, pts = 4, 51
     center = 0.5 * (robot.frame_min + robot.frame_max)
