@@ -27,7 +27,7 @@ def test_import_loads_numpy_and_scipy_only():
 PUBLIC_MODULES = [
     "cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.solvers",
     "cdpr.indices", "cdpr.law_check", "cdpr.trajectory", "cdpr.simulation", "cdpr.tensions", "cdpr.plotting",
-    "cdpr.workspace", "cdpr.time_optimal", "cdpr.paths", "cdpr.formulation",
+    "cdpr.workspace", "cdpr.time_optimal", "cdpr.paths", "cdpr.formulation", "cdpr.polygon",
 ]
 
 
@@ -52,7 +52,7 @@ def test_public_api_is_documented(name):
 # model -> kinematics -> dynamics -> solvers -> indices / tensions -> trajectory / simulation -> io, plots, cli
 LAYER = {
     "glossary": 0, "robot": 0, "_yaml": 0, "paths": 0, "kinematics": 1, "dynamics": 2, "solvers": 3, "indices": 4, "tensions": 4,
-    "trajectory": 4, "formulation": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "sweep": 7, "plotting": 7, "demo": 8, "cli": 9,
+    "trajectory": 4, "formulation": 4, "polygon": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "sweep": 7, "plotting": 7, "demo": 8, "cli": 9,
     "__main__": 10,
 }
 
