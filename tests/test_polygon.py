@@ -236,3 +236,18 @@ def test_exact_law_check_on_polygons_equals_the_lps(torque_max):
         for name in ("accel_max", "accel_min", "speed_limit"):
             p, q = getattr(a, name), getattr(b, name)
             np.testing.assert_allclose(p, q, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(q)), err_msg=name)
+
+
+def test_spatial_robot_on_polygons_equals_the_lp_passes():
+    """The 8-cable spatial robot under gravity: support points a hair off the face x >= 0 once left
+    near-coincident vertices whose line cut the polygon (the full model's duration 1e-3 long)."""
+    from pathlib import Path
+
+    from cdpr.robot_file import load_robot
+
+    robot = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    path = StraightPath((-1.2, -0.6, 0.7), (1.2, 0.6, 1.3))
+    a = time_optimal_motion(robot, path, points=41)
+    b = time_optimal_motion(robot, path, points=41, method="lp")
+    assert a.duration == pytest.approx(b.duration, rel=1e-9)
+    np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-9 * b.speed.max())

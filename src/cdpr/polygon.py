@@ -204,7 +204,7 @@ def _supports(base: LinearProgram, points, dirs, solver):
     return sol.status, sol.x[:, :2], sol.objective
 
 
-def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol: float = 1e-11,
+def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol: float = 1e-10,
                         max_rounds: int = 64) -> Polygons:
     """The exact admissible ``(u, x)`` polygon at every point of ``cons``.
 
@@ -260,6 +260,7 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
         P[np.arange(4)[None, :] >= c_g[:, None]] = np.nan
         Vg, c_g, rounds, n_lp = _refine(base, g, P, c_g, tol, solver, max_rounds)
         lps += n_lp
+        Vg, c_g = _strictly_convex(Vg, c_g, tol)
         V = np.full((N, Vg.shape[1], 2), np.nan)
         V[g], cnt[g] = Vg, c_g
         status[g] = "ok"
@@ -323,6 +324,39 @@ def _refine(base, g, P, cnt, tol, solver, max_rounds):
         P2[gi[moved], pos[gi[moved], gj[moved]] + 1] = p[moved]
         P, done, cnt, C = P2, done2, new_cnt, C2
     return P, cnt, rounds, lps
+
+
+def _strictly_convex(P, cnt, tol):
+    """Drop every vertex within ``tol`` of the chord of its neighbours (or inside it).
+
+    Support points found a hair off a face (``x = -1e-12`` on ``x >= 0``) would otherwise leave
+    vertices almost on top of each other, and the line through two of them can cut the polygon
+    by far more than their error."""
+    P = P.copy()
+    cnt = cnt.copy()
+    for j in range(cnt.size):
+        n = int(cnt[j])
+        if n < 3:
+            continue
+        W = [tuple(w) for w in P[j, :n]]
+        t = float(tol[j])
+        changed = True
+        while changed and len(W) >= 3:
+            changed = False
+            for i in range(len(W)):
+                (ax, ay), (bx, by), (cx, cy) = W[i - 1], W[i], W[(i + 1) % len(W)]
+                ex, ey = cx - ax, cy - ay
+                L = (ex * ex + ey * ey) ** 0.5
+                # outward distance of b from the chord a -> c (counter-clockwise: to its right)
+                dist = ((bx - ax) * ey - (by - ay) * ex) / L if L > 0 else 0.0
+                if dist <= t:
+                    del W[i]
+                    changed = True
+                    break
+        P[j] = np.nan
+        P[j, : len(W)] = W
+        cnt[j] = len(W)
+    return P, cnt
 
 
 def _area(P, cnt):
