@@ -46,7 +46,7 @@ def support_lp(cons, i, d):
 
 def check_supports(cons, poly, points, rng, directions=24):
     ok = 0
-    su, sx = cons.scale[0], cons.scale[1]
+    su, sx = (v if np.isfinite(v) and v > 0 else 1.0 for v in cons.scale[:2])
     for i in points:
         if cons.status[i] != "ok":  # a singular pose or one outside the frame: its status passed on
             assert poly.status[i] == cons.status[i] and poly.count[i] == 0
