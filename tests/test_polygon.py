@@ -40,7 +40,8 @@ def support_lp(cons, i, d):
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
               for a, b in zip(ph["lower"][i], ph["upper"][i])]
     res = linprog(c, A_ub=A_ub if A_ub.shape[0] else None, b_ub=b_ub if A_ub.shape[0] else None,
-                  A_eq=ph["A_eq"][i], b_eq=ph["b_eq"][i], bounds=bounds, method="highs")
+                  A_eq=ph["A_eq"][i], b_eq=ph["b_eq"][i], bounds=bounds, method="highs",
+                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
     return res.status, (-res.fun if res.status == 0 else None)
 
 

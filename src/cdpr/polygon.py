@@ -247,7 +247,8 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
         g = idx[good]
         P = pts[good]
         size = np.max(np.abs(P), axis=(1, 2))
-        tol = rtol * np.where(size > 0, size, 1.0)
+        # (a set smaller than 1e-9 of the formulation's units of u and x is a point)
+        tol = rtol * np.maximum(size, 1e-9)
         # drop repeated supports (a vertex extreme in two of the four directions)
         far = lambda a, b: np.max(np.abs(a - b), axis=-1) > tol  # noqa: E731
         keep = np.ones((g.size, 4), dtype=bool)
@@ -302,8 +303,14 @@ def _refine(base, g, P, cnt, tol, solver, max_rounds):
         a = P[gi, gj]
         b = P[gi, (gj + 1) % cnt[gi]]
         e = b - a
-        n = np.stack([e[:, 1], -e[:, 0]], axis=1)
-        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        L = np.linalg.norm(e, axis=1)
+        # an edge no longer than rounding has no normal to ask about: it is done
+        short = ~(L > 1e-3 * tol[gi])
+        done[gi[short], gj[short]] = True
+        if short.all():
+            continue
+        gi, gj, a, b, e, L = gi[~short], gj[~short], a[~short], b[~short], e[~short], L[~short]
+        n = np.stack([e[:, 1], -e[:, 0]], axis=1) / L[:, None]
         st, p, h = _supports(base, g[gi], n, solver)
         lps += st.size
         t = tol[gi]
