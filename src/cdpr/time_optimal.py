@@ -463,7 +463,8 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
                          ctrl=ctrl, limit=limit)
         hi[i], lo[i] = max(b, 0.0), max(min(a, b), 0.0)
     ctrl = np.sqrt(np.array(hi))
-    if lo[0] > 1e-9 * hi[0]:
+    # (the passes run on rows of the polygons' size: a speed far below it carries their rounding)
+    if lo[0] > 1e-9 * hi[0] + 1e-3 * tol:
         return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
                      f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
 
