@@ -71,7 +71,10 @@ def check_supports(cons, poly, points, rng, directions=24):
                 continue
             assert st_ == 0
             mine = float(np.max(V @ d))
-            assert abs(mine - h) <= 1e-9 * (abs(d[0]) * U + abs(d[1]) * X), (i, phi, mine, h)
+            # 1e-8 of the polygon's size: HiGHS's answer is itself exact only to its feasibility
+            # tolerance (1e-10 on rows whose coefficients here span many orders: a random 1R2T robot
+            # with attachment coordinates of 1e-308 m differed by 2.3e-9 of the support)
+            assert abs(mine - h) <= 1e-8 * (abs(d[0]) * U + abs(d[1]) * X), (i, phi, mine, h)
             # the half-planes contain every vertex and their support is the LP's too
         E = poly.edges[i, : poly.edge_count[i]]
         assert np.all(E[:, :2] @ V.T <= E[:, 2:] + 1e-9 * (np.abs(E[:, :1]) * U + np.abs(E[:, 1:2]) * X))

@@ -305,3 +305,38 @@ def test_command_line_refuses_a_foreign_out_file_and_warns_of_bad_lines(tmp_path
                        timeout=300)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not a sweep results file" in p.stderr, p
     assert not (tmp_path / "u.csv").exists()
+
+
+def test_a_sweep_along_a_path_file_equals_the_library(tmp_path):
+    """``path: {file: ...}`` (relative to the sweep file) and an inline path mapping: each case's
+    numbers are the library's along that path."""
+    import shutil
+
+    import cdpr
+    from cdpr.law_check import check_law
+    from cdpr.paths import load_path
+    from cdpr.sweep import load_sweep, run_case, sweep_cases
+    from cdpr.trajectory import make_path_law
+
+    root = Path(__file__).resolve().parents[1]
+    shutil.copy(root / "examples" / "paths" / "circle.yaml", tmp_path / "circle.yaml")
+    for path_text in ("{file: circle.yaml}",
+                      "{type: arc, center: [2.5, 2.5], radius: 1.5, start_angle: 0.0, end_angle: 3.141592653589793}"):
+        f = tmp_path / "s.yaml"
+        f.write_text("format: cdpr-sweep/1\nvary: {platform.mass: [0.06, 0.1]}\n"
+                     f"path: {path_text}\nlaw: {{name: poly5, duration: 8}}\ncompute: [index, check]\npoints: 21\n")
+        spec = load_sweep(f)
+        circle = spec.path()
+        if "file" in path_text:
+            assert circle.length == pytest.approx(load_path(tmp_path / "circle.yaml").length, rel=1e-15)
+        for case in sweep_cases(spec):
+            out = run_case(spec, case)
+            robot = cdpr.load_robot(None, [f"platform.mass={case['parameters']['platform.mass']}"])
+            idx = cdpr.index_along_path(robot, circle, points=21)
+            assert out["results"]["accel_max_min [m/s^2]"] == pytest.approx(float(np.nanmin(idx.accel_max)), rel=1e-12)
+            chk = check_law(robot, circle, make_path_law("poly5", circle, 8.0))
+            assert out["results"]["min_duration [s]"] == pytest.approx(chk.min_duration, rel=1e-12)
+    bad = tmp_path / "b.yaml"
+    bad.write_text("format: cdpr-sweep/1\npath: {file: nowhere.yaml}\n")
+    with pytest.raises(Exception, match="nowhere.yaml"):
+        load_sweep(bad)

@@ -99,8 +99,8 @@ class SweepSpec:
 
     robot: str | None
     vary: tuple
-    start: tuple
-    end: tuple
+    start: tuple | None
+    end: tuple | None
     law: dict = field(default_factory=lambda: {"name": "poly5", "duration": 1.54})
     compute: tuple = ("index", "check")
     points: int = 201
@@ -108,6 +108,15 @@ class SweepSpec:
     require_accel: float = 2.0
     solver: str | None = None
     model: str = "full"
+    curve: object = None  # a cdpr.paths.Path given by `path: {file: ...}` or `path: {type: ...}`
+
+    def path(self):
+        """The sweep's path object: its curve, or the segment ``start -> end``."""
+        if self.curve is not None:
+            return self.curve
+        from .trajectory import StraightPath
+
+        return StraightPath(self.start, self.end)
 
     @property
     def size(self) -> int:
@@ -165,13 +174,19 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     if size > MAX_CASES:
         raise SweepError(f"vary: {size} combinations, more than the {MAX_CASES} cases a sweep may have")
     path = data.get("path")
-    if not isinstance(path, dict) or set(path) != {"start", "end"}:
-        raise SweepError(f"path: expected {{start: [...], end: [...]}} [m], got {_show(path)}")
-    start, end = _point("path.start", path["start"]), _point("path.end", path["end"])
-    if len(start) != len(end):
-        raise SweepError(f"path.end: {len(end)} coordinates, path.start has {len(start)}")
-    if start == end:
-        raise SweepError(f"path.end: {list(end)} m coincides with path.start; a path needs a length > 0 m")
+    curve = None
+    if isinstance(path, dict) and ("file" in path or "type" in path):
+        curve = _curve(path, base_dir)
+        start = end = None
+    else:
+        if not isinstance(path, dict) or set(path) != {"start", "end"}:
+            raise SweepError("path: expected {start: [...], end: [...]} [m], {file: PATH_FILE} or a path "
+                             f"mapping with 'type' (line, arc, polyline, spline, turn, segments), got {_show(path)}")
+        start, end = _point("path.start", path["start"]), _point("path.end", path["end"])
+        if len(start) != len(end):
+            raise SweepError(f"path.end: {len(end)} coordinates, path.start has {len(start)}")
+        if start == end:
+            raise SweepError(f"path.end: {list(end)} m coincides with path.start; a path needs a length > 0 m")
     compute = data.get("compute", ["index", "check"])
     if isinstance(compute, str):
         compute = [compute]
@@ -208,7 +223,22 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     return SweepSpec(robot=robot, vary=vary_t, start=start, end=end,
                      law={"name": str(law.get("name", "poly5")), "duration": float(duration)},
                      compute=tuple(dict.fromkeys(compute)), points=points, map_resolution=res,
-                     require_accel=float(req), solver=solver, model=model)
+                     require_accel=float(req), solver=solver, model=model, curve=curve)
+
+
+def _curve(path: dict, base_dir):
+    """A path file (relative to the sweep file) or an inline path mapping, as a path object."""
+    from .paths import PathError, load_path, path_from_mapping
+
+    try:
+        if "file" in path:
+            if set(path) != {"file"}:
+                raise SweepError(f"path: 'file' stands alone, got {sorted(path)}")
+            f = Path(str(path["file"]))
+            return load_path(f if f.is_absolute() or base_dir is None else Path(base_dir) / f)
+        return path_from_mapping({"format": "cdpr-path/1", **path})
+    except PathError as exc:
+        raise SweepError(f"path: {exc}") from None
 
 
 def load_sweep(path) -> SweepSpec:
@@ -241,7 +271,14 @@ def _robot(spec: SweepSpec, case):
         robot = load_robot(spec.robot, _overrides(case))
     except RobotError as exc:
         raise SweepError(f"case {case['case']} ({_label(case)}): {exc}") from None
-    if len(spec.start) != robot.d:
+    if spec.curve is not None:
+        from .paths import PathError, check_path
+
+        try:
+            check_path(robot, spec.curve)
+        except PathError as exc:
+            raise SweepError(f"path: case {case['case']} ({_label(case)}): {exc}") from None
+    elif len(spec.start) != robot.d:
         raise SweepError(f"path.start: {len(spec.start)} coordinates for the {robot.d}-D robot of case {case['case']}")
     return robot
 
@@ -260,15 +297,18 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
     from .indices import index_along_path
     from .law_check import check_law
     from .time_optimal import time_optimal_motion
-    from .trajectory import StraightPath, make_law
+    from .trajectory import make_path_law
     from .workspace import workspace_map
 
     robot = _robot(spec, case) if robot is None else robot
     out = {"case": case["case"], "parameters": case["parameters"], "status": "ok"}
-    path = StraightPath(spec.start, spec.end)
+    path = spec.path()
     res = {}
     if "index" in spec.compute:
-        idx = index_along_path(robot, spec.start, spec.end, spec.points, model=spec.model, solver=spec.solver)
+        if spec.curve is None:
+            idx = index_along_path(robot, spec.start, spec.end, spec.points, model=spec.model, solver=spec.solver)
+        else:
+            idx = index_along_path(robot, path, points=spec.points, model=spec.model, solver=spec.solver)
         ok = np.isin(idx.status, ("ok", "unbounded"))
         res.update({
             "index_share_ok": float(np.mean(ok)),
@@ -280,7 +320,7 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
         if not ok.all():
             out["status"] = f"index {idx.status[~ok][0]}"
     if "check" in spec.compute:
-        law = make_law(spec.law["name"], duration=spec.law["duration"], length=path.length)
+        law = make_path_law(spec.law["name"], path, spec.law["duration"])
         chk = check_law(robot, path, law, model=spec.model, solver=spec.solver)
         res.update({"check_feasible": bool(chk.feasible), "min_duration [s]": float(chk.min_duration)})
     if "optimal" in spec.compute:
@@ -289,7 +329,9 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
         if mo.status != "ok" and out["status"] == "ok":
             out["status"] = f"optimal {mo.status}"
     if "map" in spec.compute:
-        wm = workspace_map(robot, path.direction, resolution=spec.map_resolution, model=spec.model, solver=spec.solver)
+        # the map is of the path's direction at its start (the segment's direction)
+        direction = path.sample([0.0]).tangent[0]
+        wm = workspace_map(robot, direction, resolution=spec.map_resolution, model=spec.model, solver=spec.solver)
         res.update({"map_share_valid": float(np.mean(wm.valid)),
                     "map_share_accel_max_at_least": wm.share_at_least("accel_max", spec.require_accel),
                     "map_require_accel [m/s^2]": spec.require_accel})
