@@ -311,6 +311,7 @@ def test_a_sweep_along_a_path_file_equals_the_library(tmp_path):
     """``path: {file: ...}`` (relative to the sweep file) and an inline path mapping: each case's
     numbers are the library's along that path."""
     import shutil
+    from pathlib import Path
 
     import cdpr
     from cdpr.law_check import check_law
