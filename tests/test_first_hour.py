@@ -248,7 +248,7 @@ def test_result_reprs_stay_short_whatever_the_size():
     text = repr(large)
     assert len(text) < 1500 and abs(len(text) - len(repr(small))) < 100, text  # shapes gain digits
     assert "status=<(2001,) ok 2001>" in text
-    assert f"value=<(2001,) {large.accel_max.min():.6g}..{large.accel_max.max():.6g}>" in text
+    assert f"accel_max=<(2001,) {large.accel_max.min():.6g}..{large.accel_max.max():.6g}>" in text
     assert "tension=<(2001, 4) " in text and "\n" not in text
     path = StraightPath([1.5, 4], [4, 1])
     chk = check_law(robot, path, make_law("poly5", duration=1.5, length=path.length), samples=1001)
