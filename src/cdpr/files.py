@@ -27,7 +27,7 @@ class OutputExistsError(OutputError, FileExistsError):
 
 
 def _show(path) -> str:
-    from ..robot import _show as show
+    from .robot import _show as show
 
     return show(str(path))
 
