@@ -436,3 +436,22 @@ def test_curved_path_and_soft_cables_pages(demo):
     assert lo >= robot.tension_min.min() - 1e-9 and hi <= robot.tension_max.max() + 1e-9
     soft = demo["summary"]["beyond_thesis"]["soft_cables"]
     assert soft["simulated_frequency [Hz]"] == pytest.approx(soft["predicted_frequency [Hz]"], rel=0.15)
+
+
+def test_soft_cable_page_without_admissible_torques_is_a_note():
+    """When the rigid model has no torques for the law (a heavier platform), the soft-cable page
+    says why it was not run instead of ending the demo (the README's session runs the demo with
+    platform.mass=0.1)."""
+    from types import SimpleNamespace
+
+    from matplotlib.figure import Figure
+
+    from cdpr.demo._figures import FIGURES
+
+    spec = next(f for f in FIGURES if f.stem == "new5_soft_cables")
+    ctx = SimpleNamespace(soft="law: no admissible tensions at t = 0.2 s (status infeasible)", soft_stiffness=300.0)
+    fig = Figure()
+    spec.draw(ctx, fig)
+    assert "not run: law: no admissible tensions" in fig.axes[0].texts[0].get_text()
+    headers, cols = spec.data(ctx)
+    assert headers[:2] == ["t [s]", "position error [m]"] and all(len(c) == 0 for c in cols)

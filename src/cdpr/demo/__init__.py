@@ -316,8 +316,11 @@ def _compute(robot, start, end, points, samples, solver, prog):
     prog.step(f"the case-study law on soft cables (EA {SOFT_CABLE_STIFFNESS:g} N), the rigid model's torques")
     from ..elastic import verify_law_elastic
 
-    soft = verify_law_elastic(robot.replace(cable_stiffness=np.full(robot.m, SOFT_CABLE_STIFFNESS)), path, law,
-                              solver=solver, rtol=1e-8, atol=1e-10, samples=801)
+    try:
+        soft = verify_law_elastic(robot.replace(cable_stiffness=np.full(robot.m, SOFT_CABLE_STIFFNESS)), path, law,
+                                  solver=solver, rtol=1e-8, atol=1e-10, samples=801)
+    except ValueError as exc:  # the rigid model has no torques for the law on this robot: nothing to run
+        soft = str(exc)
     return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
                            max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
                            optimal=optimal, map=wmap, curve=curve, soft=soft,
@@ -551,8 +554,8 @@ def _beyond(ctx) -> dict:
             "share_accel_max_at_least_2 [-]": w.share_at_least("accel_max", 2.0),
         },
         "circle": _circle_summary(ctx.curve),
-        "soft_cables": {
-            "cable_stiffness [N]": SOFT_CABLE_STIFFNESS,
+        "soft_cables": {"cable_stiffness [N]": SOFT_CABLE_STIFFNESS, "status": ctx.soft} if isinstance(ctx.soft, str) else {
+            "cable_stiffness [N]": SOFT_CABLE_STIFFNESS, "status": "ok",
             "max_position_error [m]": ctx.soft.max_position_error,
             "max_tension [N]": float(ctx.soft.simulation.tensions.max()),
             "slack": bool(ctx.soft.simulation.slack.any()),

@@ -300,12 +300,19 @@ def _beyond_figures():
         return (["s [m]", "t [s]", "speed [m/s]", "speed limit [m/s]"], [o.s, o.time, o.speed, o.speed_limit])
 
     def draw_soft(ctx, fig):
+        if isinstance(ctx.soft, str):  # no rigid-model torques for the law on this robot
+            ax = _one(fig)
+            ax.text(0.5, 0.5, f"not run: {ctx.soft}", ha="center", va="center", transform=ax.transAxes, fontsize=8)
+            ax.set_axis_off()
+            return
         ax = ctx.soft.plot(ax=_one(fig))
         ax.set_title(f"case-study law on cables of EA {ctx.soft_stiffness:g} N: "
                      f"vibration {ctx.soft.simulated_frequency:.3g} Hz (predicted {ctx.soft.predicted_frequency:.3g} Hz)",
                      fontsize=9)
 
     def soft_data(ctx):
+        if isinstance(ctx.soft, str):
+            return ["t [s]", "position error [m]"], [np.zeros(0), np.zeros(0)]
         v = ctx.soft
         return (["t [s]", "position error [m]"] + [f"tension {n} [N]" for n in ctx.robot.cable_names],
                 [v.simulation.time, v.position_error] + list(v.simulation.tensions.T))
