@@ -35,6 +35,15 @@ def load_robot_from_args(args):
 MAX_COORDINATE = 1e6
 
 
+def require_elastic(robot, what: str) -> None:
+    """Refuse a robot with a rigid cable (no ``cable_stiffness``) for ``what`` needs elastic cables."""
+    rigid = ~np.isfinite(robot.cable_stiffness)
+    if rigid.any():
+        name = robot.cable_names[int(np.argmax(rigid))]
+        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; {what} needs it for every cable "
+                       "(set it in the robot file or with --set defaults.cable_stiffness=EA)")
+
+
 def parse_vector(option: str, text: str, size: int, unit: str = "m") -> np.ndarray:
     """Parse ``X,Y[,Z]`` into a finite vector of the given size, entries at most
     :data:`MAX_COORDINATE` in magnitude."""

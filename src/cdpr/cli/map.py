@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .common import (
+    require_elastic,
     CLIError,
     add_dpi_argument,
     add_robot_arguments,
@@ -179,10 +180,7 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
     from ..elastic import stiffness_map
     from ..tensions import TENSION_METHODS
 
-    if not np.all(np.isfinite(robot.cable_stiffness)):
-        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
-        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; --quantity {args.quantity} needs elastic cables "
-                       "(set it in the robot file or with --set defaults.cable_stiffness=EA)")
+    require_elastic(robot, f"--quantity {args.quantity}")
     if args.worst is not None or args.require_accel is not None:
         raise CLIError(f"--quantity {args.quantity}: --worst and --require-accel are for the acceleration maps")
     if args.quantity == "stiffness" and direction is None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .check import add_law_arguments, path_and_law_from_args
-from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json
+from .common import require_elastic, CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument, describe_path
 
 
@@ -125,10 +125,7 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
         name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
         raise CLIError(f"--elastic: needs a drum inertia > 0 kg m^2 on every cable; cables.{name}.drum_inertia "
                        + ("is 0 (no drums: an ideal drive train)" if not robot.has_drums else "is 0 kg m^2"))
-    if not np.all(np.isfinite(robot.cable_stiffness)):
-        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
-        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; --elastic needs it for every cable "
-                       "(set it in the robot file or with --set defaults.cable_stiffness=EA)")
+    require_elastic(robot, "--elastic")
     if orientation is not None:
         raise CLIError("--orientation: not supported with --elastic yet (the platform starts at the reference orientation)")
     try:

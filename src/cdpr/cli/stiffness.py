@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
+from .common import require_elastic, CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
 
 METHODS = ("lp", "thesis", "pinv", "qp", "closed-form", "improved-closed-form")
 
@@ -33,10 +33,7 @@ def run(args) -> int:
     from ..kinematics import default_pose
 
     robot = load_robot_from_args(args)
-    if not np.all(np.isfinite(robot.cable_stiffness)):
-        name = robot.cable_names[int(np.argmax(~np.isfinite(robot.cable_stiffness)))]
-        raise CLIError(f"cables.{name}.cable_stiffness: missing [N]; set it in the robot file or with "
-                       "--set defaults.cable_stiffness=EA")
+    require_elastic(robot, "cdpr stiffness")
     if args.drums == "free" and not np.all(robot.drum_inertia > 0):
         name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
         raise CLIError(f"--drums free: needs a drum inertia > 0 kg m^2 on every cable; cables.{name}.drum_inertia "
