@@ -70,9 +70,14 @@ __all__ = [
     "U",
     "X",
     "solve_feasible",
+    "chunk_slices",
+    "CHUNK_POINTS",
 ]
 
 MODELS = ("full", "simplified")
+#: Points per chunk of the analyses batched over the points of a path or a grid
+#: (:meth:`FullModel.chunks`): a few MB of rows per chunk, so memory stays bounded whatever N is.
+CHUNK_POINTS = 4096
 #: Column of the path acceleration ``u`` [unit/s^2] and of the squared path speed ``x`` [unit^2/s^2].
 U, X = 0, 1
 
@@ -412,31 +417,52 @@ def _terms(robot: Robot, sample) -> _Terms:
     return _Terms(geo, qp, Mqp, bias, wg, k, dk, cap**2, Iw)
 
 
-def _scale(robot: Robot, t: _Terms, k: int, span: float) -> np.ndarray:
-    """Column scales ``u_ref`` and ``x_ref`` (module docstring): medians over the sample of the
-    acceleration the largest tension gives, and of the smallest of the squared speeds at which
-    the curvature's force, the drums' centripetal torque or the motor speed limit reach their
-    limits."""
+def _scale_points(robot: Robot, t: _Terms) -> tuple[np.ndarray, np.ndarray]:
+    """Per-point candidates of ``u_ref`` and ``x_ref`` (:func:`_scale`): the finite positive ones
+    of the valid points, in point order."""
     ok = t.geo.status == "ok"
     if not ok.any():
-        return np.ones(k)
+        return np.zeros(0), np.zeros(0)
     F = float(np.max(robot.tension_max))
     c_max = float(np.min(robot.torque_max))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         # the acceleration the tensions give the platform, or the torques the drums, if lower
         u_pt = np.minimum(F / np.max(np.abs(t.Mqp[ok]), axis=1),
                           c_max / np.max(robot.drum_inertia * np.abs(t.k[ok]), axis=1))
         x_curve = F / np.max(np.abs(t.bias[ok]), axis=1)
         x_drum = c_max / np.max(robot.drum_inertia * np.abs(t.dk[ok]), axis=1)
-    u_pt = u_pt[np.isfinite(u_pt) & (u_pt > 0)]
+    x_pt = np.minimum(np.minimum(x_curve, x_drum), t.cap2[ok])
+    return u_pt[np.isfinite(u_pt) & (u_pt > 0)], x_pt[np.isfinite(x_pt) & (x_pt > 0)]
+
+
+def _scale_from(robot: Robot, u_pt, x_pt, any_ok: bool, k: int, span: float) -> np.ndarray:
+    """Column scales from the per-point candidates of the whole sample (:func:`_scale_points`)."""
+    if not any_ok:
+        return np.ones(k)
+    F = float(np.max(robot.tension_max))
     u_ref = float(np.median(u_pt)) if u_pt.size else F / robot.mass
     side = float(np.max(robot.frame_max - robot.frame_min))
-    x_pt = np.minimum(np.minimum(x_curve, x_drum), t.cap2[ok])
-    x_pt = x_pt[np.isfinite(x_pt) & (x_pt > 0)]
     x_ref = float(np.median(x_pt)) if x_pt.size else 2.0 * u_ref * (span if span > 0 else (side if side > 0 else 1.0))
     scale = np.ones(k)
     scale[U], scale[X] = u_ref, x_ref
     return scale
+
+
+def _scale(robot: Robot, t: _Terms, k: int, span: float) -> np.ndarray:
+    """Column scales ``u_ref`` and ``x_ref`` (module docstring): medians over the sample of the
+    acceleration the largest tension gives, and of the smallest of the squared speeds at which
+    the curvature's force, the drums' centripetal torque or the motor speed limit reach their
+    limits."""
+    u_pt, x_pt = _scale_points(robot, t)
+    return _scale_from(robot, u_pt, x_pt, bool(np.any(t.geo.status == "ok")), k, span)
+
+
+def chunk_slices(N: int, chunk: int | None = None) -> list[slice]:
+    """Consecutive slices of at most ``chunk`` (:data:`CHUNK_POINTS` by default) of ``range(N)``."""
+    chunk = int(chunk or CHUNK_POINTS)
+    if chunk < 1:
+        raise ValueError(f"chunk: expected a whole number >= 1 (points), got {chunk}")
+    return [slice(a, min(a + chunk, N)) for a in range(0, N, chunk)] or [slice(0, 0)]
 
 
 def _finish(A_eq, b_eq, A_ub, lower, upper, scale):
@@ -495,6 +521,46 @@ class _Model:
         t = _terms(robot, sample)
         return self._build(robot, t, sample)
 
+    def chunks(self, sample, margin: float = 0.0, chunk: int | None = None):
+        """The constraints of ``sample`` chunk by chunk, so that memory stays bounded.
+
+        Each chunk is built for the robot and with the column scales of the whole sample (the
+        equivalent robot of heavy cables over every pose, the medians of :func:`_scale` over
+        every point), so the rows of each point are those of :meth:`constraints` on the whole
+        sample, bit for bit.
+
+        Parameters
+        ----------
+        sample : cdpr.paths.PathSample
+        margin : float
+        chunk : int, optional
+            Points per chunk (:data:`CHUNK_POINTS` by default).
+
+        Yields
+        ------
+        (slice, Constraints)
+            The points of the chunk in ``sample`` and their constraints.
+        """
+        slices = chunk_slices(sample.N, chunk)
+        if len(slices) == 1:
+            yield slices[0], self.constraints(sample, margin)
+            return
+        robot = self._robot_for(sample, margin)
+        parts_u, parts_x, any_ok = [], [], False
+        for sl in slices:
+            t = _terms(robot, sample.subset(sl))
+            u_pt, x_pt = _scale_points(robot, t)
+            parts_u.append(u_pt)
+            parts_x.append(x_pt)
+            any_ok = any_ok or bool(np.any(t.geo.status == "ok"))
+        k = 2 + robot.m if self.name == "full" else 2 + 2 * robot.m
+        scale = _scale_from(robot, np.concatenate(parts_u), np.concatenate(parts_x), any_ok, k,
+                            float(np.ptp(sample.s)) if sample.N else 0.0)
+        del parts_u, parts_x
+        for sl in slices:
+            sub = sample.subset(sl)
+            yield sl, self._build(robot, _terms(robot, sub), sub, scale)
+
     def _robot_for(self, sample, margin: float) -> Robot:
         """The robot the rows are built for: no friction (not modelled in the rows yet), heavy
         cables as the equivalent rigid robot over the sample's poses (:mod:`cdpr.cable_mass`),
@@ -507,7 +573,7 @@ class _Model:
             robot = with_cable_mass(robot, sample.poses(robot))
         return _tightened(robot, float(margin))
 
-    def _build(self, robot, t, sample) -> Constraints:  # pragma: no cover - abstract
+    def _build(self, robot, t, sample, scale=None) -> Constraints:  # pragma: no cover - abstract
         raise NotImplementedError
 
 
@@ -523,7 +589,7 @@ class FullModel(_Model):
 
     name = "full"
 
-    def _build(self, robot, t, sample) -> Constraints:
+    def _build(self, robot, t, sample, scale=None) -> Constraints:
         N, m, n = t.k.shape[0], robot.m, robot.n
         I, r = robot.drum_inertia, robot.drum_radius
         k = 2 + m
@@ -543,7 +609,8 @@ class FullModel(_Model):
                                 np.broadcast_to(robot.tension_min, (N, m))], axis=1)
         upper = np.concatenate([np.full((N, 1), np.inf), t.cap2[:, None],
                                 np.broadcast_to(robot.tension_max, (N, m))], axis=1)
-        scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
+        if scale is None:
+            scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
         A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, A_ub, lower, upper, scale)
         return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m, scale)
 
@@ -593,9 +660,7 @@ class SimplifiedModel(_Model):
         return {"drum_rate": t.k, "drum_rate_derivative": t.dk, "reduced_mass": m_rid,
                 "reduced_mass_derivative": dm_rid, "gravity_force": t.qp @ t.wg}
 
-    def constraints(self, sample, margin: float = 0.0) -> Constraints:
-        robot = self._robot_for(sample, margin)
-        t = _terms(robot, sample)
+    def _build(self, robot, t, sample, scale=None) -> Constraints:
         red = self._reduced(robot, t, sample)
         N, m, n = t.k.shape[0], robot.m, robot.n
         I, r = robot.drum_inertia, robot.drum_radius
@@ -626,7 +691,8 @@ class SimplifiedModel(_Model):
                                 np.broadcast_to(robot.tension_max, (N, m)), cmax], axis=1)
         C = np.zeros((N, m, k))
         C[:, :, 2 + m:] = eye
-        scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
+        if scale is None:
+            scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
         A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, np.zeros((N, 0, k)), lower, upper, scale)
         return Constraints(A_eq, b_eq, A_ub, np.zeros((N, 0)), lower, upper, C, t.k, t.dk,
                            self.name, t.geo.status, m, scale)

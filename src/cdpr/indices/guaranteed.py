@@ -30,6 +30,7 @@ from ..paths import PathSample
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, solve
 from .._repr import result_repr
+from .._limits import check_result_size
 
 __all__ = [
     "GuaranteedAcceleration",
@@ -254,7 +255,7 @@ def _empty_optimum(N, m) -> dict:
         "value": np.full(N, np.nan),
         "tension": np.full((N, m), np.nan),
         "torque": np.full((N, m), np.nan),
-        "active": np.zeros((N, m), dtype=int),
+        "active": np.zeros((N, m), dtype=np.int8),
     }
 
 
@@ -333,25 +334,32 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     return _Extreme(status, accel, speed)
 
 
-def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None) -> GuaranteedAcceleration:
-    """The index at every point of a :class:`cdpr.paths.PathSample`."""
-    cons_all = formulation.model(robot, model).constraints(sample)
-    status = cons_all.status.astype(object)
+def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
+           chunk: int | None = None) -> GuaranteedAcceleration:
+    """The index at every point of a :class:`cdpr.paths.PathSample`, chunk by chunk
+    (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the whole sample)."""
     N, m = sample.N, robot.m
+    check_result_size("points", N, m, sample.d)
+    status = np.empty(N, dtype=object)
     outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-    idx = np.flatnonzero(status == "ok")
-    if idx.size:
-        cons = cons_all.subset(idx)
-        unbounded = np.zeros(idx.size, dtype=bool)
-        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-            ext = _extreme(robot, cons, sign, solver)
-            for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
-                for f, v in part.items():
-                    outs[key][f][idx] = v
-            failed = np.isin(ext.status, ("infeasible", "error")) & (status[idx] == "ok")
-            status[idx[failed]] = ext.status[failed]
-            unbounded |= ext.status == "unbounded"
-        status[idx[unbounded & (status[idx] == "ok")]] = "unbounded"
+    for sl, cons_all in formulation.model(robot, model).chunks(sample, chunk=chunk):
+        st = cons_all.status.astype(object)
+        idx = np.flatnonzero(st == "ok")
+        if idx.size:
+            cons = cons_all.subset(idx)
+            unbounded = np.zeros(idx.size, dtype=bool)
+            rows = np.arange(sl.start, sl.stop)[idx]
+            for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+                ext = _extreme(robot, cons, sign, solver)
+                for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
+                    for f, v in part.items():
+                        outs[key][f][rows] = v
+                failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
+                st[idx[failed]] = ext.status[failed]
+                unbounded |= ext.status == "unbounded"
+            st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
+        status[sl] = st
+        del cons_all
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
