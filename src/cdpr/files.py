@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["write_bytes", "write_text", "csv_text", "write_csv", "write_json", "check_out_dir", "check_replaceable",
+__all__ = ["write_bytes", "write_text", "csv_text", "csv_chunks", "write_csv", "write_json", "check_out_dir", "check_replaceable",
            "check_folder_writable", "OutputError", "OutputExistsError"]
 
 
@@ -88,15 +88,19 @@ def check_out_dir(out_dir, force: bool) -> Path:
     return out
 
 
-def write_bytes(path, data: bytes) -> Path:
+def write_bytes(path, data) -> Path:
     """Write ``data`` to ``path`` whole or not at all (module docstring); an existing ``path``
-    must be a regular file (:func:`check_replaceable`)."""
+    must be a regular file (:func:`check_replaceable`).
+
+    ``data`` is bytes, or an iterable of bytes written one after the other (a large table
+    streamed in chunks, never held whole in memory)."""
     path = check_replaceable(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "wb") as fh:
-            fh.write(data)
+            for part in ((data,) if isinstance(data, (bytes, bytearray, memoryview)) else data):
+                fh.write(part)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -128,29 +132,50 @@ def _cell(x) -> str:
     return repr(v)  # shortest string that reads back to the same double
 
 
-def csv_text(headers, columns, comment: str | None = None) -> str:
-    """CSV text from equal-length columns; numbers written exactly (``repr``).
+#: Rows per chunk of a streamed table (:func:`csv_chunks`).
+CSV_CHUNK_ROWS = 8192
 
-    ``comment`` (one line, optional) goes first as ``# ...``; headers carry units in brackets.
-    """
+
+def csv_chunks(headers, columns, comment: str | None = None, rows: int | None = None):
+    """The CSV text of :func:`csv_text` as UTF-8 bytes, ``rows`` rows at a time (a generator), so
+    that a table of millions of rows is written without being held whole in memory."""
     cols = [np.asarray(c) if not isinstance(c, list) else c for c in columns]
     n = len(cols[0]) if cols else 0
     for h, c in zip(headers, cols):
         if len(c) != n:
             raise ValueError(f"column {h!r}: {len(c)} rows, expected {n}")
-    buf = io.StringIO()
-    if comment:
-        buf.write(f"# {comment}\n")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(headers)
-    for k in range(n):
-        w.writerow([_cell(c[k]) for c in cols])
-    return buf.getvalue()
+    rows = int(rows or CSV_CHUNK_ROWS)
+
+    def gen():
+        buf = io.StringIO()
+        if comment:
+            buf.write(f"# {comment}\n")
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(headers)
+        for a in range(0, n, rows):
+            for k in range(a, min(a + rows, n)):
+                w.writerow([_cell(c[k]) for c in cols])
+            yield buf.getvalue().encode("utf-8")
+            buf.seek(0)
+            buf.truncate()
+        rest = buf.getvalue()
+        if rest:
+            yield rest.encode("utf-8")
+
+    return gen()
+
+
+def csv_text(headers, columns, comment: str | None = None) -> str:
+    """CSV text from equal-length columns; numbers written exactly (``repr``).
+
+    ``comment`` (one line, optional) goes first as ``# ...``; headers carry units in brackets.
+    """
+    return b"".join(csv_chunks(headers, columns, comment)).decode("utf-8")
 
 
 def write_csv(path, headers, columns, comment: str | None = None) -> Path:
-    """A CSV file (:func:`csv_text`), written atomically."""
-    return write_text(path, csv_text(headers, columns, comment))
+    """A CSV file (:func:`csv_text`), written atomically and streamed in chunks of rows."""
+    return write_bytes(path, csv_chunks(headers, columns, comment))
 
 
 def jsonable(obj, keep_nonfinite: bool = False):

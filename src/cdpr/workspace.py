@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .indices import guaranteed_acceleration, max_force
+from .indices import max_force
 from .robot import Robot
 from ._repr import result_repr
 
@@ -257,6 +257,33 @@ def map_grid(robot: Robot, resolution=50, x_range=None, y_range=None, plane: str
     return x, y, x_edges, y_edges, P, third
 
 
+def _index_values(robot: Robot, flat: np.ndarray, direction, orientation, model: str, solver):
+    """Status and the four values of the guaranteed-acceleration index at the cells ``flat``
+    (shape (N, d)) along ``direction``: those of :func:`cdpr.indices.guaranteed_acceleration`,
+    computed chunk by chunk and without its tensions and torques, so that a large map stays
+    within the memory bound. Returns ``(status (N,), values, unit direction)``."""
+    from .formulation import MODELS, line_sample
+    from .indices.guaranteed import _index_chunks, direction_frame
+
+    robot.require_frictionless("the guaranteed-acceleration index")
+    if model not in MODELS:
+        raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    d, _ = direction_frame(direction)
+    if d.size != robot.d:
+        raise ValueError(f"direction: expected {robot.d} components, got {d.size}")
+    sample = line_sample(flat, d, orientation=orientation if robot.is_rigid else None)
+    N = flat.shape[0]
+    status = np.empty(N, dtype=object)
+    names = {"accel_max": "accel", "accel_min": "decel", "speed_max_accel": "accel_speed",
+             "speed_max_decel": "decel_speed"}
+    values = {q: np.full(N, np.nan) for q in names}
+    for sl, st, part in _index_chunks(robot, sample, model, solver):
+        status[sl] = st
+        for q, family in names.items():
+            values[q][sl] = part[family]["value"]
+    return status.astype(str), values, d
+
+
 def _plane_directions(robot: Robot, plane: str, angles: np.ndarray) -> np.ndarray:
     """Unit directions at ``angles`` [rad] from the plane's first axis, shape (K, d)."""
     i, j = PLANES[plane]
@@ -334,18 +361,11 @@ def workspace_map(
         d = np.asarray(direction, dtype=float).reshape(-1)
         if d.size != robot.d:
             raise ValueError(f"direction: expected {robot.d} components, got {d.size}")
-        ga = guaranteed_acceleration(robot, flat, d, orientation=orientation, model=model, solver=solver)
+        status, values, unit_d = _index_values(robot, flat, d, orientation, model, solver)
         mf = max_force(robot, flat, d, orientation=orientation, solver=solver)
-        status = ga.status.copy()
-        values = {
-            "accel_max": ga.accel_max,
-            "accel_min": ga.accel_min,
-            "speed_max_accel": ga.speed_max_accel,
-            "speed_max_decel": ga.speed_max_decel,
-            "max_force": np.where(mf.status == "ok", mf.force, np.nan),
-        }
+        values["max_force"] = np.where(mf.status == "ok", mf.force, np.nan)
         units = {q: u for q, (_, u) in DIRECTION_QUANTITIES.items()}
-        unit_d, dirs = ga.direction, None
+        dirs = None
     else:
         K = int(directions)
         if K != directions or K < 4 or K % 2:
@@ -357,11 +377,12 @@ def workspace_map(
         spd = np.full((K, N), np.nan)
         status = np.full(N, "ok", dtype=object)
         for k, d in enumerate(half):
-            ga = guaranteed_acceleration(robot, flat, d, orientation=orientation, model=model, solver=solver)
-            acc[k], spd[k] = ga.accel_max, ga.speed_max_accel
-            acc[k + K // 2], spd[k + K // 2] = -ga.accel_min, ga.speed_max_decel  # along -d
-            first = (status == "ok") & (ga.status != "ok")
-            status[first] = ga.status[first]
+            ga_status, ga, _ = _index_values(robot, flat, d, orientation, model, solver)
+            acc[k], spd[k] = ga["accel_max"], ga["speed_max_accel"]
+            acc[k + K // 2], spd[k + K // 2] = -ga["accel_min"], ga["speed_max_decel"]  # along -d
+            first = (status == "ok") & (ga_status != "ok")
+            status[first] = ga_status[first]
+            del ga
         ok = np.isin(status, _VALUED)
         worst = np.argmin(np.where(np.isnan(acc), np.inf, acc), axis=0)
         cols = np.arange(N)

@@ -131,6 +131,7 @@ def print_error(text: str, stream=None) -> None:
 
 
 def main(argv=None) -> int:
+    from .._limits import ResultTooLarge
     from ..robot import RobotError
 
     parser = build_parser()
@@ -141,7 +142,7 @@ def main(argv=None) -> int:
         target.error(_unrecognized(target, extras))
     try:
         return int(args.run(args) or 0)
-    except (CLIError, RobotError) as exc:
+    except (CLIError, RobotError, ResultTooLarge) as exc:
         print_error(f"cdpr {args.command}: error: {exc}")
         return 2
     except BrokenPipeError:

@@ -182,7 +182,7 @@ def to_jsonable(obj):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
+    if isinstance(obj, np.ndarray) or type(obj).__name__ == "LazyRows":
         return to_jsonable(obj.tolist())
     if isinstance(obj, (np.bool_, bool)):
         return bool(obj)
@@ -194,19 +194,46 @@ def to_jsonable(obj):
     return obj
 
 
+#: Rows per chunk of a long array or row list streamed by :func:`print_json`.
+JSON_CHUNK_ROWS = 4096
+
+
+def _is_rows(v) -> bool:
+    from .._limits import LazyRows
+
+    return isinstance(v, LazyRows) or (isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) > JSON_CHUNK_ROWS)
+
+
 def print_json(obj, stream=None):
     """``obj`` as JSON: one line into a pipe or file, indented for a person when ``stream`` is a
-    terminal (numbers and short lists of numbers stay on one line each)."""
+    terminal (numbers and short lists of numbers stay on one line each).
+
+    Into a pipe or file, the long arrays and row lists (:class:`cdpr._limits.LazyRows`) of a
+    mapping are written :data:`JSON_CHUNK_ROWS` rows at a time, so a result of a million points is
+    never held whole as Python lists; the text is the same as written at once."""
     stream = stream or sys.stdout
-    data = to_jsonable(obj)
     try:
         tty = stream.isatty()
     except (AttributeError, ValueError):
         tty = False
     if tty:
-        stream.write(_pretty_json(data))
+        stream.write(_pretty_json(to_jsonable(obj)))
+    elif isinstance(obj, dict) and any(_is_rows(v) for v in obj.values()):
+        dump = lambda v: json.dumps(to_jsonable(v), indent=None, separators=(",", ":"))  # noqa: E731
+        stream.write("{")
+        for n, (k, v) in enumerate(obj.items()):
+            stream.write(("," if n else "") + json.dumps(str(k)) + ":")
+            if not _is_rows(v):
+                stream.write(dump(v))
+                continue
+            stream.write("[")
+            for a in range(0, len(v), JSON_CHUNK_ROWS):
+                part = dump(v[a:a + JSON_CHUNK_ROWS])
+                stream.write(("," if a else "") + part[1:-1])
+            stream.write("]")
+        stream.write("}")
     else:
-        json.dump(data, stream, indent=None, separators=(",", ":"))
+        json.dump(to_jsonable(obj), stream, indent=None, separators=(",", ":"))
     stream.write("\n")
 
 

@@ -133,7 +133,7 @@ def run(args) -> int:
     elapsed = time.perf_counter() - t0
     note = unbounded_note(robot, res.status)
     if args.json:
-        out = res.to_dict()
+        out = res.to_dict(lazy=True)  # per-point lists made while written
         out["compute_seconds"] = elapsed
         if note:
             out["note"] = note

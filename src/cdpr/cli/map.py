@@ -222,11 +222,12 @@ def _option_name(message: str) -> str:
     return message
 
 
-def _csv_bytes(wmap) -> bytes:
-    from ..files import csv_text
+def _csv_bytes(wmap):
+    """The table's bytes in chunks of rows (checked now, formatted while written)."""
+    from ..files import csv_chunks
 
     headers, cols = wmap.columns()
-    return csv_text(headers, cols, comment=_caption(wmap)).encode("utf-8")
+    return csv_chunks(headers, cols, comment=_caption(wmap))
 
 
 def _caption(wmap) -> str:

@@ -30,7 +30,7 @@ from ..paths import PathSample
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, solve
 from .._repr import result_repr
-from .._limits import check_result_size
+from .._limits import LazyRows, check_result_size
 
 __all__ = [
     "GuaranteedAcceleration",
@@ -175,8 +175,19 @@ class GuaranteedAcceleration:
     solver: str = DEFAULT_SOLVER
     unit: str = "m"
 
-    def to_dict(self) -> dict:
-        """The JSON view used by ``cdpr index --json``."""
+    def to_dict(self, lazy: bool = False) -> dict:
+        """The JSON view used by ``cdpr index --json``.
+
+        With ``lazy`` the per-point lists of active limits are :class:`cdpr._limits.LazyRows`
+        (made chunk by chunk while written), for results of many points.
+        """
+        names = self.robot.cable_names
+        N = len(self.s)
+
+        def active(opt):
+            rows = lambda a, b: [opt.active_names(i, names) for i in range(a, b)]  # noqa: E731
+            return LazyRows(N, rows) if lazy else rows(0, N)
+
         return {
             "model": self.model,
             "direction": self.direction,
@@ -191,10 +202,10 @@ class GuaranteedAcceleration:
             "tension_decel": self.decel.tension,
             "torque_accel": self.accel.torque,
             "torque_decel": self.decel.torque,
-            "active_accel": [self.accel.active_names(i, self.robot.cable_names) for i in range(len(self.s))],
-            "active_decel": [self.decel.active_names(i, self.robot.cable_names) for i in range(len(self.s))],
-            "active_speed_accel": [self.accel_speed.active_names(i, self.robot.cable_names) for i in range(len(self.s))],
-            "active_speed_decel": [self.decel_speed.active_names(i, self.robot.cable_names) for i in range(len(self.s))],
+            "active_accel": active(self.accel),
+            "active_decel": active(self.decel),
+            "active_speed_accel": active(self.accel_speed),
+            "active_speed_decel": active(self.decel_speed),
             "status": list(self.status),
         }
 
@@ -334,32 +345,46 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     return _Extreme(status, accel, speed)
 
 
-def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
-           chunk: int | None = None) -> GuaranteedAcceleration:
-    """The index at every point of a :class:`cdpr.paths.PathSample`, chunk by chunk
-    (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the whole sample)."""
-    N, m = sample.N, robot.m
-    check_result_size("points", N, m, sample.d)
-    status = np.empty(N, dtype=object)
-    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
+def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None):
+    """The index chunk by chunk (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the
+    whole sample): yields ``(slice, status, outs)`` with ``outs[family][field]`` the chunk's arrays
+    (families ``accel``, ``decel``, ``accel_speed``, ``decel_speed``; fields ``value``,
+    ``tension``, ``torque``, ``active``)."""
+    m = robot.m
     for sl, cons_all in formulation.model(robot, model).chunks(sample, chunk=chunk):
+        n = sl.stop - sl.start
+        outs = {k: _empty_optimum(n, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
         st = cons_all.status.astype(object)
         idx = np.flatnonzero(st == "ok")
         if idx.size:
             cons = cons_all.subset(idx)
             unbounded = np.zeros(idx.size, dtype=bool)
-            rows = np.arange(sl.start, sl.stop)[idx]
             for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
                 ext = _extreme(robot, cons, sign, solver)
                 for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
                     for f, v in part.items():
-                        outs[key][f][rows] = v
+                        outs[key][f][idx] = v
                 failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
                 st[idx[failed]] = ext.status[failed]
                 unbounded |= ext.status == "unbounded"
             st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
-        status[sl] = st
+            del cons
         del cons_all
+        yield sl, st, outs
+
+
+def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
+           chunk: int | None = None) -> GuaranteedAcceleration:
+    """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks."""
+    N, m = sample.N, robot.m
+    check_result_size("points", N, m, sample.d)
+    status = np.empty(N, dtype=object)
+    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
+    for sl, st, part in _index_chunks(robot, sample, model, solver, chunk):
+        status[sl] = st
+        for key, fields in part.items():
+            for f, v in fields.items():
+                outs[key][f][sl] = v
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
@@ -470,6 +495,7 @@ def index_along_path(
             raise ValueError("end: a path is given; give points only")
         if points is None or int(points) < 2:
             raise ValueError(f"points: need at least 2, got {points}")
+        check_result_size("points", int(points), robot.m, robot.d)  # before the path is sampled
         if hasattr(path, "grid"):
             s_grid = path.grid(int(points))
         else:
@@ -480,6 +506,7 @@ def index_along_path(
     end = np.asarray(end, dtype=float).reshape(-1)
     if points is None or points < 2:
         raise ValueError(f"points: need at least 2, got {points}")
+    check_result_size("points", int(points), robot.m, robot.d)  # before the points are made
     length = float(np.linalg.norm(end - start))
     if length == 0:
         raise ValueError("end: coincides with start; a path needs a length > 0 m")

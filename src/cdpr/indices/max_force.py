@@ -74,29 +74,32 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     d, _ = direction_frame(direction)
     sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None)
-    cons = FullModel(robot).constraints(sample)
-    status = cons.status.astype(object)
     N, m = P.shape[0], robot.m
+    status = np.empty(N, dtype=object)
     accel = np.full(N, np.nan)
     tension = np.full((N, m), np.nan)
-    idx = np.flatnonzero(status == "ok")
-    if idx.size:
-        # Newton-Euler at rest with the platform accelerating along d only: the largest u; the
-        # torque rows give way to tau <= c_max / r (no drum inertia in this index)
-        c = cons.subset(idx)
-        hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
-        upper = c.upper.copy()
-        upper[:, 2:] = hi
-        c = replace(c, A_ub=c.A_ub[:, :0], b_ub=c.b_ub[:, :0], upper=upper)
-        e_u = np.zeros(c.size)
-        e_u[U] = 1.0
-        sol = solve(c.lp(e_u, {X: 0.0}), solver)
-        ok = sol.status == STATUS_OPTIMAL
-        z = c.expand(np.where(ok[:, None], sol.x, np.nan), {X: 0.0})
-        accel[idx[ok]] = z[ok, U]
-        tension[idx[ok]] = c.tensions(z)[ok]
-        status[idx[sol.status == STATUS_INFEASIBLE]] = "infeasible"
-        status[idx[~ok & (sol.status != STATUS_INFEASIBLE)]] = "error"
-        # tau_min > c_max / r leaves no tension at all
+    hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
+    for sl, cons in FullModel(robot).chunks(sample):  # bounded memory; the rows of the whole sample
+        st = cons.status.astype(object)
+        idx = np.flatnonzero(st == "ok")
+        if idx.size:
+            # Newton-Euler at rest with the platform accelerating along d only: the largest u; the
+            # torque rows give way to tau <= c_max / r (no drum inertia in this index)
+            c = cons.subset(idx)
+            upper = c.upper.copy()
+            upper[:, 2:] = hi
+            c = replace(c, A_ub=c.A_ub[:, :0], b_ub=c.b_ub[:, :0], upper=upper)
+            e_u = np.zeros(c.size)
+            e_u[U] = 1.0
+            sol = solve(c.lp(e_u, {X: 0.0}), solver)
+            ok = sol.status == STATUS_OPTIMAL
+            z = c.expand(np.where(ok[:, None], sol.x, np.nan), {X: 0.0})
+            rows = sl.start + idx
+            accel[rows[ok]] = z[ok, U]
+            tension[rows[ok]] = c.tensions(z)[ok]
+            st[idx[sol.status == STATUS_INFEASIBLE]] = "infeasible"
+            st[idx[~ok & (sol.status != STATUS_INFEASIBLE)]] = "error"
+            # tau_min > c_max / r leaves no tension at all
+        status[sl] = st
     force = robot.mass * accel - robot.mass * (robot.gravity @ d)
     return MaxForce(force, accel, tension, status.astype(str), d, torque_limits)

@@ -113,18 +113,21 @@ def acceleration_tradeoff(robot: Robot, path, speeds, *, points: int | None = No
             raise ValueError(f"points: need at least 2, got {points}")
         grid = path.grid(int(points)) if hasattr(path, "grid") else np.linspace(0.0, path.length, int(points))
         sample = formulation.path_sample(path, grid)
-    cons = formulation.model(robot, model).constraints(sample)
     N, J = sample.N, V.size
     hi, lo = np.full((N, J), np.nan), np.full((N, J), np.nan)
-    ok = np.flatnonzero(cons.status == "ok")
-    if ok.size:
-        c = cons.subset(ok)
-        for j, v in enumerate(V):
-            within = v**2 <= c.upper[:, X] * c.scale[X]
-            for sign, out in ((1.0, hi), (-1.0, lo)):
-                sol = solve(c.over_speeds([0.0, v**2], sign), solver)
-                good = (sol.status == STATUS_OPTIMAL) & within
-                out[ok[good], j] = sol.x[good, 0] * c.scale[U]
+    status = np.empty(N, dtype=object)
+    for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory, the whole sample's rows
+        status[sl] = cons.status
+        ok = np.flatnonzero(cons.status == "ok")
+        if ok.size:
+            c = cons.subset(ok)
+            rows = sl.start + ok
+            for j, v in enumerate(V):
+                within = v**2 <= c.upper[:, X] * c.scale[X]
+                for sign, out in ((1.0, hi), (-1.0, lo)):
+                    sol = solve(c.over_speeds([0.0, v**2], sign), solver)
+                    good = (sol.status == STATUS_OPTIMAL) & within
+                    out[rows[good], j] = sol.x[good, 0] * c.scale[U]
     unit = "rad" if not np.any(sample.tangent) else "m"
     return AccelerationTradeoff(robot, np.array(sample.s), np.array(sample.position), V, hi, lo,
-                                cons.status.astype(str), model, solver or DEFAULT_SOLVER, unit)
+                                status.astype(str), model, solver or DEFAULT_SOLVER, unit)

@@ -73,11 +73,21 @@ def _solve(dec, w, lo, hi, method, objective, solver):
 
 def distribute(robot, poses, w, lo, hi, method, objective, solver):
     """Checked (N, .) arrays in, a :class:`TensionResult` out; shared with inverse dynamics."""
-    dec = decompose(robot, poses)
-    tension, ok = _solve(dec, w, lo, hi, method, objective, solver)
-    status = new_status(poses.shape[0], dec.usable)
-    status[ok] = STATUS_OK
-    tension = np.where(ok[:, None], tension, np.nan)
+    from ..formulation import chunk_slices
+
+    N = poses.shape[0]
+    tension = np.full((N, robot.m), np.nan)
+    status = None
+    for sl in chunk_slices(N):  # chunk by chunk: memory bounded whatever N is
+        dec = decompose(robot, poses[sl])
+        t, ok = _solve(dec, w[sl], lo[sl], hi[sl], method, objective, solver)
+        st = new_status(sl.stop - sl.start, dec.usable)
+        st[ok] = STATUS_OK
+        if status is None:
+            status = np.empty(N, dtype=st.dtype) if N > sl.stop - sl.start else st
+        if status is not st:
+            status[sl] = st
+        tension[sl] = np.where(ok[:, None], t, np.nan)
     return TensionResult(tension, status, method, objective)
 
 
