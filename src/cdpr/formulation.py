@@ -40,8 +40,11 @@ the torque limit over ``I |k|``, the one the motors can give the drums, whicheve
 needs, the drums' centripetal torque, or the motor speed limit reach the limits), both medians
 along the sample (an algorithm whose ``x`` lives on another scale, as the time-optimal motion
 of a heavy platform whose speeds stay far below those limits, changes it with
-:meth:`Constraints.rescaled`); tensions and torques as they are; and each equality row is divided by its
-largest coefficient.
+:meth:`Constraints.rescaled`); tensions in units of the largest tension limit and the
+simplified model's torques in units of the largest torque limit (each rounded to a power of
+two, so the bounds divide exactly); and each equality and inequality row is divided by its
+largest coefficient. The rows are then the same in every unit system: a robot in millimetres and
+grams gives the statuses it gives in metres and kilograms.
 Without it a 10^6 kg platform (``u ~ 1e-5``, a coefficient ``m``) left the tensions' terms at the
 solvers' tolerance, and the time-optimal motion found no admissible acceleration half-way.
 :meth:`Constraints.lp` and :meth:`Constraints.expand` take and give physical values; the arrays
@@ -200,8 +203,8 @@ class Constraints:
     m : int
         Number of cables; the tensions are ``z[2 : 2 + m]``.
     scale : ndarray, shape (k,)
-        The arrays above are over ``z~ = z / scale`` (module docstring); 1 except for ``u``
-        and ``x``.
+        The arrays above are over ``z~ = z / scale`` (module docstring): the units of ``u``,
+        ``x``, the tensions and (simplified model) the motor torques.
     """
 
     A_eq: np.ndarray
@@ -435,15 +438,37 @@ def _scale_points(robot: Robot, t: _Terms) -> tuple[np.ndarray, np.ndarray]:
     return u_pt[np.isfinite(u_pt) & (u_pt > 0)], x_pt[np.isfinite(x_pt) & (x_pt > 0)]
 
 
+def _power_of_two(v: float) -> float:
+    """The power of two nearest to ``v`` (> 0, finite) in ratio: dividing by it is exact."""
+    return float(2.0 ** np.round(np.log2(v)))
+
+
+def _force_units(robot: Robot, k: int) -> np.ndarray:
+    """Scales of the tension columns (the largest finite tension limit) and, in the simplified
+    model, of the torque columns (the largest finite torque limit, or that tension on the
+    largest drum), each rounded to a power of two; ones elsewhere."""
+    m = robot.m
+    scale = np.ones(k)
+    tmax = robot.tension_max[np.isfinite(robot.tension_max) & (robot.tension_max > 0)]
+    F = float(np.max(tmax)) if tmax.size else 1.0
+    scale[2:2 + m] = _power_of_two(F)
+    if k == 2 + 2 * m:
+        cmax = robot.torque_max[np.isfinite(robot.torque_max) & (robot.torque_max > 0)]
+        r = robot.drum_radius if robot.drum_radius is not None else np.ones(m)
+        C = float(np.max(cmax)) if cmax.size else F * float(np.max(r))
+        scale[2 + m:] = _power_of_two(C if C > 0 and np.isfinite(C) else 1.0)
+    return scale
+
+
 def _scale_from(robot: Robot, u_pt, x_pt, any_ok: bool, k: int, span: float) -> np.ndarray:
     """Column scales from the per-point candidates of the whole sample (:func:`_scale_points`)."""
     if not any_ok:
-        return np.ones(k)
+        return _force_units(robot, k)
     F = float(np.max(robot.tension_max))
     u_ref = float(np.median(u_pt)) if u_pt.size else F / robot.mass
     side = float(np.max(robot.frame_max - robot.frame_min))
     x_ref = float(np.median(x_pt)) if x_pt.size else 2.0 * u_ref * (span if span > 0 else (side if side > 0 else 1.0))
-    scale = np.ones(k)
+    scale = _force_units(robot, k)
     scale[U], scale[X] = u_ref, x_ref
     return scale
 
@@ -465,10 +490,12 @@ def chunk_slices(N: int, chunk: int | None = None) -> list[slice]:
     return [slice(a, min(a + chunk, N)) for a in range(0, N, chunk)] or [slice(0, 0)]
 
 
-def _finish(A_eq, b_eq, A_ub, lower, upper, scale):
-    """Arrays over ``z~ = z / scale``, equality rows divided by their largest coefficient."""
+def _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale):
+    """Arrays over ``z~ = z / scale``, every row divided by its largest coefficient (so that the
+    solvers' absolute tolerances mean the same in every unit system)."""
     A_eq, b_eq = _normalise(A_eq * scale, b_eq)
-    return A_eq, b_eq, A_ub * scale, lower / scale, upper / scale
+    A_ub, b_ub = _normalise(A_ub * scale, b_ub)
+    return A_eq, b_eq, A_ub, b_ub, lower / scale, upper / scale
 
 
 def _normalise(A, b):
@@ -611,7 +638,7 @@ class FullModel(_Model):
                                 np.broadcast_to(robot.tension_max, (N, m))], axis=1)
         if scale is None:
             scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
-        A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, A_ub, lower, upper, scale)
+        A_eq, b_eq, A_ub, b_ub, lower, upper = _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale)
         return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m, scale)
 
 
@@ -693,8 +720,9 @@ class SimplifiedModel(_Model):
         C[:, :, 2 + m:] = eye
         if scale is None:
             scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
-        A_eq, b_eq, A_ub, lower, upper = _finish(A_eq, b_eq, np.zeros((N, 0, k)), lower, upper, scale)
-        return Constraints(A_eq, b_eq, A_ub, np.zeros((N, 0)), lower, upper, C, t.k, t.dk,
+        A_eq, b_eq, A_ub, b_ub, lower, upper = _finish(A_eq, b_eq, np.zeros((N, 0, k)), np.zeros((N, 0)), lower,
+                                                       upper, scale)
+        return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk,
                            self.name, t.geo.status, m, scale)
 
 

@@ -574,7 +574,7 @@ def make_path_law(name: str, path, duration=None, *, durations=None, **params) -
     else:
         total = _positive("duration", duration, "s")
         w = np.sqrt(lengths)
-        Ts = total * w / w.sum()
+        Ts = total * (w / w.sum())  # shares <= 1 first: a huge total stays finite until the law refuses it
     if K == 1:
         return make_law(name, duration=float(Ts[0]), length=float(lengths[0]), **params)
     return StopToStopLaw.from_pieces(make_law(name, duration=float(T), length=float(L), **params)

@@ -87,7 +87,7 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
             # torque rows give way to tau <= c_max / r (no drum inertia in this index)
             c = cons.subset(idx)
             upper = c.upper.copy()
-            upper[:, 2:] = hi
+            upper[:, 2:] = hi / c.scale[2:]  # the arrays are over the scaled tensions
             c = replace(c, A_ub=c.A_ub[:, :0], b_ub=c.b_ub[:, :0], upper=upper)
             e_u = np.zeros(c.size)
             e_u[U] = 1.0

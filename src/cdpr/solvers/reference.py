@@ -43,8 +43,15 @@ def _solve_one(c, A_eq, b_eq, A_ub, b_ub, lower, upper, presolve):
     scale = np.where(scale > 0, scale, 1.0)
     lo, hi = lower * scale, upper * scale
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b) for a, b in zip(lo, hi)]
+    # the objective in units of its largest coefficient: the optimum is the same, and HiGHS fails
+    # ("Not Set") on an objective of 3e8 (the squared speed of a robot in millimetres) that it
+    # solves at 3e2
+    cy = c / scale
+    cmax = float(np.max(np.abs(cy))) if cy.size else 0.0
+    if np.isfinite(cmax) and cmax > 0:
+        cy = cy / cmax
     res = linprog(
-        -c / scale,
+        -cy,
         A_ub=A_ub / scale if A_ub.shape[0] else None,
         b_ub=b_ub if A_ub.shape[0] else None,
         A_eq=A_eq / scale if A_eq.shape[0] else None,
