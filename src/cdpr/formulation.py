@@ -42,8 +42,8 @@ along the sample (an algorithm whose ``x`` lives on another scale, as the time-o
 of a heavy platform whose speeds stay far below those limits, changes it with
 :meth:`Constraints.rescaled`); tensions in units of the largest tension limit and the
 simplified model's torques in units of the largest torque limit (each rounded to a power of
-two, so the bounds divide exactly); and each equality and inequality row is divided by its
-largest coefficient. The rows are then the same in every unit system: a robot in millimetres and
+two, so the bounds divide exactly); and each equality row is divided by its largest
+coefficient, each inequality row by the power of two nearest its largest coefficient. The rows are then the same in every unit system: a robot in millimetres and
 grams gives the statuses it gives in metres and kilograms.
 Without it a 10^6 kg platform (``u ~ 1e-5``, a coefficient ``m``) left the tensions' terms at the
 solvers' tolerance, and the time-optimal motion found no admissible acceleration half-way.
@@ -491,17 +491,27 @@ def chunk_slices(N: int, chunk: int | None = None) -> list[slice]:
 
 
 def _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale):
-    """Arrays over ``z~ = z / scale``, every row divided by its largest coefficient (so that the
-    solvers' absolute tolerances mean the same in every unit system)."""
-    A_eq, b_eq = _normalise(A_eq * scale, b_eq)
-    A_ub, b_ub = _normalise(A_ub * scale, b_ub)
+    """Arrays over ``z~ = z / scale``: each equality row divided by its largest coefficient over
+    ``(u~, x~, w)``, then the force columns (powers of two) scaled and the row divided again by
+    the power of two nearest its largest coefficient; each inequality row divided by the power
+    of two nearest its largest coefficient. Every step after the first is exact, so
+    a robot whose limits are near 1 in its units has the rows it had before the force units, to
+    the bit, and the rows of any robot are the same in every unit system up to rounding."""
+    uv = np.ones_like(scale)
+    uv[U], uv[X] = scale[U], scale[X]
+    A_eq, b_eq = _normalise(A_eq * uv, b_eq)
+    A_eq, b_eq = _normalise(A_eq * (scale / uv), b_eq, exact=True)
+    A_ub, b_ub = _normalise(A_ub * scale, b_ub, exact=True)
     return A_eq, b_eq, A_ub, b_ub, lower / scale, upper / scale
 
 
-def _normalise(A, b):
-    """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone)."""
-    scale = np.max(np.abs(A), axis=2)
+def _normalise(A, b, exact: bool = False):
+    """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone); with
+    ``exact``, by the power of two nearest to it (no rounding)."""
+    scale = np.max(np.abs(A), axis=2) if A.shape[1] else np.ones(A.shape[:2])
     scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
+    if exact:
+        scale = 2.0 ** np.round(np.log2(scale))
     return A / scale[:, :, None], b / scale
 
 

@@ -315,21 +315,8 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     retry = np.flatnonzero(st2 == STATUS_INFEASIBLE)
     if retry.size:
         c_r, u_r = c_ok.subset(retry), u[retry]
-        one = two = None
-        # HiGHS stops within its tolerances (1e-10 of the scaled rows), so its acceleration can
-        # lie further out than 1e-12: the pull-in grows to 1e-10 and 1e-8 where it is not enough
-        for rel in (1e-12, 1e-10, 1e-8):
-            delta = rel * np.where(u_r != 0, np.abs(u_r), 1.0)
-            sel = np.arange(retry.size) if one is None else np.flatnonzero(
-                (one.status != STATUS_OPTIMAL) & (one.status != STATUS_UNBOUNDED))
-            if not sel.size:
-                break
-            c_s = c_r.subset(sel)
-            o, t = (solve(c_s.lp(e_x, {U: u_r[sel] - sign * f * delta[sel]}), solver) for f in (1.0, 2.0))
-            if one is None:
-                one, two = o, t
-            else:
-                one.status[sel], one.x[sel], two.status[sel], two.x[sel] = o.status, o.x, t.status, t.x
+        delta = 1e-12 * np.where(u_r != 0, np.abs(u_r), 1.0)
+        one, two = (solve(c_r.lp(e_x, {U: u_r - sign * f * delta}), solver) for f in (1.0, 2.0))
         # still infeasible (the fast backend at a degenerate vertex): the reference settles it
         still = np.flatnonzero((one.status != STATUS_OPTIMAL) & (one.status != STATUS_UNBOUNDED))
         if still.size:
