@@ -142,3 +142,17 @@ def test_streamed_csv_and_json_are_the_text_written_at_once(monkeypatch):
     res = index_along_path(default_robot(), [1.5, 4], [4, 1], 23)
     assert once["active_accel"] == res.to_dict()["active_accel"] == list(res.to_dict(lazy=True)["active_accel"])
     assert once["accel_max"] == res.accel_max.tolist()
+
+
+@pytest.mark.parametrize("method", ["lp", "polygon"])
+def test_law_check_exact_rule_chunked_is_unchunked(monkeypatch, method):
+    from cdpr.law_check import check_law
+    from cdpr.trajectory import StraightPath, make_law
+
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=1.6, length=path.length)
+    whole, chunked = _both(monkeypatch, lambda: check_law(default_robot(), path, law, samples=23, rule="exact",
+                                                          method=method), chunk=5)
+    assert np.isfinite(whole.min_duration) and whole.min_duration == chunked.min_duration
+    for name in ("accel_max", "accel_min", "speed_limit"):
+        assert np.array_equal(getattr(whole, name), getattr(chunked, name), equal_nan=True), name

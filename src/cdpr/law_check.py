@@ -192,8 +192,12 @@ def check_law(
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
     solved = np.isin(idx.status, ("ok", "unbounded"))
     if rule == "exact":
-        a_max, a_min, speed_limit, u_max = _exact(formulation.model(robot, model).constraints(sample), a, v, solver,
-                                                  solved, method)
+        a_max, a_min, speed_limit = (np.full(sample.N, np.nan) for _ in range(3))
+        u_max = np.inf
+        for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory
+            am, an, sp, um = _exact(cons, a[sl], v[sl], solver, solved[sl], method)
+            a_max[sl], a_min[sl], speed_limit[sl] = am, an, sp
+            u_max = min(u_max, um)
         # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
