@@ -156,3 +156,11 @@ def test_law_check_exact_rule_chunked_is_unchunked(monkeypatch, method):
     assert np.isfinite(whole.min_duration) and whole.min_duration == chunked.min_duration
     for name in ("accel_max", "accel_min", "speed_limit"):
         assert np.array_equal(getattr(whole, name), getattr(chunked, name), equal_nan=True), name
+
+
+def test_optimal_refuses_a_grid_beyond_the_memory_bound(capsys):
+    """The time-optimal motion is not chunked (it holds every grid point's constraints): its grid
+    is capped where it would leave the memory bound."""
+    rc = main(["optimal", "--points", "50001"])
+    err = capsys.readouterr().err
+    assert rc == 2 and err == "cdpr optimal: error: --points: 50001 is more than the 50000 this option accepts\n", err

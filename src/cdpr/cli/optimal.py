@@ -27,6 +27,10 @@ from .common import (
 from .index import add_path_arguments, add_solver_argument, describe_path, path_object_from_args
 
 
+#: Largest ``--points`` of ``cdpr optimal`` (memory bound, README "Memory").
+MAX_OPTIMAL_POINTS = 50_000
+
+
 def register(sub):
     p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a straight path (TOPP-RA)",
                        epilog="exit status: 0 a motion exists (with --verify: and the simulation followed it), "
@@ -53,7 +57,9 @@ def run(args) -> int:
 
     robot = load_robot_from_args(args)
     path, orientation = path_object_from_args(robot, args)
-    points = positive_int("--points", args.points, minimum=3)
+    # the time-optimal motion holds its constraints at every grid point at once (about 15 kB a
+    # point): 50000 points stay within the 1 GB memory bound
+    points = positive_int("--points", args.points, minimum=3, maximum=MAX_OPTIMAL_POINTS)
     try:
         margin = float(args.margin)
     except ValueError:
