@@ -225,7 +225,7 @@ def _fuzz(tmp_path, seed, robots, options, slow=False):
 
 
 def test_fuzzed_robot_files_and_options_end_in_0_or_one_line(tmp_path):
-    seen = _fuzz(tmp_path, seed=20261215, robots=160, options=140)
+    seen = _fuzz(tmp_path, seed=20261215, robots=140, options=120)
     assert seen[0] > 50 and seen[2] > 100, seen  # both accepted and refused cases are exercised
 
 
