@@ -8,6 +8,8 @@ import sys
 
 import numpy as np
 
+from .._limits import LazyRows
+
 
 class CLIError(ValueError):
     """Bad command-line input: printed as one line, exit status 2."""
@@ -182,7 +184,7 @@ def to_jsonable(obj):
         return {str(k): to_jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
         return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray) or type(obj).__name__ == "LazyRows":
+    if isinstance(obj, (np.ndarray, LazyRows)):
         return to_jsonable(obj.tolist())
     if isinstance(obj, (np.bool_, bool)):
         return bool(obj)
@@ -199,8 +201,6 @@ JSON_CHUNK_ROWS = 4096
 
 
 def _is_rows(v) -> bool:
-    from .._limits import LazyRows
-
     return isinstance(v, LazyRows) or (isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) > JSON_CHUNK_ROWS)
 
 
