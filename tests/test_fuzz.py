@@ -176,9 +176,12 @@ def _option_case(rng, slow=False):
         ["index", "--points=2", f"--set=platform.mass={n}"],
         ["check", "--samples=5", f"--set=defaults.drum_inertia={n}"],
     ]
-    if slow:  # a forward simulation takes a second or more
+    if slow:  # a forward simulation takes a second or more, and its cost grows with the duration
+        # (an integrator step of about 0.5 s on the embedded robot: 10^6 s would run for hours), so
+        # its durations are the refused ones and a few short ones
+        short = [x for x in NUMBERS if x not in ("1e6", "1e300", "1e308", "9" * 400)] + ["1e300", "1e308"]
         cases += [["simulate", "--samples=5", "--law=trapezoid", f"--accel-fraction={n}"],
-                  ["simulate", "--samples=5", f"--duration={n}"]]
+                  ["simulate", "--samples=5", f"--duration={rng.choice(short)}"]]
     return rng.choice(cases)
 
 

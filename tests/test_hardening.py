@@ -279,3 +279,15 @@ def test_sweep_run_out_dev_full_is_refused(tmp_path, capsys):
     (tmp_path / "s.yaml").write_text(SWEEP)
     rc = main(["sweep", "run", str(tmp_path / "s.yaml"), "--out", "/dev/full", "--quiet"])
     _one_line_error(capsys, rc, "/dev/full: not a regular file")
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["simulate", "--samples=5", "--duration=" + "9" * 400], "--duration"),
+    (["index", "--speed=" + "x" * 5000], "--speed"),
+    (["optimal", "--margin=" + "y" * 5000], "--margin"),
+    (["map", "--resolution=" + "7," * 3000], "--resolution"),
+])
+def test_option_values_are_cut_in_messages(capsys, argv, option):
+    """A long option value is shown cut to a readable length, never whole."""
+    err = _one_line_error(capsys, main(argv), option, "...")
+    assert len(err) < 300, err

@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from .._limits import LazyRows
+from ..robot import _show
 
 
 class CLIError(ValueError):
@@ -100,9 +101,9 @@ def positive_float(option: str, text: str, unit: str) -> float:
     try:
         v = float(text)
     except (TypeError, ValueError):
-        raise CLIError(f"{option}: expected a number [{unit}], got {text!r}") from None
+        raise CLIError(f"{option}: expected a number [{unit}], got {_show(text)}") from None
     if not math.isfinite(v) or v <= 0:
-        raise CLIError(f"{option}: must be a finite number > 0 {unit}, got {text!r}")
+        raise CLIError(f"{option}: must be a finite number > 0 {unit}, got {_show(text)}")
     return v
 
 
@@ -152,7 +153,7 @@ def add_dpi_argument(parser):
 def dpi_from_args(args) -> float:
     dpi = positive_float("--dpi", args.dpi, "dots per inch")
     if not 10 <= dpi <= 2000:
-        raise CLIError(f"--dpi: expected 10..2000 dots per inch, got {args.dpi!r}")
+        raise CLIError(f"--dpi: expected 10..2000 dots per inch, got {_show(args.dpi)}")
     return dpi
 
 

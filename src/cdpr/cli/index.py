@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 
+from ..robot import _show
 from .common import (
     CLIError,
     add_robot_arguments,
@@ -168,7 +169,7 @@ def _run_speed(args, robot, path, orientation, points) -> int:
         raise CLIError("--speed: with --orientation not supported yet; put the orientation in a path file")
     V = float(parse_vector("--speed", args.speed, 1, "m/s")[0])
     if not V >= 0:
-        raise CLIError(f"--speed: expected a speed >= 0 [m/s], got {args.speed!r}")
+        raise CLIError(f"--speed: expected a speed >= 0 [m/s], got {_show(args.speed)}")
     t0 = time.perf_counter()
     res = acceleration_tradeoff(robot, path, [V], points=points, model=args.model, solver=args.solver)
     elapsed = time.perf_counter() - t0

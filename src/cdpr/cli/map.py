@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..robot import _show
 from .common import (
     require_elastic,
     CLIError,
@@ -82,7 +83,7 @@ def _range(option: str, text):
         return None
     v = parse_vector(option, text, 2)
     if v[0] >= v[1]:
-        raise CLIError(f"{option}: the first value must be below the second, got {text!r} m")
+        raise CLIError(f"{option}: the first value must be below the second, got {_show(text)} m")
     return v
 
 
@@ -103,13 +104,13 @@ def run(args) -> int:
     if args.direction is not None:
         direction = parse_vector("--direction", args.direction, robot.d, "-")
         if not np.any(direction):
-            raise CLIError(f"--direction: must be a non-zero vector, got {args.direction!r}")
+            raise CLIError(f"--direction: must be a non-zero vector, got {_show(args.direction)}")
     worst = None if direction is not None else positive_int("--worst", "16" if args.worst is None else args.worst, minimum=4, maximum=360)
     if worst is not None and worst % 2:
         raise CLIError(f"--worst: expected an even number of directions (they come in opposite pairs), got {worst}")
     parts = str(args.resolution).split(",")
     if len(parts) not in (1, 2):
-        raise CLIError(f"--resolution: expected NX or NX,NY (whole numbers >= 2), got {args.resolution!r}")
+        raise CLIError(f"--resolution: expected NX or NX,NY (whole numbers >= 2), got {_show(args.resolution)}")
     resolution = [positive_int("--resolution", t, minimum=2, maximum=MAX_RESOLUTION) for t in parts]
     orientation = None
     if args.orientation is not None:
@@ -124,10 +125,10 @@ def run(args) -> int:
     quantities = DIRECTION_QUANTITIES if direction is not None else WORST_QUANTITIES
     quantity = args.quantity or ("accel_max" if direction is not None else "accel_worst")
     if quantity not in quantities:
-        raise CLIError(f"--quantity: {quantity!r} is not in this map; expected one of {', '.join(quantities)}")
+        raise CLIError(f"--quantity: {_show(quantity)} is not in this map; expected one of {', '.join(quantities)}")
     require = _number("--require-accel", args.require_accel, "m/s^2")
     if require is not None and require < 0:
-        raise CLIError(f"--require-accel: expected a number >= 0 m/s^2, got {args.require_accel!r}")
+        raise CLIError(f"--require-accel: expected a number >= 0 m/s^2, got {_show(args.require_accel)}")
     dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     csv_path = output_file("--csv", args.csv, args.force)
@@ -186,7 +187,7 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
     if args.quantity == "stiffness" and direction is None:
         raise CLIError("--quantity stiffness: needs --direction (the stiffness d^T K d along it)")
     if args.method not in TENSION_METHODS:
-        raise CLIError(f"--method: expected one of {', '.join(TENSION_METHODS)}, got {args.method!r}")
+        raise CLIError(f"--method: expected one of {', '.join(TENSION_METHODS)}, got {_show(args.method)}")
     dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     csv_path = output_file("--csv", args.csv, args.force)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..robot import _show
 from .common import (
     FIGURE_FORMATS,
     CLIError,
@@ -63,9 +64,9 @@ def run(args) -> int:
     try:
         margin = float(args.margin)
     except ValueError:
-        raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {args.margin!r}") from None
+        raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {_show(args.margin)}") from None
     if not (0.0 <= margin < 0.5):
-        raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {args.margin!r}")
+        raise CLIError(f"--margin: expected a fraction in [0, 0.5) [-], got {_show(args.margin)}")
     dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,

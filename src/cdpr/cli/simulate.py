@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..robot import _show
 from .check import add_law_arguments, path_and_law_from_args
 from .common import require_elastic, CLIError, add_robot_arguments, load_robot_from_args, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument, describe_path
@@ -52,7 +53,7 @@ def run(args) -> int:
     robot = load_robot_from_args(args)
     samples = positive_int("--samples", args.samples, minimum=2)
     if args.method not in TENSION_METHODS:
-        raise CLIError(f"--method: unknown tension method {args.method!r}; expected one of {', '.join(TENSION_METHODS)}")
+        raise CLIError(f"--method: unknown tension method {_show(args.method)}; expected one of {', '.join(TENSION_METHODS)}")
     path, orientation, law = path_and_law_from_args(robot, args)
     if args.elastic:
         return _run_elastic(args, robot, path, orientation, law, samples)

@@ -6,6 +6,7 @@ the law feasible, 2 on bad input.
 
 from __future__ import annotations
 
+from ..robot import _show
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
 from .index import add_solver_argument, path_from_args
 
@@ -39,7 +40,7 @@ def run(args) -> int:
     duration = positive_float("--duration", args.duration, "s")
     rtol = positive_float("--rtol", args.rtol, "-")
     if rtol >= 1:
-        raise CLIError(f"--rtol: expected a number in (0, 1), got {args.rtol!r}")
+        raise CLIError(f"--rtol: expected a number in (0, 1), got {_show(args.rtol)}")
     cap = None if args.torque_cap is None else positive_float("--torque-cap", args.torque_cap, "N m")
     sz = motor_sizing(robot, [StraightPath(start, end)], duration, law=args.law, rule=args.rule,
                       samples=positive_int("--samples", args.samples, minimum=2), model=args.model,

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+from ..robot import _show
 from ._engine import add_engine_arguments
 from .common import CLIError, FIGURE_FORMATS, add_robot_arguments, load_robot_from_args, output_file
 
@@ -47,9 +48,9 @@ def _angle(option: str, text) -> float:
     try:
         v = float(text)
     except (TypeError, ValueError):
-        raise CLIError(f"{option}: expected an angle [rad], got {text!r}") from None
+        raise CLIError(f"{option}: expected an angle [rad], got {_show(text)}") from None
     if not (math.isfinite(v) and 0 <= v <= math.pi):
-        raise CLIError(f"{option}: expected an angle in [0, pi] rad, got {text!r}")
+        raise CLIError(f"{option}: expected an angle in [0, pi] rad, got {_show(text)}")
     return v
 
 
@@ -64,7 +65,7 @@ def run(args) -> int:
         raise CLIError(f"ROBOT: the orientation workspace needs a spatial-rigid robot, this one is {robot.motion}")
     parts = str(args.resolution).split(",")
     if len(parts) != 3:
-        raise CLIError(f"--resolution: expected NX,NY,NZ (whole numbers >= 1), got {args.resolution!r}")
+        raise CLIError(f"--resolution: expected NX,NY,NZ (whole numbers >= 1), got {_show(args.resolution)}")
     res = tuple(positive_int("--resolution", t) for t in parts)
     tilt, yaw = _angle("--tilt-max", args.tilt_max), _angle("--yaw-max", args.yaw_max)
     sample = None if args.sample is None else positive_int("--sample", args.sample)
