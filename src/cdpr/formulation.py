@@ -348,7 +348,8 @@ class Constraints:
         return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
 
     def physical(self) -> dict:
-        """The arrays over the physical ``z`` (``A_eq``, ``b_eq``, ``A_ub``, ``b_ub``, ``lower``, ``upper``)."""
+        """The arrays over the physical ``z`` (``A_eq``, ``b_eq``, ``A_ub``, ``b_ub``, ``lower``, ``upper``);
+        each row is the physical row times a positive factor (its normalisation)."""
         return {"A_eq": self.A_eq / self.scale, "b_eq": self.b_eq, "A_ub": self.A_ub / self.scale, "b_ub": self.b_ub,
                 "lower": self.lower * self.scale, "upper": self.upper * self.scale}
 
