@@ -70,6 +70,7 @@ __all__ = [
     "U",
     "X",
     "solve_feasible",
+    "FrictionLines",
 ]
 
 MODELS = ("full", "simplified")
@@ -197,6 +198,11 @@ class Constraints:
     scale : ndarray, shape (k,)
         The arrays above are over ``z~ = z / scale`` (module docstring); 1 except for ``u``
         and ``x``.
+    friction : tuple of two ndarrays, shape (N, m), or None
+        With drive-train friction (:class:`FrictionLines`): the Coulomb torque of each drum
+        while it turns, ``f_c sign(k)`` (0 where its sign is undecided), and the viscous
+        coefficient ``f_v k`` on ``sqrt(x)``; :meth:`torques` adds both (``torque_map @ z`` is then
+        the drum's net torque ``r tau + I alpha``). ``None`` without friction.
     """
 
     A_eq: np.ndarray
@@ -212,6 +218,7 @@ class Constraints:
     status: np.ndarray
     m: int
     scale: np.ndarray
+    friction: tuple | None = None
 
     @property
     def N(self) -> int:
@@ -228,7 +235,8 @@ class Constraints:
         sel = np.atleast_1d(np.arange(self.N)[sel])
         fields = ("A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper", "torque_map", "drum_rate",
                   "drum_rate_derivative", "status")
-        return replace(self, **{f: getattr(self, f)[sel] for f in fields})
+        fric = None if self.friction is None else tuple(f[sel] for f in self.friction)
+        return replace(self, friction=fric, **{f: getattr(self, f)[sel] for f in fields})
 
     def rescaled(self, column: int, value: float) -> "Constraints":
         """The same constraints with the variable ``column`` in units of ``value`` (``scale[column] = value``).
@@ -257,8 +265,18 @@ class Constraints:
         return np.asarray(z)[..., 2 : 2 + self.m]
 
     def torques(self, z) -> np.ndarray:
-        """Motor torques of (physical) solutions ``z`` (shape (N, k)), shape (N, m) [N m]."""
-        return np.einsum("nmk,nk->nm", self.torque_map, np.asarray(z))
+        """Motor torques of (physical) solutions ``z`` (shape (N, k)), shape (N, m) [N m].
+
+        With friction they include the friction torques at the solution's speed (the Coulomb
+        torque counted 0 at rest, where its value is undecided, as in inverse dynamics)."""
+        z = np.asarray(z)
+        c = np.einsum("nmk,nk->nm", self.torque_map, z)
+        if self.friction is None:
+            return c
+        coulomb, viscous = self.friction
+        x = z[..., X][:, None]
+        with np.errstate(invalid="ignore"):
+            return c + np.where(x > 0, coulomb, 0.0) + viscous * np.sqrt(np.maximum(x, 0.0))
 
     def lp(self, objective, fix: dict | None = None) -> LinearProgram:
         """The LPs of every point: maximise ``objective . z`` with the variables in ``fix`` fixed.
@@ -339,10 +357,194 @@ class Constraints:
         c[:, 0] = objective_u * self.scale[U]
         return LinearProgram(c, A_eq, b_eq, A_ub, b_ub, lower, upper)
 
+    def segment(self, u0, du, dx) -> LinearProgram:
+        """One LP per point: the largest ``t >= 0`` with both ends of the segment from ``(u0, 0)``
+        to ``(u0 + t du, t dx)`` admissible (one copy of the other variables per end; the rows
+        being linear, the whole segment is then admissible). Solutions are ``[t, w_0, w_1]``.
+
+        Parameters
+        ----------
+        u0, du, dx : array_like, shape (N,)
+            Physical path acceleration at the start, and the direction [unit/s^2, unit^2/s^2].
+        """
+        N, k = self.N, self.size
+        u0 = np.broadcast_to(np.asarray(u0, dtype=float), (N,)) / self.scale[U]
+        du = np.broadcast_to(np.asarray(du, dtype=float), (N,)) / self.scale[U]
+        dx = np.broadcast_to(np.asarray(dx, dtype=float), (N,)) / self.scale[X]
+        w = k - 2
+        p, q = self.A_eq.shape[1], self.A_ub.shape[1]
+        K = 1 + 2 * w
+        A_eq, A_ub = np.zeros((N, 2 * p, K)), np.zeros((N, 2 * q + 1, K))
+        A_eq[:, :p, 1:1 + w] = self.A_eq[:, :, 2:]
+        A_eq[:, p:, 0] = self.A_eq[:, :, U] * du[:, None] + self.A_eq[:, :, X] * dx[:, None]
+        A_eq[:, p:, 1 + w:] = self.A_eq[:, :, 2:]
+        b0 = self.b_eq - self.A_eq[:, :, U] * u0[:, None]
+        A_ub[:, :q, 1:1 + w] = self.A_ub[:, :, 2:]
+        A_ub[:, q:2 * q, 0] = self.A_ub[:, :, U] * du[:, None] + self.A_ub[:, :, X] * dx[:, None]
+        A_ub[:, q:2 * q, 1 + w:] = self.A_ub[:, :, 2:]
+        bu = self.b_ub - self.A_ub[:, :, U] * u0[:, None]
+        # the end's x = t dx within its bounds (0 <= x <= cap^2): t dx <= upper_x
+        cap = self.upper[:, X]
+        fin = np.isfinite(cap)
+        A_ub[:, 2 * q, 0] = np.where(fin, dx, 0.0)
+        b_last = np.where(fin, cap, 0.0)[:, None]
+        # the start at x = 0 must lie within the bounds too (always: lower_x = 0)
+        lower = np.concatenate([np.zeros((N, 1)), self.lower[:, 2:], self.lower[:, 2:]], axis=1)
+        upper = np.concatenate([np.full((N, 1), np.inf), self.upper[:, 2:], self.upper[:, 2:]], axis=1)
+        c = np.zeros((N, K))
+        c[:, 0] = 1.0
+        return LinearProgram(c, np.concatenate([A_eq], axis=1), np.concatenate([b0, b0], axis=1), A_ub,
+                             np.concatenate([bu, bu, b_last], axis=1), lower, upper)
+
     def physical(self) -> dict:
         """The arrays over the physical ``z`` (``A_eq``, ``b_eq``, ``A_ub``, ``b_ub``, ``lower``, ``upper``)."""
         return {"A_eq": self.A_eq / self.scale, "b_eq": self.b_eq, "A_ub": self.A_ub / self.scale, "b_ub": self.b_ub,
                 "lower": self.lower * self.scale, "upper": self.upper * self.scale}
+
+
+# ------------------------------------------------------------------------------ friction
+def _tangent(x0):
+    """``(alpha, beta)`` of the tangent ``alpha x + beta`` of ``sqrt`` at ``x0`` (>= sqrt everywhere;
+    ``(0, 0)`` at ``x0 = 0``, which is exact there only)."""
+    x0 = np.asarray(x0, dtype=float)
+    r = np.sqrt(np.maximum(x0, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha = np.where(r > 0, 0.5 / np.where(r > 0, r, 1.0), 0.0)
+    return alpha, 0.5 * r
+
+
+def _chord(xa, xb):
+    """``(alpha, beta)`` of the chord of ``sqrt`` on ``[xa, xb]`` (<= sqrt there); the tangent at
+    ``xa`` where the interval is a point (exact there only)."""
+    ra, rb = np.sqrt(np.maximum(xa, 0.0)), np.sqrt(np.maximum(xb, 0.0))
+    s = ra + rb
+    point = ~(rb > ra)
+    ta, tb = _tangent(xa)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        alpha = np.where(point, ta, 1.0 / np.where(point, 1.0, s))
+        beta = np.where(point, tb, ra * rb / np.where(point, 1.0, s))
+    return alpha, beta
+
+
+@dataclass(frozen=True)
+class FrictionLines:
+    r"""How drive-train friction enters the rows at N points (``docs/theory/friction.md``).
+
+    The friction torque of drum ``i`` is ``f_c sign(k_i) + f_v k_i sqrt(x)`` (``k_i`` the drum
+    rate, ``x = s_dot^2``, ``s_dot >= 0``). The Coulomb term is exact: the sign of ``k_i``, or at
+    rest and where ``k_i`` is zero the whole band (both torque rows tightened by ``f_c``). In a
+    torque row where the viscous term costs torque ``sqrt(x)`` is replaced by its tangent at
+    ``tangent`` (above it for every ``x``), where it helps by the chord on each interval of
+    ``chords`` (one row per chord; below ``sqrt`` on that interval): every row is then tighter
+    than the true one for ``x`` in ``[0, x_max]``, where ``x_max`` bounds ``x`` — conservative,
+    exact at the tangent point and at the chords' ends.
+
+    Attributes
+    ----------
+    rest : ndarray of bool, shape (N,)
+        The drums are at rest (``x = 0``): the Coulomb band.
+    tangent : ndarray, shape (N,)
+        Tangent point of the costing rows [unit^2/s^2].
+    chords : ndarray, shape (N, J, 2)
+        Intervals ``[x_a, x_b]`` of the chords of the helping rows; their union must cover
+        ``[0, x_max]`` [unit^2/s^2].
+    x_max : ndarray, shape (N,)
+        Upper bound on ``x`` [unit^2/s^2] (``inf`` allowed only without viscous friction).
+    """
+
+    rest: np.ndarray
+    tangent: np.ndarray
+    chords: np.ndarray
+    x_max: np.ndarray
+
+    @classmethod
+    def at_rest(cls, N: int) -> "FrictionLines":
+        """Every point at rest (``x = 0``): the Coulomb band, no viscous torque. Exact."""
+        z = np.zeros(N)
+        return cls(np.ones(N, dtype=bool), z, np.zeros((N, 1, 2)), z)
+
+    @classmethod
+    def at_speeds(cls, x) -> "FrictionLines":
+        """Exact at the squared speeds ``x`` (shape (N,)), for LPs that fix ``x`` there: the
+        lines pass through ``(x, sqrt(x))``; the band where ``x = 0``."""
+        x = np.asarray(x, dtype=float)
+        return cls(x <= 0, x.copy(), np.stack([x, x], axis=-1)[:, None, :], x.copy())
+
+    @classmethod
+    def coulomb_only(cls, N: int, rest=None) -> "FrictionLines":
+        """The Coulomb torque alone (the viscous term dropped: NOT conservative with viscous
+        friction; a starting point of the iterations), any ``x``."""
+        z = np.zeros(N)
+        return cls(np.zeros(N, dtype=bool) if rest is None else np.asarray(rest, bool), z,
+                   np.zeros((N, 1, 2)), np.full(N, np.inf))
+
+    @classmethod
+    def on_range(cls, x_hi) -> "FrictionLines":
+        """Conservative on ``[0, x_hi]`` (shape (N,)): the chord on it, the tangent at
+        ``x_hi / 4`` (which errs by ``sqrt(x_hi) / 4`` at both ends)."""
+        x_hi = np.asarray(x_hi, dtype=float)
+        z = np.zeros_like(x_hi)
+        return cls(np.zeros(x_hi.shape, dtype=bool), x_hi / 4.0, np.stack([z, x_hi], axis=-1)[:, None, :], x_hi)
+
+    @classmethod
+    def around(cls, x_prev, x_max, rest=None, tangent=None) -> "FrictionLines":
+        """Exact at ``x_prev`` (shape (N,)), conservative on ``[0, x_max]``: the tangent at
+        ``x_prev`` (or at ``tangent`` where given) and the chords on ``[0, x_prev]`` and
+        ``[x_prev, x_max]`` (the convex-concave iteration of the time-optimal motion)."""
+        x_prev = np.asarray(x_prev, dtype=float)
+        x_max = np.maximum(np.asarray(x_max, dtype=float), x_prev)
+        z = np.zeros_like(x_prev)
+        chords = np.stack([np.stack([z, x_prev], axis=-1), np.stack([x_prev, x_max], axis=-1)], axis=1)
+        return cls(np.zeros(x_prev.shape, dtype=bool) if rest is None else np.asarray(rest, bool),
+                   x_prev.copy() if tangent is None else np.asarray(tangent, dtype=float), chords, x_max)
+
+    def subset(self, sel) -> "FrictionLines":
+        return FrictionLines(self.rest[sel], self.tangent[sel], self.chords[sel], self.x_max[sel])
+
+
+def _with_friction(cons: "Constraints", robot: Robot, lines: FrictionLines) -> "Constraints":
+    """``cons`` with the torque rows ``|c + f| <= c_max`` of :class:`FrictionLines` (the full
+    model's torque rows replaced; the simplified model's torque bounds become rows, its ``c``
+    the net drum torque ``r tau + I alpha``)."""
+    N, m = cons.N, cons.m
+    if lines.rest.shape != (N,):
+        raise ValueError(f"friction: lines for {lines.rest.shape[0]} points, the sample has {N}")
+    fc = np.asarray(robot.friction_coulomb, dtype=float)
+    fv = np.asarray(robot.friction_viscous, dtype=float)
+    kk = cons.drum_rate
+    big = np.max(np.abs(kk), axis=1, keepdims=True)
+    band = lines.rest[:, None] | (np.abs(kk) <= 1e-9 * big) | ~np.isfinite(kk)
+    sgn = np.where(band, 0.0, np.sign(kk))
+    c_up = np.where(band, fc, fc * sgn)  # Coulomb torque of the upper row, the worse side on the band
+    c_lo = np.where(band, fc, -fc * sgn)
+    v = np.where(band & (lines.rest[:, None]), 0.0, fv * np.where(np.isfinite(kk), kk, 0.0))  # f_v k
+    at, bt = _tangent(lines.tangent)
+    J = lines.chords.shape[1] if np.any(v != 0) else 1
+    T = cons.torque_map
+    cmax = np.broadcast_to(robot.torque_max, (N, m))
+    rows, rhs = [], []
+    for j in range(J):
+        ac, bc = _chord(lines.chords[:, j, 0], lines.chords[:, j, 1])
+        # upper row T z + v l(x) <= c_max - c_up: the tangent where v > 0 (it costs), else the chord
+        a_u = np.where(v > 0, at[:, None], ac[:, None])
+        b_u = np.where(v > 0, bt[:, None], bc[:, None])
+        up = T.copy()
+        up[:, :, X] += v * a_u
+        # lower row -T z - v l(x) <= c_max - c_lo: the tangent where v < 0
+        a_l = np.where(v < 0, at[:, None], ac[:, None])
+        b_l = np.where(v < 0, bt[:, None], bc[:, None])
+        lo = -T
+        lo[:, :, X] -= v * a_l
+        rows += [up, lo]
+        rhs += [cmax - c_up - v * b_u, cmax - c_lo + v * b_l]
+    A_ub = np.concatenate(rows, axis=1) * cons.scale
+    b_ub = np.concatenate(rhs, axis=1)
+    lower, upper = cons.lower.copy(), cons.upper.copy()
+    if cons.model == "simplified":  # the torques are rows now; c is the net drum torque
+        lower[:, 2 + m:], upper[:, 2 + m:] = -np.inf, np.inf
+    with np.errstate(invalid="ignore", divide="ignore"):
+        upper[:, X] = np.minimum(upper[:, X], np.asarray(lines.x_max, dtype=float) / cons.scale[X])
+    return replace(cons, A_ub=A_ub, b_ub=b_ub, lower=lower, upper=upper, friction=(fc * sgn, v))
 
 
 # ------------------------------------------------------------------------------ shared terms
@@ -469,7 +671,7 @@ class _Model:
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.robot!r})"
 
-    def constraints(self, sample, margin: float = 0.0) -> Constraints:
+    def constraints(self, sample, margin: float = 0.0, friction: FrictionLines | None = None) -> Constraints:
         """The constraints at every point of ``sample``.
 
         Parameters
@@ -479,6 +681,9 @@ class _Model:
         margin : float
             Fraction by which the tension range, the torque limits and the speed limits are
             tightened (``0``: the robot's own limits).
+        friction : FrictionLines, optional
+            How drive-train friction enters the torque rows; required for a robot with friction
+            (ignored without: the rows are then bit for bit the frictionless ones).
 
         Returns
         -------
@@ -487,19 +692,39 @@ class _Model:
         Raises
         ------
         RobotError
-            For a robot with drive-train friction, which these rows do not model yet (every
-            client — the index, the trade-off, the law check, the time-optimal motion — would
+            For a robot with drive-train friction and no ``friction`` lines (the rows would
             otherwise be optimistic).
         """
-        robot = self._robot_for(sample, margin)
+        robot = self._robot_for(sample, margin, friction)
         t = _terms(robot, sample)
-        return self._build(robot, t, sample)
+        return self._friction(self._build(robot, t, sample), robot, friction)
 
-    def _robot_for(self, sample, margin: float) -> Robot:
-        """The robot the rows are built for: no friction (not modelled in the rows yet), heavy
-        cables as the equivalent rigid robot over the sample's poses (:mod:`cdpr.cable_mass`),
+    def with_lines(self, sample, margin: float = 0.0):
+        """The rows of ``sample`` built once, friction added per call: a function
+        ``(lines, sel=None) -> Constraints`` of the points ``sel`` (indices; all by default) with
+        the :class:`FrictionLines` ``lines`` of those points (ignored without friction), for the
+        iterations that change only the friction lines."""
+        robot = self._robot_for(sample, margin, friction=True)
+        base = self._build(robot, _terms(robot, sample), sample)
+        has = self.robot.has_friction
+
+        def rows(lines: FrictionLines, sel=None) -> Constraints:
+            c = base if sel is None else base.subset(sel)
+            return _with_friction(c, robot, lines) if has else c
+
+        return rows
+
+    def _friction(self, cons: Constraints, robot: Robot, friction) -> Constraints:
+        if friction is None or not self.robot.has_friction:
+            return cons
+        return _with_friction(cons, robot, friction)
+
+    def _robot_for(self, sample, margin: float, friction=None) -> Robot:
+        """The robot the rows are built for: friction only with its lines (:class:`FrictionLines`),
+        heavy cables as the equivalent rigid robot over the sample's poses (:mod:`cdpr.cable_mass`),
         the limits tightened by ``margin``."""
-        self.robot.require_frictionless("the constraints of the index, the law check and the time-optimal motion")
+        if friction is None:
+            self.robot.require_frictionless("the constraints without friction lines (cdpr.formulation.FrictionLines)")
         robot = self.robot
         if robot.has_cable_mass:
             from .cable_mass import with_cable_mass
@@ -593,9 +818,7 @@ class SimplifiedModel(_Model):
         return {"drum_rate": t.k, "drum_rate_derivative": t.dk, "reduced_mass": m_rid,
                 "reduced_mass_derivative": dm_rid, "gravity_force": t.qp @ t.wg}
 
-    def constraints(self, sample, margin: float = 0.0) -> Constraints:
-        robot = self._robot_for(sample, margin)
-        t = _terms(robot, sample)
+    def _build(self, robot, t, sample) -> Constraints:
         red = self._reduced(robot, t, sample)
         N, m, n = t.k.shape[0], robot.m, robot.n
         I, r = robot.drum_inertia, robot.drum_radius
@@ -646,7 +869,8 @@ def model(robot: Robot, name: str = "full") -> FullModel | SimplifiedModel:
     raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {name!r}")
 
 
-def constraints(robot: Robot, sample, model_name: str = "full", margin: float = 0.0) -> Constraints:
+def constraints(robot: Robot, sample, model_name: str = "full", margin: float = 0.0,
+                friction: FrictionLines | None = None) -> Constraints:
     """Shorthand for ``model(robot, model_name).constraints(sample, margin)``.
 
     Parameters
@@ -655,5 +879,7 @@ def constraints(robot: Robot, sample, model_name: str = "full", margin: float = 
     model_name : {'full', 'simplified'}
     margin : float
         Fraction by which the limits are tightened.
+    friction : FrictionLines, optional
+        Required for a robot with drive-train friction.
     """
-    return model(robot, model_name).constraints(sample, margin)
+    return model(robot, model_name).constraints(sample, margin, friction)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import formulation
-from ..formulation import MODELS, U, X, Constraints, line_sample
+from ..formulation import MODELS, U, X, Constraints, FrictionLines, line_sample
 from ..paths import PathSample
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, solve
@@ -152,6 +152,12 @@ class GuaranteedAcceleration:
         LP backend used (the library's default, ``'fast'``, unless given).
     unit : str
         ``'m'`` (accelerations in m/s^2, speeds in m/s) or ``'rad'`` (rad/s^2, rad/s).
+    friction : dict or None
+        With drive-train friction (``None`` without): ``exact`` (True with Coulomb friction
+        only; with viscous friction the speed ranges are conservative, see
+        ``docs/theory/friction.md``), and per point ``iterations_accel`` / ``iterations_decel``
+        (passes of the viscous iteration) and ``convergence_accel`` / ``convergence_decel``
+        (relative width of its final bracket).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -173,10 +179,12 @@ class GuaranteedAcceleration:
     orientation: np.ndarray | None = None
     solver: str = DEFAULT_SOLVER
     unit: str = "m"
+    friction: dict | None = None
 
     def to_dict(self) -> dict:
         """The JSON view used by ``cdpr index --json``."""
-        return {
+        extra = {} if self.friction is None else {"friction": self.friction}
+        return {**extra, 
             "model": self.model,
             "direction": self.direction,
             "cable_names": list(self.robot.cable_names),
@@ -273,8 +281,9 @@ def _unit_vector(k: int, j: int, sign: float = 1.0) -> np.ndarray:
     return e
 
 
-def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
-    """LP1: the extreme path acceleration at rest; LP2: the largest squared speed keeping it."""
+def _extreme(robot: Robot, cons: Constraints, sign: float, solver, cons2: Constraints | None = None) -> _Extreme:
+    """LP1: the extreme path acceleration at rest; LP2: the largest squared speed keeping it
+    (over ``cons2`` where given: the rows of a moving robot with friction, ``cons`` those at rest)."""
     N, m = cons.N, robot.m
     accel, speed = _empty_optimum(N, m), _empty_optimum(N, m)
     rest = {X: 0.0}
@@ -293,6 +302,8 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     accel["active"][ok] = _active(robot, tension, torque)
 
     e_x = _unit_vector(cons.size, X)
+    if cons2 is not None:
+        c_ok = cons2.subset(ok)
     sol2 = solve(c_ok.lp(e_x, {U: u}), solver)
     st2, x2 = sol2.status.copy(), sol2.x.copy()
     # The acceleration sits on a vertex of the first LP; rounding can leave the second LP a hair
@@ -335,16 +346,30 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
 
 def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None) -> GuaranteedAcceleration:
     """The index at every point of a :class:`cdpr.paths.PathSample`."""
-    cons_all = formulation.model(robot, model).constraints(sample)
-    status = cons_all.status.astype(object)
     N, m = sample.N, robot.m
+    fric = None
+    if robot.has_friction:
+        rows = formulation.model(robot, model).with_lines(sample)
+        cons_all = rows(FrictionLines.at_rest(N))  # LP1: the Coulomb band at rest, exact
+        moving_all = rows(FrictionLines.coulomb_only(N))  # LP2 with the sign of each drum speed
+        viscous = bool(np.any(robot.friction_viscous > 0))
+        fric = {"exact": not viscous, "iterations": {}, "convergence": {}}
+    else:
+        cons_all = formulation.model(robot, model).constraints(sample)
+    status = cons_all.status.astype(object)
     outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
     idx = np.flatnonzero(status == "ok")
     if idx.size:
         cons = cons_all.subset(idx)
         unbounded = np.zeros(idx.size, dtype=bool)
         for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-            ext = _extreme(robot, cons, sign, solver)
+            if fric is None:
+                ext = _extreme(robot, cons, sign, solver)
+            else:
+                ext = _extreme(robot, cons, sign, solver, moving_all.subset(idx))
+                if not fric["exact"]:
+                    its, conv = _viscous_range(robot, rows, idx, ext, solver)
+                    fric["iterations"][s_key], fric["convergence"][s_key] = its, conv
             for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
                 for f, v in part.items():
                     outs[key][f][idx] = v
@@ -371,8 +396,110 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         accel_min=outs["decel"].pop("value"),
         speed_max_accel=outs["accel_speed"].pop("value"),
         speed_max_decel=outs["decel_speed"].pop("value"),
+        friction=None if fric is None else _friction_report(fric, idx, N),
         **{k: Optimum(**v) for k, v in outs.items()},
     )
+
+
+def _friction_report(fric, idx, N) -> dict:
+    out = {"exact": fric["exact"]}
+    for key in ("iterations", "convergence"):
+        for s_key in ("accel_speed", "decel_speed"):
+            full = np.zeros(N, dtype=int) if key == "iterations" else np.full(N, np.nan)
+            if s_key in fric[key]:
+                full[idx] = fric[key][s_key]
+            elif key == "iterations":
+                full[idx] = 1
+            else:
+                full[idx] = 0.0
+            out[f"{key}_{s_key.split('_')[0]}"] = full
+    return out
+
+
+#: Iterations of the viscous speed range: largest number of passes, and the relative width of the
+#: bracket of the linearisation's range at which they stop.
+VISCOUS_MAX_PASSES = 40
+VISCOUS_RTOL = 1e-4
+
+
+def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
+    """The guaranteed speed range of each optimum of ``ext`` with viscous friction, in place of
+    its Coulomb-only LP2 (``docs/theory/friction.md``).
+
+    For a range ``[0, X]`` the rows are linearised conservatively on it (:meth:`FrictionLines.on_range`)
+    and one LP asks for the largest ``x <= X`` with the acceleration admissible at ``x = 0`` and at
+    ``x`` under those rows (linear, so at every speed between): a guaranteed range. ``X`` is
+    bracketed between a value whose whole range is guaranteed and one whose is not, by bisection
+    in ``log X``; the largest guaranteed value found is the answer. Returns the passes and the
+    final relative width of the bracket per point.
+    """
+    n = idx.size
+    sp, ac = ext.speed, ext.accel
+    u = ac["value"][idx]
+    x0 = sp["value"][idx] ** 2
+    good = ext.status == "ok"
+    unb = ext.status == "unbounded"
+    its = np.zeros(n, dtype=int)
+    conv = np.full(n, np.nan)
+    todo = np.flatnonzero((good | unb) & np.isfinite(u))
+    if not todo.size:
+        return its, conv
+    base = rows(FrictionLines.coulomb_only(n), idx)  # for the scale and the caps
+    cap2 = base.upper[:, X] * base.scale[X]
+    X_try = np.where(np.isfinite(x0), x0, np.where(np.isfinite(cap2), cap2, 1e3 * base.scale[X]))
+    X_try = np.where(X_try > 0, X_try, 1e-6 * base.scale[X])
+    lo, hi = np.zeros(n), np.full(n, np.inf)
+    best = np.zeros(n)
+    best_z = np.full((n, base.size), np.nan)
+    active = np.zeros(n, dtype=bool)
+    active[todo] = True
+    for _ in range(VISCOUS_MAX_PASSES):
+        a = np.flatnonzero(active)
+        if not a.size:
+            break
+        Xa = X_try[a]
+        c = rows(FrictionLines.on_range(Xa), idx[a])
+        sol = solve(c.segment(u[a], 0.0, Xa), solver)
+        its[a] += 1
+        feas = sol.status == STATUS_OPTIMAL
+        t = np.where(feas, np.clip(sol.x[:, 0], 0.0, 1.0), 0.0)
+        val = t * Xa
+        full = feas & (t >= 1.0 - 1e-9)
+        better = feas & (val > best[a])
+        if better.any():
+            bi = a[better]
+            best[bi] = val[better]
+            w = c.size - 2
+            z = np.empty((better.sum(), c.size))
+            z[:, U], z[:, X] = u[bi], val[better]
+            z[:, 2:] = sol.x[better, 1 + w:]
+            best_z[bi] = z
+        lo[a[full]] = np.maximum(lo[a[full]], Xa[full])
+        hi[a[~full]] = np.minimum(hi[a[~full]], Xa[~full])
+        capped = full & (Xa >= cap2[a] * (1 - 1e-12))
+        # the next range to try: grow without an upper end, shrink without a lower, else bisect
+        nxt = np.where(np.isinf(hi[a]), 4.0 * Xa,
+                       np.where(lo[a] > 0, np.sqrt(lo[a] * np.where(np.isinf(hi[a]), 1.0, hi[a])),
+                                np.where(feas & (val > 0), val, Xa / 16.0)))
+        nxt = np.minimum(nxt, cap2[a])
+        X_try[a] = nxt
+        width = np.where(lo[a] > 0, hi[a] / np.where(lo[a] > 0, lo[a], 1.0) - 1.0, np.inf)
+        conv[a] = width
+        stop = capped | (width <= VISCOUS_RTOL) | (~(lo[a] > 0) & (Xa < 1e-12 * base.scale[X]))
+        active[a[stop]] = False
+    # an unbounded Coulomb range stays unbounded only if the viscous one reached no end
+    rows_i = idx[todo]
+    sp["value"][rows_i] = np.sqrt(best[todo])
+    ok_z = np.isfinite(best_z[todo, 0])
+    sub = base.subset(todo)
+    with_z = rows(FrictionLines.at_speeds(best[todo]), idx[todo])
+    zz = np.where(np.isnan(best_z[todo]), 0.0, best_z[todo])
+    t2, q2 = sub.tensions(zz), with_z.torques(zz)
+    sp["tension"][rows_i] = np.where(ok_z[:, None], t2, np.nan)
+    sp["torque"][rows_i] = np.where(ok_z[:, None], q2, np.nan) if robot.has_drums else np.nan
+    sp["active"][rows_i] = np.where(ok_z[:, None], _active(robot, t2, q2) | _speed_active(robot, sub.drum_rate, best[todo]), 0)
+    ext.status[todo[unb[todo]]] = "ok"  # viscous friction bounds every range it reaches
+    return its, conv
 
 
 def guaranteed_acceleration(
@@ -407,7 +534,6 @@ def guaranteed_acceleration(
     GuaranteedAcceleration
         Never raises on an infeasible point: each point has a status.
     """
-    robot.require_frictionless("the guaranteed-acceleration index")
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     if isinstance(positions, PathSample):
