@@ -56,7 +56,8 @@ import numpy as np
 
 from .kinematics import PoseGeometry, pose_geometry
 from .robot import Robot
-from .solvers import DEFAULT_SOLVER, STATUS_ERROR, STATUS_INFEASIBLE, LinearProgram, LPSolution, solve
+from .solvers import (DEFAULT_SOLVER, STATUS_ERROR, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED as _UNBOUNDED,
+                      LinearProgram, LPSolution, solve)
 
 __all__ = [
     "Constraints",
@@ -71,6 +72,7 @@ __all__ = [
     "X",
     "solve_feasible",
     "FrictionLines",
+    "friction_reach",
 ]
 
 MODELS = ("full", "simplified")
@@ -545,6 +547,117 @@ def _with_friction(cons: "Constraints", robot: Robot, lines: FrictionLines) -> "
     with np.errstate(invalid="ignore", divide="ignore"):
         upper[:, X] = np.minimum(upper[:, X], np.asarray(lines.x_max, dtype=float) / cons.scale[X])
     return replace(cons, A_ub=A_ub, b_ub=b_ub, lower=lower, upper=upper, friction=(fc * sgn, v))
+
+
+#: The viscous iterations of :func:`friction_reach`: largest number of passes, and the relative
+#: width of the bracket at which they stop.
+VISCOUS_MAX_PASSES = 40
+VISCOUS_RTOL = 1e-4
+
+
+def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True) -> dict:
+    r"""How far along a segment from rest the motion stays admissible with friction.
+
+    At each point the largest ``t`` such that every point of the segment from ``(u0, 0)`` to
+    ``(u0 + t du, t dx)`` (``dx > 0``) is admissible under the true rows with friction.
+
+    Coulomb friction alone: the rows of a moving drum (the sign of ``k``) are linear, one LP over
+    both ends (:meth:`Constraints.segment`) is exact for ``x > 0`` (the start, at rest, is the
+    caller's: the band is tighter there). Viscous friction: for a trial ``T`` the rows are
+    linearised conservatively on ``[0, T dx]`` (:meth:`FrictionLines.on_range`); the LP's answer
+    ``t <= T`` is guaranteed. ``T`` is bracketed between a value whose whole segment is guaranteed
+    (``t = T``) and one whose is not, by bisection in ``log T``; the answer is the largest ``t``
+    found (conservative: the linearisation errs by at most a quarter of the viscous torque at
+    ``T dx`` at both ends).
+
+    Parameters
+    ----------
+    rows : callable
+        ``rows(lines, sel)`` of :meth:`FullModel.with_lines`.
+    sel : ndarray of int, shape (n,)
+        The points.
+    u0, du, dx : ndarray, shape (n,)
+        Physical start acceleration and direction.
+    t0 : ndarray, shape (n,)
+        A first trial ``T`` (the Coulomb-only answer, say); ``> 0``.
+    viscous : bool
+        False: the one exact LP.
+
+    Returns
+    -------
+    dict
+        ``t`` (n,) (``inf`` unbounded, NaN infeasible), ``z`` (n, k) the physical variables at the
+        segment's end, ``iterations`` (n,) and ``convergence`` (n,) (final relative bracket; 0
+        when exact).
+    """
+    sel = np.asarray(sel)
+    n = sel.size
+    u0, du, dx = (np.broadcast_to(np.asarray(q, dtype=float), (n,)).copy() for q in (u0, du, dx))
+    if not viscous:
+        c = rows(FrictionLines.coulomb_only(n), sel)
+        sol = solve_feasible(c.segment(u0, du, dx), solver)
+        t = np.where(sol.status == STATUS_OPTIMAL, sol.x[:, 0], np.where(sol.status == _UNBOUNDED, np.inf, np.nan))
+        z = _segment_end(c, sol.x, u0, du, dx, t)
+        return {"t": t, "z": z, "iterations": np.ones(n, dtype=int), "convergence": np.zeros(n)}
+    base = rows(FrictionLines.coulomb_only(n), sel)
+    k = base.size
+    T = np.full(n, np.nan) if t0 is None else np.asarray(t0, dtype=float).copy()
+    big = np.where(dx > 0, 1e6 * base.scale[X] / np.where(dx > 0, dx, 1.0), 1e6)
+    T = np.where(np.isfinite(T) & (T > 0), T, np.minimum(big, 1.0))
+    cap = np.where(dx > 0, base.upper[:, X] * base.scale[X] / np.where(dx > 0, dx, 1.0), np.inf)
+    T = np.minimum(T, cap)
+    T_first = T.copy()
+    lo, hi, best = np.zeros(n), np.full(n, np.inf), np.full(n, np.nan)
+    z_best = np.full((n, k), np.nan)
+    its, conv = np.zeros(n, dtype=int), np.full(n, np.inf)
+    active = T > 0
+    for _ in range(VISCOUS_MAX_PASSES):
+        a = np.flatnonzero(active)
+        if not a.size:
+            break
+        Ta = T[a]
+        c = rows(FrictionLines.on_range(Ta * dx[a]), sel[a])
+        sol = solve(c.segment(u0[a], Ta * du[a], Ta * dx[a]), solver)
+        its[a] += 1
+        feas = sol.status == STATUS_OPTIMAL
+        f = np.where(feas, np.clip(sol.x[:, 0], 0.0, 1.0), 0.0)
+        val = f * Ta
+        better = feas & ~(val <= best[a])
+        if better.any():
+            bi = a[better]
+            best[bi] = val[better]
+            z_best[bi] = _segment_end(c.subset(np.flatnonzero(better)), sol.x[better], u0[bi], du[bi], dx[bi], val[better])
+        full = feas & (f >= 1.0 - 1e-9)
+        lo[a[full]] = np.maximum(lo[a[full]], Ta[full])
+        hi[a[~full]] = np.minimum(hi[a[~full]], Ta[~full])
+        la, ha = lo[a], hi[a]
+        nxt = np.where(np.isinf(ha), 4.0 * Ta,
+                       np.where(la > 0, np.sqrt(la * np.where(np.isinf(ha), 1.0, ha)),
+                                np.where(feas & (val > 0), val, Ta / 16.0)))
+        T[a] = np.minimum(nxt, cap[a])
+        width = np.where(la > 0, ha / np.where(la > 0, la, 1.0) - 1.0, np.inf)
+        conv[a] = width
+        capped = full & (Ta >= cap[a] * (1 - 1e-12))
+        stop = capped | (width <= VISCOUS_RTOL) | ((la <= 0) & (Ta < 1e-12 * T_first[a]))
+        stop |= np.isinf(ha) & (Ta >= big[a])  # no end in sight: unbounded
+        conv[a[capped]] = 0.0
+        active[a[stop]] = False
+    t = np.where(np.isinf(hi) & (T >= big) & (lo > 0), np.inf, np.where(np.isnan(best), 0.0, best))
+    return {"t": t, "z": z_best, "iterations": its, "convergence": conv}
+
+
+def _segment_end(c, sol_x, u0, du, dx, t):
+    """The physical ``z`` at the end of :meth:`Constraints.segment` solutions."""
+    n, k = c.N, c.size
+    w = k - 2
+    z = np.full((n, k), np.nan)
+    ok = np.isfinite(t)
+    z[:, U] = u0 + np.where(ok, t, 0.0) * du
+    z[:, X] = np.where(ok, t, 0.0) * dx
+    if sol_x.shape[1] >= 1 + 2 * w:
+        z[:, 2:] = np.where(ok[:, None], sol_x[:, 1 + w:1 + 2 * w], np.nan)
+    z[~ok] = np.nan
+    return z
 
 
 # ------------------------------------------------------------------------------ shared terms

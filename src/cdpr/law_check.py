@@ -73,6 +73,10 @@ class LawCheck:
         ``'speed'`` or the index status where the index failed), ``value`` and ``bound``.
     min_duration : float
         Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
+    friction : dict or None
+        With drive-train friction and ``rule='exact'``: ``exact`` (True with Coulomb friction
+        only), ``iterations`` and ``convergence`` of the viscous iterations of the shortest
+        duration (the largest over the samples); ``None`` otherwise.
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -95,6 +99,7 @@ class LawCheck:
     rule: str
     law_name: str
     index: GuaranteedAcceleration = field(repr=False)
+    friction: dict | None = None
 
     def to_dict(self) -> dict:
         return {
@@ -112,6 +117,7 @@ class LawCheck:
             "accel_max": self.accel_max,
             "accel_min": self.accel_min,
             "speed_limit": self.speed_limit,
+            **({} if self.friction is None else {"friction": self.friction}),
         }
 
     def plot(self, ax=None, which="accel"):
@@ -125,6 +131,8 @@ def _speed_limit2(a, a_max, a_min, vA2, vD2, rule):
     """Guaranteed v^2 for acceleration a (arrays); inf-aware."""
     if rule == "thesis":
         return np.where(a > 0, vA2, np.where(a < 0, vD2, np.minimum(vA2, vD2)))
+    if rule == "both":  # within both ranges, and either one at its own end
+        return np.where(a >= a_max, vA2, np.where(a <= a_min, vD2, np.minimum(vA2, vD2)))
     span = a_max - a_min
     with np.errstate(invalid="ignore", divide="ignore"):
         lam = np.where(span > 0, (a - a_min) / np.where(span > 0, span, 1.0), 1.0)
@@ -173,7 +181,6 @@ def check_law(
         where the questions are 4, so the LPs are faster here (``benchmarks/run.py --only topp``);
         samples whose set is unbounded in ``x`` are answered by LPs.
     """
-    robot.require_frictionless("the law check")
     if method not in ("polygon", "lp"):
         raise ValueError(f"method: expected 'polygon' or 'lp', got {method!r}")
     if rule not in RULES:
@@ -191,21 +198,33 @@ def check_law(
     idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
     solved = np.isin(idx.status, ("ok", "unbounded"))
-    if rule == "exact":
+    viscous = bool(np.any(robot.friction_viscous > 0))
+    fric = None
+    if rule == "exact" and robot.has_friction:
+        a_max, a_min, speed_limit, u_max, fric = _exact_friction(robot, model, sample, a, v, solver, solved)
+        min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
+    elif rule == "exact":
         a_max, a_min, speed_limit, u_max = _exact(formulation.model(robot, model).constraints(sample), a, v, solver,
                                                   solved, method)
         # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
         a_max, a_min = idx.accel_max, idx.accel_min
-        speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, rule))
-        min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule)
+        # with viscous friction the admissible set is convex at each speed, not across speeds:
+        # the chord of the hull rule is not guaranteed, both ranges are (docs/theory/friction.md)
+        eff = "both" if (rule == "hull" and viscous) else rule
+        speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, eff))
+        min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, eff)
 
     with np.errstate(invalid="ignore"):
         viol_max = a > a_max * (1 + 1e-12) + 1e-12
         viol_min = a < a_min * (1 + 1e-12) - 1e-12
         viol_speed = v > speed_limit * (1 + 1e-12) + 1e-12
-        if rule == "exact":  # no acceleration at all is admissible at the law's speed
+        if rule == "exact" and fric is not None:
+            # the bounds at the law's own speed are exact; the speed limit (conservative with
+            # viscous friction) is reported, not part of the verdict
+            viol_speed = solved & np.isnan(a_max)
+        elif rule == "exact":  # no acceleration at all is admissible at the law's speed
             viol_speed |= solved & np.isnan(a_max)
     bad = ~solved | viol_max | viol_min | viol_speed
     first = None
@@ -232,7 +251,7 @@ def check_law(
         speed_limit=speed_limit, speed_max_accel=idx.speed_max_accel, speed_max_decel=idx.speed_max_decel,
         feasible=not bad.any(), margins=margins, first_violation=first,
         min_duration=min_duration,
-        duration=T, rule=rule, law_name=getattr(law, "name", "law"), index=idx,
+        duration=T, rule=rule, law_name=getattr(law, "name", "law"), index=idx, friction=fric,
     )
 
 
@@ -289,6 +308,62 @@ def _exact(cons, a, v, solver, solved, method="polygon"):
     return a_max, a_min, speed, float(np.min(w))
 
 
+def _exact_friction(robot, model, sample, a, v, solver, solved):
+    """:func:`_exact` with drive-train friction (``docs/theory/friction.md``).
+
+    The bounds on the acceleration at the law's own speed are exact (the friction torques are
+    known there: the sign of each drum speed, ``sqrt(x)`` itself, the band where the law is at
+    rest). The speed limit at the law's acceleration and the shortest duration follow segments
+    from rest (:func:`cdpr.formulation.friction_reach`): exact with Coulomb friction only (for
+    the samples in motion), conservative with viscous friction.
+    """
+    K = sample.N
+    a_max, a_min, speed = (np.full(K, np.nan) for _ in range(3))
+    idx = np.flatnonzero(solved)
+    viscous = bool(np.any(robot.friction_viscous > 0))
+    info = {"exact": not viscous, "iterations": 0, "convergence": 0.0}
+    if idx.size == 0:
+        return a_max, a_min, speed, 0.0, info
+    rows = formulation.model(robot, model).with_lines(sample)
+    x = v[idx] ** 2
+    c = rows(formulation.FrictionLines.at_speeds(x), idx)
+    k = c.size
+    e_u = np.eye(k)[U]
+    cap2 = rows(formulation.FrictionLines.coulomb_only(idx.size), idx).upper[:, X] * c.scale[X]
+    within = x <= cap2 * (1 + 1e-12)
+    hi, lo = solve(c.lp(e_u, {X: x}), solver), solve(c.lp(-e_u, {X: x}), solver)
+    a_max[idx] = np.where((hi.status == STATUS_OPTIMAL) & within, hi.objective, np.nan)
+    a_min[idx] = np.where((lo.status == STATUS_OPTIMAL) & within, -lo.objective, np.nan)
+    # the speed limit: the segment from (a, 0) upwards
+    ai = a[idx]
+    first = formulation.friction_reach(rows, idx, ai, 0.0, 1.0, None, solver, viscous=False)
+    t0 = np.where(np.isfinite(first["t"]), first["t"], np.nan)
+    sp = first if not viscous else formulation.friction_reach(rows, idx, ai, 0.0, 1.0, t0, solver)
+    speed[idx] = np.sqrt(np.maximum(np.where(np.isnan(sp["t"]), 0.0, sp["t"]), 0.0))
+    # the shortest duration: the ray w (a, x) of the law, a segment from rest; at rest (x = 0)
+    # the band and the ray in u alone (exact)
+    moving = x > 0
+    w = np.full(idx.size, np.inf)
+    if np.any(~moving):
+        r0 = np.flatnonzero(~moving)
+        cr = rows(formulation.FrictionLines.at_rest(r0.size), idx[r0])
+        sol = formulation.solve_feasible(cr.segment(np.zeros(r0.size), ai[r0], np.zeros(r0.size)), solver)
+        w[r0] = np.where(sol.status == STATUS_OPTIMAL, sol.x[:, 0], np.where(sol.status == STATUS_UNBOUNDED, np.inf, 0.0))
+    if np.any(moving):
+        r1 = np.flatnonzero(moving)
+        first = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], None, solver, viscous=False)
+        t = first["t"]
+        if viscous:
+            second = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], np.where(np.isfinite(t), t, np.nan),
+                                                solver)
+            t = second["t"]
+            info["iterations"] = int(np.max(second["iterations"]))
+            cv = second["convergence"]
+            info["convergence"] = float(np.max(np.where(np.isfinite(t) & (t > 0), cv, 0.0)))
+        w[r1] = np.where(np.isnan(t), 0.0, t)
+    return a_max, a_min, speed, float(np.min(w)), info
+
+
 def _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed):
     """:func:`_exact` over the admissible polygons of the samples ``idx`` (closed forms over the edges)."""
     cap2 = cons.upper[:, X] * cons.scale[X]
@@ -326,8 +401,8 @@ def _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) -> float:
         if neg.any():
             u_max = min(u_max, float(np.min(a_min[neg] / a[neg])))
         v2 = v**2
-        if rule == "thesis":
-            lim = np.where(pos, vA2, np.where(neg, vD2, np.minimum(vA2, vD2)))
+        if rule in ("thesis", "both"):
+            lim = np.where(pos, vA2, np.where(neg, vD2, np.minimum(vA2, vD2))) if rule == "thesis" else np.minimum(vA2, vD2)
             m = (v2 > 0) & np.isfinite(lim)
             if m.any():
                 u_max = min(u_max, float(np.min(lim[m] / v2[m])))

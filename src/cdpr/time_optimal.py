@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import formulation
-from .formulation import MODELS, Constraints
+from .formulation import MODELS, Constraints, FrictionLines
 from .polygon import Polygons, admissible_polygons
 from .robot import Robot
 from .solvers import DEFAULT_SOLVER, STATUS_OPTIMAL, STATUS_UNBOUNDED, LinearProgram, solve
@@ -84,6 +84,16 @@ class TimeOptimalMotion:
         ``'polygon'`` or ``'lp'`` (:data:`METHODS`): how the passes were solved.
     unit : str
         ``'m'`` (speeds in m/s) or ``'rad'`` (rad/s, a rotation-only path).
+    friction_exact : bool or None
+        ``None`` without drive-train friction; True with Coulomb friction only (one pass, exact
+        rows); False with viscous friction (the convex-concave iteration: every pass admissible,
+        the optimum of the true rows approached from the safe side).
+    iterations : int
+        Passes with the rows linearised at the previous profile (0 without viscous friction).
+    convergence : float
+        Relative change of the duration at the last pass (0 without viscous friction).
+    pass_durations : tuple of float
+        The duration of each admissible pass [s], non-increasing (empty without viscous friction).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -107,6 +117,10 @@ class TimeOptimalMotion:
     compute_seconds: float
     unit: str = "m"
     method: str = "polygon"
+    friction_exact: bool | None = None
+    iterations: int = 0
+    convergence: float = 0.0
+    pass_durations: tuple = ()
 
     @property
     def ok(self) -> bool:
@@ -137,6 +151,9 @@ class TimeOptimalMotion:
             "torque": self.torque,
             "cable_names": list(self.robot.cable_names),
             "compute_seconds": self.compute_seconds,
+            **({} if self.friction_exact is None else {
+                "friction": {"exact": self.friction_exact, "iterations": self.iterations,
+                             "convergence": self.convergence, "pass_durations": list(self.pass_durations)}}),
         }
 
     def plot(self, ax=None, which: str = "phase"):
@@ -521,6 +538,69 @@ def _grids(length: float, stops: np.ndarray, points: int) -> list[np.ndarray]:
     return [np.linspace(a, b, k + 1) for a, b, k in zip(stops[:-1], stops[1:], per)]
 
 
+#: The convex-concave iteration of the time-optimal motion with viscous friction: largest number
+#: of passes, and the relative change of the duration at which it stops.
+FRICTION_MAX_PASSES = 8
+FRICTION_RTOL = 1e-4
+
+
+def _duration(pieces, grids) -> float:
+    return float(sum(np.sum(2.0 * np.diff(g) / (pc.speed[:-1] + pc.speed[1:])) for pc, g in zip(pieces, grids)))
+
+
+def _friction_passes(provider, samples, grids, margin, solve_pieces):
+    """The pieces with drive-train friction (``docs/theory/friction.md``), and the result fields.
+
+    Every grid point inside a piece has ``s_dot > 0``: the sign of each drum speed is that of its
+    drum rate, the Coulomb torque a constant offset; at a piece's ends the drums are at rest, the
+    whole band (and no viscous torque). Coulomb friction alone: one pass, exact. With viscous
+    friction the rows of pass ``j + 1`` are linearised at the profile ``x_j`` of pass ``j``
+    (:meth:`cdpr.formulation.FrictionLines.around`: the tangent where the term costs torque, the
+    chords on ``[0, x_j]`` and ``[x_j, x_max]`` where it helps), conservative on ``[0, x_max]`` and
+    exact at ``x_j``: each pass is admissible, and the previous profile is admissible in the next
+    one, so the durations do not increase. The first linearisation is at the Coulomb-only profile
+    (which itself is not admissible and is not returned); ``x_max`` is four times the squared
+    speed limit of that pass.
+    """
+    rows = [provider.with_lines(smp, margin) for smp in samples]
+    ends = []
+    for g in grids:
+        e = np.zeros(g.size, dtype=bool)
+        e[0] = e[-1] = True
+        ends.append(e)
+    pieces = solve_pieces([r(FrictionLines.coulomb_only(e.size, rest=e)) for r, e in zip(rows, ends)])
+    robot = provider.robot
+    if not np.any(robot.friction_viscous > 0) or isinstance(pieces, TimeOptimalMotion):
+        return pieces, {"friction_exact": True}
+    x_max = []
+    for pc in pieces:
+        lim2 = pc.limit**2
+        top = float(np.max(pc.speed**2)) if pc.speed.size else 1.0
+        x_max.append(np.where(np.isfinite(lim2), 4.0 * lim2, 16.0 * max(top, 1e-300)))
+    prev, durations, change = pieces, [], np.inf
+    for _ in range(FRICTION_MAX_PASSES):
+        lines = []
+        for pc, e, xm in zip(prev, ends, x_max):
+            xp = pc.speed**2
+            floor = 1e-6 * max(float(np.max(xp)), 1e-300)
+            lines.append(FrictionLines.around(xp, xm, rest=e, tangent=np.maximum(xp, floor)))
+        new = solve_pieces([r(ln) for r, ln in zip(rows, lines)])
+        if isinstance(new, TimeOptimalMotion):
+            if not durations:
+                return new, {}
+            break  # keep the last admissible pass
+        T = _duration(new, grids)
+        if durations:
+            change = abs(durations[-1] - T) / T
+        durations.append(T)
+        prev = new
+        if change <= FRICTION_RTOL:
+            break
+    return prev, {"friction_exact": False, "iterations": len(durations),
+                  "convergence": float(change) if len(durations) > 1 else float("nan"),
+                  "pass_durations": tuple(durations)}
+
+
 # ------------------------------------------------------------------------------ the algorithm
 def time_optimal_motion(
     robot: Robot,
@@ -614,26 +694,35 @@ def time_optimal_motion(
             tension=np.full((K, m), np.nan) if tension is None else tension,
             torque=np.full((K, m), np.nan) if torque is None else torque,
             model=model, solver=solver or DEFAULT_SOLVER, compute_seconds=_time.perf_counter() - t0, unit=unit,
-            method=method,
+            method=method, **fric,
         )
 
-    conses = [provider.constraints(smp, margin) for smp in samples]
-    for g, c in zip(grids, conses):
-        bad = np.flatnonzero(c.status != "ok")
-        if bad.size:
-            i = int(bad[0])
-            return result(str(c.status[i]), f"the path's point at s = {g[i]:.6g} {unit} is {c.status[i]}")
-    pieces = []
-    for g, c in zip(grids, conses):
-        poly = admissible_polygons(c, solver=solver) if method == "polygon" else None
-        if poly is not None and poly.bounded.all():
-            pc = _rest_to_rest_polygons(c, g, solver, unit, poly)
-        else:
-            pc = _rest_to_rest(c, g, solver, unit)
-        if pc.status != "ok":
-            return result(pc.status, pc.message)
-        pieces.append(pc)
+    def solve_pieces(conses):
+        """The rest-to-rest pieces over the constraints ``conses``; a failed result or the pieces."""
+        for g, c in zip(grids, conses):
+            bad = np.flatnonzero(c.status != "ok")
+            if bad.size:
+                i = int(bad[0])
+                return result(str(c.status[i]), f"the path's point at s = {g[i]:.6g} {unit} is {c.status[i]}")
+        out = []
+        for g, c in zip(grids, conses):
+            poly = admissible_polygons(c, solver=solver) if method == "polygon" else None
+            if poly is not None and poly.bounded.all():
+                pc = _rest_to_rest_polygons(c, g, solver, unit, poly)
+            else:
+                pc = _rest_to_rest(c, g, solver, unit)
+            if pc.status != "ok":
+                return result(pc.status, pc.message)
+            out.append(pc)
+        return out
 
+    fric = {}
+    if not robot.has_friction:
+        pieces = solve_pieces([provider.constraints(smp, margin) for smp in samples])
+    else:
+        pieces, fric = _friction_passes(provider, samples, grids, margin, solve_pieces)
+    if isinstance(pieces, TimeOptimalMotion):
+        return pieces
     def join(name, knots=True):
         parts = [getattr(pc, name) for pc in pieces]
         return np.concatenate([parts[0]] + [p[1:] for p in parts[1:]]) if knots else np.concatenate(parts)

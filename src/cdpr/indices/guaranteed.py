@@ -416,34 +416,35 @@ def _friction_report(fric, idx, N) -> dict:
     return out
 
 
-#: Iterations of the viscous speed range: largest number of passes, and the relative width of the
-#: bracket of the linearisation's range at which they stop.
-VISCOUS_MAX_PASSES = 40
-VISCOUS_RTOL = 1e-4
-
-
 def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
     """The guaranteed speed range of each optimum of ``ext`` with viscous friction, in place of
-    its Coulomb-only LP2 (``docs/theory/friction.md``).
-
-    For a range ``[0, X]`` the rows are linearised conservatively on it (:meth:`FrictionLines.on_range`)
-    and one LP asks for the largest ``x <= X`` with the acceleration admissible at ``x = 0`` and at
-    ``x`` under those rows (linear, so at every speed between): a guaranteed range. ``X`` is
-    bracketed between a value whose whole range is guaranteed and one whose is not, by bisection
-    in ``log X``; the largest guaranteed value found is the answer. Returns the passes and the
-    final relative width of the bracket per point.
-    """
+    its Coulomb-only LP2 (:func:`cdpr.formulation.friction_reach` along ``x`` at the optimum's
+    acceleration). Returns the passes and the final relative bracket per point."""
     n = idx.size
-    sp, ac = ext.speed, ext.accel
-    u = ac["value"][idx]
-    x0 = sp["value"][idx] ** 2
-    good = ext.status == "ok"
-    unb = ext.status == "unbounded"
-    its = np.zeros(n, dtype=int)
-    conv = np.full(n, np.nan)
-    todo = np.flatnonzero((good | unb) & np.isfinite(u))
+    sp = ext.speed
+    u = ext.accel["value"][idx]
+    its, conv = np.zeros(n, dtype=int), np.full(n, np.nan)
+    todo = np.flatnonzero(np.isin(ext.status, ("ok", "unbounded")) & np.isfinite(u))
     if not todo.size:
         return its, conv
+    x0 = sp["value"][idx[todo]] ** 2
+    r = formulation.friction_reach(rows, idx[todo], u[todo], 0.0, 1.0, x0, solver)
+    its[todo], conv[todo] = r["iterations"], r["convergence"]
+    xs = r["t"]
+    rows_i = idx[todo]
+    sp["value"][rows_i] = np.sqrt(xs)
+    fin = np.isfinite(xs)
+    z = np.where(np.isnan(r["z"]), 0.0, r["z"])
+    at = rows(FrictionLines.at_speeds(np.where(fin, xs, 0.0)), rows_i)
+    t2, q2 = at.tensions(z), at.torques(z)
+    have = fin & np.isfinite(r["z"][:, -1])
+    sp["tension"][rows_i] = np.where(have[:, None], t2, np.nan)
+    sp["torque"][rows_i] = np.where(have[:, None], q2, np.nan) if robot.has_drums else np.nan
+    sp["active"][rows_i] = np.where(have[:, None], _active(robot, t2, q2) | _speed_active(robot, at.drum_rate,
+                                                                                           np.where(fin, xs, 0.0)), 0)
+    st = ext.status[todo]
+    ext.status[todo] = np.where((st == "unbounded") & fin, "ok", np.where(~fin, "unbounded", st))
+    return its, conv
     base = rows(FrictionLines.coulomb_only(n), idx)  # for the scale and the caps
     cap2 = base.upper[:, X] * base.scale[X]
     X_try = np.where(np.isfinite(x0), x0, np.where(np.isfinite(cap2), cap2, 1e3 * base.scale[X]))
