@@ -287,20 +287,21 @@ def test_inverse_then_forward_with_friction_follows_the_case_study():
 
 def test_analyses_that_do_not_model_friction_refuse_a_robot_with_it(capsys):
     from cdpr.cli import main
-    from cdpr.law_check import check_law
-    from cdpr.time_optimal import time_optimal_motion
+    from cdpr.indices import acceleration_tradeoff, line_motion_constraints
+    from cdpr.formulation import constraints, line_sample
 
     robot = load_robot(None, ["cables.3.friction_viscous=1e-3"])
     path, law, _ = case_study()
-    for call in (lambda: cdpr.index_along_path(robot, [1.5, 4], [4, 1], 5),
-                 lambda: check_law(robot, path, law, samples=11),
-                 lambda: time_optimal_motion(robot, path, points=11)):
+    sample = line_sample([[2.0, 3.0]], [1.0, -1.0])
+    for call in (lambda: acceleration_tradeoff(robot, path, [1.0], points=5),
+                 lambda: line_motion_constraints(robot, np.array([[2.0, 3.0]]), [1.0, -1.0]),
+                 lambda: constraints(robot, sample)):
         with pytest.raises(RobotError, match=r"^cables\.3\.friction_viscous: 0\.001 N m s/rad, but .*set it to 0"):
             call()
-    assert main(["index", "--points", "3", "--set", "defaults.friction_coulomb=0.01"]) == 2
+    assert main(["index", "--points", "3", "--speed", "1", "--set", "defaults.friction_coulomb=0.01"]) == 2
     err = capsys.readouterr().err
     assert "friction_coulomb" in err and len(err.strip().splitlines()) == 1
     # zero friction is no friction: the analyses run
     zero = load_robot(None, ["defaults.friction_coulomb=0"])
-    assert np.array_equal(cdpr.index_along_path(zero, [1.5, 4], [4, 1], 5).accel_max,
-                          cdpr.index_along_path(load_robot(), [1.5, 4], [4, 1], 5).accel_max)
+    assert np.array_equal(acceleration_tradeoff(zero, path, [1.0], points=5).accel_max,
+                          acceleration_tradeoff(load_robot(), path, [1.0], points=5).accel_max)

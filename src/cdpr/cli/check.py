@@ -74,8 +74,9 @@ def run(args) -> int:
     res = check_law(robot, path, law, samples=samples, model=args.model, rule=args.rule,
                     orientation=orientation, solver=args.solver)
     if args.json:
-        print_json({k: res.to_dict()[k] for k in ("feasible", "min_duration", "duration", "law", "rule",
-                                                  "first_violation", "margins")})
+        d = res.to_dict()
+        print_json({k: d[k] for k in ("feasible", "min_duration", "duration", "law", "rule",
+                                      "first_violation", "margins", "friction") if k in d})
         return 0 if res.feasible else 1
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
     word = "admissible" if args.rule == "exact" else "guaranteed"
@@ -90,6 +91,11 @@ def run(args) -> int:
               f"speed limit - v >= {m['speed']} m/s")
     if res.first_violation:
         print("first violation: " + violation_text(res.first_violation, args.rule))
+    if robot.has_friction:
+        from .common import friction_note
+
+        exact = res.friction["exact"] if res.friction else not res.index.friction or res.index.friction["exact"]
+        print(friction_note(robot, exact))
     return 0 if res.feasible else 1
 
 

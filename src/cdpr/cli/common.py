@@ -246,3 +246,13 @@ def format_table(headers, rows) -> str:
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def friction_note(robot, exact) -> str | None:
+    """One line on the drive-train friction an analysis modelled (None without friction)."""
+    if not robot.has_friction:
+        return None
+    fc, fv = robot.friction_coulomb, robot.friction_viscous
+    how = "exact" if exact else "conservative (viscous term linearised, docs/theory/friction.md)"
+    return (f"friction: f_c {np.min(fc):g}..{np.max(fc):g} N m, f_v {np.min(fv):g}..{np.max(fv):g} N m s/rad; "
+            f"{how}")

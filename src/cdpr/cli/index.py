@@ -157,6 +157,14 @@ def run(args) -> int:
               f"--json gives all with tensions and torques)")
     if note:
         print(note)
+    if res.friction is not None:
+        from .common import friction_note
+
+        extra = ""
+        if not res.friction["exact"]:
+            its = np.concatenate([res.friction["iterations_accel"], res.friction["iterations_decel"]])
+            extra = f"; up to {int(np.max(its))} passes per speed range"
+        print(friction_note(robot, res.friction["exact"]) + extra)
     return 0
 
 

@@ -89,6 +89,14 @@ def run(args) -> int:
         T5 = poly5.min_duration
         if np.isfinite(T5):
             print(f"the poly5 law needs at least {T5:.6g} s ({100 * (T5 / motion.duration - 1):.1f} % longer)")
+    if motion.friction_exact is not None:
+        from .common import friction_note
+
+        line = friction_note(robot, motion.friction_exact)
+        if not motion.friction_exact:
+            line += (f"; {motion.iterations} passes, durations "
+                     + ", ".join(f"{T:.6g}" for T in motion.pass_durations) + f" s, last change {motion.convergence:.2g}")
+        print(line)
     if verification is not None:
         v = _verification(verification)
         print(f"forward simulation: {v['status']}; max position error {v['max_position_error']:.3g} m, "

@@ -4,7 +4,9 @@ direction.
 At a pose and a unit direction ``d``: maximise the cable force along ``d``, ``d . S_f tau``, with
 zero net force across ``d`` and zero moment, tensions in their limits and, optionally, the motor
 torque limits taken as ``tau <= c_max / r`` (the drum inertia is ignored: the platform is at rest
-and the drums do not accelerate in this model). Divided by the mass it gives an acceleration.
+and the drums do not accelerate in this model; with drive-train friction ``tau <= (c_max - f_c) / r``,
+the drums being at rest and their Coulomb torque anywhere in ``[-f_c, f_c]``: the worse side).
+Divided by the mass it gives an acceleration.
 With gravity the net force includes ``m g``: across ``d`` it must vanish, along ``d`` it adds to the
 acceleration.
 """
@@ -15,7 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..formulation import U, X, FullModel, line_sample
+from ..formulation import U, X, FrictionLines, FullModel, line_sample
 from ..robot import Robot
 from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL, solve
 from .guaranteed import direction_frame
@@ -74,7 +76,10 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     d, _ = direction_frame(direction)
     sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None)
-    cons = FullModel(robot).constraints(sample)
+    # at rest the Coulomb torque of a drum is anywhere in [-f_c, f_c]: the torque limit leaves
+    # the tension (c_max - f_c) / r (the worse side; no viscous torque at rest); the rows are the
+    # frictionless ones, replaced below
+    cons = FullModel(robot).with_lines(sample)(FrictionLines.at_rest(sample.N))
     status = cons.status.astype(object)
     N, m = P.shape[0], robot.m
     accel = np.full(N, np.nan)
@@ -84,7 +89,8 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
         # Newton-Euler at rest with the platform accelerating along d only: the largest u; the
         # torque rows give way to tau <= c_max / r (no drum inertia in this index)
         c = cons.subset(idx)
-        hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
+        hi = robot.tension_max if not torque_limits else np.minimum(
+            robot.tension_max, (robot.torque_max - robot.friction_coulomb) / robot.drum_radius)
         upper = c.upper.copy()
         upper[:, 2:] = hi
         c = replace(c, A_ub=c.A_ub[:, :0], b_ub=c.b_ub[:, :0], upper=upper)

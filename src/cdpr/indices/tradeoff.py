@@ -101,6 +101,7 @@ def acceleration_tradeoff(robot: Robot, path, speeds, *, points: int | None = No
     -------
     AccelerationTradeoff
     """
+    robot.require_frictionless("the acceleration trade-off over speed ranges")
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     V = np.atleast_1d(np.asarray(speeds, dtype=float))
