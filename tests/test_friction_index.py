@@ -1,0 +1,256 @@
+"""Friction in the index, the law check, the max-force index and the time-optimal motion.
+
+Every check is against an independent LP written here from the physics of the planar point robot
+on a straight line (no rows of :mod:`cdpr.formulation`): the tensions ``tau`` balance ``m d u``
+(``sum tau_i u_i = m d u``, no gravity), the drum rate ``k_i = u_i . d / r`` and its derivative
+along the line by finite differences, and each motor torque
+``c_i = r tau_i + I (k_i u + k_i' x) + f_v k_i sqrt(x) + f_c sign(k_i)`` within ``+-c_max``; at rest
+(``x = 0``) the Coulomb torque is anywhere in the band, so ``|r tau_i + I alpha_i| + f_c <= c_max``.
+
+* Coulomb friction: the index's ranges are exact (every sampled speed in ``[0, v]`` feasible,
+  ``v (1 + 1e-6)`` infeasible), in both models;
+* viscous friction: every sampled speed in ``[0, v]`` feasible (conservative), and how close;
+* the exact law check's bounds against the LP at the law's own ``(a, v^2)``; its shortest duration;
+* the time-optimal motion: its grid states admissible by the LP, its passes non-increasing, and
+  the forward simulation with friction within the limits;
+* zero friction gives bit-for-bit today's results.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+import cdpr
+from cdpr.law_check import check_law
+from cdpr.robot_file import load_robot
+from cdpr.time_optimal import time_optimal_motion
+from cdpr.trajectory import StraightPath, make_law
+
+START, END = np.array([1.5, 4.0]), np.array([4.0, 1.0])
+PATH = StraightPath(START, END)
+D = (END - START) / np.linalg.norm(END - START)
+TORQUE = "defaults.torque_max=0.08"  # low enough that the motors bind, so friction matters
+COULOMB = ["defaults.friction_coulomb=0.01", TORQUE]
+VISCOUS = ["defaults.friction_coulomb=0.01", "defaults.friction_viscous=2e-4", TORQUE]
+
+
+# ---------------------------------------------------------------------------- the independent LP
+def _drum_rates(robot, s):
+    """k = u . d / r at arc length s, and k' by central differences."""
+    def k(si):
+        p = START + si * D
+        u = robot.anchors - p
+        u = u / np.linalg.norm(u, axis=1, keepdims=True)
+        return u @ D / robot.drum_radius, u
+    h = 1e-6
+    k0, u = k(s)
+    dk = (k(s + h)[0] - k(s - h)[0]) / (2 * h)
+    return k0, dk, u
+
+
+def _lp(robot, s, x, u_acc=None, objective=0.0):
+    """Feasibility (u_acc given) or the extreme u (objective +-1) at squared speed x; returns
+    (feasible, u)."""
+    k, dk, U = _drum_rates(robot, s)
+    m = robot.m
+    r, I = robot.drum_radius, robot.drum_inertia
+    fc, fv, cmax = robot.friction_coulomb, robot.friction_viscous, robot.torque_max
+    if x > 0:
+        fric = fc * np.sign(k) + fv * k * np.sqrt(x)
+        up, lo = cmax - fric, cmax + fric
+    else:
+        up = lo = cmax - fc
+    # variables [u, tau]; c_i - friction = r tau_i + I k_i u + I k'_i x
+    A_eq = np.zeros((2, 1 + m))
+    A_eq[:, 0] = -robot.mass * D
+    A_eq[:, 1:] = U.T
+    A_ub = np.zeros((2 * m, 1 + m))
+    A_ub[:m, 0], A_ub[:m, 1:] = I * k, np.eye(m) * r
+    A_ub[m:] = -A_ub[:m]
+    b_ub = np.concatenate([up - I * dk * x, lo + I * dk * x])
+    bounds = [(u_acc, u_acc) if u_acc is not None else (None, None)] + list(zip(robot.tension_min, robot.tension_max))
+    c = np.zeros(1 + m)
+    c[0] = -objective
+    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=np.zeros(2), bounds=bounds, method="highs")
+    return res.status == 0, (res.x[0] if res.status == 0 else np.nan)
+
+
+# ---------------------------------------------------------------------------- the index
+@pytest.mark.parametrize("model", ["full", "simplified"])
+def test_coulomb_index_is_exact_against_the_independent_lp(model):
+    robot = load_robot(None, COULOMB)
+    idx = cdpr.index_along_path(robot, START, END, 5, model=model)
+    assert idx.friction["exact"] and np.all(idx.status == "ok")
+    plain = cdpr.index_along_path(load_robot(None, [TORQUE]), START, END, 5, model=model)
+    assert np.all(idx.accel_max <= plain.accel_max) and np.sum(idx.accel_max < plain.accel_max - 0.05) >= 3
+    for i, s in enumerate(idx.s):
+        for a, v in ((idx.accel_max[i], idx.speed_max_accel[i]), (idx.accel_min[i], idx.speed_max_decel[i])):
+            sign = np.sign(a)
+            ok, u_star = _lp(robot, s, 0.0, objective=sign)
+            assert ok and u_star == pytest.approx(a, rel=1e-7)
+            for f in np.linspace(0.0, 1.0, 7):
+                assert _lp(robot, s, (f * v) ** 2 * (1 - 1e-9), a * (1 - 1e-9 * sign * np.sign(a)))[0], (i, f)
+            assert not _lp(robot, s, (v * (1 + 1e-6)) ** 2, a)[0], (i, v)
+
+
+def test_viscous_index_is_conservative_and_close():
+    robot = load_robot(None, VISCOUS[:2])  # tension-limited accelerations: the ranges are positive
+    idx = cdpr.index_along_path(robot, START, END, 5)
+    assert not idx.friction["exact"]
+    assert np.all(idx.friction["convergence_accel"] <= 1e-4) and np.all(idx.friction["iterations_accel"] >= 2)
+    gaps = []
+    for i, s in enumerate(idx.s):
+        for a, v in ((idx.accel_max[i], idx.speed_max_accel[i]), (idx.accel_min[i], idx.speed_max_decel[i])):
+            assert 0 < v < np.inf
+            for f in np.linspace(0.0, 1.0, 9):
+                assert _lp(robot, s, (f * v) ** 2, a * (1 - 1e-9 * np.sign(a)))[0], (i, f)
+            # the first infeasible speed above v, by bisection: how conservative the range is
+            lo, hi = v, 2 * v
+            assert not _lp(robot, s, hi**2, a)[0]
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if _lp(robot, s, mid**2, a)[0] else (lo, mid)
+            gaps.append(hi / v - 1)
+    # measured: the range is at most 0.6 % short of the first infeasible speed (2e-7 where the
+    # viscous term does not bind)
+    assert max(gaps) < 1e-2, gaps
+
+
+def test_viscous_friction_leaves_no_range_to_a_torque_bound_acceleration():
+    """Where the largest acceleration at rest uses a motor's whole torque on the side friction
+    costs, any speed adds f_v |k| sqrt(x), with infinite slope at 0: the range is exactly 0."""
+    robot = load_robot(None, VISCOUS)
+    idx = cdpr.index_along_path(robot, START, END, 3)
+    i = 0
+    assert idx.speed_max_accel[i] == 0.0
+    assert not _lp(robot, idx.s[i], 1e-8, idx.accel_max[i])[0]
+    assert idx.speed_max_decel[i] > 1.0
+
+
+def test_max_force_with_coulomb_friction_is_the_torque_limit_less_the_band():
+    from cdpr.indices import max_force
+
+    P = np.array([[1.5, 4.0], [2.5, 2.5], [3.5, 1.5]])
+    fric = max_force(load_robot(None, ["defaults.friction_coulomb=0.01", "defaults.torque_max=0.04"]), P, D)
+    less = max_force(load_robot(None, ["defaults.torque_max=0.03"]), P, D)
+    assert np.allclose(fric.force, less.force, rtol=1e-12)
+    assert np.all(fric.force < max_force(load_robot(None, ["defaults.torque_max=0.04"]), P, D).force)
+
+
+# ---------------------------------------------------------------------------- the law check
+def test_exact_law_check_against_the_lp_at_the_laws_own_state():
+    robot = load_robot(None, VISCOUS)
+    law = make_law("poly5", duration=1.8, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=9, rule="exact")
+    assert res.friction is not None and not res.friction["exact"]
+    for j in range(1, 8):
+        x = res.speed[j] ** 2
+        ok_hi, hi = _lp(robot, res.s[j], x, objective=1.0)
+        ok_lo, lo = _lp(robot, res.s[j], x, objective=-1.0)
+        assert res.accel_max[j] == pytest.approx(hi, rel=1e-7) and res.accel_min[j] == pytest.approx(lo, rel=1e-7)
+        assert _lp(robot, res.s[j], x, res.accel[j])[0] == bool(lo <= res.accel[j] <= hi)
+    assert res.feasible
+
+
+def test_coulomb_shortest_duration_of_the_exact_rule_is_tight():
+    robot = load_robot(None, COULOMB)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=21, rule="exact")
+    assert res.friction["exact"]
+
+    def admissible(T):
+        lw = make_law("poly5", duration=T, length=PATH.length)
+        t = np.linspace(0, T, 21)
+        s, v, a = lw.evaluate(t)
+        return all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(21))
+
+    T = res.min_duration
+    assert admissible(T * (1 + 1e-7)) and not admissible(T * (1 - 1e-4))
+    # the index's hull rule guarantees no shorter duration than the exact rule admits
+    assert check_law(robot, PATH, law, samples=21).min_duration >= T * (1 - 1e-9)
+
+
+# ---------------------------------------------------------------------------- the time-optimal motion
+def _grid_admissible(robot, motion, rtol=1e-6):
+    """Each piece's (u_i, x_i) and (u_i, x_i+1) by the LP, the limits eased by rtol (collocation
+    with the motion's own margin of 1e-3 inside)."""
+    eased = robot.replace(torque_max=robot.torque_max * (1 + rtol), tension_max=robot.tension_max * (1 + rtol),
+                          tension_min=robot.tension_min * (1 - rtol))
+    x = motion.speed**2
+    for i, u in enumerate(motion.accel):
+        for j in (i, i + 1):
+            if not _lp(eased, motion.s[j], x[j], u)[0]:
+                return False
+    return True
+
+
+def test_time_optimal_with_coulomb_friction_is_one_exact_pass():
+    robot = load_robot(None, COULOMB)
+    m = time_optimal_motion(robot, PATH, points=31)
+    assert m.ok and m.friction_exact and m.iterations == 0
+    assert m.duration > time_optimal_motion(load_robot(None, [TORQUE]), PATH, points=31).duration
+    assert _grid_admissible(robot, m)
+
+
+def test_time_optimal_with_viscous_friction_passes_and_forward_simulation():
+    from cdpr.simulation import verify_law
+
+    robot = load_robot(None, VISCOUS)
+    m = time_optimal_motion(robot, PATH, points=31)
+    assert m.ok and m.friction_exact is False
+    T = np.array(m.pass_durations)
+    assert m.iterations == T.size >= 2 and np.all(np.diff(T) <= 1e-12 * T[0])
+    assert m.duration == pytest.approx(T[-1], rel=1e-12)
+    assert m.convergence <= 1e-4
+    assert _grid_admissible(robot, m)
+    coulomb = time_optimal_motion(robot.replace(friction_viscous=np.zeros(4)), PATH, points=31)
+    assert m.duration > coulomb.duration  # viscous friction costs time here
+    v = verify_law(robot, PATH, m.law(), samples=61)
+    # within the limits at every comparison time but the last: there the simulated drums stop a
+    # hair (1e-9 s) early and the open-loop torque, still decelerating, reverses them (the Coulomb
+    # torque flips, the tension jumps by 2 f_c / r for that instant)
+    ten = v.obtained_tension[:-1]
+    span = robot.tension_max - robot.tension_min
+    assert np.all(ten >= robot.tension_min - 1e-7 * span) and np.all(ten <= robot.tension_max + 1e-7 * span)
+    assert v.max_position_error < 1e-7 and v.max_torque_ratio <= 1.0 + 1e-9
+
+
+# ---------------------------------------------------------------------------- zero friction
+def test_zero_friction_is_bit_for_bit_today():
+    plain = load_robot(None, [TORQUE])
+    zero = load_robot(None, [TORQUE, "defaults.friction_coulomb=0", "defaults.friction_viscous=0"])
+    for model in ("full", "simplified"):
+        a, b = (cdpr.index_along_path(r, START, END, 5, model=model) for r in (plain, zero))
+        assert b.friction is None
+        for f in ("accel_max", "accel_min", "speed_max_accel", "speed_max_decel"):
+            assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True)
+        assert np.array_equal(a.accel_speed.torque, b.accel_speed.torque, equal_nan=True)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    for rule in ("hull", "exact"):
+        a, b = (check_law(r, PATH, law, samples=11, rule=rule) for r in (plain, zero))
+        assert a.min_duration == b.min_duration and np.array_equal(a.speed_limit, b.speed_limit, equal_nan=True)
+        assert b.friction is None
+    a, b = (time_optimal_motion(r, PATH, points=21) for r in (plain, zero))
+    assert np.array_equal(a.speed, b.speed) and np.array_equal(a.torque, b.torque) and b.friction_exact is None
+
+
+# ---------------------------------------------------------------------------- command line
+def test_command_line_with_friction(capsys):
+    from cdpr.cli import main
+
+    sets = sum((["--set", s] for s in VISCOUS), [])
+    assert main(["index", "--points", "3", "--json"] + sets) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["friction"]["exact"] is False and len(out["friction"]["iterations_decel"]) == 3
+    assert main(["check", "--rule", "exact", "--samples", "11", "--json"] + sets) in (0, 1)
+    out = json.loads(capsys.readouterr().out)
+    assert out["friction"]["exact"] is False
+    assert main(["optimal", "--points", "21", "--json"] + sets) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["friction"]["iterations"] >= 2 and out["friction"]["pass_durations"][-1] == pytest.approx(out["duration"], rel=1e-12)
+    assert main(["optimal", "--points", "21"] + sets) == 0
+    assert "passes, durations" in capsys.readouterr().out
