@@ -59,7 +59,7 @@ def test_every_expected_file_exists(demo):
     assert numbers == set(range(12, 43)) - {33}, "figs 12-42 except 33 (the Simulink diagram)"
     assert [s for s in FIGURE_STEMS if not s.startswith("fig")] == ["new1_time_optimal", "new2_workspace_map",
                                                                       "new3_circle_index", "new4_circle_time_optimal",
-                                                                      "new5_soft_cables"]
+                                                                      "new5_soft_cables", "new6_friction"]
     for stem in FIGURE_STEMS:
         for ext in ("png", "svg", "csv"):
             f = out / f"{stem}.{ext}"

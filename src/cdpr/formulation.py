@@ -555,7 +555,7 @@ VISCOUS_MAX_PASSES = 40
 VISCOUS_RTOL = 1e-4
 
 
-def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True) -> dict:
+def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True, known_feasible: bool = False) -> dict:
     r"""How far along a segment from rest the motion stays admissible with friction.
 
     At each point the largest ``t`` such that every point of the segment from ``(u0, 0)`` to
@@ -582,6 +582,9 @@ def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True)
         A first trial ``T`` (the Coulomb-only answer, say); ``> 0``.
     viscous : bool
         False: the one exact LP.
+    known_feasible : bool
+        The start is known admissible (rest held): LPs the fast backend calls infeasible are
+        solved again by the reference (:func:`solve_feasible`).
 
     Returns
     -------
@@ -595,7 +598,7 @@ def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True)
     u0, du, dx = (np.broadcast_to(np.asarray(q, dtype=float), (n,)).copy() for q in (u0, du, dx))
     if not viscous:
         c = rows(FrictionLines.coulomb_only(n), sel)
-        sol = solve_feasible(c.segment(u0, du, dx), solver)
+        sol = (solve_feasible if known_feasible else solve)(c.segment(u0, du, dx), solver)
         t = np.where(sol.status == STATUS_OPTIMAL, sol.x[:, 0], np.where(sol.status == _UNBOUNDED, np.inf, np.nan))
         z = _segment_end(c, sol.x, u0, du, dx, t)
         return {"t": t, "z": z, "iterations": np.ones(n, dtype=int), "convergence": np.zeros(n)}

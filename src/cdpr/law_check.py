@@ -351,7 +351,8 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
         w[r0] = np.where(sol.status == STATUS_OPTIMAL, sol.x[:, 0], np.where(sol.status == STATUS_UNBOUNDED, np.inf, 0.0))
     if np.any(moving):
         r1 = np.flatnonzero(moving)
-        first = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], None, solver, viscous=False)
+        first = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], None, solver, viscous=False,
+                                           known_feasible=True)
         t = first["t"]
         if viscous:
             second = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], np.where(np.isfinite(t), t, np.nan),

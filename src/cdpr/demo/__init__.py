@@ -46,6 +46,13 @@ MAP_RESOLUTION = 80  # cells per side of the workspace map (beyond the thesis)
 CURVE_POINTS = 201  # grid of the index and the time-optimal motion along the circle (at 101 points the
 # motion between grid points leaves the tension limits on this curve: the margin covers 201)
 SOFT_CABLE_STIFFNESS = 300.0  # N: EA of the soft cables the case-study law is run on (beyond the thesis)
+#: Drive-train friction levels of the friction study (beyond the thesis): Coulomb f_c [N m], the
+#: viscous coefficient in proportion, f_v = f_c / 50 [N m s/rad]; on the robot as given and with
+#: motors four times weaker (where the torque limits bind and friction costs time).
+FRICTION_LEVELS = (0.0, 0.005, 0.01, 0.02)
+FRICTION_VISCOUS_RATIO = 1.0 / 50.0
+FRICTION_WEAK_MOTORS = 0.25
+FRICTION_POINTS = 41  # grid of the index, law check and time-optimal motion of the study (at most)
 THESIS_REVERSALS = {"1": 1.75, "3": 2.4}  # m, sec. 4.4: where the thesis sees cables change configuration
 
 
@@ -161,7 +168,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     from ._figures import FIGURES
 
-    n_compute = 12
+    n_compute = 13
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
     ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
@@ -321,10 +328,46 @@ def _compute(robot, start, end, points, samples, solver, prog):
                                   solver=solver, rtol=1e-8, atol=1e-10, samples=801)
     except ValueError as exc:  # the rigid model has no torques for the law on this robot: nothing to run
         soft = str(exc)
+    prog.step("drive-train friction: index, shortest durations, time-optimal motion at four levels")
+    friction = friction_study(robot, path, law, points=min(points, FRICTION_POINTS), solver=solver)
     return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
                            max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
                            optimal=optimal, map=wmap, curve=curve, soft=soft,
-                           soft_stiffness=SOFT_CABLE_STIFFNESS)
+                           soft_stiffness=SOFT_CABLE_STIFFNESS, friction=friction)
+
+
+def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
+                   levels=FRICTION_LEVELS) -> list[dict]:
+    """What drive-train friction does to the case study: per level and torque limit, the index's
+    smallest ``a_max`` and speed ranges (at the law's samples), the law's shortest duration by the hull and the exact
+    rule, and the time-optimal duration (with its passes).
+
+    Returns one dict per row (``torque_max [N m]``, ``f_c [N m]``, ``f_v [N m s/rad]``, ...).
+    """
+    from ..law_check import check_law
+    from ..time_optimal import time_optimal_motion
+
+    rows = []
+    for scale in (1.0, FRICTION_WEAK_MOTORS):
+        for fc in levels:
+            if scale == 1.0 and 0.0 < fc < max(levels):
+                continue  # the motors as given: no friction and the largest level only
+            fv = fc * FRICTION_VISCOUS_RATIO
+            r = robot.replace(torque_max=robot.torque_max * scale, friction_coulomb=np.full(robot.m, fc),
+                              friction_viscous=np.full(robot.m, fv))
+            hull = check_law(r, path, law, samples=points, solver=solver)
+            idx = hull.index  # the index at the law's samples
+            exact = check_law(r, path, law, samples=points, rule="exact", solver=solver)
+            opt = time_optimal_motion(r, path, points=points, solver=solver)
+            rows.append({
+                "torque_max [N m]": float(np.max(r.torque_max)), "f_c [N m]": fc, "f_v [N m s/rad]": fv,
+                "min a_max [m/s^2]": float(np.nanmin(idx.accel_max)),
+                "min v_max,acc [m/s]": float(np.nanmin(idx.speed_max_accel)),
+                "min v_max,dec [m/s]": float(np.nanmin(idx.speed_max_decel)),
+                "poly5 shortest, hull [s]": hull.min_duration, "poly5 shortest, exact [s]": exact.min_duration,
+                "time-optimal [s]": opt.duration, "passes": int(opt.iterations),
+            })
+    return rows
 
 
 def circle_path(robot):
@@ -554,6 +597,7 @@ def _beyond(ctx) -> dict:
             "share_accel_max_at_least_2 [-]": w.share_at_least("accel_max", 2.0),
         },
         "circle": _circle_summary(ctx.curve),
+        "friction": ctx.friction,
         "soft_cables": {"cable_stiffness [N]": SOFT_CABLE_STIFFNESS, "status": ctx.soft} if isinstance(ctx.soft, str) else {
             "cable_stiffness [N]": SOFT_CABLE_STIFFNESS, "status": "ok",
             "max_position_error [m]": ctx.soft.max_position_error,

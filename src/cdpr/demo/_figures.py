@@ -317,6 +317,27 @@ def _beyond_figures():
         return (["t [s]", "position error [m]"] + [f"tension {n} [N]" for n in ctx.robot.cable_names],
                 [v.simulation.time, v.position_error] + list(v.simulation.tensions.T))
 
+    def draw_friction(ctx, fig):
+        ax = _one(fig)
+        rows = ctx.friction
+        for tq, style in zip(sorted({r["torque_max [N m]"] for r in rows}, reverse=True), ("-", "--")):
+            sel = [r for r in rows if r["torque_max [N m]"] == tq]
+            fc = [r["f_c [N m]"] for r in sel]
+            for key, color in (("time-optimal [s]", "#0072B2"), ("poly5 shortest, exact [s]", "#D55E00"),
+                               ("poly5 shortest, hull [s]", "#009E73")):
+                y = np.array([r[key] for r in sel], dtype=float)
+                ax.plot(fc, np.where(np.isfinite(y), y, np.nan), style, marker="o", ms=3, color=color,
+                        label=f"{key.replace(' [s]', '')}, c_max {tq:g} N m")
+        ax.set_xlabel("Coulomb friction f_c [N m] (f_v = f_c / 50 N m s/rad)")
+        ax.set_ylabel("duration [s]")
+        ax.legend(fontsize=6, loc="upper left")
+        ax.set_title(f"{ctx.robot.name}: what drive-train friction costs", fontsize=9)
+
+    def friction_data(ctx):
+        rows = ctx.friction
+        keys = list(rows[0]) if rows else ["f_c [N m]"]
+        return keys, [np.array([r[k] for r in rows], dtype=float) for k in keys]
+
     return [
         FigureSpec("new1_time_optimal", "new 1",
                    "Beyond the thesis: the time-optimal rest-to-rest motion along the path (TOPP-RA on the index's "
@@ -338,6 +359,12 @@ def _beyond_figures():
                    "Beyond the thesis: the case-study law run on elastic cables (EA 300 N) with the rigid model's "
                    "torques (cdpr.elastic): the tracking error vibrates at the frequency the stiffness predicts.",
                    draw_soft, soft_data),
+        FigureSpec("new6_friction", "new 6",
+                   "Beyond the thesis: drive-train friction (Coulomb f_c, viscous f_v = f_c / 50) on the case study: "
+                   "the time-optimal duration and the poly5 law's shortest duration by the exact and the hull rule, "
+                   "with the motors as given (solid) and four times weaker (dashed; the hull rule guarantees no "
+                   "duration there with viscous friction: the accelerations at rest use the whole torque, and "
+                   "any speed adds viscous torque).", draw_friction, friction_data),
     ]
 
 

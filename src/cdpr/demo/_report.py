@@ -145,6 +145,15 @@ def _key_rows(s):
              f"{w['resolution'][0]} &times; {w['resolution'][1]} cells; a<sub>max</sub> "
              f"{_num(w['accel_max_range [m/s^2]'][0])} &hellip; {_num(w['accel_max_range [m/s^2]'][1])} m/s<sup>2</sup> (fig. new 2)"),
         ]
+        fr = b.get("friction") or []
+        weak = [r for r in fr if r["torque_max [N m]"] < max(q["torque_max [N m]"] for q in fr)]
+        if weak:
+            rows.append((
+                f"beyond the thesis: time-optimal duration with drive-train friction, motors of "
+                f"{_num(weak[0]['torque_max [N m]'])} N m [s]",
+                " / ".join(_fixed(r["time-optimal [s]"], 4) for r in weak),
+                "f<sub>c</sub> = " + " / ".join(_num(r["f_c [N m]"]) for r in weak)
+                + " N m, f<sub>v</sub> = f<sub>c</sub> / 50 (fig. new 6)"))
     return rows
 
 
