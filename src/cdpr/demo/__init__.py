@@ -365,7 +365,7 @@ def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
                 "min v_max,acc [m/s]": float(np.nanmin(idx.speed_max_accel)),
                 "min v_max,dec [m/s]": float(np.nanmin(idx.speed_max_decel)),
                 "poly5 shortest, hull [s]": hull.min_duration, "poly5 shortest, exact [s]": exact.min_duration,
-                "time-optimal [s]": opt.duration, "passes": int(opt.iterations),
+                "time-optimal [s]": opt.duration, "passes [-]": int(opt.iterations),
             })
     return rows
 
