@@ -32,6 +32,13 @@ so the drum acceleration is ``alpha_i = k_i u + k_i' x``.
 Both bound the tensions, and ``0 <= x <= cap^2`` with ``cap = min_i speed_max_i / |k_i|`` from the
 motor speed limits (``inf`` without them).
 
+Drive-train friction adds ``f_c sign(k) + f_v k sqrt(x)`` to every motor torque. The Coulomb term
+is exact (the sign of ``k`` for ``s_dot > 0``, the whole band at rest); ``sqrt(x)`` is not linear,
+so a robot with friction needs :class:`FrictionLines` (tangents where the term costs torque, chords
+where it helps: conservative on an interval of ``x``) and the analyses iterate them
+(:func:`friction_reach`; ``docs/theory/friction.md``). Without friction the rows are bit for bit
+the frictionless ones.
+
 Scaling. The solvers' tolerances are relative to the rows, so every term of a row must be of
 the size its solution makes it. The LP variables are therefore ``z~ = z / scale``: ``u`` in units
 of ``u_ref`` (the largest tension over ``|M q'|``, the path acceleration the cables can give, or

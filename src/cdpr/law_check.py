@@ -29,6 +29,11 @@ every condition is an upper bound on ``u``. For the exact rule the law's ``(a, v
 is ``u`` times that of ``T = 1``, a ray from the origin through a convex set that contains the
 origin (the platform held at rest), so the largest admissible ``u`` per sample is one LP, all
 samples in one batch.
+
+With drive-train friction (``docs/theory/friction.md``) the exact rule's bounds at the law's own
+speed stay exact, its speed limit and shortest duration follow segments from rest (exact with
+Coulomb friction, conservative with viscous friction); with viscous friction the hull rule's chord
+is not guaranteed and becomes "within both ranges".
 """
 
 from __future__ import annotations

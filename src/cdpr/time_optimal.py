@@ -21,6 +21,11 @@ with the grid step (``cdpr.simulation.verify_law`` measures it). A path on which
 is a result with status ``'infeasible'`` and the position where that was found, not an exception.
 A path with stops (``path.stops``, a corner without a common tangent) is solved piece by piece,
 each from rest to rest, and the pieces are joined.
+
+With drive-train friction the Coulomb torque is exact (the sign of each drum speed inside a piece,
+the band at its ends, where the drums are at rest); viscous friction is handled by a convex-concave
+iteration whose every pass is admissible and no longer than the one before (``iterations``,
+``convergence``, ``pass_durations``; ``docs/theory/friction.md``).
 """
 
 from __future__ import annotations

@@ -16,6 +16,11 @@ Gravity (``robot.gravity``) enters through the balance. Motor speed limits (``ro
 bound ``x``: drum ``i`` turns at ``|k_i| s_dot``; a speed range ended by them has the bit
 ``ACTIVE_SPEED_MAX`` on the cables that set it. The whole trade-off between ``u`` and the speed
 range is :func:`cdpr.indices.acceleration_tradeoff`.
+
+With drive-train friction LP1 takes the Coulomb band (exact at rest) and LP2 the sign of each
+drum speed (exact for Coulomb friction); viscous friction makes the range conservative, found by a
+bracketed iteration of linearised segment LPs (:func:`cdpr.formulation.friction_reach`); the
+result's ``friction`` reports which, with the passes and the convergence.
 """
 
 from __future__ import annotations
