@@ -79,9 +79,11 @@ class LawCheck:
     min_duration : float
         Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
     friction : dict or None
-        With drive-train friction and ``rule='exact'``: ``exact`` (True with Coulomb friction
-        only), ``iterations`` and ``convergence`` of the viscous iterations of the shortest
-        duration (the largest over the samples); ``None`` otherwise.
+        With drive-train friction: ``exact`` (True with Coulomb friction only); for
+        ``rule='exact'`` ``iterations`` and ``convergence`` of the viscous iterations of the
+        shortest duration (the largest over the samples), for the other rules ``speed_rule``
+        (``'both'`` where viscous friction turns the hull rule into "within both ranges");
+        ``None`` without friction.
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -218,6 +220,8 @@ def check_law(
         # with viscous friction the admissible set is convex at each speed, not across speeds:
         # the chord of the hull rule is not guaranteed, both ranges are (docs/theory/friction.md)
         eff = "both" if (rule == "hull" and viscous) else rule
+        if robot.has_friction:
+            fric = {"exact": not viscous, "speed_rule": eff}
         speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, eff))
         min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, eff)
 
