@@ -585,8 +585,11 @@ def friction_reach(rows, sel, u0, du, dx, t0, solver=None, viscous: bool = True,
         The points.
     u0, du, dx : ndarray, shape (n,)
         Physical start acceleration and direction.
-    t0 : ndarray, shape (n,)
-        A first trial ``T`` (the Coulomb-only answer, say); ``> 0``.
+    t0 : ndarray, shape (n,), or None
+        A first trial ``T`` (the Coulomb-only answer, say); where not finite and positive, 1
+        (or the motor speed cap).
+    solver : {'reference', 'fast'}, optional
+        LP backend.
     viscous : bool
         False: the one exact LP.
     known_feasible : bool
