@@ -174,6 +174,19 @@ def test_coulomb_shortest_duration_of_the_exact_rule_is_tight():
     assert check_law(robot, PATH, law, samples=21).min_duration >= T * (1 - 1e-9)
 
 
+def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
+    """With viscous friction the hull rule is "within both ranges": the law at its shortest
+    duration is admissible at every sample by the independent LP."""
+    robot = load_robot(None, VISCOUS[:2])  # tension-limited: the ranges are positive
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=21)
+    assert res.friction == {"exact": False, "speed_rule": "both"} and np.isfinite(res.min_duration)
+    T = res.min_duration * (1 + 1e-9)
+    t = np.linspace(0, T, 21)
+    s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
+    assert all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(21))
+
+
 # ---------------------------------------------------------------------------- the time-optimal motion
 def _grid_admissible(robot, motion, rtol=1e-6):
     """Each piece's (u_i, x_i) and (u_i, x_i+1) by the LP, the limits eased by rtol (collocation
