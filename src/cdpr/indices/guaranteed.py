@@ -450,62 +450,6 @@ def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
     st = ext.status[todo]
     ext.status[todo] = np.where((st == "unbounded") & fin, "ok", np.where(~fin, "unbounded", st))
     return its, conv
-    base = rows(FrictionLines.coulomb_only(n), idx)  # for the scale and the caps
-    cap2 = base.upper[:, X] * base.scale[X]
-    X_try = np.where(np.isfinite(x0), x0, np.where(np.isfinite(cap2), cap2, 1e3 * base.scale[X]))
-    X_try = np.where(X_try > 0, X_try, 1e-6 * base.scale[X])
-    lo, hi = np.zeros(n), np.full(n, np.inf)
-    best = np.zeros(n)
-    best_z = np.full((n, base.size), np.nan)
-    active = np.zeros(n, dtype=bool)
-    active[todo] = True
-    for _ in range(VISCOUS_MAX_PASSES):
-        a = np.flatnonzero(active)
-        if not a.size:
-            break
-        Xa = X_try[a]
-        c = rows(FrictionLines.on_range(Xa), idx[a])
-        sol = solve(c.segment(u[a], 0.0, Xa), solver)
-        its[a] += 1
-        feas = sol.status == STATUS_OPTIMAL
-        t = np.where(feas, np.clip(sol.x[:, 0], 0.0, 1.0), 0.0)
-        val = t * Xa
-        full = feas & (t >= 1.0 - 1e-9)
-        better = feas & (val > best[a])
-        if better.any():
-            bi = a[better]
-            best[bi] = val[better]
-            w = c.size - 2
-            z = np.empty((better.sum(), c.size))
-            z[:, U], z[:, X] = u[bi], val[better]
-            z[:, 2:] = sol.x[better, 1 + w:]
-            best_z[bi] = z
-        lo[a[full]] = np.maximum(lo[a[full]], Xa[full])
-        hi[a[~full]] = np.minimum(hi[a[~full]], Xa[~full])
-        capped = full & (Xa >= cap2[a] * (1 - 1e-12))
-        # the next range to try: grow without an upper end, shrink without a lower, else bisect
-        nxt = np.where(np.isinf(hi[a]), 4.0 * Xa,
-                       np.where(lo[a] > 0, np.sqrt(lo[a] * np.where(np.isinf(hi[a]), 1.0, hi[a])),
-                                np.where(feas & (val > 0), val, Xa / 16.0)))
-        nxt = np.minimum(nxt, cap2[a])
-        X_try[a] = nxt
-        width = np.where(lo[a] > 0, hi[a] / np.where(lo[a] > 0, lo[a], 1.0) - 1.0, np.inf)
-        conv[a] = width
-        stop = capped | (width <= VISCOUS_RTOL) | (~(lo[a] > 0) & (Xa < 1e-12 * base.scale[X]))
-        active[a[stop]] = False
-    # an unbounded Coulomb range stays unbounded only if the viscous one reached no end
-    rows_i = idx[todo]
-    sp["value"][rows_i] = np.sqrt(best[todo])
-    ok_z = np.isfinite(best_z[todo, 0])
-    sub = base.subset(todo)
-    with_z = rows(FrictionLines.at_speeds(best[todo]), idx[todo])
-    zz = np.where(np.isnan(best_z[todo]), 0.0, best_z[todo])
-    t2, q2 = sub.tensions(zz), with_z.torques(zz)
-    sp["tension"][rows_i] = np.where(ok_z[:, None], t2, np.nan)
-    sp["torque"][rows_i] = np.where(ok_z[:, None], q2, np.nan) if robot.has_drums else np.nan
-    sp["active"][rows_i] = np.where(ok_z[:, None], _active(robot, t2, q2) | _speed_active(robot, sub.drum_rate, best[todo]), 0)
-    ext.status[todo[unb[todo]]] = "ok"  # viscous friction bounds every range it reaches
-    return its, conv
 
 
 def guaranteed_acceleration(
