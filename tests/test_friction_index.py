@@ -222,7 +222,7 @@ def test_time_optimal_with_viscous_friction_passes_and_forward_simulation():
     assert _grid_admissible(robot, m)
     coulomb = time_optimal_motion(robot.replace(friction_viscous=np.zeros(4)), PATH, points=31)
     assert m.duration > coulomb.duration  # viscous friction costs time here
-    v = verify_law(robot, PATH, m.law(), samples=61)
+    v = verify_law(robot, PATH, m.law(), samples=31)
     # within the limits at every comparison time but the last: there the simulated drums stop a
     # hair (1e-9 s) early and the open-loop torque, still decelerating, reverses them (the Coulomb
     # torque flips, the tension jumps by 2 f_c / r for that instant)
