@@ -263,9 +263,12 @@ def _index_values(robot: Robot, flat: np.ndarray, direction, orientation, model:
     computed chunk by chunk and without its tensions and torques, so that a large map stays
     within the memory bound. Returns ``(status (N,), values, unit direction)``."""
     from .formulation import MODELS, line_sample
-    from .indices.guaranteed import _index_chunks, direction_frame
+    from .indices.guaranteed import _index_chunks, direction_frame, guaranteed_acceleration
 
-    robot.require_frictionless("the guaranteed-acceleration index")
+    if robot.has_friction:  # the friction iterations run on the whole grid at once: not chunked
+        ga = guaranteed_acceleration(robot, flat, direction, orientation=orientation, model=model, solver=solver)
+        return ga.status, {"accel_max": ga.accel_max, "accel_min": ga.accel_min,
+                           "speed_max_accel": ga.speed_max_accel, "speed_max_decel": ga.speed_max_decel}, ga.direction
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     d, _ = direction_frame(direction)

@@ -16,6 +16,11 @@ Gravity (``robot.gravity``) enters through the balance. Motor speed limits (``ro
 bound ``x``: drum ``i`` turns at ``|k_i| s_dot``; a speed range ended by them has the bit
 ``ACTIVE_SPEED_MAX`` on the cables that set it. The whole trade-off between ``u`` and the speed
 range is :func:`cdpr.indices.acceleration_tradeoff`.
+
+With drive-train friction LP1 takes the Coulomb band (exact at rest) and LP2 the sign of each
+drum speed (exact for Coulomb friction); viscous friction makes the range conservative, found by a
+bracketed iteration of linearised segment LPs (:func:`cdpr.formulation.friction_reach`); the
+result's ``friction`` reports which, with the passes and the convergence.
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import formulation
-from ..formulation import MODELS, U, X, Constraints, line_sample
+from ..formulation import MODELS, U, X, Constraints, FrictionLines, line_sample
 from ..paths import PathSample
 from ..robot import Robot
 from ..solvers import DEFAULT_SOLVER, STATUS_INFEASIBLE, STATUS_OPTIMAL, STATUS_UNBOUNDED, solve
@@ -153,6 +158,12 @@ class GuaranteedAcceleration:
         LP backend used (the library's default, ``'fast'``, unless given).
     unit : str
         ``'m'`` (accelerations in m/s^2, speeds in m/s) or ``'rad'`` (rad/s^2, rad/s).
+    friction : dict or None
+        With drive-train friction (``None`` without): ``exact`` (True with Coulomb friction
+        only; with viscous friction the speed ranges are conservative, see
+        ``docs/theory/friction.md``), and per point ``iterations_accel`` / ``iterations_decel``
+        (passes of the viscous iteration) and ``convergence_accel`` / ``convergence_decel``
+        (relative width of its final bracket).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -174,6 +185,7 @@ class GuaranteedAcceleration:
     orientation: np.ndarray | None = None
     solver: str = DEFAULT_SOLVER
     unit: str = "m"
+    friction: dict | None = None
 
     def to_dict(self, lazy: bool = False) -> dict:
         """The JSON view used by ``cdpr index --json``.
@@ -188,7 +200,8 @@ class GuaranteedAcceleration:
             rows = lambda a, b: [opt.active_names(i, names) for i in range(a, b)]  # noqa: E731
             return LazyRows(N, rows) if lazy else rows(0, N)
 
-        return {
+        extra = {} if self.friction is None else {"friction": self.friction}
+        return {**extra,
             "model": self.model,
             "direction": self.direction,
             "cable_names": list(self.robot.cable_names),
@@ -285,8 +298,9 @@ def _unit_vector(k: int, j: int, sign: float = 1.0) -> np.ndarray:
     return e
 
 
-def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
-    """LP1: the extreme path acceleration at rest; LP2: the largest squared speed keeping it."""
+def _extreme(robot: Robot, cons: Constraints, sign: float, solver, cons2: Constraints | None = None) -> _Extreme:
+    """LP1: the extreme path acceleration at rest; LP2: the largest squared speed keeping it
+    (over ``cons2`` where given: the rows of a moving robot with friction, ``cons`` those at rest)."""
     N, m = cons.N, robot.m
     accel, speed = _empty_optimum(N, m), _empty_optimum(N, m)
     rest = {X: 0.0}
@@ -305,6 +319,8 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     accel["active"][ok] = _active(robot, tension, torque)
 
     e_x = _unit_vector(cons.size, X)
+    if cons2 is not None:
+        c_ok = cons2.subset(ok)
     sol2 = solve(c_ok.lp(e_x, {U: u}), solver)
     st2, x2 = sol2.status.copy(), sol2.x.copy()
     # The acceleration sits on a vertex of the first LP; rounding can leave the second LP a hair
@@ -345,6 +361,43 @@ def _extreme(robot: Robot, cons: Constraints, sign: float, solver) -> _Extreme:
     return _Extreme(status, accel, speed)
 
 
+def _index_friction(robot: Robot, sample, model: str, solver):
+    """The index of a robot with drive-train friction (the viscous iterations run over the whole
+    sample at once: not chunked). Returns ``(status, outs, fric, idx)``."""
+    N, m = sample.N, robot.m
+    fric = None
+    if robot.has_friction:
+        rows = formulation.model(robot, model).with_lines(sample)
+        cons_all = rows(FrictionLines.at_rest(N))  # LP1: the Coulomb band at rest, exact
+        moving_all = rows(FrictionLines.coulomb_only(N))  # LP2 with the sign of each drum speed
+        viscous = bool(np.any(robot.friction_viscous > 0))
+        fric = {"exact": not viscous, "iterations": {}, "convergence": {}}
+    else:
+        cons_all = formulation.model(robot, model).constraints(sample)
+    status = cons_all.status.astype(object)
+    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
+    idx = np.flatnonzero(status == "ok")
+    if idx.size:
+        cons = cons_all.subset(idx)
+        unbounded = np.zeros(idx.size, dtype=bool)
+        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+            if fric is None:
+                ext = _extreme(robot, cons, sign, solver)
+            else:
+                ext = _extreme(robot, cons, sign, solver, moving_all.subset(idx))
+                if not fric["exact"]:
+                    its, conv = _viscous_range(robot, rows, idx, ext, solver)
+                    fric["iterations"][s_key], fric["convergence"][s_key] = its, conv
+            for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
+                for f, v in part.items():
+                    outs[key][f][idx] = v
+            failed = np.isin(ext.status, ("infeasible", "error")) & (status[idx] == "ok")
+            status[idx[failed]] = ext.status[failed]
+            unbounded |= ext.status == "unbounded"
+        status[idx[unbounded & (status[idx] == "ok")]] = "unbounded"
+    return status, outs, fric, idx
+
+
 def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None):
     """The index chunk by chunk (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the
     whole sample): yields ``(slice, status, outs)`` with ``outs[family][field]`` the chunk's arrays
@@ -375,16 +428,21 @@ def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = 
 
 def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
            chunk: int | None = None) -> GuaranteedAcceleration:
-    """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks."""
+    """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks
+    (without friction)."""
     N, m = sample.N, robot.m
     check_result_size("points", N, m, sample.d)
-    status = np.empty(N, dtype=object)
-    outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-    for sl, st, part in _index_chunks(robot, sample, model, solver, chunk):
-        status[sl] = st
-        for key, fields in part.items():
-            for f, v in fields.items():
-                outs[key][f][sl] = v
+    fric = idx = None
+    if robot.has_friction:
+        status, outs, fric, idx = _index_friction(robot, sample, model, solver)
+    else:
+        status = np.empty(N, dtype=object)
+        outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
+        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk):
+            status[sl] = st
+            for key, fields in part.items():
+                for f, v in fields.items():
+                    outs[key][f][sl] = v
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
@@ -404,8 +462,55 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         accel_min=outs["decel"].pop("value"),
         speed_max_accel=outs["accel_speed"].pop("value"),
         speed_max_decel=outs["decel_speed"].pop("value"),
+        friction=None if fric is None else _friction_report(fric, idx, N),
         **{k: Optimum(**v) for k, v in outs.items()},
     )
+
+
+def _friction_report(fric, idx, N) -> dict:
+    out = {"exact": fric["exact"]}
+    for key in ("iterations", "convergence"):
+        for s_key in ("accel_speed", "decel_speed"):
+            full = np.zeros(N, dtype=int) if key == "iterations" else np.full(N, np.nan)
+            if s_key in fric[key]:
+                full[idx] = fric[key][s_key]
+            elif key == "iterations":
+                full[idx] = 1
+            else:
+                full[idx] = 0.0
+            out[f"{key}_{s_key.split('_')[0]}"] = full
+    return out
+
+
+def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
+    """The guaranteed speed range of each optimum of ``ext`` with viscous friction, in place of
+    its Coulomb-only LP2 (:func:`cdpr.formulation.friction_reach` along ``x`` at the optimum's
+    acceleration). Returns the passes and the final relative bracket per point."""
+    n = idx.size
+    sp = ext.speed
+    u = ext.accel["value"][idx]
+    its, conv = np.zeros(n, dtype=int), np.full(n, np.nan)
+    todo = np.flatnonzero(np.isin(ext.status, ("ok", "unbounded")) & np.isfinite(u))
+    if not todo.size:
+        return its, conv
+    x0 = sp["value"][idx[todo]] ** 2
+    r = formulation.friction_reach(rows, idx[todo], u[todo], 0.0, 1.0, x0, solver)
+    its[todo], conv[todo] = r["iterations"], r["convergence"]
+    xs = r["t"]
+    rows_i = idx[todo]
+    sp["value"][rows_i] = np.sqrt(xs)
+    fin = np.isfinite(xs)
+    z = np.where(np.isnan(r["z"]), 0.0, r["z"])
+    at = rows(FrictionLines.at_speeds(np.where(fin, xs, 0.0)), rows_i)
+    t2, q2 = at.tensions(z), at.torques(z)
+    have = fin & np.isfinite(r["z"][:, -1])
+    sp["tension"][rows_i] = np.where(have[:, None], t2, np.nan)
+    sp["torque"][rows_i] = np.where(have[:, None], q2, np.nan) if robot.has_drums else np.nan
+    sp["active"][rows_i] = np.where(have[:, None], _active(robot, t2, q2) | _speed_active(robot, at.drum_rate,
+                                                                                           np.where(fin, xs, 0.0)), 0)
+    st = ext.status[todo]
+    ext.status[todo] = np.where((st == "unbounded") & fin, "ok", np.where(~fin, "unbounded", st))
+    return its, conv
 
 
 def guaranteed_acceleration(
@@ -440,7 +545,6 @@ def guaranteed_acceleration(
     GuaranteedAcceleration
         Never raises on an infeasible point: each point has a status.
     """
-    robot.require_frictionless("the guaranteed-acceleration index")
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
     if isinstance(positions, PathSample):

@@ -4,7 +4,9 @@ direction.
 At a pose and a unit direction ``d``: maximise the cable force along ``d``, ``d . S_f tau``, with
 zero net force across ``d`` and zero moment, tensions in their limits and, optionally, the motor
 torque limits taken as ``tau <= c_max / r`` (the drum inertia is ignored: the platform is at rest
-and the drums do not accelerate in this model). Divided by the mass it gives an acceleration.
+and the drums do not accelerate in this model; with drive-train friction ``tau <= (c_max - f_c) / r``,
+the drums being at rest and their Coulomb torque anywhere in ``[-f_c, f_c]``: the worse side).
+Divided by the mass it gives an acceleration.
 With gravity the net force includes ``m g``: across ``d`` it must vanish, along ``d`` it adds to the
 acceleration.
 """
@@ -74,12 +76,17 @@ def max_force(robot: Robot, positions, direction, *, orientation=None, torque_li
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     d, _ = direction_frame(direction)
     sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None)
+    # at rest the Coulomb torque of a drum is anywhere in [-f_c, f_c]: the torque limit leaves
+    # the tension (c_max - f_c) / r (the worse side; no viscous torque at rest); the rows are the
+    # frictionless ones, their torque rows replaced below
     N, m = P.shape[0], robot.m
     status = np.empty(N, dtype=object)
     accel = np.full(N, np.nan)
     tension = np.full((N, m), np.nan)
-    hi = robot.tension_max if not torque_limits else np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
-    for sl, cons in FullModel(robot).chunks(sample):  # bounded memory; the rows of the whole sample
+    hi = robot.tension_max if not torque_limits else np.minimum(
+        robot.tension_max, (robot.torque_max - robot.friction_coulomb) / robot.drum_radius)
+    # bounded memory; the rows of the whole sample
+    for sl, cons in FullModel(robot).chunks(sample, frictionless_rows=True):
         st = cons.status.astype(object)
         idx = np.flatnonzero(st == "ok")
         if idx.size:
