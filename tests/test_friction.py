@@ -285,7 +285,9 @@ def test_inverse_then_forward_with_friction_follows_the_case_study():
     assert np.max(np.abs(ver.torque - plain.torque)) > 0.9 * robot.friction_coulomb[0]
 
 
-def test_analyses_that_do_not_model_friction_refuse_a_robot_with_it(capsys):
+def test_rows_without_friction_lines_refuse_a_robot_with_it(capsys):
+    """The constraint rows have no one linear form with friction: asked for without
+    FrictionLines they refuse (one line naming the cable and the value) rather than be optimistic."""
     from cdpr.cli import main
     from cdpr.indices import acceleration_tradeoff, line_motion_constraints
     from cdpr.formulation import constraints, line_sample
@@ -293,15 +295,18 @@ def test_analyses_that_do_not_model_friction_refuse_a_robot_with_it(capsys):
     robot = load_robot(None, ["cables.3.friction_viscous=1e-3"])
     path, law, _ = case_study()
     sample = line_sample([[2.0, 3.0]], [1.0, -1.0])
-    for call in (lambda: acceleration_tradeoff(robot, path, [1.0], points=5),
-                 lambda: line_motion_constraints(robot, np.array([[2.0, 3.0]]), [1.0, -1.0]),
+    for call in (lambda: line_motion_constraints(robot, np.array([[2.0, 3.0]]), [1.0, -1.0]),
                  lambda: constraints(robot, sample)):
         with pytest.raises(RobotError, match=r"^cables\.3\.friction_viscous: 0\.001 N m s/rad, but .*set it to 0"):
             call()
-    assert main(["index", "--points", "3", "--speed", "1", "--set", "defaults.friction_coulomb=0.01"]) == 2
-    err = capsys.readouterr().err
-    assert "friction_coulomb" in err and len(err.strip().splitlines()) == 1
-    # zero friction is no friction: the analyses run
+    # the trade-off over speed ranges models friction now (tests/test_friction_index.py)
+    assert main(["index", "--points", "3", "--speed", "1", "--set", "defaults.friction_coulomb=0.01"]) == 0
+    out = capsys.readouterr().out
+    assert "friction: f_c 0.01..0.01 N m" in out and "exact" in out
+    # zero friction is no friction: the analyses run, bit for bit
     zero = load_robot(None, ["defaults.friction_coulomb=0"])
     assert np.array_equal(acceleration_tradeoff(zero, path, [1.0], points=5).accel_max,
                           acceleration_tradeoff(load_robot(), path, [1.0], points=5).accel_max)
+    assert acceleration_tradeoff(zero, path, [1.0], points=5).friction is None
+    a, b = (line_motion_constraints(r, np.array([[2.0, 3.0]]), [1.0, -1.0]) for r in (zero, load_robot()))
+    assert all(np.array_equal(a[key], b[key]) for key in a) and "friction_torque" not in a

@@ -141,6 +141,82 @@ def test_max_force_with_coulomb_friction_is_the_torque_limit_less_the_band():
     assert np.all(fric.force < max_force(load_robot(None, ["defaults.torque_max=0.04"]), P, D).force)
 
 
+# ---------------------------------------------------------------------------- the trade-off over [0, V]
+def _min_exact_max(robot, s, V, sign, speeds=41):
+    """The smallest over sampled speeds in [0, V] of the extreme sign * u of the independent LP
+    (an upper bound on what holds at every speed; the true minimum over [0, V] is below it)."""
+    out = np.inf
+    for v in np.concatenate([[0.0], V * np.linspace(0.0, 1.0, speeds)[1:] ** 2, V * np.linspace(0.0, 1.0, speeds)[1:]]):
+        ok, u = _lp(robot, s, v**2, objective=sign)
+        out = min(out, sign * u if ok else -np.inf)
+    return out
+
+
+@pytest.mark.parametrize("sets, model", [(COULOMB, "full"), (VISCOUS, "full"), (VISCOUS, "simplified"),
+                                         (VISCOUS[:2], "full")])
+def test_tradeoff_with_friction_against_the_independent_lp(sets, model):
+    """The largest (smallest) acceleration guaranteed over [0, V]: admissible at every sampled
+    speed by the independent LP (never optimistic); within 1e-4 of the smallest exact extreme at
+    those speeds (exact with Coulomb friction alone, to 1e-7)."""
+    from cdpr.indices import acceleration_tradeoff
+
+    robot = load_robot(None, sets)
+    V = np.array([0.0, 0.7, 2.5])
+    tr = acceleration_tradeoff(robot, PATH, V, points=3, model=model)
+    viscous = sets is not COULOMB
+    assert tr.friction["exact"] is (not viscous) and np.all(tr.status == "ok")
+    assert np.all(tr.friction["convergence_max"] <= 1e-4) and np.all(tr.friction["convergence_min"] <= 1e-4)
+    if viscous and sets is VISCOUS:
+        assert tr.accel_max[0, 2] < tr.accel_max[0, 0] - 0.1  # viscous friction costs acceleration here
+        assert np.max(tr.friction["passes_max"]) >= 2
+    for i, s in enumerate(tr.s):
+        for j, v in enumerate(V):
+            for sign, a in ((1.0, tr.accel_max[i, j]), (-1.0, tr.accel_min[i, j])):
+                inward = a - sign * 1e-9 * abs(a)
+                for x in np.concatenate([[0.0], (v * np.linspace(0.0, 1.0, 21)[1:]) ** 2, (v * 1e-3) ** 2 * np.arange(1, 4)]):
+                    assert _lp(robot, s, x, inward)[0], (i, j, sign, x)
+                best = _min_exact_max(robot, s, v, sign, speeds=21 if viscous else 2)
+                assert sign * a <= best + 1e-9 * abs(a)
+                assert best - sign * a <= (1e-4 if viscous else 1e-7) * abs(a), (i, j, sign, best, a)
+
+
+def test_tradeoff_is_consistent_with_the_index():
+    """Over the index's own range [0, v] the trade-off guarantees at least the index's
+    acceleration; with Coulomb friction exactly it (the range being exact)."""
+    from cdpr.indices import acceleration_tradeoff
+
+    for sets in (COULOMB, VISCOUS[:2]):
+        robot = load_robot(None, sets)
+        idx = cdpr.index_along_path(robot, START, END, 3)
+        for i in range(3):
+            tr = acceleration_tradeoff(robot, PATH, [idx.speed_max_accel[i]], points=3)
+            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - 1e-9)
+            assert tr.accel_max[i, 0] == pytest.approx(idx.accel_max[i], rel=1e-9)  # at most the value at rest
+
+
+def test_line_motion_constraints_carry_friction_lines():
+    """The rows with FrictionLines.at_speeds are exact at those speeds: the largest u at each
+    fixed x by linprog over the returned arrays equals the independent LP's."""
+    from cdpr.formulation import FrictionLines
+    from cdpr.indices import line_motion_constraints
+
+    robot = load_robot(None, VISCOUS)
+    s = np.array([0.3, 1.7, 3.2])
+    x = np.array([0.0, 0.8, 4.0])
+    rows = line_motion_constraints(robot, START + s[:, None] * D, D, friction=FrictionLines.at_speeds(x))
+    assert rows["friction_torque"].shape == (3, robot.m, 2)
+    for i in range(3):
+        bounds = list(zip(rows["lower"][i], rows["upper"][i]))
+        bounds[1] = (x[i], x[i])
+        c = np.zeros(rows["lower"].shape[1])
+        c[0] = -1.0
+        res = linprog(c, A_ub=rows["A_ub"][i], b_ub=rows["b_ub"][i], A_eq=rows["A_eq"][i], b_eq=rows["b_eq"][i],
+                      bounds=[(None if np.isinf(a) else a, None if np.isinf(b) else b) for a, b in bounds],
+                      method="highs")
+        ok, u = _lp(robot, s[i], x[i], objective=1.0)
+        assert res.status == 0 and ok and res.x[0] == pytest.approx(u, rel=1e-7)
+
+
 # ---------------------------------------------------------------------------- the law check
 def test_exact_law_check_against_the_lp_at_the_laws_own_state():
     robot = load_robot(None, VISCOUS)

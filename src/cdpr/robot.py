@@ -558,8 +558,8 @@ class Robot:
                 i = int(np.argmax(v > 0))
                 raise RobotError(
                     f"cables.{self.cable_names[i]}.{key}: {_fmt(v[i])} {unit}, but {analysis}: friction is not modelled there "
-                    "yet (the index, the law check, the time-optimal motion, inverse dynamics and the simulation "
-                    "model it); set it to 0 for this analysis")
+                    "yet (the index, the acceleration trade-off, the law check, the time-optimal motion, inverse "
+                    "dynamics and the simulation model it); set it to 0 for this analysis")
 
     @property
     def has_speed_limits(self) -> bool:

@@ -183,7 +183,9 @@ def _run_speed(args, robot, path, orientation, points) -> int:
     if args.json:
         print_json({"s": res.s, "position": res.positions, "speed": V, "accel_max": res.accel_max[:, 0],
                     "accel_min": res.accel_min[:, 0], "status": res.status, "unit": res.unit,
-                    "model": res.model, "solver": res.solver, "compute_seconds": elapsed})
+                    "model": res.model, "solver": res.solver, "compute_seconds": elapsed,
+                    **({"friction": {k: (v[:, 0] if isinstance(v, np.ndarray) else v) for k, v in res.friction.items()}}
+                       if res.friction is not None else {})})
         return 0
     u = res.unit
     print(f"{robot.name}: path acceleration guaranteed at every speed in [0, {V:g}] {u}/s along "
@@ -196,6 +198,14 @@ def _run_speed(args, robot, path, orientation, points) -> int:
     if len(shown) < points:
         print(f"({len(shown)} of {points} points shown; --all prints every point; '-': no acceleration holds "
               f"over the whole range there)")
+    if res.friction is not None:
+        from .common import friction_note
+
+        extra = ""
+        if not res.friction["exact"]:
+            its = np.concatenate([res.friction["passes_max"], res.friction["passes_min"]])
+            extra = f"; up to {int(np.max(its))} interval-halving passes"
+        print(friction_note(robot, res.friction["exact"]) + extra)
     return 0
 
 
