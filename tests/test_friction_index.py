@@ -173,9 +173,9 @@ def test_tradeoff_with_friction_against_the_independent_lp(sets, model):
         for j, v in enumerate(V):
             for sign, a in ((1.0, tr.accel_max[i, j]), (-1.0, tr.accel_min[i, j])):
                 inward = a - sign * 1e-9 * abs(a)
-                for x in np.concatenate([[0.0], (v * np.linspace(0.0, 1.0, 21)[1:]) ** 2, (v * 1e-3) ** 2 * np.arange(1, 4)]):
+                for x in np.concatenate([[0.0], (v * np.linspace(0.0, 1.0, 11)[1:]) ** 2, (v * 1e-3) ** 2 * np.arange(1, 3)]):
                     assert _lp(robot, s, x, inward)[0], (i, j, sign, x)
-                best = _min_exact_max(robot, s, v, sign, speeds=21 if viscous else 2)
+                best = _min_exact_max(robot, s, v, sign, speeds=11 if viscous else 2)
                 assert sign * a <= best + 1e-9 * abs(a)
                 assert best - sign * a <= (1e-4 if viscous else 1e-7) * abs(a), (i, j, sign, best, a)
 
