@@ -39,23 +39,23 @@ VISCOUS = ["defaults.friction_coulomb=0.01", "defaults.friction_viscous=2e-4", T
 
 
 # ---------------------------------------------------------------------------- the independent LP
-def _drum_rates(robot, s):
-    """k = u . d / r at arc length s, and k' by central differences."""
+def _drum_rates(robot, s, p0=START, d=D):
+    """k = u . d / r at arc length s from p0 along d, and k' by central differences."""
     def k(si):
-        p = START + si * D
+        p = p0 + si * d
         u = robot.anchors - p
         u = u / np.linalg.norm(u, axis=1, keepdims=True)
-        return u @ D / robot.drum_radius, u
+        return u @ d / robot.drum_radius, u
     h = 1e-6
     k0, u = k(s)
     dk = (k(s + h)[0] - k(s - h)[0]) / (2 * h)
     return k0, dk, u
 
 
-def _lp(robot, s, x, u_acc=None, objective=0.0):
-    """Feasibility (u_acc given) or the extreme u (objective +-1) at squared speed x; returns
-    (feasible, u)."""
-    k, dk, U = _drum_rates(robot, s)
+def _lp(robot, s, x, u_acc=None, objective=0.0, p0=START, d=D):
+    """Feasibility (u_acc given) or the extreme u (objective +-1) at squared speed x, at arc length
+    s along the line from p0 along d; returns (feasible, u)."""
+    k, dk, U = _drum_rates(robot, s, p0, d)
     m = robot.m
     r, I = robot.drum_radius, robot.drum_inertia
     fc, fv, cmax = robot.friction_coulomb, robot.friction_viscous, robot.torque_max
@@ -66,7 +66,7 @@ def _lp(robot, s, x, u_acc=None, objective=0.0):
         up = lo = cmax - fc
     # variables [u, tau]; c_i - friction = r tau_i + I k_i u + I k'_i x
     A_eq = np.zeros((2, 1 + m))
-    A_eq[:, 0] = -robot.mass * D
+    A_eq[:, 0] = -robot.mass * d
     A_eq[:, 1:] = U.T
     A_ub = np.zeros((2 * m, 1 + m))
     A_ub[:m, 0], A_ub[:m, 1:] = I * k, np.eye(m) * r
@@ -306,6 +306,38 @@ def test_time_optimal_with_viscous_friction_passes_and_forward_simulation():
     span = robot.tension_max - robot.tension_min
     assert np.all(ten >= robot.tension_min - 1e-7 * span) and np.all(ten <= robot.tension_max + 1e-7 * span)
     assert v.max_position_error < 1e-7 and v.max_torque_ratio <= 1.0 + 1e-9
+
+
+@pytest.mark.parametrize("sets", [COULOMB, VISCOUS])
+def test_time_optimal_with_friction_through_a_stop(sets):
+    """A polyline with a corner: the motion stops there (x = 0 inside the path), where the
+    Coulomb torque is the whole band. Every grid state, the corner's from both legs, is admissible
+    by the independent LP on its leg (the band at x = 0); no other point is at rest."""
+    from cdpr.paths import Polyline
+
+    robot = load_robot(None, sets)
+    corner = np.array([3.5, 3.0])
+    legs = [(START, corner), (corner, END)]
+    path = Polyline([START, corner, END])
+    m = time_optimal_motion(robot, path, points=25)
+    assert m.ok and m.friction_exact is (sets is COULOMB)
+    L1 = float(np.linalg.norm(corner - START))
+    stop = int(np.argmin(np.abs(m.s - L1)))
+    assert m.s[stop] == pytest.approx(L1) and m.speed[stop] == 0.0
+    inside = np.ones(m.s.size, dtype=bool)
+    inside[[0, stop, -1]] = False
+    assert np.all(m.speed[inside] > 0)
+    eased = robot.replace(torque_max=robot.torque_max * (1 + 1e-6), tension_max=robot.tension_max * (1 + 1e-6),
+                          tension_min=robot.tension_min * (1 - 1e-6))
+    x = m.speed**2
+    for i, u in enumerate(m.accel):
+        a, b = legs[0] if i < stop else legs[1]
+        d = (b - a) / np.linalg.norm(b - a)
+        s0 = 0.0 if i < stop else L1
+        for j in (i, i + 1):
+            assert _lp(eased, m.s[j] - s0, x[j], u, p0=a, d=d)[0], (i, j)
+    # the band at the corner matters: the Coulomb signs there (x > 0 rows at x = 0) admit more
+    assert m.duration > time_optimal_motion(load_robot(None, [TORQUE]), path, points=25).duration
 
 
 # ---------------------------------------------------------------------------- zero friction

@@ -566,6 +566,12 @@ def _friction_passes(provider, samples, grids, margin, solve_pieces):
     one, so the durations do not increase. The first linearisation is at the Coulomb-only profile
     (which itself is not admissible and is not returned); ``x_max`` is four times the squared
     speed limit of that pass.
+
+    A grid point inside a piece is at rest only if no motion through it at a positive speed is
+    admissible (its controllable set or speed limit is ``{0}``); its rows, those of a moving drum,
+    would then be used at ``x = 0``, where the Coulomb torque is the whole band. Every pass checks
+    for such points and solves again with them at rest (the band, ``x`` held at 0 with viscous
+    friction) until none is left moving: the rows of every point are those of its state.
     """
     rows = [provider.with_lines(smp, margin) for smp in samples]
     ends = []
@@ -573,7 +579,19 @@ def _friction_passes(provider, samples, grids, margin, solve_pieces):
         e = np.zeros(g.size, dtype=bool)
         e[0] = e[-1] = True
         ends.append(e)
-    pieces = solve_pieces([r(FrictionLines.coulomb_only(e.size, rest=e)) for r, e in zip(rows, ends)])
+
+    def settled(make_lines, rest):
+        """The pieces with ``rest`` grown by the interior points they stop at, and that ``rest``."""
+        while True:
+            pieces = solve_pieces([r(make_lines(i, e)) for i, (r, e) in enumerate(zip(rows, rest))])
+            if isinstance(pieces, TimeOptimalMotion):
+                return pieces, rest
+            grown = [e | (pc.speed == 0.0) for e, pc in zip(rest, pieces)]
+            if all(np.array_equal(a, b) for a, b in zip(grown, rest)):
+                return pieces, rest
+            rest = grown
+
+    pieces, rest = settled(lambda i, e: FrictionLines.coulomb_only(e.size, rest=e), ends)
     robot = provider.robot
     if not np.any(robot.friction_viscous > 0) or isinstance(pieces, TimeOptimalMotion):
         return pieces, {"friction_exact": True}
@@ -584,12 +602,17 @@ def _friction_passes(provider, samples, grids, margin, solve_pieces):
         x_max.append(np.where(np.isfinite(lim2), 4.0 * lim2, 16.0 * max(top, 1e-300)))
     prev, durations, change = pieces, [], np.inf
     for _ in range(FRICTION_MAX_PASSES):
-        lines = []
-        for pc, e, xm in zip(prev, ends, x_max):
-            xp = pc.speed**2
+        xps = [pc.speed**2 for pc in prev]
+
+        def lines(i, e, xps=xps):
+            # at rest: the band; inside a piece (x = 0 in the previous pass, or stopped at in this
+            # one) x is held at 0 there (a piece's ends are at rest by construction)
+            xp = np.where(e, 0.0, xps[i])
             floor = 1e-6 * max(float(np.max(xp)), 1e-300)
-            lines.append(FrictionLines.around(xp, xm, rest=e, tangent=np.maximum(xp, floor)))
-        new = solve_pieces([r(ln) for r, ln in zip(rows, lines)])
+            held = e & ~ends[i]
+            return FrictionLines.around(xp, np.where(held, 0.0, x_max[i]), rest=e, tangent=np.maximum(xp, floor))
+
+        new, _ = settled(lines, [e | (x == 0.0) for e, x in zip(ends, xps)])
         if isinstance(new, TimeOptimalMotion):
             if not durations:
                 return new, {}
