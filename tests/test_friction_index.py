@@ -299,12 +299,18 @@ def test_time_optimal_with_viscous_friction_passes_and_forward_simulation():
     coulomb = time_optimal_motion(robot.replace(friction_viscous=np.zeros(4)), PATH, points=31)
     assert m.duration > coulomb.duration  # viscous friction costs time here
     v = verify_law(robot, PATH, m.law(), samples=31)
-    # within the limits at every comparison time but the last: there the simulated drums stop a
-    # hair (1e-9 s) early and the open-loop torque, still decelerating, reverses them (the Coulomb
-    # torque flips, the tension jumps by 2 f_c / r for that instant)
-    ten = v.obtained_tension[:-1]
+    # within the limits at every comparison time but the last, where the tensions follow the
+    # desired ones to 1e-6; at the last one (docs/theory/friction.md) a simulated drum stops about
+    # 1e-9 s before T, while the open-loop torque still decelerates it: it reverses, its Coulomb
+    # torque flips, and the tensions of that instant are off by less than 2 f_c / r
+    ten = v.obtained_tension
     span = robot.tension_max - robot.tension_min
-    assert np.all(ten >= robot.tension_min - 1e-7 * span) and np.all(ten <= robot.tension_max + 1e-7 * span)
+    assert np.all(ten[:-1] >= robot.tension_min - 1e-7 * span) and np.all(ten[:-1] <= robot.tension_max + 1e-7 * span)
+    assert np.max(np.abs(ten[:-1] - v.desired_tension[:-1])) < 1e-6
+    T_end = v.time[-1]
+    late = [e for e in v.events if e["kind"] in ("reversal", "stick") and e["time"] > T_end - 1e-6]
+    assert late and all(T_end - 1e-8 < e["time"] < T_end for e in late)
+    assert np.max(np.abs(ten[-1] - v.desired_tension[-1])) < 2 * np.max(robot.friction_coulomb / robot.drum_radius)
     assert v.max_position_error < 1e-7 and v.max_torque_ratio <= 1.0 + 1e-9
 
 
