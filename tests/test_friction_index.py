@@ -250,6 +250,21 @@ def test_coulomb_shortest_duration_of_the_exact_rule_is_tight():
     assert check_law(robot, PATH, law, samples=21).min_duration >= T * (1 - 1e-9)
 
 
+def test_exact_rule_reusing_the_hull_checks_index_is_the_same_check():
+    robot = load_robot(None, VISCOUS)
+    law = make_law("poly5", duration=1.8, length=PATH.length)
+    hull = check_law(robot, PATH, law, samples=9)
+    a = check_law(robot, PATH, law, samples=9, rule="exact")
+    b = check_law(robot, PATH, law, samples=9, rule="exact", index=hull.index)
+    assert b.index is hull.index and a.min_duration == b.min_duration and a.feasible == b.feasible
+    for f in ("accel_max", "accel_min", "speed_limit"):
+        assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True)
+    with pytest.raises(ValueError, match="^index: "):
+        check_law(robot, PATH, law, samples=11, rule="exact", index=hull.index)
+    with pytest.raises(ValueError, match="^index: "):
+        check_law(load_robot(None, VISCOUS), PATH, law, samples=9, rule="exact", index=hull.index)
+
+
 def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
     """With viscous friction the hull rule is "within both ranges": the law at its shortest
     duration is admissible at every sample by the independent LP."""

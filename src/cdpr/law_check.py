@@ -160,6 +160,7 @@ def check_law(
     orientation=None,
     solver: str | None = None,
     method: str = "lp",
+    index: GuaranteedAcceleration | None = None,
 ) -> LawCheck:
     """Check a motion law along a path against the index (or the exact admissible set).
 
@@ -187,6 +188,10 @@ def check_law(
         forms over its edges. The same result to rounding; the polygons cost about 14 LPs a sample
         where the questions are 4, so the LPs are faster here (``benchmarks/run.py --only topp``);
         samples whose set is unbounded in ``x`` are answered by LPs.
+    index : GuaranteedAcceleration, optional
+        The index at the law's samples, from an earlier check of the same robot, path, law,
+        samples and model (its ``index``), used instead of computing it again (checking one law by
+        two rules); refused unless its robot, model and positions are those of this check.
     """
     if method not in ("polygon", "lp"):
         raise ValueError(f"method: expected 'polygon' or 'lp', got {method!r}")
@@ -202,7 +207,13 @@ def check_law(
         raise ValueError(f"law: ends at s = {s[-1]:g}, the path's length is {path.length:g} {getattr(path, 'unit', 'm')}")
     sample = formulation.path_sample(path, s, orientation if robot.is_rigid else None)
     P = sample.position
-    idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
+    if index is None:
+        idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
+    elif (index.robot is not robot or index.model != model or index.s.shape != s.shape
+          or not np.array_equal(index.positions, P)):
+        raise ValueError("index: not the index of this robot, model and law's samples; leave it out")
+    else:
+        idx = index
     vA2, vD2 = idx.speed_max_accel**2, idx.speed_max_decel**2
     solved = np.isin(idx.status, ("ok", "unbounded"))
     viscous = bool(np.any(robot.friction_viscous > 0))

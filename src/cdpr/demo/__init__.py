@@ -357,7 +357,7 @@ def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
                               friction_viscous=np.full(robot.m, fv))
             hull = check_law(r, path, law, samples=points, solver=solver)
             idx = hull.index  # the index at the law's samples
-            exact = check_law(r, path, law, samples=points, rule="exact", solver=solver)
+            exact = check_law(r, path, law, samples=points, rule="exact", solver=solver, index=idx)
             opt = time_optimal_motion(r, path, points=points, solver=solver)
             rows.append({
                 "torque_max [N m]": float(np.max(r.torque_max)), "f_c [N m]": fc, "f_v [N m s/rad]": fv,
