@@ -361,6 +361,38 @@ def test_time_optimal_with_friction_through_a_stop(sets):
     assert m.duration > time_optimal_motion(load_robot(None, [TORQUE]), path, points=25).duration
 
 
+def test_time_optimal_point_at_rest_inside_a_piece_gets_the_band(monkeypatch):
+    """A piece whose motion stops at an interior grid point (made to here: the first solution of
+    the Coulomb pass and of the first viscous pass report a stop at point 5) is solved again with
+    the Coulomb band there (the rows' Coulomb torque undecided, reported 0), and with viscous
+    friction x held at 0 there (then by LPs: the polygon would be degenerate)."""
+    import dataclasses
+
+    import cdpr.time_optimal as to
+
+    seen = []
+
+    def spying(real):
+        def spy(cons, *args):
+            pc = real(cons, *args)
+            seen.append(cons)
+            if len(seen) in (1, 3):
+                speed = pc.speed.copy()
+                speed[5] = 0.0
+                pc = dataclasses.replace(pc, speed=speed)
+            return pc
+        return spy
+
+    for name in ("_rest_to_rest_polygons", "_rest_to_rest"):
+        monkeypatch.setattr(to, name, spying(getattr(to, name)))
+    robot = load_robot(None, VISCOUS)
+    m = time_optimal_motion(robot, PATH, points=11)
+    assert m.ok and len(seen) >= 5
+    assert np.all(seen[0].friction[0][5] != 0) and np.all(seen[1].friction[0][5] == 0)  # signs, then the band
+    assert np.all(seen[1].friction[0][[4, 6]] != 0) and np.isinf(seen[1].upper[5, 1])  # Coulomb pass: x free
+    assert np.all(seen[3].friction[0][5] == 0) and seen[3].upper[5, 1] == 0.0 and seen[3].upper[4, 1] > 0
+
+
 # ---------------------------------------------------------------------------- zero friction
 def test_zero_friction_is_bit_for_bit_today():
     plain = load_robot(None, [TORQUE])

@@ -734,7 +734,9 @@ def time_optimal_motion(
                 return result(str(c.status[i]), f"the path's point at s = {g[i]:.6g} {unit} is {c.status[i]}")
         out = []
         for g, c in zip(grids, conses):
-            poly = admissible_polygons(c, solver=solver) if method == "polygon" else None
+            # a point held at rest inside a piece (x in [0, 0]) has a degenerate polygon: LPs there
+            held = np.any(c.upper[1:-1, 1] <= 0)
+            poly = admissible_polygons(c, solver=solver) if method == "polygon" and not held else None
             if poly is not None and poly.bounded.all():
                 pc = _rest_to_rest_polygons(c, g, solver, unit, poly)
             else:
