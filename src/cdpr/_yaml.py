@@ -15,7 +15,7 @@ from pathlib import Path
 from .robot import _show
 
 __all__ = ["yaml_module", "strict_loader", "load_yaml", "read_text_file", "read_yaml_mapping", "parse_yaml_mapping",
-           "NUMBER_FORMS", "MAX_DEPTH", "MAX_FILE_BYTES"]
+           "file_header", "NUMBER_FORMS", "MAX_DEPTH", "MAX_FILE_BYTES"]
 
 
 def yaml_module():
@@ -224,3 +224,46 @@ def read_yaml_mapping(path, label: str, error=ValueError) -> dict:
         The exception class raised (a ValueError subclass).
     """
     return parse_yaml_mapping(read_text_file(path, label, error), str(path), label, error)
+
+
+def file_header(data, label: str, keys, fmt: str, base_dir=None, error=ValueError):
+    """The robot file named by a sweep or study file's mapping, after checking its top level.
+
+    The checks every such file shares: a mapping at the top level, no key outside ``keys``,
+    ``format`` equal to ``fmt``, and ``robot`` absent or a file name (taken relative to
+    ``base_dir`` unless absolute).
+
+    Parameters
+    ----------
+    data : object
+        The file's data as read (a mapping when valid).
+    label : str
+        What the file is, e.g. ``'sweep file'``.
+    keys : set of str
+        The top-level keys the file may have.
+    fmt : str
+        The value ``format`` must have, e.g. ``'cdpr-sweep/1'``.
+    base_dir : str or pathlib.Path, optional
+        The folder a relative robot file name is taken from; as given when None.
+    error : type
+        The exception class raised (a ValueError subclass), with one line naming the field.
+
+    Returns
+    -------
+    str or None
+        The robot file's path, or None when the file names none (the embedded robot).
+    """
+    if not isinstance(data, dict):
+        raise error(f"{label}: expected a mapping at the top level, got {type(data).__name__}")
+    unknown = set(map(str, data)) - set(keys)
+    if unknown:
+        raise error(f"{_show(sorted(unknown)[0])[1:-1]}: unknown key; expected one of {', '.join(sorted(keys))}")
+    if data.get("format") != fmt:
+        raise error(f"format: expected {fmt!r}, got {_show(data.get('format'))}")
+    robot = data.get("robot")
+    if robot is None:
+        return None
+    if not isinstance(robot, str):
+        raise error(f"robot: expected a file name, got {_show(robot)}")
+    p = Path(robot)
+    return str(p if p.is_absolute() or base_dir is None else Path(base_dir) / p)

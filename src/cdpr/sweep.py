@@ -153,19 +153,9 @@ def _point(where: str, value) -> tuple:
 def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
     """A validated :class:`SweepSpec` from the mapping of a sweep file (robot paths relative to
     ``base_dir``)."""
-    if not isinstance(data, dict):
-        raise SweepError(f"sweep file: expected a mapping at the top level, got {type(data).__name__}")
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise SweepError(f"{_show(sorted(map(str, unknown))[0])[1:-1]}: unknown key; expected one of {', '.join(sorted(_TOP_KEYS))}")
-    if data.get("format") != FORMAT:
-        raise SweepError(f"format: expected {FORMAT!r}, got {_show(data.get('format'))}")
-    robot = data.get("robot")
-    if robot is not None:
-        if not isinstance(robot, str):
-            raise SweepError(f"robot: expected a file name, got {_show(robot)}")
-        p = Path(robot)
-        robot = str(p if p.is_absolute() or base_dir is None else Path(base_dir) / p)
+    from ._yaml import file_header
+
+    robot = file_header(data, "sweep file", _TOP_KEYS, FORMAT, base_dir, SweepError)
     vary = data.get("vary") or {}
     if not isinstance(vary, dict):
         raise SweepError(f"vary: expected a mapping of --set keys to values, got {_show(vary)}")

@@ -315,19 +315,9 @@ def _objective(spec) -> dict:
 def study_from_mapping(data, base_dir=None) -> DesignStudy:
     """A validated :class:`DesignStudy` from the mapping of a study file (robot paths relative to
     ``base_dir``)."""
-    if not isinstance(data, dict):
-        raise DesignError(f"study file: expected a mapping at the top level, got {type(data).__name__}")
-    unknown = set(map(str, data)) - _TOP
-    if unknown:
-        raise DesignError(f"{sorted(unknown)[0]}: unknown key; expected one of {', '.join(sorted(_TOP))}")
-    if data.get("format") != FORMAT:
-        raise DesignError(f"format: expected {FORMAT!r}, got {_show(data.get('format'))}")
-    robot = data.get("robot")
-    if robot is not None:
-        if not isinstance(robot, str):
-            raise DesignError(f"robot: expected a file name, got {_show(robot)}")
-        p = Path(robot)
-        robot = str(p if p.is_absolute() or base_dir is None else Path(base_dir) / p)
+    from .._yaml import file_header
+
+    robot = file_header(data, "study file", _TOP, FORMAT, base_dir, DesignError)
     fixed = data.get("set") or []
     if not isinstance(fixed, list) or not all(isinstance(s, str) and "=" in s for s in fixed):
         raise DesignError(f"set: expected a list of KEY=VALUE overrides, got {_show(fixed)}")
