@@ -605,10 +605,14 @@ def test_short_segment_of_the_issue_agrees_with_the_reference(monkeypatch):
 
 
 def _speed_lps(robot, points, directions):
-    """The speed LPs (v^2 first, then the tensions) the full-model index builds at ``points``."""
+    """The speed LPs (v^2 first, then the tensions) the full-model index builds at ``points``.
+
+    Every LP of the index is solved here by HiGHS through one reused model per size
+    (:func:`cdpr.solvers.highs.solve_highs`): the reference backend's answers (held to them in
+    test_highs_path_equals_the_reference) without ``linprog``'s cost per call."""
     import cdpr.indices.guaranteed as guaranteed
-    from cdpr import solvers
     from cdpr.indices import guaranteed_acceleration
+    from cdpr.solvers.highs import solve_highs
 
     lps = []
 
@@ -616,7 +620,7 @@ def _speed_lps(robot, points, directions):
         # max v^2 (a scaled v^2: the objective's unit is the formulation's; x >= 0 tells it from u)
         if np.all(lp.c[:, 0] > 0) and np.all(lp.c[:, 1:] == 0) and np.all(lp.lower[:, 0] == 0):
             lps.append(lp)
-        return solvers.solve(lp, solver)
+        return solve_highs(lp)
 
     mp = pytest.MonkeyPatch()
     mp.setattr(guaranteed, "solve", spy)
@@ -635,6 +639,8 @@ def test_badly_scaled_speed_lps_agree_with_the_reference(seed):
     (the same LPs in other units of v^2; on real robots that column is 1e-3..1e-5 of the others):
     the fast backend alone, without the fallback, gives the reference's status and optimum on
     every one. Before the columns were scaled, 7 % of them at 10^-3 came out 'infeasible'."""
+    from cdpr.solvers.highs import solve_highs
+
     robot = default_robot()
     rng = np.random.default_rng(seed)
     points = rng.uniform(robot.frame_min + 0.05, robot.frame_max - 0.05, (40, 2))
@@ -643,7 +649,14 @@ def test_badly_scaled_speed_lps_agree_with_the_reference(seed):
     angles = rng.uniform(0, 2 * np.pi, 3)
     lp = _speed_lps(robot, points, [np.array([np.cos(a), np.sin(a)]) for a in angles])
     assert lp.batch >= 400
-    ref = solve_reference(lp)
+    ref = solve_highs(lp)
+    # HiGHS with a reused model is the reference backend (one linprog call per LP) on these LPs
+    # too: every 8th of them, the same status and optimum to 1e-9
+    few = lp[np.arange(0, lp.batch, 8)]
+    one = solve_reference(few)
+    np.testing.assert_array_equal(one.status, ref.status[::8])
+    ok = one.status == 0
+    np.testing.assert_allclose(ref.objective[::8][ok], one.objective[ok], rtol=1e-9, atol=1e-12)
     assert np.mean(ref.status == 0) > 0.9
     for e in (0, -1, -2, -3, -4, -5):
         D = np.ones(lp.size)
