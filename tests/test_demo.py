@@ -308,17 +308,22 @@ def test_terminal_progress_line():
 @pytest.fixture
 def small_demo(monkeypatch):
     """run_demo with two figures and coarse sampling everywhere (index, law check, forward
-    simulation, time-optimal grid, workspace map): the pipeline's bookkeeping, quickly."""
+    simulation, time-optimal grids on the line and the circle, workspace map, the soft-cable
+    run): the pipeline's bookkeeping, quickly."""
     import cdpr.demo as demo_mod
+    import cdpr.elastic
     import cdpr.simulation
     from cdpr.demo import _figures
 
     keep = [f for f in _figures.FIGURES if f.stem in ("fig13_accel_max_full", "fig41_tracking_tension")]
     monkeypatch.setattr(_figures, "FIGURES", tuple(keep))
     monkeypatch.setattr(demo_mod, "OPTIMAL_POINTS", 21)
+    monkeypatch.setattr(demo_mod, "CURVE_POINTS", 41)
     monkeypatch.setattr(demo_mod, "MAP_RESOLUTION", 8)
     verify = cdpr.simulation.verify_law
     monkeypatch.setattr(cdpr.simulation, "verify_law", lambda *a, **k: verify(*a, **{**k, "samples": 31}))
+    soft = cdpr.elastic.verify_law_elastic
+    monkeypatch.setattr(cdpr.elastic, "verify_law_elastic", lambda *a, **k: soft(*a, **{**k, "samples": 101}))
 
     def run(out, **kw):
         from cdpr.demo import run_demo
