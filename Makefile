@@ -9,7 +9,7 @@ DOCS_STAMP := $(VENV)/.docs-installed
 
 $(STAMP): pyproject.toml
 	@echo "== first run: creating $(VENV) and installing cdpr (editable) with numpy, scipy, matplotlib, PyYAML"
-	@echo "== and the test extra (pytest, hypothesis, highspy) from PyPI; a few minutes on a small machine"
+	@echo "== and the test extra (pytest, pytest-xdist, hypothesis, highspy) from PyPI; a few minutes on a small machine"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
@@ -19,9 +19,11 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(BIN)/cdpr demo --out cdpr-demo --force
 
-# The suite without the large randomized runs (marked slow); those are `make test-slow`.
+# The suite without the large randomized runs (marked slow); those are `make test-slow`. One
+# pytest-xdist worker per core, each test file on one worker (a file's module fixtures, such as
+# the one demo run of tests/test_demo.py, are computed once).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m 'not slow'
+	$(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile
 
 # The large randomized cross-checks, each test named as it runs.
 test-slow: $(STAMP)

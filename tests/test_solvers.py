@@ -420,18 +420,23 @@ class _Spy:
 
 
 def _assert_lps_agree(lps):
-    """Fast (with its fallback) against reference on each LP; few may need the fallback.
+    """Fast (with its fallback) against HiGHS on each LP; few may need the fallback.
 
+    HiGHS runs through one reused model per LP size (:func:`cdpr.solvers.highs.solve_highs`, the
+    reference backend's answers without linprog's cost per call: test_highs_path_equals_the_reference);
+    the index and the tensions themselves are compared with the reference backend by the callers.
     The fast solver hands an LP to HiGHS only when its own final check fails: an optimal vertex
     of a near-degenerate basis that violates a row beyond tolerance by less than the rounding
     noise of that basis, where it cannot tell feasible from infeasible.
     """
+    from cdpr.solvers.highs import solve_highs
+
     total = undecided = 0
     for lp in lps:
         alone = solve_fast(lp, fallback=False)
         undecided += int(np.sum(alone.status == 4))
         total += lp.batch
-        assert_agree(lp, np.zeros(lp.batch, bool), solve_fast(lp), solve_reference(lp))
+        assert_agree(lp, np.zeros(lp.batch, bool), solve_fast(lp), solve_highs(lp))
     assert undecided <= max(1, 0.02 * total), f"{undecided} of {total} LPs needed the fallback"
 
 
