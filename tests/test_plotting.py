@@ -122,9 +122,28 @@ def test_plot_index(case, which, lines):
         assert all(f"cable {n}" in _legend_texts(ax) for n in case["robot"].cable_names)
     if which.startswith("torque"):
         assert sorted(_hlines(ax)) == [-0.3, 0.3]
-    if which == "accel":
-        np.testing.assert_array_equal(ax.lines[0].get_ydata(), res.accel_max)
-        np.testing.assert_array_equal(ax.lines[0].get_xdata(), res.s)
+    # the curves are the result's numbers against s, one per cable for tensions and torques
+    # (inf, an unbounded speed, drawn as a gap)
+    for line, y in zip(ax.lines, _index_curves(res, which)):
+        np.testing.assert_array_equal(line.get_xdata(), res.s)
+        np.testing.assert_array_equal(line.get_ydata(), np.where(np.isfinite(y), y, np.nan))
+    if which.startswith("speed"):  # the range's lower end, 0 m/s
+        np.testing.assert_array_equal(ax.lines[1].get_ydata(), np.zeros_like(res.s))
+    if which.startswith(("tension", "torque")):  # what is drawn lies within the limits drawn
+        drawn = np.column_stack([ln.get_ydata() for ln in ax.lines[:4]])
+        lo, hi = (0.1, 0.5) if which.startswith("tension") else (-0.3, 0.3)
+        assert np.nanmin(drawn) >= lo - 1e-9 and np.nanmax(drawn) <= hi + 1e-9
+
+
+def _index_curves(res, which):
+    """The arrays plot_index(which=...) draws first, from the result's fields."""
+    if which in ("accel", "decel"):
+        return [res.accel_max if which == "accel" else res.accel_min]
+    if which.startswith("speed"):
+        return [res.speed_max_accel if which == "speed_accel" else res.speed_max_decel]
+    opt = res.accel if which.endswith("_accel") else res.decel
+    data = opt.tension if which.startswith("tension") else opt.torque
+    return list(data.T)
 
 
 def test_plot_index_reversals_mark_cables(case):
@@ -154,8 +173,12 @@ def test_plot_index_difference(case, which, lines):
     ax = P.plot_index_difference(case["full"], case["simp"], ax=_ax(), which=which)
     _labelled(ax)
     assert len(ax.lines) == lines
-    if which == "accel":
-        np.testing.assert_allclose(ax.lines[0].get_ydata(), case["full"].accel_max - case["simp"].accel_max)
+    # the curves are full minus simplified, quantity by quantity (per cable for the tensions)
+    full, simp = case["full"], case["simp"]
+    for line, a, b in zip(ax.lines, _index_curves(full, which), _index_curves(simp, which)):
+        np.testing.assert_array_equal(line.get_xdata(), full.s)
+        d = a - b
+        np.testing.assert_allclose(line.get_ydata(), np.where(np.isfinite(d), d, np.nan), rtol=0, atol=0)
 
 
 def test_plot_index_difference_needs_same_points(case):
