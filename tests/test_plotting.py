@@ -105,6 +105,13 @@ def test_plot_robot_spatial():
     assert out is ax
     assert UNIT.search(ax.get_zlabel())
     assert len(ax.lines) == 1 + robot.m + 1
+    # each cable runs from its anchor to its attachment point on the platform, drawn at the
+    # frame's centre without rotation: B_i = centre + b_i
+    centre = 0.5 * (robot.frame_min + robot.frame_max)
+    for i in range(robot.m):
+        xyz = np.column_stack(ax.lines[1 + i].get_data_3d())
+        np.testing.assert_allclose(xyz[0], robot.anchors[i])
+        np.testing.assert_allclose(xyz[-1], centre + robot.attachments[i], atol=1e-12)
 
 
 @pytest.mark.parametrize("which,lines", [
