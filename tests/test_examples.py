@@ -225,7 +225,15 @@ def test_06_spatial_8_cables(tmp_path, monkeypatch, capsys):
     ref = cdpr.max_force(robot, centre, [1, 0, 0], solver="reference")
     assert mf == pytest.approx(ref.acceleration[0], abs=5e-4) and mf > ga
     lo, hi = grab(rf"along the path: statuses .*, a_max {NUM} \.\. {NUM} m/s\^2", text)
-    assert lo <= hi
+    res = g["res"]
+    assert (lo, hi) == (pytest.approx(np.nanmin(res.accel_max), abs=5e-4), pytest.approx(np.nanmax(res.accel_max), abs=5e-4))
+    assert lo < hi
+    # the path's points, from the reference backend one by one: the printed range is the index's
+    a, b = np.array([-1.2, -0.6, 0.7]), np.array([1.2, 0.6, 1.3])
+    k = np.array([0, 20, 40, int(np.nanargmin(res.accel_max)), int(np.nanargmax(res.accel_max))])
+    ref = cdpr.guaranteed_acceleration(robot, a + (b - a) * (res.s[k, None] / np.linalg.norm(b - a)), b - a,
+                                       solver="reference")
+    np.testing.assert_allclose(res.accel_max[k], ref.accel_max, rtol=1e-9)
     assert set(pngs) == {"06_spatial_robot.png", "06_spatial_index.png"}
 
 
