@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cdpr.cli import main
+from cli_run import run_cli
 from cdpr.indices import guaranteed_acceleration, index_along_path, max_force
 from cdpr.robot import Robot, RobotError
 from cdpr.robot_file import load_robot, robot_from_mapping
@@ -100,13 +100,7 @@ def test_time_optimal_without_drums():
     assert ideal.duration == pytest.approx(thesis.duration, rel=1e-3)
 
 
-def _cli(capsys, *argv):
-    try:
-        rc = main(list(argv))
-    except SystemExit as exc:
-        rc = exc.code
-    out = capsys.readouterr()
-    return rc, out.out, out.err
+_cli = run_cli
 
 
 def test_commands_on_a_robot_without_drums(tmp_path, capsys):

@@ -20,7 +20,7 @@ from scipy.linalg import null_space
 from scipy.optimize import linprog
 from scipy.spatial.transform import Rotation
 
-from cdpr.cli import main
+from cli_run import run_cli
 from cdpr.indices import max_force
 from cdpr.interop import ImportedModel, ModelFileError, export_caspr, import_caspr, import_wirex
 from cdpr.kinematics import classify, structure_matrix
@@ -307,13 +307,7 @@ def test_export_reports_the_drive_train(tmp_path):
 
 
 # ------------------------------------------------------------------ the command line
-def _cli(capsys, *argv):
-    try:
-        rc = main(list(argv))
-    except SystemExit as exc:
-        rc = exc.code
-    out = capsys.readouterr()
-    return rc, out.out, out.err
+_cli = run_cli
 
 
 def test_cli_import_and_export(tmp_path, capsys):
