@@ -39,23 +39,23 @@ VISCOUS = ["defaults.friction_coulomb=0.01", "defaults.friction_viscous=2e-4", T
 
 
 # ---------------------------------------------------------------------------- the independent LP
-def _drum_rates(robot, s):
-    """k = u . d / r at arc length s, and k' by central differences."""
+def _drum_rates(robot, s, p0=START, d=D):
+    """k = u . d / r at arc length s from p0 along d, and k' by central differences."""
     def k(si):
-        p = START + si * D
+        p = p0 + si * d
         u = robot.anchors - p
         u = u / np.linalg.norm(u, axis=1, keepdims=True)
-        return u @ D / robot.drum_radius, u
+        return u @ d / robot.drum_radius, u
     h = 1e-6
     k0, u = k(s)
     dk = (k(s + h)[0] - k(s - h)[0]) / (2 * h)
     return k0, dk, u
 
 
-def _lp(robot, s, x, u_acc=None, objective=0.0):
-    """Feasibility (u_acc given) or the extreme u (objective +-1) at squared speed x; returns
-    (feasible, u)."""
-    k, dk, U = _drum_rates(robot, s)
+def _lp(robot, s, x, u_acc=None, objective=0.0, p0=START, d=D):
+    """Feasibility (u_acc given) or the extreme u (objective +-1) at squared speed x, at arc length
+    s along the line from p0 along d; returns (feasible, u)."""
+    k, dk, U = _drum_rates(robot, s, p0, d)
     m = robot.m
     r, I = robot.drum_radius, robot.drum_inertia
     fc, fv, cmax = robot.friction_coulomb, robot.friction_viscous, robot.torque_max
@@ -66,7 +66,7 @@ def _lp(robot, s, x, u_acc=None, objective=0.0):
         up = lo = cmax - fc
     # variables [u, tau]; c_i - friction = r tau_i + I k_i u + I k'_i x
     A_eq = np.zeros((2, 1 + m))
-    A_eq[:, 0] = -robot.mass * D
+    A_eq[:, 0] = -robot.mass * d
     A_eq[:, 1:] = U.T
     A_ub = np.zeros((2 * m, 1 + m))
     A_ub[:m, 0], A_ub[:m, 1:] = I * k, np.eye(m) * r
@@ -141,6 +141,82 @@ def test_max_force_with_coulomb_friction_is_the_torque_limit_less_the_band():
     assert np.all(fric.force < max_force(load_robot(None, ["defaults.torque_max=0.04"]), P, D).force)
 
 
+# ---------------------------------------------------------------------------- the trade-off over [0, V]
+def _min_exact_max(robot, s, V, sign, speeds=41):
+    """The smallest over sampled speeds in [0, V] of the extreme sign * u of the independent LP
+    (an upper bound on what holds at every speed; the true minimum over [0, V] is below it)."""
+    out = np.inf
+    for v in np.concatenate([[0.0], V * np.linspace(0.0, 1.0, speeds)[1:] ** 2, V * np.linspace(0.0, 1.0, speeds)[1:]]):
+        ok, u = _lp(robot, s, v**2, objective=sign)
+        out = min(out, sign * u if ok else -np.inf)
+    return out
+
+
+@pytest.mark.parametrize("sets, model", [(COULOMB, "full"), (VISCOUS, "full"), (VISCOUS, "simplified"),
+                                         (VISCOUS[:2], "full")])
+def test_tradeoff_with_friction_against_the_independent_lp(sets, model):
+    """The largest (smallest) acceleration guaranteed over [0, V]: admissible at every sampled
+    speed by the independent LP (never optimistic); within 1e-4 of the smallest exact extreme at
+    those speeds (exact with Coulomb friction alone, to 1e-7)."""
+    from cdpr.indices import acceleration_tradeoff
+
+    robot = load_robot(None, sets)
+    V = np.array([0.0, 0.7, 2.5])
+    tr = acceleration_tradeoff(robot, PATH, V, points=3, model=model)
+    viscous = sets is not COULOMB
+    assert tr.friction["exact"] is (not viscous) and np.all(tr.status == "ok")
+    assert np.all(tr.friction["convergence_max"] <= 1e-4) and np.all(tr.friction["convergence_min"] <= 1e-4)
+    if viscous and sets is VISCOUS:
+        assert tr.accel_max[0, 2] < tr.accel_max[0, 0] - 0.1  # viscous friction costs acceleration here
+        assert np.max(tr.friction["passes_max"]) >= 2
+    for i, s in enumerate(tr.s):
+        for j, v in enumerate(V):
+            for sign, a in ((1.0, tr.accel_max[i, j]), (-1.0, tr.accel_min[i, j])):
+                inward = a - sign * 1e-9 * abs(a)
+                for x in np.concatenate([[0.0], (v * np.linspace(0.0, 1.0, 11)[1:]) ** 2, (v * 1e-3) ** 2 * np.arange(1, 3)]):
+                    assert _lp(robot, s, x, inward)[0], (i, j, sign, x)
+                best = _min_exact_max(robot, s, v, sign, speeds=11 if viscous else 2)
+                assert sign * a <= best + 1e-9 * abs(a)
+                assert best - sign * a <= (1e-4 if viscous else 1e-7) * abs(a), (i, j, sign, best, a)
+
+
+def test_tradeoff_is_consistent_with_the_index():
+    """Over the index's own range [0, v] the trade-off guarantees at least the index's
+    acceleration; with Coulomb friction exactly it (the range being exact)."""
+    from cdpr.indices import acceleration_tradeoff
+
+    for sets in (COULOMB, VISCOUS[:2]):
+        robot = load_robot(None, sets)
+        idx = cdpr.index_along_path(robot, START, END, 3)
+        for i in range(3):
+            tr = acceleration_tradeoff(robot, PATH, [idx.speed_max_accel[i]], points=3)
+            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - 1e-9)
+            assert tr.accel_max[i, 0] == pytest.approx(idx.accel_max[i], rel=1e-9)  # at most the value at rest
+
+
+def test_line_motion_constraints_carry_friction_lines():
+    """The rows with FrictionLines.at_speeds are exact at those speeds: the largest u at each
+    fixed x by linprog over the returned arrays equals the independent LP's."""
+    from cdpr.formulation import FrictionLines
+    from cdpr.indices import line_motion_constraints
+
+    robot = load_robot(None, VISCOUS)
+    s = np.array([0.3, 1.7, 3.2])
+    x = np.array([0.0, 0.8, 4.0])
+    rows = line_motion_constraints(robot, START + s[:, None] * D, D, friction=FrictionLines.at_speeds(x))
+    assert rows["friction_torque"].shape == (3, robot.m, 2)
+    for i in range(3):
+        bounds = list(zip(rows["lower"][i], rows["upper"][i]))
+        bounds[1] = (x[i], x[i])
+        c = np.zeros(rows["lower"].shape[1])
+        c[0] = -1.0
+        res = linprog(c, A_ub=rows["A_ub"][i], b_ub=rows["b_ub"][i], A_eq=rows["A_eq"][i], b_eq=rows["b_eq"][i],
+                      bounds=[(None if np.isinf(a) else a, None if np.isinf(b) else b) for a, b in bounds],
+                      method="highs")
+        ok, u = _lp(robot, s[i], x[i], objective=1.0)
+        assert res.status == 0 and ok and res.x[0] == pytest.approx(u, rel=1e-7)
+
+
 # ---------------------------------------------------------------------------- the law check
 def test_exact_law_check_against_the_lp_at_the_laws_own_state():
     robot = load_robot(None, VISCOUS)
@@ -172,6 +248,21 @@ def test_coulomb_shortest_duration_of_the_exact_rule_is_tight():
     assert admissible(T * (1 + 1e-7)) and not admissible(T * (1 - 1e-4))
     # the index's hull rule guarantees no shorter duration than the exact rule admits
     assert check_law(robot, PATH, law, samples=21).min_duration >= T * (1 - 1e-9)
+
+
+def test_exact_rule_reusing_the_hull_checks_index_is_the_same_check():
+    robot = load_robot(None, VISCOUS)
+    law = make_law("poly5", duration=1.8, length=PATH.length)
+    hull = check_law(robot, PATH, law, samples=9)
+    a = check_law(robot, PATH, law, samples=9, rule="exact")
+    b = check_law(robot, PATH, law, samples=9, rule="exact", index=hull.index)
+    assert b.index is hull.index and a.min_duration == b.min_duration and a.feasible == b.feasible
+    for f in ("accel_max", "accel_min", "speed_limit"):
+        assert np.array_equal(getattr(a, f), getattr(b, f), equal_nan=True)
+    with pytest.raises(ValueError, match="^index: "):
+        check_law(robot, PATH, law, samples=11, rule="exact", index=hull.index)
+    with pytest.raises(ValueError, match="^index: "):
+        check_law(load_robot(None, VISCOUS), PATH, law, samples=9, rule="exact", index=hull.index)
 
 
 def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
@@ -223,13 +314,83 @@ def test_time_optimal_with_viscous_friction_passes_and_forward_simulation():
     coulomb = time_optimal_motion(robot.replace(friction_viscous=np.zeros(4)), PATH, points=31)
     assert m.duration > coulomb.duration  # viscous friction costs time here
     v = verify_law(robot, PATH, m.law(), samples=31)
-    # within the limits at every comparison time but the last: there the simulated drums stop a
-    # hair (1e-9 s) early and the open-loop torque, still decelerating, reverses them (the Coulomb
-    # torque flips, the tension jumps by 2 f_c / r for that instant)
-    ten = v.obtained_tension[:-1]
+    # within the limits at every comparison time but the last, where the tensions follow the
+    # desired ones to 1e-6; at the last one (docs/theory/friction.md) a simulated drum stops about
+    # 1e-9 s before T, while the open-loop torque still decelerates it: it reverses, its Coulomb
+    # torque flips, and the tensions of that instant are off by less than 2 f_c / r
+    ten = v.obtained_tension
     span = robot.tension_max - robot.tension_min
-    assert np.all(ten >= robot.tension_min - 1e-7 * span) and np.all(ten <= robot.tension_max + 1e-7 * span)
+    assert np.all(ten[:-1] >= robot.tension_min - 1e-7 * span) and np.all(ten[:-1] <= robot.tension_max + 1e-7 * span)
+    assert np.max(np.abs(ten[:-1] - v.desired_tension[:-1])) < 1e-6
+    T_end = v.time[-1]
+    late = [e for e in v.events if e["kind"] in ("reversal", "stick") and e["time"] > T_end - 1e-6]
+    assert late and all(T_end - 1e-8 < e["time"] < T_end for e in late)
+    assert np.max(np.abs(ten[-1] - v.desired_tension[-1])) < 2 * np.max(robot.friction_coulomb / robot.drum_radius)
     assert v.max_position_error < 1e-7 and v.max_torque_ratio <= 1.0 + 1e-9
+
+
+@pytest.mark.parametrize("sets", [COULOMB, VISCOUS])
+def test_time_optimal_with_friction_through_a_stop(sets):
+    """A polyline with a corner: the motion stops there (x = 0 inside the path), where the
+    Coulomb torque is the whole band. Every grid state, the corner's from both legs, is admissible
+    by the independent LP on its leg (the band at x = 0); no other point is at rest."""
+    from cdpr.paths import Polyline
+
+    robot = load_robot(None, sets)
+    corner = np.array([3.5, 3.0])
+    legs = [(START, corner), (corner, END)]
+    path = Polyline([START, corner, END])
+    m = time_optimal_motion(robot, path, points=25)
+    assert m.ok and m.friction_exact is (sets is COULOMB)
+    L1 = float(np.linalg.norm(corner - START))
+    stop = int(np.argmin(np.abs(m.s - L1)))
+    assert m.s[stop] == pytest.approx(L1) and m.speed[stop] == 0.0
+    inside = np.ones(m.s.size, dtype=bool)
+    inside[[0, stop, -1]] = False
+    assert np.all(m.speed[inside] > 0)
+    eased = robot.replace(torque_max=robot.torque_max * (1 + 1e-6), tension_max=robot.tension_max * (1 + 1e-6),
+                          tension_min=robot.tension_min * (1 - 1e-6))
+    x = m.speed**2
+    for i, u in enumerate(m.accel):
+        a, b = legs[0] if i < stop else legs[1]
+        d = (b - a) / np.linalg.norm(b - a)
+        s0 = 0.0 if i < stop else L1
+        for j in (i, i + 1):
+            assert _lp(eased, m.s[j] - s0, x[j], u, p0=a, d=d)[0], (i, j)
+    # the band at the corner matters: the Coulomb signs there (x > 0 rows at x = 0) admit more
+    assert m.duration > time_optimal_motion(load_robot(None, [TORQUE]), path, points=25).duration
+
+
+def test_time_optimal_point_at_rest_inside_a_piece_gets_the_band(monkeypatch):
+    """A piece whose motion stops at an interior grid point (made to here: the first solution of
+    the Coulomb pass and of the first viscous pass report a stop at point 5) is solved again with
+    the Coulomb band there (the rows' Coulomb torque undecided, reported 0), and with viscous
+    friction x held at 0 there (then by LPs: the polygon would be degenerate)."""
+    import dataclasses
+
+    import cdpr.time_optimal as to
+
+    seen = []
+
+    def spying(real):
+        def spy(cons, *args):
+            pc = real(cons, *args)
+            seen.append(cons)
+            if len(seen) in (1, 3):
+                speed = pc.speed.copy()
+                speed[5] = 0.0
+                pc = dataclasses.replace(pc, speed=speed)
+            return pc
+        return spy
+
+    for name in ("_rest_to_rest_polygons", "_rest_to_rest"):
+        monkeypatch.setattr(to, name, spying(getattr(to, name)))
+    robot = load_robot(None, VISCOUS)
+    m = time_optimal_motion(robot, PATH, points=11)
+    assert m.ok and len(seen) >= 5
+    assert np.all(seen[0].friction[0][5] != 0) and np.all(seen[1].friction[0][5] == 0)  # signs, then the band
+    assert np.all(seen[1].friction[0][[4, 6]] != 0) and np.isinf(seen[1].upper[5, 1])  # Coulomb pass: x free
+    assert np.all(seen[3].friction[0][5] == 0) and seen[3].upper[5, 1] == 0.0 and seen[3].upper[4, 1] > 0
 
 
 # ---------------------------------------------------------------------------- zero friction
