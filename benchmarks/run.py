@@ -388,13 +388,39 @@ def _toppra_on_polygons(s, poly):
     return run, duration
 
 
+def _load_note():
+    """The machine's load while measuring: the load average and the time of one element of a
+    plain numpy product of 20 000 elements (about 0.5-1 ns on an idle core)."""
+    import os
+
+    x = np.random.default_rng(0).random((1000, 20))
+    t, _ = best(lambda: [x * x for _ in range(200)], repeat=3)
+    la = os.getloadavg()
+    return f"load average {la[0]:.1f} / {la[1]:.1f} / {la[2]:.1f}, numpy {t / 200 / x.size * 1e9:.2f} ns an element"
+
+
+class _lp_polygons_instead:
+    """Within the block, every polygon comes from the support LPs refined edge by edge (the method
+    the walk replaces): the "before" of the same run."""
+
+    def __enter__(self):
+        import cdpr.polygon as P
+
+        self.P, self.saved = P, P.admissible_polygons
+        P.admissible_polygons = P._lp_polygons
+
+    def __exit__(self, *exc):
+        self.P.admissible_polygons = self.saved
+
+
 def bench_topp(robot, quick=False):
-    """Time-optimal motion at 201 and 1001 points, the exact law check at 1000 samples, and toppra
-    on the same polygons; the ratios from this run."""
+    """Time-optimal motion at 201 and 1001 points (the walk's polygons, the support LPs' polygons,
+    the LP passes), the exact law check at 1000 samples, toppra on the same polygons, and a map of
+    the time-optimal duration; the ratios from this run."""
     from cdpr import formulation
-    from cdpr.law_check import check_law
-    from cdpr.polygon import admissible_polygons
-    from cdpr.time_optimal import time_optimal_motion
+    from cdpr.law_check import check_law, _exact
+    from cdpr.polygon import admissible_polygons, _lp_polygons
+    from cdpr.time_optimal import _rest_to_rest_polygons, time_optimal_motion, time_optimal_motions
     from cdpr.trajectory import StraightPath, make_law
 
     path = StraightPath(START, END)
@@ -403,60 +429,67 @@ def bench_topp(robot, quick=False):
     except ImportError:
         toppra = None
     print(f"Time-optimal motion along {START} -> {END} on the embedded robot (margin 1e-3, fast solver); "
-          f"toppra {'seidel, on the same polygons' if toppra else 'not installed'}:")
+          f"toppra {'seidel, on the same polygons' if toppra else 'not installed'}; {_load_note()}:")
     for N in (201, 1001):
-        t_poly, mo = best(lambda: time_optimal_motion(robot, path, points=N), repeat=2)
+        t_poly, mo = best(lambda: time_optimal_motion(robot, path, points=N), repeat=3)
+        with _lp_polygons_instead():
+            t_old, mo_old = best(lambda: time_optimal_motion(robot, path, points=N), repeat=1)
         s = np.linspace(0.0, path.length, N)
         t_cons, cons = best(lambda: formulation.model(robot).constraints(formulation.path_sample(path, s), 1e-3))
-        t_pg, poly = best(lambda: admissible_polygons(cons), repeat=2)
+        t_pg, poly = best(lambda: admissible_polygons(cons), repeat=3)
+        t_pg_old, poly_old = best(lambda: _lp_polygons(cons), repeat=1)
+        t_pass, pc = best(lambda: _rest_to_rest_polygons(cons, s, None, "m", poly), repeat=3)
         if quick and N > 201:
             t_lp, lp = None, None
         else:
             t_lp, lp = once(lambda: time_optimal_motion(robot, path, points=N, method="lp"))
-        print(f"  {N} points, polygon method: whole job {t_poly * 1e3:8.1f} ms (constraints {t_cons * 1e3:.1f} ms, "
-              f"polygons {t_pg * 1e3:.1f} ms: {poly.lps} LPs in {poly.rounds} rounds, "
-              f"{np.mean(poly.count):.1f} vertices a point), duration {mo.duration:.12g} s")
+        print(f"  {N} points, whole job: polygon method {t_poly * 1e3:8.1f} ms (walk), {t_old * 1e3:8.1f} ms with the "
+              f"polygons of the support LPs ({t_old / t_poly:.1f}x), duration {mo.duration:.12g} s "
+              f"(rel diff {abs(mo.duration - mo_old.duration) / mo_old.duration:.1e})")
+        print(f"    of which constraints {t_cons * 1e3:.1f} ms, polygons {t_pg * 1e3:.1f} ms ({poly.lps} LPs, "
+              f"{np.mean(poly.count):.2f} vertices a point; the support LPs': {t_pg_old * 1e3:.1f} ms, {poly_old.lps} "
+              f"LPs, {t_pg_old / t_pg:.1f}x), both passes with the tensions {t_pass * 1e3:.1f} ms")
         if lp is not None:
-            print(f"  {N} points, LP method:      whole job {t_lp * 1e3:8.1f} ms, duration {lp.duration:.12g} s"
+            print(f"    LP method: whole job {t_lp * 1e3:8.1f} ms, duration {lp.duration:.12g} s"
                   f"   ratio {t_lp / t_poly:.1f}x, rel diff {abs(mo.duration - lp.duration) / lp.duration:.1e}")
         if toppra is not None:
             run, dur = _toppra_on_polygons(s, poly)
             t_tp, sd = best(run, repeat=3)
-            # the project's passes alone on the same polygons (polygons given, as toppra's)
-            from cdpr.time_optimal import _rest_to_rest_polygons
-            t_pass, pc = best(lambda: _rest_to_rest_polygons(cons, s, None, "m", poly), repeat=3)
             T_tp = dur(sd)
-            print(f"  {N} points, toppra solve alone (polygons given) {t_tp * 1e3:8.1f} ms, duration {T_tp:.12g} s "
+            print(f"    toppra solve alone (polygons given) {t_tp * 1e3:8.1f} ms, duration {T_tp:.12g} s "
                   f"(rel diff {abs(T_tp - mo.duration) / mo.duration:.1e}); the project's passes alone "
-                  f"{t_pass * 1e3:.1f} ms (with the tensions' batched LP); whole job / toppra "
-                  f"{t_poly / t_tp:.1f}x, passes / toppra {t_pass / t_tp:.1f}x")
+                  f"(polygons given) / toppra {t_pass / t_tp:.2f}x, whole job / toppra {t_poly / t_tp:.1f}x")
     law = make_law("poly5", duration=1.6, length=path.length)
-    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="polygon"), repeat=2)
-    t_exl, exl = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"), repeat=2)
-    from cdpr.law_check import _exact
-
     tt = np.linspace(0.0, law.duration, 1000)
     sl, vl, al = law.evaluate(tt)
     lcons = formulation.model(robot).constraints(formulation.path_sample(path, sl))
     solved = np.ones(1000, dtype=bool)
-    t_e1, _ = best(lambda: _exact(lcons, al, vl, None, solved, "polygon"), repeat=2)
-    t_e2, _ = best(lambda: _exact(lcons, al, vl, None, solved, "lp"), repeat=2)
-    print(f"  exact law check, 1000 samples: polygon {t_ex * 1e3:.1f} ms, LP {t_exl * 1e3:.1f} ms (both include "
-          f"the index at the samples); the exact rule's part alone: polygon {t_e1 * 1e3:.1f} ms, LP "
-          f"{t_e2 * 1e3:.1f} ms; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
-    # a workspace map of the time-optimal duration to a fixed point: a small grid, scaled to 50 x 50
-    g, pts = 4, 51
+    t_e1 = t_e2 = np.inf
+    for _ in range(3):  # alternating, the best of each
+        t_e1 = min(t_e1, once(lambda: _exact(lcons, al, vl, None, solved, "polygon"))[0])
+        t_e2 = min(t_e2, once(lambda: _exact(lcons, al, vl, None, solved, "lp"))[0])
+    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="polygon"), repeat=2)
+    t_exl, exl = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"), repeat=2)
+    print(f"  exact law check, 1000 samples: the exact rule's part alone polygon {t_e1 * 1e3:.1f} ms, LP "
+          f"{t_e2 * 1e3:.1f} ms; whole check_law (with the index at the samples) polygon {t_ex * 1e3:.1f} ms, "
+          f"LP {t_exl * 1e3:.1f} ms; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
+    # a workspace map of the time-optimal duration to a fixed point, every path's points in one batch
+    g = 12 if quick else 50
+    pts = 51
     center = 0.5 * (robot.frame_min + robot.frame_max)
     xs = np.linspace(robot.frame_min[0] + 0.2, robot.frame_max[0] - 0.2, g)
     ys = np.linspace(robot.frame_min[1] + 0.2, robot.frame_max[1] - 0.2, g)
-    t0 = time.perf_counter()
-    for x in xs:
-        for y in ys:
-            if np.hypot(x - center[0], y - center[1]) > 1e-6:
-                time_optimal_motion(robot, StraightPath((x, y), tuple(center)), points=pts)
-    t_map = time.perf_counter() - t0
-    print(f"  workspace map of the time-optimal duration to the frame centre ({pts} points a path): {g} x {g} in "
-          f"{t_map:.2f} s, so about {t_map * 2500 / g**2:.0f} s for 50 x 50 (scaled)")
+    paths = [StraightPath((x, y), tuple(center)) for x in xs for y in ys
+             if np.hypot(x - center[0], y - center[1]) > 1e-6]
+    t_map, motions = once(lambda: time_optimal_motions(robot, paths, points=pts))
+    T = np.array([m_.duration for m_ in motions])
+    few = paths[:: max(1, len(paths) // 8)][:8]
+    t_one, ones = once(lambda: [time_optimal_motion(robot, p_, points=pts) for p_ in few])
+    diff = max(abs(a_.duration - motions[paths.index(p_)].duration) / a_.duration for a_, p_ in zip(ones, few))
+    print(f"  map of the time-optimal duration to the frame centre, {g} x {g} = {len(paths)} paths of {pts} points: "
+          f"{t_map:.2f} s batched ({np.sum(np.isfinite(T))} motions, {T[np.isfinite(T)].min():.3f} .. "
+          f"{T[np.isfinite(T)].max():.3f} s); one path at a time {t_one / len(few) * 1e3:.0f} ms a path "
+          f"(about {t_one / len(few) * len(paths):.0f} s for the map), batched vs alone rel diff {diff:.1e}")
     try:
         import highspy
     except ImportError:

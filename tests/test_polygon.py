@@ -74,12 +74,36 @@ def check_supports(cons, poly, points, rng, directions=24):
             # 1e-8 of the polygon's size: HiGHS's answer is itself exact only to its feasibility
             # tolerance (1e-10 on rows whose coefficients here span many orders: a random 1R2T robot
             # with attachment coordinates of 1e-308 m differed by 2.3e-9 of the support)
-            assert abs(mine - h) <= 1e-8 * (abs(d[0]) * U + abs(d[1]) * X), (i, phi, mine, h)
+            # (and at least 1e-12 of the formulation's units: a set of size 1e-289 there, under a
+            # tension floor of 1e-308 N, is a point at the origin, and HiGHS answers -0.0 where
+            # either method's rounding leaves 4e-302)
+            assert abs(mine - h) <= 1e-8 * (abs(d[0]) * U + abs(d[1]) * X) + 1e-12 * (abs(d[0]) * su + abs(d[1]) * sx), \
+                (i, phi, mine, h)
             # the half-planes contain every vertex and their support is the LP's too
         E = poly.edges[i, : poly.edge_count[i]]
         assert np.all(E[:, :2] @ V.T <= E[:, 2:] + 1e-9 * (np.abs(E[:, :1]) * U + np.abs(E[:, 1:2]) * X))
+        if poly.solutions is not None and np.all(np.isfinite(poly.solutions[i, : poly.count[i]])):
+            check_solutions(cons, i, V, poly.solutions[i, : poly.count[i]])
         ok += 1
     return ok
+
+
+def check_solutions(cons, i, V, Z):
+    """The whole solutions at the vertices of point i: their (u, x) the vertices', and every row of
+    the formulation holds, to 1e-9 of the rows' terms (over the formulation's scaled variables,
+    where each equality row's largest coefficient is 1 and the variables are of order one: a
+    physical row can have coefficients at rounding's size)."""
+    assert np.all(np.abs(Z[:, :2] - V) <= 1e-9 * np.abs(V).max(axis=0))
+    Zs = Z / cons.scale
+    for A, b, kind in ((cons.A_eq[i], cons.b_eq[i], "eq"), (cons.A_ub[i], cons.b_ub[i], "ub")):
+        if not A.shape[0]:
+            continue
+        terms = np.abs(A) @ np.abs(Zs).T + np.abs(b)[:, None]
+        r = A @ Zs.T - b[:, None]
+        assert np.all((np.abs(r) if kind == "eq" else r) <= 1e-9 * np.maximum(terms, 1.0)), kind
+    lo, up = cons.lower[i], cons.upper[i]
+    size = np.maximum(np.abs(Zs), 1.0)
+    assert np.all(Zs >= lo - 1e-9 * size) and np.all(Zs <= up + 1e-9 * size)
 
 
 @pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited"])
@@ -210,10 +234,40 @@ def test_time_optimal_on_polygons_equals_the_lp_passes(variant, margin):
     b = time_optimal_motion(robot, PATH, points=41, margin=margin, method="lp")
     assert a.ok and b.ok and a.method == "polygon"
     assert a.duration == pytest.approx(b.duration, rel=1e-9)
-    for name in ("speed", "speed_controllable", "speed_limit", "tension", "torque"):
+    for name in ("speed", "speed_controllable", "speed_limit"):
         p, q = getattr(a, name), getattr(b, name)
         np.testing.assert_allclose(p, q, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(q)), err_msg=name)
     np.testing.assert_allclose(a.accel, b.accel, rtol=1e-9, atol=1e-9 * np.max(np.abs(b.accel)))
+    # the tensions that give a motion are not unique: each method's must give it, within the limits
+    for res in (a, b):
+        check_forces(robot, PATH, res, margin)
+
+
+def check_forces(robot, path, res, margin):
+    """The tensions and torques at the start of each piece against the point platform's own
+    equations, written here from the kinematics: m (d a) = S tau + m g along the straight path,
+    and c = r tau + I alpha with alpha = -l_ddot / r, l_ddot = -(u_i . d) a + v^2 (1 - (u_i . d)^2) / l_i;
+    the tension range and the torque limits tightened by the margin."""
+    from cdpr.kinematics import structure_matrix, unit_vectors
+
+    d = path.direction
+    tol_t = 1e-9 * robot.tension_max.max()
+    for i in range(res.accel.size):
+        p, a, v = res.positions[i], res.accel[i], res.speed[i]
+        tau = res.tension[i]
+        S = structure_matrix(robot, p)
+        force = S @ tau + robot.mass * robot.gravity
+        np.testing.assert_allclose(force, robot.mass * a * d, atol=1e-9 * robot.tension_max.max() * robot.m)
+        span = robot.tension_max - robot.tension_min
+        assert np.all(tau >= robot.tension_min + margin * span - tol_t)
+        assert np.all(tau <= robot.tension_max - margin * span + tol_t)
+        U = unit_vectors(robot, p)
+        ud = U @ d
+        lengths = np.linalg.norm(robot.anchors - p, axis=1)
+        l_ddot = -ud * a + v**2 * (1.0 - ud**2) / lengths
+        c = robot.drum_radius * tau - robot.drum_inertia * l_ddot / robot.drum_radius
+        np.testing.assert_allclose(res.torque[i], c, atol=1e-9 * robot.torque_max.max())
+        assert np.all(np.abs(c) <= robot.torque_max * (1 - margin) + 1e-9 * robot.torque_max.max())
 
 
 def test_time_optimal_on_polygons_equals_the_lp_passes_simplified_model_and_infeasible():
@@ -255,3 +309,75 @@ def test_spatial_robot_on_polygons_equals_the_lp_passes():
     b = time_optimal_motion(robot, path, points=41, method="lp")
     assert a.duration == pytest.approx(b.duration, rel=1e-9)
     np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-9 * b.speed.max())
+
+
+def test_path_with_stops_polygons_of_all_pieces_at_once():
+    """A corner (two rest-to-rest pieces): the polygons of both pieces' grids come from one call
+    and are those of each piece alone; the motion equals the LP passes'."""
+    from motion_paths import Corner
+
+    from cdpr.polygon import admissible_polygons_of
+
+    robot = default_robot()
+    path = Corner([1.0, 1.0], [3.5, 3.0], [4.0, 1.0])
+    a = time_optimal_motion(robot, path, points=41)
+    b = time_optimal_motion(robot, path, points=41, method="lp")
+    assert a.ok and b.ok
+    assert a.duration == pytest.approx(b.duration, rel=1e-9)
+    np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-9 * b.speed.max())
+    prov = formulation.model(robot)
+    conses = [prov.constraints(path.sample(np.linspace(lo + 1e-9, hi - 1e-9, n)), 1e-3)
+              for lo, hi, n in ((0.0, path.L1, 9), (path.L1, path.length, 7))]
+    both = admissible_polygons_of(conses)
+    rng = np.random.default_rng(3)
+    for cons, poly in zip(conses, both):
+        alone = admissible_polygons(cons)
+        assert poly.N == cons.N and np.all(poly.count == alone.count)
+        for _ in range(8):
+            phi = rng.uniform(0, 2 * np.pi)
+            d = np.array([np.cos(phi) / cons.scale[0], np.sin(phi) / cons.scale[1]])
+            np.testing.assert_allclose(poly.support(d), alone.support(d), rtol=1e-12,
+                                       atol=1e-12 * np.abs(alone.support(d)).max())
+        assert check_supports(cons, poly, range(cons.N), rng, directions=6) == cons.N
+
+
+def test_cli_optimal_method():
+    """``cdpr optimal --method`` runs either method, says which (text and JSON), and both give the
+    same duration; an unknown method is bad input (exit 2, no traceback)."""
+    import json
+    import subprocess
+    import sys
+
+    out = {}
+    for method in ("polygon", "lp"):
+        proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "21", "--method", method, "--json"],
+                              capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        out[method] = json.loads(proc.stdout)
+        assert out[method]["method"] == method
+    assert out["polygon"]["duration"] == pytest.approx(out["lp"]["duration"], rel=1e-9)
+    proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "21", "--method", "lp"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0 and "lp method" in proc.stdout
+    proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--method", "simplex"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--method" in proc.stderr
+
+
+def test_many_paths_at_once_equal_one_at_a_time():
+    """time_optimal_motions: the constraints and polygons of every path's grid points in one call
+    each; every motion (a corner with a stop among them) equals time_optimal_motion's alone."""
+    from motion_paths import Corner
+
+    from cdpr.time_optimal import time_optimal_motions
+
+    robot = default_robot()
+    paths = [StraightPath((1.0, 1.0), (2.5, 2.5)), PATH, Corner([1.0, 1.0], [3.5, 3.0], [4.0, 1.0]),
+             StraightPath((4.0, 4.0), (2.5, 2.5))]
+    many = time_optimal_motions(robot, paths, points=31)
+    assert len(many) == len(paths)
+    for p, a in zip(paths, many):
+        b = time_optimal_motion(robot, p, points=31)
+        assert a.ok and b.ok and a.method == "polygon"
+        assert a.duration == pytest.approx(b.duration, rel=1e-9)
+        np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-9 * b.speed.max())
+    assert time_optimal_motions(robot, []) == []

@@ -185,9 +185,10 @@ def check_law(
     method : {'lp', 'polygon'}
         For ``rule='exact'``: one batch of LPs per question (default), or the admissible
         ``(u, x)`` polygon of every sample (:func:`cdpr.polygon.admissible_polygons`) and closed
-        forms over its edges. The same result to rounding; the polygons cost about 14 LPs a sample
-        where the questions are 4, so the LPs are faster here (``benchmarks/run.py --only topp``);
-        samples whose set is unbounded in ``x`` are answered by LPs.
+        forms over its edges. The same result to rounding; the four batched LPs of the questions
+        still beat the polygons' walk here (1000 samples: 113 against 181 ms in one run,
+        ``benchmarks/run.py --only topp``), so they stay the default; samples whose set is
+        unbounded in ``x`` are answered by LPs.
     index : GuaranteedAcceleration, optional
         The index at the law's samples, from an earlier check of the same robot, path, law,
         samples and model (its ``index``), used instead of computing it again (checking one law by

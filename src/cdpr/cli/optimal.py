@@ -1,11 +1,12 @@
 """``cdpr optimal``: the time-optimal rest-to-rest motion along a straight path.
 
 Prints the duration and, for comparison, the shortest duration the index guarantees for the
-thesis's poly5 law; ``--verify`` feeds the motion's torques to the forward simulation, ``--out``
-draws the phase plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists
-(and, with ``--verify``, the simulation followed it with the tensions inside their limits), 1 when
-none does or the simulation did not follow it (its status and the reason are printed), 2 for bad
-input.
+thesis's poly5 law; ``--method`` chooses how the passes are solved (``polygon``: over the exact
+admissible polygons, the default; ``lp``: one small LP per grid point, the same result);
+``--verify`` feeds the motion's torques to the forward simulation, ``--out`` draws the phase
+plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists (and, with
+``--verify``, the simulation followed it with the tensions inside their limits), 1 when none does
+or the simulation did not follow it (its status and the reason are printed), 2 for bad input.
 """
 
 from __future__ import annotations
@@ -35,6 +36,9 @@ def register(sub):
     add_path_arguments(p)
     p.add_argument("--points", default="201", metavar="N", help="grid points along the path (default 201)")
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="constraint model (default full)")
+    p.add_argument("--method", default="polygon", choices=("polygon", "lp"),
+                   help="polygon: the admissible (u, x) polygons of every grid point, then both passes in closed "
+                        "form; lp: one small LP per grid point and pass (the same result; default polygon)")
     add_solver_argument(p)
     p.add_argument("--margin", default="1e-3", metavar="F",
                    help="fraction by which every limit is tightened, in [0, 0.5) (default 1e-3)")
@@ -63,7 +67,7 @@ def run(args) -> int:
     dpi = dpi_from_args(args)
     out = output_file("--out", args.out, args.force, FIGURE_FORMATS)
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
-                                 solver=args.solver, margin=margin)
+                                 solver=args.solver, margin=margin, method=args.method)
     poly5 = check_law(robot, path, make_path_law("poly5", path, 1.0), orientation=orientation,
                       solver=args.solver)
     verification = None
@@ -81,7 +85,8 @@ def run(args) -> int:
         print_json(data)
         return _status(motion, verification)
     print(f"{robot.name}: {describe_path(path)}, "
-          f"{args.model} model, {points} points, margin {margin:g} ({motion.compute_seconds:.2f} s)")
+          f"{args.model} model, {points} points, margin {margin:g}, {motion.method} method "
+          f"({motion.compute_seconds:.2f} s)")
     print(f"status: {motion.status} ({motion.message})")
     if motion.ok:
         print(f"time-optimal duration: {motion.duration:.6g} s; peak speed {np.max(motion.speed):.6g} m/s, "
