@@ -153,9 +153,13 @@ def test_law_check_exact_rule_chunked_is_unchunked(monkeypatch, method):
     law = make_law("poly5", duration=1.6, length=path.length)
     whole, chunked = _both(monkeypatch, lambda: check_law(default_robot(), path, law, samples=23, rule="exact",
                                                           method=method), chunk=5)
-    assert np.isfinite(whole.min_duration) and whole.min_duration == chunked.min_duration
+    # the LPs answer each sample alone (bit for bit); the polygons' batched walk of bases
+    # rounds with the batch (to 1e-12 here)
+    rtol = 0.0 if method == "lp" else 1e-12
+    assert np.isfinite(whole.min_duration)
+    assert whole.min_duration == pytest.approx(chunked.min_duration, rel=rtol, abs=0)
     for name in ("accel_max", "accel_min", "speed_limit"):
-        assert np.array_equal(getattr(whole, name), getattr(chunked, name), equal_nan=True), name
+        assert np.allclose(getattr(whole, name), getattr(chunked, name), rtol=rtol, atol=0, equal_nan=True), name
 
 
 def test_optimal_refuses_a_grid_beyond_the_memory_bound(capsys):
