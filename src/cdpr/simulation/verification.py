@@ -151,16 +151,43 @@ class FeedForwardTorque:
         self.method, self.objective, self.solver = method, objective, solver
         self.calls = 0
         self._cache: dict[float, np.ndarray] = {}
+        self._preset: dict[float, np.ndarray] = {}
+
+    def preset(self, time, torque) -> None:
+        """Remember the input at given times, computed elsewhere by the same inverse dynamics
+        (e.g. :func:`verify_law`'s batch at its comparison times), so asking for it again there
+        solves no LP.
+
+        Parameters
+        ----------
+        time : array_like, shape (N,)
+            Times [s].
+        torque : array_like, shape (N, m)
+            ``torque(t)`` at those times [N m], exactly as :meth:`__call__` defines it (inverse
+            dynamics of the law's state, plus :func:`rest_coulomb` with the drum accelerations
+            for a robot with friction).
+        """
+        for tk, ck in zip(np.asarray(time, float).reshape(-1), np.asarray(torque, float)):
+            if np.all(np.isfinite(ck)):
+                self._preset[float(tk)] = np.array(ck, dtype=float)
 
     def __call__(self, t) -> np.ndarray:
-        from ..tensions import inverse_dynamics
+        from ..tensions._core import OBJECTIVES, check_choice
+        from ..tensions.distribution import TENSION_METHODS
+        from ..tensions.inverse import _inverse_dynamics
 
         t = float(t)
         hit = self._cache.get(t)
+        if hit is None:
+            hit = self._preset.get(t)
         if hit is not None:
             return hit
+        if not self.calls:  # the checks of inverse_dynamics, once: the options do not change
+            check_choice("method", self.method, TENSION_METHODS)
+            check_choice("objective", self.objective, OBJECTIVES)
         q, v, a = law_states(self.robot, self.path, self.law, [t], self.orientation)
-        r = inverse_dynamics(self.robot, q, v, a, method=self.method, objective=self.objective, solver=self.solver)
+        r = _inverse_dynamics(self.robot, np.asarray(q, float), np.asarray(v, float), np.asarray(a, float),
+                              self.method, self.objective, self.solver)
         self.calls += 1
         c = np.array(r.torque[0], dtype=float)
         if self.robot.has_friction:
@@ -453,6 +480,11 @@ def verify_law(
     if torque_input == "feedforward":
         torque = FeedForwardTorque(robot, path, law, method=method, objective=objective, solver=solver,
                                    orientation=orientation)
+        # the integrator's output is read at the comparison times: their input is already known
+        known = inv.torque
+        if robot.has_friction:
+            known = known + rest_coulomb(robot, path, law, t, inv.drum_speed, orientation, inv.drum_acceleration)
+        torque.preset(t, known)
     else:
         Ns = 2001 if spline_samples is None else int(spline_samples)
         ts = np.linspace(0.0, T, Ns)

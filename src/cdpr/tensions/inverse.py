@@ -291,6 +291,13 @@ def inverse_dynamics(
         accelerations=as_samples(accelerations, "accelerations", "m/s^2, rad/s^2", widths),
     )
     q, v, a = (np.array(arr[k]) for k in ("poses", "twists", "accelerations"))
+    return _inverse_dynamics(robot, q, v, a, method, objective, solver)
+
+
+def _inverse_dynamics(robot: Robot, q, v, a, method, objective, solver) -> InverseDynamicsResult:
+    """:func:`inverse_dynamics` of checked float arrays ``q, v, a`` of shape (N, n) or (N, d), one
+    N (no validation: for callers that evaluate one sample at a time, e.g. a feed-forward input)."""
+    N = q.shape[0]
     if robot.has_cable_mass:  # heavy cables: the equivalent rigid robot over these poses (cdpr.cable_mass)
         from ..cable_mass import with_cable_mass
 
