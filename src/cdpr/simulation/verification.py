@@ -152,6 +152,7 @@ class FeedForwardTorque:
         self.calls = 0
         self._cache: dict[float, np.ndarray] = {}
         self._preset: dict[float, np.ndarray] = {}
+        self._hint: dict = {}  # the LP's last active rows: the next time's LP is a nearby one
 
     def preset(self, time, torque) -> None:
         """Remember the input at given times, computed elsewhere by the same inverse dynamics
@@ -187,7 +188,7 @@ class FeedForwardTorque:
             check_choice("objective", self.objective, OBJECTIVES)
         q, v, a = law_states(self.robot, self.path, self.law, [t], self.orientation)
         r = _inverse_dynamics(self.robot, np.asarray(q, float), np.asarray(v, float), np.asarray(a, float),
-                              self.method, self.objective, self.solver)
+                              self.method, self.objective, self.solver, self._hint)
         self.calls += 1
         c = np.array(r.torque[0], dtype=float)
         if self.robot.has_friction:

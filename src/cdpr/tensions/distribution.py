@@ -56,12 +56,12 @@ class TensionResult:
         return self.status == STATUS_OK
 
 
-def _solve(dec, w, lo, hi, method, objective, solver):
+def _solve(dec, w, lo, hi, method, objective, solver, hint=None):
     """Dispatch to a method; returns (tension (N, m), ok (N,))."""
     if method == "lp":
         return _m.lp_method(dec, w, lo, hi, objective, solver)
     if method == "thesis":
-        return _m.thesis_method(dec, w, lo, hi, objective, solver)
+        return _m.thesis_method(dec, w, lo, hi, objective, solver, hint)
     if method == "pinv":
         return _m.pinv_method(dec, w, lo, hi, solver)
     if method == "qp":
@@ -71,8 +71,9 @@ def _solve(dec, w, lo, hi, method, objective, solver):
     return _m.improved_closed_form_method(dec, w, lo, hi)
 
 
-def distribute(robot, poses, w, lo, hi, method, objective, solver):
-    """Checked (N, .) arrays in, a :class:`TensionResult` out; shared with inverse dynamics."""
+def distribute(robot, poses, w, lo, hi, method, objective, solver, hint=None):
+    """Checked (N, .) arrays in, a :class:`TensionResult` out; shared with inverse dynamics.
+    ``hint``: warm start of ``'thesis'`` over a sequence of single samples (``thesis_method``)."""
     from ..formulation import chunk_slices
 
     N = poses.shape[0]
@@ -80,7 +81,7 @@ def distribute(robot, poses, w, lo, hi, method, objective, solver):
     status = None
     for sl in chunk_slices(N):  # chunk by chunk: memory bounded whatever N is
         dec = decompose(robot, poses[sl])
-        t, ok = _solve(dec, w[sl], lo[sl], hi[sl], method, objective, solver)
+        t, ok = _solve(dec, w[sl], lo[sl], hi[sl], method, objective, solver, hint)
         st = new_status(sl.stop - sl.start, dec.usable)
         st[ok] = STATUS_OK
         if status is None:

@@ -294,9 +294,10 @@ def inverse_dynamics(
     return _inverse_dynamics(robot, q, v, a, method, objective, solver)
 
 
-def _inverse_dynamics(robot: Robot, q, v, a, method, objective, solver) -> InverseDynamicsResult:
+def _inverse_dynamics(robot: Robot, q, v, a, method, objective, solver, hint=None) -> InverseDynamicsResult:
     """:func:`inverse_dynamics` of checked float arrays ``q, v, a`` of shape (N, n) or (N, d), one
-    N (no validation: for callers that evaluate one sample at a time, e.g. a feed-forward input)."""
+    N (no validation: for callers that evaluate one sample at a time, e.g. a feed-forward input).
+    ``hint``: a dict kept between calls of one sample each, warm-starting the thesis LP."""
     N = q.shape[0]
     if robot.has_cable_mass:  # heavy cables: the equivalent rigid robot over these poses (cdpr.cable_mass)
         from ..cable_mass import with_cable_mass
@@ -313,7 +314,7 @@ def _inverse_dynamics(robot: Robot, q, v, a, method, objective, solver) -> Inver
         speed = np.where(finite[:, None], beta, 0.0) if robot.has_friction else None
         c_lo, c_hi = torque_tension_bounds(robot, np.where(finite[:, None], alpha, 0.0), speed)
         lo, hi = np.maximum(lo, c_lo), np.minimum(hi, c_hi)
-    result = distribute(robot, q, wrench, lo, hi, method, objective, solver)
+    result = distribute(robot, q, wrench, lo, hi, method, objective, solver, hint)
 
     torque = robot.drum_radius * result.tension + robot.drum_inertia * alpha
     status = result.status.copy()

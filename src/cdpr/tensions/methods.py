@@ -113,7 +113,38 @@ def _null_space_bounds(null, tau_p, lo, hi):
     return A_ub, b_ub
 
 
-def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
+# A warm-started vertex is accepted when every multiplier exceeds this fraction of |c|.
+_VERTEX_DUAL_RTOL = 1e-9
+
+
+def _vertex(A, b, c, active, tol):
+    """The LP vertex ``A[active] g = b[active]`` of ``max c.g s.t. A g <= b`` (the LP layer's
+    sense) if it is the unique optimum, else None.
+
+    It is when ``g`` is feasible (within ``tol``) and the multipliers ``y`` of
+    ``c = A[active]^T y`` are all strictly positive: then ``c.g' = y.A[active] g' <= c.g`` for
+    every feasible ``g'``, with equality only at ``g`` (``A[active]`` square and regular).
+    """
+    AB = A[active]
+    try:
+        g = np.linalg.solve(AB, b[active])
+        y = np.linalg.solve(AB.T, c)
+    except np.linalg.LinAlgError:
+        return None
+    if not (np.all(np.isfinite(g)) and np.all(y > _VERTEX_DUAL_RTOL * max(np.linalg.norm(c), 1e-300))):
+        return None
+    if np.any(A @ g > b + tol):
+        return None
+    return g
+
+
+def _active_rows(A, b, x, k):
+    """The ``k`` rows of ``A x <= b`` with the smallest slack (rows that are not ``0 <= 0``)."""
+    slack = np.where(np.any(A != 0.0, axis=1), b - A @ x, np.inf)
+    return np.argsort(slack, kind="stable")[:k]
+
+
+def thesis_method(dec: Decomposition, w, lo, hi, objective, solver, hint=None):
     r"""The thesis's method (sec. 3.5): ``tau = tau_p + N gamma`` with an LP over ``gamma``.
 
     ``tau_p = S^+ w``; the LP keeps ``lo - tau_p <= N gamma <= hi - tau_p``, where ``lo``/``hi``
@@ -122,7 +153,10 @@ def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
     ``1^T tau_p + (N^T 1) . gamma``, which does not depend on the choice of basis (the thesis's
     ``{1..1} gamma`` does).
 
-    Same arguments and returns as :func:`lp_method`.
+    Same arguments and returns as :func:`lp_method`. ``hint`` (a dict, one sample, default
+    backend only) warm-starts a sequence of nearby LPs: it keeps the rows active at the last
+    optimum (key ``'active'``), and when they still give the unique optimum (:func:`_vertex`) that
+    vertex is the answer without an LP; otherwise the LP is solved and its active rows kept.
     """
     N, n, m = dec.S.shape
     k = m - n
@@ -141,12 +175,23 @@ def thesis_method(dec: Decomposition, w, lo, hi, objective, solver):
         return tension, ok
     null = dec.null[idx]
     A_ub, b_ub = _null_space_bounds(null, tau_p, lo[idx], hi[idx])
+    c = _sign(objective) * null.sum(axis=1)
+    warm = hint is not None and N == 1 and idx.size == 1 and solver is None
+    if warm and hint.get("active") is not None:
+        # feasible to 1e-12 of the magnitudes: a vertex beyond that is another one's neighbour
+        g = _vertex(A_ub[0], b_ub[0], c[0], hint["active"], 1e-3 * tolerance(lo[idx], hi[idx], tau_p))
+        if g is not None:
+            tension[idx[0]] = tau_p[0] + null[0] @ g
+            ok[idx[0]] = True
+            return tension, ok
     lp = _empty_lp(idx.size, k, 0, 2 * m)
-    lp["c"][:] = _sign(objective) * null.sum(axis=1)
+    lp["c"][:] = c
     lp["A_ub"][:] = A_ub
     lp["b_ub"][:] = b_ub
     sol = solve(LinearProgram(**lp), solver)
     good = sol.status == STATUS_OPTIMAL
+    if warm:
+        hint["active"] = _active_rows(A_ub[0], b_ub[0], sol.x[0], k) if good[0] else None
     tension[idx[good]] = tau_p[good] + np.einsum("bmk,bk->bm", null[good], sol.x[good])
     ok[idx[good]] = True
     return tension, ok
