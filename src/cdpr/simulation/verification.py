@@ -129,8 +129,9 @@ def coulomb_switch_times(robot: Robot, path, law, time, drum_speed, orientation=
 class FeedForwardTorque:
     """Motor torques by inverse dynamics at the law's own state at time ``t``.
 
-    ``torque(t)`` solves the inverse dynamics of the desired state at ``t`` (one small LP for the
-    LP-based methods), so the integrator sees the exact open-loop input of the thesis (torques as
+    ``torque(t)`` solves the inverse dynamics of the desired state at ``t`` (for ``'thesis'`` the
+    last LP's active rows are tried first and kept while they stay the unique optimum, so most
+    times solve no LP; the others solve one small LP each), so the integrator sees the exact open-loop input of the thesis (torques as
     a function of time) wherever it steps; no interpolation error enters the comparison.
 
     Parameters
@@ -388,7 +389,7 @@ def verify_law(
     rtol, atol : float
         Integrator tolerances (:func:`simulate`). ``rtol`` is tighter than :func:`simulate`'s
         default: on the thesis case rtol 1e-12 gives 4-6e-10 m for about 220 evaluations (each an
-        inverse-dynamics LP), rtol 1e-10 gives 2.5e-8 m for 150. An ``atol`` of 1e-14 gains little
+        inverse dynamics), rtol 1e-10 gives 2.5e-8 m for 150. An ``atol`` of 1e-14 gains little
         (2e-10 m there) and doubles the evaluations on rigid bodies.
 
     Returns
