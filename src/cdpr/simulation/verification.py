@@ -131,8 +131,9 @@ class FeedForwardTorque:
 
     ``torque(t)`` solves the inverse dynamics of the desired state at ``t`` (for ``'thesis'`` the
     last LP's active rows are tried first and kept while they stay the unique optimum, so most
-    times solve no LP; the others solve one small LP each), so the integrator sees the exact open-loop input of the thesis (torques as
-    a function of time) wherever it steps; no interpolation error enters the comparison.
+    times solve no LP; the others solve one small LP each), so the integrator sees the exact
+    open-loop input of the thesis (torques as a function of time) wherever it steps; no
+    interpolation error enters the comparison.
 
     Parameters
     ----------
