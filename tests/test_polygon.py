@@ -30,13 +30,26 @@ from strategies import MOTIONS, robots
 PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
 
 
-def support_lp(cons, i, d):
-    """max d . (u, x) at point i by HiGHS on the physical rows: (status, value)."""
+def support_lp(cons, i, d, reused=False):
+    """max d . (u, x) at point i by HiGHS on the physical rows: (status, value). By
+    ``scipy.optimize.linprog`` (a new HiGHS model per LP), or with ``reused`` through one reused
+    HiGHS model per LP size (:class:`cdpr.solvers.highs.ReusedModel`: the same solver and
+    tolerances at a fraction of linprog's cost per call, held to it in tests/test_solvers.py and
+    in :func:`check_supports`, which asks linprog too at some directions of every point)."""
     ph = cons.physical()
     k = cons.size
     c = np.zeros(k)
     c[:2] = -np.asarray(d)
     A_ub, b_ub = ph["A_ub"][i], ph["b_ub"][i]
+    if reused:
+        from cdpr.solvers.highs import ReusedModel
+
+        A_eq, b_eq = ph["A_eq"][i], ph["b_eq"][i]
+        shape = (k, A_eq.shape[0], A_ub.shape[0])
+        if shape not in _MODELS:
+            _MODELS[shape] = ReusedModel(*shape)
+        status, _, obj = _MODELS[shape].solve(-c, A_eq, b_eq, A_ub, b_ub, ph["lower"][i], ph["upper"][i])
+        return status, (obj if status == 0 else None)
     bounds = [(None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
               for a, b in zip(ph["lower"][i], ph["upper"][i])]
     res = linprog(c, A_ub=A_ub if A_ub.shape[0] else None, b_ub=b_ub if A_ub.shape[0] else None,
@@ -45,7 +58,13 @@ def support_lp(cons, i, d):
     return res.status, (-res.fun if res.status == 0 else None)
 
 
-def check_supports(cons, poly, points, rng, directions=24):
+_MODELS = {}
+
+
+def check_supports(cons, poly, points, rng, directions=24, linprog_directions=None):
+    """The polygons' supports at ``points`` against the LP's in ``directions`` random directions
+    each: all by linprog, or (``linprog_directions`` given) that many by linprog and the rest by
+    the reused HiGHS model. Returns the number of points with a polygon checked."""
     ok = 0
     su, sx = (v if np.isfinite(v) and v > 0 else 1.0 for v in cons.scale[:2])
     for i in points:
@@ -62,11 +81,11 @@ def check_supports(cons, poly, points, rng, directions=24):
         assert poly.status[i] in ("ok", "segment", "point"), poly.status[i]
         V = poly.vertices[i, : poly.count[i]]
         U, X = np.max(np.abs(V[:, 0])), np.max(np.abs(V[:, 1]))
-        for _ in range(directions):
+        for j in range(directions):
             phi = rng.uniform(0, 2 * np.pi)
             # a direction in the formulation's units of u and x, so both coordinates count
             d = np.array([np.cos(phi) / su, np.sin(phi) / sx])
-            st_, h = support_lp(cons, i, d)
+            st_, h = support_lp(cons, i, d, reused=linprog_directions is not None and j >= linprog_directions)
             if st_ == 4:  # HiGHS: numerical difficulties (no answer to compare with)
                 continue
             assert st_ == 0
@@ -119,7 +138,8 @@ def test_case_study_polygons_are_the_projection(variant):
         cons = formulation.model(robot, name).constraints(formulation.path_sample(PATH, s), 1e-3)
         poly = admissible_polygons(cons)
         assert np.all(poly.status == "ok")
-        assert check_supports(cons, poly, range(0, 41, 4), rng) == 11
+        # 24 directions at each of 11 points: 4 by linprog, 20 by the reused HiGHS model
+        assert check_supports(cons, poly, range(0, 41, 4), rng, linprog_directions=4) == 11
         if variant == "speed-limited":  # the motor speed limit is an edge x = cap^2 somewhere
             cap2 = cons.upper[:, 1] * cons.scale[1]
             assert np.any(np.isclose(poly.x_max(), cap2, rtol=1e-12))
@@ -344,24 +364,26 @@ def test_path_with_stops_polygons_of_all_pieces_at_once():
         assert check_supports(cons, poly, range(cons.N), rng, directions=6) == cons.N
 
 
-def test_cli_optimal_method():
+def test_cli_optimal_method(capsys):
     """``cdpr optimal --method`` runs either method, says which (text and JSON), and both give the
-    same duration; an unknown method is bad input (exit 2, no traceback)."""
+    same duration; an unknown method is bad input (exit 2, no traceback). The runs that succeed go
+    in this process (the same ``main`` the console script calls, without an interpreter's start
+    and import per run); the bad input runs in its own process, where a traceback would show."""
     import json
     import subprocess
     import sys
 
+    from cli_run import run_cli
+
     out = {}
     for method in ("polygon", "lp"):
-        proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "21", "--method", method, "--json"],
-                              capture_output=True, text=True)
-        assert proc.returncode == 0, proc.stderr
-        out[method] = json.loads(proc.stdout)
+        rc, stdout, stderr = run_cli(capsys, "optimal", "--points", "21", "--method", method, "--json")
+        assert rc == 0, stderr
+        out[method] = json.loads(stdout)
         assert out[method]["method"] == method
     assert out["polygon"]["duration"] == pytest.approx(out["lp"]["duration"], rel=1e-9)
-    proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "21", "--method", "lp"],
-                          capture_output=True, text=True)
-    assert proc.returncode == 0 and "lp method" in proc.stdout
+    rc, stdout, _ = run_cli(capsys, "optimal", "--points", "21", "--method", "lp")
+    assert rc == 0 and "lp method" in stdout
     proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--method", "simplex"], capture_output=True, text=True)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and "--method" in proc.stderr
 

@@ -30,12 +30,10 @@ from cdpr.trajectory import PiecewiseLaw, StraightPath, law_states
 PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
 
 
-def accel_bound(robot, path, s, x, sense):
-    """Largest (sense=+1) or smallest (-1) acceleration along the path at arc length s and speed^2 x.
-
-    Variables (a, tau) of a point platform: m a d = S tau + m g; the motor torques
-    c = r tau + I alpha with alpha = -(J d a + b) / r within +-c_max; tension limits.
-    """
+def accel_bound_lp(robot, path, s, x):
+    """The LP of :func:`accel_bound` at arc length s and speed^2 x: variables (a, tau) of a point
+    platform, m a d = S tau + m g; the motor torques c = r tau + I alpha with
+    alpha = -(J d a + b) / r within +-c_max; tension limits. Returns (A_eq, b_eq, A_ub, b_ub, lower, upper)."""
     p, d, m = path.position(s), path.direction, robot.m
     S, J = structure_matrix(robot, p), jacobian(robot, p)
     b = centripetal_term(robot, p, np.sqrt(max(x, 0.0)) * d)
@@ -43,8 +41,33 @@ def accel_bound(robot, path, s, x, sense):
     A_eq = np.hstack([-robot.mass * d[:, None], S])
     A = np.hstack([(-I * (J @ d) / r)[:, None], np.diag(r)])
     c0 = -I * b / r
-    res = linprog(np.r_[-sense, np.zeros(m)], A_ub=np.vstack([A, -A]), b_ub=np.r_[cmax - c0, cmax + c0],
-                  A_eq=A_eq, b_eq=-robot.mass * robot.gravity,
+    return (A_eq, -robot.mass * robot.gravity, np.vstack([A, -A]), np.r_[cmax - c0, cmax + c0],
+            np.r_[-np.inf, robot.tension_min], np.r_[np.inf, robot.tension_max])
+
+
+_MODELS = {}
+
+
+def accel_bound(robot, path, s, x, sense):
+    """Largest (sense=+1) or smallest (-1) acceleration along the path at arc length s and speed^2 x,
+    by HiGHS through one reused model per LP size (thousands of these LPs per test; ``linprog``
+    builds a new model each call, and :func:`accel_bound_linprog` holds the two to each other)."""
+    from cdpr.solvers.highs import ReusedModel
+
+    A_eq, b_eq, A_ub, b_ub, lo, up = accel_bound_lp(robot, path, s, x)
+    shape = (A_eq.shape[1], A_eq.shape[0], A_ub.shape[0])
+    if shape not in _MODELS:
+        _MODELS[shape] = ReusedModel(*shape)
+    model = _MODELS[shape]
+    status, z, _ = model.solve(np.r_[sense, np.zeros(robot.m)], A_eq, b_eq, A_ub, b_ub, lo, up)
+    assert status == 0
+    return z[0]
+
+
+def accel_bound_linprog(robot, path, s, x, sense):
+    """:func:`accel_bound` by ``scipy.optimize.linprog`` (a new HiGHS model per call)."""
+    A_eq, b_eq, A_ub, b_ub, lo, up = accel_bound_lp(robot, path, s, x)
+    res = linprog(np.r_[-sense, np.zeros(robot.m)], A_ub=A_ub, b_ub=b_ub, A_eq=A_eq, b_eq=b_eq,
                   bounds=[(None, None)] + list(zip(robot.tension_min, robot.tension_max)), method="highs")
     assert res.status == 0
     return res.x[0]
@@ -81,6 +104,16 @@ def robot(request):
 def plain(robot):
     """No margin: the optimum of the discretised problem itself."""
     return time_optimal_motion(robot, PATH, points=101, margin=0.0)
+
+
+def test_the_reused_highs_bounds_are_linprogs(robot, plain):
+    """accel_bound (one reused HiGHS model) against linprog at a few states of the motion, at rest
+    and at speed, both senses: the reference of the tests below is linprog's answer."""
+    x = plain.speed**2
+    for j in (0, 17, 50, 83, 100):
+        for sense in (1, -1):
+            a, b = accel_bound(robot, PATH, plain.s[j], x[j], sense), accel_bound_linprog(robot, PATH, plain.s[j], x[j], sense)
+            assert a == pytest.approx(b, rel=1e-9, abs=1e-12), (j, sense)
 
 
 def test_every_piece_is_admissible_at_both_ends_and_the_motion_is_bang_bang(robot, plain):
@@ -144,8 +177,12 @@ def test_the_law_is_the_motion_and_the_simulation_follows_it(robot):
     t = np.linspace(0.0, law.duration, 801)
     inv = inverse_dynamics(robot, *law_states(robot, PATH, law, t))
     assert np.all(inv.status == "ok"), np.unique(inv.status)
-    # and the simulation of its inverse-dynamics torques follows it with the tensions in their limits
-    ver = verify_law(robot, PATH, law, samples=301)
+    # and the simulation of its inverse-dynamics torques follows it with the tensions in their limits.
+    # 101 comparison times (0.01 s apart, the thesis's spacing): the comparisons cost an
+    # inverse-dynamics LP each, and add nothing at 301 -- the position error is the integrator's,
+    # smooth in time and 1e-15 m here against the 1e-8 m asked, and the tensions between those
+    # times are those of the 801 states checked just above
+    ver = verify_law(robot, PATH, law, samples=101)
     assert ver.status == "ok", ver.message
     assert ver.max_position_error < 1e-8
     assert robot.tension_min.min() - 1e-9 <= ver.min_tension and ver.max_tension <= robot.tension_max.max() + 1e-9
