@@ -13,8 +13,6 @@ follows it within the limits.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -223,12 +221,16 @@ def test_bad_arguments_name_the_field(robot, kwargs, message):
         time_optimal_motion(robot, StraightPath((0, 0, 0), (1, 1, 1)))
 
 
-def test_command_line_json_equals_the_library():
+def test_command_line_json_equals_the_library(capsys):
+    """``cdpr optimal --json`` (run in this process: the ``main`` the console script calls; the
+    exit statuses and the absence of tracebacks in a process of its own are tests/test_cli_errors.py's
+    and test_polygon.py's test_cli_optimal_method) against the library."""
+    from cli_run import run_cli
+
     robot = default_robot()
-    proc = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "41", "--json"],
-                          capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    data = json.loads(proc.stdout)
+    rc, out, err = run_cli(capsys, "optimal", "--points", "41", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
     lib = time_optimal_motion(robot, PATH, points=41)
     assert data["status"] == "ok" and data["duration"] == pytest.approx(lib.duration, rel=1e-12)
     np.testing.assert_allclose(data["speed"], lib.speed, rtol=1e-12, atol=1e-15)
