@@ -175,12 +175,8 @@ def test_the_law_is_the_motion_and_the_simulation_follows_it(robot):
     t = np.linspace(0.0, law.duration, 801)
     inv = inverse_dynamics(robot, *law_states(robot, PATH, law, t))
     assert np.all(inv.status == "ok"), np.unique(inv.status)
-    # and the simulation of its inverse-dynamics torques follows it with the tensions in their limits.
-    # 101 comparison times (0.01 s apart, the thesis's spacing): the comparisons cost an
-    # inverse-dynamics LP each, and add nothing at 301 -- the position error is the integrator's,
-    # smooth in time and 1e-15 m here against the 1e-8 m asked, and the tensions between those
-    # times are those of the 801 states checked just above
-    ver = verify_law(robot, PATH, law, samples=101)
+    # and the simulation of its inverse-dynamics torques follows it with the tensions in their limits
+    ver = verify_law(robot, PATH, law, samples=301)
     assert ver.status == "ok", ver.message
     assert ver.max_position_error < 1e-8
     assert robot.tension_min.min() - 1e-9 <= ver.min_tension and ver.max_tension <= robot.tension_max.max() + 1e-9
