@@ -159,14 +159,21 @@ def run(args) -> int:
     if note:
         print(note)
     if res.friction is not None:
-        from .common import friction_note
-
-        extra = ""
-        if not res.friction["exact"]:
-            its = np.concatenate([res.friction["iterations_accel"], res.friction["iterations_decel"]])
-            extra = f"; up to {int(np.max(its))} passes per speed range"
-        print(friction_note(robot, res.friction["exact"]) + extra)
+        _print_friction(robot, res.friction, ("iterations_accel", "iterations_decel"), "passes per speed range")
     return 0
+
+
+def _print_friction(robot, friction, counts, what) -> None:
+    """Print the friction line: the friction note, and when friction was not solved exactly the
+    most passes its iteration took (the largest of ``friction[counts[0]]`` and
+    ``friction[counts[1]]``, each pass named ``what``)."""
+    from .common import friction_note
+
+    extra = ""
+    if not friction["exact"]:
+        its = np.concatenate([friction[counts[0]], friction[counts[1]]])
+        extra = f"; up to {int(np.max(its))} {what}"
+    print(friction_note(robot, friction["exact"]) + extra)
 
 
 def _run_speed(args, robot, path, orientation, points) -> int:
@@ -200,13 +207,7 @@ def _run_speed(args, robot, path, orientation, points) -> int:
         print(f"({len(shown)} of {points} points shown; --all prints every point; '-': no acceleration holds "
               f"over the whole range there)")
     if res.friction is not None:
-        from .common import friction_note
-
-        extra = ""
-        if not res.friction["exact"]:
-            its = np.concatenate([res.friction["passes_max"], res.friction["passes_min"]])
-            extra = f"; up to {int(np.max(its))} interval-halving passes"
-        print(friction_note(robot, res.friction["exact"]) + extra)
+        _print_friction(robot, res.friction, ("passes_max", "passes_min"), "interval-halving passes")
     return 0
 
 

@@ -1,0 +1,163 @@
+r"""The exact admissible set of (path acceleration, squared speed) at every point of a path, as polygons.
+
+At a point of a path the cables and motors allow a convex polygon of ``(u, x) = (s_ddot,
+s_dot^2)``: the projection onto ``(u, x)`` of the polytope of ``(u, x, tensions[, torques])`` that
+:mod:`cdpr.formulation` describes. The time-optimal motion (:mod:`cdpr.time_optimal`) and the
+exact law check (:mod:`cdpr.law_check`) only ask small questions of that set (the range of ``u``
+at a speed, the largest speed, a ray from rest), which are closed forms over its edges once the
+polygon is known.
+
+The projection is computed exactly by a parametric walk of optimal bases, all points in
+lockstep. The equality rows are eliminated first (``z~ = z0 + T xi`` over ``xi = (u~, x~,
+lambda)``, ``lambda`` on an orthonormal basis of their null space), leaving ``G xi <= h`` in
+``D = 2 + (unknowns - equations)`` dimensions with rows of unit norm. A basis (``D`` rows held
+tight) is optimal for the direction ``c = (cos t, sin t, 0...)`` while its multipliers
+``mu = G_B^{-T} c``, linear in ``c``, are non-negative: an interval of angles. The walk starts
+from a basis optimal in one direction and turns the direction counter-clockwise through a full
+turn; at the end of each basis' interval one multiplier reaches zero, its row leaves, and the
+ratio test along the edge that opens picks the row that enters (one pivot, the basis inverse
+updated in product form). Each basis visited gives one vertex, in counter-clockwise order, about
+``V + 4`` pivots a point. Ties are broken by choosing the pivots in rows loosened by 1e-12 (no
+vertex is then degenerate); the vertices are solved from the rows as they are.
+
+The result carries its own certificate: every basis is primal feasible (its vertex violates no
+row by more than 1e-9) and dual feasible where it was entered, and the intervals chain through
+the whole turn, so every direction has an optimal basis among them, and the support function of
+the polygon is that of the projection (LP duality), to those tolerances. A point whose walk fails
+the certificate (an ill-conditioned basis, an edge without end: no bound on ``x``) or a point the
+elimination does not apply to (dependent equality rows) is computed by the
+support LPs instead: supports in ``+u, +x, -u, -x``, then every edge refined by a support query in
+its outward normal until none moves (each round one batched LP, :func:`cdpr.solvers.solve`).
+
+Starting bases cost one batched LP at a few seed points (one every 256 points of a run); every
+other point starts from a basis of its nearest walked neighbour that is, at the point, primal
+feasible and dual feasible at the middle of its interval there (consecutive points of a path have
+nearly the same polygon), and a point without one becomes a seed of the next round.
+``tests/test_polygon.py`` compares the support function with HiGHS in random directions, on the
+case study and on random robots of every motion type with gravity and speed limits.
+
+The work is over the formulation's scaled ``(u~, x~)`` (``u = scale_u u~``), where both are of
+order one, and the results are physical. Each vertex also carries a whole solution ``z`` of the
+constraints (:attr:`Polygons.solutions`): the tensions (and torques) that give it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..formulation import Constraints
+from .hull import _assemble, _edges
+from .result import POLYGON_STATUSES, Polygons, _interval, _merge  # noqa: F401 (re-exported)
+from .support import _lp_polygons
+from .walk import _CHUNK, _reduce, _walk_polygons
+
+__all__ = ["Polygons", "admissible_polygons", "admissible_polygons_of", "POLYGON_STATUSES"]
+
+
+def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol: float = 1e-10,
+                        max_rounds: int = 64) -> Polygons:
+    """The exact admissible ``(u, x)`` polygon at every point of ``cons``.
+
+    Parameters
+    ----------
+    cons : cdpr.formulation.Constraints
+        The constraints at N points (either model).
+    solver : {'fast', 'reference'}, optional
+        LP backend of the seed LPs and of the points the walk leaves to the support LPs.
+    rtol : float
+        Vertices closer than ``rtol`` of the polygon's size (in the scaled ``(u~, x~)``) are one.
+    max_rounds : int
+        Safety bound on the refinement rounds of the support LPs (never reached: a polygon has
+        finitely many vertices).
+
+    Returns
+    -------
+    Polygons
+    """
+    N = cons.N
+    if N > 2 * _CHUNK:
+        # blocks of consecutive points, each walked on its own (arrays that stay in the cache)
+        parts = [(np.arange(a, min(a + _CHUNK, N)),
+                  admissible_polygons(cons.subset(np.arange(a, min(a + _CHUNK, N))), solver=solver, rtol=rtol,
+                                      max_rounds=max_rounds)) for a in range(0, N, _CHUNK)]
+        return _merge(N, parts)
+    red = _reduce(cons)
+    if red is None or not red.ok.any():
+        return _lp_polygons(cons, solver=solver, rtol=rtol, max_rounds=max_rounds)
+    hulls, rest, lps = _walk_polygons(cons, red, solver, rtol)
+    su, sx = float(cons.scale[0]), float(cons.scale[1])
+    parts = []
+    if hulls:
+        g = np.concatenate([h[0] for h in hulls])
+        C = max(h[1].shape[1] for h in hulls)
+        H = np.full((g.size, C, 2), np.nan)
+        Zs = np.full((g.size, C, cons.size), np.nan)
+        o = 0
+        for _, Hh, _, _, Zh in hulls:
+            H[o : o + Hh.shape[0], : Hh.shape[1]] = Hh
+            Zs[o : o + Hh.shape[0], : Hh.shape[1]] = Zh
+            o += Hh.shape[0]
+        c = np.concatenate([h[2] for h in hulls])
+        tol = np.concatenate([h[3] for h in hulls])
+        status = np.array(["ok"] * g.size, dtype=object)
+        V, cnt, Z = _assemble(g.size, status, np.arange(g.size), H, c, tol, rtol, Zs)
+        edges, ecount = _edges(V, cnt, status, su, sx)
+        parts.append((g, Polygons(V * np.array([su, sx]), cnt, edges, ecount, status.astype(str), lps, 0,
+                                  Z * cons.scale)))
+    others = np.setdiff1d(np.arange(N), parts[0][0] if parts else np.zeros(0, int))
+    if others.size:
+        parts.append((others, _lp_polygons(cons.subset(others), solver=solver, rtol=rtol, max_rounds=max_rounds)))
+    return _merge(N, parts)
+
+
+def _concatenate(conses) -> Constraints:
+    """One :class:`~cdpr.formulation.Constraints` of the points of several (the same robot and
+    model), all in the units of ``u`` and ``x`` of the first."""
+    first = conses[0]
+    parts = []
+    for c in conses:
+        for col in (0, 1):
+            if c.scale[col] != first.scale[col]:
+                c = c.rescaled(col, float(first.scale[col]))
+        parts.append(c)
+    N = first.N
+    out = {}
+    for f in dataclasses.fields(first):
+        v = getattr(first, f.name)
+        if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == N and f.name != "scale":
+            out[f.name] = np.concatenate([getattr(c, f.name) for c in parts], axis=0)
+    return dataclasses.replace(first, **out)
+
+
+def admissible_polygons_of(conses, *, solver: str | None = "fast", rtol: float = 1e-10) -> list[Polygons]:
+    """:func:`admissible_polygons` of several sets of constraints (the pieces of a path between
+    its stops) in one call: the points of all of them walked together.
+
+    Parameters
+    ----------
+    conses : sequence of cdpr.formulation.Constraints
+        Of the same robot and model (the same variables and rows per point).
+    solver : {'fast', 'reference'}, optional
+        LP backend (:func:`admissible_polygons`).
+    rtol : float
+        As :func:`admissible_polygons`.
+
+    Returns
+    -------
+    list of Polygons
+        One per element of ``conses``, in order.
+    """
+    conses = list(conses)
+    if len(conses) == 1:
+        return [admissible_polygons(conses[0], solver=solver, rtol=rtol)]
+    shapes = {(c.A_eq.shape[1:], c.A_ub.shape[1:]) for c in conses}
+    if len(shapes) > 1:
+        return [admissible_polygons(c, solver=solver, rtol=rtol) for c in conses]
+    poly = admissible_polygons(_concatenate(conses), solver=solver, rtol=rtol)
+    out, o = [], 0
+    for c in conses:
+        out.append(poly.subset(np.arange(o, o + c.N)))
+        o += c.N
+    return out
