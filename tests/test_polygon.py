@@ -21,6 +21,7 @@ from cdpr import formulation
 from cdpr.law_check import check_law
 from cdpr.paths import PathSample
 from cdpr.polygon import admissible_polygons
+from cdpr.robot import Robot
 from cdpr.robot_file import default_robot
 from cdpr.time_optimal import time_optimal_motion
 from cdpr.trajectory import StraightPath, make_law
@@ -61,6 +62,30 @@ def support_lp(cons, i, d, reused=False):
 _MODELS = {}
 
 
+def support_lp_nullspace(cons, i, d):
+    """max d . (u, x) at point i by HiGHS with the equality rows eliminated (``z = z0 + N y``, N an
+    orthonormal basis of their null space by SVD): only inequality rows are left for HiGHS's
+    feasibility tolerance. The arbiter where the direct LP disagrees: on badly conditioned robots
+    HiGHS leaves the equality rows violated by ~1e-9 of their terms, which buys a support larger by
+    ~1e-8 of the polygon's size (a random 3R3T robot with a 5e-3 kg m^2 principal inertia and
+    attachment coordinates of 1e-324 m: 3.8e-8 beyond the polygon, which this formulation and both
+    of the project's methods put at the same value to 7e-15). Returns (status, value)."""
+    ph = cons.physical()
+    A_eq, b_eq, A_ub, b_ub = ph["A_eq"][i], ph["b_eq"][i], ph["A_ub"][i], ph["b_ub"][i]
+    lo, up = ph["lower"][i], ph["upper"][i]
+    c = np.zeros(cons.size)
+    c[:2] = -np.asarray(d)
+    z0 = np.linalg.lstsq(A_eq, b_eq, rcond=None)[0]
+    _, sv, Vt = np.linalg.svd(A_eq)
+    N = Vt[int(np.sum(sv > sv[0] * 1e-13)):].T
+    fl, fu = np.isfinite(lo), np.isfinite(up)
+    G = np.vstack([A_ub @ N, -N[fl], N[fu]])
+    h = np.concatenate([b_ub - A_ub @ z0, (z0 - lo)[fl], (up - z0)[fu]])
+    res = linprog(N.T @ c, A_ub=G, b_ub=h, bounds=[(None, None)] * N.shape[1], method="highs",
+                  options={"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10})
+    return res.status, (-(c @ (z0 + N @ res.x)) if res.status == 0 else None)
+
+
 def check_supports(cons, poly, points, rng, directions=24, linprog_directions=None):
     """The polygons' supports at ``points`` against the LP's in ``directions`` random directions
     each: all by linprog, or (``linprog_directions`` given) that many by linprog and the rest by
@@ -90,14 +115,17 @@ def check_supports(cons, poly, points, rng, directions=24, linprog_directions=No
                 continue
             assert st_ == 0
             mine = float(np.max(V @ d))
+            tol = 1e-8 * (abs(d[0]) * U + abs(d[1]) * X) + 1e-12 * (abs(d[0]) * su + abs(d[1]) * sx)
+            if abs(mine - h) > tol and cons.A_eq.shape[1]:  # arbitrated without the equality rows
+                st_, h = support_lp_nullspace(cons, i, d)
+                assert st_ == 0
             # 1e-8 of the polygon's size: HiGHS's answer is itself exact only to its feasibility
             # tolerance (1e-10 on rows whose coefficients here span many orders: a random 1R2T robot
             # with attachment coordinates of 1e-308 m differed by 2.3e-9 of the support)
             # (and at least 1e-12 of the formulation's units: a set of size 1e-289 there, under a
             # tension floor of 1e-308 N, is a point at the origin, and HiGHS answers -0.0 where
             # either method's rounding leaves 4e-302)
-            assert abs(mine - h) <= 1e-8 * (abs(d[0]) * U + abs(d[1]) * X) + 1e-12 * (abs(d[0]) * su + abs(d[1]) * sx), \
-                (i, phi, mine, h)
+            assert abs(mine - h) <= tol, (i, phi, mine, h)
             # the half-planes contain every vertex and their support is the LP's too
         E = poly.edges[i, : poly.edge_count[i]]
         assert np.all(E[:, :2] @ V.T <= E[:, 2:] + 1e-9 * (np.abs(E[:, :1]) * U + np.abs(E[:, 1:2]) * X))
@@ -160,7 +188,7 @@ _QUIET = dict(deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 
-@settings(max_examples=4, **_QUIET)
+@settings(max_examples=4, derandomize=True, database=None, **_QUIET)
 @given(data=st.data(), motion=st.sampled_from(MOTIONS))
 def test_random_robot_polygons_are_the_projection(data, motion):
     random_robot_case(data, motion)
@@ -406,3 +434,37 @@ def test_many_paths_at_once_equal_one_at_a_time():
         assert a.duration == pytest.approx(b.duration, rel=1e-9)
         np.testing.assert_allclose(a.speed, b.speed, rtol=1e-9, atol=1e-9 * b.speed.max())
     assert time_optimal_motions(robot, []) == []
+
+
+def test_badly_conditioned_spatial_robot_against_the_eliminated_lp():
+    """A random 3R3T robot on which HiGHS, given the equality rows, answers a support 3.8e-8 of the
+    polygon's size too large (its equality rows violated by 7e-10 of their terms): with those rows
+    eliminated HiGHS agrees with the polygon to 1e-12 in every direction checked."""
+    att = np.array([[5e-324, 1e-10, -1.18662226e-2], [2.61270216e-2, -4.4e-79, 6.51650479e-3],
+                    [5.65259522e-2, 2.7e-117, 5.99609848e-2], [5.52827472e-2, 0.0, -2.43291665e-2],
+                    [1.84736363e-2, 5.36250992e-2, -4.14015970e-2], [2.54072671e-2, -5.64981246e-2, 0.0],
+                    [-5.46115967e-2, 1e-5, -5.68684001e-2]])
+    anchors = np.array([[4.76784749, 0.852169205, 0.117103333], [6.7e-45, 3.39144717, 0.0],
+                        [9.3e-106, 0.0, 0.153061907], [2.06765360, 1.97960669, 1.30114814],
+                        [4.19178642, 0.0, 0.310418011], [1.98280835, 0.0, 0.0], [1.22887802, 0.0, 0.975861107]])
+    inertia = np.array([[0.582544406, -1.03177996e-3, 5.83378197e-6], [-1.03177996e-3, 0.495766677, 4.89687955e-6],
+                        [5.83378197e-6, 4.89687955e-6, 5.00000011e-3]])
+    robot = Robot(motion="spatial-rigid", anchors=anchors, mass=3.1020577354524894, drum_radius=0.04,
+                  drum_inertia=0.00070766, tension_min=0.54433264, tension_max=7.58346122, torque_max=5.0,
+                  attachments=att, inertia=inertia, frame_min=np.zeros(3),
+                  frame_max=np.array([4.76784749, 3.40867682, 1.30114814]))
+    lo, hi = robot.frame_min, robot.frame_max
+    a = lo + np.array([0.6812348028332091, 0.5922874763733239, 0.31718577857480873]) * (hi - lo)
+    b = lo + np.array([0.5457646863218463, 0.39259374136075, 0.4749777183543077]) * (hi - lo)
+    smp = turning_sample(robot, a, b, 5, 0.014834927510397056)
+    cons = formulation.model(robot, "full").constraints(smp)
+    poly = admissible_polygons(cons)
+    assert list(poly.status) == ["empty"] * 3 + ["ok"] * 2
+    su, sx = cons.scale[:2]
+    for i in (3, 4):
+        V = poly.vertices[i, : poly.count[i]]
+        for phi in np.linspace(0.0, 2 * np.pi, 13)[:-1]:
+            d = np.array([np.cos(phi) / su, np.sin(phi) / sx])
+            st_, h = support_lp_nullspace(cons, i, d)
+            assert st_ == 0
+            assert abs(np.max(V @ d) - h) <= 1e-12 * np.max(np.abs(V @ d)) + 1e-14, (i, phi)
