@@ -5,6 +5,8 @@ tensions and torques where the polygon method cannot."""
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from .. import formulation
@@ -77,12 +79,7 @@ def _rest_to_rest(cons: Constraints, s: np.ndarray, solver, unit: str) -> _Piece
     K = s.size - 1
     su, sx = float(cons.scale[0]), float(cons.scale[1])
     m = cons.m
-    nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
-
-    def piece(status, message, speed=nan_k1, accel=nan_k, ctrl=nan_k1, limit=nan_k1, tension=None, torque=None):
-        return _Piece(status, message, speed, accel, ctrl, limit,
-                      np.full((K, m), np.nan) if tension is None else tension,
-                      np.full((K, m), np.nan) if torque is None else torque)
+    piece = partial(_Piece.of, K, m)
 
     k = cons.size
     e_x = np.eye(k)[1]

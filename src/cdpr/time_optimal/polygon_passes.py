@@ -7,6 +7,7 @@ each piece (``_PieceRows``), the backward pass of controllable sets, the forward
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -236,12 +237,7 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
     """
     K = s.size - 1
     m = cons.m
-    nan_k, nan_k1 = np.full(K, np.nan), np.full(K + 1, np.nan)
-
-    def piece(status, message, speed=nan_k1, accel=nan_k, ctrl=nan_k1, limit=nan_k1, tension=None, torque=None):
-        return _Piece(status, message, speed, accel, ctrl, limit,
-                      np.full((K, m), np.nan) if tension is None else tension,
-                      np.full((K, m), np.nan) if torque is None else torque)
+    piece = partial(_Piece.of, K, m)
 
     empty = np.flatnonzero(poly.status == "empty")
     if empty.size:

@@ -149,3 +149,13 @@ class _Piece:
     limit: np.ndarray  # (K + 1,)
     tension: np.ndarray  # (K, m)
     torque: np.ndarray  # (K, m)
+
+    @classmethod
+    def of(cls, K: int, m: int, status: str, message: str, speed=None, accel=None, ctrl=None, limit=None,
+           tension=None, torque=None) -> "_Piece":
+        """A piece of ``K`` steps and ``m`` cables; what is not given is NaN (a piece with no motion)."""
+        def nan(given, *shape):
+            return np.full(shape, np.nan) if given is None else given
+
+        return cls(status, message, nan(speed, K + 1), nan(accel, K), nan(ctrl, K + 1), nan(limit, K + 1),
+                   nan(tension, K, m), nan(torque, K, m))
