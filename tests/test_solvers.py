@@ -272,8 +272,13 @@ def assert_agree(lp, uniq, fast, ref, feasible=None, tol=1e-9):
             # 1e-10 tolerances arbitrates, to 1e-8. One speed LP of the index of a random 2T robot
             # (simplified model, the formulation's scaled rows) differs by 1.3e-9 from both HiGHS
             # answers and fails the KKT check: a known open point of the fast backend, bounded here
+            # Where HiGHS's two answers differ between themselves (the same LP after the
+            # formulation's column scaling in units of the robot's largest limit: -5e-21 reused,
+            # -8.7e-9 by the dual simplex, on a floor of 0.26), the fast answer must lie in the
+            # range they span, widened by the same 1e-8.
             st, ob = highs_arbiter(lp[okidx[i : i + 1]])
-            if st[0] == 0 and abs(f[i] - ob[0]) <= 10 * tol * scale[i]:
+            lo_, hi_ = min(r[i], ob[0]), max(r[i], ob[0])
+            if st[0] == 0 and lo_ - 10 * tol * scale[i] <= f[i] <= hi_ + 10 * tol * scale[i]:
                 rel[i] = 0.0
                 overruled += 1
     assert np.all(rel <= tol), f"objective differs, max rel {rel.max():.3g}"
