@@ -326,8 +326,9 @@ def _beyond_figures():
             for key, color in (("time-optimal [s]", "#0072B2"), ("poly5 shortest, exact [s]", "#D55E00"),
                                ("poly5 shortest, hull [s]", "#009E73")):
                 y = np.array([r[key] for r in sel], dtype=float)
+                none = "" if np.all(np.isfinite(y)) else " (absent: no duration guaranteed)"
                 ax.plot(fc, np.where(np.isfinite(y), y, np.nan), style, marker="o", ms=3, color=color,
-                        label=f"{key.replace(' [s]', '')}, c_max {tq:g} N m")
+                        label=f"{key.replace(' [s]', '')}, c_max {tq:g} N m{none}")
         ax.set_xlabel("Coulomb friction f_c [N m] (f_v = f_c / 50 N m s/rad)")
         ax.set_ylabel("duration [s]")
         ax.legend(fontsize=6, loc="upper left")
