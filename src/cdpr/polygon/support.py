@@ -34,28 +34,18 @@ def _supports(base: LinearProgram, points, dirs, solver):
 
 def _lp_polygons(cons: Constraints, *, solver: str | None = "fast", rtol: float = 1e-10,
                  max_rounds: int = 64) -> Polygons:
-    """The exact admissible ``(u, x)`` polygon at every point of ``cons``.
+    """:func:`cdpr.polygon.admissible_polygons` by support LPs alone, refined edge by edge: the
+    walk's fallback, and the previous method (kept for the benchmarks' comparison).
 
-    Parameters
-    ----------
-    cons : cdpr.formulation.Constraints
-        The constraints at N points (either model).
-    solver : {'fast', 'reference'}, optional
-        LP backend of the support queries.
-    rtol : float
-        An edge is a face once no support point lies beyond it by more than ``rtol`` of the
-        polygon's size (in the scaled ``(u~, x~)``).
-    max_rounds : int
-        Safety bound on the refinement rounds (never reached: a polygon has finitely many vertices).
-
-    Returns
-    -------
-    Polygons
+    ``cons`` and ``solver`` are those of :func:`~cdpr.polygon.admissible_polygons` (here ``solver``
+    is the backend of every support query). An edge is a face once no support point lies beyond it
+    by more than ``rtol`` of the polygon's size (in the scaled ``(u~, x~)``); ``max_rounds`` bounds
+    the refinement rounds (never reached: a polygon has finitely many vertices). Returns
+    :class:`~cdpr.polygon.Polygons`.
     """
     N, k = cons.N, cons.size
     su, sx = float(cons.scale[0]), float(cons.scale[1])
     status = np.array(cons.status, dtype=object)
-    status[status == "ok"] = "ok"
     idx = np.flatnonzero(cons.status == "ok")
     base = cons.lp(np.zeros(k))
     lps = 0
