@@ -44,6 +44,7 @@ constraints (:attr:`Polygons.solutions`): the tensions (and torques) that give i
 from __future__ import annotations
 
 import dataclasses
+import os
 
 import numpy as np
 
@@ -86,7 +87,16 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
     red = _reduce(cons)
     if red is None or not red.ok.any():
         return _lp_polygons(cons, solver=solver, rtol=rtol, max_rounds=max_rounds)
-    hulls, rest, lps = _walk_polygons(cons, red, solver, rtol)
+    hulls, lps, convex = [], 0, False
+    kernel = _compiled_kernel()
+    if kernel is not None:
+        hull, walked = _compiled_hulls(kernel, red, rtol)
+        hulls.append(hull)
+        red = dataclasses.replace(red, ok=red.ok & ~walked)
+        convex = not red.ok.any()
+    if red.ok.any():
+        more, _, lps = _walk_polygons(cons, red, solver, rtol)
+        hulls += more
     su, sx = float(cons.scale[0]), float(cons.scale[1])
     parts = []
     if hulls:
@@ -102,7 +112,7 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
         c = np.concatenate([h[2] for h in hulls])
         tol = np.concatenate([h[3] for h in hulls])
         status = np.array(["ok"] * g.size, dtype=object)
-        V, cnt, Z = _assemble(g.size, status, np.arange(g.size), H, c, tol, rtol, Zs)
+        V, cnt, Z = _assemble(g.size, status, np.arange(g.size), H, c, tol, rtol, Zs, convex=convex)
         edges, ecount = _edges(V, cnt, status, su, sx)
         parts.append((g, Polygons(V * np.array([su, sx]), cnt, edges, ecount, status.astype(str), lps, 0,
                                   Z * cons.scale)))
@@ -110,6 +120,41 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
     if others.size:
         parts.append((others, _lp_polygons(cons.subset(others), solver=solver, rtol=rtol, max_rounds=max_rounds)))
     return _merge(N, parts)
+
+
+_KERNEL = []
+
+
+def _compiled_kernel():
+    """The compiled walk (:mod:`cdpr.polygon._compiled`) when numba is installed and the
+    environment variable ``CDPR_NO_NUMBA`` is not set to a non-empty value other than ``0``;
+    else None (the batched numpy walk does the work)."""
+    if os.environ.get("CDPR_NO_NUMBA", "0") not in ("", "0"):
+        return None
+    if not _KERNEL:
+        try:
+            from . import _compiled as kernel
+        except ImportError:
+            kernel = None
+        _KERNEL.append(kernel)
+    return _KERNEL[0]
+
+
+def _compiled_hulls(kernel, red, rtol):
+    """The hulls of the points the compiled walk closes with its certificate, as
+    ``(points, hulls, counts, tol, solutions)`` (the form of :func:`_walk_polygons`' hulls), and
+    the mask of those points."""
+    from .walk import _DUAL, _PRIMAL, _THETA0
+
+    G, h, hp = (np.ascontiguousarray(a, dtype=float) for a in (red.G, red.h, red.hp))
+    max_steps = 4 * G.shape[1] + 8
+    good, XI, cnt, tol = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
+                                            _PRIMAL, _DUAL, rtol)
+    g = np.flatnonzero(good)
+    C = max(int(cnt.max()) if g.size else 1, 1)
+    XI = XI[g, :C]
+    Z = red.z0[g][:, None, :] + np.einsum("nkd,nsd->nsk", red.T[g], XI)
+    return (g, XI[..., :2], cnt[g], tol[g], Z), good
 
 
 def _concatenate(conses) -> Constraints:

@@ -12,13 +12,14 @@ import numpy as np
 _START = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
 
 
-def _assemble(N, status, g, Vg, c_g, tol, rtol, Zg=None):
+def _assemble(N, status, g, Vg, c_g, tol, rtol, Zg=None, convex=False):
     """The hulls ``Vg`` (G, C, 2) of the points ``g`` (scaled, counter-clockwise) as the vertex
-    arrays of all N points, near-collinear vertices dropped and degenerate sets classified
-    (``status`` updated in place); with ``Zg`` (G, C, k), the solutions that go with the vertices
-    (NaN for degenerate sets), returned third."""
+    arrays of all N points, near-collinear vertices dropped (unless ``convex``: done already) and
+    degenerate sets classified (``status`` updated in place); with ``Zg`` (G, C, k), the solutions
+    that go with the vertices (NaN for degenerate sets), returned third."""
     cnt = np.zeros(N, dtype=int)
-    Vg, c_g, Zg = _strictly_convex(Vg, c_g, tol, Zg)
+    if not convex:
+        Vg, c_g, Zg = _strictly_convex(Vg, c_g, tol, Zg)
     V = np.full((N, max(Vg.shape[1], 1), 2), np.nan)
     V[g, : Vg.shape[1]], cnt[g] = Vg, c_g
     Z = None
