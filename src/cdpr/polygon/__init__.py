@@ -44,10 +44,10 @@ constraints (:attr:`Polygons.solutions`): the tensions (and torques) that give i
 from __future__ import annotations
 
 import dataclasses
-import os
 
 import numpy as np
 
+from .. import _numba
 from ..formulation import Constraints
 from .hull import _assemble, _edges
 from .result import POLYGON_STATUSES, Polygons, _interval, _merge  # noqa: F401 (re-exported)
@@ -84,21 +84,19 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
                   admissible_polygons(cons.subset(np.arange(a, min(a + _CHUNK, N))), solver=solver, rtol=rtol,
                                       max_rounds=max_rounds)) for a in range(0, N, _CHUNK)]
         return _merge(N, parts)
-    red = _reduce(cons)
+    kernel = _numba.kernel("cdpr.polygon._compiled")
+    red = _reduce(cons, kernel)
     if red is None or not red.ok.any():
         return _lp_polygons(cons, solver=solver, rtol=rtol, max_rounds=max_rounds)
-    hulls, lps, convex = [], 0, False
-    kernel = _compiled_kernel()
-    if kernel is not None:
-        hull, walked = _compiled_hulls(kernel, red, rtol)
-        hulls.append(hull)
-        red = dataclasses.replace(red, ok=red.ok & ~walked)
-        convex = not red.ok.any()
-    if red.ok.any():
-        more, _, lps = _walk_polygons(cons, red, solver, rtol)
-        hulls += more
     su, sx = float(cons.scale[0]), float(cons.scale[1])
-    parts = []
+    parts, lps = [], 0
+    if kernel is not None:
+        parts, red = _compiled_polygons(kernel, cons, red, rtol)
+        if len(parts) == 1 and parts[0][0].size == N:
+            return parts[0][1]
+    hulls = []
+    if red.ok.any():
+        hulls, _, lps = _walk_polygons(cons, red, solver, rtol)
     if hulls:
         g = np.concatenate([h[0] for h in hulls])
         C = max(h[1].shape[1] for h in hulls)
@@ -111,50 +109,50 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
             o += Hh.shape[0]
         c = np.concatenate([h[2] for h in hulls])
         tol = np.concatenate([h[3] for h in hulls])
-        status = np.array(["ok"] * g.size, dtype=object)
-        V, cnt, Z = _assemble(g.size, status, np.arange(g.size), H, c, tol, rtol, Zs, convex=convex)
-        edges, ecount = _edges(V, cnt, status, su, sx)
-        parts.append((g, Polygons(V * np.array([su, sx]), cnt, edges, ecount, status.astype(str), lps, 0,
-                                  Z * cons.scale)))
-    others = np.setdiff1d(np.arange(N), parts[0][0] if parts else np.zeros(0, int))
+        parts.append((g, _hull_polygons(H, c, tol, rtol, Zs, su, sx, cons.scale, lps)))
+    done = np.concatenate([p_[0] for p_ in parts]) if parts else np.zeros(0, int)
+    others = np.setdiff1d(np.arange(N), done)
     if others.size:
         parts.append((others, _lp_polygons(cons.subset(others), solver=solver, rtol=rtol, max_rounds=max_rounds)))
     return _merge(N, parts)
 
 
-_KERNEL = []
+def _hull_polygons(H, c, tol, rtol, Zs, su, sx, scale, lps, convex=False):
+    """:class:`Polygons` of walked hulls ``H`` (G, C, 2) (scaled, counter-clockwise) with the
+    solutions ``Zs`` (G, C, k) (scaled) at their vertices."""
+    G = H.shape[0]
+    status = np.array(["ok"] * G, dtype=object)
+    V, cnt, Z = _assemble(G, status, np.arange(G), H, c, tol, rtol, Zs, convex=convex)
+    edges, ecount = _edges(V, cnt, status, su, sx)
+    return Polygons(V * np.array([su, sx]), cnt, edges, ecount, status.astype(str), lps, 0, Z * scale)
 
 
-def _compiled_kernel():
-    """The compiled walk (:mod:`cdpr.polygon._compiled`) when numba is installed and the
-    environment variable ``CDPR_NO_NUMBA`` is not set to a non-empty value other than ``0``;
-    else None (the batched numpy walk does the work)."""
-    if os.environ.get("CDPR_NO_NUMBA", "0") not in ("", "0"):
-        return None
-    if not _KERNEL:
-        try:
-            from . import _compiled as kernel
-        except ImportError:
-            kernel = None
-        _KERNEL.append(kernel)
-    return _KERNEL[0]
-
-
-def _compiled_hulls(kernel, red, rtol):
-    """The hulls of the points the compiled walk closes with its certificate, as
-    ``(points, hulls, counts, tol, solutions)`` (the form of :func:`_walk_polygons`' hulls), and
-    the mask of those points."""
+def _compiled_polygons(kernel, cons, red, rtol):
+    """The polygons of the points that the compiled walk (:mod:`cdpr.polygon._compiled`) closes
+    with its certificate, as a list of ``(points, Polygons)``, and ``red`` with only the others left
+    ``ok`` (for the batched walk and the LPs)."""
     from .walk import _DUAL, _PRIMAL, _THETA0
 
     G, h, hp = (np.ascontiguousarray(a, dtype=float) for a in (red.G, red.h, red.hp))
     max_steps = 4 * G.shape[1] + 8
-    good, XI, cnt, tol = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
-                                            _PRIMAL, _DUAL, rtol)
-    g = np.flatnonzero(good)
-    C = max(int(cnt.max()) if g.size else 1, 1)
-    XI = XI[g, :C]
-    Z = red.z0[g][:, None, :] + np.einsum("nkd,nsd->nsk", red.T[g], XI)
-    return (g, XI[..., :2], cnt[g], tol[g], Z), good
+    good, XI, cnt, tol, _ = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
+                                               _PRIMAL, _DUAL, rtol)
+    C = max(int(cnt.max()) if good.any() else 1, 1)
+    XI = np.ascontiguousarray(XI[:, :C])
+    su, sx = float(cons.scale[0]), float(cons.scale[1])
+    V, Z, edges, ecount, kind = kernel.finish_hulls(XI, cnt, good, tol, rtol, su, sx, np.ascontiguousarray(red.z0),
+                                                    np.ascontiguousarray(red.T), np.ascontiguousarray(cons.scale, dtype=float))
+    rest = dataclasses.replace(red, ok=red.ok & ~good)
+    if np.all(kind == 0):
+        return [(np.arange(cons.N), Polygons(V, cnt, edges, ecount, np.full(cons.N, "ok"), 0, 0, Z))], rest
+    g = np.flatnonzero(kind == 0)
+    parts = [(g, Polygons(V[g], cnt[g], edges[g], ecount[g], np.full(g.size, "ok"), 0, 0, Z[g]))]
+    deg = np.flatnonzero(kind == 1)
+    if deg.size:
+        Zs = red.z0[deg][:, None, :] + np.einsum("nkd,nsd->nsk", red.T[deg], XI[deg])
+        parts.append((deg, _hull_polygons(XI[deg, :, :2], cnt[deg], tol[deg], rtol, Zs, su, sx, cons.scale, 0,
+                                          convex=True)))
+    return parts, rest
 
 
 def _concatenate(conses) -> Constraints:

@@ -21,7 +21,7 @@ from numba import njit
 _BOX = 1e6
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _invert(GA, M):
     """``M = GA^{-1}`` for the small matrix ``GA`` (D, D) by Gauss-Jordan with partial pivoting, in
     place of ``M``; False where singular to 1e-13 of the matrix's size (as :func:`walk._inv`)."""
@@ -66,7 +66,7 @@ def _invert(GA, M):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _row(G, r, R, D, out):
     """Row ``r`` of ``G`` (R, D), or of the box beyond it (``R + 2d``: ``+e_d``, ``R + 2d + 1``: ``-e_d``)."""
     if r < R:
@@ -79,12 +79,12 @@ def _row(G, r, R, D, out):
         out[q // 2] = 1.0 if q % 2 == 0 else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rhs(hp, r, R):
     return hp[r] if r < R else _BOX
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _basis_inverse(G, A, R, D, M):
     GA = np.zeros((D, D))
     g = np.zeros(D)
@@ -95,7 +95,7 @@ def _basis_inverse(G, A, R, D, M):
     return _invert(GA, M)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dual_feasible(M, c0, c1, tol):
     D = M.shape[0]
     for j in range(D):
@@ -104,7 +104,7 @@ def _dual_feasible(M, c0, c1, tol):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _vertex(M, hp, A, R, xi):
     D = M.shape[0]
     for d in range(D):
@@ -114,11 +114,11 @@ def _vertex(M, hp, A, R, xi):
         xi[d] = s
 
 
-@njit(cache=True)
-def _pivot(M, g, j):
-    """The basis inverse after row ``j`` of the basis becomes the row ``g``: product form."""
+@njit(cache=True, error_model="numpy")
+def _pivot(M, g, j, gm, col):
+    """The basis inverse after row ``j`` of the basis becomes the row ``g``: product form (``gm``,
+    ``col`` (D,) work arrays)."""
     D = M.shape[0]
-    gm = np.zeros(D)
     for k in range(D):
         s = 0.0
         for d in range(D):
@@ -127,7 +127,8 @@ def _pivot(M, g, j):
     gj = gm[j]
     if not abs(gj) > 0.0:
         return False
-    col = M[:, j].copy()
+    for d in range(D):
+        col[d] = M[d, j]
     for k in range(D):
         f = (gm[k] - (1.0 if k == j else 0.0)) / gj
         if f != 0.0:
@@ -136,7 +137,7 @@ def _pivot(M, g, j):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter):
     """From a basis ``A`` (D,) dual feasible in the direction ``(c0, c1, 0...)``, with inverse ``M``,
     pivots of the dual simplex until it is primal feasible in the loosened rows ``hp``; A and M in
@@ -145,6 +146,8 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter):
     R, D = G.shape
     xi = np.zeros(D)
     g = np.zeros(D)
+    gm = np.zeros(D)
+    col = np.zeros(D)
     for _ in range(max_iter):
         _vertex(M, hp, A, R, xi)
         worst = 0.0
@@ -181,13 +184,13 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter):
                     jl = j
         if jl < 0:
             return 1
-        if not _pivot(M, g, jl):
+        if not _pivot(M, g, jl, gm, col):
             return 3
         A[jl] = r
     return 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, verts):
     """The walk of one point from the basis ``A`` (inverse ``M``) optimal at ``theta0``: the bases
     visited, the angles where each was entered and their vertices in the rows as they are.
@@ -210,6 +213,8 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
     dxi = np.zeros(D)
     Gd = np.zeros(R)
     g = np.zeros(D)
+    gm = np.zeros(D)
+    col = np.zeros(D)
     for step in range(max_steps + 1):
         c0, c1 = math.cos(theta), math.sin(theta)
         # the next break of the multipliers (walk._next_break)
@@ -301,7 +306,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
             return count, False  # an edge without end: the LPs say how the set is unbounded
         for d in range(D):
             g[d] = G[iq, d]
-        if not _pivot(M, g, jmin):
+        if not _pivot(M, g, jmin, gm, col):
             return count, False
         for d in range(D):
             xi[d] += tmin * dxi[d]
@@ -314,7 +319,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
     return count, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _clean_hull(P, cnt, tol, keep):
     """Consecutive repeats (within ``tol``) dropped from the vertex sequence ``P`` (S, 2) of one walk,
     then near-collinear vertices (``hull._strictly_convex``, round by round); the indices of the
@@ -369,19 +374,21 @@ def _clean_hull(P, cnt, tol, keep):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     """The polygons of the points ``ok`` (N,) of the reduced rows ``G xi <= h`` (N, R, D), one point
     after another.
 
     Returns ``good`` (N,), the hull vertices' ``xi`` (N, S, D) (scaled ``(u~, x~)`` first, NaN
-    beyond ``count``), ``count`` (N,) and the tolerance of each hull (N,)."""
+    beyond ``count``), ``count`` (N,), the tolerance of each hull (N,) and the bases each walk
+    visited (N,)."""
     N, R, D = G.shape
     S = max_steps + 1
     good = np.zeros(N, dtype=np.bool_)
-    out = np.full((N, S, D), np.nan)
+    out = np.full((N, 12, D), np.nan)  # widened when a hull has more vertices
     count = np.zeros(N, dtype=np.int64)
     tols = np.zeros(N)
+    steps = np.zeros(N, dtype=np.int64)
     bases = np.zeros((S, D), dtype=np.int64)
     angles = np.zeros(S)
     verts = np.zeros((S, D))
@@ -412,6 +419,7 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
             first[d] = A[d]
         have_first = True
         cnt, g = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, bases, angles, verts)
+        steps[n] = cnt
         if not g:
             continue
         size = 0.0
@@ -419,10 +427,247 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
             size = max(size, abs(verts[s, 0]), abs(verts[s, 1]))
         tol = rtol * max(size, 1e-9)
         m = _clean_hull(verts, cnt, tol, keep)
+        if m > out.shape[1]:
+            wider = np.full((N, 2 * m, D), np.nan)
+            wider[:, : out.shape[1]] = out
+            out = wider
         for j in range(m):
             for d in range(D):
                 out[n, j, d] = verts[keep[j], d]
         count[n] = m
         tols[n] = tol
         good[n] = True
-    return good, out, count, tols
+    return good, out, count, tols, steps
+
+
+@njit(cache=True, error_model="numpy")
+def _null_space(Aw, Aeq, beq, Q, B, y, z0, Tn):
+    """Householder QR of ``Aw^T = Q R`` (kw, p): the particular solution ``z0[2:] = Aw^+ (b - A_y y)``
+    as ``Q_1 R^{-T}`` applied to ``b`` and to the columns of ``u, x``, into ``z0`` and ``Tn[2:, :2]``;
+    the null space ``Q_2`` into ``Tn[2:, 2:]``. False where ``Aw`` is not of full row rank to 1e-9
+    (its condition number, bounded by ``|R|_F |R^-1|_F``, at or above 1e9)."""
+    p, kw = Aw.shape
+    for i in range(kw):
+        for j in range(p):
+            B[i, j] = Aw[j, i]
+        for j in range(kw):
+            Q[i, j] = 1.0 if i == j else 0.0
+    v = np.zeros(kw)
+    for j in range(p):
+        nx = 0.0
+        for i in range(j, kw):
+            nx += B[i, j] * B[i, j]
+        nx = math.sqrt(nx)
+        if not nx > 0.0:
+            return False
+        alpha = -nx if B[j, j] >= 0.0 else nx
+        nv = 0.0
+        for i in range(j, kw):
+            v[i] = B[i, j] - (alpha if i == j else 0.0)
+            nv += v[i] * v[i]
+        nv = math.sqrt(nv)
+        for i in range(j, kw):
+            v[i] /= nv
+        for c in range(j, p):
+            t = 0.0
+            for i in range(j, kw):
+                t += v[i] * B[i, c]
+            for i in range(j, kw):
+                B[i, c] -= 2.0 * t * v[i]
+        for r in range(kw):
+            t = 0.0
+            for i in range(j, kw):
+                t += Q[r, i] * v[i]
+            for i in range(j, kw):
+                Q[r, i] -= 2.0 * t * v[i]
+    # the condition number of R: |R|_F |R^-1|_F (R^-1 by back substitution)
+    fro = 0.0
+    for i in range(p):
+        for j in range(i, p):
+            fro += B[i, j] * B[i, j]
+    inv = 0.0
+    e = np.zeros(p)
+    for c in range(p):
+        for i in range(p - 1, -1, -1):
+            t = 1.0 if i == c else 0.0
+            for j in range(i + 1, p):
+                t -= B[i, j] * e[j]
+            e[i] = t / B[i, i]
+            inv += e[i] * e[i]
+    if not math.sqrt(fro * inv) < 1e9:
+        return False
+    # R^T y = (b, -A_u, -A_x) by forward substitution, then Q_1 y
+    for i in range(p):
+        for c in range(3):
+            t = beq[i] if c == 0 else -Aeq[i, c - 1]
+            for j in range(i):
+                t -= B[j, i] * y[j, c]
+            y[i, c] = t / B[i, i]
+    for r in range(kw):
+        for c in range(3):
+            t = 0.0
+            for i in range(p):
+                t += Q[r, i] * y[i, c]
+            if c == 0:
+                z0[2 + r] = t
+            else:
+                Tn[2 + r, c - 1] = t
+        for l in range(kw - p):
+            Tn[2 + r, 2 + l] = Q[r, p + l]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
+    """The elimination of :func:`cdpr.polygon.walk._reduce`, one point after another: the rows
+    ``G xi <= h`` (N, q + 2k, D) of unit norm (the inequality rows, then the bounds ``-z <= -lo``,
+    ``z <= up``; zero rows read ``0 <= 1``), ``z0`` (N, k), ``T`` (N, k, D), ``ok`` (N,) and the rows
+    without variables or bound (N, q + 2k), which the caller drops where they are so at every point."""
+    N, p, k = A_eq.shape
+    q = A_ub.shape[1]
+    kw = k - 2
+    D = 2 + kw - p
+    Rall = q + 2 * k
+    G = np.zeros((N, Rall, D))
+    h = np.ones((N, Rall))
+    free = np.ones((N, Rall), dtype=np.bool_)
+    z0 = np.zeros((N, k))
+    T = np.zeros((N, k, D))
+    good = ok.copy()
+    Aw = np.zeros((p, kw))
+    Q = np.zeros((kw, kw))
+    Rm = np.zeros((kw, p))
+    y = np.zeros((p, 3))
+    row = np.zeros(D)
+    for n in range(N):
+        Tn = T[n]
+        Tn[0, 0] = 1.0
+        Tn[1, 1] = 1.0
+        if p:
+            for i in range(p):
+                for j in range(kw):
+                    Aw[i, j] = A_eq[n, i, 2 + j]
+            fin = True
+            for i in range(p):
+                for j in range(kw):
+                    if not np.isfinite(Aw[i, j]):
+                        fin = False
+            if not fin:
+                good[n] = False
+                continue
+            if not _null_space(Aw, A_eq[n], b_eq[n], Q, Rm, y, z0[n], Tn):
+                good[n] = False
+                continue
+        else:
+            for j in range(kw):
+                Tn[2 + j, 2 + j] = 1.0
+        for r in range(Rall):
+            if r < q:
+                hr = b_ub[n, r]
+                for d in range(D):
+                    s = 0.0
+                    for c in range(k):
+                        s += A_ub[n, r, c] * Tn[c, d]
+                    row[d] = s
+                for c in range(k):
+                    hr -= A_ub[n, r, c] * z0[n, c]
+            elif r < q + k:
+                c = r - q
+                hr = z0[n, c] - lower[n, c]
+                for d in range(D):
+                    row[d] = -Tn[c, d]
+            else:
+                c = r - q - k
+                hr = upper[n, c] - z0[n, c]
+                for d in range(D):
+                    row[d] = Tn[c, d]
+            nrm = 0.0
+            for d in range(D):
+                nrm += row[d] * row[d]
+            nrm = math.sqrt(nrm)
+            if not np.isfinite(hr) or nrm <= 1e-14 * max(1.0, abs(hr) if np.isfinite(hr) else 0.0):
+                if np.isfinite(hr) and hr < -primal:
+                    good[n] = False  # 0 <= h < 0: nothing is admissible there; the LPs say so
+                continue
+            if not np.isfinite(nrm):
+                good[n] = False
+                continue
+            free[n, r] = False
+            for d in range(D):
+                G[n, r, d] = row[d] / nrm
+            h[n, r] = hr / nrm
+        if not good[n]:
+            for r in range(Rall):
+                for d in range(D):
+                    G[n, r, d] = 0.0
+                h[n, r] = 1.0
+                free[n, r] = True
+    return G, h, z0, T, good, free
+
+
+@njit(cache=True, error_model="numpy")
+def finish_hulls(XI, count, good, tols, rtol, su, sx, z0, T, zscale):
+    """The walked hulls ``XI`` (N, C, D) as the arrays of :class:`~cdpr.polygon.result.Polygons`
+    (:func:`cdpr.polygon.hull._assemble` and :func:`~cdpr.polygon.hull._edges` for sets with area):
+    vertices (N, C, 2) and solutions ``z0 + T xi`` (N, C, k) physical, the half-planes (N, E, 3)
+    physical (padded ``(0, 0, 1)``) and their number, and per point 0 a polygon with area, 1 a
+    degenerate set (a segment or a point: ``_assemble`` classifies it), 2 not walked."""
+    N, C, D = XI.shape
+    k = z0.shape[1]
+    E = max(C, 4)
+    V = np.full((N, C, 2), np.nan)
+    Z = np.full((N, C, k), np.nan)
+    edges = np.zeros((N, E, 3))
+    ecount = np.zeros(N, dtype=np.int64)
+    kind = np.full(N, 2, dtype=np.int64)
+    for n in range(N):
+        for e in range(E):
+            edges[n, e, 2] = 1.0
+        if not good[n]:
+            continue
+        c = count[n]
+        # degenerate: one vertex, all within tol of their mean, or an area of rounding's size
+        mu, mx = 0.0, 0.0
+        for j in range(c):
+            mu += XI[n, j, 0]
+            mx += XI[n, j, 1]
+        mu /= max(c, 1)
+        mx /= max(c, 1)
+        ext = 0.0
+        area = 0.0
+        for j in range(c):
+            ext = max(ext, abs(XI[n, j, 0] - mu), abs(XI[n, j, 1] - mx))
+            q = j + 1 if j + 1 < c else 0
+            area += XI[n, j, 0] * XI[n, q, 1] - XI[n, j, 1] * XI[n, q, 0]
+        area *= 0.5
+        if c <= 1 or ext <= tols[n] or abs(area) <= 1e3 * rtol * max(ext, 1e-300) ** 2:
+            kind[n] = 1
+            continue
+        kind[n] = 0
+        for j in range(c):
+            V[n, j, 0] = XI[n, j, 0] * su
+            V[n, j, 1] = XI[n, j, 1] * sx
+            for r in range(k):
+                z = z0[n, r]
+                for d in range(D):
+                    z += T[n, r, d] * XI[n, j, d]
+                Z[n, j, r] = z * zscale[r]
+        for j in range(c):
+            q = j + 1 if j + 1 < c else 0
+            ax, ay = XI[n, j, 0], XI[n, j, 1]
+            bx, by = XI[n, q, 0], XI[n, q, 1]
+            n0, n1 = by - ay, -(bx - ax)
+            L = np.sqrt(n0 * n0 + n1 * n1)
+            n0, n1 = n0 / L, n1 / L
+            # an edge within 1e-9 of an axis (the bounds x >= 0, x <= cap^2, found up to rounding) is on it
+            if abs(n0) <= 1e-9:
+                n0 = 0.0
+            if abs(n1) <= 1e-9:
+                n1 = 0.0
+            L = np.sqrt(n0 * n0 + n1 * n1)
+            n0, n1 = n0 / L, n1 / L
+            edges[n, j, 0] = n0 / su
+            edges[n, j, 1] = n1 / sx
+            edges[n, j, 2] = n0 * 0.5 * (ax + bx) + n1 * 0.5 * (ay + by)
+        ecount[n] = c
+    return V, Z, edges, ecount, kind

@@ -46,7 +46,10 @@ class _Reduced:
     ok: np.ndarray  # (N,) the reduction exists (full row rank of the equality rows' w columns)
 
 
-def _reduce(cons: Constraints) -> _Reduced:
+def _reduce(cons: Constraints, kernel=None) -> _Reduced:
+    """The elimination (:class:`_Reduced`); with ``kernel`` (:mod:`cdpr.polygon._compiled`) one
+    point after another in compiled code, the same rows in another orthonormal basis of the null
+    space where the SVDs' signs differ. None where it does not apply (fewer than two dimensions)."""
     N, k = cons.N, cons.size
     A, b = cons.A_eq, cons.b_eq
     p = A.shape[1]
@@ -55,6 +58,11 @@ def _reduce(cons: Constraints) -> _Reduced:
     ok = cons.status == "ok"
     if D < 2 or kw < p:
         return None
+    if kernel is not None:
+        f = [np.ascontiguousarray(a, dtype=float) for a in (A, b, cons.A_ub, cons.b_ub, cons.lower, cons.upper)]
+        G, h, z0, T, ok, free = kernel.reduce_rows(*f, np.ascontiguousarray(ok), _PRIMAL)
+        used = ~np.all(free, axis=0)
+        return _Reduced(*_loosened(G[:, used], h[:, used]), z0, T, ok)
     Ay, Aw = A[:, :, :2], A[:, :, 2:]
     if p:
         Uu, S, Vt = np.linalg.svd(Aw)
@@ -92,10 +100,14 @@ def _reduce(cons: Constraints) -> _Reduced:
     G = np.where(ok[:, None, None], G, 0.0)
     h = np.where(ok[:, None], h, 1.0)
     used = ~np.all(free | ~ok[:, None], axis=0)
-    G, h = G[:, used], h[:, used]
+    return _Reduced(*_loosened(G[:, used], h[:, used]), z0, T, ok)
+
+
+def _loosened(G, h):
+    """``(G, h, hp)``: the rows and their right-hand sides loosened by ``_PERTURB`` (relative, by
+    a fixed pseudo-random factor in [0.5, 1) per row, so that no vertex is degenerate)."""
     rng = np.random.default_rng(12345)
-    hp = h + _PERTURB * (1.0 + np.abs(h)) * rng.uniform(0.5, 1.0, h.shape)
-    return _Reduced(G, h, hp, z0, T, ok)
+    return G, h, h + _PERTURB * (1.0 + np.abs(h)) * rng.uniform(0.5, 1.0, h.shape)
 
 
 def _inv(A):

@@ -11,6 +11,7 @@ from functools import partial
 
 import numpy as np
 
+from .. import _numba
 from ..formulation import Constraints
 from ..polygon import Polygons
 from .lp_passes import _piece_forces
@@ -72,14 +73,20 @@ def _piece_rows(poly: Polygons, s: np.ndarray) -> _PieceRows:
         x_hi = np.minimum(x_hi, np.where(pair & ~par & (g > 0), r, np.inf).min(axis=(1, 2), initial=np.inf))
         x_lo = np.maximum(x_lo, np.where(pair & ~par & (g < 0), r, -np.inf).max(axis=(1, 2), initial=-np.inf))
         # the size of the polygons, for the tolerance of rows that are parallel
-        Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
-        Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
-        Us, Xs = np.maximum(Uz[:-1], Uz[1:]), np.maximum(Xz[:-1], Xz[1:])
+        Us, Xs = _sizes(poly)
         size_j = np.abs(aj) * Us[:, None, None] + np.abs(bj) * Xs[:, None, None]
         size_l = np.abs(al) * Us[:, None, None] + np.abs(bl) * Xs[:, None, None]
         x_bad |= np.any(pair & par & (h < -1e-9 * (np.abs(aj) * size_l + np.abs(al) * size_j)), axis=(1, 2))
     x_lo = np.where(x_bad, np.inf, x_lo)
     return _PieceRows((au, bu, cu), (ad, bd, cd), x_lo, x_hi, Us, Xs)
+
+
+def _sizes(poly: Polygons):
+    """The size of each piece's two polygons in ``u`` and in ``x`` (K,), for the tolerance of
+    rows that are parallel."""
+    Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
+    Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
+    return np.maximum(Uz[:-1], Uz[1:]), np.maximum(Xz[:-1], Xz[1:])
 
 
 def _next_terms(rows: _PieceRows, delta):
@@ -245,11 +252,18 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
     xmax = poly.x_max()
     limit = np.sqrt(np.maximum(xmax, 0.0))
     delta = np.diff(s)
-    rows = _piece_rows(poly, s)
     tol = 1e-9 * float(np.max(np.abs(xmax))) if xmax.size else 0.0
+    kernel = _numba.kernel("cdpr.time_optimal._compiled")
 
     # 1. backward: controllable sets, from {0} at the end
-    lo, hi, fail = _backward(rows, delta, tol)
+    if kernel is None:
+        rows = _piece_rows(poly, s)
+        lo, hi, fail = _backward(rows, delta, tol)
+    else:
+        E = np.ascontiguousarray(poly.edges, dtype=float)
+        Us, Xs = _sizes(poly)
+        x_lo, x_hi = kernel.piece_ranges(E, delta, Us, Xs)
+        lo, hi, fail = kernel.backward(E, delta, Us, Xs, x_lo, x_hi, tol)
     if fail >= 0:
         return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[fail]:.6g} {unit}",
                      ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit)
@@ -260,7 +274,7 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
                      f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
 
     # 2. forward from rest: the largest acceleration that keeps the end of each piece controllable
-    x, accel, fail = _forward(rows, delta, lo, hi, tol)
+    x, accel, fail = _forward(rows, delta, lo, hi, tol) if kernel is None else kernel.forward(E, delta, lo, hi, tol)
     if fail >= 0:
         return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[fail]:.6g} {unit} "
                      f"(speed {np.sqrt(x[fail]):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
