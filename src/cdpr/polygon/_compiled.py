@@ -22,13 +22,15 @@ _BOX = 1e6
 
 
 @njit(cache=True, error_model="numpy")
-def _invert(GA, M):
+def _invert(GA, M, W):
     """``M = GA^{-1}`` for the small matrix ``GA`` (D, D) by Gauss-Jordan with partial pivoting, in
-    place of ``M``; False where singular to 1e-13 of the matrix's size (as :func:`walk._inv`)."""
+    place of ``M`` (``W`` (D, 2D) a work array); False where singular to 1e-13 of the matrix's size
+    (as :func:`walk._inv`)."""
     D = GA.shape[0]
-    W = np.zeros((D, 2 * D))
     size = 0.0
     for r in range(D):
+        for c in range(2 * D):
+            W[r, c] = 0.0
         for c in range(D):
             W[r, c] = GA[r, c]
             a = abs(GA[r, c])
@@ -85,14 +87,12 @@ def _rhs(hp, r, R):
 
 
 @njit(cache=True, error_model="numpy")
-def _basis_inverse(G, A, R, D, M):
-    GA = np.zeros((D, D))
-    g = np.zeros(D)
+def _basis_inverse(G, A, R, D, M, GA, W, g):
     for j in range(D):
         _row(G, A[j], R, D, g)
         for d in range(D):
             GA[j, d] = g[d]
-    return _invert(GA, M)
+    return _invert(GA, M, W)
 
 
 @njit(cache=True, error_model="numpy")
@@ -138,16 +138,13 @@ def _pivot(M, g, j, gm, col):
 
 
 @njit(cache=True, error_model="numpy")
-def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter):
+def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
     """From a basis ``A`` (D,) dual feasible in the direction ``(c0, c1, 0...)``, with inverse ``M``,
     pivots of the dual simplex until it is primal feasible in the loosened rows ``hp``; A and M in
-    place. Returns 0 optimal, 1 primal infeasible (an empty set), 2 a box row left in the basis
-    (no bound found in that direction), 3 no convergence or a singular pivot."""
+    place (``xi``, ``g``, ``gm``, ``col`` (D,) work arrays). Returns 0 optimal, 1 primal infeasible
+    (an empty set), 2 a box row left in the basis (no bound found in that direction), 3 no
+    convergence or a singular pivot."""
     R, D = G.shape
-    xi = np.zeros(D)
-    g = np.zeros(D)
-    gm = np.zeros(D)
-    col = np.zeros(D)
     for _ in range(max_iter):
         _vertex(M, hp, A, R, xi)
         worst = 0.0
@@ -191,15 +188,15 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter):
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, verts):
+def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, verts, Wd, Wr):
     """The walk of one point from the basis ``A`` (inverse ``M``) optimal at ``theta0``: the bases
     visited, the angles where each was entered and their vertices in the rows as they are.
-    Returns (count, good)."""
+    Returns (count, good); ``Wd`` (7, D) and ``Wr`` (2, R) are work arrays."""
     R, D = G.shape
     two_pi = 2.0 * math.pi
-    xi = np.zeros(D)
+    xi, shift, xt, dxi, g, gm, col = Wd[0], Wd[1], Wd[2], Wd[3], Wd[4], Wd[5], Wd[6]
+    slack, Gd = Wr[0], Wr[1]
     _vertex(M, hp, A, R, xi)
-    slack = np.zeros(R)
     for q in range(R):
         s = 0.0
         for d in range(D):
@@ -208,15 +205,8 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
     theta = theta0
     turned = 0.0
     count = 0
-    shift = np.zeros(D)
-    xt = np.zeros(D)
-    dxi = np.zeros(D)
-    Gd = np.zeros(R)
-    g = np.zeros(D)
-    gm = np.zeros(D)
-    col = np.zeros(D)
+    c0, c1 = math.cos(theta), math.sin(theta)
     for step in range(max_steps + 1):
-        c0, c1 = math.cos(theta), math.sin(theta)
         # the next break of the multipliers (walk._next_break)
         feas = True
         jmin = -1
@@ -306,6 +296,11 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
             return count, False  # an edge without end: the LPs say how the set is unbounded
         for d in range(D):
             g[d] = G[iq, d]
+        # the next direction: where the leaving multiplier reaches zero, e_j = (-m1, m0) normalised
+        e0, e1 = -M[1, jmin], M[0, jmin]
+        ne = math.sqrt(e0 * e0 + e1 * e1)
+        if left > 0.0:
+            c0, c1 = e0 / ne, e1 / ne
         if not _pivot(M, g, jmin, gm, col):
             return count, False
         for d in range(D):
@@ -320,10 +315,10 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
 
 
 @njit(cache=True, error_model="numpy")
-def _clean_hull(P, cnt, tol, keep):
+def _clean_hull(P, cnt, tol, keep, gone, sel):
     """Consecutive repeats (within ``tol``) dropped from the vertex sequence ``P`` (S, 2) of one walk,
     then near-collinear vertices (``hull._strictly_convex``, round by round); the indices of the
-    vertices kept into ``keep``; returns their number."""
+    vertices kept into ``keep``; returns their number (``gone``, ``sel`` work arrays)."""
     n = 0
     for s in range(cnt):
         p = s - 1 if s > 0 else cnt - 1
@@ -333,8 +328,6 @@ def _clean_hull(P, cnt, tol, keep):
     if n == 0 and cnt > 0:
         keep[0] = 0
         n = 1
-    gone = np.zeros(keep.size, dtype=np.bool_)
-    sel = np.zeros(keep.size, dtype=np.bool_)
     while n >= 3:
         for j in range(n):
             a, b, c = keep[(j - 1) % n], keep[j], keep[(j + 1) % n]
@@ -396,6 +389,13 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     M = np.zeros((D, D))
     A = np.zeros(D, dtype=np.int64)
     first = np.zeros(D, dtype=np.int64)
+    GA = np.zeros((D, D))
+    WJ = np.zeros((D, 2 * D))
+    Wd = np.zeros((7, D))
+    Wr = np.zeros((2, R))
+    gone = np.zeros(S, dtype=np.bool_)
+    sel = np.zeros(S, dtype=np.bool_)
+    xi, g, gm, col = Wd[0], Wd[1], Wd[2], Wd[3]
     have_first = False
     c0, c1 = math.cos(theta0), math.sin(theta0)
     for n in range(N):
@@ -406,27 +406,27 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
         if have_first:
             for d in range(D):
                 A[d] = first[d]
-            if _basis_inverse(Gn, A, R, D, M) and _dual_feasible(M, c0, c1, dual):
-                started = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8) == 0
+            if _basis_inverse(Gn, A, R, D, M, GA, WJ, g) and _dual_feasible(M, c0, c1, dual):
+                started = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8, xi, g, gm, col) == 0
         if not started:
             # the box: every multiplier +-c_d >= 0
             for d in range(D):
                 A[d] = R + 2 * d + (0 if (c0 if d == 0 else (c1 if d == 1 else 0.0)) >= 0 else 1)
-            _basis_inverse(Gn, A, R, D, M)
-            if _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16) != 0:
+            _basis_inverse(Gn, A, R, D, M, GA, WJ, g)
+            if _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16, xi, g, gm, col) != 0:
                 continue
         for d in range(D):
             first[d] = A[d]
         have_first = True
-        cnt, g = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, bases, angles, verts)
+        cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, bases, angles, verts, Wd, Wr)
         steps[n] = cnt
-        if not g:
+        if not closed:
             continue
         size = 0.0
         for s in range(cnt):
             size = max(size, abs(verts[s, 0]), abs(verts[s, 1]))
         tol = rtol * max(size, 1e-9)
-        m = _clean_hull(verts, cnt, tol, keep)
+        m = _clean_hull(verts, cnt, tol, keep, gone, sel)
         if m > out.shape[1]:
             wider = np.full((N, 2 * m, D), np.nan)
             wider[:, : out.shape[1]] = out

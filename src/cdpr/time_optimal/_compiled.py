@@ -175,3 +175,63 @@ def forward(E, delta, lo, hi, tol):
         xn = xi + 2.0 * delta[i] * uh
         x[i + 1] = hn if xn > hn else (ln if xn < ln else xn)
     return x, accel, fail
+
+
+@njit(cache=True, error_model="numpy")
+def chord_solutions(V, Z, count, ok_status, x, accel):
+    """The solutions ``z`` (K, k) at ``(accel_i, x_i)`` of the polygons' chords at ``x_i``
+    (:func:`polygon_passes._forces_on_edges`): the vertex solutions of the chord's ends' edges in
+    proportion, the ends' in proportion; and whether each was found (K,)."""
+    K = accel.size
+    C = V.shape[1]
+    k = Z.shape[2]
+    out = np.full((K, k), np.nan)
+    found = np.zeros(K, dtype=np.bool_)
+    zl = np.zeros(k)
+    zh = np.zeros(k)
+    for i in range(K):
+        c = count[i]
+        if not ok_status[i] or c == 0:
+            continue
+        size = 0.0
+        for j in range(C):
+            if np.isfinite(V[i, j, 1]):
+                size = max(size, abs(V[i, j, 1]))
+        xq = x[i]
+        ul, uh = np.inf, -np.inf
+        for j in range(c):
+            q = j + 1 if j + 1 < c else 0
+            ax, au = V[i, j, 1], V[i, j, 0]
+            bx, bu = V[i, q, 1], V[i, q, 0]
+            dx = bx - ax
+            t = (xq - ax) / dx if dx != 0 else 0.0
+            cross = dx != 0 and t >= 0.0 and t <= 1.0
+            at = abs(ax - xq) <= 1e-12 * max(size, 1e-300)
+            if not (cross or at):
+                continue
+            if cross:
+                u = au + t * (bu - au)
+            else:
+                u = au
+                t = 0.0
+            if u < ul:
+                ul = u
+                for r in range(k):
+                    zl[r] = Z[i, j, r] + t * (Z[i, q, r] - Z[i, j, r]) if cross else Z[i, j, r]
+            if u > uh:
+                uh = u
+                for r in range(k):
+                    zh[r] = Z[i, j, r] + t * (Z[i, q, r] - Z[i, j, r]) if cross else Z[i, j, r]
+        if not np.isfinite(ul):
+            continue
+        w = (accel[i] - ul) / (uh - ul) if uh > ul else 0.0
+        w = min(max(w, 0.0), 1.0)
+        fin = True
+        for r in range(k):
+            out[i, r] = (1.0 - w) * zl[r] + w * zh[r]
+            if not np.isfinite(out[i, r]):
+                fin = False
+        out[i, 0] = accel[i]
+        out[i, 1] = x[i]
+        found[i] = fin
+    return out, found

@@ -280,7 +280,7 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
                      f"(speed {np.sqrt(x[fail]):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
     x[K] = 0.0
     accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
-    tension, torque = _forces_on_edges(cons, poly, x, accel)
+    tension, torque = _forces_on_edges(cons, poly, x, accel, kernel)
     lp = np.flatnonzero(np.isnan(tension).any(axis=1))
     if lp.size:
         t_lp, c_lp = _piece_forces(cons, s, x, lo, hi, solver, pieces=lp)
@@ -288,18 +288,27 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
     return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)
 
 
-def _forces_on_edges(cons: Constraints, poly: Polygons, x, accel):
+def _forces_on_edges(cons: Constraints, poly: Polygons, x, accel, kernel=None):
     """Tensions and torques at the start of each piece from the polygons: ``(accel_i, x_i)`` lies
     in polygon ``i`` between the ends of its chord at ``x_i`` (each on an edge, or a vertex), whose
     solutions are those of the edge's vertices (``poly.solutions``) in proportion, and the point's
     the chord ends' in proportion. A convex combination of solutions is one (the constraints are
     linear), so the tensions and torques are admissible and give the motion; the set of them is
     not one point in general, and this is one choice (the forward LP makes another). NaN where a
-    polygon has no solutions at its vertices or the point is not found in it."""
+    polygon has no solutions at its vertices or the point is not found in it. With ``kernel``
+    (:mod:`cdpr.time_optimal._compiled`) in compiled code."""
     K = accel.size
     m = cons.m
     tension, torque = np.full((K, m), np.nan), np.full((K, m), np.nan)
     if poly.solutions is None:
+        return tension, torque
+    if kernel is not None:
+        z, ok = kernel.chord_solutions(np.ascontiguousarray(poly.vertices[:K]), np.ascontiguousarray(poly.solutions[:K]),
+                                       poly.count[:K].astype(np.int64), poly.status[:K] == "ok",
+                                       np.ascontiguousarray(x[:K], dtype=float), np.ascontiguousarray(accel, dtype=float))
+        if ok.any():
+            tension[ok] = cons.tensions(z[ok])
+            torque[ok] = cons.subset(np.flatnonzero(ok)).torques(z[ok])
         return tension, torque
     V, Z = poly.vertices[:K], poly.solutions[:K]
     cnt = poly.count[:K]
