@@ -1,26 +1,67 @@
-"""The compiled kernels of the optional extra ``cdpr[fast]`` (numba): loaded on first use when
-numba is installed, unless the environment variable ``CDPR_NO_NUMBA`` is set to anything but
-``""`` or ``"0"`` (then the numpy code does the same work, as it does without numba). Each kernel
-module is compiled on its first call and cached on disk next to its source.
+"""The compiled kernels of the optional extra ``cdpr[fast]`` (numba), and when they are used.
+
+Each kernel module (``cdpr.polygon._compiled``, ``cdpr.time_optimal._compiled``) does the work of
+numpy code beside it, to rounding, many times faster; it is compiled on its first call and cached
+on disk next to its source, but loading numba and the cached kernels costs about a second per
+process. So:
+
+* ``'on'`` (the library's default): the kernels are used whenever numba is installed;
+* ``'auto'`` (the command line's default): only for a batch of at least :data:`AUTO_POINTS`
+  points, or once numba is loaded in the process anyway;
+* ``'off'``: never (the numpy code, as without numba).
+
+The environment variable ``CDPR_NUMBA`` (``0``/``off``, ``1``/``on``, ``auto``) overrides both
+defaults; :func:`mode` sets the mode for a block of code.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import importlib.util
 import os
+import sys
 
+#: the smallest batch for which ``'auto'`` loads the kernels (about where the second of loading
+#: them is won back: the compiled walk saves about 0.1 ms a point)
+AUTO_POINTS = 10_000
+
+MODES = ("on", "auto", "off")
+_ALIASES = {"1": "on", "0": "off", "on": "on", "off": "off", "auto": "auto"}
+_STACK = ["on"]
 _LOADED: dict = {}
 
 
-def enabled() -> bool:
-    """Whether the compiled kernels are used (numba importable and not switched off)."""
-    return kernel("cdpr.polygon._compiled") is not None
+def current_mode() -> str:
+    """The mode in force: ``CDPR_NUMBA`` if set, else the innermost :func:`mode` (``'on'``)."""
+    env = os.environ.get("CDPR_NUMBA", "").strip().lower()
+    if env:
+        if env not in _ALIASES:
+            raise ValueError(f"CDPR_NUMBA: expected 0, 1, on, off or auto, got {env[:20]!r}")
+        return _ALIASES[env]
+    return _STACK[-1]
 
 
-def kernel(name: str):
-    """The kernel module ``name`` (``"cdpr.polygon._compiled"``), or None without numba or with
-    ``CDPR_NO_NUMBA`` set."""
-    if os.environ.get("CDPR_NO_NUMBA", "0") not in ("", "0"):
+@contextlib.contextmanager
+def mode(name: str):
+    """Use the kernels in mode ``name`` (``'on'``, ``'auto'``, ``'off'``) inside the block."""
+    if name not in MODES:
+        raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {name!r}")
+    _STACK.append(name)
+    try:
+        yield
+    finally:
+        _STACK.pop()
+
+
+def kernel(name: str, points: int | None = None):
+    """The kernel module ``name`` (``"cdpr.polygon._compiled"``) for a batch of ``points`` points,
+    or None where the numpy code does the work (no numba, mode ``'off'``, or mode ``'auto'`` for
+    a small batch while the kernels are not loaded yet)."""
+    m = current_mode()
+    if m == "off":
+        return None
+    if m == "auto" and "numba" not in sys.modules and (points is None or points < AUTO_POINTS):
         return None
     if name not in _LOADED:
         try:
@@ -28,3 +69,8 @@ def kernel(name: str):
         except ImportError:
             _LOADED[name] = None
     return _LOADED[name]
+
+
+def available() -> bool:
+    """Whether numba is installed (the kernels can be used), without importing it."""
+    return importlib.util.find_spec("numba") is not None

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import formulation
+from . import _numba, formulation
 from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
 from .polygon import admissible_polygons
@@ -159,7 +159,7 @@ def check_law(
     rule: str = "hull",
     orientation=None,
     solver: str | None = None,
-    method: str = "lp",
+    method: str = "auto",
     index: GuaranteedAcceleration | None = None,
 ) -> LawCheck:
     """Check a motion law along a path against the index (or the exact admissible set).
@@ -182,20 +182,22 @@ def check_law(
         Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
     solver : {'reference', 'fast'}, optional
         LP backend.
-    method : {'lp', 'polygon'}
-        For ``rule='exact'``: one batch of LPs per question (default), or the admissible
-        ``(u, x)`` polygon of every sample (:func:`cdpr.polygon.admissible_polygons`) and closed
-        forms over its edges. The same result to rounding; the four batched LPs of the questions
-        still beat the polygons' walk here (1000 samples: 113 against 181 ms in one run,
-        ``benchmarks/run.py --only topp``), so they stay the default; samples whose set is
-        unbounded in ``x`` are answered by LPs.
+    method : {'auto', 'lp', 'polygon'}
+        For ``rule='exact'``: one batch of LPs per question, or the admissible ``(u, x)``
+        polygon of every sample (:func:`cdpr.polygon.admissible_polygons`) and closed forms over
+        its edges; the same result to rounding (samples whose set is unbounded in ``x`` are
+        answered by LPs either way). ``'auto'`` (default) takes the polygons where the compiled
+        walk is used (:mod:`cdpr._numba`), the LPs otherwise: the numpy walk is slower than the
+        four batched LPs, the compiled one many times faster (``benchmarks/run.py --only topp``).
     index : GuaranteedAcceleration, optional
         The index at the law's samples, from an earlier check of the same robot, path, law,
         samples and model (its ``index``), used instead of computing it again (checking one law by
         two rules); refused unless its robot, model and positions are those of this check.
     """
-    if method not in ("polygon", "lp"):
-        raise ValueError(f"method: expected 'polygon' or 'lp', got {method!r}")
+    if method not in ("auto", "polygon", "lp"):
+        raise ValueError(f"method: expected 'auto', 'polygon' or 'lp', got {method!r}")
+    if method == "auto":
+        method = "polygon" if _numba.kernel("cdpr.polygon._compiled", points=samples) is not None else "lp"
     if rule not in RULES:
         raise ValueError(f"rule: expected one of {', '.join(RULES)}, got {rule!r}")
     if samples < 2:

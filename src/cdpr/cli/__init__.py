@@ -140,8 +140,17 @@ def main(argv=None) -> int:
     if extras:
         target = _innermost(parser, args)
         target.error(_unrecognized(target, extras))
+    from .. import _numba
+
     try:
-        return int(args.run(args) or 0)
+        _numba.current_mode()
+    except ValueError as exc:  # CDPR_NUMBA set to nonsense
+        print_error(f"cdpr {args.command}: error: {exc}")
+        return 2
+    try:
+        # a command is one process: the compiled kernels only where they win back their loading
+        with _numba.mode("auto"):
+            return int(args.run(args) or 0)
     except (CLIError, RobotError, ResultTooLarge) as exc:
         print_error(f"cdpr {args.command}: error: {exc}")
         return 2

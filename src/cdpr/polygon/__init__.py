@@ -78,13 +78,13 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
     Polygons
     """
     N = cons.N
-    if N > 2 * _CHUNK:
+    kernel = _numba.kernel("cdpr.polygon._compiled", points=N)
+    if kernel is None and N > 2 * _CHUNK:
         # blocks of consecutive points, each walked on its own (arrays that stay in the cache)
         parts = [(np.arange(a, min(a + _CHUNK, N)),
                   admissible_polygons(cons.subset(np.arange(a, min(a + _CHUNK, N))), solver=solver, rtol=rtol,
                                       max_rounds=max_rounds)) for a in range(0, N, _CHUNK)]
         return _merge(N, parts)
-    kernel = _numba.kernel("cdpr.polygon._compiled")
     red = _reduce(cons, kernel)
     if red is None or not red.ok.any():
         return _lp_polygons(cons, solver=solver, rtol=rtol, max_rounds=max_rounds)

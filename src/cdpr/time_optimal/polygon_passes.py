@@ -253,7 +253,7 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
     limit = np.sqrt(np.maximum(xmax, 0.0))
     delta = np.diff(s)
     tol = 1e-9 * float(np.max(np.abs(xmax))) if xmax.size else 0.0
-    kernel = _numba.kernel("cdpr.time_optimal._compiled")
+    kernel = _numba.kernel("cdpr.time_optimal._compiled", points=s.size)
 
     # 1. backward: controllable sets, from {0} at the end
     if kernel is None:
