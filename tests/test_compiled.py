@@ -1,0 +1,256 @@
+"""The compiled kernels (numba, the optional extra ``cdpr[fast]``) against the numpy code they
+replace: the admissible polygons (the same vertices, half-planes, statuses and vertex solutions),
+the time-optimal motion (the same durations, speeds and tensions), and the exact law check;
+and when the kernels are used (``CDPR_NUMBA``, the command line's ``'auto'``).
+
+The numpy walk and the support LPs are in turn held to HiGHS in ``tests/test_polygon.py``, which
+runs on the compiled kernels where numba is installed and on the numpy walk in one case.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+
+from cdpr import _numba, formulation
+from cdpr.law_check import check_law
+from cdpr.polygon import admissible_polygons, admissible_polygons_of
+from cdpr.robot_file import default_robot
+from cdpr.time_optimal import time_optimal_motion, time_optimal_motions
+from cdpr.trajectory import StraightPath, make_law
+
+from strategies import MOTIONS, robots
+from test_polygon import check_solutions, turning_sample
+
+pytest.importorskip("numba")
+
+PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
+
+
+def both(f):
+    """``f()`` on the numpy code and on the compiled kernels."""
+    with _numba.mode("off"):
+        a = f()
+    with _numba.mode("on"):
+        b = f()
+    return a, b
+
+
+def assert_same_polygons(a, b, cons, rtol=1e-11):
+    """The same sets: statuses, vertex counts, and the vertices (each hull may start at another
+    vertex: aligned by the nearest one) to ``rtol`` of the polygon's size, the half-planes at the
+    aligned vertices; the compiled walk's vertex solutions (tensions and torques) give the vertices
+    and hold every row (they need not be the numpy walk's: a vertex of the polygon can be the
+    image of a face of tensions, and the two walks can reach it from different bases)."""
+    assert np.array_equal(a.status, b.status)
+    assert np.array_equal(a.count, b.count)
+    assert np.array_equal(a.edge_count, b.edge_count)
+    for i in range(a.N):
+        n = int(a.count[i])
+        if n == 0:
+            continue
+        A, B = a.vertices[i, :n], b.vertices[i, :n]
+        size = np.max(np.abs(A), axis=0)
+        k = int(np.argmin(np.abs(B - A[0]).sum(axis=1)))
+        B = np.roll(B, -k, axis=0)
+        assert np.all(np.abs(A - B) <= rtol * np.maximum(size, 1e-300)), i
+        if a.status[i] == "ok":
+            Ea, Eb = a.edges[i, :n], np.roll(b.edges[i, :n], -k, axis=0)
+            scale = np.abs(Ea[:, :2]) @ size + np.abs(Ea[:, 2])
+            assert np.all(np.abs(Ea[:, :2] - Eb[:, :2]) @ size + np.abs(Ea[:, 2] - Eb[:, 2])
+                          <= 1e-9 * np.maximum(scale, 1e-300)), i
+            check_solutions(cons, i, b.vertices[i, :n], b.solutions[i, :n])
+
+
+@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited", "gravity-off"])
+@pytest.mark.parametrize("model", ["full", "simplified"])
+def test_case_study_polygons_equal_the_numpy_walk(variant, model):
+    robot = default_robot()
+    if variant == "torque-bound":
+        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
+    elif variant == "speed-limited":
+        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
+    elif variant == "gravity-off":
+        robot = robot.replace(gravity=np.zeros(robot.d))
+    s = np.linspace(0.0, PATH.length, 301)
+    cons = formulation.model(robot, model).constraints(formulation.path_sample(PATH, s), 1e-3)
+    a, b = both(lambda: admissible_polygons(cons))
+    assert np.all(b.status == "ok") and b.lps == 0  # no seed LP: the compiled walk starts by itself
+    assert a.lps > 0
+    assert_same_polygons(a, b, cons)
+
+
+_QUIET = dict(deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+def random_case(data, motion):
+    robot = data.draw(robots(motion=motion, gravity=data.draw(st.booleans())))
+    if data.draw(st.booleans()):
+        robot = robot.replace(speed_max=np.full(robot.m, data.draw(st.floats(1.0, 200.0))))
+    lo, hi = robot.frame_min, robot.frame_max
+    f = np.array([data.draw(st.floats(0.3, 0.7)) for _ in range(2 * robot.d)]).reshape(2, -1)
+    a, b = lo + f[0] * (hi - lo), lo + f[1] * (hi - lo)
+    if np.linalg.norm(b - a) < 1e-3:
+        b = a + 0.1 * (hi - lo)
+    smp = turning_sample(robot, a, b, 9, data.draw(st.floats(-0.5, 0.5)))
+    for name in ("full", "simplified"):
+        cons = formulation.model(robot, name).constraints(smp)
+        assert_same_polygons(*both(lambda: admissible_polygons(cons)), cons, rtol=1e-9)
+
+
+@settings(max_examples=8, derandomize=True, database=None, **_QUIET)
+@given(data=st.data(), motion=st.sampled_from(MOTIONS))
+def test_random_robot_polygons_equal_the_numpy_walk(data, motion):
+    random_case(data, motion)
+
+
+@pytest.mark.slow
+@settings(max_examples=150, database=None, **_QUIET)
+@given(data=st.data(), motion=st.sampled_from(MOTIONS))
+def test_random_robot_polygons_equal_the_numpy_walk_many(data, motion):
+    random_case(data, motion)
+
+
+def test_empty_unbounded_and_bad_points_go_where_the_numpy_walk_sends_them():
+    """Points the compiled walk does not close (nothing admissible, no bound on x, a pose outside
+    the frame) get the statuses of the numpy path, and the others the same polygons."""
+    from dataclasses import replace
+
+    robot = default_robot()
+    s = np.linspace(0.0, PATH.length, 13)
+    sample = formulation.path_sample(PATH, s)
+    cons = formulation.model(robot).constraints(sample, 1e-3)
+    # tensions all but fixed to one value that cannot balance anything: empty everywhere
+    weak = robot.replace(tension_min=np.full(robot.m, 100.0), tension_max=np.full(robot.m, 100.001))
+    weak = formulation.model(weak).constraints(sample, 1e-3)
+    # rows without x and no cap at every other point: unbounded in x there
+    A_eq, A_ub, upper = cons.A_eq.copy(), cons.A_ub.copy(), cons.upper.copy()
+    A_eq[::2, :, 1] = A_ub[::2, :, 1] = 0.0
+    upper[::2, 1] = np.inf
+    free = replace(cons, A_eq=A_eq, A_ub=A_ub, upper=upper)
+    # the last points outside the frame
+    long = StraightPath((1.5, 4.0), (4.0, -1.0))
+    out = formulation.model(robot).constraints(formulation.path_sample(long, np.linspace(0.0, long.length, 13)), 1e-3)
+    got = {}
+    for name, c in (("ok", cons), ("weak", weak), ("free", free), ("out", out)):
+        a, b = both(lambda: admissible_polygons(c))
+        assert_same_polygons(a, b, c)
+        got[name] = b.status
+    assert set(got["weak"]) == {"empty"}
+    assert set(got["free"][::2]) == {"unbounded"} and set(got["free"][1::2]) == {"ok"}
+    assert "outside_frame" in set(got["out"]) and "ok" in set(got["out"])
+
+
+def test_pieces_of_a_path_at_once():
+    robot = default_robot()
+    s = np.linspace(0.0, PATH.length, 51)
+    conses = [formulation.model(robot).constraints(formulation.path_sample(PATH, s[a:b]), 1e-3)
+              for a, b in ((0, 20), (20, 51))]
+    pa, pb = both(lambda: admissible_polygons_of(conses))
+    for a, b, c in zip(pa, pb, conses):
+        assert_same_polygons(a, b, c)
+
+
+def assert_same_motion(a, b):
+    assert a.status == b.status
+    assert abs(a.duration - b.duration) <= 1e-12 * a.duration
+    for f in ("speed", "accel", "speed_controllable", "speed_limit", "tension", "torque"):
+        x, y = getattr(a, f), getattr(b, f)
+        assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), f
+
+
+@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited", "coulomb", "viscous"])
+def test_time_optimal_motion_equals_the_numpy_passes(variant):
+    robot = default_robot()
+    if variant == "torque-bound":
+        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
+    elif variant == "speed-limited":
+        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
+    elif variant == "coulomb":
+        robot = robot.replace(friction_coulomb=np.full(robot.m, 0.01))
+    elif variant == "viscous":
+        robot = robot.replace(friction_coulomb=np.full(robot.m, 0.01), friction_viscous=np.full(robot.m, 2e-4))
+    a, b = both(lambda: time_optimal_motion(robot, PATH, points=201))
+    assert a.status == "ok"
+    assert_same_motion(a, b)
+
+
+def test_time_optimal_motion_along_curves_and_many_paths_equals_the_numpy_passes():
+    from pathlib import Path
+
+    from cdpr.paths import load_path
+
+    robot = default_robot()
+    circle = load_path(Path(__file__).resolve().parents[1] / "examples" / "paths" / "circle.yaml")
+    assert_same_motion(*both(lambda: time_optimal_motion(robot, circle, points=201)))
+    paths = [StraightPath((x, y), (2.5, 2.5)) for x in (1.0, 2.0, 4.0) for y in (1.0, 4.0)]
+    ma, mb = both(lambda: time_optimal_motions(robot, paths, points=41))
+    for a, b in zip(ma, mb):
+        assert_same_motion(a, b)
+
+
+def test_infeasible_paths_fail_where_the_numpy_passes_fail():
+    robot = default_robot().replace(torque_max=np.full(4, 0.01))
+    a, b = both(lambda: time_optimal_motion(robot, PATH, points=51))
+    assert a.status == b.status == "infeasible"
+    assert a.message == b.message
+
+
+def test_exact_law_check_on_compiled_polygons_equals_the_lps():
+    robot = default_robot()
+    law = make_law("poly5", duration=1.6, length=PATH.length)
+    lp = check_law(robot, PATH, law, rule="exact", samples=301, method="lp")
+    with _numba.mode("on"):
+        auto = check_law(robot, PATH, law, rule="exact", samples=301)
+    with _numba.mode("off"):
+        off = check_law(robot, PATH, law, rule="exact", samples=301)
+    assert abs(auto.min_duration - lp.min_duration) <= 1e-9 * lp.min_duration
+    assert off.min_duration == lp.min_duration  # 'auto' without the kernels is the LPs
+    for f in ("accel_max", "accel_min", "speed_limit"):
+        x, y = getattr(lp, f), getattr(auto, f)
+        assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), f
+
+
+def _run(code, env_value):
+    env = dict(os.environ)
+    env.pop("CDPR_NUMBA", None)
+    if env_value is not None:
+        env["CDPR_NUMBA"] = env_value
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+
+
+def test_command_line_loads_numba_only_for_large_batches():
+    """A small ``cdpr optimal`` runs on numpy (no second of loading numba), ``CDPR_NUMBA=1``
+    makes it compiled, with the same duration; an unknown value is one line and exit 2."""
+    code = ("import sys, json, io, contextlib\nfrom cdpr.cli import main\nbuf = io.StringIO()\n"
+            "with contextlib.redirect_stdout(buf):\n    rc = main(['optimal', '--points', '51', '--json'])\n"
+            "print(json.dumps({'rc': rc, 'numba': 'numba' in sys.modules, "
+            "'T': json.loads(buf.getvalue())['duration']}))")
+    runs = {v: _run(code, v) for v in (None, "1", "0")}
+    out = {v: json.loads(r.stdout.strip().splitlines()[-1]) for v, r in runs.items()}
+    assert out[None]["rc"] == 0 and not out[None]["numba"]
+    assert out["1"]["numba"] and not out["0"]["numba"]
+    assert abs(out["1"]["T"] - out[None]["T"]) <= 1e-12 * out[None]["T"] and out["0"]["T"] == out[None]["T"]
+    bad = subprocess.run([sys.executable, "-m", "cdpr", "optimal", "--points", "11"], capture_output=True, text=True,
+                         env={**os.environ, "CDPR_NUMBA": "fast"}, timeout=300)
+    assert bad.returncode == 2
+    assert bad.stderr.strip().count("\n") == 0 and "CDPR_NUMBA" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_modes():
+    with _numba.mode("off"):
+        assert _numba.kernel("cdpr.polygon._compiled", points=10**6) is None
+    with _numba.mode("auto"):
+        # numba is loaded in this process by now (the tests above): auto uses it for any batch
+        assert _numba.kernel("cdpr.polygon._compiled", points=2) is not None
+    with pytest.raises(ValueError, match="mode"):
+        with _numba.mode("fast"):
+            pass
