@@ -9,10 +9,12 @@ DOCS_STAMP := $(VENV)/.docs-installed
 
 $(STAMP): pyproject.toml
 	@echo "== first run: creating $(VENV) and installing cdpr (editable) with numpy, scipy, matplotlib, PyYAML"
-	@echo "== and the test extra (pytest, pytest-xdist, hypothesis, highspy) from PyPI; a few minutes on a small machine"
+	@echo "== and the test extra (pytest, pytest-xdist, hypothesis, highspy, dask, numba) from PyPI; a few minutes on a small machine"
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
+	@echo "== compiling the numba kernels into their cache (once, about half a minute)"
+	$(BIN)/python -m cdpr._numba
 	@echo "== installed into $(VENV)"
 	touch $(STAMP)
 

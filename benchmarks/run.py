@@ -414,10 +414,10 @@ class _lp_polygons_instead:
 
 
 def bench_topp(robot, quick=False):
-    """Time-optimal motion at 201 and 1001 points (the walk's polygons, the support LPs' polygons,
-    the LP passes), the exact law check at 1000 samples, toppra on the same polygons, and a map of
-    the time-optimal duration; the ratios from this run."""
-    from cdpr import formulation
+    """Time-optimal motion at 201 and 1001 points (compiled kernels, the numpy walk, the support
+    LPs' polygons, the LP passes), the exact law check at 1000 samples, toppra on the same
+    polygons, and a map of the time-optimal duration; the ratios from this run."""
+    from cdpr import _numba, formulation
     from cdpr.law_check import check_law, _exact
     from cdpr.polygon import admissible_polygons, _lp_polygons
     from cdpr.time_optimal import _rest_to_rest_polygons, time_optimal_motion, time_optimal_motions
@@ -428,51 +428,75 @@ def bench_topp(robot, quick=False):
         import toppra  # noqa: F401
     except ImportError:
         toppra = None
+    jit = _numba.available()
+    def on():
+        return _numba.mode("on" if jit else "off")
+
+    def off():
+        return _numba.mode("off")
+
     print(f"Time-optimal motion along {START} -> {END} on the embedded robot (margin 1e-3, fast solver); "
+          f"compiled kernels {'(numba, warm: loaded and compiled before timing)' if jit else 'not installed'}; "
           f"toppra {'seidel, on the same polygons' if toppra else 'not installed'}; {_load_note()}:")
+    if jit:
+        with on():
+            time_optimal_motion(robot, path, points=11)  # load the kernels (about a second a process)
+
+    def timed(mode, f, repeat=3):
+        with mode():
+            return best(f, repeat=repeat)
+
     for N in (201, 1001):
-        t_poly, mo = best(lambda: time_optimal_motion(robot, path, points=N), repeat=3)
-        with _lp_polygons_instead():
-            t_old, mo_old = best(lambda: time_optimal_motion(robot, path, points=N), repeat=1)
         s = np.linspace(0.0, path.length, N)
-        t_cons, cons = best(lambda: formulation.model(robot).constraints(formulation.path_sample(path, s), 1e-3))
-        t_pg, poly = best(lambda: admissible_polygons(cons), repeat=3)
-        t_pg_old, poly_old = best(lambda: _lp_polygons(cons), repeat=1)
-        t_pass, pc = best(lambda: _rest_to_rest_polygons(cons, s, None, "m", poly), repeat=3)
+        t_job, mo = timed(on, lambda: time_optimal_motion(robot, path, points=N), repeat=5)
+        t_np, mo_np = timed(off, lambda: time_optimal_motion(robot, path, points=N))
+        with _lp_polygons_instead(), off():
+            t_old, mo_old = best(lambda: time_optimal_motion(robot, path, points=N), repeat=1)
+        t_cons, cons = best(lambda: formulation.model(robot).constraints(formulation.path_sample(path, s), 1e-3), repeat=5)
+        t_pg, poly = timed(on, lambda: admissible_polygons(cons), repeat=5)
+        t_pg_np, poly_np = timed(off, lambda: admissible_polygons(cons))
+        t_pass, _ = timed(on, lambda: _rest_to_rest_polygons(cons, s, None, "m", poly), repeat=5)
+        t_pass_np, _ = timed(off, lambda: _rest_to_rest_polygons(cons, s, None, "m", poly))
         if quick and N > 201:
             t_lp, lp = None, None
         else:
             t_lp, lp = once(lambda: time_optimal_motion(robot, path, points=N, method="lp"))
-        print(f"  {N} points, whole job: polygon method {t_poly * 1e3:8.1f} ms (walk), {t_old * 1e3:8.1f} ms with the "
-              f"polygons of the support LPs ({t_old / t_poly:.1f}x), duration {mo.duration:.12g} s "
-              f"(rel diff {abs(mo.duration - mo_old.duration) / mo_old.duration:.1e})")
-        print(f"    of which constraints {t_cons * 1e3:.1f} ms, polygons {t_pg * 1e3:.1f} ms ({poly.lps} LPs, "
-              f"{np.mean(poly.count):.2f} vertices a point; the support LPs': {t_pg_old * 1e3:.1f} ms, {poly_old.lps} "
-              f"LPs, {t_pg_old / t_pg:.1f}x), both passes with the tensions {t_pass * 1e3:.1f} ms")
+        rel = max(abs(m_.duration - mo.duration) / mo.duration for m_ in (mo_np, mo_old))
+        print(f"  {N} points, whole job (robot to duration): compiled {t_job * 1e3:7.1f} ms, numpy walk "
+              f"{t_np * 1e3:7.1f} ms ({t_np / t_job:.1f}x), support-LP polygons {t_old * 1e3:7.1f} ms "
+              f"({t_old / t_job:.1f}x); duration {mo.duration:.12g} s (others within {rel:.1e})")
+        print(f"    of which constraints {t_cons * 1e3:.1f} ms; polygons compiled {t_pg * 1e3:.1f} ms "
+              f"({t_pg / N * 1e6:.1f} us a point, {poly.lps} LPs, {np.mean(poly.count):.2f} vertices a point), "
+              f"numpy walk {t_pg_np * 1e3:.1f} ms ({poly_np.lps} LPs, {t_pg_np / t_pg:.1f}x); passes with the "
+              f"tensions compiled {t_pass * 1e3:.1f} ms, numpy {t_pass_np * 1e3:.1f} ms ({t_pass_np / t_pass:.1f}x)")
         if lp is not None:
             print(f"    LP method: whole job {t_lp * 1e3:8.1f} ms, duration {lp.duration:.12g} s"
-                  f"   ratio {t_lp / t_poly:.1f}x, rel diff {abs(mo.duration - lp.duration) / lp.duration:.1e}")
+                  f"   ratio {t_lp / t_job:.0f}x the compiled job, rel diff {abs(mo.duration - lp.duration) / lp.duration:.1e}")
         if toppra is not None:
             run, dur = _toppra_on_polygons(s, poly)
-            t_tp, sd = best(run, repeat=3)
+            t_tp, sd = best(run, repeat=5)
             T_tp = dur(sd)
             print(f"    toppra solve alone (polygons given) {t_tp * 1e3:8.1f} ms, duration {T_tp:.12g} s "
                   f"(rel diff {abs(T_tp - mo.duration) / mo.duration:.1e}); the project's passes alone "
-                  f"(polygons given) / toppra {t_pass / t_tp:.2f}x, whole job / toppra {t_poly / t_tp:.1f}x")
+                  f"(polygons given) / toppra {t_pass / t_tp:.2f}x, whole job / toppra {t_job / t_tp:.2f}x")
     law = make_law("poly5", duration=1.6, length=path.length)
     tt = np.linspace(0.0, law.duration, 1000)
     sl, vl, al = law.evaluate(tt)
     lcons = formulation.model(robot).constraints(formulation.path_sample(path, sl))
     solved = np.ones(1000, dtype=bool)
-    t_e1 = t_e2 = np.inf
+    t_e1 = t_e0 = t_e2 = np.inf
     for _ in range(3):  # alternating, the best of each
-        t_e1 = min(t_e1, once(lambda: _exact(lcons, al, vl, None, solved, "polygon"))[0])
+        with on():
+            t_e1 = min(t_e1, once(lambda: _exact(lcons, al, vl, None, solved, "polygon"))[0])
+        with off():
+            t_e0 = min(t_e0, once(lambda: _exact(lcons, al, vl, None, solved, "polygon"))[0])
         t_e2 = min(t_e2, once(lambda: _exact(lcons, al, vl, None, solved, "lp"))[0])
-    t_ex, ex = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="polygon"), repeat=2)
+    t_ex, ex = timed(on, lambda: check_law(robot, path, law, rule="exact", samples=1000), repeat=2)
     t_exl, exl = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"), repeat=2)
-    print(f"  exact law check, 1000 samples: the exact rule's part alone polygon {t_e1 * 1e3:.1f} ms, LP "
-          f"{t_e2 * 1e3:.1f} ms; whole check_law (with the index at the samples) polygon {t_ex * 1e3:.1f} ms, "
-          f"LP {t_exl * 1e3:.1f} ms; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
+    print(f"  exact law check, 1000 samples: the exact rule's part alone (constraints given) on compiled polygons "
+          f"{t_e1 * 1e3:.1f} ms, on the numpy walk's {t_e0 * 1e3:.1f} ms, by 4 batched LPs {t_e2 * 1e3:.1f} ms "
+          f"({t_e2 / t_e1:.1f}x the compiled); whole check_law (with the index at the samples) {t_ex * 1e3:.1f} ms "
+          f"compiled, {t_exl * 1e3:.1f} ms LP; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
     # a workspace map of the time-optimal duration to a fixed point, every path's points in one batch
     g = 12 if quick else 50
     pts = 51
@@ -481,15 +505,22 @@ def bench_topp(robot, quick=False):
     ys = np.linspace(robot.frame_min[1] + 0.2, robot.frame_max[1] - 0.2, g)
     paths = [StraightPath((x, y), tuple(center)) for x in xs for y in ys
              if np.hypot(x - center[0], y - center[1]) > 1e-6]
-    t_map, motions = once(lambda: time_optimal_motions(robot, paths, points=pts))
+    with on():
+        t_map, motions = once(lambda: time_optimal_motions(robot, paths, points=pts))
+    with off():
+        t_map_np, motions_np = once(lambda: time_optimal_motions(robot, paths, points=pts))
     T = np.array([m_.duration for m_ in motions])
+    T_np = np.array([m_.duration for m_ in motions_np])
+    fin = np.isfinite(T)
     few = paths[:: max(1, len(paths) // 8)][:8]
-    t_one, ones = once(lambda: [time_optimal_motion(robot, p_, points=pts) for p_ in few])
+    with on():
+        t_one, ones = once(lambda: [time_optimal_motion(robot, p_, points=pts) for p_ in few])
     diff = max(abs(a_.duration - motions[paths.index(p_)].duration) / a_.duration for a_, p_ in zip(ones, few))
     print(f"  map of the time-optimal duration to the frame centre, {g} x {g} = {len(paths)} paths of {pts} points: "
-          f"{t_map:.2f} s batched ({np.sum(np.isfinite(T))} motions, {T[np.isfinite(T)].min():.3f} .. "
-          f"{T[np.isfinite(T)].max():.3f} s); one path at a time {t_one / len(few) * 1e3:.0f} ms a path "
-          f"(about {t_one / len(few) * len(paths):.0f} s for the map), batched vs alone rel diff {diff:.1e}")
+          f"compiled {t_map:.2f} s batched, numpy walk {t_map_np:.2f} s ({t_map_np / t_map:.1f}x; "
+          f"{np.sum(fin)} motions, {T[fin].min():.3f} .. {T[fin].max():.3f} s, the two within "
+          f"{np.nanmax(np.abs(T_np[fin] - T[fin]) / T[fin]):.1e}); compiled one path at a time "
+          f"{t_one / len(few) * 1e3:.1f} ms a path, batched vs alone rel diff {diff:.1e}")
     try:
         import highspy
     except ImportError:

@@ -74,3 +74,22 @@ def kernel(name: str, points: int | None = None):
 def available() -> bool:
     """Whether numba is installed (the kernels can be used), without importing it."""
     return importlib.util.find_spec("numba") is not None
+
+
+def warm() -> bool:
+    """Compile every kernel (into numba's cache on disk) on a small case of the embedded robot, so
+    that the first real call loads them instead; False without numba."""
+    if not available():
+        return False
+
+    from .robot_file import default_robot
+    from .time_optimal import time_optimal_motion
+    from .trajectory import StraightPath
+
+    with mode("on"):
+        time_optimal_motion(default_robot(), StraightPath((1.5, 4.0), (4.0, 1.0)), points=11)
+    return kernel("cdpr.polygon._compiled") is not None
+
+
+if __name__ == "__main__":  # pragma: no cover
+    print("compiled kernels cached" if warm() else "numba is not installed: the numpy code is used")

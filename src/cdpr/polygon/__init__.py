@@ -33,6 +33,12 @@ Starting bases cost one batched LP at a few seed points (one every 256 points of
 other point starts from a basis of its nearest walked neighbour that is, at the point, primal
 feasible and dual feasible at the middle of its interval there (consecutive points of a path have
 nearly the same polygon), and a point without one becomes a seed of the next round.
+
+With numba installed (the optional extra ``cdpr[fast]``, :mod:`cdpr._numba`) the elimination, the
+walk and the half-planes run compiled instead (:mod:`cdpr.polygon._compiled`), one point after
+another, each started from its predecessor's first basis or from a box by the dual simplex (no
+LP); a point the compiled walk does not close goes to the batched walk, and from there to the
+support LPs. ``tests/test_compiled.py`` holds the two walks to each other.
 ``tests/test_polygon.py`` compares the support function with HiGHS in random directions, on the
 case study and on random robots of every motion type with gravity and speed limits.
 
