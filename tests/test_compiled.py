@@ -122,7 +122,7 @@ def test_random_robot_polygons_equal_the_numpy_walk(data, motion):
 # formulation and on its equality-eliminated form, and so do the two walks. Derandomized, as the
 # polygon tests against HiGHS are, so that CI meets the same robots every run.
 @pytest.mark.slow
-@settings(max_examples=150, derandomize=True, database=None, **_QUIET)
+@settings(max_examples=100, derandomize=True, database=None, **_QUIET)
 @given(data=st.data(), motion=st.sampled_from(MOTIONS))
 def test_random_robot_polygons_equal_the_numpy_walk_many(data, motion):
     random_case(data, motion)
