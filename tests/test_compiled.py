@@ -158,6 +158,21 @@ def test_empty_unbounded_and_bad_points_go_where_the_numpy_walk_sends_them():
     assert "outside_frame" in set(got["out"]) and "ok" in set(got["out"])
 
 
+def test_blocks_of_points():
+    """More points than a block of the compiled walk (each block starts from the box): the same
+    polygons as the numpy walk on both sides of the boundary."""
+    from cdpr.polygon import _compiled
+
+    robot = default_robot()
+    N = _compiled.BLOCK + 101
+    s = np.linspace(0.0, PATH.length, N)
+    cons = formulation.model(robot, "simplified").constraints(formulation.path_sample(PATH, s), 1e-3)
+    a, b = both(lambda: admissible_polygons(cons))
+    assert np.all(b.status == "ok") and b.lps == 0
+    sel = np.r_[0:50, _compiled.BLOCK - 50:_compiled.BLOCK + 50, N - 50:N]
+    assert_same_polygons(a.subset(sel), b.subset(sel), cons.subset(sel))
+
+
 def test_pieces_of_a_path_at_once():
     robot = default_robot()
     s = np.linspace(0.0, PATH.length, 51)

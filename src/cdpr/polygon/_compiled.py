@@ -367,21 +367,19 @@ def _clean_hull(P, cnt, tol, keep, gone, sel):
     return n
 
 
-@njit(cache=True, error_model="numpy")
-def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
-    """The polygons of the points ``ok`` (N,) of the reduced rows ``G xi <= h`` (N, R, D), one point
-    after another.
+#: points walked one after another from one start (each block starts from the box, so that a
+#: point's polygon does not depend on points far away along the batch)
+BLOCK = 2048
+#: hull vertices kept a point (a point with more goes back to the batched walk)
+WIDTH = 16
 
-    Returns ``good`` (N,), the hull vertices' ``xi`` (N, S, D) (scaled ``(u~, x~)`` first, NaN
-    beyond ``count``), ``count`` (N,), the tolerance of each hull (N,) and the bases each walk
-    visited (N,)."""
+
+@njit(cache=True, error_model="numpy")
+def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, steps):
+    """The points ``a .. b - 1``, one after another (:func:`walk_points`), into the outputs."""
     N, R, D = G.shape
     S = max_steps + 1
-    good = np.zeros(N, dtype=np.bool_)
-    out = np.full((N, 12, D), np.nan)  # widened when a hull has more vertices
-    count = np.zeros(N, dtype=np.int64)
-    tols = np.zeros(N)
-    steps = np.zeros(N, dtype=np.int64)
+    W = out.shape[1]
     bases = np.zeros((S, D), dtype=np.int64)
     angles = np.zeros(S)
     verts = np.zeros((S, D))
@@ -398,7 +396,7 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     xi, g, gm, col = Wd[0], Wd[1], Wd[2], Wd[3]
     have_first = False
     c0, c1 = math.cos(theta0), math.sin(theta0)
-    for n in range(N):
+    for n in range(a, b):
         if not ok[n]:
             continue
         Gn, hn, hpn = G[n], h[n], hp[n]
@@ -427,16 +425,36 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
             size = max(size, abs(verts[s, 0]), abs(verts[s, 1]))
         tol = rtol * max(size, 1e-9)
         m = _clean_hull(verts, cnt, tol, keep, gone, sel)
-        if m > out.shape[1]:
-            wider = np.full((N, 2 * m, D), np.nan)
-            wider[:, : out.shape[1]] = out
-            out = wider
+        if m > W:
+            continue
         for j in range(m):
             for d in range(D):
                 out[n, j, d] = verts[keep[j], d]
         count[n] = m
         tols[n] = tol
         good[n] = True
+
+
+@njit(cache=True, error_model="numpy")
+def _outputs(N, D):
+    return (np.zeros(N, dtype=np.bool_), np.full((N, WIDTH, D), np.nan), np.zeros(N, dtype=np.int64),
+            np.zeros(N), np.zeros(N, dtype=np.int64))
+
+
+@njit(cache=True, error_model="numpy")
+def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
+    """The polygons of the points ``ok`` (N,) of the reduced rows ``G xi <= h`` (N, R, D), one point
+    after another in blocks of :data:`BLOCK` (a point starts from its predecessor's first basis,
+    the first of a block from the box).
+
+    Returns ``good`` (N,), the hull vertices' ``xi`` (N, WIDTH, D) (scaled ``(u~, x~)`` first, NaN
+    beyond ``count``), ``count`` (N,), the tolerance of each hull (N,) and the bases each walk
+    visited (N,)."""
+    N, R, D = G.shape
+    good, out, count, tols, steps = _outputs(N, D)
+    for q in range((N + BLOCK - 1) // BLOCK):
+        _walk_block(G, h, hp, ok, q * BLOCK, min(N, (q + 1) * BLOCK), theta0, max_steps, primal, dual, rtol,
+                    good, out, count, tols, steps)
     return good, out, count, tols, steps
 
 
