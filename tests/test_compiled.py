@@ -27,7 +27,7 @@ from cdpr.time_optimal import time_optimal_motion, time_optimal_motions
 from cdpr.trajectory import StraightPath, make_law
 
 from strategies import MOTIONS, robots
-from test_polygon import check_solutions, turning_sample
+from test_polygon import check_forces, check_solutions, turning_sample
 
 pytest.importorskip("numba")
 
@@ -183,12 +183,17 @@ def test_pieces_of_a_path_at_once():
         assert_same_polygons(a, b, c)
 
 
-def assert_same_motion(a, b):
+def assert_same_motion(a, b, forces=True):
+    """The same motion; with ``forces`` the same tensions and torques too, else (many paths at
+    once, where a polygon's vertex can be reached from other bases: the tensions at a vertex are
+    one choice among many) the compiled motion's forces held to the platform's equations."""
     assert a.status == b.status
     assert abs(a.duration - b.duration) <= 1e-12 * a.duration
-    for f in ("speed", "accel", "speed_controllable", "speed_limit", "tension", "torque"):
+    for f in ("speed", "accel", "speed_controllable", "speed_limit") + (("tension", "torque") if forces else ()):
         x, y = getattr(a, f), getattr(b, f)
         assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), f
+    if not forces and b.ok:
+        check_forces(b.robot, b.path, b, 1e-3)
 
 
 @pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited", "coulomb", "viscous"])
@@ -215,10 +220,11 @@ def test_time_optimal_motion_along_curves_and_many_paths_equals_the_numpy_passes
     robot = default_robot()
     circle = load_path(Path(__file__).resolve().parents[1] / "examples" / "paths" / "circle.yaml")
     assert_same_motion(*both(lambda: time_optimal_motion(robot, circle, points=201)))
-    paths = [StraightPath((x, y), (2.5, 2.5)) for x in (1.0, 2.0, 4.0) for y in (1.0, 4.0)]
+    paths = [StraightPath((x, y), (2.5, 2.5)) for x in np.linspace(0.5, 4.5, 7) for y in np.linspace(0.5, 4.5, 7)
+             if (x, y) != (2.5, 2.5)]
     ma, mb = both(lambda: time_optimal_motions(robot, paths, points=41))
     for a, b in zip(ma, mb):
-        assert_same_motion(a, b)
+        assert_same_motion(a, b, forces=False)
 
 
 def test_infeasible_paths_fail_where_the_numpy_passes_fail():
@@ -226,6 +232,11 @@ def test_infeasible_paths_fail_where_the_numpy_passes_fail():
     a, b = both(lambda: time_optimal_motion(robot, PATH, points=51))
     assert a.status == b.status == "infeasible"
     assert a.message == b.message
+    # many at once (one call of the compiled passes for all), one outside the frame among them
+    paths = [PATH, StraightPath((1.0, 1.0), (2.5, 2.5)), StraightPath((1.0, 1.0), (6.0, 1.0))]
+    ma, mb = both(lambda: time_optimal_motions(robot, paths, points=31))
+    assert [m.status for m in ma] == [m.status for m in mb] == ["infeasible", "infeasible", "outside_frame"]
+    assert [m.message for m in ma] == [m.message for m in mb]
 
 
 def test_exact_law_check_on_compiled_polygons_equals_the_lps():

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import formulation
+from .. import _numba, formulation
 from ..formulation import MODELS
 from ..polygon import admissible_polygons, admissible_polygons_of
 from ..robot import Robot
@@ -44,7 +44,7 @@ from ..trajectory import StraightPath
 from .friction import FRICTION_MAX_PASSES, FRICTION_RTOL, _duration, _friction_passes  # noqa: F401 (re-exported)
 from .lp_passes import _SHRINK, _piece_forces, _piece_lp, _pieces_lp, _point_lp, _rest_to_rest  # noqa: F401
 from .polygon_passes import (_PieceRows, _backward, _forces_on_edges, _forward, _next_terms,  # noqa: F401
-                             _piece_rows, _rest_to_rest_polygons)
+                             _piece_rows, _rest_to_rest_many, _rest_to_rest_polygons)
 from .result import METHODS, TimeOptimalMotion, _Piece  # noqa: F401 (re-exported)
 
 __all__ = ["TimeOptimalMotion", "time_optimal_motion", "time_optimal_motions", "METHODS"]
@@ -166,10 +166,11 @@ def _prepare(robot, path, points, orientation, model, margin, method) -> _Job:
 
 
 def _finish(robot, job: _Job, conses, model, solver, method, t0, polys=None, provider=None,
-            margin=None) -> TimeOptimalMotion:
+            margin=None, done=None) -> TimeOptimalMotion:
     """Both passes of every piece of ``job`` over its constraints ``conses`` (and polygons
-    ``polys``, computed here when not given), and the pieces joined; with drive-train friction
-    the passes of :func:`_friction_passes` over the rows of ``provider`` (``conses`` unused)."""
+    ``polys``, computed here when not given; ``done``, the pieces already solved, None where
+    not), and the pieces joined; with drive-train friction the passes of
+    :func:`_friction_passes` over the rows of ``provider`` (``conses`` unused)."""
     path, unit, grids, s, P = job.path, job.unit, job.grids, job.s, job.positions
     m = robot.m
     K = s.size - 1
@@ -203,8 +204,10 @@ def _finish(robot, job: _Job, conses, model, solver, method, t0, polys=None, pro
                 for i, p in zip(want, admissible_polygons_of([conses[i] for i in want], solver=solver) if want else []):
                     polys[i] = p
         out = []
-        for g, c, poly in zip(grids, conses, polys):
-            if poly is not None and poly.bounded.all():
+        for g, c, poly, pre in zip(grids, conses, polys, done or [None] * len(grids)):
+            if pre is not None:
+                pc = pre
+            elif poly is not None and poly.bounded.all():
                 pc = _rest_to_rest_polygons(c, g, solver, unit, poly)
             else:
                 pc = _rest_to_rest(c, g, solver, unit)
@@ -285,7 +288,13 @@ def time_optimal_motions(
     samples = [smp for job in jobs for smp in job.samples]
     cons = formulation.model(robot, model).constraints(_concatenate_samples(samples), margin)
     poly = admissible_polygons(cons, solver=solver)
-    out, o = [], 0
+    grids = [g for job in jobs for g in job.grids]
+    offsets = np.cumsum([0] + [g.size for g in grids[:-1]])
+    kernel = _numba.kernel("cdpr.time_optimal._compiled", points=cons.N)
+    # with the compiled kernels, the passes of every piece in one call
+    done = (_rest_to_rest_many(kernel, cons, poly, grids, offsets, jobs[0].unit, solver) if kernel is not None
+            else [None] * len(grids))
+    out, o, q = [], 0, 0
     for job in jobs:
         conses, polys = [], []
         for smp in job.samples:
@@ -293,5 +302,7 @@ def time_optimal_motions(
             conses.append(cons.subset(sel))
             polys.append(poly.subset(sel))
             o += smp.s.size
-        out.append(_finish(robot, job, conses, model, solver, "polygon", t0, polys))
+        n = len(job.samples)
+        out.append(_finish(robot, job, conses, model, solver, "polygon", t0, polys, done=done[q : q + n]))
+        q += n
     return out

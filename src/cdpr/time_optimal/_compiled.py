@@ -235,3 +235,35 @@ def chord_solutions(V, Z, count, ok_status, x, accel):
         out[i, 1] = x[i]
         found[i] = fin
     return out, found
+
+
+@njit(cache=True, error_model="numpy")
+def passes_many(E, delta, starts, ends, Us, Xs, tols):
+    """Both passes of many pieces at once: piece ``p`` is the points ``starts[p] .. ends[p] - 1`` of
+    the half-planes ``E`` (N, W, 3), with steps ``delta`` (N,) (``delta[i] = s_{i+1} - s_i`` inside a
+    piece) and the sizes ``Us``, ``Xs`` (N,) of consecutive polygons. Returns the controllable sets
+    ``lo``, ``hi`` (N,), the forward pass's squared speeds ``x`` (N,) and accelerations (N,) (NaN at
+    each piece's last point), and each piece's backward and forward failure (P,) (-1: none)."""
+    N = E.shape[0]
+    P = starts.size
+    lo = np.zeros(N)
+    hi = np.zeros(N)
+    x = np.zeros(N)
+    accel = np.full(N, np.nan)
+    fail_b = np.full(P, -1, dtype=np.int64)
+    fail_f = np.full(P, -1, dtype=np.int64)
+    for p in range(P):
+        a, b = starts[p], ends[p]
+        Ep, dp, Up, Xp = E[a:b], delta[a:b - 1], Us[a:b - 1], Xs[a:b - 1]
+        x_lo, x_hi = piece_ranges(Ep, dp, Up, Xp)
+        l_, h_, fb = backward(Ep, dp, Up, Xp, x_lo, x_hi, tols[p])
+        lo[a:b] = l_
+        hi[a:b] = h_
+        fail_b[p] = fb
+        if fb >= 0:
+            continue
+        xx, acc, ff = forward(Ep, dp, l_, h_, tols[p])
+        x[a:b] = xx
+        accel[a:b - 1] = acc
+        fail_f[p] = ff
+    return lo, hi, x, accel, fail_b, fail_f

@@ -6,6 +6,7 @@ each piece (``_PieceRows``), the backward pass of controllable sets, the forward
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import partial
 
@@ -346,3 +347,82 @@ def _forces_on_edges(cons: Constraints, poly: Polygons, x, accel, kernel=None):
         tension[ok] = cons.tensions(z[ok])
         torque[ok] = cons.subset(np.flatnonzero(ok)).torques(z[ok])
     return tension, torque
+
+
+def _rest_to_rest_many(kernel, cons: Constraints, poly: Polygons, grids, offsets, unit: str, solver):
+    """:func:`_rest_to_rest_polygons` of many pieces at once in compiled code (``kernel``,
+    :mod:`cdpr.time_optimal._compiled`): piece ``p`` is the grid ``grids[p]`` at the points
+    ``offsets[p] ..`` of ``cons`` and ``poly``. Returns one ``_Piece`` per piece, or None for a piece
+    those passes do not take (a pose that is not ``'ok'``, a polygon not bounded, a point held at
+    rest inside the piece), which the caller solves as :func:`time_optimal_motion` does."""
+    N, m = cons.N, cons.m
+    starts = np.asarray(offsets, dtype=np.int64)
+    ends = starts + np.array([g.size for g in grids], dtype=np.int64)
+    xmax = poly.x_max()
+    delta = np.zeros(N)
+    for a, g in zip(starts, grids):
+        delta[a : a + g.size - 1] = np.diff(g)
+    Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
+    Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
+    Us, Xs = np.r_[np.maximum(Uz[:-1], Uz[1:]), 0.0], np.r_[np.maximum(Xz[:-1], Xz[1:]), 0.0]
+    take = np.array([np.all(cons.status[a:b] == "ok") and poly.bounded[a:b].all() and not np.any(cons.upper[a + 1 : b - 1, 1] <= 0)
+                     for a, b in zip(starts, ends)], dtype=bool)
+    tols = np.array([1e-9 * float(np.max(np.abs(xmax[a:b]))) for a, b in zip(starts, ends)])
+    sel = np.flatnonzero(take)
+    lo, hi, x, accel, fail_b, fail_f = kernel.passes_many(np.ascontiguousarray(poly.edges, dtype=float), delta,
+                                                          starts[sel], ends[sel], Us, Xs, tols[sel])
+    out = [None] * len(grids)
+    good = np.zeros(N, dtype=bool)  # the points whose forces are read off the polygons
+    xs_f, acc_f = np.zeros(N), np.full(N, np.nan)
+    for q, p in enumerate(sel):
+        a, b, s = starts[p], ends[p], grids[p]
+        K = s.size - 1
+        piece = partial(_Piece.of, K, m)
+        empty = np.flatnonzero(poly.status[a:b] == "empty")
+        limit = np.sqrt(np.maximum(xmax[a:b], 0.0))
+        if empty.size:
+            out[p] = piece("infeasible", f"the platform cannot be held at s = {s[empty[0]]:.6g} {unit}, even at rest")
+            continue
+        if fail_b[q] >= 0:
+            out[p] = piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[fail_b[q]]:.6g} "
+                           f"{unit}", ctrl=np.sqrt(np.maximum(hi[a:b], 0.0)), limit=limit)
+            continue
+        ctrl = np.sqrt(hi[a:b])
+        if lo[a] > 1e-9 * hi[a] + 1e-3 * tols[p]:
+            out[p] = piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
+                           f"{s[0]:.6g} {unit} is {np.sqrt(lo[a]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
+            continue
+        if fail_f[q] >= 0:
+            out[p] = piece("infeasible", f"the forward pass found no admissible acceleration at s = "
+                           f"{s[fail_f[q]]:.6g} {unit} (speed {np.sqrt(x[a + fail_f[q]]):.6g} {unit}/s)",
+                           ctrl=ctrl, limit=limit)
+            continue
+        xp = x[a:b].copy()
+        xp[K] = 0.0
+        ap = accel[a : b - 1].copy()
+        ap[K - 1] = (xp[K] - xp[K - 1]) / (2.0 * (s[K] - s[K - 1]))
+        out[p] = piece("ok", "", speed=np.sqrt(xp), accel=ap, ctrl=ctrl, limit=limit)
+        xs_f[a : b - 1], acc_f[a : b - 1] = xp[:K], ap
+        good[a : b - 1] = True
+    # the tensions and torques of every piece at once: the polygons' chords (_forces_on_edges)
+    if poly.solutions is not None and good.any():
+        z, found = kernel.chord_solutions(np.ascontiguousarray(poly.vertices), np.ascontiguousarray(poly.solutions),
+                                          poly.count.astype(np.int64), (poly.status == "ok") & good, xs_f, acc_f)
+        z = np.where(found[:, None], z, 0.0)
+        tension, torque = cons.tensions(z), cons.torques(z)
+        tension[~found], torque[~found] = np.nan, np.nan
+    else:
+        tension = torque = np.full((N, m), np.nan)
+    for p in sel:
+        pc = out[p]
+        if pc is None or pc.status != "ok":
+            continue
+        a, b = starts[p], ends[p]
+        t_p, c_p = tension[a : b - 1].copy(), torque[a : b - 1].copy()
+        lp = np.flatnonzero(np.isnan(t_p).any(axis=1))
+        if lp.size:
+            c = cons.subset(np.arange(a, b))
+            t_lp, c_lp = _piece_forces(c, grids[p], pc.speed**2, lo[a:b], hi[a:b], solver, pieces=lp)
+            t_p[lp], c_p[lp] = t_lp, c_lp
+        out[p] = dataclasses.replace(pc, tension=t_p, torque=c_p)
+    return out
