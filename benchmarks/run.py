@@ -439,8 +439,9 @@ def bench_topp(robot, quick=False):
           f"compiled kernels {'(numba, warm: loaded and compiled before timing)' if jit else 'not installed'}; "
           f"toppra {'seidel, on the same polygons' if toppra else 'not installed'}; {_load_note()}:")
     if jit:
-        with on():
-            time_optimal_motion(robot, path, points=11)  # load the kernels (about a second a process)
+        with on():  # load the kernels (about a second a process)
+            time_optimal_motion(robot, path, points=11)
+            time_optimal_motions(robot, [path, path], points=11)
 
     def timed(mode, f, repeat=3):
         with mode():

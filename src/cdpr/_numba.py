@@ -83,11 +83,13 @@ def warm() -> bool:
         return False
 
     from .robot_file import default_robot
-    from .time_optimal import time_optimal_motion
+    from .time_optimal import time_optimal_motion, time_optimal_motions
     from .trajectory import StraightPath
 
+    robot, path = default_robot(), StraightPath((1.5, 4.0), (4.0, 1.0))
     with mode("on"):
-        time_optimal_motion(default_robot(), StraightPath((1.5, 4.0), (4.0, 1.0)), points=11)
+        time_optimal_motion(robot, path, points=11)
+        time_optimal_motions(robot, [path, StraightPath((4.0, 1.0), (1.5, 4.0))], points=11)
     return kernel("cdpr.polygon._compiled") is not None
 
 

@@ -173,7 +173,7 @@ class Constraints:
 
     def subset(self, sel) -> "Constraints":
         """The constraints of the points at the indices or mask ``sel``."""
-        sel = np.atleast_1d(np.arange(self.N)[sel])
+        sel = _indices(sel, self.N)
         fields = ("A_eq", "b_eq", "A_ub", "b_ub", "lower", "upper", "torque_map", "drum_rate",
                   "drum_rate_derivative", "status")
         fric = None if self.friction is None else tuple(f[sel] for f in self.friction)
@@ -363,3 +363,11 @@ def _normalise(A, b, exact: bool = False):
     if exact:
         scale = 2.0 ** np.round(np.log2(scale))
     return A / scale[:, :, None], b / scale
+
+
+def _indices(sel, N):
+    """``sel`` (indices, a mask or a slice of N points) as an array of indices."""
+    a = np.asarray(sel)
+    if a.dtype.kind in "iu" and a.ndim == 1:
+        return a  # (an arange of all N points would cost N for every subset of a large batch)
+    return np.atleast_1d(np.arange(N)[sel])

@@ -66,7 +66,7 @@ class Polygons:
 
     def subset(self, sel) -> "Polygons":
         """The polygons of the points at the indices or mask ``sel``."""
-        sel = np.atleast_1d(np.arange(self.N)[sel])
+        sel = _indices(sel, self.N)
         return Polygons(self.vertices[sel], self.count[sel], self.edges[sel], self.edge_count[sel],
                         self.status[sel], self.lps, self.rounds,
                         None if self.solutions is None else self.solutions[sel])
@@ -195,3 +195,11 @@ def _merge(N, parts):
         lps += p.lps
         rounds = max(rounds, p.rounds)
     return Polygons(verts, cnt, edges, ecnt, status.astype(str), lps, rounds, sols)
+
+
+def _indices(sel, N):
+    """``sel`` (indices, a mask or a slice of N points) as an array of indices."""
+    a = np.asarray(sel)
+    if a.dtype.kind in "iu" and a.ndim == 1:
+        return a  # (an arange of all N points would cost N for every subset of a large batch)
+    return np.atleast_1d(np.arange(N)[sel])

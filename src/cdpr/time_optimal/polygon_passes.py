@@ -365,8 +365,9 @@ def _rest_to_rest_many(kernel, cons: Constraints, poly: Polygons, grids, offsets
     Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
     Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
     Us, Xs = np.r_[np.maximum(Uz[:-1], Uz[1:]), 0.0], np.r_[np.maximum(Xz[:-1], Xz[1:]), 0.0]
-    take = np.array([np.all(cons.status[a:b] == "ok") and poly.bounded[a:b].all() and not np.any(cons.upper[a + 1 : b - 1, 1] <= 0)
-                     for a, b in zip(starts, ends)], dtype=bool)
+    fine = (cons.status == "ok") & poly.bounded
+    rest = cons.upper[:, 1] <= 0
+    take = np.array([fine[a:b].all() and not rest[a + 1 : b - 1].any() for a, b in zip(starts, ends)], dtype=bool)
     tols = np.array([1e-9 * float(np.max(np.abs(xmax[a:b]))) for a, b in zip(starts, ends)])
     sel = np.flatnonzero(take)
     lo, hi, x, accel, fail_b, fail_f = kernel.passes_many(np.ascontiguousarray(poly.edges, dtype=float), delta,
