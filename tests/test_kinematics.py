@@ -362,3 +362,24 @@ def test_forward_kinematics_escapes_the_local_minimum_of_the_frame_centre():
     np.testing.assert_allclose(fk.pose, p, atol=1e-10)
     stalled = K._fk_from(robot, K.cable_lengths(robot, p), np.array([0.4, 0.8]), 1e-12, 100)
     assert stalled.status == "not_converged" and stalled.residual > 1e-3
+
+
+def test_extreme_singular_values_in_closed_form_equal_the_svd():
+    """The rank check of pose_geometry: two-row structure matrices in closed form (Cauchy-Binet),
+    against numpy's SVD on random and nearly rank-deficient matrices of every size of entry; the
+    same decision at the 1e-10 threshold."""
+    from cdpr.kinematics import _extreme_singular_values
+
+    rng = np.random.default_rng(7)
+    S = rng.normal(size=(3000, 2, 6)) * 10.0 ** rng.uniform(-3, 3, (3000, 1, 1))
+    S[:1000, 1] = S[:1000, 0] * rng.normal(size=(1000, 1)) + 10.0 ** rng.uniform(-16, -4, (1000, 1)) * S[:1000, 1]
+    S[1000:1010] = 0.0
+    lo, hi = _extreme_singular_values(S)
+    sv = np.linalg.svd(S, compute_uv=False)
+    np.testing.assert_allclose(hi, sv[:, 0], rtol=1e-13)
+    assert np.all(np.abs(lo - sv[:, 1]) <= 1e-13 * sv[:, 0])
+    far = np.abs(sv[:, 1] / np.where(sv[:, 0] > 0, sv[:, 0], 1.0) - 1e-10) > 1e-12
+    assert np.array_equal((lo < 1e-10 * hi)[far], (sv[:, 1] < 1e-10 * sv[:, 0])[far])
+    lo3, hi3 = _extreme_singular_values(S[:, :, :3].transpose(0, 2, 1)[:, :2])  # any (N, 2, m) works
+    sv3 = np.linalg.svd(S[:, :, :3].transpose(0, 2, 1)[:, :2], compute_uv=False)
+    np.testing.assert_allclose(hi3, sv3[:, 0], rtol=1e-13)

@@ -471,12 +471,31 @@ def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
     if check_rank:
         good = np.flatnonzero(~zero & ~outside)
         if good.size:
-            sv = np.linalg.svd(S[good], compute_uv=False)
-            lost = good[sv[:, -1] < 1e-10 * sv[:, 0]]
+            lo, hi = _extreme_singular_values(S[good])
+            lost = good[lo < 1e-10 * hi]
             status[lost] = "singular"
             S[lost] = 0.0
     status[outside] = "outside_frame"
     return PoseGeometry(P, R, rw, L, lengths, U, S, status.astype(str))
+
+
+def _extreme_singular_values(S):
+    """The smallest and the largest singular value of each matrix of ``S`` (N, n, m), n <= m.
+
+    For two rows in closed form (a LAPACK call per 2 x m matrix costs more than the arithmetic):
+    ``s1 s2 = sqrt(sum of the squared 2 x 2 minors)`` (Cauchy-Binet, no cancellation between
+    them) and ``s1^2 + s2^2 = |S|_F^2``; otherwise by the SVD."""
+    if S.shape[1] != 2:
+        sv = np.linalg.svd(S, compute_uv=False)
+        return sv[:, -1], sv[:, 0]
+    a, b = S[:, 0], S[:, 1]
+    F = np.sum(a * a + b * b, axis=1)
+    minors = a[:, :, None] * b[:, None, :] - a[:, None, :] * b[:, :, None]
+    P = np.sqrt(0.5 * np.sum(minors * minors, axis=(1, 2)))  # each minor counted twice
+    hi = np.sqrt(0.5 * (F + np.sqrt(np.maximum(F * F - 4.0 * P * P, 0.0))))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lo = np.where(hi > 0, P / np.where(hi > 0, hi, 1.0), 0.0)
+    return lo, hi
 
 
 def _structure_from(robot: Robot, rw, U) -> np.ndarray:
