@@ -188,9 +188,9 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, verts, Wd, Wr):
-    """The walk of one point from the basis ``A`` (inverse ``M``) optimal at ``theta0``: the bases
-    visited, the angles where each was entered and their vertices in the rows as they are.
+def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr):
+    """The walk of one point from the basis ``A`` (inverse ``M``) optimal at ``theta0``: the vertices
+    of the bases visited, in the rows as they are.
     Returns (count, good); ``Wd`` (7, D) and ``Wr`` (2, R) are work arrays."""
     R, D = G.shape
     two_pi = 2.0 * math.pi
@@ -261,9 +261,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, bases, angles, ve
             bound = worst
         bad = (not feas) or (not bound <= primal)
         for d in range(D):
-            bases[count, d] = A[d]
             verts[count, d] = xt[d]
-        angles[count] = theta
         count += 1
         if bad:
             return count, False
@@ -380,8 +378,6 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
     N, R, D = G.shape
     S = max_steps + 1
     W = out.shape[1]
-    bases = np.zeros((S, D), dtype=np.int64)
-    angles = np.zeros(S)
     verts = np.zeros((S, D))
     keep = np.zeros(S, dtype=np.int64)
     M = np.zeros((D, D))
@@ -416,7 +412,7 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
         for d in range(D):
             first[d] = A[d]
         have_first = True
-        cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, bases, angles, verts, Wd, Wr)
+        cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr)
         steps[n] = cnt
         if not closed:
             continue
