@@ -26,8 +26,8 @@ from cdpr.robot_file import default_robot
 from cdpr.time_optimal import time_optimal_motion, time_optimal_motions
 from cdpr.trajectory import StraightPath, make_law
 
-from strategies import MOTIONS, robots
-from test_polygon import check_forces, check_solutions, turning_sample
+from strategies import MOTIONS
+from test_polygon import check_forces, check_solutions, random_robot_sample
 
 pytest.importorskip("numba")
 
@@ -73,16 +73,20 @@ def assert_same_polygons(a, b, cons, rtol=1e-11, degenerate=True):
             check_solutions(cons, i, b.vertices[i, :n], b.solutions[i, :n])
 
 
-@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited", "gravity-off"])
-@pytest.mark.parametrize("model", ["full", "simplified"])
-def test_case_study_polygons_equal_the_numpy_walk(variant, model):
+def variant(name):
+    """The case study's robot, or with weaker motors, motor speed limits, no gravity or friction."""
     robot = default_robot()
-    if variant == "torque-bound":
-        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
-    elif variant == "speed-limited":
-        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
-    elif variant == "gravity-off":
-        robot = robot.replace(gravity=np.zeros(robot.d))
+    changes = {"thesis": {}, "torque-bound": {"torque_max": np.full(robot.m, 0.07)},
+               "speed-limited": {"speed_max": np.full(robot.m, 60.0)}, "gravity-off": {"gravity": np.zeros(robot.d)},
+               "coulomb": {"friction_coulomb": np.full(robot.m, 0.01)},
+               "viscous": {"friction_coulomb": np.full(robot.m, 0.01), "friction_viscous": np.full(robot.m, 2e-4)}}
+    return robot.replace(**changes[name])
+
+
+@pytest.mark.parametrize("name", ["thesis", "torque-bound", "speed-limited", "gravity-off"])
+@pytest.mark.parametrize("model", ["full", "simplified"])
+def test_case_study_polygons_equal_the_numpy_walk(name, model):
+    robot = variant(name)
     s = np.linspace(0.0, PATH.length, 301)
     cons = formulation.model(robot, model).constraints(formulation.path_sample(PATH, s), 1e-3)
     a, b = both(lambda: admissible_polygons(cons))
@@ -96,15 +100,7 @@ _QUIET = dict(deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate
 
 
 def random_case(data, motion):
-    robot = data.draw(robots(motion=motion, gravity=data.draw(st.booleans())))
-    if data.draw(st.booleans()):
-        robot = robot.replace(speed_max=np.full(robot.m, data.draw(st.floats(1.0, 200.0))))
-    lo, hi = robot.frame_min, robot.frame_max
-    f = np.array([data.draw(st.floats(0.3, 0.7)) for _ in range(2 * robot.d)]).reshape(2, -1)
-    a, b = lo + f[0] * (hi - lo), lo + f[1] * (hi - lo)
-    if np.linalg.norm(b - a) < 1e-3:
-        b = a + 0.1 * (hi - lo)
-    smp = turning_sample(robot, a, b, 9, data.draw(st.floats(-0.5, 0.5)))
+    robot, smp = random_robot_sample(data, motion, 9)
     for name in ("full", "simplified"):
         cons = formulation.model(robot, name).constraints(smp)
         assert_same_polygons(*both(lambda: admissible_polygons(cons)), cons, rtol=1e-9, degenerate=False)
@@ -196,17 +192,9 @@ def assert_same_motion(a, b, forces=True):
         check_forces(b.robot, b.path, b, 1e-3)
 
 
-@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited", "coulomb", "viscous"])
-def test_time_optimal_motion_equals_the_numpy_passes(variant):
-    robot = default_robot()
-    if variant == "torque-bound":
-        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
-    elif variant == "speed-limited":
-        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
-    elif variant == "coulomb":
-        robot = robot.replace(friction_coulomb=np.full(robot.m, 0.01))
-    elif variant == "viscous":
-        robot = robot.replace(friction_coulomb=np.full(robot.m, 0.01), friction_viscous=np.full(robot.m, 2e-4))
+@pytest.mark.parametrize("name", ["thesis", "torque-bound", "speed-limited", "coulomb", "viscous"])
+def test_time_optimal_motion_equals_the_numpy_passes(name):
+    robot = variant(name)
     a, b = both(lambda: time_optimal_motion(robot, PATH, points=201))
     assert a.status == "ok"
     assert_same_motion(a, b)

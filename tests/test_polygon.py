@@ -204,7 +204,9 @@ def test_random_robot_polygons_are_the_projection_many(data, motion):
     random_robot_case(data, motion)
 
 
-def random_robot_case(data, motion):
+def random_robot_sample(data, motion, points):
+    """A random robot of the motion type (gravity and a motor speed limit or not) and ``points``
+    points of a random straight segment well inside its frame, turning at a random rate."""
     robot = data.draw(robots(motion=motion, gravity=data.draw(st.booleans())))
     if data.draw(st.booleans()):
         robot = robot.replace(speed_max=np.full(robot.m, data.draw(st.floats(1.0, 200.0))))
@@ -213,7 +215,11 @@ def random_robot_case(data, motion):
     a, b = lo + f[0] * (hi - lo), lo + f[1] * (hi - lo)
     if np.linalg.norm(b - a) < 1e-3:
         b = a + 0.1 * (hi - lo)
-    smp = turning_sample(robot, a, b, 5, data.draw(st.floats(-0.5, 0.5)))
+    return robot, turning_sample(robot, a, b, points, data.draw(st.floats(-0.5, 0.5)))
+
+
+def random_robot_case(data, motion):
+    robot, smp = random_robot_sample(data, motion, 5)
     rng = np.random.default_rng(data.draw(st.integers(0, 2**31)))
     for name in ("full", "simplified"):
         cons = formulation.model(robot, name).constraints(smp)

@@ -138,6 +138,20 @@ def _pivot(M, g, j, gm, col):
 
 
 @njit(cache=True, error_model="numpy")
+def _max_violation(G, x, b):
+    """``max_q (G_q . x - b_q)`` over the rows of ``G`` (R, D) and the row where it is (R >= 1)."""
+    R, D = G.shape
+    worst, r = -np.inf, 0
+    for q in range(R):
+        s = 0.0
+        for d in range(D):
+            s += G[q, d] * x[d]
+        if s - b[q] > worst:
+            worst, r = s - b[q], q
+    return worst, r
+
+
+@njit(cache=True, error_model="numpy")
 def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
     """From a basis ``A`` (D,) dual feasible in the direction ``(c0, c1, 0...)``, with inverse ``M``,
     pivots of the dual simplex until it is primal feasible in the loosened rows ``hp``; A and M in
@@ -147,17 +161,8 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
     R, D = G.shape
     for _ in range(max_iter):
         _vertex(M, hp, A, R, xi)
-        worst = 0.0
-        r = -1
-        for q in range(R):
-            s = 0.0
-            for d in range(D):
-                s += G[q, d] * xi[d]
-            v = s - hp[q]
-            if v > worst:
-                worst = v
-                r = q
-        if r < 0 or worst <= 1e-13 * (1.0 + abs(hp[r])):
+        worst, r = _max_violation(G, xi, hp)
+        if worst <= 1e-13 * (1.0 + abs(hp[r])):
             for j in range(D):
                 if A[j] >= R:
                     return 2
@@ -250,15 +255,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr):
                 worst = v
         bound = math.sqrt(nrm) + worst
         if not bound <= primal:
-            worst = -np.inf
-            for q in range(R):
-                s = 0.0
-                for d in range(D):
-                    s += G[q, d] * xt[d]
-                v = s - h[q]
-                if v > worst:
-                    worst = v
-            bound = worst
+            bound = _max_violation(G, xt, h)[0]
         bad = (not feas) or (not bound <= primal)
         for d in range(D):
             verts[count, d] = xt[d]
