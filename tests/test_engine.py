@@ -46,8 +46,12 @@ def test_engine_options_are_checked():
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path):
     sweep = tmp_path / "s.yaml"
     sweep.write_text(json.dumps(SPEC))
-    r = subprocess.run([sys.executable, "-m", "cdpr", "sweep", "run", str(sweep), "--out", str(tmp_path / "r.jsonl"),
-                        "--scheduler", "tcp://127.0.0.1:9"], capture_output=True, text=True, timeout=120)
+    # the command line in its own interpreter, as `cdpr` runs it, with the client's connect timeout
+    # cut from 10 s to 1 s (port 9 refuses at once; the client retries until the timeout)
+    argv = ["sweep", "run", str(sweep), "--out", str(tmp_path / "r.jsonl"), "--scheduler", "tcp://127.0.0.1:9"]
+    code = ("import sys, cdpr.engine; cdpr.engine.CONNECT_TIMEOUT = '1s'; from cdpr.cli import main; "
+            f"sys.exit(main({argv!r}))")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "scheduler" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 

@@ -33,6 +33,10 @@ import time
 __all__ = ["Engine", "EngineError", "map_tasks", "Progress", "dask_available"]
 
 
+#: How long a client tries to reach a running scheduler before giving up (a Dask duration).
+CONNECT_TIMEOUT = "10s"
+
+
 class EngineError(ValueError):
     """A bad engine option (one line naming the option and the value)."""
 
@@ -97,7 +101,7 @@ class Engine:
 
         if self.scheduler is not None:
             try:
-                self._client = Client(self.scheduler, timeout="10s")
+                self._client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
             except (OSError, TimeoutError, ValueError) as exc:
                 raise EngineError(f"scheduler: cannot connect to {self.scheduler!r} "
                                   f"({type(exc).__name__}: {exc})") from None
