@@ -309,7 +309,8 @@ def test_terminal_progress_line():
 def small_demo(monkeypatch):
     """run_demo with two figures and coarse sampling everywhere (index, law check, forward
     simulation, time-optimal grids on the line and the circle, workspace map, the soft-cable
-    run): the pipeline's bookkeeping, quickly."""
+    run at looser tolerances, the friction study at no friction only): the pipeline's
+    bookkeeping, quickly. The full settings are the module's one full run (``demo``)."""
     import cdpr.demo as demo_mod
     import cdpr.elastic
     import cdpr.simulation
@@ -323,7 +324,10 @@ def small_demo(monkeypatch):
     verify = cdpr.simulation.verify_law
     monkeypatch.setattr(cdpr.simulation, "verify_law", lambda *a, **k: verify(*a, **{**k, "samples": 31}))
     soft = cdpr.elastic.verify_law_elastic
-    monkeypatch.setattr(cdpr.elastic, "verify_law_elastic", lambda *a, **k: soft(*a, **{**k, "samples": 101}))
+    monkeypatch.setattr(cdpr.elastic, "verify_law_elastic",
+                        lambda *a, **k: soft(*a, **{**k, "samples": 101, "rtol": 1e-6, "atol": 1e-8}))
+    study = demo_mod.friction_study
+    monkeypatch.setattr(demo_mod, "friction_study", lambda *a, **k: study(*a, **{**k, "levels": (0.0,)}))
 
     def run(out, **kw):
         from cdpr.demo import run_demo
