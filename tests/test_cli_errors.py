@@ -29,6 +29,18 @@ from cdpr.cli import build_parser, main
 
 build_parser()  # import every sub-command module once, before forking
 import yaml, cdpr.robot_file, cdpr.kinematics  # noqa: E401,F401 (lazy imports of the commands, preloaded)
+import gc, io, contextlib  # noqa: E401
+# one warm-up run of the commands the cases use, output discarded, so their lazy imports and
+# first-call set-up happen once here rather than in every child; then the heap is frozen, so a
+# child's garbage collections do not touch (and copy) every page it shares with this process
+for argv in (["validate", sys.argv[1]], ["index", "--points", "0"], ["optimal", "--points", "2"],
+             ["check", "--duration", "0"], ["map", "--worst", "7"], ["sweep", "merge", "/nonexistent"]):
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            main(argv)
+        except SystemExit:
+            pass
+gc.freeze()
 results = {}
 for key, argv in json.load(sys.stdin):
     out, err = tempfile.TemporaryFile(), tempfile.TemporaryFile()
@@ -135,10 +147,11 @@ BAD_OPTIONS = {
 }
 
 
-def _run_forked(cases: dict[str, list[str]], cwd: Path) -> dict:
+def _run_forked(cases: dict[str, list[str]], cwd: Path, warm_up: Path) -> dict:
+    """Each case's (exit status, stdout, stderr), the driver warmed up on the robot file ``warm_up``."""
     payload = json.dumps([[k, v] for k, v in cases.items()])
     proc = subprocess.run(
-        [sys.executable, "-c", _DRIVER], input=payload, capture_output=True, text=True, cwd=cwd,
+        [sys.executable, "-c", _DRIVER, str(warm_up)], input=payload, capture_output=True, text=True, cwd=cwd,
         timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
@@ -165,7 +178,7 @@ def results(good_file) -> dict:
         "good:both": ["validate", g, "--set", "cables.*.torque_max=0.5", "--set", "platform.mass=0.08"],
         "good:exponent": ["validate", g, "--set", "platform.mass=8e-2", "--set", "cables.2.torque_max=1E-1"],
     })
-    return _run_forked(cases, good_file.parent)
+    return _run_forked(cases, good_file.parent, good_file)
 
 
 def _assert_one_line_error(res: dict, command: str, parts: list[str]):
