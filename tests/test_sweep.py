@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_run import run_cli
 
 from cdpr.law_check import check_law
 from cdpr.robot_file import load_robot
@@ -125,18 +126,18 @@ def test_bad_sweep_files_name_the_field(change, message):
         sweep_from_mapping({**SPEC, **change})
 
 
-def test_command_line_run_and_merge(tmp_path):
+def test_command_line_run_and_merge(tmp_path, monkeypatch, capsys):
+    """``cdpr sweep run`` per shard and ``cdpr sweep merge``, run in this process (the lock test
+    below runs real processes)."""
     import yaml
 
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**SPEC, "compute": ["check"]}, sort_keys=False))
-    py = [sys.executable, "-m", "cdpr", "sweep"]
+    monkeypatch.chdir(tmp_path)
     for shard in ("0/2", "1/2"):
-        p = subprocess.run(py + ["run", "s.yaml", "--out", f"r{shard[0]}.jsonl", "--shard", shard], cwd=tmp_path,
-                           capture_output=True, text=True, timeout=300)
-        assert p.returncode == 0, p.stderr
-    p = subprocess.run(py + ["merge", "r0.jsonl", "r1.jsonl", "--csv", "t.csv"], cwd=tmp_path, capture_output=True,
-                       text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
+        rc, _, err = run_cli(capsys, "sweep", "run", "s.yaml", "--out", f"r{shard[0]}.jsonl", "--shard", shard)
+        assert rc == 0, err
+    rc, _, err = run_cli(capsys, "sweep", "merge", "r0.jsonl", "r1.jsonl", "--csv", "t.csv")
+    assert rc == 0, err
     rows = (tmp_path / "t.csv").read_text().splitlines()
     assert rows[0].startswith("case,platform.mass,defaults.torque_max,status,") and len(rows) == 7
     head = rows[0].split(",")
@@ -144,11 +145,10 @@ def test_command_line_run_and_merge(tmp_path):
     assert float(case2[head.index("defaults.torque_max")]) == pytest.approx(0.3)
     T = float(case2[head.index("min_duration [s]")])
     assert T == pytest.approx(1.2017, abs=1e-4)  # 1.2017 s sqrt(m / 0.05 kg) while the torques do not bind
-    bad = subprocess.run(py + ["run", "s.yaml", "--out", "x.jsonl", "--shard", "2/2"], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--shard" in bad.stderr
-    again = subprocess.run(py + ["merge", "r0.jsonl", "--csv", "t.csv"], cwd=tmp_path, capture_output=True, text=True)
-    assert again.returncode == 2 and "exists; use --force" in again.stderr
+    rc, _, err = run_cli(capsys, "sweep", "run", "s.yaml", "--out", "x.jsonl", "--shard", "2/2")
+    assert rc == 2 and err.count("\n") == 1 and "--shard" in err
+    rc, _, err = run_cli(capsys, "sweep", "merge", "r0.jsonl", "--csv", "t.csv")
+    assert rc == 2 and "exists; use --force" in err
 
 
 def test_load_sweep_reads_yaml_and_resolves_the_robot_path(tmp_path):
@@ -281,29 +281,25 @@ def test_two_sweep_runs_on_one_results_file_write_each_case_once(tmp_path):
     assert sorted(_cases(out)) == list(range(12))
 
 
-def test_command_line_refuses_a_foreign_out_file_and_warns_of_bad_lines(tmp_path):
+def test_command_line_refuses_a_foreign_out_file_and_warns_of_bad_lines(tmp_path, monkeypatch, capsys):
     import yaml
 
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(QUICK, sort_keys=False))
     (tmp_path / "notes.txt").write_text("notes\n")
-    py = [sys.executable, "-m", "cdpr", "sweep"]
-    p = subprocess.run(py + ["run", "s.yaml", "--out", "notes.txt"], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not a sweep results file" in p.stderr, p
+    monkeypatch.chdir(tmp_path)
+    rc, out, err = run_cli(capsys, "sweep", "run", "s.yaml", "--out", "notes.txt")
+    assert rc == 2 and err.count("\n") == 1 and "not a sweep results file" in err, (rc, out, err)
     assert (tmp_path / "notes.txt").read_text() == "notes\n"
     (tmp_path / "r.jsonl").write_bytes(HEADER + b"[1,2]\n")
-    p = subprocess.run(py + ["run", "s.yaml", "--out", "r.jsonl"], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 0, p
-    assert p.stderr == "cdpr sweep: warning: r.jsonl: line 2 is not a sweep record (kept in the file, skipped)\n"
-    p = subprocess.run(py + ["merge", "r.jsonl", "--csv", "t.csv"], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 0 and p.stderr.count("\n") == 1 and "line 2" in p.stderr, p
+    rc, out, err = run_cli(capsys, "sweep", "run", "s.yaml", "--out", "r.jsonl")
+    assert rc == 0, (rc, out, err)
+    assert err == "cdpr sweep: warning: r.jsonl: line 2 is not a sweep record (kept in the file, skipped)\n"
+    rc, out, err = run_cli(capsys, "sweep", "merge", "r.jsonl", "--csv", "t.csv")
+    assert rc == 0 and err.count("\n") == 1 and "line 2" in err, (rc, out, err)
     assert len((tmp_path / "t.csv").read_text().splitlines()) == 5
     (tmp_path / "bin.jsonl").write_bytes(bytes(range(256)))
-    p = subprocess.run(py + ["merge", "bin.jsonl", "--csv", "u.csv"], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=300)
-    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "not a sweep results file" in p.stderr, p
+    rc, out, err = run_cli(capsys, "sweep", "merge", "bin.jsonl", "--csv", "u.csv")
+    assert rc == 2 and err.count("\n") == 1 and "not a sweep results file" in err, (rc, out, err)
     assert not (tmp_path / "u.csv").exists()
 
 
