@@ -5,8 +5,6 @@ design re-evaluated directly with the index; the search identical serially and i
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,6 +13,7 @@ import cdpr
 from cdpr.law_check import check_law
 from cdpr.studies.design import PENALTY, DesignError, motor_sizing, run_design, study_from_mapping
 from cdpr.trajectory import StraightPath, make_law
+from cli_run import run_cli
 
 PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
 
@@ -107,21 +106,19 @@ def test_bad_study_files_name_the_field(change, match):
         study_from_mapping({**STUDY, **change})
 
 
-def test_command_lines(tmp_path):
+def test_command_lines(tmp_path, capsys):
+    """``cdpr design`` and ``cdpr size`` in this process (run_cli): their JSON, the log, the exit statuses."""
     import yaml
 
     f = tmp_path / "study.yaml"
     f.write_text(yaml.safe_dump({**STUDY, "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}}}))
-    r = subprocess.run([sys.executable, "-m", "cdpr", "design", str(f), "--log", str(tmp_path / "log.jsonl"), "--json"],
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    d = json.loads(r.stdout)
+    rc, out, err = run_cli(capsys, "design", str(f), "--log", str(tmp_path / "log.jsonl"), "--json")
+    assert rc == 0, err
+    d = json.loads(out)
     logged = (tmp_path / "log.jsonl").read_text().splitlines()[1:]
     assert d["evaluations"] == len(logged) > 0 and d["status"] == "ok" and d["value"] > 0
     assert d["objective"] == min(json.loads(s)["objective"] for s in logged)
-    again = subprocess.run([sys.executable, "-m", "cdpr", "design", str(f), "--log", str(tmp_path / "log.jsonl")],
-                           capture_output=True, text=True, timeout=300)
-    assert again.returncode == 2 and "--force" in again.stderr
-    s = subprocess.run([sys.executable, "-m", "cdpr", "size", "--duration", "1.3", "--samples", "51",
-                        "--torque-cap", "1", "--json"], capture_output=True, text=True, timeout=300)
-    assert s.returncode == 1 and json.loads(s.stdout)["status"] == "infeasible"
+    rc, _, err = run_cli(capsys, "design", str(f), "--log", str(tmp_path / "log.jsonl"))
+    assert rc == 2 and "--force" in err
+    rc, out, _ = run_cli(capsys, "size", "--duration", "1.3", "--samples", "51", "--torque-cap", "1", "--json")
+    assert rc == 1 and json.loads(out)["status"] == "infeasible"

@@ -4,8 +4,6 @@ hull rule against an independent feasibility test at the samples."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -13,6 +11,7 @@ import pytest
 from cdpr.law_check import check_law
 from cdpr.robot_file import default_robot
 from cdpr.trajectory import StraightPath, make_law
+from cli_run import run_cli
 from test_indices import _attainable
 
 PATH = StraightPath([1.5, 4.0], [4.0, 1.0])
@@ -65,17 +64,18 @@ def test_hull_rule_speeds_are_attainable(thesis_check):
         assert _attainable(robot, c.positions[i], PATH.direction, c.accel[i], c.speed_limit[i] * (1 - 1e-7))
 
 
-def test_cli_check_json():
-    out = subprocess.run([sys.executable, "-m", "cdpr", "check", "--json"], capture_output=True, text=True, check=True)
-    data = json.loads(out.stdout)
+def test_cli_check_json(capsys):
+    rc, out, err = run_cli(capsys, "check", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
     assert set(data) >= {"feasible", "min_duration", "first_violation", "margins"}
     assert data["feasible"] is True and data["first_violation"] is None
 
 
-def test_cli_index_json_keys_and_values():
-    out = subprocess.run([sys.executable, "-m", "cdpr", "index", "--points", "5", "--json"],
-                         capture_output=True, text=True, check=True)
-    data = json.loads(out.stdout)
+def test_cli_index_json_keys_and_values(capsys):
+    rc, out, err = run_cli(capsys, "index", "--points", "5", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
     for key in ("s", "position", "accel_max", "accel_min", "speed_max_accel", "speed_max_decel",
                 "tension_accel", "tension_decel", "status", "compute_seconds"):
         assert key in data
@@ -87,14 +87,13 @@ def test_cli_index_json_keys_and_values():
     assert all(a < 0 for a in data["accel_min"])
 
 
-def test_cli_vector_options_take_negative_values():
+def test_cli_vector_options_take_negative_values(capsys, monkeypatch):
     """``--start -1,-0.5,0.8`` is a value, not an unknown option (argparse alone refuses it)."""
-    out = subprocess.run(
-        [sys.executable, "-m", "cdpr", "index", "examples/robots/spatial_8_cables.yaml",
-         "--start", "-1,-0.5,0.8", "--end", "1,0.5,1.2", "--points", "3", "--json"],
-        capture_output=True, text=True, check=True, cwd=str(__import__("pathlib").Path(__file__).parents[1]),
-    )
-    data = json.loads(out.stdout)
+    monkeypatch.chdir(__import__("pathlib").Path(__file__).parents[1])
+    rc, out, err = run_cli(capsys, "index", "examples/robots/spatial_8_cables.yaml",
+                           "--start", "-1,-0.5,0.8", "--end", "1,0.5,1.2", "--points", "3", "--json")
+    assert rc == 0, err
+    data = json.loads(out)
     np.testing.assert_allclose(data["position"][0], [-1, -0.5, 0.8])
     assert all(s == "ok" for s in data["status"])
 
