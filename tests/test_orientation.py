@@ -4,9 +4,6 @@ orientation sets against their tilt and yaw bounds."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 from scipy.optimize import linprog
@@ -112,15 +109,16 @@ def test_refuses_a_planar_robot_and_bad_arguments(robot):
         orientation_set(4.0, 0.1)
 
 
-def test_command_line(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "cdpr", "workspace", "orientation", ROBOT, "--resolution", "2,1,1",
-                        "--tilt-steps", "1", "--yaw-steps", "2", "--yaw-max", "0.2", "--out", str(tmp_path / "w.npz"),
-                        "--json"], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+def test_command_line(tmp_path, capsys):
+    """``cdpr workspace orientation`` in this process (run_cli): its JSON counts; a planar robot is bad input."""
     import json
 
-    s = json.loads(r.stdout)
+    from cli_run import run_cli
+
+    rc, out, err = run_cli(capsys, "workspace", "orientation", ROBOT, "--resolution", "2,1,1", "--tilt-steps", "1",
+                           "--yaw-steps", "2", "--yaw-max", "0.2", "--out", str(tmp_path / "w.npz"), "--json")
+    assert rc == 0, err
+    s = json.loads(out)
     assert s["positions"] == 2 and s["orientations"] == 2 and s["evaluations"] == 4
-    bad = subprocess.run([sys.executable, "-m", "cdpr", "workspace", "orientation", "--resolution", "2,2,2"],
-                         capture_output=True, text=True, timeout=300)
-    assert bad.returncode == 2 and "spatial-rigid" in bad.stderr and "Traceback" not in bad.stderr
+    rc, out, err = run_cli(capsys, "workspace", "orientation", "--resolution", "2,2,2")
+    assert rc == 2 and "spatial-rigid" in err and err.count("\n") == 1 and out == ""

@@ -10,8 +10,6 @@ own); and the command line must write what the library computes.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -159,15 +157,18 @@ def test_plot_draws_the_grid(one_direction):
     plt.close(ax.figure)
 
 
-def test_command_line_writes_what_the_library_computes(tmp_path, robot):
+def test_command_line_writes_what_the_library_computes(tmp_path, robot, capsys):
+    """``cdpr map`` in this process (run_cli): its JSON, PNG and CSV are the library's map."""
+    from cli_run import run_cli
+
     png, csv = tmp_path / "map.png", tmp_path / "map.csv"
-    cmd = [sys.executable, "-m", "cdpr", "map", "--direction", "2.5,-3", "--resolution", "13,9",
-           "--out", str(png), "--csv", str(csv), "--json", "--require-accel", "4"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env={**_env(), "MPLBACKEND": "Agg"})
+    argv = ["map", "--direction", "2.5,-3", "--resolution", "13,9",
+            "--out", str(png), "--csv", str(csv), "--json", "--require-accel", "4"]
+    rc, out, err = run_cli(capsys, *argv)
     lib = workspace_map(robot, (2.5, -3.0), resolution=(13, 9))
     every = np.all((lib.grid("accel_max") >= 4) & (lib.grid("accel_min") <= -4) & lib.valid)
-    assert proc.returncode == (0 if every else 1), proc.stderr  # --require-accel: does every cell guarantee it?
-    data = json.loads(proc.stdout)
+    assert rc == (0 if every else 1), err  # --require-accel: does every cell guarantee it?
+    data = json.loads(out)
     got = np.array(data["values"]["accel_max"], dtype=float)
     np.testing.assert_allclose(got, lib.grid("accel_max"), rtol=1e-12)
     assert data["require_accel"]["share_of_cells"]["accel_max"] == pytest.approx(lib.share_at_least("accel_max", 4.0))
@@ -176,15 +177,9 @@ def test_command_line_writes_what_the_library_computes(tmp_path, robot):
     assert len(rows) == 1 + 13 * 9
     # an existing file is kept without --force: exit 2, nothing written
     before = png.read_bytes()
-    again = subprocess.run(cmd[:-3] + ["--out", str(png)], capture_output=True, text=True, timeout=300, env=_env())
-    assert again.returncode == 2 and "exists; use --force" in again.stderr and again.stdout == ""
+    rc, out, err = run_cli(capsys, *argv[:-3], "--out", str(png))
+    assert rc == 2 and "exists; use --force" in err and out == ""
     assert png.read_bytes() == before
-
-
-def _env():
-    import os
-
-    return {k: v for k, v in os.environ.items()}
 
 
 def test_rigid_planar_platform_at_a_fixed_orientation():
