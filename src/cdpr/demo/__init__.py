@@ -18,6 +18,7 @@ unless ``force``.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import platform
 import time
@@ -263,20 +264,50 @@ def _render_all(ctx, prog) -> list[dict]:
     _RENDER_CTX = ctx
     workers = min(os.cpu_count() or 1, len(FIGURES))
     try:
-        if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-            results = [None] * len(FIGURES)
-            with multiprocessing.get_context("fork").Pool(workers) as pool:
-                for i, images in zip(range(len(FIGURES)), pool.imap(_render_one, range(len(FIGURES)))):
-                    prog.step(f"figure {FIGURES[i].stem}")
-                    results[i] = images
-            return results
-        out = []
-        for i, spec in enumerate(FIGURES):
-            prog.step(f"figure {spec.stem}")
-            out.append(_render_one(i))
-        return out
+        with _shared_math_text_parses():  # entered before forking: the workers inherit it
+            if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+                results = [None] * len(FIGURES)
+                with multiprocessing.get_context("fork").Pool(workers) as pool:
+                    for i, images in zip(range(len(FIGURES)), pool.imap(_render_one, range(len(FIGURES)))):
+                        prog.step(f"figure {FIGURES[i].stem}")
+                        results[i] = images
+                return results
+            out = []
+            for i, spec in enumerate(FIGURES):
+                prog.step(f"figure {spec.stem}")
+                out.append(_render_one(i))
+            return out
     finally:
         _RENDER_CTX = None
+
+
+@contextlib.contextmanager
+def _shared_math_text_parses():
+    """While the demo draws, one math-text parse cache for all of matplotlib's parsers.
+
+    Matplotlib caches each parsed label (``'$a_{max}$ [m/s$^2$]'``, ...) per parser object, and
+    every renderer makes its own parser: every saved file (its layout pass and its drawing) parses
+    every label again, nearly a fifth of the drawing time. A parse depends only on the parser's
+    output type (raster or vector) and the cache's key, so the calls are routed to one parser per
+    type, through matplotlib's own cache: the same parses, the same bytes. Left as it is on a
+    matplotlib without that private cache.
+    """
+    from matplotlib import mathtext
+
+    cached = mathtext.MathTextParser.__dict__.get("_parse_cached")
+    if cached is None or not hasattr(cached, "cache_info"):
+        yield
+        return
+    one = {}
+
+    def _parse_cached(self, *args):
+        return cached(one.setdefault((type(self), getattr(self, "_output_type", None)), self), *args)
+
+    mathtext.MathTextParser._parse_cached = _parse_cached
+    try:
+        yield
+    finally:
+        mathtext.MathTextParser._parse_cached = cached
 
 
 def _metadata(fmt):
