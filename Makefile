@@ -23,9 +23,10 @@ demo: $(STAMP)
 
 # The suite without the large randomized runs (marked slow); those are `make test-slow`. One
 # pytest-xdist worker per core, each test file on one worker (a file's module fixtures, such as
-# the one demo run of tests/test_demo.py, are computed once).
+# the one demo run of tests/test_demo.py, are computed once), the files in collection order:
+# tests/conftest.py collects the longest first, so the run does not end on one long file.
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile
+	$(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile --no-loadscope-reorder
 
 # The large randomized cross-checks, each test named as it runs.
 test-slow: $(STAMP)

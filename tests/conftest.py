@@ -86,3 +86,22 @@ def thesis_robot():
     from cdpr.robot_file import default_robot
 
     return default_robot()
+
+
+#: The test files that take longest (measured with ``--durations``), longest first. Under
+#: pytest-xdist's ``--dist loadfile --no-loadscope-reorder`` (``make test``) each file goes whole
+#: to the next free worker in collection order, so these are collected first and the run ends on
+#: short files instead of one worker finishing a long file alone (xdist's own order, by number of
+#: tests, sent test_examples.py, test_engine.py and test_docs.py last). A stale list only costs
+#: balance, never a test.
+LONGEST_FILES = ("test_demo.py", "test_examples.py", "test_friction_index.py", "test_solvers.py",
+                 "test_simulation.py", "test_polygon.py", "test_time_optimal.py", "test_dimensionless.py",
+                 "test_engine.py", "test_motion_along_paths.py", "test_cli_errors.py", "test_sweep.py",
+                 "test_docs.py", "test_first_hour.py")
+
+
+def pytest_collection_modifyitems(config, items):
+    if not hasattr(config, "workerinput"):  # not an xdist worker: the order does not matter
+        return
+    rank = {name: k for k, name in enumerate(LONGEST_FILES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: files keep their order inside
