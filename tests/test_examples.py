@@ -38,9 +38,12 @@ def test_the_numbered_examples_are_there():
     assert (ROOT / "examples" / "robots" / "spatial_8_cables.yaml").is_file()
 
 
-def run_example(name, tmp_path, monkeypatch, capsys):
+def run_example(name, tmp_path, monkeypatch, capsys, solver=None):
     """Run ``examples/<name>`` as ``__main__`` with ``tmp_path/out`` as its argument; return its
-    globals, its stdout and the figures it wrote (checked to be pictures)."""
+    globals, its stdout and the figures it wrote (checked to be pictures). ``solver`` is put in
+    ``$CDPR_SOLVER``; by default it is unset, as a user runs the examples (the library's default
+    backend, which is also the quickest: its inverse dynamics along a law warm-start each LP
+    from the last one, which naming the backend turns off)."""
     import matplotlib.pyplot as plt
     from matplotlib.image import imread
 
@@ -48,7 +51,10 @@ def run_example(name, tmp_path, monkeypatch, capsys):
     cwd.mkdir()
     monkeypatch.chdir(cwd)
     monkeypatch.setattr(sys, "argv", [str(ROOT / "examples" / name), str(out)])
-    monkeypatch.setenv("CDPR_SOLVER", "fast")  # the examples' numbers do not depend on it; the time does
+    if solver is None:
+        monkeypatch.delenv("CDPR_SOLVER", raising=False)
+    else:
+        monkeypatch.setenv("CDPR_SOLVER", solver)
     g = runpy.run_path(str(ROOT / "examples" / name), run_name="__main__")
     plt.close("all")
     text = capsys.readouterr().out
@@ -108,7 +114,7 @@ def test_01_load_and_validate(tmp_path, monkeypatch, capsys):
 def test_02_index_along_path(tmp_path, monkeypatch, capsys):
     from cdpr.indices import guaranteed_acceleration
 
-    g, text, pngs = run_example("02_index_along_path.py", tmp_path, monkeypatch, capsys)
+    g, text, pngs = run_example("02_index_along_path.py", tmp_path, monkeypatch, capsys, solver="fast")
     full, simp, robot = g["full"], g["simplified"], g["robot"]
     assert grab(rf"path length {NUM} m", text) == pytest.approx(np.hypot(2.5, 3.0), abs=5e-5)
     lo, hi = grab(rf"a_max: {NUM} \.\. {NUM} m/s\^2", text)
