@@ -16,9 +16,10 @@ matplotlib = pytest.importorskip("matplotlib")
 
 from cdpr.cli import main  # noqa: E402
 
-# The demo itself runs the library's default solver; the tests use the fast backend when present
-# to stay quick, and recompute with the same one.
-SOLVER = "fast"
+# The LP backend of the module's demo run and of the tests' recomputations: None, the library's
+# default (the fast backend), as `cdpr demo` runs; naming it would turn off the warm start of the
+# inverse dynamics along a law and make the run slower. The small run below names it.
+SOLVER = None
 
 
 class _TTY(io.StringIO):
@@ -332,7 +333,7 @@ def small_demo(monkeypatch):
     def run(out, **kw):
         from cdpr.demo import run_demo
 
-        return run_demo(out, solver=SOLVER, points=21, samples=41, **kw)
+        return run_demo(out, solver="fast", points=21, samples=41, **kw)
 
     return run
 
