@@ -25,8 +25,11 @@ demo: $(STAMP)
 # pytest-xdist worker per core, each test file on one worker (a file's module fixtures, such as
 # the one demo run of tests/test_demo.py, are computed once), the files in collection order:
 # tests/conftest.py collects the longest first, so the run does not end on one long file.
+# Bytecode is written (into the git-ignored __pycache__ folders) even where the environment sets
+# PYTHONDONTWRITEBYTECODE: otherwise every worker, and every `python -m cdpr` a test starts,
+# compiles the package and the rewritten test modules again (about 6 s per worker at collection).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile --no-loadscope-reorder
+	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile --no-loadscope-reorder
 
 # The large randomized cross-checks, each test named as it runs.
 test-slow: $(STAMP)
