@@ -94,10 +94,10 @@ def thesis_robot():
 #: short files instead of one worker finishing a long file alone (xdist's own order, by number of
 #: tests, sent test_examples.py, test_engine.py and test_docs.py last). A stale list only costs
 #: balance, never a test.
-LONGEST_FILES = ("test_demo.py", "test_examples.py", "test_friction_index.py", "test_solvers.py",
-                 "test_simulation.py", "test_polygon.py", "test_time_optimal.py", "test_dimensionless.py",
-                 "test_engine.py", "test_motion_along_paths.py", "test_cli_errors.py", "test_sweep.py",
-                 "test_docs.py", "test_first_hour.py")
+LONGEST_FILES = ("test_demo.py", "test_examples.py", "test_simulation.py", "test_compiled.py", "test_solvers.py",
+                 "test_time_optimal.py", "test_friction_index.py", "test_engine.py", "test_docs.py",
+                 "test_cli_errors.py", "test_polygon.py", "test_sweep.py", "test_first_hour.py", "test_fuzz.py",
+                 "test_motion_along_paths.py", "test_dimensionless.py")
 
 
 def pytest_collection_modifyitems(config, items):
