@@ -277,3 +277,26 @@ def test_modes():
     with pytest.raises(ValueError, match="mode"):
         with _numba.mode("fast"):
             pass
+
+
+def test_a_block_mode_stays_in_its_thread():
+    """``mode`` is per thread: a block switching the kernels off does not switch them off for work
+    another thread does meanwhile."""
+    import threading
+
+    seen = {}
+    inside, done = threading.Event(), threading.Event()
+
+    def other():
+        inside.wait(10)
+        seen["other"] = _numba.current_mode()
+        done.set()
+
+    t = threading.Thread(target=other)
+    t.start()
+    with _numba.mode("off"):
+        inside.set()
+        done.wait(10)
+        seen["here"] = _numba.current_mode()
+    t.join(10)
+    assert seen == {"other": "on", "here": "off"} and _numba.current_mode() == "on"

@@ -17,6 +17,7 @@ defaults; :func:`mode` sets the mode for a block of code.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import importlib
 import importlib.util
 import os
@@ -28,7 +29,8 @@ AUTO_POINTS = 10_000
 
 MODES = ("on", "auto", "off")
 _ALIASES = {"1": "on", "0": "off", "on": "on", "off": "off", "auto": "auto"}
-_STACK = ["on"]
+# per thread and task (a block's mode does not leak into other threads' work)
+_MODE = contextvars.ContextVar("cdpr_numba_mode", default="on")
 _LOADED: dict = {}
 
 
@@ -39,7 +41,7 @@ def current_mode() -> str:
         if env not in _ALIASES:
             raise ValueError(f"CDPR_NUMBA: expected 0, 1, on, off or auto, got {env[:20]!r}")
         return _ALIASES[env]
-    return _STACK[-1]
+    return _MODE.get()
 
 
 @contextlib.contextmanager
@@ -47,11 +49,11 @@ def mode(name: str):
     """Use the kernels in mode ``name`` (``'on'``, ``'auto'``, ``'off'``) inside the block."""
     if name not in MODES:
         raise ValueError(f"mode: expected one of {', '.join(MODES)}, got {name!r}")
-    _STACK.append(name)
+    token = _MODE.set(name)
     try:
         yield
     finally:
-        _STACK.pop()
+        _MODE.reset(token)
 
 
 def kernel(name: str, points: int | None = None):
