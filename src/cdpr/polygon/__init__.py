@@ -141,8 +141,8 @@ def _compiled_polygons(kernel, cons, red, rtol):
 
     G, h, hp = (np.ascontiguousarray(a, dtype=float) for a in (red.G, red.h, red.hp))
     max_steps = 4 * G.shape[1] + 8
-    good, XI, cnt, tol, _ = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
-                                               _PRIMAL, _DUAL, rtol)
+    good, XI, cnt, tol = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
+                                            _PRIMAL, _DUAL, rtol)
     C = max(int(cnt.max()) if good.any() else 1, 1)
     XI = np.ascontiguousarray(XI[:, :C])
     su, sx = float(cons.scale[0]), float(cons.scale[1])

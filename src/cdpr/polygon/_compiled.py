@@ -370,7 +370,7 @@ WIDTH = 16
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, steps):
+def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols):
     """The points ``a .. b - 1``, one after another (:func:`walk_points`), into the outputs."""
     N, R, D = G.shape
     S = max_steps + 1
@@ -410,7 +410,6 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
             first[d] = A[d]
         have_first = True
         cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr)
-        steps[n] = cnt
         if not closed:
             continue
         size = 0.0
@@ -430,8 +429,7 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
 
 @njit(cache=True, error_model="numpy")
 def _outputs(N, D):
-    return (np.zeros(N, dtype=np.bool_), np.full((N, WIDTH, D), np.nan), np.zeros(N, dtype=np.int64),
-            np.zeros(N), np.zeros(N, dtype=np.int64))
+    return np.zeros(N, dtype=np.bool_), np.full((N, WIDTH, D), np.nan), np.zeros(N, dtype=np.int64), np.zeros(N)
 
 
 @njit(cache=True, error_model="numpy")
@@ -441,14 +439,13 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     the first of a block from the box).
 
     Returns ``good`` (N,), the hull vertices' ``xi`` (N, WIDTH, D) (scaled ``(u~, x~)`` first, NaN
-    beyond ``count``), ``count`` (N,), the tolerance of each hull (N,) and the bases each walk
-    visited (N,)."""
+    beyond ``count``), ``count`` (N,) and the tolerance of each hull (N,)."""
     N, R, D = G.shape
-    good, out, count, tols, steps = _outputs(N, D)
+    good, out, count, tols = _outputs(N, D)
     for q in range((N + BLOCK - 1) // BLOCK):
         _walk_block(G, h, hp, ok, q * BLOCK, min(N, (q + 1) * BLOCK), theta0, max_steps, primal, dual, rtol,
-                    good, out, count, tols, steps)
-    return good, out, count, tols, steps
+                    good, out, count, tols)
+    return good, out, count, tols
 
 
 @njit(cache=True, error_model="numpy")

@@ -243,73 +243,78 @@ def _rest_to_rest_polygons(cons: Constraints, s: np.ndarray, solver, unit: str, 
     bound on ``u`` at the speed reached. The tensions and torques at the start of each piece are
     those of the forward LP of :func:`_rest_to_rest` at the speeds found (:func:`_piece_forces`).
     """
-    K = s.size - 1
-    m = cons.m
-    piece = partial(_Piece.of, K, m)
-
-    empty = np.flatnonzero(poly.status == "empty")
-    if empty.size:
-        return piece("infeasible", f"the platform cannot be held at s = {s[empty[0]]:.6g} {unit}, even at rest")
+    kernel = _numba.kernel("cdpr.time_optimal._compiled", points=s.size)
+    if kernel is not None:
+        done = _rest_to_rest_many(kernel, cons, poly, [s], [0], unit, solver)[0]
+        if done is not None:
+            return done
     xmax = poly.x_max()
-    limit = np.sqrt(np.maximum(xmax, 0.0))
     delta = np.diff(s)
     tol = 1e-9 * float(np.max(np.abs(xmax))) if xmax.size else 0.0
-    kernel = _numba.kernel("cdpr.time_optimal._compiled", points=s.size)
+    rows = []  # the piece's half-planes, formed once the polygons are known not to be empty
 
-    # 1. backward: controllable sets, from {0} at the end
-    if kernel is None:
-        rows = _piece_rows(poly, s)
-        lo, hi, fail = _backward(rows, delta, tol)
-    else:
-        E = np.ascontiguousarray(poly.edges, dtype=float)
-        Us, Xs = _sizes(poly)
-        x_lo, x_hi = kernel.piece_ranges(E, delta, Us, Xs)
-        lo, hi, fail = kernel.backward(E, delta, Us, Xs, x_lo, x_hi, tol)
-    if fail >= 0:
-        return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[fail]:.6g} {unit}",
-                     ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit)
-    ctrl = np.sqrt(hi)
-    # (the passes run on rows of the polygons' size: a speed far below it carries their rounding)
-    if lo[0] > 1e-9 * hi[0] + 1e-3 * tol:
-        return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
-                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
+    def backward():
+        rows.append(_piece_rows(poly, s))
+        return _backward(rows[0], delta, tol)
 
-    # 2. forward from rest: the largest acceleration that keeps the end of each piece controllable
-    x, accel, fail = _forward(rows, delta, lo, hi, tol) if kernel is None else kernel.forward(E, delta, lo, hi, tol)
-    if fail >= 0:
-        return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[fail]:.6g} {unit} "
-                     f"(speed {np.sqrt(x[fail]):.6g} {unit}/s)", ctrl=ctrl, limit=limit)
-    x[K] = 0.0
-    accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
-    tension, torque = _forces_on_edges(cons, poly, x, accel, kernel)
+    pc, x, lo, hi = _passes_outcome(s, cons.m, unit, poly.status, xmax, tol, backward,
+                                    lambda lo, hi: _forward(rows[0], delta, lo, hi, tol))
+    if pc.status != "ok":
+        return pc
+    tension, torque = _forces_on_edges(cons, poly, x, pc.accel)
     lp = np.flatnonzero(np.isnan(tension).any(axis=1))
     if lp.size:
         t_lp, c_lp = _piece_forces(cons, s, x, lo, hi, solver, pieces=lp)
         tension[lp], torque[lp] = t_lp, c_lp
-    return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit, tension=tension, torque=torque)
+    return dataclasses.replace(pc, tension=tension, torque=torque)
 
 
-def _forces_on_edges(cons: Constraints, poly: Polygons, x, accel, kernel=None):
+def _passes_outcome(s, m, unit, status, xmax, tol, backward, forward):
+    """The motion along one piece of grid ``s`` that both passes give, or why there is none, for
+    the numpy passes and the compiled ones alike: ``backward()`` gives the controllable sets
+    ``(lo, hi, fail)``, ``forward(lo, hi)`` the forward pass ``(x, accel, fail)``, each called only
+    when the piece gets that far. Returns ``(piece, x, lo, hi)``: an ``'ok'`` piece still without
+    its tensions and torques, or an ``'infeasible'`` one with the reason (``x`` None)."""
+    K = s.size - 1
+    piece = partial(_Piece.of, K, m)
+    empty = np.flatnonzero(status == "empty")
+    if empty.size:
+        return piece("infeasible", f"the platform cannot be held at s = {s[empty[0]]:.6g} {unit}, even at rest"), \
+            None, None, None
+    limit = np.sqrt(np.maximum(xmax, 0.0))
+    # 1. backward: controllable sets, from {0} at the end
+    lo, hi, fail = backward()
+    if fail >= 0:
+        return piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[fail]:.6g} {unit}",
+                     ctrl=np.sqrt(np.maximum(hi, 0.0)), limit=limit), None, lo, hi
+    ctrl = np.sqrt(hi)
+    # (the passes run on rows of the polygons' size: a speed far below it carries their rounding)
+    if lo[0] > 1e-9 * hi[0] + 1e-3 * tol:
+        return piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
+                     f"{s[0]:.6g} {unit} is {np.sqrt(lo[0]):.6g} {unit}/s", ctrl=ctrl, limit=limit), None, lo, hi
+    # 2. forward from rest: the largest acceleration that keeps the end of each piece controllable
+    x, accel, fail = forward(lo, hi)
+    if fail >= 0:
+        return piece("infeasible", f"the forward pass found no admissible acceleration at s = {s[fail]:.6g} {unit} "
+                     f"(speed {np.sqrt(x[fail]):.6g} {unit}/s)", ctrl=ctrl, limit=limit), None, lo, hi
+    x[K] = 0.0
+    accel[K - 1] = (x[K] - x[K - 1]) / (2.0 * (s[K] - s[K - 1]))
+    return piece("ok", "", speed=np.sqrt(x), accel=accel, ctrl=ctrl, limit=limit), x, lo, hi
+
+
+def _forces_on_edges(cons: Constraints, poly: Polygons, x, accel):
     """Tensions and torques at the start of each piece from the polygons: ``(accel_i, x_i)`` lies
     in polygon ``i`` between the ends of its chord at ``x_i`` (each on an edge, or a vertex), whose
     solutions are those of the edge's vertices (``poly.solutions``) in proportion, and the point's
     the chord ends' in proportion. A convex combination of solutions is one (the constraints are
     linear), so the tensions and torques are admissible and give the motion; the set of them is
     not one point in general, and this is one choice (the forward LP makes another). NaN where a
-    polygon has no solutions at its vertices or the point is not found in it. With ``kernel``
-    (:mod:`cdpr.time_optimal._compiled`) in compiled code."""
+    polygon has no solutions at its vertices or the point is not found in it (the compiled kernel's
+    ``chord_solutions`` is the same, for many pieces at once)."""
     K = accel.size
     m = cons.m
     tension, torque = np.full((K, m), np.nan), np.full((K, m), np.nan)
     if poly.solutions is None:
-        return tension, torque
-    if kernel is not None:
-        z, ok = kernel.chord_solutions(np.ascontiguousarray(poly.vertices[:K]), np.ascontiguousarray(poly.solutions[:K]),
-                                       poly.count[:K].astype(np.int64), poly.status[:K] == "ok",
-                                       np.ascontiguousarray(x[:K], dtype=float), np.ascontiguousarray(accel, dtype=float))
-        if ok.any():
-            tension[ok] = cons.tensions(z[ok])
-            torque[ok] = cons.subset(np.flatnonzero(ok)).torques(z[ok])
         return tension, torque
     V, Z = poly.vertices[:K], poly.solutions[:K]
     cnt = poly.count[:K]
@@ -362,9 +367,7 @@ def _rest_to_rest_many(kernel, cons: Constraints, poly: Polygons, grids, offsets
     delta = np.zeros(N)
     for a, g in zip(starts, grids):
         delta[a : a + g.size - 1] = np.diff(g)
-    Uz = np.nanmax(np.abs(poly.vertices[..., 0]), axis=1, initial=0.0)
-    Xz = np.nanmax(np.abs(poly.vertices[..., 1]), axis=1, initial=0.0)
-    Us, Xs = np.r_[np.maximum(Uz[:-1], Uz[1:]), 0.0], np.r_[np.maximum(Xz[:-1], Xz[1:]), 0.0]
+    Us, Xs = (np.r_[v, 0.0] for v in _sizes(poly))  # per point and the next (none after the last)
     fine = (cons.status == "ok") & poly.bounded
     rest = cons.upper[:, 1] <= 0
     take = np.array([fine[a:b].all() and not rest[a + 1 : b - 1].any() for a, b in zip(starts, ends)], dtype=bool)
@@ -373,38 +376,20 @@ def _rest_to_rest_many(kernel, cons: Constraints, poly: Polygons, grids, offsets
     lo, hi, x, accel, fail_b, fail_f = kernel.passes_many(np.ascontiguousarray(poly.edges, dtype=float), delta,
                                                           starts[sel], ends[sel], Us, Xs, tols[sel])
     out = [None] * len(grids)
+    speeds2 = {}  # the squared speeds of the pieces with a motion
     good = np.zeros(N, dtype=bool)  # the points whose forces are read off the polygons
     xs_f, acc_f = np.zeros(N), np.full(N, np.nan)
     for q, p in enumerate(sel):
-        a, b, s = starts[p], ends[p], grids[p]
-        K = s.size - 1
-        piece = partial(_Piece.of, K, m)
-        empty = np.flatnonzero(poly.status[a:b] == "empty")
-        limit = np.sqrt(np.maximum(xmax[a:b], 0.0))
-        if empty.size:
-            out[p] = piece("infeasible", f"the platform cannot be held at s = {s[empty[0]]:.6g} {unit}, even at rest")
-            continue
-        if fail_b[q] >= 0:
-            out[p] = piece("infeasible", f"no admissible motion reaches the end at rest from s = {s[fail_b[q]]:.6g} "
-                           f"{unit}", ctrl=np.sqrt(np.maximum(hi[a:b], 0.0)), limit=limit)
-            continue
-        ctrl = np.sqrt(hi[a:b])
-        if lo[a] > 1e-9 * hi[a] + 1e-3 * tols[p]:
-            out[p] = piece("infeasible", f"the motion cannot start at rest: the slowest controllable speed at s = "
-                           f"{s[0]:.6g} {unit} is {np.sqrt(lo[a]):.6g} {unit}/s", ctrl=ctrl, limit=limit)
-            continue
-        if fail_f[q] >= 0:
-            out[p] = piece("infeasible", f"the forward pass found no admissible acceleration at s = "
-                           f"{s[fail_f[q]]:.6g} {unit} (speed {np.sqrt(x[a + fail_f[q]]):.6g} {unit}/s)",
-                           ctrl=ctrl, limit=limit)
-            continue
-        xp = x[a:b].copy()
-        xp[K] = 0.0
-        ap = accel[a : b - 1].copy()
-        ap[K - 1] = (xp[K] - xp[K - 1]) / (2.0 * (s[K] - s[K - 1]))
-        out[p] = piece("ok", "", speed=np.sqrt(xp), accel=ap, ctrl=ctrl, limit=limit)
-        xs_f[a : b - 1], acc_f[a : b - 1] = xp[:K], ap
-        good[a : b - 1] = True
+        a, b = starts[p], ends[p]
+        pc, xp, _, _ = _passes_outcome(
+            grids[p], m, unit, poly.status[a:b], xmax[a:b], tols[p],
+            lambda a=a, b=b, q=q: (lo[a:b], hi[a:b], fail_b[q]),
+            lambda l_, h_, a=a, b=b, q=q: (x[a:b].copy(), accel[a : b - 1].copy(), fail_f[q]))
+        out[p] = pc
+        if pc.status == "ok":
+            speeds2[p] = xp
+            xs_f[a : b - 1], acc_f[a : b - 1] = xp[:-1], pc.accel
+            good[a : b - 1] = True
     # the tensions and torques of every piece at once: the polygons' chords (_forces_on_edges)
     if poly.solutions is not None and good.any():
         z, found = kernel.chord_solutions(np.ascontiguousarray(poly.vertices), np.ascontiguousarray(poly.solutions),
@@ -423,7 +408,7 @@ def _rest_to_rest_many(kernel, cons: Constraints, poly: Polygons, grids, offsets
         lp = np.flatnonzero(np.isnan(t_p).any(axis=1))
         if lp.size:
             c = cons.subset(np.arange(a, b))
-            t_lp, c_lp = _piece_forces(c, grids[p], pc.speed**2, lo[a:b], hi[a:b], solver, pieces=lp)
+            t_lp, c_lp = _piece_forces(c, grids[p], speeds2[p], lo[a:b], hi[a:b], solver, pieces=lp)
             t_p[lp], c_p[lp] = t_lp, c_lp
         out[p] = dataclasses.replace(pc, tension=t_p, torque=c_p)
     return out
