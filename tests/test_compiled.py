@@ -242,6 +242,53 @@ def test_exact_law_check_on_compiled_polygons_equals_the_lps():
         assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), f
 
 
+
+def test_polygon_queries_equal_the_numpy_queries():
+    """The compiled queries (:meth:`Polygons.u_range`, ``x_range``, ``ray``) give the numpy
+    queries' values bit for bit, on polygons, empty sets, unbounded and bad points, segments, and
+    at speeds and accelerations inside, outside, on the vertices and NaN."""
+    from dataclasses import replace
+
+    from cdpr.polygon.result import _merge
+
+    robot = default_robot()
+    s = np.linspace(0.0, PATH.length, 41)
+    cons = formulation.model(robot).constraints(formulation.path_sample(PATH, s), 1e-3)
+    weak = robot.replace(tension_min=np.full(robot.m, 100.0), tension_max=np.full(robot.m, 100.001))
+    weak = formulation.model(weak).constraints(formulation.path_sample(PATH, s), 1e-3)
+    A_ub, upper = cons.A_ub.copy(), cons.upper.copy()
+    A_eq = cons.A_eq.copy()
+    A_eq[::3, :, 1] = A_ub[::3, :, 1] = 0.0
+    upper[::3, 1] = np.inf
+    free = replace(cons, A_eq=A_eq, A_ub=A_ub, upper=upper)
+    parts = [admissible_polygons(c) for c in (cons, weak, free)]
+    # a segment (x = 0 only) and a point, as the hull classifies them
+    seg = replace(cons, upper=np.where(np.arange(cons.size) == 1, 0.0, cons.upper))
+    parts.append(admissible_polygons(seg.subset(np.arange(5))))
+    N = sum(p.N for p in parts)
+    o, pieces = 0, []
+    for p in parts:
+        pieces.append((np.arange(o, o + p.N), p))
+        o += p.N
+    poly = _merge(N, pieces)
+    assert {"ok", "empty", "unbounded", "segment"} <= set(poly.status)
+    rng = np.random.default_rng(3)
+    xmax = np.nan_to_num(poly.x_max(), nan=1.0)
+    lo0, hi0 = poly.u_range(np.zeros(N))
+    lo0 = np.nan_to_num(lo0, nan=0.0, posinf=0.0, neginf=0.0)
+    span = np.nan_to_num(hi0 - lo0, nan=1.0, posinf=1.0, neginf=1.0) + 1.0
+    vx = np.where(np.isnan(poly.vertices[:, 0, 1]), 0.0, poly.vertices[:, 0, 1])
+    vu = np.where(np.isnan(poly.vertices[:, 0, 0]), 0.0, poly.vertices[:, 0, 0])
+    for trial in range(4):
+        x = [rng.uniform(-0.1, 1.2, N) * xmax, vx, np.full(N, np.nan), np.zeros(N)][trial]
+        u = [lo0 + rng.uniform(-0.2, 1.2, N) * span, vu, np.full(N, np.nan), np.zeros(N)][trial]
+        d = np.column_stack([u, np.abs(x)])
+        for q in (lambda: poly.u_range(x), lambda: poly.x_range(u), lambda: poly.ray(d)):
+            a, b = both(q)
+            a, b = np.atleast_2d(a), np.atleast_2d(b)
+            assert np.array_equal(a, b, equal_nan=True), trial
+        assert np.isfinite(poly.u_range(x)[1]).any() or trial == 2
+
 def _run(code, env_value):
     env = dict(os.environ)
     env.pop("CDPR_NUMBA", None)

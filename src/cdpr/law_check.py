@@ -295,7 +295,8 @@ def _exact(cons, a, v, solver, solved, method="polygon"):
     idx = np.flatnonzero(solved)
     if idx.size == 0:
         return a_max, a_min, speed, 0.0
-    cons = cons.subset(idx)
+    if idx.size < K:
+        cons = cons.subset(idx)
     n, k = cons.N, cons.size
     x = v[idx] ** 2
     if method == "polygon":

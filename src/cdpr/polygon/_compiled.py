@@ -22,11 +22,10 @@ _BOX = 1e6
 
 
 @njit(cache=True, error_model="numpy")
-def _invert(GA, M, W):
+def _invert(GA, M, W, D):
     """``M = GA^{-1}`` for the small matrix ``GA`` (D, D) by Gauss-Jordan with partial pivoting, in
     place of ``M`` (``W`` (D, 2D) a work array); False where singular to 1e-13 of the matrix's size
     (as :func:`walk._inv`)."""
-    D = GA.shape[0]
     size = 0.0
     for r in range(D):
         for c in range(2 * D):
@@ -92,12 +91,11 @@ def _basis_inverse(G, A, R, D, M, GA, W, g):
         _row(G, A[j], R, D, g)
         for d in range(D):
             GA[j, d] = g[d]
-    return _invert(GA, M, W)
+    return _invert(GA, M, W, D)
 
 
 @njit(cache=True, error_model="numpy")
-def _dual_feasible(M, c0, c1, tol):
-    D = M.shape[0]
+def _dual_feasible(M, c0, c1, tol, D):
     for j in range(D):
         if abs(M[0, j]) + abs(M[1, j]) > 1e-13 and M[0, j] * c0 + M[1, j] * c1 < -tol:
             return False
@@ -105,8 +103,7 @@ def _dual_feasible(M, c0, c1, tol):
 
 
 @njit(cache=True, error_model="numpy")
-def _vertex(M, hp, A, R, xi):
-    D = M.shape[0]
+def _vertex(M, hp, A, R, D, xi):
     for d in range(D):
         s = 0.0
         for j in range(D):
@@ -115,10 +112,9 @@ def _vertex(M, hp, A, R, xi):
 
 
 @njit(cache=True, error_model="numpy")
-def _pivot(M, g, j, gm, col):
+def _pivot(M, g, j, gm, col, D):
     """The basis inverse after row ``j`` of the basis becomes the row ``g``: product form (``gm``,
     ``col`` (D,) work arrays)."""
-    D = M.shape[0]
     for k in range(D):
         s = 0.0
         for d in range(D):
@@ -138,9 +134,9 @@ def _pivot(M, g, j, gm, col):
 
 
 @njit(cache=True, error_model="numpy")
-def _max_violation(G, x, b):
+def _max_violation(G, x, b, D):
     """``max_q (G_q . x - b_q)`` over the rows of ``G`` (R, D) and the row where it is (R >= 1)."""
-    R, D = G.shape
+    R = G.shape[0]
     worst, r = -np.inf, 0
     for q in range(R):
         s = 0.0
@@ -152,16 +148,16 @@ def _max_violation(G, x, b):
 
 
 @njit(cache=True, error_model="numpy")
-def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
+def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col, D):
     """From a basis ``A`` (D,) dual feasible in the direction ``(c0, c1, 0...)``, with inverse ``M``,
     pivots of the dual simplex until it is primal feasible in the loosened rows ``hp``; A and M in
     place (``xi``, ``g``, ``gm``, ``col`` (D,) work arrays). Returns 0 optimal, 1 primal infeasible
     (an empty set), 2 a box row left in the basis (no bound found in that direction), 3 no
     convergence or a singular pivot."""
-    R, D = G.shape
+    R = G.shape[0]
     for _ in range(max_iter):
-        _vertex(M, hp, A, R, xi)
-        worst, r = _max_violation(G, xi, hp)
+        _vertex(M, hp, A, R, D, xi)
+        worst, r = _max_violation(G, xi, hp, D)
         if worst <= 1e-13 * (1.0 + abs(hp[r])):
             for j in range(D):
                 if A[j] >= R:
@@ -186,22 +182,22 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col):
                     jl = j
         if jl < 0:
             return 1
-        if not _pivot(M, g, jl, gm, col):
+        if not _pivot(M, g, jl, gm, col, D):
             return 3
         A[jl] = r
     return 3
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr):
+def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr, D):
     """The walk of one point from the basis ``A`` (inverse ``M``) optimal at ``theta0``: the vertices
     of the bases visited, in the rows as they are.
     Returns (count, good); ``Wd`` (7, D) and ``Wr`` (2, R) are work arrays."""
-    R, D = G.shape
+    R = G.shape[0]
     two_pi = 2.0 * math.pi
     xi, shift, xt, dxi, g, gm, col = Wd[0], Wd[1], Wd[2], Wd[3], Wd[4], Wd[5], Wd[6]
     slack, Gd = Wr[0], Wr[1]
-    _vertex(M, hp, A, R, xi)
+    _vertex(M, hp, A, R, D, xi)
     for q in range(R):
         s = 0.0
         for d in range(D):
@@ -255,7 +251,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr):
                 worst = v
         bound = math.sqrt(nrm) + worst
         if not bound <= primal:
-            bound = _max_violation(G, xt, h)[0]
+            bound = _max_violation(G, xt, h, D)[0]
         bad = (not feas) or (not bound <= primal)
         for d in range(D):
             verts[count, d] = xt[d]
@@ -296,7 +292,7 @@ def _walk_one(G, h, hp, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr):
         ne = math.sqrt(e0 * e0 + e1 * e1)
         if left > 0.0:
             c0, c1 = e0 / ne, e1 / ne
-        if not _pivot(M, g, jmin, gm, col):
+        if not _pivot(M, g, jmin, gm, col, D):
             return count, False
         for d in range(D):
             xi[d] += tmin * dxi[d]
@@ -370,9 +366,10 @@ WIDTH = 16
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols):
-    """The points ``a .. b - 1``, one after another (:func:`walk_points`), into the outputs."""
-    N, R, D = G.shape
+def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, D):
+    """The points ``a .. b - 1``, one after another (:func:`walk_points`), into the outputs (``D`` the
+    columns of ``G``, a constant where :func:`walk_points` specialises)."""
+    N, R = G.shape[0], G.shape[1]
     S = max_steps + 1
     W = out.shape[1]
     verts = np.zeros((S, D))
@@ -397,19 +394,19 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
         if have_first:
             for d in range(D):
                 A[d] = first[d]
-            if _basis_inverse(Gn, A, R, D, M, GA, WJ, g) and _dual_feasible(M, c0, c1, dual):
-                started = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8, xi, g, gm, col) == 0
+            if _basis_inverse(Gn, A, R, D, M, GA, WJ, g) and _dual_feasible(M, c0, c1, dual, D):
+                started = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8, xi, g, gm, col, D) == 0
         if not started:
             # the box: every multiplier +-c_d >= 0
             for d in range(D):
                 A[d] = R + 2 * d + (0 if (c0 if d == 0 else (c1 if d == 1 else 0.0)) >= 0 else 1)
             _basis_inverse(Gn, A, R, D, M, GA, WJ, g)
-            if _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16, xi, g, gm, col) != 0:
+            if _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16, xi, g, gm, col, D) != 0:
                 continue
         for d in range(D):
             first[d] = A[d]
         have_first = True
-        cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr)
+        cnt, closed = _walk_one(Gn, hn, hpn, A, M, theta0, max_steps, primal, dual, verts, Wd, Wr, D)
         if not closed:
             continue
         size = 0.0
@@ -443,24 +440,31 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     N, R, D = G.shape
     good, out, count, tols = _outputs(N, D)
     for q in range((N + BLOCK - 1) // BLOCK):
-        _walk_block(G, h, hp, ok, q * BLOCK, min(N, (q + 1) * BLOCK), theta0, max_steps, primal, dual, rtol,
-                    good, out, count, tols)
+        a, b = q * BLOCK, min(N, (q + 1) * BLOCK)
+        # the dimensions of the usual robots as constants (one redundant cable or two: the loops
+        # over D unrolled, about a quarter faster), any other at run time
+        if D == 3:
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, 3)
+        elif D == 4:
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, 4)
+        else:
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, D)
     return good, out, count, tols
 
 
 @njit(cache=True, error_model="numpy")
-def _null_space(Aw, Aeq, beq, Q, B, y, z0, Tn):
+def _null_space(Aw, Aeq, beq, Q, B, y, z0, Tn, v, e):
     """Householder QR of ``Aw^T = Q R`` (kw, p): the particular solution ``z0[2:] = Aw^+ (b - A_y y)``
     as ``Q_1 R^{-T}`` applied to ``b`` and to the columns of ``u, x``, into ``z0`` and ``Tn[2:, :2]``;
     the null space ``Q_2`` into ``Tn[2:, 2:]``. False where ``Aw`` is not of full row rank to 1e-9
-    (its condition number, bounded by ``|R|_F |R^-1|_F``, at or above 1e9)."""
+    (its condition number, bounded by ``|R|_F |R^-1|_F``, at or above 1e9); ``v`` (kw,) and ``e``
+    (p,) are work arrays."""
     p, kw = Aw.shape
     for i in range(kw):
         for j in range(p):
             B[i, j] = Aw[j, i]
         for j in range(kw):
             Q[i, j] = 1.0 if i == j else 0.0
-    v = np.zeros(kw)
     for j in range(p):
         nx = 0.0
         for i in range(j, kw):
@@ -494,7 +498,6 @@ def _null_space(Aw, Aeq, beq, Q, B, y, z0, Tn):
         for j in range(i, p):
             fro += B[i, j] * B[i, j]
     inv = 0.0
-    e = np.zeros(p)
     for c in range(p):
         for i in range(p - 1, -1, -1):
             t = 1.0 if i == c else 0.0
@@ -528,9 +531,9 @@ def _null_space(Aw, Aeq, beq, Q, B, y, z0, Tn):
 @njit(cache=True, error_model="numpy")
 def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
     """The elimination of :func:`cdpr.polygon.walk._reduce`, one point after another: the rows
-    ``G xi <= h`` (N, q + 2k, D) of unit norm (the inequality rows, then the bounds ``-z <= -lo``,
-    ``z <= up``; zero rows read ``0 <= 1``), ``z0`` (N, k), ``T`` (N, k, D), ``ok`` (N,) and the rows
-    without variables or bound (N, q + 2k), which the caller drops where they are so at every point."""
+    ``G xi <= h`` (N, R, D) of unit norm (of the inequality rows, then the bounds ``-z <= -lo``,
+    ``z <= up``, those with variables or a bound at some point: the others dropped; zero rows read
+    ``0 <= 1``), ``z0`` (N, k), ``T`` (N, k, D) and ``ok`` (N,)."""
     N, p, k = A_eq.shape
     q = A_ub.shape[1]
     kw = k - 2
@@ -546,6 +549,7 @@ def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
     Q = np.zeros((kw, kw))
     Rm = np.zeros((kw, p))
     y = np.zeros((p, 3))
+    vw, ew = np.zeros(kw), np.zeros(p)  # work arrays of _null_space
     row = np.zeros(D)
     for n in range(N):
         Tn = T[n]
@@ -563,7 +567,7 @@ def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
             if not fin:
                 good[n] = False
                 continue
-            if not _null_space(Aw, A_eq[n], b_eq[n], Q, Rm, y, z0[n], Tn):
+            if not _null_space(Aw, A_eq[n], b_eq[n], Q, Rm, y, z0[n], Tn, vw, ew):
                 good[n] = False
                 continue
         else:
@@ -610,7 +614,25 @@ def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
                     G[n, r, d] = 0.0
                 h[n, r] = 1.0
                 free[n, r] = True
-    return G, h, z0, T, good, free
+    # the rows free at every point dropped
+    used = np.zeros(Rall, dtype=np.int64)
+    R = 0
+    for r in range(Rall):
+        for n in range(N):
+            if not free[n, r]:
+                used[R] = r
+                R += 1
+                break
+    if R == Rall:
+        return G, h, z0, T, good
+    Gu, hu = np.empty((N, R, D)), np.empty((N, R))
+    for n in range(N):
+        for j in range(R):
+            r = used[j]
+            hu[n, j] = h[n, r]
+            for d in range(D):
+                Gu[n, j, d] = G[n, r, d]
+    return Gu, hu, z0, T, good
 
 
 @njit(cache=True, error_model="numpy")
@@ -679,3 +701,80 @@ def finish_hulls(XI, count, good, tols, rtol, su, sx, z0, T, zscale):
             edges[n, j, 2] = n0 * 0.5 * (ax + bx) + n1 * 0.5 * (ay + by)
         ecount[n] = c
     return V, Z, edges, ecount, kind
+
+
+@njit(cache=True, error_model="numpy")
+def _sizes(vertices, n):
+    """``max |u|``, ``max |x|`` over the vertices of point ``n`` that are not NaN (0 where none)."""
+    su = sx = 0.0
+    for j in range(vertices.shape[1]):
+        a, b = abs(vertices[n, j, 0]), abs(vertices[n, j, 1])
+        if a > su:
+            su = a
+        if b > sx:
+            sx = b
+    return su, sx
+
+
+@njit(cache=True, error_model="numpy")
+def intervals(edges, vertices, t, along):
+    """:func:`cdpr.polygon.result._interval` point by point: the range ``(lo, hi)`` (N,) of the
+    coordinate ``along`` (0: u, 1: x) at the other one fixed to ``t`` (N,), over the half-planes
+    ``edges`` (N, E, 3) (padding rows included, as there), NaN where none."""
+    N, E = edges.shape[0], edges.shape[1]
+    lo_out, hi_out = np.empty(N), np.empty(N)
+    for n in range(N):
+        su, sx = _sizes(vertices, n)
+        size = su if along == 0 else sx
+        lo, hi = -np.inf, np.inf
+        bad = False
+        for e in range(E):
+            a, b, c = edges[n, e, 0], edges[n, e, 1], edges[n, e, 2]
+            p, q = (a, b) if along == 0 else (b, a)
+            rhs = c - q * t[n]
+            if p > 0.0:
+                r = rhs / p
+                if r < hi or r != r:  # NaN propagates as in numpy's min
+                    if hi == hi:
+                        hi = r
+            elif p < 0.0:
+                r = rhs / p
+                if r > lo or r != r:
+                    if lo == lo:
+                        lo = r
+            elif p == 0.0:
+                tol = 1e-12 * (abs(a) * su + abs(b) * sx)
+                if rhs < -tol:
+                    bad = True
+        if lo > hi + 1e-12 * size:
+            bad = True
+        if bad:
+            lo_out[n] = hi_out[n] = np.nan
+        else:
+            lo_out[n] = np.nan if (lo != lo or hi != hi) else min(lo, hi)
+            hi_out[n] = hi
+    return lo_out, hi_out
+
+
+@njit(cache=True, error_model="numpy")
+def rays(edges, vertices, d):
+    """:meth:`cdpr.polygon.result.Polygons.ray` point by point: the largest ``w >= 0`` with
+    ``w d`` (N, 2) inside the half-planes ``edges`` (N, E, 3), 0 where the origin is outside."""
+    N, E = edges.shape[0], edges.shape[1]
+    out = np.empty(N)
+    for n in range(N):
+        su, sx = _sizes(vertices, n)
+        vmax = max(su, sx)
+        w = np.inf
+        outside = False
+        for e in range(E):
+            a, b, c = edges[n, e, 0], edges[n, e, 1], edges[n, e, 2]
+            coef = a * d[n, 0] + b * d[n, 1]
+            if coef > 0.0:
+                lim = (c if c > 0.0 else 0.0) / coef
+                if lim < w:
+                    w = lim
+            if c < -1e-9 * max(max(abs(a), abs(b)) * vmax, 1e-300):
+                outside = True
+        out[n] = 0.0 if outside else w
+    return out

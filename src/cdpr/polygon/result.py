@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _numba
+
 #: ``'ok'`` a polygon with area; ``'empty'`` no admissible (u, x) at all (not even held at rest);
 #: ``'unbounded'`` the set has no upper bound in ``x`` (or no bound in ``u``): no motor speed
 #: limit and nothing else bounding the speed there; ``'segment'`` and ``'point'`` degenerate sets
@@ -120,6 +122,9 @@ class Polygons:
             Physical ``(u, x)`` of the ray at ``w = 1``.
         """
         d = np.broadcast_to(np.asarray(direction, dtype=float), (self.N, 2))
+        kernel = _numba.kernel("cdpr.polygon._compiled", points=self.N)
+        if kernel is not None:
+            return kernel.rays(*_arrays(self), np.ascontiguousarray(d))
         a, b, c = self.edges[..., 0], self.edges[..., 1], self.edges[..., 2]
         coef = a * d[:, :1] + b * d[:, 1:]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -159,6 +164,9 @@ def _interval(poly, t, along):
     hair off an axis leaves the row ``x >= 0`` at ``-1e-17``), and bounds crossed by less than
     that are a vertex.
     """
+    kernel = _numba.kernel("cdpr.polygon._compiled", points=poly.N)
+    if kernel is not None:
+        return kernel.intervals(*_arrays(poly), np.ascontiguousarray(t, dtype=float), along)
     edges = poly.edges
     p = edges[..., along]
     q = edges[..., 1 - along]
@@ -171,6 +179,11 @@ def _interval(poly, t, along):
         lo = np.where(p < 0, r, -np.inf).max(axis=1, initial=-np.inf)
     bad = np.any((p == 0) & (rhs < -tol), axis=1) | (lo > hi + 1e-12 * size[:, along])
     return np.where(bad, np.nan, np.minimum(lo, hi)), np.where(bad, np.nan, hi)
+
+
+def _arrays(poly):
+    """The edges and vertices of ``poly`` as the compiled queries take them (float, C order)."""
+    return np.ascontiguousarray(poly.edges, dtype=float), np.ascontiguousarray(poly.vertices, dtype=float)
 
 
 def _merge(N, parts):

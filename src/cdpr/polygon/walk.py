@@ -7,6 +7,7 @@ from their walked neighbours; the hulls found, and the points left to the suppor
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 
@@ -60,9 +61,8 @@ def _reduce(cons: Constraints, kernel=None) -> _Reduced:
         return None
     if kernel is not None:
         f = [np.ascontiguousarray(a, dtype=float) for a in (A, b, cons.A_ub, cons.b_ub, cons.lower, cons.upper)]
-        G, h, z0, T, ok, free = kernel.reduce_rows(*f, np.ascontiguousarray(ok), _PRIMAL)
-        used = ~np.all(free, axis=0)
-        return _Reduced(*_loosened(G[:, used], h[:, used]), z0, T, ok)
+        G, h, z0, T, ok = kernel.reduce_rows(*f, np.ascontiguousarray(ok), _PRIMAL)
+        return _Reduced(*_loosened(G, h), z0, T, ok)
     Ay, Aw = A[:, :, :2], A[:, :, 2:]
     if p:
         Uu, S, Vt = np.linalg.svd(Aw)
@@ -106,8 +106,16 @@ def _reduce(cons: Constraints, kernel=None) -> _Reduced:
 def _loosened(G, h):
     """``(G, h, hp)``: the rows and their right-hand sides loosened by ``_PERTURB`` (relative, by
     a fixed pseudo-random factor in [0.5, 1) per row, so that no vertex is degenerate)."""
-    rng = np.random.default_rng(12345)
-    return G, h, h + _PERTURB * (1.0 + np.abs(h)) * rng.uniform(0.5, 1.0, h.shape)
+    return G, h, h + _PERTURB * (1.0 + np.abs(h)) * _factors(h.shape)
+
+
+@functools.lru_cache(maxsize=4)
+def _factors(shape):
+    """The loosening factors of :func:`_loosened` for rows of ``shape`` (the same draw for the same
+    shape; kept for the shapes of the last few calls, read-only)."""
+    f = np.random.default_rng(12345).uniform(0.5, 1.0, shape)
+    f.flags.writeable = False
+    return f
 
 
 def _inv(A):
