@@ -45,6 +45,9 @@ import numpy as np
 from . import _numba, formulation
 from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
+from .indices._polygon_index import polygon_chunk
+from .indices.guaranteed import _FAMILIES, _empty_optimum, _result as _index_result
+from ._limits import check_result_size
 from .polygon import admissible_polygons
 from .robot import Robot
 from ._repr import result_repr
@@ -210,7 +213,11 @@ def check_law(
         raise ValueError(f"law: ends at s = {s[-1]:g}, the path's length is {path.length:g} {getattr(path, 'unit', 'm')}")
     sample = formulation.path_sample(path, s, orientation if robot.is_rigid else None)
     P = sample.position
-    if index is None:
+    # the exact rule on polygons: the index read off the same polygons, chunk by chunk
+    fused = rule == "exact" and method == "polygon" and index is None and not robot.has_friction
+    if fused:
+        idx, exact = _exact_with_index(robot, model, sample, a, v, solver)
+    elif index is None:
         idx = guaranteed_acceleration(robot, sample, model=model, solver=solver)
     elif (index.robot is not robot or index.model != model or index.s.shape != s.shape
           or not np.array_equal(index.positions, P)):
@@ -225,12 +232,15 @@ def check_law(
         a_max, a_min, speed_limit, u_max, fric = _exact_friction(robot, model, sample, a, v, solver, solved)
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     elif rule == "exact":
-        a_max, a_min, speed_limit = (np.full(sample.N, np.nan) for _ in range(3))
-        u_max = np.inf
-        for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory
-            am, an, sp, um = _exact(cons, a[sl], v[sl], solver, solved[sl], method)
-            a_max[sl], a_min[sl], speed_limit[sl] = am, an, sp
-            u_max = min(u_max, um)
+        if fused:
+            a_max, a_min, speed_limit, u_max = exact
+        else:
+            a_max, a_min, speed_limit = (np.full(sample.N, np.nan) for _ in range(3))
+            u_max = np.inf
+            for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory
+                am, an, sp, um = _exact(cons, a[sl], v[sl], solver, solved[sl], method)
+                a_max[sl], a_min[sl], speed_limit[sl] = am, an, sp
+                u_max = min(u_max, um)
         # T' = T / sqrt(u_max): no limit at all (u_max = inf) allows any duration
         min_duration = float("inf") if not solved.all() or u_max <= 0 else float(T / np.sqrt(u_max))
     else:
@@ -282,9 +292,35 @@ def check_law(
     )
 
 
-def _exact(cons, a, v, solver, solved, method="polygon"):
+def _exact_with_index(robot, model, sample, a, v, solver):
+    """The index at the samples and the exact rule's bounds, chunk by chunk from one set of
+    constraints and one set of polygons per chunk (the index read off the polygons,
+    :func:`cdpr.indices._polygon_index.polygon_chunk`). Returns the index and ``(a_max, a_min,
+    speed_limit, w_max)`` as :func:`_exact` over all samples."""
+    N, m = sample.N, robot.m
+    check_result_size("points", N, m, sample.d)
+    status = np.empty(N, dtype=object)
+    outs = {k: _empty_optimum(N, m) for k in _FAMILIES}
+    a_max, a_min, speed_limit = (np.full(N, np.nan) for _ in range(3))
+    u_max = np.inf
+    for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory
+        poly = admissible_polygons(cons, solver=solver)
+        st, part = polygon_chunk(robot, cons, poly, solver)
+        status[sl] = st
+        for key, fields in part.items():
+            for f, val in fields.items():
+                outs[key][f][sl] = val
+        solved = np.isin(st, ("ok", "unbounded"))
+        am, an, sp, um = _exact(cons, a[sl], v[sl], solver, solved, "polygon", poly)
+        a_max[sl], a_min[sl], speed_limit[sl] = am, an, sp
+        u_max = min(u_max, um)
+    return _index_result(robot, sample, model, solver, status, outs), (a_max, a_min, speed_limit, u_max)
+
+
+def _exact(cons, a, v, solver, solved, method="polygon", poly=None):
     """Bounds of the exact rule at the samples, and the largest admissible ``w = (T/T')^2``
-    (the factor on the law's ``(u, x)`` at duration ``T``).
+    (the factor on the law's ``(u, x)`` at duration ``T``); ``poly``, where given, the polygons of
+    all the points of ``cons``.
 
     Returns ``a_max``, ``a_min`` at the law's speed, the largest speed at the law's path
     acceleration (NaN where the sample's constraints have none) and ``w_max`` over all samples
@@ -299,7 +335,7 @@ def _exact(cons, a, v, solver, solved, method="polygon"):
     n, k = cons.N, cons.size
     x = v[idx] ** 2
     if method == "polygon":
-        poly = admissible_polygons(cons, solver=solver)
+        poly = admissible_polygons(cons, solver=solver) if poly is None else poly.subset(idx)
         if poly.bounded.all():
             return _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed)
     e_u, e_x = np.eye(k)[U], np.eye(k)[X]

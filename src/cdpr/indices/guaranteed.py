@@ -398,36 +398,52 @@ def _index_friction(robot: Robot, sample, model: str, solver):
     return status, outs, fric, idx
 
 
-def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None):
+_FAMILIES = ("accel", "decel", "accel_speed", "decel_speed")
+
+
+def _lp_chunk(robot: Robot, cons_all: Constraints, solver):
+    """The index at the points of ``cons_all`` by the batched LPs (:func:`_extreme`, both signs):
+    ``(status, outs)`` with ``outs[family][field]`` arrays over the points (families
+    ``accel``, ``decel``, ``accel_speed``, ``decel_speed``; fields ``value``, ``tension``,
+    ``torque``, ``active``)."""
+    n, m = cons_all.N, robot.m
+    outs = {k: _empty_optimum(n, m) for k in _FAMILIES}
+    st = cons_all.status.astype(object)
+    idx = np.flatnonzero(st == "ok")
+    if idx.size:
+        cons = cons_all.subset(idx)
+        unbounded = np.zeros(idx.size, dtype=bool)
+        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+            ext = _extreme(robot, cons, sign, solver)
+            for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
+                for f, v in part.items():
+                    outs[key][f][idx] = v
+            failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
+            st[idx[failed]] = ext.status[failed]
+            unbounded |= ext.status == "unbounded"
+        st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
+    return st, outs
+
+
+def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None, method: str = "lp"):
     """The index chunk by chunk (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the
     whole sample): yields ``(slice, status, outs)`` with ``outs[family][field]`` the chunk's arrays
-    (families ``accel``, ``decel``, ``accel_speed``, ``decel_speed``; fields ``value``,
-    ``tension``, ``torque``, ``active``)."""
-    m = robot.m
+    (:func:`_lp_chunk`); with ``method='polygon'`` read off the admissible polygons of each chunk
+    (:func:`cdpr.indices._polygon_index.polygon_chunk`)."""
+    if method == "polygon":
+        from ..polygon import admissible_polygons
+        from ._polygon_index import polygon_chunk
     for sl, cons_all in formulation.model(robot, model).chunks(sample, chunk=chunk):
-        n = sl.stop - sl.start
-        outs = {k: _empty_optimum(n, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-        st = cons_all.status.astype(object)
-        idx = np.flatnonzero(st == "ok")
-        if idx.size:
-            cons = cons_all.subset(idx)
-            unbounded = np.zeros(idx.size, dtype=bool)
-            for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-                ext = _extreme(robot, cons, sign, solver)
-                for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
-                    for f, v in part.items():
-                        outs[key][f][idx] = v
-                failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
-                st[idx[failed]] = ext.status[failed]
-                unbounded |= ext.status == "unbounded"
-            st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
-            del cons
+        if method == "polygon":
+            st, outs = polygon_chunk(robot, cons_all, admissible_polygons(cons_all, solver=solver), solver)
+        else:
+            st, outs = _lp_chunk(robot, cons_all, solver)
         del cons_all
         yield sl, st, outs
 
 
 def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
-           chunk: int | None = None) -> GuaranteedAcceleration:
+           chunk: int | None = None, method: str = "lp") -> GuaranteedAcceleration:
     """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks
     (without friction)."""
     N, m = sample.N, robot.m
@@ -437,12 +453,20 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         status, outs, fric, idx = _index_friction(robot, sample, model, solver)
     else:
         status = np.empty(N, dtype=object)
-        outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk):
+        outs = {k: _empty_optimum(N, m) for k in _FAMILIES}
+        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk, method):
             status[sl] = st
             for key, fields in part.items():
                 for f, v in fields.items():
                     outs[key][f][sl] = v
+    return _result(robot, sample, model, solver, status, outs, orientation, direction,
+                   None if fric is None else _friction_report(fric, idx, N))
+
+
+def _result(robot: Robot, sample, model: str, solver, status, outs, orientation=None, direction=None,
+            friction=None) -> GuaranteedAcceleration:
+    """The :class:`GuaranteedAcceleration` of the per-point ``status`` and ``outs`` (all points of
+    ``sample``, :func:`_lp_chunk`'s layout; ``outs`` is emptied)."""
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
@@ -462,7 +486,7 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         accel_min=outs["decel"].pop("value"),
         speed_max_accel=outs["accel_speed"].pop("value"),
         speed_max_decel=outs["decel_speed"].pop("value"),
-        friction=None if fric is None else _friction_report(fric, idx, N),
+        friction=friction,
         **{k: Optimum(**v) for k, v in outs.items()},
     )
 

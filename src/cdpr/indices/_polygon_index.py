@@ -1,0 +1,129 @@
+r"""The guaranteed-acceleration index read off the admissible ``(u, x)`` polygons of the points
+(:func:`cdpr.polygon.admissible_polygons`) instead of solving its LPs.
+
+On the polygon of a point the index's two LPs are closed forms: LP1's largest (smallest) ``u`` at
+rest is the upper (lower) end of the polygon's ``u`` range at ``x = 0``, and LP2's largest ``x``
+keeping that ``u`` the upper end of its ``x`` range there (the top of a vertical right edge, a
+point of an upper edge, or 0 where the polygon narrows above the vertex). Both optima are points
+of the polygon's boundary: a vertex, or a point of the edge between two vertices, so the convex
+combination of the whole solutions ``z = [u, x, tensions(, torques)]`` of those two vertices
+(:attr:`cdpr.polygon.Polygons.solutions`) is a solution of the constraints at the optimum, and
+the tensions and torques at it are an optimal solution of the LP (the one the LP reports where
+the LP's optimum is unique). The active limits follow from them as for the LPs.
+
+A point whose polygon is not known exactly with its solutions (unbounded in ``x``, left to the
+support LPs, a segment or a single point, no ``u`` at rest) is handed to the LPs
+(:func:`cdpr.indices.guaranteed._lp_chunk`); so are robots with drive-train friction (the caller's
+part: the polygons are those of the frictionless rows).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..formulation import U, X, Constraints
+from ..polygon import Polygons
+from ..robot import Robot
+from .guaranteed import _FAMILIES, _active, _empty_optimum, _lp_chunk, _speed_active
+
+
+def polygon_chunk(robot: Robot, cons: Constraints, poly: Polygons, solver=None):
+    """The index at the points of ``cons`` from their polygons ``poly``, as :func:`_lp_chunk`.
+
+    Parameters
+    ----------
+    robot : Robot
+        Without drive-train friction.
+    cons : cdpr.formulation.Constraints
+        The constraints at N points (the rows the index's LPs would solve).
+    poly : cdpr.polygon.Polygons
+        ``admissible_polygons(cons)``.
+    solver : {'reference', 'fast'}, optional
+        LP backend of the points handed to the LPs.
+
+    Returns
+    -------
+    status : ndarray of object, shape (N,)
+        ``'ok'``, ``'infeasible'``, ``'unbounded'``, ``'error'`` or the pose status.
+    outs : dict
+        ``outs[family][field]``: families ``accel``, ``decel``, ``accel_speed``, ``decel_speed``;
+        fields ``value`` (N,), ``tension``, ``torque``, ``active`` (N, m).
+    """
+    n, m = cons.N, robot.m
+    outs = {k: _empty_optimum(n, m) for k in _FAMILIES}
+    st = cons.status.astype(object)
+    pose_ok = st == "ok"
+    st[pose_ok & (poly.status == "empty")] = "infeasible"  # not even at rest
+    sols = poly.solutions
+    J = np.arange(poly.vertices.shape[1])[None, :] < poly.count[:, None]
+    known = pose_ok & (poly.status == "ok") & (poly.count >= 3)
+    if sols is not None:
+        known &= np.all(np.isfinite(sols).all(axis=2) | ~J, axis=1)
+    else:
+        known[:] = False
+    g = np.flatnonzero(known)
+    if g.size:
+        pg = poly.subset(g)
+        lo, hi = pg.u_range(np.zeros(g.size))
+        fams = {}
+        for sign, u in ((1.0, hi), (-1.0, lo)):
+            _, xh = pg.x_range(u)
+            fams[sign] = (u, xh)
+        good = np.isfinite(lo) & np.isfinite(hi) & np.isfinite(fams[1.0][1]) & np.isfinite(fams[-1.0][1])
+        g, pg = g[good], pg.subset(np.flatnonzero(good))
+        cg = cons.subset(g)
+        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+            u, xh = (q[good] for q in fams[sign])
+            xs = np.maximum(xh, 0.0)
+            for key, x in ((a_key, np.zeros(g.size)), (s_key, xs)):
+                z = _solution_at(pg, np.column_stack([u, x]), cons.scale[:2])
+                tension, torque = cg.tensions(z), cg.torques(z)
+                act = _active(robot, tension, torque)
+                if key == s_key:
+                    act |= _speed_active(robot, cg.drum_rate, xs)
+                out = outs[key]
+                out["value"][g] = u if key == a_key else np.sqrt(xs)
+                out["tension"][g] = tension
+                out["torque"][g] = torque if robot.has_drums else np.nan
+                out["active"][g] = act
+        known[:] = False
+        known[g] = True
+    # the rest by the LPs: unbounded, degenerate, left to the support LPs, no u at rest
+    rest = np.flatnonzero(pose_ok & ~known & (st == "ok"))
+    if rest.size:
+        st_r, outs_r = _lp_chunk(robot, cons.subset(rest), solver)
+        st[rest] = st_r
+        for key, fields in outs_r.items():
+            for f, v in fields.items():
+                outs[key][f][rest] = v
+    return st, outs
+
+
+def _solution_at(poly: Polygons, P: np.ndarray, scale) -> np.ndarray:
+    """A whole physical solution ``z`` (N, k) at the boundary point ``P`` (N, 2) of each polygon:
+    the convex combination of the solutions at the ends of the edge nearest to ``P`` (in the
+    formulation's units ``scale`` of ``u`` and ``x``, where both are of order one), with ``(u, x)``
+    set to ``P`` itself."""
+    cnt = poly.count
+    N, C = cnt.size, poly.vertices.shape[1]
+    au, ax = poly.vertices[:, :, 0] / scale[0], poly.vertices[:, :, 1] / scale[1]  # (N, C)
+    qu, qx = P[:, :1] / scale[0], P[:, 1:] / scale[1]
+    Jc = np.arange(C)[None, :]
+    valid = Jc < cnt[:, None]
+    nxt = np.where(Jc + 1 < cnt[:, None], Jc + 1, 0)
+    eu = np.take_along_axis(au, nxt, axis=1) - au
+    ex = np.take_along_axis(ax, nxt, axis=1) - ax
+    L2 = eu * eu + ex * ex
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = ((qu - au) * eu + (qx - ax) * ex) / L2
+    t = np.clip(np.where(L2 > 0, t, 0.0), 0.0, 1.0)
+    du, dx = au + t * eu - qu, ax + t * ex - qx
+    d2 = np.where(valid, du * du + dx * dx, np.inf)
+    d2 = np.where(np.isnan(d2), np.inf, d2)
+    j = np.argmin(d2, axis=1)
+    r = np.arange(N)
+    tj = t[r, j][:, None]
+    Z = poly.solutions
+    z = (1.0 - tj) * Z[r, j] + tj * Z[r, nxt[r, j]]
+    z[:, U], z[:, X] = P[:, 0], P[:, 1]
+    return z
