@@ -21,6 +21,10 @@ With drive-train friction LP1 takes the Coulomb band (exact at rest) and LP2 the
 drum speed (exact for Coulomb friction); viscous friction makes the range conservative, found by a
 bracketed iteration of linearised segment LPs (:func:`cdpr.formulation.friction_reach`); the
 result's ``friction`` reports which, with the passes and the convergence.
+
+Without friction the same index can be read off the admissible ``(u, x)`` polygons of the points
+instead (``method='polygon'``, :mod:`cdpr.indices._polygon_index`); the exact law check does so
+with the polygons it needs anyway.
 """
 
 from __future__ import annotations
@@ -539,7 +543,7 @@ def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
 
 def guaranteed_acceleration(
     robot: Robot, positions, direction=None, *, orientation=None, model: str = "full", solver: str | None = None,
-    s=None
+    s=None, method: str = "lp"
 ) -> GuaranteedAcceleration:
     r"""Maximum guaranteed path acceleration and deceleration with their speed ranges.
 
@@ -563,6 +567,14 @@ def guaranteed_acceleration(
     s : array_like, shape (N,), optional
         Arc lengths to store with the result [m]; the projection on ``d`` from the first point by
         default.
+    method : {'lp', 'polygon'}
+        ``'lp'`` (default): the two batched LPs of each sign. ``'polygon'``: read off the admissible
+        ``(u, x)`` polygon of each point (:func:`cdpr.polygon.admissible_polygons`: LP1 the ends of
+        its ``u`` range at ``x = 0``, LP2 the top of its ``x`` range there, the tensions a convex
+        combination of the solutions at two vertices), the same index to rounding, faster with
+        the compiled kernels (:mod:`cdpr._numba`); points whose polygon is unbounded or
+        degenerate, and robots with drive-train friction, are computed by the LPs either way. Where
+        the LP's optimal tensions are not unique the two may report different optimal tensions.
 
     Returns
     -------
@@ -571,10 +583,12 @@ def guaranteed_acceleration(
     """
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    if method not in ("lp", "polygon"):
+        raise ValueError(f"method: expected 'lp' or 'polygon', got {method!r}")
     if isinstance(positions, PathSample):
         if direction is not None or orientation is not None or s is not None:
             raise ValueError("direction: a path sample carries its own direction, orientation and s; give none")
-        return _index(robot, positions, model, solver)
+        return _index(robot, positions, model, solver, method=method)
     if direction is None:
         raise ValueError("direction: missing; a straight motion needs its direction")
     P = np.atleast_2d(np.asarray(positions, dtype=float))
@@ -586,7 +600,7 @@ def guaranteed_acceleration(
     if orientation is not None and not robot.is_rigid:
         orientation = None
     sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None, s=s)
-    return _index(robot, sample, model, solver, orientation=orientation, direction=d)
+    return _index(robot, sample, model, solver, orientation=orientation, direction=d, method=method)
 
 
 def index_along_path(
