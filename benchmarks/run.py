@@ -494,10 +494,16 @@ def bench_topp(robot, quick=False):
         t_e2 = min(t_e2, once(lambda: _exact(lcons, al, vl, None, solved, "lp"))[0])
     t_ex, ex = timed(on, lambda: check_law(robot, path, law, rule="exact", samples=1000), repeat=2)
     t_exl, exl = best(lambda: check_law(robot, path, law, rule="exact", samples=1000, method="lp"), repeat=2)
+    lsample = formulation.path_sample(path, sl)
+    t_il, _ = best(lambda: guaranteed_acceleration(robot, lsample, method="lp"), repeat=3)
+    t_ip, _ = timed(on, lambda: guaranteed_acceleration(robot, lsample, method="polygon"), repeat=3)
     print(f"  exact law check, 1000 samples: the exact rule's part alone (constraints given) on compiled polygons "
           f"{t_e1 * 1e3:.1f} ms, on the numpy walk's {t_e0 * 1e3:.1f} ms, by 4 batched LPs {t_e2 * 1e3:.1f} ms "
-          f"({t_e2 / t_e1:.1f}x the compiled); whole check_law (with the index at the samples) {t_ex * 1e3:.1f} ms "
-          f"compiled, {t_exl * 1e3:.1f} ms LP; shortest duration {ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
+          f"({t_e2 / t_e1:.1f}x the compiled); whole check_law (with the index at the samples, read off the same "
+          f"polygons) {t_ex * 1e3:.1f} ms compiled, {t_exl * 1e3:.1f} ms LP; shortest duration "
+          f"{ex.min_duration:.12g} s vs {exl.min_duration:.12g} s")
+    print(f"    the index alone at those samples (constraints included): by its LPs {t_il * 1e3:.1f} ms, read off "
+          f"compiled polygons {t_ip * 1e3:.1f} ms ({t_il / t_ip:.1f}x)")
     # a workspace map of the time-optimal duration to a fixed point, every path's points in one batch
     g = 12 if quick else 50
     pts = 51

@@ -61,22 +61,20 @@ def polygon_chunk(robot: Robot, cons: Constraints, poly: Polygons, solver=None):
         known &= np.all(np.isfinite(sols).all(axis=2) | ~J, axis=1)
     else:
         known[:] = False
-    g = np.flatnonzero(known)
-    if g.size:
-        pg = poly.subset(g)
-        lo, hi = pg.u_range(np.zeros(g.size))
-        fams = {}
-        for sign, u in ((1.0, hi), (-1.0, lo)):
-            _, xh = pg.x_range(u)
-            fams[sign] = (u, xh)
-        good = np.isfinite(lo) & np.isfinite(hi) & np.isfinite(fams[1.0][1]) & np.isfinite(fams[-1.0][1])
-        g, pg = g[good], pg.subset(np.flatnonzero(good))
-        cg = cons.subset(g)
-        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-            u, xh = (q[good] for q in fams[sign])
-            xs = np.maximum(xh, 0.0)
-            for key, x in ((a_key, np.zeros(g.size)), (s_key, xs)):
-                z = _solution_at(pg, np.column_stack([u, x]), cons.scale[:2])
+    if known.any():
+        lo, hi = poly.u_range(np.zeros(n))
+        _, xa = poly.x_range(hi)
+        _, xd = poly.x_range(lo)
+        known &= np.isfinite(lo) & np.isfinite(hi) & np.isfinite(xa) & np.isfinite(xd)
+    if known.any():
+        every = bool(known.all())
+        g = slice(None) if every else np.flatnonzero(known)
+        pg, cg = (poly, cons) if every else (poly.subset(g), cons.subset(g))
+        frame = _edge_frame(pg, cons.scale[:2])
+        for u, xh, a_key, s_key in ((hi, xa, "accel", "accel_speed"), (lo, xd, "decel", "decel_speed")):
+            u, xs = u[g], np.maximum(xh[g], 0.0)
+            for key, x in ((a_key, np.zeros_like(xs)), (s_key, xs)):
+                z = _solution_at(pg, frame, np.column_stack([u, x]), cons.scale[:2])
                 tension, torque = cg.tensions(z), cg.torques(z)
                 act = _active(robot, tension, torque)
                 if key == s_key:
@@ -86,8 +84,6 @@ def polygon_chunk(robot: Robot, cons: Constraints, poly: Polygons, solver=None):
                 out["tension"][g] = tension
                 out["torque"][g] = torque if robot.has_drums else np.nan
                 out["active"][g] = act
-        known[:] = False
-        known[g] = True
     # the rest by the LPs: unbounded, degenerate, left to the support LPs, no u at rest
     rest = np.flatnonzero(pose_ok & ~known & (st == "ok"))
     if rest.size:
@@ -99,29 +95,33 @@ def polygon_chunk(robot: Robot, cons: Constraints, poly: Polygons, solver=None):
     return st, outs
 
 
-def _solution_at(poly: Polygons, P: np.ndarray, scale) -> np.ndarray:
-    """A whole physical solution ``z`` (N, k) at the boundary point ``P`` (N, 2) of each polygon:
-    the convex combination of the solutions at the ends of the edge nearest to ``P`` (in the
-    formulation's units ``scale`` of ``u`` and ``x``, where both are of order one), with ``(u, x)``
-    set to ``P`` itself."""
+def _edge_frame(poly: Polygons, scale):
+    """The edges of every polygon in the formulation's units ``scale`` of ``u`` and ``x`` (where
+    both are of order one): start points, directions, squared lengths (N, C), the index of each
+    edge's end vertex, and which edges exist."""
     cnt = poly.count
-    N, C = cnt.size, poly.vertices.shape[1]
-    au, ax = poly.vertices[:, :, 0] / scale[0], poly.vertices[:, :, 1] / scale[1]  # (N, C)
-    qu, qx = P[:, :1] / scale[0], P[:, 1:] / scale[1]
+    C = poly.vertices.shape[1]
+    au, ax = poly.vertices[:, :, 0] / scale[0], poly.vertices[:, :, 1] / scale[1]
     Jc = np.arange(C)[None, :]
-    valid = Jc < cnt[:, None]
     nxt = np.where(Jc + 1 < cnt[:, None], Jc + 1, 0)
-    eu = np.take_along_axis(au, nxt, axis=1) - au
-    ex = np.take_along_axis(ax, nxt, axis=1) - ax
-    L2 = eu * eu + ex * ex
+    r = np.arange(cnt.size)[:, None]
+    eu, ex = au[r, nxt] - au, ax[r, nxt] - ax
+    return au, ax, eu, ex, eu * eu + ex * ex, nxt, Jc < cnt[:, None]
+
+
+def _solution_at(poly: Polygons, frame, P: np.ndarray, scale) -> np.ndarray:
+    """A whole physical solution ``z`` (N, k) at the boundary point ``P`` (N, 2) of each polygon:
+    the convex combination of the solutions at the ends of the edge nearest to ``P`` (``frame``
+    from :func:`_edge_frame`), with ``(u, x)`` set to ``P`` itself."""
+    au, ax, eu, ex, L2, nxt, valid = frame
+    qu, qx = P[:, :1] / scale[0], P[:, 1:] / scale[1]
     with np.errstate(invalid="ignore", divide="ignore"):
-        t = ((qu - au) * eu + (qx - ax) * ex) / L2
-    t = np.clip(np.where(L2 > 0, t, 0.0), 0.0, 1.0)
+        t = np.clip(((qu - au) * eu + (qx - ax) * ex) / L2, 0.0, 1.0)
+    t = np.where(L2 > 0, t, 0.0)
     du, dx = au + t * eu - qu, ax + t * ex - qx
-    d2 = np.where(valid, du * du + dx * dx, np.inf)
-    d2 = np.where(np.isnan(d2), np.inf, d2)
-    j = np.argmin(d2, axis=1)
-    r = np.arange(N)
+    d2 = du * du + dx * dx
+    j = np.argmin(np.where(valid & ~np.isnan(d2), d2, np.inf), axis=1)
+    r = np.arange(P.shape[0])
     tj = t[r, j][:, None]
     Z = poly.solutions
     z = (1.0 - tj) * Z[r, j] + tj * Z[r, nxt[r, j]]
