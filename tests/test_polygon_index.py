@@ -265,10 +265,13 @@ def test_exact_check_with_the_index_off_its_polygons_is_the_lp_check(variant):
         same_check(a, b)
 
 
-def test_exact_check_on_a_curve_and_chunked_is_the_lp_check(monkeypatch):
-    robot = default_robot()
-    path = CircleArc((2.75, 2.5), 1.0, 0.0, 2.5)
-    law = make_law("poly5", duration=2.5, length=path.length)
+@pytest.mark.parametrize("case", ["arc", "turning body"])
+def test_exact_check_on_a_curve_and_chunked_is_the_lp_check(monkeypatch, case):
+    if case == "arc":
+        robot, path, T = default_robot(), CircleArc((2.75, 2.5), 1.0, 0.0, 2.5), 2.5
+    else:
+        robot, path, T = planar_rigid(), TurningLine([1.6, 1.8], [2.4, 2.2], turn=0.8), 1.0
+    law = make_law("poly5", duration=T, length=path.length)
     b = check_law(robot, path, law, rule="exact", samples=101, method="lp")
     monkeypatch.setattr(formulation, "CHUNK_POINTS", 40)  # three chunks
     a = check_law(robot, path, law, rule="exact", samples=101, method="polygon")
