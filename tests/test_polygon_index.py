@@ -285,3 +285,12 @@ def test_exact_check_keeps_a_given_index():
     again = check_law(robot, PATH, law, rule="exact", samples=51, method="polygon", index=first.index)
     assert again.index is first.index
     same_check(again, check_law(robot, PATH, law, rule="exact", samples=51, method="lp"))
+
+
+def test_index_on_the_numpy_walks_polygons_is_the_lp_index():
+    from cdpr import _numba
+
+    sample = formulation.path_sample(PATH, np.linspace(0.0, PATH.length, 21))
+    with _numba.mode("off"):
+        unique, _ = compare_index(case_robot("torque-bound"), sample, "full")
+    assert unique >= 21

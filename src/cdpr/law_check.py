@@ -191,9 +191,10 @@ def check_law(
         its edges, and (without ``index`` and without friction) the index at the samples read
         off the same polygons (``guaranteed_acceleration(..., method='polygon')``), one set of
         constraints and polygons per chunk of samples for both; the same result to rounding
-        (samples whose set is unbounded in ``x`` are answered by LPs either way). ``'auto'`` (default) takes the polygons where the compiled
-        walk is used (:mod:`cdpr._numba`), the LPs otherwise: the numpy walk is slower than the
-        four batched LPs, the compiled one many times faster (``benchmarks/run.py --only topp``).
+        (samples whose set is unbounded in ``x`` are answered by LPs either way). ``'auto'``
+        (default) takes the polygons where the compiled walk is used (:mod:`cdpr._numba`), the
+        LPs otherwise: the numpy walk is slower than the four batched LPs, the compiled one many
+        times faster (``benchmarks/run.py --only topp``).
     index : GuaranteedAcceleration, optional
         The index at the law's samples, from an earlier check of the same robot, path, law,
         samples and model (its ``index``), used instead of computing it again (checking one law by

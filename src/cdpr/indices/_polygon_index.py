@@ -11,10 +11,11 @@ combination of the whole solutions ``z = [u, x, tensions(, torques)]`` of those 
 the tensions and torques at it are an optimal solution of the LP (the one the LP reports where
 the LP's optimum is unique). The active limits follow from them as for the LPs.
 
-A point whose polygon is not known exactly with its solutions (unbounded in ``x``, left to the
-support LPs, a segment or a single point, no ``u`` at rest) is handed to the LPs
-(:func:`cdpr.indices.guaranteed._lp_chunk`); so are robots with drive-train friction (the caller's
-part: the polygons are those of the frictionless rows).
+A point whose polygon is not known exactly with its solutions (unbounded in ``x``, vertices
+without solutions, a segment or a single point, no ``u`` at rest) is handed to the LPs
+(:func:`cdpr.indices.guaranteed._lp_chunk`). Robots with drive-train friction do not come here:
+their rows depend on the speed's sign and the viscous terms, and the callers take the LPs of
+:func:`cdpr.indices.guaranteed._index_friction`.
 """
 
 from __future__ import annotations
