@@ -21,6 +21,10 @@ With drive-train friction LP1 takes the Coulomb band (exact at rest) and LP2 the
 drum speed (exact for Coulomb friction); viscous friction makes the range conservative, found by a
 bracketed iteration of linearised segment LPs (:func:`cdpr.formulation.friction_reach`); the
 result's ``friction`` reports which, with the passes and the convergence.
+
+Without friction the same index can be read off the admissible ``(u, x)`` polygons of the points
+instead (``method='polygon'``, :mod:`cdpr.indices._polygon_index`); the exact law check does so
+with the polygons it needs anyway.
 """
 
 from __future__ import annotations
@@ -398,36 +402,52 @@ def _index_friction(robot: Robot, sample, model: str, solver):
     return status, outs, fric, idx
 
 
-def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None):
+_FAMILIES = ("accel", "decel", "accel_speed", "decel_speed")
+
+
+def _lp_chunk(robot: Robot, cons_all: Constraints, solver):
+    """The index at the points of ``cons_all`` by the batched LPs (:func:`_extreme`, both signs):
+    ``(status, outs)`` with ``outs[family][field]`` arrays over the points (families
+    ``accel``, ``decel``, ``accel_speed``, ``decel_speed``; fields ``value``, ``tension``,
+    ``torque``, ``active``)."""
+    n, m = cons_all.N, robot.m
+    outs = {k: _empty_optimum(n, m) for k in _FAMILIES}
+    st = cons_all.status.astype(object)
+    idx = np.flatnonzero(st == "ok")
+    if idx.size:
+        cons = cons_all.subset(idx)
+        unbounded = np.zeros(idx.size, dtype=bool)
+        for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
+            ext = _extreme(robot, cons, sign, solver)
+            for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
+                for f, v in part.items():
+                    outs[key][f][idx] = v
+            failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
+            st[idx[failed]] = ext.status[failed]
+            unbounded |= ext.status == "unbounded"
+        st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
+    return st, outs
+
+
+def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None, method: str = "lp"):
     """The index chunk by chunk (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the
     whole sample): yields ``(slice, status, outs)`` with ``outs[family][field]`` the chunk's arrays
-    (families ``accel``, ``decel``, ``accel_speed``, ``decel_speed``; fields ``value``,
-    ``tension``, ``torque``, ``active``)."""
-    m = robot.m
+    (:func:`_lp_chunk`); with ``method='polygon'`` read off the admissible polygons of each chunk
+    (:func:`cdpr.indices._polygon_index.polygon_chunk`)."""
+    if method == "polygon":
+        from ..polygon import admissible_polygons
+        from ._polygon_index import polygon_chunk
     for sl, cons_all in formulation.model(robot, model).chunks(sample, chunk=chunk):
-        n = sl.stop - sl.start
-        outs = {k: _empty_optimum(n, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-        st = cons_all.status.astype(object)
-        idx = np.flatnonzero(st == "ok")
-        if idx.size:
-            cons = cons_all.subset(idx)
-            unbounded = np.zeros(idx.size, dtype=bool)
-            for sign, a_key, s_key in ((1.0, "accel", "accel_speed"), (-1.0, "decel", "decel_speed")):
-                ext = _extreme(robot, cons, sign, solver)
-                for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
-                    for f, v in part.items():
-                        outs[key][f][idx] = v
-                failed = np.isin(ext.status, ("infeasible", "error")) & (st[idx] == "ok")
-                st[idx[failed]] = ext.status[failed]
-                unbounded |= ext.status == "unbounded"
-            st[idx[unbounded & (st[idx] == "ok")]] = "unbounded"
-            del cons
+        if method == "polygon":
+            st, outs = polygon_chunk(robot, cons_all, admissible_polygons(cons_all, solver=solver), solver)
+        else:
+            st, outs = _lp_chunk(robot, cons_all, solver)
         del cons_all
         yield sl, st, outs
 
 
 def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
-           chunk: int | None = None) -> GuaranteedAcceleration:
+           chunk: int | None = None, method: str = "lp") -> GuaranteedAcceleration:
     """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks
     (without friction)."""
     N, m = sample.N, robot.m
@@ -437,12 +457,20 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         status, outs, fric, idx = _index_friction(robot, sample, model, solver)
     else:
         status = np.empty(N, dtype=object)
-        outs = {k: _empty_optimum(N, m) for k in ("accel", "decel", "accel_speed", "decel_speed")}
-        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk):
+        outs = {k: _empty_optimum(N, m) for k in _FAMILIES}
+        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk, method):
             status[sl] = st
             for key, fields in part.items():
                 for f, v in fields.items():
                     outs[key][f][sl] = v
+    return _result(robot, sample, model, solver, status, outs, orientation, direction,
+                   None if fric is None else _friction_report(fric, idx, N))
+
+
+def _result(robot: Robot, sample, model: str, solver, status, outs, orientation=None, direction=None,
+            friction=None) -> GuaranteedAcceleration:
+    """The :class:`GuaranteedAcceleration` of the per-point ``status`` and ``outs`` (all points of
+    ``sample``, :func:`_lp_chunk`'s layout; ``outs`` is emptied)."""
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
@@ -462,7 +490,7 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
         accel_min=outs["decel"].pop("value"),
         speed_max_accel=outs["accel_speed"].pop("value"),
         speed_max_decel=outs["decel_speed"].pop("value"),
-        friction=None if fric is None else _friction_report(fric, idx, N),
+        friction=friction,
         **{k: Optimum(**v) for k, v in outs.items()},
     )
 
@@ -515,7 +543,7 @@ def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
 
 def guaranteed_acceleration(
     robot: Robot, positions, direction=None, *, orientation=None, model: str = "full", solver: str | None = None,
-    s=None
+    s=None, method: str = "lp"
 ) -> GuaranteedAcceleration:
     r"""Maximum guaranteed path acceleration and deceleration with their speed ranges.
 
@@ -539,6 +567,14 @@ def guaranteed_acceleration(
     s : array_like, shape (N,), optional
         Arc lengths to store with the result [m]; the projection on ``d`` from the first point by
         default.
+    method : {'lp', 'polygon'}
+        ``'lp'`` (default): the two batched LPs of each sign. ``'polygon'``: read off the admissible
+        ``(u, x)`` polygon of each point (:func:`cdpr.polygon.admissible_polygons`: LP1 the ends of
+        its ``u`` range at ``x = 0``, LP2 the top of its ``x`` range there, the tensions a convex
+        combination of the solutions at two vertices), the same index to rounding, faster with
+        the compiled kernels (:mod:`cdpr._numba`); points whose polygon is unbounded or
+        degenerate, and robots with drive-train friction, are computed by the LPs either way. Where
+        the LP's optimal tensions are not unique the two may report different optimal tensions.
 
     Returns
     -------
@@ -547,10 +583,12 @@ def guaranteed_acceleration(
     """
     if model not in MODELS:
         raise ValueError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    if method not in ("lp", "polygon"):
+        raise ValueError(f"method: expected 'lp' or 'polygon', got {method!r}")
     if isinstance(positions, PathSample):
         if direction is not None or orientation is not None or s is not None:
             raise ValueError("direction: a path sample carries its own direction, orientation and s; give none")
-        return _index(robot, positions, model, solver)
+        return _index(robot, positions, model, solver, method=method)
     if direction is None:
         raise ValueError("direction: missing; a straight motion needs its direction")
     P = np.atleast_2d(np.asarray(positions, dtype=float))
@@ -562,7 +600,7 @@ def guaranteed_acceleration(
     if orientation is not None and not robot.is_rigid:
         orientation = None
     sample = line_sample(P, d, orientation=orientation if robot.is_rigid else None, s=s)
-    return _index(robot, sample, model, solver, orientation=orientation, direction=d)
+    return _index(robot, sample, model, solver, orientation=orientation, direction=d, method=method)
 
 
 def index_along_path(
