@@ -72,19 +72,23 @@ def polygon_chunk(robot: Robot, cons: Constraints, poly: Polygons, solver=None):
         g = slice(None) if every else np.flatnonzero(known)
         pg, cg = (poly, cons) if every else (poly.subset(g), cons.subset(g))
         frame = _edge_frame(pg, cons.scale[:2])
-        for u, xh, a_key, s_key in ((hi, xa, "accel", "accel_speed"), (lo, xd, "decel", "decel_speed")):
-            u, xs = u[g], np.maximum(xh[g], 0.0)
-            for key, x in ((a_key, np.zeros_like(xs)), (s_key, xs)):
-                z = _solution_at(pg, frame, np.column_stack([u, x]), cons.scale[:2])
-                tension, torque = cg.tensions(z), cg.torques(z)
-                act = _active(robot, tension, torque)
-                if key == s_key:
-                    act |= _speed_active(robot, cg.drum_rate, xs)
-                out = outs[key]
-                out["value"][g] = u if key == a_key else np.sqrt(xs)
-                out["tension"][g] = tension
-                out["torque"][g] = torque if robot.has_drums else np.nan
-                out["active"][g] = act
+        # the four optima at once (a leading axis of families): (u, 0) and (u, x_max) of each sign
+        keys = ("accel", "accel_speed", "decel", "decel_speed")
+        xsa, xsd = np.maximum(xa[g], 0.0), np.maximum(xd[g], 0.0)
+        zero = np.zeros_like(xsa)
+        P = np.stack([np.column_stack([u, x]) for u, x in ((hi[g], zero), (hi[g], xsa), (lo[g], zero), (lo[g], xsd))])
+        z = _solution_at(pg, frame, P, cons.scale[:2])
+        tension = cg.tensions(z)
+        torque = np.stack([cg.torques(zf) for zf in z])
+        act = _active(robot, tension, torque)
+        act[1] |= _speed_active(robot, cg.drum_rate, xsa)
+        act[3] |= _speed_active(robot, cg.drum_rate, xsd)
+        for f, key in enumerate(keys):
+            out = outs[key]
+            out["value"][g] = P[f, :, 0] if f % 2 == 0 else np.sqrt(P[f, :, 1])
+            out["tension"][g] = tension[f]
+            out["torque"][g] = torque[f] if robot.has_drums else np.nan
+            out["active"][g] = act[f]
     # the rest by the LPs: unbounded, degenerate, left to the support LPs, no u at rest
     rest = np.flatnonzero(pose_ok & ~known & (st == "ok"))
     if rest.size:
@@ -111,20 +115,21 @@ def _edge_frame(poly: Polygons, scale):
 
 
 def _solution_at(poly: Polygons, frame, P: np.ndarray, scale) -> np.ndarray:
-    """A whole physical solution ``z`` (N, k) at the boundary point ``P`` (N, 2) of each polygon:
-    the convex combination of the solutions at the ends of the edge nearest to ``P`` (``frame``
-    from :func:`_edge_frame`), with ``(u, x)`` set to ``P`` itself."""
+    """A whole physical solution ``z`` (..., N, k) at the boundary point ``P`` (..., N, 2) of each
+    polygon (any leading axes: several points per polygon): the convex combination of the
+    solutions at the ends of the edge nearest to ``P`` (``frame`` from :func:`_edge_frame`), with
+    ``(u, x)`` set to ``P`` itself."""
     au, ax, eu, ex, L2, nxt, valid = frame
-    qu, qx = P[:, :1] / scale[0], P[:, 1:] / scale[1]
+    qu, qx = P[..., :1] / scale[0], P[..., 1:] / scale[1]
     with np.errstate(invalid="ignore", divide="ignore"):
         t = np.clip(((qu - au) * eu + (qx - ax) * ex) / L2, 0.0, 1.0)
     t = np.where(L2 > 0, t, 0.0)
     du, dx = au + t * eu - qu, ax + t * ex - qx
     d2 = du * du + dx * dx
-    j = np.argmin(np.where(valid & ~np.isnan(d2), d2, np.inf), axis=1)
-    r = np.arange(P.shape[0])
-    tj = t[r, j][:, None]
+    j = np.argmin(np.where(valid & ~np.isnan(d2), d2, np.inf), axis=-1)
+    r = np.broadcast_to(np.arange(P.shape[-2]), j.shape)
+    tj = np.take_along_axis(t, j[..., None], axis=-1)
     Z = poly.solutions
     z = (1.0 - tj) * Z[r, j] + tj * Z[r, nxt[r, j]]
-    z[:, U], z[:, X] = P[:, 0], P[:, 1]
+    z[..., U], z[..., X] = P[..., 0], P[..., 1]
     return z
