@@ -257,11 +257,11 @@ def map_grid(robot: Robot, resolution=50, x_range=None, y_range=None, plane: str
     return x, y, x_edges, y_edges, P, third
 
 
-def _index_values(robot: Robot, flat: np.ndarray, direction, orientation, model: str, solver):
+def _index_values(robot: Robot, flat: np.ndarray, direction, orientation, model: str, solver, method: str = "lp"):
     """Status and the four values of the guaranteed-acceleration index at the cells ``flat``
     (shape (N, d)) along ``direction``: those of :func:`cdpr.indices.guaranteed_acceleration`,
     computed chunk by chunk and without its tensions and torques, so that a large map stays
-    within the memory bound. Returns ``(status (N,), values, unit direction)``."""
+    within the memory bound (``method`` as there). Returns ``(status (N,), values, unit direction)``."""
     from .formulation import MODELS, line_sample
     from .indices.guaranteed import _index_chunks, direction_frame, guaranteed_acceleration
 
@@ -280,7 +280,7 @@ def _index_values(robot: Robot, flat: np.ndarray, direction, orientation, model:
     names = {"accel_max": "accel", "accel_min": "decel", "speed_max_accel": "accel_speed",
              "speed_max_decel": "decel_speed"}
     values = {q: np.full(N, np.nan) for q in names}
-    for sl, st, part in _index_chunks(robot, sample, model, solver):
+    for sl, st, part in _index_chunks(robot, sample, model, solver, method=method):
         status[sl] = st
         for q, family in names.items():
             values[q][sl] = part[family]["value"]
@@ -308,6 +308,7 @@ def workspace_map(
     orientation=None,
     model: str = "full",
     solver: str | None = None,
+    method: str = "lp",
 ) -> WorkspaceMap:
     """The guaranteed-acceleration index (and the max-force index) over a grid of positions.
 
@@ -327,6 +328,11 @@ def workspace_map(
         Model of the guaranteed-acceleration LPs.
     solver : {'reference', 'fast'}, optional
         LP backend.
+    method : {'lp', 'polygon'}
+        How the guaranteed-acceleration index is computed at each cell
+        (:func:`cdpr.indices.guaranteed_acceleration`): its batched LPs (default), or read off the
+        admissible ``(u, x)`` polygon of each cell (the same values to rounding; faster with the
+        compiled kernels, ``cdpr[fast]``). The max-force index is an LP either way.
 
     Returns
     -------
@@ -356,6 +362,8 @@ def workspace_map(
 
     if (direction is None) == (directions is None):
         raise ValueError("direction: give either a direction or a number of directions (directions=K), not both or neither")
+    if method not in ("lp", "polygon"):
+        raise ValueError(f"method: expected 'lp' or 'polygon', got {method!r}")
     x, y, xe, ye, P, third = map_grid(robot, resolution, x_range, y_range, plane, level)
     ny, nx = P.shape[:2]
     flat = P.reshape(-1, robot.d)
@@ -364,7 +372,7 @@ def workspace_map(
         d = np.asarray(direction, dtype=float).reshape(-1)
         if d.size != robot.d:
             raise ValueError(f"direction: expected {robot.d} components, got {d.size}")
-        status, values, unit_d = _index_values(robot, flat, d, orientation, model, solver)
+        status, values, unit_d = _index_values(robot, flat, d, orientation, model, solver, method)
         mf = max_force(robot, flat, d, orientation=orientation, solver=solver)
         values["max_force"] = np.where(mf.status == "ok", mf.force, np.nan)
         units = {q: u for q, (_, u) in DIRECTION_QUANTITIES.items()}
@@ -380,7 +388,7 @@ def workspace_map(
         spd = np.full((K, N), np.nan)
         status = np.full(N, "ok", dtype=object)
         for k, d in enumerate(half):
-            ga_status, ga, _ = _index_values(robot, flat, d, orientation, model, solver)
+            ga_status, ga, _ = _index_values(robot, flat, d, orientation, model, solver, method)
             acc[k], spd[k] = ga["accel_max"], ga["speed_max_accel"]
             acc[k + K // 2], spd[k + K // 2] = -ga["accel_min"], ga["speed_max_decel"]  # along -d
             first = (status == "ok") & (ga_status != "ok")

@@ -102,7 +102,10 @@ def admissible_polygons(cons: Constraints, *, solver: str | None = "fast", rtol:
             return parts[0][1]
     hulls = []
     if red.ok.any():
-        hulls, _, lps = _walk_polygons(cons, red, solver, rtol)
+        hulls, _, lps, empty = _walk_polygons(cons, red, solver, rtol)
+        if empty.size:  # (the LPs counted once, with the first part that has them)
+            parts.append((empty, _empty_polygons(empty.size, cons, lps)))
+            lps = 0
     if hulls:
         g = np.concatenate([h[0] for h in hulls])
         C = max(h[1].shape[1] for h in hulls)
@@ -135,30 +138,42 @@ def _hull_polygons(H, c, tol, rtol, Zs, su, sx, scale, lps, convex=False):
 
 def _compiled_polygons(kernel, cons, red, rtol):
     """The polygons of the points that the compiled walk (:mod:`cdpr.polygon._compiled`) closes
-    with its certificate, as a list of ``(points, Polygons)``, and ``red`` with only the others left
-    ``ok`` (for the batched walk and the LPs)."""
+    with its certificate or proves empty, as a list of ``(points, Polygons)``, and ``red`` with only
+    the others left ``ok`` (for the batched walk and the LPs)."""
     from .walk import _DUAL, _PRIMAL, _THETA0
 
     G, h, hp = (np.ascontiguousarray(a, dtype=float) for a in (red.G, red.h, red.hp))
     max_steps = 4 * G.shape[1] + 8
-    good, XI, cnt, tol = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
-                                            _PRIMAL, _DUAL, rtol)
+    good, XI, cnt, tol, empty = kernel.walk_points(G, h, hp, np.ascontiguousarray(red.ok), _THETA0, max_steps,
+                                                   _PRIMAL, _DUAL, rtol)
     C = max(int(cnt.max()) if good.any() else 1, 1)
     XI = np.ascontiguousarray(XI[:, :C])
     su, sx = float(cons.scale[0]), float(cons.scale[1])
     V, Z, edges, ecount, kind = kernel.finish_hulls(XI, cnt, good, tol, rtol, su, sx, np.ascontiguousarray(red.z0),
                                                     np.ascontiguousarray(red.T), np.ascontiguousarray(cons.scale, dtype=float))
-    rest = dataclasses.replace(red, ok=red.ok & ~good)
+    rest = dataclasses.replace(red, ok=red.ok & ~good & ~empty)
     if np.all(kind == 0):
         return [(np.arange(cons.N), Polygons(V, cnt, edges, ecount, np.full(cons.N, "ok"), 0, 0, Z))], rest
     g = np.flatnonzero(kind == 0)
     parts = [(g, Polygons(V[g], cnt[g], edges[g], ecount[g], np.full(g.size, "ok"), 0, 0, Z[g]))]
+    e = np.flatnonzero(empty)
+    if e.size:  # certified empty by the walk's dual simplex: no LP needed to say so
+        parts.append((e, _empty_polygons(e.size, cons)))
     deg = np.flatnonzero(kind == 1)
     if deg.size:
         Zs = red.z0[deg][:, None, :] + np.einsum("nkd,nsd->nsk", red.T[deg], XI[deg])
         parts.append((deg, _hull_polygons(XI[deg, :, :2], cnt[deg], tol[deg], rtol, Zs, su, sx, cons.scale, 0,
                                           convex=True)))
     return parts, rest
+
+
+def _empty_polygons(n, cons, lps=0) -> Polygons:
+    """:class:`Polygons` of ``n`` empty sets (in the units of ``cons``; ``lps`` solved to say so)."""
+    status = np.full(n, "empty")
+    edges, ecount = _edges(np.full((n, 1, 2), np.nan), np.zeros(n, dtype=int), status, float(cons.scale[0]),
+                           float(cons.scale[1]))
+    return Polygons(np.full((n, 1, 2), np.nan), np.zeros(n, dtype=int), edges, ecount, status, lps, 0,
+                    np.full((n, 1, cons.size), np.nan))
 
 
 def _concatenate(conses) -> Constraints:

@@ -152,8 +152,8 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col, D):
     """From a basis ``A`` (D,) dual feasible in the direction ``(c0, c1, 0...)``, with inverse ``M``,
     pivots of the dual simplex until it is primal feasible in the loosened rows ``hp``; A and M in
     place (``xi``, ``g``, ``gm``, ``col`` (D,) work arrays). Returns 0 optimal, 1 primal infeasible
-    (an empty set), 2 a box row left in the basis (no bound found in that direction), 3 no
-    convergence or a singular pivot."""
+    (an empty set, not certified), 2 a box row left in the basis (no bound found in that direction),
+    3 no convergence or a singular pivot, 4 an empty set certified (:func:`_certified_empty`)."""
     R = G.shape[0]
     for _ in range(max_iter):
         _vertex(M, hp, A, R, D, xi)
@@ -181,11 +181,43 @@ def _dual_simplex(G, hp, A, M, c0, c1, dual_tol, max_iter, xi, g, gm, col, D):
                     best = t
                     jl = j
         if jl < 0:
-            return 1
+            return 4 if _certified_empty(A, M, g, hp, R, D, worst) else 1
         if not _pivot(M, g, jl, gm, col, D):
             return 3
         A[jl] = r
     return 3
+
+
+#: an empty set is certified only where its violated row is violated by more than this (rows of
+#: unit norm in the scaled variables), times (1 + sum |alpha|): beyond the tolerances of the LP
+#: solvers (1e-7), so that an LP would call the set infeasible too
+EMPTY_MARGIN = 1e-6
+
+
+@njit(cache=True, error_model="numpy")
+def _certified_empty(A, M, g, hp, R, D, worst):
+    """Whether the violated row ``g`` (violated by ``worst`` at the basis's vertex) proves the set
+    empty (Farkas): ``g = sum_j alpha_j G_Aj`` with ``alpha_j <= 0``, so every point within the
+    basis rows has ``g . xi >= g . xi_A``, beyond the row. The ratio test's ``alpha_j <= 1e-12``
+    (rounding's positive factors) each weaken that by ``alpha_j`` times the slack of their row,
+    bounded within the box ``|xi_d| <= 1e6`` (the scaled variables are of order one) by
+    ``|hp_j| + D 1e6``. Only with no box row in the basis (else the proof would be for the box
+    alone) and a violation beyond :data:`EMPTY_MARGIN`."""
+    total = 1.0
+    extra = 0.0
+    for j in range(D):
+        if A[j] >= R:
+            return False
+        a = 0.0
+        for d in range(D):
+            a += g[d] * M[d, j]
+        if a > 1e-12:
+            return False
+        if a > 0.0:
+            extra += a * (abs(hp[A[j]]) + D * _BOX)
+        else:
+            total -= a
+    return worst > EMPTY_MARGIN * total + extra
 
 
 @njit(cache=True, error_model="numpy")
@@ -366,7 +398,7 @@ WIDTH = 16
 
 
 @njit(cache=True, error_model="numpy")
-def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, D):
+def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, empty, D):
     """The points ``a .. b - 1``, one after another (:func:`walk_points`), into the outputs (``D`` the
     columns of ``G``, a constant where :func:`walk_points` specialises)."""
     N, R = G.shape[0], G.shape[1]
@@ -395,13 +427,20 @@ def _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good,
             for d in range(D):
                 A[d] = first[d]
             if _basis_inverse(Gn, A, R, D, M, GA, WJ, g) and _dual_feasible(M, c0, c1, dual, D):
-                started = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8, xi, g, gm, col, D) == 0
+                code = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 4 * R + 8, xi, g, gm, col, D)
+                if code == 4:
+                    empty[n] = True
+                    continue
+                started = code == 0
         if not started:
             # the box: every multiplier +-c_d >= 0
             for d in range(D):
                 A[d] = R + 2 * d + (0 if (c0 if d == 0 else (c1 if d == 1 else 0.0)) >= 0 else 1)
             _basis_inverse(Gn, A, R, D, M, GA, WJ, g)
-            if _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16, xi, g, gm, col, D) != 0:
+            code = _dual_simplex(Gn, hpn, A, M, c0, c1, dual, 8 * R + 16, xi, g, gm, col, D)
+            if code == 4:
+                empty[n] = True
+            if code != 0:
                 continue
         for d in range(D):
             first[d] = A[d]
@@ -436,20 +475,25 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     the first of a block from the box).
 
     Returns ``good`` (N,), the hull vertices' ``xi`` (N, WIDTH, D) (scaled ``(u~, x~)`` first, NaN
-    beyond ``count``), ``count`` (N,) and the tolerance of each hull (N,)."""
+    beyond ``count``), ``count`` (N,), the tolerance of each hull (N,) and the points certified
+    empty (N,) (:func:`_certified_empty`)."""
     N, R, D = G.shape
     good, out, count, tols = _outputs(N, D)
+    empty = np.zeros(N, dtype=np.bool_)
     for q in range((N + BLOCK - 1) // BLOCK):
         a, b = q * BLOCK, min(N, (q + 1) * BLOCK)
         # the dimensions of the usual robots as constants (one redundant cable or two: the loops
         # over D unrolled, about a quarter faster), any other at run time
         if D == 3:
-            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, 3)
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, empty,
+                        3)
         elif D == 4:
-            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, 4)
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, empty,
+                        4)
         else:
-            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, D)
-    return good, out, count, tols
+            _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, empty,
+                        D)
+    return good, out, count, tols, empty
 
 
 @njit(cache=True, error_model="numpy")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..formulation import Constraints
-from ..solvers import STATUS_OPTIMAL
+from ..solvers import STATUS_INFEASIBLE, STATUS_OPTIMAL
 from .support import _supports_full
 
 
@@ -354,7 +354,9 @@ def _walk_polygons(cons: Constraints, red: _Reduced, solver, rtol, stride=256, m
     point from a basis of its nearest walked neighbour's walk that is, at the point, primal
     feasible and dual feasible somewhere (``_starts_from_neighbours``); points without one become
     seeds of the next round. Returns the walked points' hulls (scaled) as a list of
-    ``(points, hulls, counts, tol)``, the points left to the support LPs, and the LPs solved."""
+    ``(points, hulls, counts, tol)``, the points left to the support LPs, the LPs solved, and the
+    points whose seed LP is infeasible (empty: feasibility does not depend on the direction, so
+    no support LP is asked about them)."""
     N = cons.N
     D = red.G.shape[2]
     R = red.G.shape[1]
@@ -364,7 +366,7 @@ def _walk_polygons(cons: Constraints, red: _Reduced, solver, rtol, stride=256, m
     known = np.zeros(N, dtype=bool)
     KB = np.zeros((N, 1, D), dtype=int)  # per walked point its bases (wide intervals only) ...
     KT = np.full((N, 1), np.nan)  # ... and the middle angle of each one's interval
-    left_over = []
+    left_over, empty = [], []
     pending = np.flatnonzero(red.ok)
     for rnd in range(max_rounds):
         if not pending.size:
@@ -392,7 +394,9 @@ def _walk_polygons(cons: Constraints, red: _Reduced, solver, rtol, stride=256, m
             As, found, st = _seed_bases(red, cons, sp, solver)
             lps += sp.size
             A0[is_seed], start[is_seed] = As, found
-            left_over.append(sp[~found])
+            infeasible = st == STATUS_INFEASIBLE
+            empty.append(sp[infeasible])
+            left_over.append(sp[~found & ~infeasible])
         pts = pending[start]
         nxt = pending[~start & ~is_seed]
         if pts.size:
@@ -424,7 +428,7 @@ def _walk_polygons(cons: Constraints, red: _Reduced, solver, rtol, stride=256, m
             nxt = np.union1d(nxt, bad[~np.isin(bad, sp)])
         pending = nxt
     left_over.append(pending)
-    return hulls, np.unique(np.concatenate(left_over)), lps
+    return hulls, np.unique(np.concatenate(left_over)), lps, np.concatenate(empty or [np.zeros(0, dtype=int)])
 
 
 def _starts_from_neighbours(red: _Reduced, pending, keys, KB, KT):
