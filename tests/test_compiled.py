@@ -154,6 +154,30 @@ def test_empty_unbounded_and_bad_points_go_where_the_numpy_walk_sends_them():
     assert "outside_frame" in set(got["out"]) and "ok" in set(got["out"])
 
 
+
+def test_empty_sets_proved_by_the_walks_are_those_of_the_support_lps():
+    """A grid of the case study moving along x, whose lowest row no tensions can hold: the compiled
+    walk proves those sets empty by itself (no LP), the batched walk from one infeasible seed LP a
+    point; both give the support LPs' statuses (HiGHS settling every infeasible LP), and the other
+    points the same polygons."""
+    from cdpr.polygon import _lp_polygons
+    from cdpr.workspace import map_grid
+
+    robot = default_robot()
+    P = map_grid(robot, 12, None, None, "xy", None)[4].reshape(-1, 2)
+    cons = formulation.model(robot).constraints(formulation.line_sample(P, np.array([1.0, 0.0])))
+    ref = _lp_polygons(cons)
+    empty = ref.status == "empty"
+    assert 0 < empty.sum() < cons.N
+    a, b = both(lambda: admissible_polygons(cons))
+    assert b.lps == 0  # proved without an LP
+    assert a.lps <= (cons.N - empty.sum()) // 10 + empty.sum() + 10  # one LP for each empty point, a few seeds
+    for p in (a, b):
+        assert np.array_equal(p.status, ref.status)
+        assert np.all(p.count[empty] == 0) and np.all(p.edges[empty, 0] == (0.0, 0.0, -1.0))
+        assert np.all(np.isnan(p.u_range(np.zeros(cons.N))[1][empty]))
+    assert_same_polygons(a, b, cons)
+
 def test_blocks_of_points():
     """More points than a block of the compiled walk (each block starts from the box): the same
     polygons as the numpy walk on both sides of the boundary."""

@@ -294,3 +294,70 @@ def test_index_on_the_numpy_walks_polygons_is_the_lp_index():
     with _numba.mode("off"):
         unique, _ = compare_index(case_robot("torque-bound"), sample, "full")
     assert unique >= 21
+
+
+def _speed_limited():
+    robot = default_robot()
+    return robot.replace(speed_max=np.full(robot.m, 60.0))
+
+
+@pytest.mark.parametrize("robot", [default_robot(), _speed_limited()], ids=["thesis", "speed-limited"])
+def test_workspace_map_on_polygons_is_the_lp_map(robot):
+    """Both kinds of map (one direction, the worst case over directions) with the index read off
+    the polygons equal the LP maps: the statuses, every value to 1e-9 of its largest, and the worst
+    direction wherever no other direction comes within 1e-9 of it (along the axes the grid has
+    cells where no tension holds the platform: empty sets, proved so without an LP)."""
+    from cdpr.workspace import workspace_map
+
+    for kw in ({"direction": [1.0, 0.0]}, {"directions": 4}):
+        a = workspace_map(robot, resolution=12, method="lp", **kw)
+        b = workspace_map(robot, resolution=12, method="polygon", **kw)
+        assert np.array_equal(a.status, b.status)
+        assert (a.status != "ok").any() and (a.status == "ok").any()
+        for k, x in a.values.items():
+            y = b.values[k]
+            if k == "direction_worst":
+                continue
+            scale = np.nanmax(np.abs(np.where(np.isfinite(x), x, np.nan)))
+            assert np.array_equal(np.isnan(x), np.isnan(y)) and np.array_equal(np.isinf(x), np.isinf(y)), k
+            fin = np.isfinite(x)
+            assert np.all(np.abs(x[fin] - y[fin]) <= 1e-9 * scale), k
+        if "direction_worst" in a.values:
+            # the polygons' worst direction of each cell gives the LPs' worst value there (where two
+            # directions tie to rounding either may be named)
+            one = {q: workspace_map(robot, [np.cos(q), np.sin(q)], resolution=12, method="lp").values
+                   for q in (0.0, np.pi / 2)}
+            th = b.values["direction_worst"]
+            ok = np.isfinite(th) & np.isfinite(a.values["accel_worst"])
+            assert ok.any()
+            for i in zip(*np.nonzero(ok)):
+                q = float(th[i])
+                base = q if q < np.pi - 1e-12 else q - np.pi
+                key = min(one, key=lambda t: abs(t - base))
+                v = one[key]["accel_max"][i] if q < np.pi - 1e-12 else -one[key]["accel_min"][i]
+                assert abs(v - a.values["accel_worst"][i]) <= 1e-9 * np.nanmax(np.abs(a.values["accel_worst"])), i
+    with pytest.raises(ValueError, match="method"):
+        workspace_map(robot, [1.0, 0.0], resolution=4, method="polygons")
+
+
+def test_command_line_polygons_gives_the_lp_numbers(capsys):
+    import json
+
+    from cli_run import run_cli
+
+    runs = {}
+    for extra in ((), ("--polygons",)):
+        rc, out, err = run_cli(capsys, "map", "--direction", "1,0", "--resolution", "10", "--json", *extra)
+        assert rc == 0, err
+        runs[extra] = json.loads(out)
+    a, b = runs[()], runs[("--polygons",)]
+    for k in ("accel_max", "accel_min", "speed_max_accel", "speed_max_decel"):
+        x, y = (np.array(r["values"][k], dtype=float) for r in (a, b))
+        assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), k
+    rc, out, _ = run_cli(capsys, "index", "--points", "11", "--json", "--polygons")
+    rc0, out0, _ = run_cli(capsys, "index", "--points", "11", "--json")
+    assert rc == rc0 == 0
+    x, y = json.loads(out), json.loads(out0)
+    assert np.allclose(x["accel_max"], y["accel_max"], rtol=1e-9) and np.allclose(x["speed_max_accel"], y["speed_max_accel"], rtol=1e-9)
+    rc, out, err = run_cli(capsys, "index", "--polygons", "--speed", "1")
+    assert rc == 2 and "--polygons" in err and "Traceback" not in err and out == ""

@@ -34,6 +34,22 @@ def add_path_arguments(p, with_points=True):
                    help="fixed platform orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
 
 
+def add_polygons_argument(p):
+    p.add_argument("--polygons", action="store_true",
+                   help="read the index off the admissible (u, x) polygon of each point instead of solving its LPs "
+                        "(the same values to rounding; faster with the compiled kernels, cdpr[fast])")
+
+
+def polygons_mode(args):
+    """The context of a run with ``--polygons``: the compiled kernels whatever the batch's size
+    (asked for the fast path, the second of loading them is worth it; ``CDPR_NUMBA`` still rules)."""
+    import contextlib
+
+    from .. import _numba
+
+    return _numba.mode("on") if args.polygons else contextlib.nullcontext()
+
+
 def add_solver_argument(p):
     from ..solvers import DEFAULT_SOLVER
 
@@ -111,6 +127,7 @@ def register(sub):
                    help="instead of the thesis pair: the largest and smallest path acceleration guaranteed over "
                         "the whole speed range [0, V] [m/s, or rad/s on a rotation-only path]")
     add_solver_argument(p)
+    add_polygons_argument(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
 
@@ -123,14 +140,18 @@ def run(args) -> int:
     path, orientation = path_object_from_args(robot, args)
     points = positive_int("--points", args.points, minimum=2)
     if args.speed is not None:
+        if args.polygons:
+            raise CLIError("--polygons: not with --speed (the trade-off over a speed range is solved by its LPs)")
         return _run_speed(args, robot, path, orientation, points)
+    method = "polygon" if args.polygons else "lp"
     t0 = time.perf_counter()
-    if isinstance(path, StraightPath):
-        res = index_along_path(robot, path.start, path.end, points, orientation=orientation, model=args.model,
-                               solver=args.solver)
-    else:
-        res = index_along_path(robot, path, points=points, orientation=orientation, model=args.model,
-                               solver=args.solver)
+    with polygons_mode(args):
+        if isinstance(path, StraightPath):
+            res = index_along_path(robot, path.start, path.end, points, orientation=orientation, model=args.model,
+                                   solver=args.solver, method=method)
+        else:
+            res = index_along_path(robot, path, points=points, orientation=orientation, model=args.model,
+                                   solver=args.solver, method=method)
     elapsed = time.perf_counter() - t0
     note = unbounded_note(robot, res.status)
     if args.json:

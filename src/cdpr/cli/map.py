@@ -31,7 +31,7 @@ from .common import (
     print_json,
     write_figure,
 )
-from .index import add_solver_argument
+from .index import add_polygons_argument, add_solver_argument, polygons_mode
 
 #: Most cells along one axis of a map.
 MAX_RESOLUTION = 1000
@@ -59,6 +59,7 @@ def register(sub):
                    help="fixed orientation of a rigid platform: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
     p.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of sec. 3.4 (default full)")
     add_solver_argument(p)
+    add_polygons_argument(p)
     p.add_argument("--quantity", default=None, metavar="Q",
                    choices=tuple(DIRECTION_QUANTITIES) + tuple(WORST_QUANTITIES) + tuple(ELASTIC_QUANTITIES),
                    help="quantity drawn by --out: with --direction one of " + ", ".join(DIRECTION_QUANTITIES)
@@ -135,11 +136,13 @@ def run(args) -> int:
     if out is not None and csv_path is not None and out.resolve() == csv_path.resolve():
         raise CLIError("--csv: the same file as --out")
     try:
-        wmap = workspace_map(
-            robot, direction, directions=worst, resolution=resolution if len(resolution) == 2 else resolution[0],
-            x_range=_range("--x-range", args.x_range), y_range=_range("--y-range", args.y_range), plane=args.plane,
-            level=_number("--level", args.level, "m"), orientation=orientation, model=args.model, solver=args.solver,
-        )
+        with polygons_mode(args):
+            wmap = workspace_map(
+                robot, direction, directions=worst, resolution=resolution if len(resolution) == 2 else resolution[0],
+                x_range=_range("--x-range", args.x_range), y_range=_range("--y-range", args.y_range), plane=args.plane,
+                level=_number("--level", args.level, "m"), orientation=orientation, model=args.model,
+                solver=args.solver, method="polygon" if args.polygons else "lp",
+            )
     except ValueError as exc:  # the grid against the frame, named by the library's argument
         raise CLIError(_option_name(str(exc))) from None
     shares = {}
@@ -182,8 +185,8 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
     from ..tensions import TENSION_METHODS
 
     require_elastic(robot, f"--quantity {args.quantity}")
-    if args.worst is not None or args.require_accel is not None:
-        raise CLIError(f"--quantity {args.quantity}: --worst and --require-accel are for the acceleration maps")
+    if args.worst is not None or args.require_accel is not None or args.polygons:
+        raise CLIError(f"--quantity {args.quantity}: --worst, --require-accel and --polygons are for the acceleration maps")
     if args.quantity == "stiffness" and direction is None:
         raise CLIError("--quantity stiffness: needs --direction (the stiffness d^T K d along it)")
     if args.method not in TENSION_METHODS:

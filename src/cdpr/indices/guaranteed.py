@@ -605,7 +605,7 @@ def guaranteed_acceleration(
 
 def index_along_path(
     robot: Robot, start, end=None, points: int | None = None, *, orientation=None, model: str = "full",
-    solver: str | None = None
+    solver: str | None = None, method: str = "lp"
 ) -> GuaranteedAcceleration:
     """The index at ``points`` equally spaced points of a path.
 
@@ -623,6 +623,8 @@ def index_along_path(
         Fixed orientation of a rigid platform on a straight segment [rad].
     model : {'full', 'simplified'}
     solver : {'reference', 'fast'}, optional
+    method : {'lp', 'polygon'}
+        As :func:`guaranteed_acceleration`: its LPs, or read off the admissible polygons.
 
     Returns
     -------
@@ -643,7 +645,7 @@ def index_along_path(
         else:
             s_grid = np.linspace(0.0, path.length, int(points))
         sample = formulation.path_sample(path, s_grid, orientation if robot.is_rigid else None)
-        return guaranteed_acceleration(robot, sample, model=model, solver=solver)
+        return guaranteed_acceleration(robot, sample, model=model, solver=solver, method=method)
     start = np.asarray(start, dtype=float).reshape(-1)
     end = np.asarray(end, dtype=float).reshape(-1)
     if points is None or points < 2:
@@ -654,4 +656,5 @@ def index_along_path(
         raise ValueError("end: coincides with start; a path needs a length > 0 m")
     s = np.linspace(0.0, length, points)
     P = start + np.outer(s / length, end - start)
-    return guaranteed_acceleration(robot, P, end - start, orientation=orientation, model=model, solver=solver, s=s)
+    return guaranteed_acceleration(robot, P, end - start, orientation=orientation, model=model, solver=solver, s=s,
+                                   method=method)
