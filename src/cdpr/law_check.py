@@ -339,7 +339,10 @@ def _exact(cons, a, v, solver, solved, method="polygon", poly=None):
     n, k = cons.N, cons.size
     x = v[idx] ** 2
     if method == "polygon":
-        poly = admissible_polygons(cons, solver=solver) if poly is None else poly.subset(idx)
+        if poly is None:
+            poly = admissible_polygons(cons, solver=solver)
+        elif idx.size < K:
+            poly = poly.subset(idx)
         if poly.bounded.all():
             return _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed)
     e_u, e_x = np.eye(k)[U], np.eye(k)[X]
