@@ -153,13 +153,20 @@ def check_solutions(cons, i, V, Z):
     assert np.all(Zs >= lo - 1e-9 * size) and np.all(Zs <= up + 1e-9 * size)
 
 
-@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited"])
-def test_case_study_polygons_are_the_projection(variant):
+def case_robot(variant):
+    """The case study's robot (``'thesis'``), with weaker motors (``'torque-bound'``) or with motor
+    speed limits (``'speed-limited'``)."""
     robot = default_robot()
     if variant == "torque-bound":
         robot = robot.replace(torque_max=np.full(robot.m, 0.07))
     elif variant == "speed-limited":
         robot = robot.replace(speed_max=np.full(robot.m, 60.0))
+    return robot
+
+
+@pytest.mark.parametrize("variant", ["thesis", "torque-bound", "speed-limited"])
+def test_case_study_polygons_are_the_projection(variant):
+    robot = case_robot(variant)
     s = np.linspace(0.0, PATH.length, 41)
     rng = np.random.default_rng(1)
     for name in ("full", "simplified"):

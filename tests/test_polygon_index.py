@@ -28,21 +28,12 @@ from cdpr.trajectory import StraightPath, make_law
 from motion_paths import CircleArc, TurningLine
 from strategies import MOTIONS, ring_robot
 from test_motion_along_paths import planar_rigid
-from test_polygon import _QUIET, check_solutions, random_robot_sample, turning_sample
+from test_polygon import _QUIET, case_robot, check_solutions, random_robot_sample, turning_sample
 
 PATH = StraightPath((1.5, 4.0), (4.0, 1.0))
 SOLVER = "fast"
 FAMILIES = (("accel", "accel_max", None), ("decel", "accel_min", None),
             ("accel_speed", "accel_max", "speed_max_accel"), ("decel_speed", "accel_min", "speed_max_decel"))
-
-
-def case_robot(variant):
-    robot = default_robot()
-    if variant == "torque-bound":
-        robot = robot.replace(torque_max=np.full(robot.m, 0.07))
-    elif variant == "speed-limited":
-        robot = robot.replace(speed_max=np.full(robot.m, 60.0))
-    return robot
 
 
 def fiber(cons, u, x):
@@ -131,21 +122,23 @@ def test_curved_and_rotating_paths_index_on_polygons_is_the_lp_index():
     assert total_inside > 0  # the interpolation between two vertices' solutions is exercised
 
 
-@settings(max_examples=6, derandomize=True, database=None, **_QUIET)
-@given(data=st.data(), motion=st.sampled_from(MOTIONS))
-def test_random_robots_index_on_polygons_is_the_lp_index(data, motion):
+def random_case(data, motion):
     robot, sample = random_robot_sample(data, motion, 5)
     for model in ("full", "simplified"):
         compare_index(robot, sample, model)
+
+
+@settings(max_examples=6, derandomize=True, database=None, **_QUIET)
+@given(data=st.data(), motion=st.sampled_from(MOTIONS))
+def test_random_robots_index_on_polygons_is_the_lp_index(data, motion):
+    random_case(data, motion)
 
 
 @pytest.mark.slow
 @settings(max_examples=60, derandomize=True, database=None, **_QUIET)
 @given(data=st.data(), motion=st.sampled_from(MOTIONS))
 def test_random_robots_index_on_polygons_is_the_lp_index_many(data, motion):
-    robot, sample = random_robot_sample(data, motion, 5)
-    for model in ("full", "simplified"):
-        compare_index(robot, sample, model)
+    random_case(data, motion)
 
 
 # (most of the random robots above hold no platform at all: these seeded ring robots of every
@@ -296,19 +289,15 @@ def test_index_on_the_numpy_walks_polygons_is_the_lp_index():
     assert unique >= 21
 
 
-def _speed_limited():
-    robot = default_robot()
-    return robot.replace(speed_max=np.full(robot.m, 60.0))
-
-
-@pytest.mark.parametrize("robot", [default_robot(), _speed_limited()], ids=["thesis", "speed-limited"])
-def test_workspace_map_on_polygons_is_the_lp_map(robot):
+@pytest.mark.parametrize("variant", ["thesis", "speed-limited"])
+def test_workspace_map_on_polygons_is_the_lp_map(variant):
     """Both kinds of map (one direction, the worst case over directions) with the index read off
     the polygons equal the LP maps: the statuses, every value to 1e-9 of its largest, and the worst
     direction wherever no other direction comes within 1e-9 of it (along the axes the grid has
     cells where no tension holds the platform: empty sets, proved so without an LP)."""
     from cdpr.workspace import workspace_map
 
+    robot = case_robot(variant)
     for kw in ({"direction": [1.0, 0.0]}, {"directions": 4}):
         a = workspace_map(robot, resolution=12, method="lp", **kw)
         b = workspace_map(robot, resolution=12, method="polygon", **kw)
