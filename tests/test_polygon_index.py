@@ -301,6 +301,7 @@ def test_workspace_map_on_polygons_is_the_lp_map(variant):
     for kw in ({"direction": [1.0, 0.0]}, {"directions": 4}):
         a = workspace_map(robot, resolution=12, method="lp", **kw)
         b = workspace_map(robot, resolution=12, method="polygon", **kw)
+        assert (a.method, b.method) == ("lp", "polygon")
         assert np.array_equal(a.status, b.status)
         assert (a.status != "ok").any() and (a.status == "ok").any()
         for k, x in a.values.items():
@@ -340,6 +341,7 @@ def test_command_line_polygons_gives_the_lp_numbers(capsys):
         assert rc == 0, err
         runs[extra] = json.loads(out)
     a, b = runs[()], runs[("--polygons",)]
+    assert (a["method"], b["method"]) == ("lp", "polygon")
     for k in ("accel_max", "accel_min", "speed_max_accel", "speed_max_decel"):
         x, y = (np.array(r["values"][k], dtype=float) for r in (a, b))
         assert np.allclose(x, y, rtol=1e-9, atol=1e-9 * np.nanmax(np.abs(x)), equal_nan=True), k

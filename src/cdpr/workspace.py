@@ -87,6 +87,9 @@ class WorkspaceMap:
     orientation : ndarray or None
     compute_seconds : float
         Wall time of the computation [s].
+    method : str
+        How the guaranteed-acceleration index was computed: ``'lp'`` or ``'polygon'``
+        (:func:`workspace_map`).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -108,6 +111,7 @@ class WorkspaceMap:
     solver: str
     orientation: np.ndarray | None
     compute_seconds: float
+    method: str = "lp"
 
     @property
     def valid(self) -> np.ndarray:
@@ -151,6 +155,7 @@ class WorkspaceMap:
             "level": self.level,
             "model": self.model,
             "solver": self.solver,
+            "method": self.method,
             "direction": self.direction,
             "directions": self.directions,
             "x": self.x,
@@ -427,4 +432,5 @@ def workspace_map(
         solver=solver or DEFAULT_SOLVER,
         orientation=None if orientation is None else np.asarray(orientation, float),
         compute_seconds=elapsed,
+        method=method,
     )

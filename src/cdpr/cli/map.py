@@ -242,7 +242,8 @@ def _caption(wmap) -> str:
     else:
         what = f"{wmap.plane} plane"
     level = f", level {wmap.level:g} m" if wmap.level is not None else ""
-    return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver"
+    on = ", index on polygons" if wmap.method == "polygon" else ""
+    return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver{on}"
 
 
 def _print_summary(robot, wmap, require, shares, out, csv_path):
