@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._reduce import max_abs_last
 from ..solvers import DEFAULT_SOLVER, STATUS_ERROR, STATUS_INFEASIBLE, LinearProgram, LPSolution, solve
 
 #: Column of the path acceleration ``u`` [unit/s^2] and of the squared path speed ``x`` [unit^2/s^2].
@@ -358,7 +359,7 @@ def chunk_slices(N: int, chunk: int | None = None) -> list[slice]:
 def _normalise(A, b, exact: bool = False):
     """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone); with
     ``exact``, by the power of two nearest to it (no rounding)."""
-    scale = np.max(np.abs(A), axis=2) if A.shape[1] else np.ones(A.shape[:2])
+    scale = max_abs_last(A) if A.shape[1] else np.ones(A.shape[:2])
     scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
     if exact:
         scale = 2.0 ** np.round(np.log2(scale))

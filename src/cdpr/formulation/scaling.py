@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._reduce import max_abs_last
 from ..robot import Robot
 from .rows import U, X, _normalise
 from .terms import _Terms
@@ -23,10 +24,9 @@ def _scale_points(robot: Robot, t: _Terms) -> tuple[np.ndarray, np.ndarray]:
     c_max = float(np.min(robot.torque_max))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         # the acceleration the tensions give the platform, or the torques the drums, if lower
-        u_pt = np.minimum(F / np.max(np.abs(t.Mqp[ok]), axis=1),
-                          c_max / np.max(robot.drum_inertia * np.abs(t.k[ok]), axis=1))
-        x_curve = F / np.max(np.abs(t.bias[ok]), axis=1)
-        x_drum = c_max / np.max(robot.drum_inertia * np.abs(t.dk[ok]), axis=1)
+        u_pt = np.minimum(F / max_abs_last(t.Mqp[ok]), c_max / max_abs_last(robot.drum_inertia * t.k[ok]))
+        x_curve = F / max_abs_last(t.bias[ok])
+        x_drum = c_max / max_abs_last(robot.drum_inertia * t.dk[ok])
     x_pt = np.minimum(np.minimum(x_curve, x_drum), t.cap2[ok])
     return u_pt[np.isfinite(u_pt) & (u_pt > 0)], x_pt[np.isfinite(x_pt) & (x_pt > 0)]
 
