@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._reduce import all_last, any_last, sum_last
 from .robot import Robot
 
 __all__ = [
@@ -453,28 +454,33 @@ def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
     R = rotation_matrices(robot, Q)
     if robot.is_rigid:
         rw = robot.attachments[None] @ np.swapaxes(R, 1, 2)  # row i: R a_i
+        L = robot.anchors[None] - P[:, None] - rw
     else:
         rw = np.zeros((N, m, d))
-    L = robot.anchors[None] - P[:, None] - rw
-    # np.linalg.norm scales, so a cable of 1e-160 m still has a unit vector (the sum of squares
-    # would underflow); a zero length gives NaN, quietly
-    lengths = np.linalg.norm(L, axis=2)
+        L = robot.anchors[None] - P[:, None]  # (less a zero offset: the same bits)
+    # the norm as np.linalg.norm takes it, sqrt of the sum of squares (a cable under 1e-154 m
+    # underflows to zero length); a zero length gives NaN, quietly
+    lengths = np.sqrt(sum_last(L * L))
     with np.errstate(invalid="ignore", divide="ignore"):
         U = L / lengths[:, :, None]
     S = _structure_from(robot, rw, U)
     tol = frame_tolerance(robot)
     outside = ~positions_in_frame(robot, P)
-    zero = np.any(lengths < tol, axis=1)
-    S[zero | outside] = 0.0
+    zero = any_last(lengths < tol)
+    bad = zero | outside
+    lost = np.zeros(0, dtype=int)
+    if check_rank:
+        good = np.flatnonzero(~bad)
+        if good.size:
+            lo, hi = _extreme_singular_values(S if good.size == N else S[good])
+            lost = good[lo < 1e-10 * hi]
+    if not (bad.any() or lost.size):  # every pose 'ok' (as the object array's astype(str) gives)
+        return PoseGeometry(P, R, rw, L, lengths, U, S, np.full(N, "ok"))
+    S[bad] = 0.0
+    S[lost] = 0.0
     status = np.full(N, "ok", dtype=object)
     status[zero] = "singular"
-    if check_rank:
-        good = np.flatnonzero(~zero & ~outside)
-        if good.size:
-            lo, hi = _extreme_singular_values(S[good])
-            lost = good[lo < 1e-10 * hi]
-            status[lost] = "singular"
-            S[lost] = 0.0
+    status[lost] = "singular"
     status[outside] = "outside_frame"
     return PoseGeometry(P, R, rw, L, lengths, U, S, status.astype(str))
 
@@ -622,7 +628,7 @@ def positions_in_frame(robot: Robot, positions, tol: float = 1e-9) -> np.ndarray
     """
     P = np.atleast_2d(np.asarray(positions, dtype=float))
     t = frame_tolerance(robot, tol)
-    return np.all(P >= robot.frame_min - t, axis=1) & np.all(P <= robot.frame_max + t, axis=1)
+    return all_last((P >= robot.frame_min - t) & (P <= robot.frame_max + t))
 
 
 def in_frame(robot: Robot, pose, tol: float = 1e-9) -> bool:
