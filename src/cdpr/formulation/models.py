@@ -169,7 +169,9 @@ class FullModel(_Model):
         C[:, :, X] = I * t.dk
         C[:, :, 2:] = np.eye(m) * r
         cmax = np.broadcast_to(robot.torque_max, (N, m))
-        A_ub = np.concatenate([C, -C], axis=1)
+        A_ub = np.empty((N, 2 * m, k))  # [C; -C]
+        A_ub[:, :m] = C
+        np.negative(C, out=A_ub[:, m:])
         b_ub = np.concatenate([cmax, cmax], axis=1)
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
                                 np.broadcast_to(robot.tension_min, (N, m))], axis=1)

@@ -356,13 +356,18 @@ def chunk_slices(N: int, chunk: int | None = None) -> list[slice]:
     return [slice(a, min(a + chunk, N)) for a in range(0, N, chunk)] or [slice(0, 0)]
 
 
-def _normalise(A, b, exact: bool = False):
+def _normalise(A, b, exact: bool = False, in_place: bool = False):
     """Divide each row of ``A z = b`` by its largest coefficient (zero rows left alone); with
-    ``exact``, by the power of two nearest to it (no rounding)."""
+    ``exact``, by the power of two nearest to it (no rounding). ``in_place``: into ``A`` and ``b``
+    themselves (arrays of the caller's own)."""
     scale = max_abs_last(A) if A.shape[1] else np.ones(A.shape[:2])
     scale = np.where(np.isfinite(scale) & (scale > 0), scale, 1.0)
     if exact:
         scale = 2.0 ** np.round(np.log2(scale))
+    if in_place:
+        np.divide(A, scale[:, :, None], out=A)
+        np.divide(b, scale, out=b)
+        return A, b
     return A / scale[:, :, None], b / scale
 
 

@@ -81,10 +81,18 @@ def _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale):
     the power of two nearest its largest coefficient; each inequality row divided by the power
     of two nearest its largest coefficient. Every step after the first is exact, so
     a robot whose limits are near 1 in its units has the rows it had before the force units, to
-    the bit, and the rows of any robot are the same in every unit system up to rounding."""
+    the bit, and the rows of any robot are the same in every unit system up to rounding.
+
+    In place: the arrays are the model's own, just built (a fresh array per step would cost
+    more in first touches of new memory than the arithmetic)."""
     uv = np.ones_like(scale)
     uv[U], uv[X] = scale[U], scale[X]
-    A_eq, b_eq = _normalise(A_eq * uv, b_eq)
-    A_eq, b_eq = _normalise(A_eq * (scale / uv), b_eq, exact=True)
-    A_ub, b_ub = _normalise(A_ub * scale, b_ub, exact=True)
-    return A_eq, b_eq, A_ub, b_ub, lower / scale, upper / scale
+    A_eq *= uv
+    _normalise(A_eq, b_eq, in_place=True)
+    A_eq *= scale / uv
+    _normalise(A_eq, b_eq, exact=True, in_place=True)
+    A_ub *= scale
+    _normalise(A_ub, b_ub, exact=True, in_place=True)
+    lower /= scale
+    upper /= scale
+    return A_eq, b_eq, A_ub, b_ub, lower, upper
