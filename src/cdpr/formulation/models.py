@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._reduce import sum_last
 from ..robot import Robot
 from .friction import FrictionLines, _with_friction
 from .rows import U, X, Constraints, chunk_slices
@@ -216,7 +217,7 @@ class SimplifiedModel(_Model):
     @staticmethod
     def _reduced(robot, t, sample) -> dict:
         I = robot.drum_inertia
-        m_rid = np.einsum("ni,ni->n", t.qp, t.Mqp) + (I * t.k**2).sum(axis=1)
+        m_rid = np.einsum("ni,ni->n", t.qp, t.Mqp) + sum_last(I * t.k**2)
         # d/ds of q'^T M q' is 2 q'^T M q'' (the rotation of I_w adds w'^T [w'] I_w w' - ... = 0)
         lin = robot.mass * np.einsum("nd,nd->n", sample.tangent, sample.tangent_derivative)
         if robot.is_rigid:
@@ -224,7 +225,7 @@ class SimplifiedModel(_Model):
             ang = np.einsum("ni,nij,nj->n", w1, t.Iw, w2)
         else:
             ang = 0.0
-        dm_rid = 2.0 * (lin + ang + (I * t.k * t.dk).sum(axis=1))
+        dm_rid = 2.0 * (lin + ang + sum_last(I * t.k * t.dk))
         return {"drum_rate": t.k, "drum_rate_derivative": t.dk, "reduced_mass": m_rid,
                 "reduced_mass_derivative": dm_rid, "gravity_force": t.qp @ t.wg}
 
@@ -234,23 +235,22 @@ class SimplifiedModel(_Model):
         I, r = robot.drum_inertia, robot.drum_radius
         k = 2 + 2 * m
         eye = np.eye(m)
-        drum = np.zeros((N, m, k))  # c - r tau - I k u - I k' x = 0
+        A_eq = np.zeros((N, m + n, k))  # the rows of the drums, of Lagrange and of the balance
+        drum = A_eq[:, :m]  # c - r tau - I k u - I k' x = 0
         drum[:, :, U] = -I * t.k
         drum[:, :, X] = -I * t.dk
         drum[:, :, 2:2 + m] = -eye * r
         drum[:, :, 2 + m:] = eye
-        lag = np.zeros((N, 1, k))  # m_rid u + m_rid' x / 2 - k . c = q'^T w_g
+        lag = A_eq[:, m:m + 1]  # m_rid u + m_rid' x / 2 - k . c = q'^T w_g
         lag[:, 0, U] = red["reduced_mass"]
         lag[:, 0, X] = 0.5 * red["reduced_mass_derivative"]
         lag[:, 0, 2 + m:] = -t.k
         # the balance across the path: Newton-Euler projected on the complement of q'
-        qn = t.qp / np.linalg.norm(t.qp, axis=1, keepdims=True)
-        O = np.linalg.svd(qn[:, None, :])[2][:, 1:, :]  # (N, n-1, n), rows orthogonal to q'
-        bal = np.zeros((N, n - 1, k))
+        O = _complements(t.qp)
+        bal = A_eq[:, m + 1:]
         bal[:, :, U] = -np.einsum("nji,ni->nj", O, t.Mqp)
         bal[:, :, X] = -np.einsum("nji,ni->nj", O, t.bias)
         bal[:, :, 2:2 + m] = O @ t.geo.structure
-        A_eq = np.concatenate([drum, lag, bal], axis=1)
         b_eq = np.concatenate([np.zeros((N, m)), red["gravity_force"][:, None], -O @ t.wg], axis=1)
         cmax = np.broadcast_to(robot.torque_max, (N, m))
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
@@ -265,6 +265,19 @@ class SimplifiedModel(_Model):
                                                        upper, scale)
         return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk,
                            self.name, t.geo.status, m, scale)
+
+
+def _complements(qp: np.ndarray) -> np.ndarray:
+    """Rows orthonormal to each ``q'`` (N, n), shape (N, n - 1, n): the last right singular
+    vectors of ``q' / |q'|``. One SVD when every point has the same ``q'`` to the bit (a straight
+    path at a constant rate), copied to every point in the layout of the batched SVD's."""
+    qn = qp / np.sqrt(sum_last(qp * qp))[:, None]  # (np.linalg.norm's sum of squares)
+    N = qn.shape[0]
+    if N > 1 and np.all(qn.view(np.uint64) == qn[0].view(np.uint64)):
+        Vt = np.broadcast_to(np.linalg.svd(qn[:1, None, :])[2], (N,) + (qn.shape[1],) * 2).copy()
+    else:
+        Vt = np.linalg.svd(qn[:, None, :])[2]
+    return Vt[:, 1:, :]
 
 
 def model(robot: Robot, name: str = "full") -> FullModel | SimplifiedModel:
