@@ -46,3 +46,13 @@ def test_views_and_empty_rows():
     E = np.zeros((0, 5))
     assert _same(_reduce.max_last(E), np.max(E, axis=-1))
     assert _same(_reduce.sum_last(np.zeros((100, 0))), np.sum(np.zeros((100, 0)), axis=-1))
+
+
+@pytest.mark.parametrize("n", [3, 8, 11])
+def test_any_order_without_zeros(n):
+    rng = np.random.default_rng(n)
+    A = np.abs(_arrays(rng, 500, n))
+    A[A == 0] = 1.0
+    A[:, 0] *= np.where(rng.random(500) < 0.5, -1.0, 1.0)
+    assert _same(_reduce.min_last(A, signed_zeros=False), np.min(A, axis=-1))
+    assert _same(_reduce.max_last(A, signed_zeros=False), np.max(A, axis=-1))

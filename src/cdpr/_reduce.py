@@ -28,14 +28,15 @@ def _by_columns(ufunc, A: np.ndarray, absolute: bool = False, in_order: bool = F
     return out
 
 
-def max_last(A) -> np.ndarray:
-    """``np.max(A, axis=-1)``."""
-    return _by_columns(np.maximum, np.asarray(A), in_order=True)
+def max_last(A, signed_zeros: bool = True) -> np.ndarray:
+    """``np.max(A, axis=-1)``; ``signed_zeros`` as for :func:`min_last`."""
+    return _by_columns(np.maximum, np.asarray(A), in_order=signed_zeros)
 
 
-def min_last(A) -> np.ndarray:
-    """``np.min(A, axis=-1)``."""
-    return _by_columns(np.minimum, np.asarray(A), in_order=True)
+def min_last(A, signed_zeros: bool = True) -> np.ndarray:
+    """``np.min(A, axis=-1)``; ``signed_zeros=False`` for an ``A`` known to hold no zeros (of
+    either sign), whose minimum is then the same in any order."""
+    return _by_columns(np.minimum, np.asarray(A), in_order=signed_zeros)
 
 
 def max_abs_last(A) -> np.ndarray:

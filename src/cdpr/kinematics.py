@@ -495,8 +495,8 @@ def _extreme_singular_values(S):
         sv = np.linalg.svd(S, compute_uv=False)
         return sv[:, -1], sv[:, 0]
     a, b = S[:, 0], S[:, 1]
-    F = np.sum(a * a + b * b, axis=1)
-    minors = a[:, :, None] * b[:, None, :] - a[:, None, :] * b[:, :, None]
+    F = sum_last(a * a + b * b)
+    minors = np.einsum("ni,nj->nij", a, b) - np.einsum("ni,nj->nji", a, b)  # (faster than broadcasting)
     P = np.sqrt(0.5 * np.sum(minors * minors, axis=(1, 2)))  # each minor counted twice
     hi = np.sqrt(0.5 * (F + np.sqrt(np.maximum(F * F - 4.0 * P * P, 0.0))))
     with np.errstate(invalid="ignore", divide="ignore"):

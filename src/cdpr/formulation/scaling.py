@@ -20,6 +20,8 @@ def _scale_points(robot: Robot, t: _Terms) -> tuple[np.ndarray, np.ndarray]:
     ok = t.geo.status == "ok"
     if not ok.any():
         return np.zeros(0), np.zeros(0)
+    if ok.all():
+        ok = slice(None)  # (views, not copies)
     F = float(np.max(robot.tension_max))
     c_max = float(np.min(robot.torque_max))
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):

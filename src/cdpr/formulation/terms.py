@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._reduce import min_last
 from ..kinematics import PoseGeometry, pose_geometry
 from ..robot import Robot
 
@@ -72,8 +73,14 @@ def _terms(robot: Robot, sample) -> _Terms:
         ug = np.einsum("nmd,nmd->nm", Uv, gamma)
         k = ub / r
         dk = (ug - (np.einsum("nmd,nmd->nm", beta, beta) - ub**2) / lengths) / r
-        cap = np.where(np.abs(k) > 0, robot.speed_max / np.abs(k), np.inf)
-    cap = np.min(np.where(np.isnan(cap), np.inf, cap), axis=1)
+        if robot.has_speed_limits:
+            ak = np.abs(k)
+            cap = np.where(ak > 0, robot.speed_max / ak, np.inf)
+            # caps are > 0 (NaN, of inf / inf, made inf): no signed zeros, any order is numpy's
+            cap = min_last(np.where(np.isnan(cap), np.inf, cap), signed_zeros=False)
+        else:
+            cap = np.full(N, np.inf)
     bad = geo.status != "ok"
-    k[bad], dk[bad], cap[bad] = 0.0, 0.0, np.inf
+    if bad.any():
+        k[bad], dk[bad], cap[bad] = 0.0, 0.0, np.inf
     return _Terms(geo, qp, Mqp, bias, wg, k, dk, cap**2, Iw)
