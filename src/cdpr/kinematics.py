@@ -496,8 +496,10 @@ def _extreme_singular_values(S):
         return sv[:, -1], sv[:, 0]
     a, b = S[:, 0], S[:, 1]
     F = sum_last(a * a + b * b)
-    minors = np.einsum("ni,nj->nij", a, b) - np.einsum("ni,nj->nji", a, b)  # (faster than broadcasting)
-    P = np.sqrt(0.5 * np.sum(minors * minors, axis=(1, 2)))  # each minor counted twice
+    # the minors a_i b_j - a_j b_i, by einsum products (faster than broadcasting) and in place
+    minors = np.einsum("ni,nj->nij", a, b)
+    minors -= np.einsum("ni,nj->nji", a, b)
+    P = np.sqrt(0.5 * np.sum(np.square(minors, out=minors), axis=(1, 2)))  # each minor counted twice
     hi = np.sqrt(0.5 * (F + np.sqrt(np.maximum(F * F - 4.0 * P * P, 0.0))))
     with np.errstate(invalid="ignore", divide="ignore"):
         lo = np.where(hi > 0, P / np.where(hi > 0, hi, 1.0), 0.0)
