@@ -10,6 +10,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._reduce import max_abs_last
 from ..robot import Robot
 from ..solvers import STATUS_OPTIMAL, STATUS_UNBOUNDED as _UNBOUNDED, solve
 from .rows import U, X, Constraints, solve_feasible
@@ -125,7 +126,7 @@ def _with_friction(cons: "Constraints", robot: Robot, lines: FrictionLines) -> "
     fc = np.asarray(robot.friction_coulomb, dtype=float)
     fv = np.asarray(robot.friction_viscous, dtype=float)
     kk = cons.drum_rate
-    big = np.max(np.abs(kk), axis=1, keepdims=True)
+    big = max_abs_last(kk)[:, None]
     band = lines.rest[:, None] | (np.abs(kk) <= 1e-9 * big) | ~np.isfinite(kk)
     sgn = np.where(band, 0.0, np.sign(kk))
     c_up = np.where(band, fc, fc * sgn)  # Coulomb torque of the upper row, the worse side on the band
@@ -150,7 +151,8 @@ def _with_friction(cons: "Constraints", robot: Robot, lines: FrictionLines) -> "
         lo[:, :, X] -= v * a_l
         rows += [up, lo]
         rhs += [cmax - c_up - v * b_u, cmax - c_lo + v * b_l]
-    A_ub = np.concatenate(rows, axis=1) * cons.scale
+    A_ub = np.concatenate(rows, axis=1)
+    A_ub *= cons.scale
     b_ub = np.concatenate(rhs, axis=1)
     lower, upper = cons.lower.copy(), cons.upper.copy()
     if cons.model == "simplified":  # the torques are rows now; c is the net drum torque
