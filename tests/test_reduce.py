@@ -22,7 +22,7 @@ def _same(a, b):
         a.dtype.kind != "f" or np.array_equal(np.signbit(a), np.signbit(b)))
 
 
-@pytest.mark.parametrize("rows", [1, 5, 63, 64, 700])
+@pytest.mark.parametrize("rows", [1, 5, 63, 64, 300])
 @pytest.mark.parametrize("n", list(range(1, 13)))
 def test_reductions_are_numpys(rows, n):
     rng = np.random.default_rng(1000 * rows + n)

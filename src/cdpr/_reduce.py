@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Below this many rows numpy's reduction is the cheaper one.
-_FEW_ROWS = 64
+#: numpy's reduction costs about one step per row, ours one per column: below this many rows
+#: per column numpy's is the cheaper one.
+_ROWS_PER_COLUMN = 20
 
 
 def _by_columns(ufunc, A: np.ndarray, absolute: bool = False, in_order: bool = False) -> np.ndarray:
     n = A.shape[-1]
-    if n == 0 or A.size < _FEW_ROWS * n or (in_order and n >= 8):
+    if n == 0 or A.size < _ROWS_PER_COLUMN * n * n or (in_order and n >= 8):
         return ufunc.reduce(np.abs(A) if absolute else A, axis=-1)
     # numpy's sum starts from 0.0 (so a lone -0.0 adds up to 0.0)
     out = np.abs(A[..., 0]) if absolute else (A[..., 0] + 0.0 if ufunc is np.add else A[..., 0].copy())

@@ -170,17 +170,20 @@ class FullModel(_Model):
         C[:, :, X] = I * t.dk
         C[:, :, 2:] = np.eye(m) * r
         cmax = np.broadcast_to(robot.torque_max, (N, m))
-        A_ub = np.empty((N, 2 * m, k))  # [C; -C]
-        A_ub[:, :m] = C
-        np.negative(C, out=A_ub[:, m:])
-        b_ub = np.concatenate([cmax, cmax], axis=1)
+        # _finish the rows C z <= c_max alone: it would scale the rows -C z <= c_max alike (the
+        # same largest coefficients), so those are the finished ones negated
+        A_ub, b_ub = C.copy(), cmax.copy()
         lower = np.concatenate([np.full((N, 1), -np.inf), np.zeros((N, 1)),
                                 np.broadcast_to(robot.tension_min, (N, m))], axis=1)
         upper = np.concatenate([np.full((N, 1), np.inf), t.cap2[:, None],
                                 np.broadcast_to(robot.tension_max, (N, m))], axis=1)
         if scale is None:
             scale = _scale(robot, t, k, float(np.ptp(sample.s)) if sample.N else 0.0)
-        A_eq, b_eq, A_ub, b_ub, lower, upper = _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale)
+        A_eq, b_eq, A_up, b_up, lower, upper = _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale)
+        A_ub = np.empty((N, 2 * m, k))  # [C; -C]
+        A_ub[:, :m] = A_up
+        np.negative(A_up, out=A_ub[:, m:])
+        b_ub = np.concatenate([b_up, b_up], axis=1)
         return Constraints(A_eq, b_eq, A_ub, b_ub, lower, upper, C, t.k, t.dk, self.name, t.geo.status, m, scale)
 
 
