@@ -474,7 +474,7 @@ def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
         if good.size:
             lo, hi = _extreme_singular_values(S if good.size == N else S[good])
             lost = good[lo < 1e-10 * hi]
-    if not (bad.any() or lost.size):  # every pose 'ok' (as the object array's astype(str) gives)
+    if N and not (bad.any() or lost.size):  # every pose 'ok' (the dtype astype(str) gives)
         return PoseGeometry(P, R, rw, L, lengths, U, S, np.full(N, "ok"))
     S[bad] = 0.0
     S[lost] = 0.0
