@@ -457,9 +457,9 @@ def pose_geometry(robot: Robot, poses, check_rank: bool = True) -> PoseGeometry:
         L = robot.anchors[None] - P[:, None] - rw
     else:
         rw = np.zeros((N, m, d))
-        L = robot.anchors[None] - P[:, None]  # (less a zero offset: the same bits)
-    # the norm as np.linalg.norm takes it, sqrt of the sum of squares (a cable under 1e-154 m
-    # underflows to zero length); a zero length gives NaN, quietly
+        L = robot.anchors[None] - P[:, None]  # (a point platform: no offset to subtract)
+    # the norm as np.linalg.norm takes it, the root of the sum of squares (which loses precision
+    # under about 1e-154 m and is zero under 1e-162 m); a zero length gives NaN, quietly
     lengths = np.sqrt(sum_last(L * L))
     with np.errstate(invalid="ignore", divide="ignore"):
         U = L / lengths[:, :, None]
