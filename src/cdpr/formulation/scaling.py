@@ -89,7 +89,8 @@ def _finish(A_eq, b_eq, A_ub, b_ub, lower, upper, scale):
     more in first touches of new memory than the arithmetic)."""
     uv = np.ones_like(scale)
     uv[U], uv[X] = scale[U], scale[X]
-    A_eq *= uv
+    A_eq[:, :, U] *= uv[U]  # A_eq * uv: the other columns are times 1
+    A_eq[:, :, X] *= uv[X]
     _normalise(A_eq, b_eq, in_place=True)
     A_eq *= scale / uv
     _normalise(A_eq, b_eq, exact=True, in_place=True)
