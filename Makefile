@@ -38,7 +38,15 @@ test-slow: $(STAMP)
 # Kept for scripts that call it: the same as `make test`.
 test-fast: test
 
-bench: $(STAMP)
+BENCH_STAMP := $(VENV)/.bench-installed
+
+$(BENCH_STAMP): $(STAMP) pyproject.toml
+	@echo "== installing the bench extra (toppra, the time-optimal peer) into $(VENV)"
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $(BENCH_STAMP)
+
+# The speed figures of BENCHMARKS.md, with the external peers installed.
+bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/run.py
 
 $(DOCS_STAMP): $(STAMP) pyproject.toml

@@ -353,9 +353,10 @@ def _clean_hull(P, cnt, tol, keep, gone, sel):
         n = 1
     while n >= 3:
         for j in range(n):
-            a, b, c = keep[(j - 1) % n], keep[j], keep[(j + 1) % n]
+            # (the neighbours by comparison, not %: an integer division costs more than the rest)
+            a, b, c = keep[j - 1 if j > 0 else n - 1], keep[j], keep[j + 1 if j + 1 < n else 0]
             ex, ey = P[c, 0] - P[a, 0], P[c, 1] - P[a, 1]
-            L = math.hypot(ex, ey)
+            L = math.sqrt(ex * ex + ey * ey)  # (hypot's care for overflow costs more than the rest here)
             dist = ((P[b, 0] - P[a, 0]) * ey - (P[b, 1] - P[a, 1]) * ex) / L if L > 0 else 0.0
             gone[j] = dist <= tol
         first = -1
@@ -369,7 +370,7 @@ def _clean_hull(P, cnt, tol, keep, gone, sel):
             first = 0
         tot = 0
         for j in range(n):
-            prev = gone[(j - 1) % n]
+            prev = gone[j - 1 if j > 0 else n - 1]
             sel[j] = gone[j] and ((not prev) or (every and j == first))
             if sel[j]:
                 tot += 1
@@ -579,9 +580,22 @@ def reduce_rows(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal):
     ``z <= up``, those with variables or a bound at some point: the others dropped; zero rows read
     ``0 <= 1``), ``z0`` (N, k), ``T`` (N, k, D) and ``ok`` (N,)."""
     N, p, k = A_eq.shape
+    D = k - p
+    # the dimensions of the usual robots as constants, as walk_points does
+    if D == 3:
+        return _reduce_points(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal, 3)
+    if D == 4:
+        return _reduce_points(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal, 4)
+    return _reduce_points(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal, D)
+
+
+@njit(cache=True, error_model="numpy")
+def _reduce_points(A_eq, b_eq, A_ub, b_ub, lower, upper, ok, primal, D):
+    """:func:`reduce_rows` with ``D = k - p`` the reduced dimension (a constant where that
+    specialises)."""
+    N, p, k = A_eq.shape
     q = A_ub.shape[1]
     kw = k - 2
-    D = 2 + kw - p
     Rall = q + 2 * k
     G = np.zeros((N, Rall, D))
     h = np.ones((N, Rall))
