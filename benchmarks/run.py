@@ -416,7 +416,8 @@ class _lp_polygons_instead:
 def bench_topp(robot, quick=False):
     """Time-optimal motion at 201 and 1001 points (compiled kernels, the numpy walk, the support
     LPs' polygons, the LP passes), the exact law check at 1000 samples, toppra on the same
-    polygons, and a map of the time-optimal duration; the ratios from this run."""
+    polygons, a map of the time-optimal duration and workspace maps of the index by its LPs and
+    on polygons; the ratios from this run."""
     from cdpr import _numba, formulation
     from cdpr.law_check import check_law, _exact
     from cdpr.polygon import admissible_polygons, _lp_polygons
@@ -569,6 +570,17 @@ def bench_topp(robot, quick=False):
     t_f = (time.perf_counter() - t0) / 50
     print(f"  one piece LP (k={k}): highspy, reused model {t_h * 1e3:.3f} ms; fast solver, one LP a call "
           f"{t_f * 1e3:.3f} ms (ratio {t_f / t_h:.1f}x); objectives {-hs(xs_[-1]):.9g} vs {sol.objective[0]:.9g}")
+    # workspace maps of the guaranteed-acceleration index, its LPs against the polygons
+    n = 30 if quick else 100
+    for kw, what in (({"direction": [1.0, -1.0]}, "one direction (with its max-force LPs)"),
+                     ({"directions": 8}, "worst of 8 directions")):
+        t_l, a = best(lambda: workspace_map(robot, resolution=n, method="lp", **kw), repeat=1)
+        t_p, b = timed(on, lambda: workspace_map(robot, resolution=n, method="polygon", **kw), repeat=2)
+        diff = max(float(np.nanmax(np.abs(np.where(np.isfinite(a.values[q]), a.values[q] - b.values[q], 0.0))))
+                   for q in a.values if q != "direction_worst")
+        print(f"  workspace_map {n} x {n}, {what}: index by its LPs {t_l:.2f} s, read off compiled polygons "
+              f"{t_p:.2f} s ({t_l / t_p:.1f}x); values within {diff:.1e}, statuses "
+              f"{'equal' if np.array_equal(a.status, b.status) else 'DIFFERENT'}")
 
 
 def main(argv=None):

@@ -96,7 +96,7 @@ def thesis_robot():
 #: balance, never a test.
 LONGEST_FILES = ("test_demo.py", "test_examples.py", "test_simulation.py", "test_compiled.py", "test_solvers.py",
                  "test_time_optimal.py", "test_friction_index.py", "test_engine.py", "test_docs.py",
-                 "test_cli_errors.py", "test_polygon.py", "test_sweep.py", "test_first_hour.py", "test_fuzz.py",
+                 "test_cli_errors.py", "test_polygon.py", "test_polygon_index.py", "test_sweep.py", "test_first_hour.py", "test_fuzz.py",
                  "test_motion_along_paths.py", "test_dimensionless.py")
 
 
