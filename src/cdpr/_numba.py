@@ -84,14 +84,17 @@ def warm() -> bool:
     if not available():
         return False
 
+    from .law_check import check_law
     from .robot_file import default_robot
     from .time_optimal import time_optimal_motion, time_optimal_motions
-    from .trajectory import StraightPath
+    from .trajectory import StraightPath, make_law
 
     robot, path = default_robot(), StraightPath((1.5, 4.0), (4.0, 1.0))
     with mode("on"):
         time_optimal_motion(robot, path, points=11)
         time_optimal_motions(robot, [path, StraightPath((4.0, 1.0), (1.5, 4.0))], points=11)
+        # the polygons' queries and the index read off them
+        check_law(robot, path, make_law("poly5", duration=1.6, length=path.length), rule="exact", samples=11)
     return kernel("cdpr.polygon._compiled") is not None
 
 
