@@ -45,9 +45,7 @@ import numpy as np
 from . import _numba, formulation
 from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
-from .indices._polygon_index import polygon_chunk
-from .indices.guaranteed import _FAMILIES, _empty_optimum, _result as _index_result
-from ._limits import check_result_size
+from .indices.guaranteed import _index
 from .polygon import admissible_polygons
 from .robot import Robot
 from ._repr import result_repr
@@ -296,28 +294,21 @@ def check_law(
 
 
 def _exact_with_index(robot, model, sample, a, v, solver):
-    """The index at the samples and the exact rule's bounds, chunk by chunk from one set of
-    constraints and one set of polygons per chunk (the index read off the polygons,
-    :func:`cdpr.indices._polygon_index.polygon_chunk`). Returns the index and ``(a_max, a_min,
-    speed_limit, w_max)`` as :func:`_exact` over all samples."""
-    N, m = sample.N, robot.m
-    check_result_size("points", N, m, sample.d)
-    status = np.empty(N, dtype=object)
-    outs = {k: _empty_optimum(N, m) for k in _FAMILIES}
+    """The index at the samples read off the polygons (``guaranteed_acceleration(...,
+    method='polygon')``) and, on each chunk's same constraints and polygons, the exact rule's
+    bounds. Returns the index and ``(a_max, a_min, speed_limit, w_max)`` as :func:`_exact` over
+    all samples."""
+    N = sample.N
     a_max, a_min, speed_limit = (np.full(N, np.nan) for _ in range(3))
-    u_max = np.inf
-    for sl, cons in formulation.model(robot, model).chunks(sample):  # bounded memory
-        poly = admissible_polygons(cons, solver=solver)
-        st, part = polygon_chunk(robot, cons, poly, solver)
-        status[sl] = st
-        for key, fields in part.items():
-            for f, val in fields.items():
-                outs[key][f][sl] = val
-        solved = np.isin(st, ("ok", "unbounded"))
-        am, an, sp, um = _exact(cons, a[sl], v[sl], solver, solved, "polygon", poly)
-        a_max[sl], a_min[sl], speed_limit[sl] = am, an, sp
-        u_max = min(u_max, um)
-    return _index_result(robot, sample, model, solver, status, outs), (a_max, a_min, speed_limit, u_max)
+    w_max = [np.inf]
+
+    def exact(sl, cons, poly, status):
+        solved = np.isin(status, ("ok", "unbounded"))
+        a_max[sl], a_min[sl], speed_limit[sl], w = _exact(cons, a[sl], v[sl], solver, solved, "polygon", poly)
+        w_max[0] = min(w_max[0], w)
+
+    idx = _index(robot, sample, model, solver, method="polygon", each=exact)
+    return idx, (a_max, a_min, speed_limit, w_max[0])
 
 
 def _exact(cons, a, v, solver, solved, method="polygon", poly=None):

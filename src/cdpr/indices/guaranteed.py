@@ -429,27 +429,34 @@ def _lp_chunk(robot: Robot, cons_all: Constraints, solver):
     return st, outs
 
 
-def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None, method: str = "lp"):
+def _index_chunks(robot: Robot, sample, model: str, solver, chunk: int | None = None, method: str = "lp",
+                  each=None):
     """The index chunk by chunk (:meth:`cdpr.formulation.FullModel.chunks`: the same rows as on the
     whole sample): yields ``(slice, status, outs)`` with ``outs[family][field]`` the chunk's arrays
     (:func:`_lp_chunk`); with ``method='polygon'`` read off the admissible polygons of each chunk
-    (:func:`cdpr.indices._polygon_index.polygon_chunk`)."""
+    (:func:`cdpr.indices._polygon_index.polygon_chunk`). ``each(slice, cons, polygons, status)``,
+    where given, is called on every chunk first (for other work on the same rows and polygons:
+    the exact law check; ``polygons`` is None with the LPs)."""
     if method == "polygon":
         from ..polygon import admissible_polygons
         from ._polygon_index import polygon_chunk
     for sl, cons_all in formulation.model(robot, model).chunks(sample, chunk=chunk):
+        poly = None
         if method == "polygon":
-            st, outs = polygon_chunk(robot, cons_all, admissible_polygons(cons_all, solver=solver), solver)
+            poly = admissible_polygons(cons_all, solver=solver)
+            st, outs = polygon_chunk(robot, cons_all, poly, solver)
         else:
             st, outs = _lp_chunk(robot, cons_all, solver)
-        del cons_all
+        if each is not None:
+            each(sl, cons_all, poly, st)
+        del cons_all, poly
         yield sl, st, outs
 
 
 def _index(robot: Robot, sample, model: str, solver, orientation=None, direction=None,
-           chunk: int | None = None, method: str = "lp") -> GuaranteedAcceleration:
+           chunk: int | None = None, method: str = "lp", each=None) -> GuaranteedAcceleration:
     """The index at every point of a :class:`cdpr.paths.PathSample`, assembled from chunks
-    (without friction)."""
+    (without friction; ``each`` as for :func:`_index_chunks`)."""
     N, m = sample.N, robot.m
     check_result_size("points", N, m, sample.d)
     fric = idx = None
@@ -458,19 +465,11 @@ def _index(robot: Robot, sample, model: str, solver, orientation=None, direction
     else:
         status = np.empty(N, dtype=object)
         outs = {k: _empty_optimum(N, m) for k in _FAMILIES}
-        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk, method):
+        for sl, st, part in _index_chunks(robot, sample, model, solver, chunk, method, each):
             status[sl] = st
             for key, fields in part.items():
                 for f, v in fields.items():
                     outs[key][f][sl] = v
-    return _result(robot, sample, model, solver, status, outs, orientation, direction,
-                   None if fric is None else _friction_report(fric, idx, N))
-
-
-def _result(robot: Robot, sample, model: str, solver, status, outs, orientation=None, direction=None,
-            friction=None) -> GuaranteedAcceleration:
-    """The :class:`GuaranteedAcceleration` of the per-point ``status`` and ``outs`` (all points of
-    ``sample``, :func:`_lp_chunk`'s layout; ``outs`` is emptied)."""
     if direction is None:
         tan = sample.tangent
         direction = tan[0] if np.allclose(tan, tan[:1], rtol=0, atol=1e-15) else tan
@@ -490,7 +489,7 @@ def _result(robot: Robot, sample, model: str, solver, status, outs, orientation=
         accel_min=outs["decel"].pop("value"),
         speed_max_accel=outs["accel_speed"].pop("value"),
         speed_max_decel=outs["decel_speed"].pop("value"),
-        friction=friction,
+        friction=None if fric is None else _friction_report(fric, idx, N),
         **{k: Optimum(**v) for k, v in outs.items()},
     )
 
