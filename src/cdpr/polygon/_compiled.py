@@ -484,7 +484,7 @@ def walk_points(G, h, hp, ok, theta0, max_steps, primal, dual, rtol):
     for q in range((N + BLOCK - 1) // BLOCK):
         a, b = q * BLOCK, min(N, (q + 1) * BLOCK)
         # the dimensions of the usual robots as constants (one redundant cable or two: the loops
-        # over D unrolled, about a quarter faster), any other at run time
+        # over D unrolled: a walk step about a fifth faster), any other at run time
         if D == 3:
             _walk_block(G, h, hp, ok, a, b, theta0, max_steps, primal, dual, rtol, good, out, count, tols, empty,
                         3)
