@@ -31,9 +31,13 @@ demo: $(STAMP)
 test: $(STAMP)
 	PYTHONDONTWRITEBYTECODE= $(BIN)/python -m pytest -q -m 'not slow' -n auto --dist loadfile --no-loadscope-reorder
 
-# The large randomized cross-checks, each test named as it runs.
+# The large randomized cross-checks, each test named as it runs, and the property tests of
+# `make test` on fresh examples: hypothesis's 'random' profile (tests/conftest.py) with a new
+# seed each run, printed first; `CDPR_SEED=N make test-slow` repeats a run.
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -v -m slow
+	@seed=$${CDPR_SEED:-$$($(BIN)/python -c 'import secrets; print(secrets.randbelow(2**32))')}; \
+	echo "== hypothesis seed $$seed (CDPR_SEED=$$seed make test-slow draws the same examples)"; \
+	CDPR_HYPOTHESIS_PROFILE=random $(BIN)/python -m pytest -v -m 'slow or hypothesis' --hypothesis-seed=$$seed
 
 # Kept for scripts that call it: the same as `make test`.
 test-fast: test

@@ -6,11 +6,21 @@ Hypothesis strategies for random robots live in ``tests/strategies.py`` (import 
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+# The property tests draw the same examples on every run of `make test` (derandomized: a seed
+# derived from each test's name), so the default suite gives the same verdict every time;
+# `make test-slow` loads the 'random' profile and passes a fresh --hypothesis-seed, printed at
+# its start, so the same properties also meet new examples, reproducibly.
+settings.register_profile("suite", derandomize=True, database=None)
+settings.register_profile("random", derandomize=False, database=None, print_blob=True)
+settings.load_profile(os.environ.get("CDPR_HYPOTHESIS_PROFILE", "suite"))
 
 TESTS = Path(__file__).resolve().parent
 if str(TESTS) not in sys.path:  # so `from strategies import ...` works whatever the import mode

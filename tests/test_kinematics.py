@@ -329,26 +329,63 @@ def test_fully_constrained_by_count_depends_on_the_pose():
     assert K.classify(tri).constraint == "fully-constrained"
 
 
-def _positively_spanning(S, tol):
-    """Independent test: every +-e_k is a non-negative combination of the columns (nnls)."""
-    n = S.shape[0]
-    worst = 0.0
-    for k in range(n):
-        for sign in (1.0, -1.0):
-            _, resid = nnls(S, sign * np.eye(n)[k])
-            worst = max(worst, resid)
-    return worst
+def _closure_margins(S):
+    """Independent, scale-free margins of wrench closure: ``(depth, farkas)``.
+
+    The rows are normalised first (a row scaling changes neither answer). ``depth`` > 0 proves
+    closure: NNLS writes ``-S 1`` as ``S y`` with ``y >= 0``, so ``x = y + 1 > 0`` is a null
+    vector, and ``min x / sum x = 1 / sum x`` (0 where the residual is not zero to 1e-12
+    relative). ``farkas`` > 0 proves its absence: the largest ``t`` with ``s_i . w >= t`` for
+    every column and ``|w|_inf <= 1`` (a wrench direction no cable opposes). Near the boundary of
+    the closure region both are near 0, whatever the robot's size."""
+    from scipy.optimize import linprog
+
+    S = S / np.linalg.norm(S, axis=1, keepdims=True)
+    n, m = S.shape
+    c = -S @ np.ones(m)
+    y, resid = nnls(S, c, maxiter=50 * m)
+    depth = 1.0 / (m + y.sum()) if resid <= 1e-12 * np.linalg.norm(c) else 0.0
+    # max t  s.t.  t - s_i . w <= 0 for every column i,  -1 <= w <= 1
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.hstack([-S.T, np.ones((m, 1))]), b_ub=np.zeros(m),
+                  bounds=[(-1, 1)] * n + [(None, None)], method="highs")
+    return depth, max(0.0, -res.fun)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(robot_and_pose())
 def test_wrench_closure_random_against_nnls(case):
+    """classify's closure against NNLS (closure) and a separating direction (none), on cases at
+    least 1e-6 from the boundary by both scale-free margins. Within that band the answer is a
+    matter of the threshold: a planar body with five cables whose attachments all sit at the
+    origin but two, at (-0.03125, 0) and (0, 1e-13) m, has closure by a hair (its positive null
+    vector needs one tension about 1e11 times another), which classify, at its documented depth
+    threshold of 1e-12, calls no; an absolute 1e-9 on the NNLS residual called it closure."""
     robot, pose = case
     S = structure_indep(robot, pose)
     assume(np.linalg.svd(S, compute_uv=False)[-1] > 1e-3)
-    worst = _positively_spanning(S, 1e-9)
-    assume(worst < 1e-9 or worst > 1e-4)  # away from the boundary of the closure region
-    assert K.classify(robot, pose).wrench_closure is (worst < 1e-9)
+    depth, farkas = _closure_margins(S)
+    assume(depth > 1e-6 or farkas > 1e-6)  # away from the boundary of the closure region
+    assert not (depth > 0 and farkas > 0)  # the two proofs exclude each other
+    assert K.classify(robot, pose).wrench_closure is bool(depth > 1e-6)
+
+
+def test_wrench_closure_by_a_hair_is_excluded_by_the_margins():
+    """The case the absolute NNLS margin decided against classify: a planar body with five
+    cables, attachments at the origin but (-0.03125, 0) and (0, 1e-13) m. A positive null vector
+    exists (NNLS finds one to the last bit), but its depth min x / sum x is about 1e-12: within
+    both scale-free margins of the boundary, so the random test no longer draws it, and classify
+    calls it no by its threshold."""
+    anchors = [[1.0, 0.0623495791498756], [0.0, 0.8526328384806567], [0.0, 0.2600974477372232],
+               [1.0, 0.5094958815215094], [0.510888884466533, 1.0]]
+    attachments = np.zeros((5, 2))
+    attachments[1], attachments[2] = [-0.03125, 0.0], [0.0, 1e-13]
+    robot = Robot("1R2T", anchors, 1.0, 0.1, 5e-4, 0.1, 0.5, 0.3, attachments=attachments, inertia=0.01)
+    pose = [0.25, 0.5, 0.0]
+    S = structure_indep(robot, pose)
+    assert max(nnls(S, sign * np.eye(3)[k])[1] for k in range(3) for sign in (1.0, -1.0)) < 1e-9
+    depth, farkas = _closure_margins(S)
+    assert 0.0 < depth < 1e-10 and farkas < 1e-10
+    assert K.classify(robot, pose).wrench_closure is False
 
 
 def test_forward_kinematics_escapes_the_local_minimum_of_the_frame_centre():
