@@ -343,8 +343,11 @@ def test_modes():
     with _numba.mode("off"):
         assert _numba.kernel("cdpr.polygon._compiled", points=10**6) is None
     with _numba.mode("auto"):
-        # numba is loaded in this process by now (the tests above): auto uses it for any batch
-        assert _numba.kernel("cdpr.polygon._compiled", points=2) is not None
+        # numba is loaded in this process by now (the tests above); auto still decides by the
+        # batch alone, so that a call gives the same bits whatever ran before it
+        assert "numba" in sys.modules
+        assert _numba.kernel("cdpr.polygon._compiled", points=2) is None
+        assert _numba.kernel("cdpr.polygon._compiled", points=_numba.AUTO_POINTS) is not None
     with pytest.raises(ValueError, match="mode"):
         with _numba.mode("fast"):
             pass

@@ -78,6 +78,31 @@ def test_same_results_serial_processes_and_dask_local_cluster(tmp_path):
         assert lines[0] == b'{"format":"cdpr-sweep-results/1"}' and len(lines) == 5
 
 
+def _kernel_mode(_):
+    from cdpr import _numba
+
+    return _numba.current_mode()
+
+
+def test_the_command_lines_auto_mode_gives_the_same_bits_in_workers(tmp_path):
+    """The command line runs in the kernels' 'auto' mode, a spawned worker's default is 'on': a
+    worker must run its task in the caller's mode, or the time-optimal duration and the exact
+    check come from the compiled walk in workers and from numpy serially (12 of the 20 cases of
+    the shipped sweep differed in the last bit, and `sweep merge` refused the two files)."""
+    from cdpr import _numba
+
+    spec = sweep_from_mapping({**SPEC, "compute": ["index", "check", "optimal"]})
+    serial, procs = tmp_path / "serial.jsonl", tmp_path / "procs.jsonl"
+    with _numba.mode("auto"):
+        with Engine(jobs=2) as e:
+            assert e.map(_kernel_mode, range(2)) == ["auto", "auto"]
+        run_sweep(spec, serial)
+        run_sweep(spec, procs, jobs=2)
+    ref = _records(serial)
+    assert len(ref) == 4 and _records(procs) == ref  # to the bit
+    assert merge_results([serial, procs]) == ref
+
+
 def test_a_killed_client_restarts_where_it_stopped(tmp_path):
     """Cases already in the file (a client killed after two results, the second cut short) are
     kept; the restart on Dask runs only the others, and the merge equals the serial run."""

@@ -7,7 +7,9 @@ process. So:
 
 * ``'on'`` (the library's default): the kernels are used whenever numba is installed;
 * ``'auto'`` (the command line's default): only for a batch of at least :data:`AUTO_POINTS`
-  points, or once numba is loaded in the process anyway;
+  points. The choice rests on the batch alone, never on what the process ran before (whether
+  numba happens to be loaded), so the same call gives the same bits in any process: serially,
+  in a local worker or on Dask (:mod:`cdpr.engine` runs each task in the mode of the caller);
 * ``'off'``: never (the numpy code, as without numba).
 
 The environment variable ``CDPR_NUMBA`` (``0``/``off``, ``1``/``on``, ``auto``) overrides both
@@ -21,7 +23,6 @@ import contextvars
 import importlib
 import importlib.util
 import os
-import sys
 
 #: the smallest batch for which ``'auto'`` loads the kernels (about where the second of loading
 #: them is won back: the compiled walk saves about 0.1 ms a point)
@@ -63,7 +64,7 @@ def kernel(name: str, points: int | None = None):
     m = current_mode()
     if m == "off":
         return None
-    if m == "auto" and "numba" not in sys.modules and (points is None or points < AUTO_POINTS):
+    if m == "auto" and (points is None or points < AUTO_POINTS):
         return None
     if name not in _LOADED:
         try:

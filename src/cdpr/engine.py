@@ -13,8 +13,9 @@ and yields ``(i, result)`` as each task completes (the order of completion, not 
 
 The task function and the items must be picklable (functions defined at the top level of a
 module); each task should be coarse (a case of a sweep, a chunk of positions), since a Dask task
-costs about a millisecond of scheduling. Results do not depend on the engine: the same function
-runs on the same items.
+costs about a millisecond of scheduling. Results do not depend on the engine, to the bit: the
+same function runs on the same items, in the caller's mode of the compiled kernels
+(:mod:`cdpr._numba`).
 
 :class:`Engine` holds the pool or the Dask client open across several maps (a design search maps
 one population per generation); ``Engine(...)(func, items)`` is an ordered map, the form
@@ -51,6 +52,21 @@ def dask_available() -> bool:
 def _indexed(args):
     func, i, item = args
     return i, func(item)
+
+
+class _InMode:
+    """``func`` run in the compiled kernels' mode of the process that submitted it
+    (:mod:`cdpr._numba`): a worker's own default ('on') would otherwise pick other algorithms
+    than the caller's ('auto' on the command line) and give other bits for the same case."""
+
+    def __init__(self, func, mode: str):
+        self.func, self.mode = func, mode
+
+    def __call__(self, item):
+        from . import _numba
+
+        with _numba.mode(self.mode):
+            return self.func(item)
 
 
 class Engine:
@@ -148,6 +164,9 @@ class Engine:
             for i, item in enumerate(items):
                 yield i, func(item)
             return
+        from . import _numba
+
+        func = _InMode(func, _numba.current_mode())
         if self.kind == "processes":
             if self._pool is None:
                 import multiprocessing
