@@ -284,7 +284,7 @@ def _same_robot(a: Robot, b: Robot):
 def test_import_of_the_export_gives_back_the_robot(name, tmp_path):
     robot = import_caspr(DATA / f"{name}_bodies.xml", DATA / f"{name}_cables.xml").robot()
     bodies, cables, dropped = export_caspr(robot, tmp_path)
-    assert dropped == []
+    assert dropped == [f"description {robot.description!r}: CASPR's files have no description"]
     again = import_caspr(bodies, cables).robot()
     _same_robot(robot, again)
     assert again.name == robot.name
@@ -319,7 +319,7 @@ def test_cli_import_and_export(tmp_path, capsys):
     rc, stdout, _ = _cli(capsys, "index", str(out), "--start", "0,0,1", "--end", "0.5,0.2,1.2", "--points", "3")
     assert rc == 0 and "unbounded" in stdout and "ideal drive train" in stdout
     rc, stdout, _ = _cli(capsys, "export", "caspr", str(out), "--out", str(tmp_path))
-    assert rc == 0 and "dropped" not in stdout
+    assert rc == 0 and stdout.count("dropped") == 1 and "dropped: description 'CASPR model ipanema1" in stdout
     out2 = tmp_path / "w.yaml"
     rc, stdout, err = _cli(capsys, "import", "wirex", str(DATA / "ipanema1_placeholder_inertia.wcrfx"),
                            "--out", str(out2), "--set", "platform.inertia=[14,14,14]", "--json")
@@ -361,8 +361,14 @@ def _bad_cases(tmp_path):
           <link>0</link>
           <location>0.0 0.0 0.0</location>
         </attachment>""", """        <base_rotating_pulley><link>0</link></base_rotating_pulley>"""), expect="<base_rotating_pulley> is not supported")
-    caspr("spring_cable", cables=good_c.replace("cable_ideal", "cable_linear_spring"),
-          expect="<cable_linear_spring> is not supported")
+    caspr("spring_cable", cables=good_c.replace("cable_ideal", "cable_vsd_torsion_spring"),
+          expect="<cable_vsd_torsion_spring> is not supported; only <cable_ideal> and <cable_linear_spring>")
+    caspr("passive_spring", cables=good_c.replace("cable_ideal", "cable_passive_linear_spring"),
+          expect="<cable_passive_linear_spring> is not supported")
+    caspr("spring_without_K", cables=good_c.replace("cable_ideal", "cable_linear_spring"),
+          expect="cable_set 'basic'.cable 1.properties: missing <K>")
+    caspr("spring_K_zero", cables=good_c.replace("cable_ideal", "cable_linear_spring").replace(
+        "<force_min>", "<K>0</K><force_min>"), expect="cable 1.K: must be > 0 N (the cable's EA), got 0 N")
     cases["no_such_file"] = (["import", "caspr", str(tmp_path / "none_bodies.xml"), str(tmp_path / "x.xml")],
                              "no such file")
     good_w = (DATA / "ipanema1.wcrfx").read_text()
@@ -397,8 +403,10 @@ def test_export_refuses_an_existing_file(tmp_path, capsys):
     assert _cli(capsys, "export", "caspr", "--out", str(tmp_path))[0] == 0
     rc, stdout, err = _cli(capsys, "export", "caspr", "--out", str(tmp_path))
     assert rc == 2 and "exists; use --force" in err and err.count("\n") == 1
-    rc, _, err = _cli(capsys, "export", "caspr", "--out", str(tmp_path / "missing"))
-    assert rc == 2 and "not an existing folder" in err
+    a_file = _write(tmp_path, "a_file.txt", "x")
+    rc, stdout, err = _cli(capsys, "export", "caspr", "--out", str(a_file))
+    assert rc == 2 and stdout == "" and err.count("\n") == 1 and "a_file.txt' exists and is not a folder" in err
+    assert a_file.read_text() == "x"
 
 
 def test_imported_model_type():
@@ -430,3 +438,164 @@ def test_caspr_repeated_cable_names_get_a_suffix(tmp_path):
     model = import_caspr(DATA / "planar_xy_bodies.xml", c)
     assert model.robot().cable_names == ("cable 1", "cable 2", "cable 3", "cable 1#4")
     assert any("repeats" in n for n in model.notes)
+
+
+# ------------------------------------------------------------------ nothing dropped silently (issue #23)
+def test_caspr_linear_spring_cables_import_as_cable_stiffness():
+    """CASPR's ``<cable_linear_spring>`` has ``<K>`` with spring rate ``K / length`` (its
+    ``CableModelLinearSpring.K``), so K is EA [N]: 13000 N in CASPR's 2_DoF_VSD model. At
+    ``q_initial`` (0.235, 0.375), the centre of the 0.47 m x 0.75 m anchor rectangle, every cable
+    has l = sqrt(0.235^2 + 0.375^2) m and, at zero tension (l0 = l), the platform's stiffness is
+    sum K/l u u^T = diag(4 K 0.235^2 / l^3, 4 K 0.375^2 / l^3) (the off-diagonal terms cancel)."""
+    from cdpr.elastic import stiffness_matrix
+
+    model = import_caspr(DATA / "vsd_2dof_bodies.xml", DATA / "vsd_2dof_cables.xml", cable_set="basic_linear")
+    robot = model.robot()
+    assert robot.cable_stiffness.tolist() == [13000.0] * 4
+    assert any("K read as cable_stiffness EA [N]" in n for n in model.notes)
+    K, l = 13000.0, math.hypot(0.235, 0.375)
+    hand = np.diag([4 * K * 0.235**2 / l**3, 4 * K * 0.375**2 / l**3])  # [N/m]: 33132.46..., 84368.54...
+    np.testing.assert_allclose(stiffness_matrix(robot, model.initial_pose, np.zeros(4)), hand, rtol=1e-13, atol=1e-9)
+    np.testing.assert_allclose(np.diag(hand), [33132.46, 84368.54], rtol=1e-6)
+    # the ideal set of the same file stays rigid
+    stiff = import_caspr(DATA / "vsd_2dof_bodies.xml", DATA / "vsd_2dof_cables.xml", cable_set="stiff").robot()
+    assert not stiff.is_elastic
+
+
+def test_caspr_refused_set_names_the_sets_that_import(tmp_path, capsys):
+    bodies, cables = DATA / "vsd_2dof_bodies.xml", DATA / "vsd_2dof_cables.xml"
+    with pytest.raises(ModelFileError, match=r"cable_set 'basic': <cable_vsd_torsion_spring> is not supported.*"
+                                             r"the file's cable sets that import: 'basic_linear', 'stiff' "
+                                             r"\(choose one with --cable-set\)$"):
+        import_caspr(bodies, cables)  # the default set is the variable-stiffness one
+    # a set that is refused for another reason (a cable out of the XY plane) is not offered
+    import copy
+
+    root = ET.parse(cables).getroot()
+    bad = copy.deepcopy(root.findall("cable_set")[2])
+    bad.set("id", "tilted")
+    bad.find("cable_ideal/attachments/attachment/location").text = "0.0 0.0 0.2"  # cable 1's anchor
+    root.insert(2, bad)
+    text = ET.tostring(root, encoding="unicode")
+    tilted = _write(tmp_path, "t_cables.xml", text)
+    ids = [s.get("id") for s in ET.parse(tilted).getroot().findall("cable_set")]
+    assert ids == ["basic", "basic_linear", "tilted", "stiff"]
+    with pytest.raises(ModelFileError, match="cable_set 'tilted'.cable 1: the cable leaves the XY plane"):
+        import_caspr(bodies, tilted, cable_set="tilted")
+    rc, stdout, err = _cli(capsys, "import", "caspr", str(bodies), str(tilted), "--out", str(tmp_path / "r.yaml"))
+    assert rc == 2 and stdout == "" and err.count("\n") == 1
+    assert err.rstrip().endswith("the file's cable sets that import: 'basic_linear', 'stiff' (choose one with --cable-set)")
+    # no set of the file imports
+    only = _write(tmp_path, "o_cables.xml", cables.read_text().replace("cable_linear_spring", "cable_vsd_polynomial")
+                  .replace("cable_ideal", "cable_passive_linear_spring"))
+    with pytest.raises(ModelFileError, match="no other cable set of this file imports$"):
+        import_caspr(bodies, only)
+
+
+def test_caspr_drive_train_hint_runs_as_printed(tmp_path, capsys):
+    """The import's note on adding a drive train, copied as printed after the import command."""
+    import shlex
+
+    args = ["import", "caspr", str(DATA / "point_xz_bodies.xml"), str(DATA / "point_xz_cables.xml")]
+    rc, stdout, _ = _cli(capsys, *args, "--out", str(tmp_path / "a.yaml"))
+    note = [line for line in stdout.splitlines() if line.startswith("note: no drums or motors")][0]
+    hint = note.split("e.g. ", 1)[1].rsplit(" [", 1)[0]
+    assert hint.count("--set") == 3
+    rc, stdout, err = _cli(capsys, *args, *shlex.split(hint), "--out", str(tmp_path / "b.yaml"))
+    assert rc == 0, err
+    robot = load_robot(tmp_path / "b.yaml")
+    assert robot.has_drums
+    assert robot.drum_radius.tolist() == [0.05] * 3 and robot.drum_inertia.tolist() == [1e-4] * 3
+    assert robot.torque_max.tolist() == [10.0] * 3
+
+
+def _every_field_robot():
+    """The spatial 8-cable example with every per-cable field given, some on a few cables only."""
+    return load_robot(Path(__file__).parents[1] / "examples" / "robots" / "spatial_8_cables.yaml", [
+        "defaults.speed_max=20", "defaults.friction_coulomb=0.01", "cables.2.friction_viscous=1e-4",
+        "cables.3.friction_viscous=2e-4", "cables.1.cable_density=0.02", "cables.5.cable_stiffness=2.5e5",
+        "cables.6.cable_stiffness=3e5", "gravity=[0,0,-9.81]"])
+
+
+def test_export_lists_every_field_caspr_cannot_hold(tmp_path, capsys):
+    """Every field of the robot either comes back from the files (exactly) or is named under
+    dropped:, with the cables concerned and their values."""
+    import dataclasses
+
+    robot = _every_field_robot()
+    assert robot.has_drums and robot.has_friction and robot.has_cable_mass and robot.is_elastic
+    bodies, cables, dropped = export_caspr(robot, tmp_path)
+    n = robot.cable_names
+    assert f"friction_coulomb 0.01 N m on cables {', '.join(map(repr, n))}: CASPR has no drive-train friction" in dropped
+    assert (f"friction_viscous on cables {n[1]!r} (0.0001 N m s/rad), {n[2]!r} (0.0002 N m s/rad): "
+            "CASPR has no drive-train friction") in dropped
+    assert f"cable_density 0.02 kg/m on cable {n[0]!r}: CASPR's cables are massless" in dropped
+    again = import_caspr(bodies, cables).robot()
+    named = {line.split(" ", 1)[0] for line in dropped}
+    for f in dataclasses.fields(robot):
+        if f.name in named or (f.name == "has_drums" and "drum_radius" in named):
+            continue
+        a, b = getattr(robot, f.name), getattr(again, f.name)
+        if isinstance(a, np.ndarray):
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+        else:
+            assert a == b, f.name
+    assert named == {"drum_radius", "drum_inertia", "torque_max", "speed_max", "friction_coulomb", "friction_viscous",
+                     "cable_density", "description"}
+    assert again.has_drums is False  # said by the drum_radius line
+    # the command line: the same lines under dropped:, and in --json
+    argv = ["export", "caspr", "--out", str(tmp_path / "cli"), "--set", "defaults.friction_coulomb=0.01",
+            "--set", "cables.2.cable_density=0.03"]
+    rc, stdout, err = _cli(capsys, *argv)
+    assert rc == 0 and err == ""
+    assert "dropped: friction_coulomb 0.01 N m on cables '1', '2', '3', '4': CASPR has no drive-train friction" in stdout
+    assert "dropped: cable_density 0.03 kg/m on cable '2': CASPR's cables are massless" in stdout
+    rc, stdout, _ = _cli(capsys, *argv, "--json", "--force")
+    import json
+
+    got = json.loads(stdout)["dropped"]
+    assert "friction_coulomb 0.01 N m on cables '1', '2', '3', '4': CASPR has no drive-train friction" in got
+    assert "cable_density 0.03 kg/m on cable '2': CASPR's cables are massless" in got
+
+
+def test_export_writes_cable_stiffness_as_linear_springs(tmp_path):
+    robot = _every_field_robot()
+    bodies, cables, dropped = export_caspr(robot, tmp_path)
+    assert not any(line.startswith("cable_stiffness") for line in dropped)
+    cset = ET.parse(cables).getroot().find("cable_set")
+    tags = [(c.tag, c.get("name"), c.findtext("properties/K")) for c in cset]
+    n = robot.cable_names
+    assert tags == [("cable_ideal", n[i], None) for i in range(4)] + [
+        ("cable_linear_spring", n[4], "250000.0"), ("cable_linear_spring", n[5], "300000.0")] + [
+        ("cable_ideal", n[i], None) for i in range(6, 8)]
+    again = import_caspr(bodies, cables).robot()
+    np.testing.assert_array_equal(again.cable_stiffness, robot.cable_stiffness)  # inf where rigid
+    _same_robot(robot, again)
+
+
+def test_export_creates_the_folder(tmp_path, capsys):
+    """``--out caspr_model/`` as in the README: the folder (and its parents) made when missing."""
+    out = tmp_path / "new" / "caspr_model"
+    rc, stdout, err = _cli(capsys, "export", "caspr", "--out", str(out) + "/")
+    assert rc == 0 and err == ""
+    files = sorted(p.name for p in out.iterdir())
+    assert files == ["thesis-planar-4_bodies.xml", "thesis-planar-4_cables.xml"]
+    _same_robot(load_robot(None).replace(drum_radius=None, drum_inertia=None, torque_max=None, has_drums=False),
+                import_caspr(out / files[0], out / files[1]).robot())
+
+
+def test_export_that_fails_leaves_nothing(tmp_path, monkeypatch):
+    """A failure while the files are written: no file, no temporary, no folder made for them."""
+    import cdpr.interop.caspr as caspr_module
+
+    def fail(src, dst):
+        raise OSError(28, "No space left on device", str(dst))
+
+    monkeypatch.setattr(caspr_module.os, "replace", fail)
+    with pytest.raises(OSError, match="No space left"):
+        export_caspr(load_robot(None), tmp_path / "a" / "b")
+    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "kept").mkdir()
+    with pytest.raises(OSError):
+        export_caspr(load_robot(None), tmp_path / "kept")
+    assert list((tmp_path / "kept").iterdir()) == []  # an existing folder is kept, empty as it was

@@ -9,7 +9,9 @@ The format, as CASPR's loaders read it (``SystemModelBodies``, ``BodyModelRigid`
   sits at the parent location plus the joint's translation, the centre of mass at
   ``com_location`` in the link frame; an inertia about the joint is moved to the centre of mass.
 * ``<cables default_cable_set=...><cable_set id=...>`` of ``<cable_ideal name
-  attachment_reference="com|joint">`` with ``<properties><force_min><force_max>`` and
+  attachment_reference="com|joint">`` (or ``<cable_linear_spring>``, whose ``<properties>`` add
+  ``<K>``: CASPR's spring rate is ``K / length``, so ``K`` is the cable's EA [N], imported as
+  ``cable_stiffness``) with ``<properties><force_min><force_max>`` and
   ``<attachments>`` of two ``<attachment><link>0|1</link><location>x y z</location>``: link 0 a
   point of the base frame (the anchor), link 1 a point of the platform relative to its centre of
   mass (``com``) or to the joint frame (``joint``).
@@ -26,8 +28,9 @@ drums or motors: the robot has an ideal drive train (tension limits only).
 
 Refused, with a message naming the element: multi-link models (MCDM/HCDM), joints without a
 motion type here (revolute, universal, spherical, ...), pulleys (``base_rotating_pulley``),
-cables other than ``cable_ideal`` (springs, variable stiffness, muscles), cables with more than
-two attachments, cables that leave the plane of a planar joint.
+cables other than ``cable_ideal`` and ``cable_linear_spring`` (passive springs, variable
+stiffness, muscles), cables with more than two attachments, cables that leave the plane of a
+planar joint. A refused cable set's message ends with the file's cable sets that do import.
 """
 
 from __future__ import annotations
@@ -44,6 +47,9 @@ from ..robot_file import FORMAT
 from ._xml import ImportedModel, ModelFileError, child, number, numbers, read_xml
 
 __all__ = ["import_caspr", "export_caspr", "JOINT_TYPES", "CASPR_GRAVITY"]
+
+#: The import's example of a drive train added on the command line (one ``--set`` per key).
+DRIVE_TRAIN_HINT = "--set defaults.drum_radius=0.05 --set defaults.drum_inertia=1e-4 --set defaults.torque_max=10"
 
 #: CASPR's gravity constant [m/s^2], along -z of the base frame.
 CASPR_GRAVITY = 9.81
@@ -67,6 +73,9 @@ _NORMAL = {"xy": 2, "xz": 1, "yz": 0}
 # the planar angle here turns the plane's first axis towards its second; CASPR's PLANAR_XZ is a
 # rotation about +y, which turns x towards -z
 _ANGLE_SIGN = {"xy": 1.0, "xz": -1.0, "yz": 1.0}
+#: CASPR's cable models that import: rigid (``cable_ideal``) and linearly elastic
+#: (``cable_linear_spring``, ``<K>`` = EA [N], CASPR's spring rate being ``K / length``)
+_CABLE_MODELS = ("cable_ideal", "cable_linear_spring")
 _INERTIA_TAGS = ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")
 _OUT_OF_PLANE_TOL = 1e-9
 
@@ -106,8 +115,92 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     Raises
     ------
     ModelFileError
-        One line naming the file, the element and the value (module docstring).
+        One line naming the file, the element and the value (module docstring); when the chosen
+        cable set is refused, the line ends with the file's cable sets that do import.
     """
+    return _import_caspr(bodies, cables, cable_set, others=True)
+
+
+def _set_imports(bodies, cables, cable_set: str) -> bool:
+    """Whether ``cable_set`` of the file imports as a valid robot."""
+    from ..robot import RobotError
+
+    try:
+        _import_caspr(bodies, cables, cable_set, others=False).robot()
+    except RobotError:
+        return False
+    return True
+
+
+def _read_cable_set(cset, cw: str, kind, jtype: str, base, com, rigid: bool, notes: list):
+    """The cables of one ``<cable_set>``: names, anchors and attachments (in the plane for a
+    planar joint), tension limits [N] and axial stiffnesses EA [N] (``inf``: ideal cable)."""
+    anchors, atts, tmin, tmax, names, stiffness, diameters = [], [], [], [], [], [], []
+    for n, cab in enumerate(cset):
+        if cab.tag not in _CABLE_MODELS:
+            raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only " + " and ".join(
+                f"<{t}>" for t in _CABLE_MODELS) + " (driven cables, rigid or linearly elastic)")
+        name = cab.get("name") or str(n + 1)
+        if name in names:  # CASPR does not require unique names; a robot file does
+            notes.append(f"cable name {name!r} repeats: cable {n + 1} is named {name + f'#{n + 1}'!r}")
+            name = f"{name}#{n + 1}"
+        w = f"{cw}.{name}"
+        aref = cab.get("attachment_reference")
+        if aref not in ("com", "joint"):
+            raise ModelFileError(f"{w}: attachment_reference {aref!r}; expected 'com' or 'joint'")
+        props = child(cab, "properties", w)
+        tmin.append(number(child(props, "force_min", w + ".properties").text, f"{w}.force_min", "N"))
+        tmax.append(number(child(props, "force_max", w + ".properties").text, f"{w}.force_max", "N"))
+        if cab.tag == "cable_linear_spring":  # CASPR's spring rate is K / length: K is EA [N]
+            k = number(child(props, "K", w + ".properties").text, f"{w}.K", "N")
+            if not k > 0:
+                raise ModelFileError(f"{w}.K: must be > 0 N (the cable's EA), got {k:g} N")
+            stiffness.append(k)
+        else:
+            stiffness.append(math.inf)
+        points = {}
+        for att in child(cab, "attachments", w):
+            if att.tag != "attachment":
+                raise ModelFileError(f"{w}: <{att.tag}> is not supported; only <attachment> points (no pulleys)")
+            linknum = number(child(att, "link", w + ".attachment").text, f"{w}.attachment.link")
+            if linknum not in (0.0, 1.0) or linknum in points:
+                raise ModelFileError(f"{w}: attachments on links {sorted(points) + [linknum]}; a cable here runs "
+                                     "from the base (link 0) to the platform (link 1) only")
+            points[linknum] = numbers(child(att, "location", w + ".attachment").text, f"{w}.attachment.location", 3, "m")
+        if set(points) != {0.0, 1.0}:
+            raise ModelFileError(f"{w}: attachments missing: expected one on link 0 (base) and one on link 1 "
+                                 f"(platform), got links {sorted(int(k) for k in points)}")
+        anchor = points[0.0]
+        att_com = points[1.0] - (com if aref == "joint" else 0.0)
+        if kind in _PLANES:
+            normal = _NORMAL[kind]
+            off = anchor[normal] - (base[normal] + com[normal] + att_com[normal])
+            if abs(off) > _OUT_OF_PLANE_TOL:
+                raise ModelFileError(f"{w}: the cable leaves the {kind.upper()} plane of joint {jtype} by {off:g} m "
+                                     f"(anchor {'xyz'[normal]} = {anchor[normal]:g} m)")
+            ii = list(_PLANES[kind])
+            anchors.append(anchor[ii])
+            atts.append(att_com[ii])
+        else:
+            anchors.append(anchor)
+            atts.append(att_com)
+        if props.find("diameter") is not None:
+            diameters.append(name)
+        names.append(name)
+    if not anchors:
+        raise ModelFileError(f"{cw}: no cables")
+    if diameters:
+        notes.append("cable diameter (<diameter>, CASPR's interference checks) not modelled: cables "
+                     + ", ".join(diameters))
+    if not rigid:
+        atts_nz = [a for a in atts if np.any(a != 0)]
+        if atts_nz:
+            raise ModelFileError(f"{cw}: a platform attachment is not at the centre of mass {atts_nz[0].tolist()} m, "
+                                 f"but joint {jtype} is a point (no rotation)")
+    return names, anchors, atts, tmin, tmax, stiffness
+
+
+def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
     bfile, cfile = f"CASPR bodies file {bodies}", f"CASPR cables file {cables}"
     broot = read_xml(bodies, "CASPR bodies file", "bodies_system")
     croot = read_xml(cables, "CASPR cables file", "cables")
@@ -192,52 +285,20 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     if not chosen:
         raise ModelFileError(f"{cfile}: no <cable_set id={want!r}>; the file has {ids}")
     cw = f"{cfile}: cable_set {want!r}"
-    anchors, atts, tmin, tmax, names = [], [], [], [], []
-    for n, cab in enumerate(chosen[0]):
-        if cab.tag != "cable_ideal":
-            raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only <cable_ideal> (rigid massless cables)")
-        name = cab.get("name") or str(n + 1)
-        if name in names:  # CASPR does not require unique names; a robot file does
-            notes.append(f"cable name {name!r} repeats: cable {n + 1} is named {name + f'#{n + 1}'!r}")
-            name = f"{name}#{n + 1}"
-        w = f"{cw}.{name}"
-        aref = cab.get("attachment_reference")
-        if aref not in ("com", "joint"):
-            raise ModelFileError(f"{w}: attachment_reference {aref!r}; expected 'com' or 'joint'")
-        props = child(cab, "properties", w)
-        tmin.append(number(child(props, "force_min", w + ".properties").text, f"{w}.force_min", "N"))
-        tmax.append(number(child(props, "force_max", w + ".properties").text, f"{w}.force_max", "N"))
-        points = {}
-        for att in child(cab, "attachments", w):
-            if att.tag != "attachment":
-                raise ModelFileError(f"{w}: <{att.tag}> is not supported; only <attachment> points (no pulleys)")
-            linknum = number(child(att, "link", w + ".attachment").text, f"{w}.attachment.link")
-            if linknum not in (0.0, 1.0) or linknum in points:
-                raise ModelFileError(f"{w}: attachments on links {sorted(points) + [linknum]}; a cable here runs "
-                                     "from the base (link 0) to the platform (link 1) only")
-            points[linknum] = numbers(child(att, "location", w + ".attachment").text, f"{w}.attachment.location", 3, "m")
-        if set(points) != {0.0, 1.0}:
-            raise ModelFileError(f"{w}: attachments missing: expected one on link 0 (base) and one on link 1 "
-                                 f"(platform), got links {sorted(int(k) for k in points)}")
-        anchor = points[0.0]
-        att_com = points[1.0] - (com if aref == "joint" else 0.0)
-        if kind in _PLANES:
-            normal = _NORMAL[kind]
-            off = anchor[normal] - (base[normal] + com[normal] + att_com[normal])
-            if abs(off) > _OUT_OF_PLANE_TOL:
-                raise ModelFileError(f"{w}: the cable leaves the {kind.upper()} plane of joint {jtype} by {off:g} m "
-                                     f"(anchor {'xyz'[normal]} = {anchor[normal]:g} m)")
-            ii = list(_PLANES[kind])
-            anchors.append(anchor[ii])
-            atts.append(att_com[ii])
-        else:
-            anchors.append(anchor)
-            atts.append(att_com)
-        names.append(name)
-    if not anchors:
-        raise ModelFileError(f"{cw}: no cables")
-
     rigid = motion.endswith("rigid")
+    try:
+        names, anchors, atts, tmin, tmax, stiffness = _read_cable_set(chosen[0], cw, kind, jtype, base, com, rigid, notes)
+    except ModelFileError as exc:
+        if not others:
+            raise
+        good = [i for i in ids if i != want and _set_imports(bodies, cables, i)]
+        hint = (f"the file's cable sets that import: {', '.join(repr(i) for i in good)} (choose one with --cable-set)"
+                if good else "no other cable set of this file imports")
+        raise ModelFileError(f"{exc}; {hint}") from None
+    if any(math.isfinite(k) for k in stiffness):
+        notes.append("<cable_linear_spring> K read as cable_stiffness EA [N]: CASPR's spring rate K/l takes the "
+                     "current length l, cdpr's EA/l0 the unstretched one (they differ by the strain tension/EA)")
+
     platform = {"mass": mass}
     if kind in _PLANES:
         ii = list(_PLANES[kind])
@@ -262,19 +323,16 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
             notes.append("joint orientation limits (q_min/q_max) not modelled")
     if not rigid and np.any(J != 0):
         notes.append("the link's inertia tensor is not used: the platform is a point")
-    if not rigid:
-        atts_nz = [a for a in atts if np.any(a != 0)]
-        if atts_nz:
-            raise ModelFileError(f"{cw}: a platform attachment is not at the centre of mass {atts_nz[0].tolist()} m, "
-                                 f"but joint {jtype} is a point (no rotation)")
     notes.append("no drums or motors in a CASPR model: an ideal drive train (tension limits only); add them "
-                 "with --set defaults.drum_radius=... defaults.drum_inertia=... defaults.torque_max=...")
+                 "with one --set per key, e.g. " + DRIVE_TRAIN_HINT + " [m, kg m^2, N m]")
     cables_out = []
     for k in range(len(names)):
         c = {"name": names[k], "anchor": anchors[k].tolist()}
         if rigid:
             c["attachment"] = atts[k].tolist()
         c["tension_min"], c["tension_max"] = tmin[k], tmax[k]
+        if math.isfinite(stiffness[k]):
+            c["cable_stiffness"] = stiffness[k]
         cables_out.append(c)
     stem = Path(bodies).name
     stem = stem[: -len("_bodies.xml")] if stem.endswith("_bodies.xml") else Path(bodies).stem
@@ -307,6 +365,28 @@ def _element(parent, tag, text=None, **attrs):
     return e
 
 
+#: Per-cable fields CASPR's cables cannot hold: (field, unit, the cables that have one, why).
+_NOT_HELD = (
+    ("drum_radius", "m", lambda v: np.ones(v.shape, bool), "CASPR has no drums"),
+    ("drum_inertia", "kg m^2", lambda v: v > 0, "CASPR has no drums"),
+    ("torque_max", "N m", np.isfinite, "CASPR has no motors"),
+    ("speed_max", "rad/s", np.isfinite, "CASPR has no motors"),
+    ("friction_coulomb", "N m", lambda v: v > 0, "CASPR has no drive-train friction"),
+    ("friction_viscous", "N m s/rad", lambda v: v > 0, "CASPR has no drive-train friction"),
+    ("cable_density", "kg/m", lambda v: v > 0, "CASPR's cables are massless"),
+)
+
+
+def _on_cables(robot, values, mask, unit: str) -> str:
+    """``0.01 N m on cables '1', '2'`` (one value) or ``on cables '1' (0.01 N m), '2' (0.02 N m)``."""
+    idx = np.flatnonzero(mask)
+    vals = [float(values[i]) for i in idx]
+    cables = "cable" if len(idx) == 1 else "cables"
+    if len(set(vals)) == 1:
+        return f"{vals[0]!r} {unit} on {cables} " + ", ".join(repr(robot.cable_names[i]) for i in idx)
+    return "on cables " + ", ".join(f"{robot.cable_names[i]!r} ({v!r} {unit})" for i, v in zip(idx, vals))
+
+
 def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False):
     """Write a robot as a CASPR model: ``NAME_bodies.xml`` and ``NAME_cables.xml`` in ``out_dir``.
 
@@ -314,31 +394,43 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     ----------
     robot : Robot
     out_dir : str or Path
-        An existing folder.
+        The folder of the two files; created, with its parents, when missing (and removed again
+        when the files cannot be written). Other files in it are left alone.
     name : str, optional
         The model name (file prefix); the robot's name by default.
     force : bool
-        Overwrite existing files.
+        Overwrite the two files when they exist.
 
     Returns
     -------
     bodies, cables : Path
     dropped : list of str
-        What CASPR's ideal model cannot hold (drums, motors, limits, a gravity other than its own),
-        one line each.
+        What CASPR's files cannot hold, one line per field naming the cables concerned and their
+        values: drums, motors, drive-train friction, cable mass, a gravity other than CASPR's, the
+        description, a name the file prefix changes.
 
     Notes
     -----
     A planar robot goes to the XY plane (``P_XY``/``PLANAR_XY``) without gravity, to the XZ plane
     with gravity ``(0, -9.81)``; a spatial robot to ``T_XYZ``/``SPATIAL_EULER_XYZ``. The frame
-    box becomes ``q_min``/``q_max`` (rotations ``-pi..pi``), its centre ``q_initial``. Both files
-    are written whole or not at all.
+    box becomes ``q_min``/``q_max`` (rotations ``-pi..pi``), its centre ``q_initial``. A cable
+    with a finite ``cable_stiffness`` becomes a ``<cable_linear_spring>`` whose ``<K>`` is that EA
+    [N] (CASPR's spring rate is ``K / length``), the others ``<cable_ideal>``. Both files are
+    written whole or not at all.
     """
+    from ..files import OutputError, check_folder_writable, check_replaceable
+
     out = Path(out_dir)
-    if not out.is_dir():
-        raise ModelFileError(f"--out: {str(out_dir)!r} is not an existing folder")
+    if out.exists() and not out.is_dir():
+        raise ModelFileError(f"--out: {str(out_dir)!r} exists and is not a folder")
     stem = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in (name or robot.name)) or "robot"
     paths = out / f"{stem}_bodies.xml", out / f"{stem}_cables.xml"
+    try:
+        check_folder_writable(out, paths[0].name)
+        for p in paths:
+            check_replaceable(p)  # a folder or device of that name is refused even with force
+    except OutputError as exc:
+        raise ModelFileError(f"--out: {exc}") from None
     for p in paths:
         if p.exists() and not force:
             raise ModelFileError(f"--out: {str(p)!r} exists; use --force to overwrite")
@@ -364,14 +456,16 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
 
         def embed(v):
             return np.asarray(v, float)
-    if robot.has_drums:
-        dropped.append(f"drum_radius {robot.drum_radius.tolist()} m: CASPR has no drums")
-    if robot.has_drum_inertia:
-        dropped.append(f"drum_inertia {robot.drum_inertia.tolist()} kg m^2: CASPR has no drums")
-    if robot.has_torque_limits:
-        dropped.append(f"torque_max {robot.torque_max.tolist()} N m: CASPR has no motors")
-    if robot.has_speed_limits:
-        dropped.append(f"speed_max {robot.speed_max.tolist()} rad/s: CASPR has no motors")
+    for key, unit, where, why in _NOT_HELD:
+        values = getattr(robot, key)
+        mask = where(values) & (robot.has_drums if key == "drum_radius" else True)
+        if np.any(mask):
+            dropped.append(f"{key} {_on_cables(robot, values, mask, unit)}: {why}")
+    if robot.description:
+        dropped.append(f"description {robot.description!r}: CASPR's files have no description")
+    if stem != robot.name:
+        dropped.append(f"name {robot.name!r}: the files are named {stem!r}, which an import takes as the robot's "
+                       "name (the link's name attribute keeps the robot's)")
 
     lo, hi = robot.frame_min, robot.frame_max
     centre = 0.5 * (lo + hi)
@@ -403,8 +497,12 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     croot = ET.Element("cables", default_cable_set="cdpr")
     cset = _element(croot, "cable_set", id="cdpr")
     for i, cname in enumerate(robot.cable_names):
-        cab = _element(cset, "cable_ideal", name=cname, attachment_reference="com")
+        elastic = math.isfinite(robot.cable_stiffness[i])
+        cab = _element(cset, "cable_linear_spring" if elastic else "cable_ideal", name=cname,
+                       attachment_reference="com")
         props = _element(cab, "properties")
+        if elastic:  # CASPR's K is EA [N]: its spring rate is K / length
+            _element(props, "K", repr(float(robot.cable_stiffness[i])))
         _element(props, "force_min", repr(float(robot.tension_min[i])))
         _element(props, "force_max", repr(float(robot.tension_max[i])))
         atts = _element(cab, "attachments")
@@ -417,17 +515,31 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     for root in (broot, croot):
         ET.indent(root)
         texts.append('<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n")
+    created = []  # the folders made here, removed again if the files cannot be written
+    probe = out
+    while not probe.exists():
+        created.append(probe)
+        probe = probe.parent
     tmps = []
     try:
+        out.mkdir(parents=True, exist_ok=True)
         for p, text in zip(paths, texts):
             fd, tmp = tempfile.mkstemp(dir=out, prefix=f".{p.name}.", suffix=".tmp")
+            tmps.append(tmp)
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(text)
-            tmps.append(tmp)
+                fh.flush()
+                os.fsync(fh.fileno())
         for p, tmp in zip(paths, tmps):
             os.replace(tmp, p)
-    finally:
+    except BaseException:
         for tmp in tmps:
             if os.path.exists(tmp):
                 os.unlink(tmp)
+        for folder in created:  # deepest first; only the folders made here, if still empty
+            try:
+                folder.rmdir()
+            except OSError:
+                break
+        raise
     return paths[0], paths[1], dropped

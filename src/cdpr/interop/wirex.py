@@ -40,7 +40,7 @@ pulley radius (WireLib's default kinematics ignores pulleys) are not modelled an
 non-zero. Without a ``<winch>`` for a chain the drive train is ideal and ``f_max`` must come from
 an override. :attr:`ImportedModel.initial_pose` is the centre of the frame box, unrotated; the frame box is the
 anchors' bounding box moved by the centre of gravity (so the platform frame's origin stays in the
-anchors' box), or the one given with ``--set frame.min=... frame.max=...`` (a suspended robot's
+anchors' box), or the one given with ``--set frame.min=[...] --set frame.max=[...]`` (a suspended robot's
 anchors have a flat box).
 
 Most of WireLib's sample files carry its writer's placeholder platform (25 kg, ``Ixx="14"``
