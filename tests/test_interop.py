@@ -543,6 +543,12 @@ def test_export_lists_every_field_caspr_cannot_hold(tmp_path, capsys):
     assert named == {"drum_radius", "drum_inertia", "torque_max", "speed_max", "friction_coulomb", "friction_viscous",
                      "cable_density", "description"}
     assert again.has_drums is False  # said by the drum_radius line
+    # a file prefix other than the robot's name renames the robot on import: said too
+    bodies, cables, dropped = export_caspr(robot, tmp_path, name="other name")
+    assert bodies.name == "other_name_bodies.xml"
+    assert f"name {robot.name!r}: the files are named 'other_name', which an import takes as the robot's name " \
+           "(the link's name attribute keeps the robot's)" in dropped
+    assert import_caspr(bodies, cables).robot().name == "other_name"
     # the command line: the same lines under dropped:, and in --json
     argv = ["export", "caspr", "--out", str(tmp_path / "cli"), "--set", "defaults.friction_coulomb=0.01",
             "--set", "cables.2.cable_density=0.03"]

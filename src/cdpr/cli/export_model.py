@@ -8,14 +8,15 @@ from .common import add_robot_arguments, load_robot_from_args, print_json
 def register(sub):
     p = sub.add_parser("export", help="write a robot as a CASPR model",
                        description="Write a robot as CASPR's two XML files (NAME_bodies.xml, NAME_cables.xml); "
-                                   "what CASPR cannot hold (drums, motors) is reported as dropped.")
+                                   "cable_stiffness becomes CASPR's linear-spring K; what CASPR cannot hold (drums, motors, "
+                                   "friction, cable mass, ...) is listed as dropped, per field with its cables.")
     fmt = p.add_subparsers(dest="format", metavar="FORMAT", parser_class=type(p))
     fmt.required = True
     c = fmt.add_parser("caspr", help="CASPR's bodies and cables XML files")
     add_robot_arguments(c)
-    c.add_argument("--out", required=True, metavar="DIR", help="an existing folder for the two files")
+    c.add_argument("--out", required=True, metavar="DIR", help="the folder for the two files (created with its parents if missing)")
     c.add_argument("--name", default=None, help="the model name, the files' prefix (default: the robot's name)")
-    c.add_argument("--force", action="store_true", help="overwrite existing files")
+    c.add_argument("--force", action="store_true", help="overwrite the two files if they exist")
     c.add_argument("--json", action="store_true", help="one JSON object on stdout")
     c.set_defaults(run=run)
 
