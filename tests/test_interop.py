@@ -605,3 +605,12 @@ def test_export_that_fails_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(OSError):
         export_caspr(load_robot(None), tmp_path / "kept")
     assert list((tmp_path / "kept").iterdir()) == []  # an existing folder is kept, empty as it was
+
+
+def test_caspr_cable_diameter_is_noted(tmp_path):
+    text = (DATA / "planar_xy_cables.xml").read_text().replace(
+        "<force_max>1000</force_max>", "<force_max>1000</force_max><diameter>0.002</diameter>", 2)
+    model = import_caspr(DATA / "planar_xy_bodies.xml", _write(tmp_path, "d_cables.xml", text))
+    assert "cable diameter (<diameter>, CASPR's interference checks) not modelled: cables cable 1, cable 2" in model.notes
+    assert not any("diameter" in n for n in import_caspr(DATA / "planar_xy_bodies.xml",
+                                                         DATA / "planar_xy_cables.xml").notes)
