@@ -24,6 +24,21 @@ def test_import_loads_numpy_and_scipy_only():
     assert out.stdout.strip() == ""
 
 
+def test_the_command_lines_parser_loads_no_optimiser_and_no_plotting():
+    """`cdpr --help` and a mistyped option need only the parser: building it imports every
+    command's module, and none of them may pull in scipy.optimize (1 s of start-up), matplotlib,
+    numba or dask at import (the tensions' NNLS once did, through the inverse-dynamics module)."""
+    code = (
+        "import sys\n"
+        "from cdpr.cli import build_parser\n"
+        "build_parser().format_help()\n"
+        "heavy = ('scipy.optimize', 'scipy.integrate', 'matplotlib', 'numba', 'dask', 'yaml')\n"
+        "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in heavy or m.startswith(heavy))))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+
+
 PUBLIC_MODULES = [
     "cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.solvers",
     "cdpr.indices", "cdpr.law_check", "cdpr.trajectory", "cdpr.simulation", "cdpr.tensions", "cdpr.plotting",
