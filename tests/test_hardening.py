@@ -16,6 +16,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import GOOD_PLANAR_YAML as GOOD
 
 from cdpr.cli import main, print_error
 from cdpr.robot import RobotError, _show
@@ -221,6 +222,9 @@ def test_a_lone_surrogate_in_a_file_name_is_one_line_through_the_real_script(tmp
     ("defaults.torque_max=1e-320", "cables.1.torque_max: 9.99989e-321 N m is outside the accepted range"),
     ("defaults.speed_max=1e300", "cables.1.speed_max: 1e+300 rad/s is outside the accepted range"),
     ("cables.3.torque_max=1e13", "cables.3.torque_max: 1e+13 N m is outside the accepted range"),
+    # friction had no upper range: 1e308 reached the LPs as inf ("A_ub must not contain inf")
+    ("defaults.friction_viscous=1e308", "cables.1.friction_viscous: 1e+308 N m s/rad is outside the accepted range"),
+    ("cables.2.friction_coulomb=1e308", "cables.2.friction_coulomb: 1e+308 N m is outside the accepted range"),
 ])
 def test_extreme_values_are_refused_by_a_physical_range(override, message):
     with pytest.raises(RobotError) as info:
@@ -229,9 +233,26 @@ def test_extreme_values_are_refused_by_a_physical_range(override, message):
 
 
 @pytest.mark.parametrize("override", ["platform.mass=1e-9", "platform.mass=1e6", "cables.*.tension_min=0", "cables.*.tension_min=1e-300",
-                                      "defaults.speed_max=1e6", "cables.1.anchor=[0, 1e-17]"])
+                                      "defaults.speed_max=1e6", "cables.1.anchor=[0, 1e-17]",
+                                      "defaults.friction_viscous=1e-300", "defaults.friction_coulomb=1e3"])
 def test_extreme_but_physical_values_are_accepted(override):
     load_robot(None, [override])
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("name", '"bad\\ud800name"', "name: character 4 is U+D800, a lone surrogate"),
+    ("description", '"two\\nlines \\udfff"', "description: character 11 is U+DFFF, a lone surrogate"),
+    ("name", '"two\\nlines"', "name: expected one printable line"),
+    ("name", "x" * 201, "name: expected one printable line of at most 200 characters"),
+])
+def test_robot_name_and_description_must_be_text(tmp_path, capsys, key, value, message):
+    """A lone surrogate in the name ("\\ud800" in YAML) was accepted, and `validate` printed
+    "valid" before failing with UnicodeEncodeError on the name line."""
+    text = GOOD.replace("name: good-planar", f"{key}: {value}") if key == "name" else GOOD + f"{key}: {value}\n"
+    path = tmp_path / "robot.yaml"
+    path.write_text(text, encoding="utf-8")
+    rc = main(["validate", str(path)])
+    _one_line_error(capsys, rc, message)
 
 
 def test_check_prints_margins_when_no_index_point_is_solved(capsys):

@@ -55,10 +55,14 @@ RANGES = {
     "speed_max": (1e-12, 1e12, "rad/s"),
     "cable_stiffness": (1e-12, 1e15, "N"),
     "cable_density": (0.0, 1e6, "kg/m"),
+    "friction_coulomb": (0.0, 1e12, "N m"),
+    "friction_viscous": (0.0, 1e12, "N m s/rad"),
 }
+#: The longest robot name [characters]: one line in every report and figure title.
+MAX_NAME_LENGTH = 200
 _ZERO_ALLOWED = {"drum_inertia"}  # massless drums (an ideal drive train)
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
-              "speed_max", "cable_stiffness", "cable_density"}
+              "speed_max", "cable_stiffness", "cable_density", "friction_coulomb", "friction_viscous"}
 _FIELD = {"anchors": "anchor", "attachments": "attachment", "mass": "platform.mass", "inertia": "platform.inertia",
           "frame_min": "frame.min", "frame_max": "frame.max"}
 
@@ -363,7 +367,8 @@ class Robot:
             raise RobotError(f"frame.max: must be >= frame.min = {_fmt(lo)} m, got {_fmt(hi)} m")
         set_("frame_min", _readonly(lo))
         set_("frame_max", _readonly(hi))
-        set_("name", str(self.name))
+        set_("name", self._text("name", self.name, one_line=True))
+        set_("description", self._text("description", self.description, one_line=False))
         self._check_ranges()
 
     def _check_ranges(self):
@@ -393,6 +398,20 @@ class Robot:
                              + (" (or 0)" if key in _ZERO_ALLOWED and lo > 0 else ""))
 
     # helpers ----------------------------------------------------------------------
+    @staticmethod
+    def _text(key, value, one_line: bool) -> str:
+        """``value`` as text that every output can carry: no lone surrogates (they cannot be written
+        as UTF-8, so a command failed after printing half its report), and for the name one
+        printable line of at most :data:`MAX_NAME_LENGTH` characters."""
+        text = str(value)
+        bad = next((i for i, ch in enumerate(text) if "\ud800" <= ch <= "\udfff"), None)
+        if bad is not None:
+            raise RobotError(f"{key}: character {bad + 1} is U+{ord(text[bad]):04X}, a lone surrogate, not text "
+                             f"(got {_show(text)})")
+        if one_line and (len(text) > MAX_NAME_LENGTH or not text.isprintable()):
+            raise RobotError(f"{key}: expected one printable line of at most {MAX_NAME_LENGTH} characters, got {_show(text)}")
+        return text
+
     @staticmethod
     def _scalar(name, value, unit) -> float:
         if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308:
