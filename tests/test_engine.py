@@ -54,6 +54,29 @@ def test_unreachable_scheduler_is_one_line_exit_2(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "scheduler" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "r.jsonl").exists()  # it was left with its header only
+
+
+@pytest.mark.parametrize("address, message", [
+    ("tls://127.0.0.1:8786", "needs Dask's TLS settings"),  # distributed raised TypeError (no ssl_context)
+    ("ucx://127.0.0.1:8786", "needs UCX"),  # TypeError: Can't instantiate abstract class UCXConnector
+    ("foo://127.0.0.1:8786", "unknown transport 'foo'"),
+])
+def test_a_scheduler_address_that_cannot_work_is_refused_before_anything_runs(tmp_path, capsys, address, message):
+    pytest.importorskip("distributed")
+    if address.startswith("ucx"):
+        import importlib.util
+
+        if importlib.util.find_spec("distributed_ucxx") is not None:
+            pytest.skip("UCX is installed here")
+    from cdpr.cli import main
+
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(json.dumps(SPEC))
+    rc = main(["sweep", "run", str(sweep), "--out", str(tmp_path / "r.jsonl"), "--scheduler", address])
+    err = capsys.readouterr().err
+    assert rc == 2 and message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == [sweep]
 
 
 def _records(path):

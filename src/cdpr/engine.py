@@ -69,6 +69,35 @@ class _InMode:
             return self.func(item)
 
 
+#: The Dask transports a scheduler address may name; ``host:port`` alone means tcp.
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx", "inproc")
+
+
+def _first_line(exc) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0][:200] if text else ""
+
+
+def _check_scheme(address: str) -> None:
+    """Refuse, before anything runs, an address whose transport cannot work here: an unknown
+    scheme, TLS without Dask's TLS settings, UCX without its package."""
+    scheme = address.split("://", 1)[0].lower() if "://" in address else "tcp"
+    if scheme not in SCHEMES:
+        raise EngineError(f"scheduler: unknown transport {scheme!r} in {address!r}; expected one of "
+                          + ", ".join(f"{x}://" for x in SCHEMES))
+    if scheme in ("tls", "wss"):
+        import dask
+
+        if not dask.config.get("distributed.comm.tls.client.cert", None):
+            raise EngineError(f"scheduler: {address!r} needs Dask's TLS settings (distributed.comm.tls.ca-file, "
+                              "distributed.comm.tls.client.cert and .key in the Dask configuration), and none is set")
+    if scheme == "ucx":
+        import importlib.util
+
+        if importlib.util.find_spec("distributed_ucxx") is None:
+            raise EngineError(f"scheduler: {address!r} needs UCX (pip install distributed-ucxx), which is not installed")
+
+
 class Engine:
     """An open engine: serial, local processes, or a Dask client.
 
@@ -100,6 +129,8 @@ class Engine:
         if self.kind == "dask" and not dask_available():
             opt = "scheduler" if scheduler is not None else "workers"
             raise EngineError(f"{opt}: needs dask.distributed, which is not installed (pip install 'cdpr[dask]')")
+        if scheduler is not None:
+            _check_scheme(scheduler)
 
     # ------------------------------------------------------------------ life cycle
     def __enter__(self):
@@ -118,9 +149,10 @@ class Engine:
         if self.scheduler is not None:
             try:
                 self._client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
-            except (OSError, TimeoutError, ValueError) as exc:
+            except Exception as exc:  # whatever the comm layer raises (OSError, TimeoutError, TypeError of a
+                # transport set up wrongly, ...): one line, never a traceback
                 raise EngineError(f"scheduler: cannot connect to {self.scheduler!r} "
-                                  f"({type(exc).__name__}: {exc})") from None
+                                  f"({type(exc).__name__}: {_first_line(exc)})") from None
         else:
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
                                          dashboard_address=":0")  # any free port: no warning about 8787

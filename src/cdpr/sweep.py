@@ -527,7 +527,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         raise SweepError(f"shard: expected I/N with 0 <= I < N, got {i}/{n}")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise SweepError(f"jobs: expected a whole number >= 1, got {_show(jobs)}")
-    from .engine import Engine
+    from .engine import Engine, EngineError
 
     Engine(jobs=jobs, scheduler=scheduler, workers=workers)  # the options checked before any file is touched
     cases = sweep_cases(spec, shard)
@@ -540,6 +540,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     existed = out.exists()
     fh = _open_regular(out, write=True)
     ran = 0
+    leave_nothing = False
     try:
         _lock(fh, str(out))
         try:
@@ -575,8 +576,13 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
                             progress(ran, len(todo))
                 finally:
                     results.close()
+    except EngineError:  # the engine did not start (a scheduler out of reach): no file of ours is left
+        leave_nothing = not existed and ran == 0
+        raise
     finally:
         fh.close()  # releases the lock
+        if leave_nothing:
+            out.unlink(missing_ok=True)
     return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
 
 
