@@ -122,3 +122,71 @@ def test_command_line(tmp_path, capsys):
     assert s["positions"] == 2 and s["orientations"] == 2 and s["evaluations"] == 4
     rc, out, err = run_cli(capsys, "workspace", "orientation", "--resolution", "2,2,2")
     assert rc == 2 and "spatial-rigid" in err and err.count("\n") == 1 and out == ""
+
+
+def _held(robot, pose):
+    """Held at rest within [tension_min, min(tension_max, torque_max / r)]: a feasibility LP of its own."""
+    S = structure_matrix(robot, pose)
+    w = np.r_[-robot.mass * np.asarray(robot.gravity), 0, 0, 0]
+    hi = np.minimum(robot.tension_max, robot.torque_max / robot.drum_radius)
+    res = linprog(np.zeros(robot.m), A_eq=S, b_eq=w, bounds=list(zip(robot.tension_min, hi)), method="highs")
+    return res.status == 0
+
+
+def test_the_default_orientations_hold_part_of_the_shipped_robots_frame(robot):
+    """The defaults (3 deg tilt, 20 deg yaw, 27 orientations, the 8 x 6 x 4 grid) hold some positions
+    of examples/robots/spatial_8_cables.yaml at every orientation (none at the former 5 deg), each
+    checked against an LP written here at every orientation, and one not held is refused by it too."""
+    ws = orientation_workspace(robot, directions=[[0.0, 0.0, 1.0]])
+    assert len(ws.orientations) == 27 and ws.shape == (8, 6, 4)
+    assert 0.05 < ws.summary()["share_feasible"] < 0.5 and ws.empty_reason is None
+    held = np.flatnonzero(ws.feasible)
+    for i in held[:: max(1, len(held) // 4)]:
+        assert all(_held(robot, np.r_[ws.positions[i], rv]) for rv in ws.orientations)
+    i = np.flatnonzero(~ws.feasible)[0]
+    k = np.flatnonzero(~ws.wrench_feasible[i])[0]
+    assert not _held(robot, np.r_[ws.positions[i], ws.orientations[k]])
+
+
+def test_an_empty_result_says_which_orientation_and_cable_limit_fail_first(robot, capsys):
+    """Tilts up to 5 deg hold no position of the 4 x 3 x 2 grid: the reason names the first
+    orientation at which none held so far is held, and the position, cable and limit of the least
+    excess over the limits; checked with an LP of its own: held at every orientation before it,
+    not held at it, and the reported tensions apply the weight and break only by the excess."""
+    O = orientation_set(np.radians(5), 0.0, tilt_steps=2, azimuth_steps=4)
+    ws = orientation_workspace(robot, (4, 3, 2), O, [[0.0, 0.0, 1.0]], box=([-1.0, -0.75, 0.5], [1.0, 0.75, 1.5]))
+    assert not ws.feasible.any()
+    why = ws.empty_reason
+    k = why["orientation"]["index"]
+    p = np.array(why["position [m]"])
+    assert k > 0 and why["held_before"] >= 1
+    assert all(_held(robot, np.r_[p, rv]) for rv in O[:k]) and not _held(robot, np.r_[p, O[k]])
+    assert why["orientation"]["tilt [deg]"] == pytest.approx(5.0)
+    j = list(robot.cable_names).index(why["cable"])
+    lo, hi = robot.tension_min[j], min(robot.tension_max[j], robot.torque_max[j] / robot.drum_radius[j])
+    assert why["limit_value [N]"] == (lo if why["limit"] == "tension_min" else hi)
+    t = why["tension [N]"]
+    assert why["excess [N]"] == pytest.approx(lo - t if why["limit"] == "tension_min" else t - hi, abs=1e-6)
+    assert 0 < why["excess [N]"] <= why["total_excess [N]"] + 1e-9
+    # relaxing only that cable's limit to the reported tension holds the platform when it is the only excess
+    if why["excess [N]"] == pytest.approx(why["total_excess [N]"]):
+        S = structure_matrix(robot, np.r_[p, O[k]])
+        b = [(robot.tension_min[i], min(robot.tension_max[i], robot.torque_max[i] / robot.drum_radius[i]))
+             for i in range(robot.m)]
+        b[j] = (min(b[j][0], t - 1e-6), max(b[j][1], t + 1e-6))
+        w = np.r_[-robot.mass * np.asarray(robot.gravity), 0, 0, 0]
+        assert linprog(np.zeros(robot.m), A_eq=S, b_eq=w, bounds=b, method="highs").status == 0
+    assert ws.summary()["empty_reason"] == why
+    fig = ws.plot_slices()
+    assert f"cable {why['cable']}" in fig._suptitle.get_text().replace("\n", " ")
+
+
+def test_slices_share_one_colour_scale_and_bar(robot):
+    ws = orientation_workspace(robot, (3, 2, 2), [[0.0, 0.0, 0.0], [0.0, 0.0, 0.3]], [[0.0, 0.0, 1.0]],
+                               box=([-1.2, -0.8, 0.6], [1.2, 0.8, 1.4]))
+    fig = ws.plot_slices()
+    images = [ax.images[0] for ax in fig.axes if ax.images]
+    assert len(images) == 2 and len(fig.axes) == 3  # two heights and one colour bar
+    aw = ws.accel_worst[np.isfinite(ws.accel_worst)]
+    for im in images:
+        assert im.get_clim() == pytest.approx((aw.min(), aw.max()))

@@ -6,8 +6,9 @@ Positions on a 3-D grid of the frame, each tested over a set of orientations (a 
 the tension and torque limits, and the guaranteed acceleration worst-cased over the orientations
 and the three axes. Chunks of positions are the tasks, run serially, in ``--jobs`` local
 processes or on Dask (``--scheduler`` / ``--workers``). Prints a summary (size, time, rate per
-core); ``--out`` writes the arrays (.npz), ``--figure`` slices at a few heights, ``--json`` the
-summary on stdout.
+core), and when no position is held at every orientation, why (the orientation and the cable
+limit that fail first: :mod:`cdpr.studies.orientation`); ``--out`` writes the arrays (.npz),
+``--figure`` slices at a few heights on one colour scale, ``--json`` the summary on stdout.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ def register(sub):
     o = inner.add_parser("orientation", help="positions on a 3-D grid over a set of orientations (spatial rigid robots)")
     add_robot_arguments(o)
     o.add_argument("--resolution", default="8,6,4", metavar="NX,NY,NZ", help="cells along x, y, z (default 8,6,4)")
-    o.add_argument("--tilt-max", default="0.0873", metavar="RAD", help="largest tilt of the platform's z axis [rad] (default 0.0873: 5 deg)")
+    o.add_argument("--tilt-max", default="0.0524", metavar="RAD", help="largest tilt of the platform's z axis [rad] (default 0.0524: 3 deg)")
     o.add_argument("--yaw-max", default="0.349", metavar="RAD", help="largest yaw about it, either way [rad] (default 0.349: 20 deg)")
     o.add_argument("--tilt-steps", default="3", metavar="N", help="tilts of the grid, from 0 (default 3)")
     o.add_argument("--azimuth-steps", default="4", metavar="N", help="azimuths of each non-zero tilt (default 4)")
@@ -56,7 +57,7 @@ def _angle(option: str, text) -> float:
 
 def run(args) -> int:
     from ..engine import EngineError
-    from ..studies.orientation import orientation_set, orientation_workspace
+    from ..studies.orientation import _reason_text, orientation_set, orientation_workspace
     from ._engine import engine_options, progress_for
     from .common import positive_int, print_json, write_figure
 
@@ -99,6 +100,8 @@ def run(args) -> int:
     rate = s["rate [evaluations/s/core]"]
     print(f"{s['elapsed [s]']:.3g} s on {s['cores']} core(s) ({s['engine']})"
           + ("" if rate is None else f": {rate:.3g} position-orientations per second per core"))
+    if ws.empty_reason is not None:
+        print(f"why none is held at every orientation: {_reason_text(ws.empty_reason)}")
     for name, path in (("arrays", out), ("figure", fig_path)):
         if path is not None:
             print(f"{name}: {path}")

@@ -16,6 +16,14 @@ bound), two things are computed:
 Then per position the worst case over the orientations: ``accel_worst`` (NaN as soon as one
 orientation has no index value) and ``feasible`` (held at rest at every orientation).
 
+When no position is held at every orientation, the result says why (``empty_reason``): going
+through the orientations in order (the identity first), the first one at which no position is
+held at all the orientations before it and this one, and at the position that misses it least,
+the tensions that hold the platform there with the smallest total excess over the limits
+(an LP: ``min sum(e_lo + e_hi)`` with ``S tau = w``, ``tau_min - e_lo <= tau <= tau_max + e_hi``,
+``e >= 0``): the cable with the largest excess and the limit it crosses (``tension_min``,
+``tension_max``, or ``torque_max`` where ``torque_max / r`` is the lower bound of the two).
+
 The positions are split into chunks, one task each, that run on :mod:`cdpr.engine` (serial,
 local processes, or Dask); the results do not depend on the engine or the chunk size. Results
 as arrays (:meth:`OrientationWorkspace.save`: NumPy ``.npz``) and a figure of slices at a few
@@ -144,6 +152,12 @@ class OrientationWorkspace:
         is not in it).
     engine : str
         ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots.
+    empty_reason : dict or None
+        When no position is held at every orientation, why (module docstring): ``orientation``
+        (its index in ``orientations``, the rotation vector [rad], tilt, azimuth and yaw [deg]),
+        ``held_before`` (positions held at every orientation before it), ``position`` [m],
+        ``cable``, ``limit``, ``limit_value`` [N of tension], ``tension`` [N] (what the least
+        excess needs), ``excess`` [N] (that cable's) and ``total_excess`` [N]; ``None`` otherwise.
     """
 
     axes: tuple
@@ -158,6 +172,7 @@ class OrientationWorkspace:
     engine: str = field(default="serial", compare=False)
     cores: int = field(default=1, compare=False)
     tasks: int = field(default=1, compare=False)
+    empty_reason: dict | None = field(default=None, compare=False)
 
     @property
     def shape(self) -> tuple:
@@ -204,6 +219,7 @@ class OrientationWorkspace:
             "share_accel_worst_positive": float(np.mean(fin & (np.where(fin, aw, 0) > 0))),
             "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores, "tasks": self.tasks,
             "rate [evaluations/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None,
+            "empty_reason": self.empty_reason,
         }
 
     def arrays(self) -> dict:
@@ -224,9 +240,17 @@ class OrientationWorkspace:
         np.savez_compressed(buf, **self.arrays())
         write_bytes(path, buf.getvalue())
 
-    def plot(self, ax=None, level: int | None = None):
+    def _colour_range(self):
+        """``(vmin, vmax)`` of the finite ``accel_worst`` [m/s^2], or None when it has none."""
+        aw = self.accel_worst
+        fin = aw[np.isfinite(aw)]
+        return (float(fin.min()), float(fin.max())) if fin.size else None
+
+    def plot(self, ax=None, level: int | None = None, *, colorbar: bool = True, vlim=None):
         """``accel_worst`` over x-y at the height index ``level`` (the middle one by default); grey
-        where it has no value. Returns the Axes."""
+        where it has no value. The colour scale is ``vlim`` [m/s^2], the range over the whole grid
+        by default (so that slices compare); no colour bar where no position has a value (the title
+        says so). Returns the Axes."""
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -238,31 +262,141 @@ class OrientationWorkspace:
         ax.set_facecolor("0.85")
         dx = (x[1] - x[0]) / 2 if len(x) > 1 else 0.5
         dy = (y[1] - y[0]) / 2 if len(y) > 1 else 0.5
+        vlim = self._colour_range() if vlim is None else vlim
+        vmin, vmax = (None, None) if vlim is None else vlim
         im = ax.imshow(np.ma.masked_invalid(g), origin="lower", extent=(x[0] - dx, x[-1] + dx, y[0] - dy, y[-1] + dy),
-                       aspect="equal", cmap="viridis")
-        ax.figure.colorbar(im, ax=ax, label="worst guaranteed acceleration [m/s$^2$]")
+                       aspect="equal", cmap="viridis", vmin=vmin, vmax=vmax)
+        if colorbar and vlim is not None:
+            ax.figure.colorbar(im, ax=ax, label="worst guaranteed acceleration [m/s$^2$]")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        ax.set_title(f"z = {self.axes[2][level]:.3g} m")
+        ax.set_title(f"z = {self.axes[2][level]:.3g} m" + ("" if np.isfinite(g).any() else ": no value"))
         return ax
 
     def plot_slices(self, levels: int = 4):
-        """A figure of ``plot`` at up to ``levels`` heights; returns the Figure."""
+        """A figure of ``plot`` at up to ``levels`` heights, on one colour scale with one colour bar
+        (none when no position has a value); the reason of an empty result (``empty_reason``) in
+        the title. Returns the Figure."""
         import matplotlib.pyplot as plt
 
         nz = self.shape[2]
         idx = np.unique(np.linspace(0, nz - 1, min(levels, nz)).round().astype(int))
-        fig, axes = plt.subplots(1, len(idx), figsize=(4.6 * len(idx), 4), squeeze=False)
+        fig, axes = plt.subplots(1, len(idx), figsize=(4.3 * len(idx) + 1.2, 4.3), squeeze=False)
+        vlim = self._colour_range()
         for ax, k in zip(axes[0], idx):
-            self.plot(ax=ax, level=k)
-        fig.suptitle(f"worst guaranteed acceleration over {len(self.orientations)} orientations and "
-                     f"{len(self.directions)} directions (grey: no value at some orientation)")
+            self.plot(ax=ax, level=k, colorbar=False, vlim=vlim)
+        title = (f"worst guaranteed acceleration over {len(self.orientations)} orientations and "
+                 f"{len(self.directions)} directions (grey: no value at some orientation)")
+        if vlim is None or self.empty_reason is not None:
+            import textwrap
+
+            why = ("no value anywhere" if vlim is None else "no position held at rest at every orientation")
+            why += "" if self.empty_reason is None else ": " + _reason_text(self.empty_reason)
+            title += "\n" + "\n".join(textwrap.wrap(why, 40 * len(idx)))
+        fig.suptitle(title, fontsize=10)
         fig.tight_layout()
+        if vlim is not None:
+            fig.colorbar(axes[0][0].images[0], ax=list(axes[0]), label="worst guaranteed acceleration [m/s$^2$]",
+                         shrink=0.9)
         return fig
 
 
 def _cell_centres(lo: float, hi: float, n: int) -> np.ndarray:
     return lo + (np.arange(n) + 0.5) * (hi - lo) / n
+
+
+def _least_excess(S: np.ndarray, w: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Tensions with ``S tau = w`` and the smallest total excess over ``[lo, hi]`` [N]: ``min
+    sum(e_lo + e_hi)``, ``lo - e_lo <= tau <= hi + e_hi``, ``e >= 0`` (HiGHS). Returns ``(tau,
+    e_lo, e_hi)``, or None when ``S tau = w`` has no solution at all."""
+    from scipy.optimize import linprog
+
+    n, m = S.shape
+    I, Z = np.eye(m), np.zeros((m, m))
+    res = linprog(np.r_[np.zeros(m), np.ones(2 * m)],
+                  A_ub=np.block([[-I, -I, Z], [I, Z, -I]]), b_ub=np.r_[-lo, hi],
+                  A_eq=np.hstack([S, np.zeros((n, 2 * m))]), b_eq=w,
+                  bounds=[(None, None)] * m + [(0, None)] * (2 * m), method="highs")
+    if res.status != 0:
+        return None
+    return res.x[:m], res.x[m:2 * m], res.x[2 * m:]
+
+
+def _azimuth(orientation) -> float:
+    """Azimuth of the tilt of the platform's z axis [rad] (module docstring)."""
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_rotvec(orientation).as_matrix()
+    return float(np.arctan2(R[1, 2], R[0, 2]))
+
+
+def _empty_reason(robot: Robot, P: np.ndarray, O: np.ndarray, feas: np.ndarray) -> dict:
+    """Why no position of ``P`` (N, 3) is held at every orientation of ``O`` (K, 3), from the
+    wrench feasibility ``feas`` (N, K) (module docstring)."""
+    from ..kinematics import structure_matrix
+
+    alive = np.ones(len(P), bool)
+    k = 0
+    for k in range(len(O)):
+        if not (alive & feas[:, k]).any():
+            break
+        alive &= feas[:, k]
+    candidates = np.flatnonzero(alive)
+    w = np.zeros(6)
+    if robot.gravity is not None:
+        w[:3] = -robot.mass * np.asarray(robot.gravity, float)
+    lo = np.broadcast_to(np.asarray(robot.tension_min, float), (robot.m,))
+    tmax = np.broadcast_to(np.asarray(robot.tension_max, float), (robot.m,))
+    ttor = np.broadcast_to(np.asarray(robot.torque_max / robot.drum_radius, float), (robot.m,))
+    hi = np.minimum(tmax, ttor)
+    best = None
+    for i in candidates:
+        try:
+            S = structure_matrix(robot, np.r_[P[i], O[k]])
+        except ValueError:  # outside the frame or on an anchor
+            continue
+        if not np.all(np.isfinite(S)):
+            continue
+        sol = _least_excess(S, w, lo, hi)
+        if sol is not None and (best is None or sol[1].sum() + sol[2].sum() < best[1]):
+            best = (i, sol[1].sum() + sol[2].sum(), sol)
+    tilt, yaw = tilt_and_yaw(O[k])
+    out = {"orientation": {"index": int(k), "rotation_vector [rad]": O[k].tolist(),
+                           "tilt [deg]": float(np.degrees(tilt[0])), "azimuth [deg]": float(np.degrees(_azimuth(O[k]))),
+                           "yaw [deg]": float(np.degrees(yaw[0]))},
+           "held_before": int(alive.sum()) if k > 0 else 0}
+    if best is None:
+        out.update(position=None, cable=None, limit="no tensions hold the platform (singular or outside the frame)")
+        return out
+    i, total, (tau, e_lo, e_hi) = best
+    j = int(np.argmax(np.maximum(e_lo, e_hi)))
+    if e_lo[j] >= e_hi[j]:
+        limit, value = "tension_min", float(lo[j])
+    else:
+        limit, value = ("torque_max" if ttor[j] < tmax[j] else "tension_max"), float(hi[j])
+    out.update({"position [m]": P[i].tolist(), "cable": robot.cable_names[j], "limit": limit,
+                "limit_value [N]": value, "tension [N]": float(tau[j]),
+                "excess [N]": float(max(e_lo[j], e_hi[j])), "total_excess [N]": float(total)})
+    return out
+
+
+def _reason_text(reason: dict) -> str:
+    """One sentence of :func:`_empty_reason`'s result."""
+    o = reason["orientation"]
+    at = (f"orientation {o['index']} (tilt {o['tilt [deg]']:.3g} deg, azimuth {o['azimuth [deg]']:.3g} deg, "
+          f"yaw {o['yaw [deg]']:.3g} deg)")
+    if o["index"] == 0:
+        head = f"no position is held at {at}"
+    else:
+        head = f"the {reason['held_before']} position(s) held up to {at} are not held there"
+    if reason.get("cable") is None:
+        return f"{head}: {reason['limit']}"
+    p = ", ".join(f"{v:.3g}" for v in reason["position [m]"])
+    word = "below" if reason["limit"] == "tension_min" else "above"
+    limit = reason["limit"] + (" / drum_radius" if reason["limit"] == "torque_max" else "")
+    return (f"{head}; the one that misses least, at ({p}) m, needs cable {reason['cable']} at {reason['tension [N]']:.4g} N, "
+            f"{word} its {limit} of {reason['limit_value [N]']:.4g} N (total excess over the limits "
+            f"{reason['total_excess [N]']:.3g} N)")
 
 
 def _chunk_task(args):
@@ -306,8 +440,9 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     resolution : int or (int, int, int)
         Cells along x, y, z of ``box``.
     orientations : array_like, shape (K, 3), optional
-        Rotation vectors [rad]; :func:`orientation_set` ``(pi/36, pi/9)`` (5 deg tilt, 20 deg yaw,
-        3 x 4 x 3 grid: 27 orientations) by default.
+        Rotation vectors [rad]; :func:`orientation_set` ``(pi/60, pi/9)`` (3 deg tilt, 20 deg yaw,
+        3 x 4 x 3 grid: 27 orientations) by default (examples/robots/spatial_8_cables.yaml holds
+        8 % of its frame's 8 x 6 x 4 cells at all of them, none beyond 5 deg of tilt).
     directions : array_like, shape (D, 3), optional
         Directions of the index (normalised; each taken both ways through a_max and a_min); the
         three axes by default.
@@ -338,7 +473,7 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     lo, hi = (robot.frame_min, robot.frame_max) if box is None else (np.asarray(box[0], float), np.asarray(box[1], float))
     if lo.shape != (3,) or hi.shape != (3,) or not np.all(lo < hi):
         raise ValueError(f"box: expected two corners [m] with min < max on every axis, got {lo.tolist()}, {hi.tolist()}")
-    O = orientation_set(np.pi / 36, np.pi / 9) if orientations is None else np.atleast_2d(np.asarray(orientations, float))
+    O = orientation_set(np.pi / 60, np.pi / 9) if orientations is None else np.atleast_2d(np.asarray(orientations, float))
     if O.ndim != 2 or O.shape[1] != 3 or not np.all(np.isfinite(O)):
         raise ValueError(f"orientations: expected finite rotation vectors, shape (K, 3) [rad], got shape {O.shape}")
     D = np.eye(3) if directions is None else np.atleast_2d(np.asarray(directions, float))
@@ -361,6 +496,8 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
             feas[sl], acc[sl], status[sl] = f, a, s
             if progress is not None:
                 progress(done, len(items))
+    elapsed = time.perf_counter() - t0
+    reason = None if feas.all(axis=1).any() else _empty_reason(robot, P, O, feas)
     return OrientationWorkspace(axes=axes, positions=P, orientations=O, directions=D, wrench_feasible=feas,
-                                accel=acc, index_status=status, model=model, elapsed=time.perf_counter() - t0,
-                                engine=engine.kind, cores=cores, tasks=len(items))
+                                accel=acc, index_status=status, model=model, elapsed=elapsed,
+                                engine=engine.kind, cores=cores, tasks=len(items), empty_reason=reason)
