@@ -122,3 +122,20 @@ def test_command_lines(tmp_path, capsys):
     assert rc == 2 and "--force" in err
     rc, out, _ = run_cli(capsys, "size", "--duration", "1.3", "--samples", "51", "--torque-cap", "1", "--json")
     assert rc == 1 and json.loads(out)["status"] == "infeasible"
+
+
+def test_the_search_ends_in_the_study_files_words():
+    """Not scipy's raw 'Maximum number of iterations has been exceeded.': the end names
+    optimizer.maxiter and optimizer.tol, with a status; the counts follow from the study (popsize
+    x variables designs a generation, maxiter generations after the first)."""
+    study = study_from_mapping({**STUDY, "optimizer": {"maxiter": 1, "popsize": 2, "seed": 3, "tol": 1e-12}})
+    res = run_design(study)
+    assert res.optimizer_status == "maxiter" and res.generations == 1
+    assert res.evaluations == (1 + 1) * 2 * 3
+    assert res.message.startswith("stopped after 1 generation (optimizer.maxiter = 1) without converging to "
+                                  "optimizer.tol = 1e-12")
+    assert "Maximum number" not in res.message and res.to_dict()["optimizer_status"] == "maxiter"
+    easy = run_design(study_from_mapping({**STUDY, "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}},
+                                          "optimizer": {"maxiter": 5, "popsize": 2, "seed": 3, "tol": 1e6}}))
+    assert easy.optimizer_status == "converged" and easy.generations < 5
+    assert easy.message.startswith(f"converged after {easy.generations} generation")

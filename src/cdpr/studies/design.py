@@ -462,7 +462,11 @@ class DesignResult:
         Designs evaluated (lines of the log).
     generations : int
     message : str
-        The optimiser's message.
+        How the search ended, in the study file's terms (:func:`_end_message`).
+    optimizer_status : str
+        ``'converged'`` (the population's objectives within ``optimizer.tol`` of their mean) or
+        ``'maxiter'`` (stopped after ``optimizer.maxiter`` generations without converging; the best
+        design found is still the one reported); ``'stopped'`` for any other end.
     elapsed : float
         Wall-clock time of the search once the engine is up [s]; ``engine`` and ``cores`` where it
         ran.
@@ -475,6 +479,7 @@ class DesignResult:
     evaluations: int
     generations: int
     message: str
+    optimizer_status: str = "converged"
     elapsed: float = field(compare=False, default=float("nan"))
     engine: str = field(compare=False, default="serial")
     cores: int = field(compare=False, default=1)
@@ -482,8 +487,22 @@ class DesignResult:
     def to_dict(self) -> dict:
         return {"parameters": self.parameters, "objective": self.objective, "value": self.value,
                 "status": self.status, "evaluations": self.evaluations, "generations": self.generations,
-                "message": self.message, "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores,
+                "message": self.message, "optimizer_status": self.optimizer_status, "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores,
                 "rate [designs/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None}
+
+
+def _end_message(res, opt) -> tuple[str, str]:
+    """``(optimizer_status, message)`` of scipy's differential evolution result ``res``, in the
+    study file's terms (``optimizer.maxiter``, ``optimizer.tol``) instead of scipy's text."""
+    n = int(res.nit)
+    if res.success:
+        return "converged", (f"converged after {n} generation{'s' * (n != 1)} (the population's objectives "
+                             f"within optimizer.tol = {opt['tol']:g} of their mean)")
+    if n < opt["maxiter"]:  # not a case this module's call can reach (no callback, no maxfun)
+        return "stopped", f"stopped after {n} generation{'s' * (n != 1)} without converging ({res.message})"
+    return "maxiter", (f"stopped after {n} generation{'s' * (n != 1)} (optimizer.maxiter = {opt['maxiter']}) "
+                       f"without converging to optimizer.tol = {opt['tol']:g}; the best design found is reported, "
+                       "raise optimizer.maxiter to search further")
 
 
 def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | None = None,
@@ -545,7 +564,8 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
         if own and fh is not None:
             fh.close()
     best = min(seen, key=lambda r: r["objective"])  # greedy selection keeps it: res.fun == its objective
+    ostatus, msg = _end_message(res, opt)
     return DesignResult(parameters=best["parameters"], objective=float(best["objective"]), value=best["value"],
                         status=best["status"], evaluations=len(seen), generations=int(res.nit),
-                        message=str(res.message),
+                        message=msg, optimizer_status=ostatus,
                         elapsed=time.perf_counter() - t0, engine=engine.kind, cores=cores)
