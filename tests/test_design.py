@@ -139,3 +139,68 @@ def test_the_search_ends_in_the_study_files_words():
                                           "optimizer": {"maxiter": 5, "popsize": 2, "seed": 3, "tol": 1e6}}))
     assert easy.optimizer_status == "converged" and easy.generations < 5
     assert easy.message.startswith(f"converged after {easy.generations} generation")
+
+
+def test_motor_sizing_says_the_tension_limits_bind_and_their_shortest_duration():
+    """1.2 s along the thesis path: no torque up to 30 N m will do, because the tension limits
+    bind: the shortest law they allow with the torque unbounded (check_law with torque_max = inf)
+    is longer, and is feasible at the cap just above it; below the cap's reach, the cap binds."""
+    robot = cdpr.load_robot()
+    sz = motor_sizing(robot, [PATH], 1.2, samples=101, torque_cap=30.0)
+    assert sz.status == "infeasible" and sz.binding == "tension_limits"
+    free = robot.replace(torque_max=np.full(robot.m, np.inf))
+    t = check_law(free, PATH, make_law("poly5", duration=1.2, length=PATH.length), samples=101).min_duration
+    assert sz.min_duration_unbounded == pytest.approx(t, rel=1e-12) and 1.2 < t < 1.6
+    assert _check(robot, 30.0, t * (1 + 1e-3)).feasible
+    assert not check_law(free, PATH, make_law("poly5", duration=t * (1 - 1e-3), length=PATH.length),
+                         samples=101).feasible
+    capped = motor_sizing(robot, [PATH], 1.6, samples=101, torque_cap=0.01)
+    assert capped.status == "infeasible" and capped.binding == "torque_cap"
+    assert capped.min_duration_unbounded < 1.6 and _check(robot, 30.0, 1.6).feasible
+    ok = motor_sizing(robot, [PATH], 1.6, samples=101, rtol=1e-3)
+    assert ok.binding is None and np.isnan(ok.min_duration_unbounded)
+
+
+def _path_law_feasible(robot, path, c, T, samples=51):
+    from cdpr.trajectory import make_path_law
+
+    r = robot.replace(torque_max=np.full(robot.m, c))
+    return check_law(r, path, make_path_law("poly5", path, T), samples=samples).feasible
+
+
+def test_size_and_design_take_a_path_file(tmp_path, capsys):
+    """``cdpr size --path`` and a design's ``paths: [{file: ...}]`` size the motors along the
+    circle of examples/paths: the answer is feasible along it (the law check itself) and 0.1 %
+    less is not; the design's value equals motor_sizing along the loaded path."""
+    import yaml
+
+    from cdpr.paths import load_path
+    from cdpr.studies.design import evaluate_design
+
+    robot = cdpr.load_robot()
+    circle = load_path("examples/paths/circle.yaml")
+    rc, out, err = run_cli(capsys, "size", "--path", "examples/paths/circle.yaml", "--duration", "8",
+                           "--samples", "51", "--rtol", "1e-4", "--json")
+    assert rc == 0, err
+    c = json.loads(out)["torque_max [N m]"]
+    assert _path_law_feasible(robot, circle, c, 8.0) and not _path_law_feasible(robot, circle, c * (1 - 1e-3), 8.0)
+    rc, out, err = run_cli(capsys, "size", "--path", "examples/paths/circle.yaml", "--duration", "2", "--json")
+    assert rc == 1 and json.loads(out)["binding"] == "tension_limits"
+    assert json.loads(out)["min_duration_unbounded_torque [s]"] > 2
+    study = tmp_path / "study.yaml"
+    (tmp_path / "circle.yaml").write_text(open("examples/paths/circle.yaml").read())
+    study.write_text(yaml.safe_dump({
+        "format": "cdpr-design/1", "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}},
+        "objective": {"kind": "min-torque", "paths": [{"file": "circle.yaml"}], "law": {"duration": 8},
+                      "samples": 51}}))
+    from cdpr.studies.design import load_study
+
+    st = load_study(study)
+    rec = evaluate_design(st, [0.1])
+    direct = motor_sizing(robot.replace(drum_radius=np.full(robot.m, 0.1)), [circle], 8.0, samples=51, rtol=1e-4,
+                          solver="fast")
+    assert rec["status"] == "ok" and rec["value"] == pytest.approx(direct.torque, rel=1e-12)
+    with pytest.raises(DesignError, match=r"objective.paths\[0\]"):
+        study_from_mapping({"format": "cdpr-design/1", "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15}},
+                            "objective": {"kind": "min-torque", "paths": [{"file": "nowhere.yaml"}],
+                                          "law": {"duration": 8}}}, base_dir=tmp_path)

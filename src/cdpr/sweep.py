@@ -216,19 +216,20 @@ def sweep_from_mapping(data, base_dir=None) -> SweepSpec:
                      require_accel=float(req), solver=solver, model=model, curve=curve)
 
 
-def _curve(path: dict, base_dir):
-    """A path file (relative to the sweep file) or an inline path mapping, as a path object."""
+def _curve(path: dict, base_dir, error=SweepError, where: str = "path"):
+    """A path file (relative to the sweep or study file) or an inline path mapping, as a path
+    object; ``error`` (one line starting with ``where``) on a mistake."""
     from .paths import PathError, load_path, path_from_mapping
 
     try:
         if "file" in path:
             if set(path) != {"file"}:
-                raise SweepError(f"path: 'file' stands alone, got {sorted(path)}")
+                raise error(f"{where}: 'file' stands alone, got {sorted(path)}")
             f = Path(str(path["file"]))
             return load_path(f if f.is_absolute() or base_dir is None else Path(base_dir) / f)
         return path_from_mapping({"format": "cdpr-path/1", **path})
     except PathError as exc:
-        raise SweepError(f"path: {exc}") from None
+        raise error(f"{where}: {exc}") from None
 
 
 def load_sweep(path) -> SweepSpec:

@@ -1,14 +1,16 @@
 """``cdpr size``: the smallest motor torque limit, shared by all cables, for which a law of a given
-duration is feasible along a straight path (:func:`cdpr.studies.design.motor_sizing`, by
-bisection on the law check). Exit 0 with the torque, 1 when no torque up to ``--torque-cap`` makes
-the law feasible, 2 on bad input.
+duration is feasible along a path (a segment ``--start``/``--end`` or any path file ``--path``, as
+for ``cdpr check``; :func:`cdpr.studies.design.motor_sizing`, by bisection on the law check).
+Exit 0 with the torque, 1 when no torque up to ``--torque-cap`` makes the law feasible (and then
+what binds: the tension limits, with the shortest duration they allow at unbounded torque, or
+the cap), 2 on bad input.
 """
 
 from __future__ import annotations
 
 from ..robot import _show
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
-from .index import add_solver_argument, path_from_args
+from .index import add_path_arguments, add_solver_argument, path_object_from_args
 
 
 def register(sub):
@@ -16,8 +18,7 @@ def register(sub):
                        epilog="exit status: 0 a torque makes the law feasible, 1 none up to --torque-cap does, "
                               "2 bad input")
     add_robot_arguments(s)
-    s.add_argument("--start", default=None, metavar="X,Y[,Z]", help="path start [m] (default: the thesis path)")
-    s.add_argument("--end", default=None, metavar="X,Y[,Z]", help="path end [m]")
+    add_path_arguments(s)
     s.add_argument("--duration", required=True, metavar="T", help="duration of the law [s]")
     s.add_argument("--law", default="poly5", choices=("poly5", "trapezoid"), help="motion law (default poly5)")
     s.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"), help="rule of the law check (default hull)")
@@ -32,25 +33,34 @@ def register(sub):
 
 def run(args) -> int:
     from ..studies.design import motor_sizing
-    from ..trajectory import StraightPath
 
-    args.orientation = None
     robot = load_robot_from_args(args)
-    start, end, _ = path_from_args(robot, args)
+    path, orientation = path_object_from_args(robot, args)
     duration = positive_float("--duration", args.duration, "s")
     rtol = positive_float("--rtol", args.rtol, "-")
     if rtol >= 1:
         raise CLIError(f"--rtol: expected a number in (0, 1), got {_show(args.rtol)}")
     cap = None if args.torque_cap is None else positive_float("--torque-cap", args.torque_cap, "N m")
-    sz = motor_sizing(robot, [StraightPath(start, end)], duration, law=args.law, rule=args.rule,
-                      samples=positive_int("--samples", args.samples, minimum=2), model=args.model,
-                      solver=args.solver, rtol=rtol, torque_cap=cap)
+    try:
+        sz = motor_sizing(robot, [path], duration, law=args.law, rule=args.rule,
+                          samples=positive_int("--samples", args.samples, minimum=2), model=args.model,
+                          solver=args.solver, rtol=rtol, torque_cap=cap, orientation=orientation)
+    except ValueError as exc:  # a law the path's pieces refuse (e.g. a trapezoid too short)
+        raise CLIError(f"--law: {exc}") from None
+    t_free = sz.min_duration_unbounded
     if args.json:
         print_json({"torque_max [N m]": sz.torque, "infeasible_at [N m]": sz.lower, "status": sz.status,
+                    "binding": sz.binding, "min_duration_unbounded_torque [s]": None if sz.status == "ok" else t_free,
                     "checks": sz.checks, "duration [s]": duration, "law": args.law, "rule": args.rule})
     elif sz.status == "ok":
         print(f"smallest motor torque for the {duration:g} s {args.law} law: {sz.torque:.6g} N m "
               f"(not feasible at {sz.lower:.6g} N m; {sz.checks} law checks)")
+    elif sz.binding == "tension_limits":
+        shortest = ("no duration of the law is feasible along this path even with unbounded torque"
+                    if t_free == float("inf") else
+                    f"with unbounded torque the shortest {args.law} law is {t_free:.4g} s ({args.rule} rule)")
+        print(f"the {duration:g} s {args.law} law is not feasible with any torque: the tension limits bind; {shortest}")
     else:
-        print(f"the {duration:g} s {args.law} law is not feasible with any torque up to {sz.lower:.6g} N m")
+        print(f"the {duration:g} s {args.law} law is not feasible with any torque up to {sz.lower:.6g} N m "
+              f"(--torque-cap binds: with unbounded torque the tension limits allow {t_free:.4g} s)")
     return 0 if sz.status == "ok" else 1

@@ -14,8 +14,8 @@ as an anchor, bounded per component), the objective, and the optimiser's setting
       kind: max-accel                     # the largest worst-case guaranteed acceleration
       region: {min: [1.5, 1.5], max: [3.5, 3.5], points: 3}   # a grid of points per axis [m]
       directions: 8                       # planar: K directions of the plane; or a list of vectors
-    # objective: {kind: min-torque, paths: [{start: [1.5, 4], end: [4, 1]}],
-    #             law: {name: poly5, duration: 1.2}, rule: hull}
+    # objective: {kind: min-torque, paths: [{start: [1.5, 4], end: [4, 1]}, {file: circle.yaml}],
+    #             law: {name: poly5, duration: 1.7}, rule: hull}
     optimizer: {maxiter: 10, popsize: 6, seed: 0, tol: 0.01}
     model: full
     solver: fast
@@ -23,8 +23,10 @@ as an anchor, bounded per component), the objective, and the optimiser's setting
 ``max-accel`` maximises the worst, over the region's points and the directions, of the maximum
 guaranteed acceleration from rest (:func:`cdpr.guaranteed_acceleration`; a direction and its
 opposite through ``a_max`` and ``-a_min``). ``min-torque`` minimises the motor torque limit,
-shared by all cables, for which the law is feasible along every path (:func:`motor_sizing`); its
-``vary`` keys must not set a torque limit. A design whose robot is invalid (a value out of its
+shared by all cables, for which the law is feasible along every path (:func:`motor_sizing`); a
+path is a segment ``{start, end}``, a path file ``{file: PATH_FILE}`` (relative to the study
+file) or a path mapping with ``type`` (docs/paths.md), as in a sweep file; its ``vary`` keys must
+not set a torque limit. A design whose robot is invalid (a value out of its
 range, a point of the region outside the frame) or has no value (an index point without value,
 a law no torque makes feasible) scores :data:`PENALTY`.
 
@@ -81,36 +83,58 @@ class MotorSizing:
         ``'ok'``, or ``'infeasible'`` (not feasible at the largest torque tried; ``lower`` is it).
     checks : int
         Law checks evaluated.
+    binding : str or None
+        Where ``status`` is ``'infeasible'``, what forbids the law: ``'tension_limits'`` when it is
+        not feasible even with unbounded motor torque (``min_duration_unbounded`` is longer than
+        the duration), else ``'torque_cap'`` (a torque above the largest tried would do);
+        ``None`` where ``status`` is ``'ok'``.
+    min_duration_unbounded : float
+        Where ``status`` is ``'infeasible'``: the shortest duration of the law that the tension
+        limits allow with unbounded motor torque, the longest over the paths [s]
+        (:attr:`cdpr.law_check.LawCheck.min_duration` with ``torque_max = inf``; ``inf`` where no
+        duration is); NaN where ``status`` is ``'ok'``.
     """
 
     torque: float
     lower: float
     status: str
     checks: int
+    binding: str | None = None
+    min_duration_unbounded: float = float("nan")
 
 
-def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver) -> bool:
+def _law_checks(robot, paths, law_name, duration, rule, samples, model, solver, orientation=None, stop=True):
+    """The law checks along ``paths`` (up to the first infeasible one when ``stop``)."""
     from ..law_check import check_law
-    from ..trajectory import make_law
+    from ..trajectory import make_path_law
 
+    out = []
     for path in paths:
-        law = make_law(law_name, duration=duration, length=path.length)
-        if not check_law(robot, path, law, samples=samples, model=model, rule=rule, solver=solver).feasible:
-            return False
-    return True
+        law = make_path_law(law_name, path, duration)
+        out.append(check_law(robot, path, law, samples=samples, model=model, rule=rule, solver=solver,
+                             orientation=orientation))
+        if stop and not out[-1].feasible:
+            break
+    return out
+
+
+def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver, orientation=None) -> bool:
+    return all(c.feasible for c in _law_checks(robot, paths, law_name, duration, rule, samples, model, solver,
+                                                orientation))
 
 
 def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "hull",
                  samples: int = 201, model: str = "full", solver: str | None = None,
-                 rtol: float = 1e-6, torque_cap: float | None = None) -> MotorSizing:
+                 rtol: float = 1e-6, torque_cap: float | None = None, orientation=None) -> MotorSizing:
     """The smallest motor torque limit, shared by all cables, for which a law is feasible.
 
     Parameters
     ----------
     robot : Robot
         Its ``torque_max`` is replaced; its value starts the bracket.
-    paths : sequence of cdpr.trajectory.StraightPath, or of (start, end)
-        The law must be feasible along every one.
+    paths : sequence of cdpr.paths.Path or cdpr.trajectory.StraightPath, or of (start, end)
+        The law must be feasible along every one (rest to rest at each of a path's stops:
+        :func:`cdpr.trajectory.make_path_law`).
     duration : float
         Duration of the law [s].
     law : str
@@ -121,7 +145,9 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
         Relative width of the final bracket.
     torque_cap : float, optional
         Largest torque limit tried [N m]; 100 times the robot's largest by default. Not feasible
-        there: status ``'infeasible'``.
+        there: status ``'infeasible'``, and what binds (``binding``, ``min_duration_unbounded``).
+    orientation : array_like, optional
+        Fixed orientation of a rigid platform (:func:`cdpr.law_check.check_law`).
 
     Returns
     -------
@@ -134,7 +160,7 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
         raise ValueError(f"duration: must be a finite number > 0 s, got {duration!r}")
     if not (0 < rtol < 1):
         raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
-    paths = [p if isinstance(p, StraightPath) else StraightPath(*p) for p in paths]
+    paths = [p if hasattr(p, "length") else StraightPath(*p) for p in paths]
     if not paths:
         raise ValueError("paths: expected at least one path")
     checks = 0
@@ -143,7 +169,7 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
         nonlocal checks
         checks += 1
         return _law_feasible(robot.replace(torque_max=np.full(robot.m, c)), paths, law, duration, rule, samples,
-                             model, solver)
+                             model, solver, orientation)
 
     c0 = float(np.max(robot.torque_max))
     cap = 100 * c0 if torque_cap is None else float(torque_cap)
@@ -151,8 +177,12 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
         raise ValueError(f"torque_cap: must be a finite number > 0 N m, got {torque_cap!r}")
     hi, lo = min(c0, cap), None
     while not feasible(hi):
-        if hi >= cap:
-            return MotorSizing(float("nan"), hi, "infeasible", checks)
+        if hi >= cap:  # what binds: the law's shortest duration with the torque unbounded
+            free = _law_checks(robot.replace(torque_max=np.full(robot.m, np.inf)), paths, law, duration, rule,
+                               samples, model, solver, orientation, stop=False)
+            t_min = max(c.min_duration for c in free)
+            binding = "torque_cap" if all(c.feasible for c in free) else "tension_limits"
+            return MotorSizing(float("nan"), hi, "infeasible", checks + len(free), binding, t_min)
         lo, hi = hi, min(hi * 2, cap)
     if lo is None:
         lo = hi / 2
@@ -245,7 +275,7 @@ def _bound(key, spec):
     return key, lo, hi
 
 
-def _objective(spec) -> dict:
+def _objective(spec, base_dir=None) -> dict:
     if not isinstance(spec, dict) or spec.get("kind") not in ("max-accel", "min-torque"):
         raise DesignError(f"objective.kind: expected max-accel or min-torque, got "
                           f"{_show(spec.get('kind') if isinstance(spec, dict) else spec)}")
@@ -289,8 +319,14 @@ def _objective(spec) -> dict:
         raise DesignError(f"objective.paths: expected a list of {{start, end}} [m], got {_show(paths)}")
     out_paths = []
     for i, p in enumerate(paths):
+        if isinstance(p, dict) and ("file" in p or "type" in p):
+            from ..sweep import _curve
+
+            out_paths.append(_curve(p, base_dir, DesignError, f"objective.paths[{i}]"))
+            continue
         if not isinstance(p, dict) or set(p) != {"start", "end"}:
-            raise DesignError(f"objective.paths[{i}]: expected {{start, end}} [m], got {_show(p)}")
+            raise DesignError(f"objective.paths[{i}]: expected {{start, end}} [m], {{file: PATH_FILE}} or a path "
+                              f"mapping with 'type' (docs/paths.md), got {_show(p)}")
         a, b = _vector(f"objective.paths[{i}].start", p["start"]), _vector(f"objective.paths[{i}].end", p["end"])
         if a.shape != b.shape or np.array_equal(a, b):
             raise DesignError(f"objective.paths[{i}]: start and end need the same size and must differ")
@@ -325,7 +361,7 @@ def study_from_mapping(data, base_dir=None) -> DesignStudy:
     if not isinstance(vary, dict) or not vary:
         raise DesignError(f"vary: expected a mapping of --set keys to {{min, max}}, got {_show(vary)}")
     vary_t = tuple(_bound(str(k), v) for k, v in vary.items())
-    objective = _objective(data.get("objective"))
+    objective = _objective(data.get("objective"), base_dir)
     if objective["kind"] == "min-torque":
         sized = [k for k, _, _ in vary_t if k.split(".")[-1] == "torque_max"]
         if sized:
@@ -365,7 +401,20 @@ def _check_robot(study: DesignStudy) -> None:
     except RobotError as exc:
         raise DesignError(f"robot: {exc}") from None
     obj = study.objective
-    size = obj["min"].size if obj["kind"] == "max-accel" else obj["paths"][0][0].size
+    if obj["kind"] == "min-torque":
+        from ..paths import PathError, check_path
+
+        for i, p in enumerate(obj["paths"]):
+            if isinstance(p, tuple):
+                if p[0].size != robot.d:
+                    raise DesignError(f"objective.paths[{i}]: {p[0].size} coordinates for the {robot.d}-D robot")
+                continue
+            try:
+                check_path(robot, p)
+            except PathError as exc:
+                raise DesignError(f"objective.paths[{i}]: {exc}") from None
+        return
+    size = obj["min"].size
     if size != robot.d:
         raise DesignError(f"objective: {size} coordinates for the {robot.d}-D robot")
 
@@ -424,7 +473,7 @@ def evaluate_design(study: DesignStudy, x) -> dict:
         return out
     from ..trajectory import StraightPath
 
-    paths = [StraightPath(a, b) for a, b in obj["paths"]]
+    paths = [StraightPath(*p) if isinstance(p, tuple) else p for p in obj["paths"]]
     sz = motor_sizing(robot, paths, obj["duration"], law=obj["law"], rule=obj["rule"], samples=obj["samples"],
                       model=study.model, solver=study.solver, rtol=1e-4)
     if sz.status != "ok":
