@@ -190,3 +190,15 @@ def test_slices_share_one_colour_scale_and_bar(robot):
     aw = ws.accel_worst[np.isfinite(ws.accel_worst)]
     for im in images:
         assert im.get_clim() == pytest.approx((aw.min(), aw.max()))
+
+
+def test_an_empty_result_names_the_torque_limit_when_it_binds(robot):
+    """A 100 kg platform is held nowhere even level: the reason is the identity (orientation 0)
+    and the motor torque (torque_max / r = 350 N below tension_max = 400 N), checked by an LP of
+    its own at the reported position."""
+    heavy = robot.replace(mass=100.0)
+    ws = orientation_workspace(heavy, (2, 2, 2), [[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])
+    why = ws.empty_reason
+    assert why["orientation"]["index"] == 0 and why["held_before"] == 0
+    assert why["limit"] == "torque_max" and why["limit_value [N]"] == pytest.approx(14.0 / 0.04)
+    assert why["tension [N]"] > 350.0 and not _held(heavy, np.r_[why["position [m]"], 0, 0, 0])

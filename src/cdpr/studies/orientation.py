@@ -442,7 +442,7 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     orientations : array_like, shape (K, 3), optional
         Rotation vectors [rad]; :func:`orientation_set` ``(pi/60, pi/9)`` (3 deg tilt, 20 deg yaw,
         3 x 4 x 3 grid: 27 orientations) by default (examples/robots/spatial_8_cables.yaml holds
-        8 % of its frame's 8 x 6 x 4 cells at all of them, none beyond 5 deg of tilt).
+        8.3 % of its frame's 8 x 6 x 4 cells at all of them; at a 5 deg tilt, none).
     directions : array_like, shape (D, 3), optional
         Directions of the index (normalised; each taken both ways through a_max and a_min); the
         three axes by default.
