@@ -45,8 +45,8 @@ def run(args) -> int:
         sz = motor_sizing(robot, [path], duration, law=args.law, rule=args.rule,
                           samples=positive_int("--samples", args.samples, minimum=2), model=args.model,
                           solver=args.solver, rtol=rtol, torque_cap=cap, orientation=orientation)
-    except ValueError as exc:  # a law the path's pieces refuse (e.g. a trapezoid too short)
-        raise CLIError(f"--law: {exc}") from None
+    except ValueError as exc:  # a law the path's pieces refuse; the message names its field
+        raise CLIError(str(exc)) from None
     t_free = sz.min_duration_unbounded
     if args.json:
         print_json({"torque_max [N m]": sz.torque, "infeasible_at [N m]": sz.lower, "status": sz.status,

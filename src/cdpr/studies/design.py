@@ -513,7 +513,8 @@ class DesignResult:
     message : str
         How the search ended, in the study file's terms (:func:`_end_message`).
     optimizer_status : str
-        ``'converged'`` (the population's objectives within ``optimizer.tol`` of their mean) or
+        ``'converged'`` (the standard deviation of the population's objectives at most
+        ``optimizer.tol`` times the magnitude of their mean, scipy's criterion) or
         ``'maxiter'`` (stopped after ``optimizer.maxiter`` generations without converging; the best
         design found is still the one reported); ``'stopped'`` for any other end.
     elapsed : float
@@ -545,8 +546,8 @@ def _end_message(res, opt) -> tuple[str, str]:
     study file's terms (``optimizer.maxiter``, ``optimizer.tol``) instead of scipy's text."""
     n = int(res.nit)
     if res.success:
-        return "converged", (f"converged after {n} generation{'s' * (n != 1)} (the population's objectives "
-                             f"within optimizer.tol = {opt['tol']:g} of their mean)")
+        return "converged", (f"converged after {n} generation{'s' * (n != 1)} (the spread of the population's "
+                             f"objectives within optimizer.tol = {opt['tol']:g} times their mean)")
     if n < opt["maxiter"]:  # not a case this module's call can reach (no callback, no maxfun)
         return "stopped", f"stopped after {n} generation{'s' * (n != 1)} without converging ({res.message})"
     return "maxiter", (f"stopped after {n} generation{'s' * (n != 1)} (optimizer.maxiter = {opt['maxiter']}) "
