@@ -20,6 +20,9 @@ extensions = [
     "myst_parser",  # the pages are Markdown, readable on their own
     "sphinx.ext.autodoc",
     "sphinx.ext.mathjax",
+    # MathJax shipped with the docs extra and copied into _static/mathjax: the formulas render
+    # without a network (Sphinx's default loads MathJax from a CDN)
+    "sphinx-mathjax-offline",
     "numpydoc",  # Parameters / Returns / Attributes sections of the docstrings
 ]
 
@@ -44,48 +47,3 @@ numpydoc_xref_param_type = False
 html_theme = "alabaster"
 html_title = "cdpr"
 html_static_path = []
-
-
-# Modules being rewritten while this reference was set up: their docstring warnings are printed but
-# do not fail the build. Empty this tuple once they have settled (the build is then strict for all).
-TOLERATED = (
-    "src/cdpr/indices/",
-    "src/cdpr/tensions/",
-    "src/cdpr/simulation/",
-    "src/cdpr/time_optimal.py",
-    "src/cdpr/law_check.py",
-    "src/cdpr/elastic/",
-)
-
-
-def _location(record):
-    """The file a warning record points at, as text (a node, a (docname, line) or a string)."""
-    loc = getattr(record, "location", None)
-    if loc is None:
-        return ""
-    source = getattr(loc, "source", None)
-    if source is not None or hasattr(loc, "line"):
-        return str(source or "")
-    return str(loc[0] if isinstance(loc, tuple) else loc)
-
-
-class _Tolerate:
-    """Warning filter placed before Sphinx's own (which count the warnings): reports and drops the
-    warnings of the :data:`TOLERATED` modules."""
-
-    def filter(self, record):
-        where = _location(record).replace(os.sep, "/") + " " + str(record.getMessage())
-        if any(part in where for part in TOLERATED):
-            sys.stderr.write(f"tolerated (module being rewritten): {_location(record)}: {record.getMessage()}\n")
-            return False
-        return True
-
-
-def setup(app):
-    import logging
-
-    from sphinx.util.logging import NAMESPACE, WarningStreamHandler
-
-    for handler in logging.getLogger(NAMESPACE).handlers:
-        if isinstance(handler, WarningStreamHandler):
-            handler.filters.insert(0, _Tolerate())

@@ -114,6 +114,7 @@ def write_bytes(path, data) -> Path:
 
 
 def write_text(path, text: str) -> Path:
+    """Write ``text`` as UTF-8 to ``path`` (as :func:`write_bytes`: whole or not at all); returns the path."""
     return write_bytes(path, text.encode("utf-8"))
 
 
@@ -204,4 +205,7 @@ def jsonable(obj, keep_nonfinite: bool = False):
 
 
 def write_json(path, obj) -> Path:
+    """Write ``obj`` as indented JSON to ``path``, as :func:`write_text`: numpy arrays and scalars
+    as lists and numbers, non-finite floats as the strings ``'inf'``, ``'-inf'``, ``'nan'``
+    (:func:`jsonable`); returns the path."""
     return write_text(path, json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n")
