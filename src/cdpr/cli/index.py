@@ -117,7 +117,7 @@ def describe_path(path) -> str:
 
 
 def register(sub):
-    p = sub.add_parser("index", help="maximum guaranteed acceleration and speed ranges along a straight path")
+    p = sub.add_parser("index", help="maximum guaranteed acceleration and speed ranges along a path (--path, or --start to --end)")
     add_robot_arguments(p)
     add_path_arguments(p)
     p.add_argument("--points", default="101", metavar="N", help="number of points on the path (default 101)")

@@ -1,4 +1,4 @@
-"""``cdpr optimal``: the time-optimal rest-to-rest motion along a straight path.
+"""``cdpr optimal``: the time-optimal rest-to-rest motion along a path (``--path``, or a line).
 
 Prints the duration and, for comparison, the shortest duration the index guarantees for the
 thesis's poly5 law; ``--method`` chooses how the passes are solved (``polygon``: over the exact
@@ -34,7 +34,7 @@ MAX_OPTIMAL_POINTS = 50_000
 
 
 def register(sub):
-    p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a straight path (TOPP-RA)",
+    p = sub.add_parser("optimal", help="time-optimal rest-to-rest motion along a path (TOPP-RA)",
                        epilog="exit status: 0 a motion exists (with --verify: and the simulation followed it), "
                               "1 none exists (or the simulation did not follow it), 2 bad input")
     add_robot_arguments(p)

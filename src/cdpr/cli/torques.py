@@ -1,8 +1,8 @@
-"""``cdpr torques``: cable tensions and motor torques along a straight rest-to-rest motion.
+"""``cdpr torques``: cable tensions and motor torques along a rest-to-rest motion on a path.
 
 The inverse dynamics of sec. 3.5 and 4.5 of the thesis (fig. 32 with the default arguments): the
-platform follows a motion law along the segment from ``--start`` to ``--end`` without rotating,
-and at every sample the chosen tension method (the thesis's null-space LP by default, which also
+platform follows a motion law along the path of ``--path``, or the segment from ``--start`` to
+``--end`` without rotating, and at every sample the chosen tension method (the thesis's null-space LP by default, which also
 respects the motor torque limits) gives tensions, and the drum equation gives torques.
 """
 
@@ -21,7 +21,7 @@ _TABLE_ROWS = 21
 def register(sub):
     from ..tensions import TENSION_METHODS
 
-    p = sub.add_parser("torques", help="tensions and motor torques along a straight motion (inverse dynamics)")
+    p = sub.add_parser("torques", help="tensions and motor torques along a motion law on a path (inverse dynamics)")
     add_robot_arguments(p)
     add_path_arguments(p)
     add_law_arguments(p)
