@@ -3,8 +3,8 @@
 The guaranteed-acceleration-in-a-speed-range index of Bianconi (Padova, 2016) on the full and the
 simplified model, the earlier max-force index, tension distribution, inverse and forward dynamics.
 
-``import cdpr`` loads numpy and scipy only; PyYAML loads with the first robot file, matplotlib with
-the first plot, the command line when it runs.
+``import cdpr`` loads numpy only; scipy loads with the first analysis that needs it, PyYAML with
+the first robot file, matplotlib with the first plot, the command line when it runs.
 
 Layers (each imports only the ones above it)::
 
