@@ -89,3 +89,27 @@ def test_user_guide_sweep_file_with_a_path_file_runs():
     inline = re.search(r"`path:` is .*?\(`(\{type: arc[^`]*\})`", " ".join(text.split())).group(1)
     spec = sweep_from_mapping({**data, "path": yaml.safe_load(inline)}, base_dir=base)
     assert spec.path().length == pytest.approx(1.5 * 3.14, rel=1e-12)
+
+
+def test_benchmarks_raw_table_has_the_lp_shapes_the_index_builds(monkeypatch):
+    """BENCHMARKS.md's raw LP table names the LPs the index hands to the solver layer on the
+    embedded robot (a_max, its speed range, a_min, its speed range, per model) by their shape:
+    k variables, p equality rows, q inequality rows. Those shapes are read off the LPs themselves."""
+    import cdpr
+    from cdpr.indices import guaranteed, index_along_path
+
+    text = (ROOT / "BENCHMARKS.md").read_text(encoding="utf-8")
+    table = text[text.index("## Raw LP throughput"):text.index("## End to end")]
+    rows = re.findall(r"^\| (full|simplified), (a_max|v_max of a_max|a_min|v_max of a_min) +\| (\d+) \| (\d+) \| (\d+) \|",
+                      table, re.M)
+    assert len(rows) == 8, rows
+    robot = cdpr.load_robot()
+    for model in ("full", "simplified"):
+        lps = []
+        solve = guaranteed.solve
+        monkeypatch.setattr(guaranteed, "solve", lambda lp, solver=None: lps.append(lp) or solve(lp, solver))
+        index_along_path(robot, [1.5, 4], [4, 1], 5, model=model, solver="fast")
+        monkeypatch.setattr(guaranteed, "solve", solve)
+        built = [(lp.size, lp.A_eq.shape[1], lp.A_ub.shape[1]) for lp in lps[:4]]
+        documented = [tuple(int(v) for v in row[2:]) for row in rows if row[0] == model]
+        assert documented == built, (model, documented, built)
