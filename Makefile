@@ -50,11 +50,11 @@ bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/run.py
 
 $(DOCS_STAMP): $(STAMP) pyproject.toml
-	@echo "== installing the docs extra (Sphinx, numpydoc, MyST) into $(VENV)"
+	@echo "== installing the docs extra (Sphinx, numpydoc, MyST, an offline MathJax) into $(VENV)"
 	$(BIN)/python -m pip install --quiet -e '.[test,docs]'
 	touch $(DOCS_STAMP)
 
-# Sphinx, numpydoc and MyST: with them installed, `make test` also builds the docs (tests/test_docs.py).
+# Sphinx, numpydoc, MyST and sphinx-mathjax-offline: with them installed, `make test` also builds the docs (tests/test_docs.py).
 docs-deps: $(DOCS_STAMP)
 
 # The pages of docs/ and the API reference from the docstrings; any warning fails the build.
