@@ -76,6 +76,20 @@ def test_check_and_optimal_along_a_circle(capsys):
     assert opt["duration"] < slow["min_duration"]  # free speed and acceleration beat the poly5 law
 
 
+def test_an_arc_in_degrees_is_refused_naming_radians(capsys, tmp_path):
+    """end_angle: 90 meant as degrees: 90 rad would be 90 / (2 pi) = 14.3 turns; 90 deg = pi / 2 rad."""
+    from cli_run import run_cli
+
+    deg = tmp_path / "deg.yaml"
+    deg.write_text("format: cdpr-path/1\ntype: arc\ncenter: [2.5, 2.5]\nradius: 1\nstart_angle: 0\nend_angle: 90\n")
+    for command in ("index", "check", "optimal"):
+        rc, out, err = run_cli(capsys, command, "--path", str(deg), *(["--duration", "9"] if command == "check" else []))
+        assert (rc, out) == (2, "")
+        assert err.strip().splitlines() == [
+            f"cdpr {command}: error: --path {deg}: end_angle: 90 rad is {90 / (2 * np.pi):.3g} turns; angles are in radians "
+            f"(90 deg = {np.pi / 2:.5g} rad); for more than one turn set multi_turn: true"]
+
+
 def test_bad_path_input_is_one_line_exit_2(capsys, tmp_path, line_file):
     bad = tmp_path / "bad.yaml"
     bad.write_text("format: cdpr-path/1\ntype: arc\ncenter: [2.5, 2.5]\nradius: 4\nstart_angle: 0\nend_angle: 1\n")

@@ -179,6 +179,86 @@ def test_missing_file_and_directory(tmp_path):
         path_from_mapping([1, 2])
 
 
+# ---------------------------------------------------------------------------- angles beyond one turn
+def _turns_message(field, value, turns, frm=""):
+    """The refusal, with the numbers computed here: ``value / 2 pi`` turns and ``value`` deg in rad."""
+    return (f"{field}: {value:g} rad is {turns:.3g} turns{frm}; angles are in radians "
+            f"({value:g} deg = {value * math.pi / 180:g} rad); for more than one turn set multi_turn: true")
+
+
+TURN_CASES = [
+    # end_angle: 90 written in degrees: 90 / (2 pi) = 14.32 turns, 90 deg = pi / 2 rad
+    (ARC.replace("end_angle: 2.5", "end_angle: 90").replace("start_angle: 0.5", "start_angle: 0"),
+     _turns_message("end_angle", 90, 90 / (2 * math.pi))),
+    (ARC.replace("start_angle: 0.5", "start_angle: 400"), _turns_message("start_angle", 400, 400 / (2 * math.pi))),
+    # both ends within a turn, the sweep of 8 rad not
+    (ARC.replace("start_angle: 0.5", "start_angle: -4").replace("end_angle: 2.5", "end_angle: 4"),
+     _turns_message("end_angle", 4, 8 / (2 * math.pi), " from start_angle = -4 rad")),
+    (G + "type: turn\nposition: [1, 1]\norientations: [0, 90]\n",
+     _turns_message("orientations.2", 90, 90 / (2 * math.pi))),
+    (G + "type: turn\nposition: [1, 1]\norientations: [-4, 4]\n",
+     _turns_message("orientations.2", 4, 8 / (2 * math.pi), " from orientations.1 = -4 rad")),
+    (LINE + "orientation: 180\n", _turns_message("orientation", 180, 180 / (2 * math.pi))),
+    (G + "type: polyline\npoints: [[0, 0], [1, 0], [1, 1]]\norientations: [0, -6, 6]\n",
+     _turns_message("orientations.3", 6, 12 / (2 * math.pi), " from orientations.2 = -6 rad")),
+    (G + "type: segments\nsegments:\n  - {type: line, start: [0, 0], end: [1, 0]}\n"
+     "  - {type: arc, center: [1, 1], radius: 1, start_angle: -14.137166941154069, end_angle: 0}\n",  # -pi/2 - 4 pi
+     "segments.2." + _turns_message("start_angle", -14.137166941154069, 2.25)),
+]
+
+
+@pytest.mark.parametrize("text,message", TURN_CASES, ids=[f"turns{i}" for i in range(len(TURN_CASES))])
+def test_an_angle_beyond_one_turn_is_refused_unless_asked_for(text, message, tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text(text)
+    with pytest.raises(PathError) as info:
+        load_path(f)
+    assert str(info.value) == message
+    # asked for explicitly (on the path, or on the segments for all their pieces): taken as written
+    f.write_text(text + "multi_turn: true\n")
+    path = load_path(f)
+    if isinstance(path, Arc):
+        assert path.length == pytest.approx(1.5 * abs(path.end_angle - path.start_angle), rel=1e-15)
+    mapping = path_to_mapping(path)
+    assert (mapping["segments"][-1] if isinstance(path, Segments) else mapping)["multi_turn"] is True
+    save_path(path, tmp_path / "again.yaml")  # the file written gets back the path, multi_turn and all
+    _same(path, load_path(tmp_path / "again.yaml"))
+
+
+def test_a_spatial_rotation_vector_beyond_one_turn(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text(G + "type: turn\nposition: [1, 1, 1]\norientations: [[0, 0, 0], [0, 0, 90]]\n")
+    with pytest.raises(PathError, match=r"^orientations.2: \[0, 0, 90\] rad is a rotation of 14.3 turns; angles are "
+                                        r"in radians \(\[0, 0, 90\] deg = \[0, 0, 1.5708\] rad\); for more than one "
+                                        r"turn set multi_turn: true$"):
+        load_path(f)
+
+
+def test_one_turn_is_not_refused(tmp_path):
+    """A full circle (2 pi, or 6.2832 rounded up: TURN_SLACK) needs no multi_turn; 6.2834 does."""
+    for end in ("6.283185307179586", "-6.283185307179586", "6.2832"):
+        f = tmp_path / "p.yaml"
+        f.write_text(ARC.replace("start_angle: 0.5", "start_angle: 0").replace("end_angle: 2.5", f"end_angle: {end}"))
+        assert load_path(f).length == pytest.approx(1.5 * abs(float(end)), rel=1e-15)
+        assert "multi_turn" not in path_to_mapping(load_path(f))
+    f.write_text(ARC.replace("start_angle: 0.5", "start_angle: 0").replace("end_angle: 2.5", "end_angle: 6.2834"))
+    with pytest.raises(PathError, match=r"^end_angle: 6.2834 rad is 1.00003 turns"):
+        load_path(f)
+    f.write_text(ARC + "multi_turn: yes please\n")
+    with pytest.raises(PathError, match=r"^multi_turn: expected true or false, got 'yes please'$"):
+        load_path(f)
+
+
+def test_python_paths_beyond_a_turn_save_with_multi_turn(tmp_path):
+    """The Python classes take any angle; their file says multi_turn, so that it loads back."""
+    for path in (Turn([1.0, 1.0], [0.0, 7.0]), Arc([2.5, 2.5], 1.0, 0.0, 20.0),
+                 Segments([Line([0.0, 1.0], [1.0, 1.0]), Arc([1.0, 2.0], 1.0, -math.pi / 2, 10.0)])):
+        f = tmp_path / "p.yaml"
+        save_path(path, f)
+        assert "multi_turn: true" in f.read_text()
+        _same(path, load_path(f))
+
+
 def test_check_path_against_robots():
     planar = cdpr.load_robot()  # thesis robot: planar point, frame [0, 5]^2
     spatial = cdpr.load_robot(ROOT / "examples" / "robots" / "spatial_8_cables.yaml")
