@@ -200,3 +200,55 @@ def test_cli_stiffness_json_equals_library(capsys):
     assert len(err) == 1 and "cable_stiffness" in err[0]
     assert main(["stiffness", "--at", "9,3", "--set", "defaults.cable_stiffness=1000"]) == 2
     assert "outside the frame" in capsys.readouterr().err
+
+
+def _held_at_rest(anchors, point, lo, hi):
+    """Independent LP: tensions in [lo, hi] with zero net force on a point without gravity."""
+    from scipy.optimize import linprog
+
+    u = np.asarray(anchors, float) - np.asarray(point, float)
+    S = (u / np.linalg.norm(u, axis=1)[:, None]).T
+    res = linprog(np.zeros(len(anchors)), A_eq=S, b_eq=np.zeros(2), bounds=list(zip(lo, hi)), method="highs")
+    return res.status == 0
+
+
+def test_cli_stiffness_at_a_pose_not_held_at_rest_exits_1(capsys):
+    """No tension within [0.1, 0.5] N holds the thesis point at (2.5, 0.3) (the LP above): no stiffness,
+    the yes/no answer 'is the platform held here' is no, exit 1, the status in --json; (2, 3) is held."""
+    import json
+
+    from cli_run import run_cli
+    from cdpr.robot_file import default_robot
+
+    robot = default_robot()
+    lo, hi = robot.tension_min, robot.tension_max
+    assert not _held_at_rest(robot.anchors, [2.5, 0.3], lo, hi) and _held_at_rest(robot.anchors, [2.0, 3.0], lo, hi)
+    ea = ("--set", "defaults.cable_stiffness=1000")
+    rc, out, err = run_cli(capsys, "stiffness", "--at", "2.5,0.3", *ea)
+    assert (rc, err) == (1, "")
+    assert "status infeasible" in out and "no stiffness" in out
+    rc, out, _ = run_cli(capsys, "stiffness", "--at", "2.5,0.3", *ea, "--json")
+    assert rc == 1 and json.loads(out)["status"] == "infeasible"
+    assert run_cli(capsys, "stiffness", "--at", "2,3", *ea, "--json")[0] == 0
+    rc, out, _ = run_cli(capsys, "stiffness", "--at", "0,0", *ea)  # on an anchor
+    assert rc == 1 and "status singular" in out
+    rc, out, _ = run_cli(capsys, "stiffness", "--help")
+    assert rc == 0 and "1 it is not" in " ".join(out.split())
+
+
+def test_cli_stiffness_names_the_unit_of_each_coordinate(capsys):
+    """A point has metres only; a planar rigid body adds phi [rad]; the rows/columns of K say which."""
+    from cli_run import run_cli
+
+    rc, out, _ = run_cli(capsys, "stiffness", "--at", "2,3", "--set", "defaults.cable_stiffness=1000")
+    assert rc == 0
+    assert out.splitlines()[0] == "pose: x 2 m, y 3 m; tensions by lp: status ok"
+    assert "rows/columns x, y) [N/m]:" in out and "rad" not in out
+    rigid = str(SPATIAL.parent / "planar_rigid_4.yaml")
+    rc, out, _ = run_cli(capsys, "stiffness", rigid, "--at", "2,2", "--orientation", "0.1",
+                         "--set", "defaults.cable_stiffness=1e5")
+    assert rc == 0
+    assert out.splitlines()[0] == "pose: x 2 m, y 2 m, phi 0.1 rad; tensions by lp: status ok"
+    assert "rows/columns x, y, phi)" in out
+    rc, out, _ = run_cli(capsys, "stiffness", str(SPATIAL), "--at", "0,0,1", "--set", "defaults.cable_stiffness=1e5")
+    assert out.splitlines()[0].startswith("pose: x 0 m, y 0 m, z 1 m, rx 0 rad, ry 0 rad, rz 0 rad;")

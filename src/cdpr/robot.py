@@ -602,6 +602,21 @@ class Robot:
         return {v: k for k, v in MOTION_ALIASES.items()}[self.motion]
 
     @property
+    def pose_coordinates(self) -> tuple:
+        """Name and unit of each pose coordinate, length ``n``: ``x, y[, z]`` [m], then ``phi``
+        [rad] (planar rigid body) or the rotation vector ``rx, ry, rz`` [rad] (spatial rigid body).
+
+        Examples
+        --------
+        >>> import cdpr
+        >>> cdpr.load_robot().pose_coordinates
+        (('x', 'm'), ('y', 'm'))
+        """
+        position = tuple((c, "m") for c in "xyz"[: self.d])
+        angles = {0: (), 1: ("phi",), 3: ("rx", "ry", "rz")}[self.rotational_dof]
+        return position + tuple((a, "rad") for a in angles)
+
+    @property
     def pose_size(self) -> int:
         """Length of a pose vector: position (d) plus orientation parameters (0, 1 or 3)."""
         return self.n
