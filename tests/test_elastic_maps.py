@@ -71,3 +71,37 @@ def test_cli_map_frequency_and_simulate_elastic(capsys, tmp_path):
     res = json.loads(capsys.readouterr().out)
     assert rc == 1 and res["slack"] and res["max_tension"] > 0.5
     assert res["max_position_error"] > 1e-3
+
+
+def test_cli_frequency_map_says_what_infeasible_means_at_rest(capsys):
+    """A frequency map has no line of motion: its infeasible cells are those where no tensions within
+    [0.1, 0.5] N hold the point at rest (an LP written here over the map's cell centres)."""
+    import json
+
+    from scipy.optimize import linprog
+
+    from cli_run import run_cli
+
+    robot = _robot()
+    rc, out, _ = run_cli(capsys, "map", "--quantity", "frequency", "--resolution", "6",
+                         "--set", "defaults.cable_stiffness=1000", "--json")
+    data = json.loads(out)
+    status = np.array(data["status"])
+    held = np.zeros(status.shape, dtype=bool)
+    for j, y in enumerate(data["y"]):
+        for i, x in enumerate(data["x"]):
+            u = robot.anchors - [x, y]
+            S = (u / np.linalg.norm(u, axis=1)[:, None]).T
+            lp = linprog(np.zeros(4), A_eq=S, b_eq=np.zeros(2), bounds=[(0.1, 0.5)] * 4, method="highs")
+            held[j, i] = lp.status == 0
+    np.testing.assert_array_equal(status == "infeasible", ~held)
+    infeasible = int(np.sum(~held))
+    assert infeasible > 0
+    cells = status.reshape(-1)
+    rc, out, _ = run_cli(capsys, "map", "--quantity", "frequency", "--resolution", "6",
+                         "--set", "defaults.cable_stiffness=1000")
+    assert rc == 0
+    assert f"infeasible {infeasible}, ok {len(cells) - infeasible}" in out
+    assert ("  infeasible: lp finds no tension distribution within the tension limits that holds the platform "
+            "at rest here (against gravity, if any): no stiffness and no natural frequency") in out.splitlines()
+    assert "line of motion" not in out and "the index" not in out

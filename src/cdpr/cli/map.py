@@ -213,7 +213,8 @@ def _run_elastic(args, robot, direction, resolution, orientation) -> int:
     if args.json:
         print_json(wmap.to_dict())
         return 0
-    _print_summary(robot, wmap, None, {}, out, csv_path)
+    words = {**_STATUS_WORDS, **{k: v.format(method=args.method) for k, v in _ELASTIC_STATUS_WORDS.items()}}
+    _print_summary(robot, wmap, None, {}, out, csv_path, words)
     return 0
 
 
@@ -246,18 +247,19 @@ def _caption(wmap) -> str:
     return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver{on}"
 
 
-def _print_summary(robot, wmap, require, shares, out, csv_path):
+def _print_summary(robot, wmap, require, shares, out, csv_path, words=None):
     ny, nx = wmap.status.shape
     print(f"{_caption(wmap)}; {nx} x {ny} cells ({wmap.compute_seconds:.3f} s)")
     s = wmap.summary()
     statuses, counts = np.unique(wmap.status, return_counts=True)
     print("cells: " + ", ".join(f"{st} {c}" for st, c in zip(statuses, counts)))
     directions = getattr(wmap, "directions", None) if wmap.direction is None else None
+    words = _STATUS_WORDS if words is None else words
     for st in statuses:
-        if st in _STATUS_WORDS:
+        if st in words:
             some = (f"in at least one of the {len(directions)} directions, "
                     if directions is not None and st in _PER_DIRECTION else "")
-            print(f"  {st}: {some}{_STATUS_WORDS[st]}")
+            print(f"  {st}: {some}{words[st]}")
     valid = int(np.sum(wmap.valid))
     print(f"over the {valid} cells with a value (median: half of them have less, half more):")
     rows = [[q, v["unit"], _f(v["min"]), _f(v["median"]), _f(v["max"])] for q, v in s["quantities"].items()]
@@ -290,6 +292,13 @@ _STATUS_WORDS = {
                   "(near the frame's edges the minimum tensions pull across it): no acceleration is guaranteed",
     "singular": "the platform sits on an anchor or the cables lose rank: no wrench analysis is meaningful",
     "outside_frame": "the cell lies outside the robot's frame",
+}
+#: The cell statuses of a frequency or stiffness map (no line of motion there: the platform at rest).
+_ELASTIC_STATUS_WORDS = {
+    "ok": "the platform is held at rest: stiffness and natural frequencies have a value",
+    "infeasible": "{method} finds no tension distribution within the tension limits that holds the platform at "
+                  "rest here (against gravity, if any): no stiffness and no natural frequency",
+    "singular": "the platform sits on an anchor or the cables lose rank: no stiffness",
 }
 # Statuses of a worst-case map that come from some of its directions.
 _PER_DIRECTION = ("infeasible", "unbounded")
