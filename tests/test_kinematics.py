@@ -329,6 +329,92 @@ def test_fully_constrained_by_count_depends_on_the_pose():
     assert K.classify(tri).constraint == "fully-constrained"
 
 
+def _caspr_point_xz_model():
+    """CASPR's Example_point_XZ, 3 cables: anchors (0, 0), (1, 2), (2, 0) in (x, z); frame 0..2 x -2..2."""
+    from pathlib import Path
+
+    from cdpr.interop import import_caspr
+
+    data = Path(__file__).parent / "data" / "interop"
+    return import_caspr(data / "point_xz_bodies.xml", data / "point_xz_cables.xml", cable_set="3_cables")
+
+
+def _caspr_point_xz():
+    return _caspr_point_xz_model().robot()
+
+
+def _max_tension_share(S, i):
+    """Independent LP: the largest share x_i of a non-negative null vector of S with sum x = 1 (0 if none)."""
+    from scipy.optimize import linprog
+
+    n, m = S.shape
+    c = np.zeros(m)
+    c[i] = -1.0
+    res = linprog(c, A_eq=np.vstack([S, np.ones((1, m))]), b_eq=np.r_[np.zeros(n), 1.0],
+                  bounds=[(0, None)] * m, method="highs")
+    return -res.fun if res.status == 0 else 0.0
+
+
+def test_three_cables_on_two_dof_are_fully_constrained_by_count_and_the_pose_says_why_not():
+    """m = n + 1: fully constrained by count. The frame centre (1, 0) lies on the line of the anchors
+    (0, 0) and (2, 0): cable 2 pulls along +z, cables 1 and 3 along -x and +x, so S x = 0 forces
+    x_2 = 0 (the row z of S is (0, 1, 0)): no wrench closure there, cable 2 the one always slack."""
+    robot = _caspr_point_xz()
+    assert (robot.m, robot.n) == (3, 2)
+    S = K.structure_matrix(robot, [1.0, 0.0])
+    np.testing.assert_allclose(S, [[-1.0, 0.0, 1.0], [0.0, 1.0, 0.0]], atol=1e-15)
+    centre = K.classify(robot, [1.0, 0.0])
+    assert centre.constraint_by_count == "fully-constrained" and centre.wrench_closure is False
+    assert centre.constraint == "under-constrained"  # at this pose
+    assert centre.reason == ("cable 2 is slack in every set of tensions with zero net wrench, as the point lies on "
+                             "the boundary of the anchors' convex hull, on the face of the anchors of cable 1 and "
+                             "cable 3")
+    inside = K.classify(robot, [1.0, 0.5])
+    assert (inside.constraint, inside.wrench_closure, inside.reason) == ("fully-constrained", True, None)
+    below = K.classify(robot, [1.0, -1.0])  # every cable pulls upwards
+    assert below.constraint_by_count == "fully-constrained" and below.wrench_closure is False
+    assert below.reason.endswith("; the point lies outside the convex hull of the anchors")
+    assert K.classify(robot, [0.0, 0.0]).reason.startswith("singular pose")
+
+
+@pytest.mark.parametrize("which", ["xz", "thesis"])
+def test_the_always_slack_cables_against_one_lp_per_cable(which):
+    import cdpr
+
+    robot = _caspr_point_xz() if which == "xz" else cdpr.load_robot()
+    lo, hi = robot.frame_min, robot.frame_max
+    seen = set()
+    for x in np.linspace(lo[0], hi[0], 7):  # the frame's edges too: the thesis anchors' hull is the frame
+        for y in np.linspace(lo[1], hi[1], 9):
+            if K.pose_status(robot, [x, y]) != "ok":
+                continue
+            S = K.structure_matrix(robot, [x, y])
+            want = np.array([_max_tension_share(S, i) < 1e-9 for i in range(robot.m)])
+            np.testing.assert_array_equal(K._always_slack(S), want, err_msg=f"{which} at {(x, y)}")
+            seen.add(int(want.sum()))
+    # inside (none slack), on an edge (two for the thesis square, one for the triangle), outside (all)
+    assert seen == ({0, 1, 3} if which == "xz" else {0, 2})
+
+
+def test_cli_validate_names_the_count_and_the_cause(capsys, tmp_path):
+    from cli_run import run_cli
+
+    f = tmp_path / "xz.yaml"
+    f.write_text(_caspr_point_xz_model().to_yaml())
+    rc, out, err = run_cli(capsys, "validate", str(f))
+    assert (rc, err) == (0, "")
+    lines = out.splitlines()
+    assert lines[3] == ("classification: redundantly-actuated, fully-constrained by count (3 cables, 2 dof: "
+                        "m = n + 1); wrench closure at the frame centre: no")
+    assert lines[4] == ("  at the frame centre (1, 0) m, cable 2 is slack in every set of tensions with zero net "
+                        "wrench, as the point lies on the boundary of the anchors' convex hull, on the face of the "
+                        "anchors of cable 1 and cable 3; so the cables do not fully constrain the platform there")
+    assert "under-constrained" not in out
+    rc, out, _ = run_cli(capsys, "validate")
+    assert ("classification: redundantly-actuated, over-constrained by count (4 cables, 2 dof: m > n + 1); "
+            "wrench closure at the frame centre: yes") in out.splitlines()
+
+
 def _positively_spanning(S, tol):
     """Independent test: every +-e_k is a non-negative combination of the columns (nnls)."""
     n = S.shape[0]

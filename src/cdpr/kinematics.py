@@ -672,7 +672,11 @@ class Classification:
     """Sec. 2.6 of the thesis: actuation and constraint by the counts of cables and dof.
 
     ``wrench_closure`` (at a pose) says whether the cables can balance any wrench with positive
-    tensions: ``S`` of full rank with a strictly positive vector in its null space.
+    tensions: ``S`` of full rank with a strictly positive vector in its null space. ``constraint``
+    is the count's class, except that ``m = n + 1`` cables without wrench closure at the pose are
+    ``'under-constrained'`` there (the count is necessary, not sufficient);
+    :attr:`constraint_by_count` is the count's class alone, and ``reason`` says why a pose has no
+    wrench closure.
     """
 
     actuation: str  # 'fully-actuated' | 'redundantly-actuated' | 'under-actuated'
@@ -680,11 +684,20 @@ class Classification:
     cables: int
     dof: int
     wrench_closure: bool | None = None
+    reason: str | None = None  # why there is no wrench closure at the pose (None when there is)
+
+    @property
+    def constraint_by_count(self) -> str:
+        """``'fully-constrained'`` (m = n + 1), ``'over-constrained'`` (more) or ``'under-constrained'``."""
+        m, n = self.cables, self.dof
+        return "fully-constrained" if m == n + 1 else ("over-constrained" if m > n + 1 else "under-constrained")
 
     def __str__(self) -> str:
         s = f"{self.actuation}, {self.constraint} ({self.cables} cables, {self.dof} dof)"
         if self.wrench_closure is not None:
             s += ", wrench closure at the pose: " + ("yes" if self.wrench_closure else "no")
+            if self.reason:
+                s += f" ({self.reason})"
         return s
 
 
@@ -705,6 +718,52 @@ def _has_positive_null_vector(S: np.ndarray) -> bool:
     return bool(res.status == 0 and -res.fun > 1e-12)
 
 
+def _always_slack(S: np.ndarray) -> np.ndarray:
+    """Cables slack in every non-negative null vector of ``S`` (every set of tensions >= 0 with zero
+    net wrench), shape (m,) of bool: all of them when there is no such set but zero.
+
+    One LP: max sum z with 0 <= z_i <= 1, z <= x, S x = 0, x >= 0; the null vectors form a cone, so
+    a cable that some null vector pulls gets z_i = 1.
+    """
+    from scipy.optimize import linprog
+
+    n, m = S.shape
+    c = np.concatenate([np.zeros(m), -np.ones(m)])
+    A_ub = np.hstack([-np.eye(m), np.eye(m)])
+    A_eq = np.hstack([S, np.zeros((n, m))])
+    res = linprog(c, A_ub=A_ub, b_ub=np.zeros(m), A_eq=A_eq, b_eq=np.zeros(n),
+                  bounds=[(0, None)] * m + [(0, 1)] * m, method="highs")
+    if res.status != 0:
+        return np.ones(m, dtype=bool)
+    return res.x[m:] < 0.5
+
+
+def _no_closure_reason(robot: Robot, pose) -> str:
+    """Why ``pose`` has no wrench closure, in words (the pose is known to have none)."""
+    m, n = robot.m, robot.n
+    status = pose_status(robot, pose)
+    if status == "outside_frame":
+        return "the pose is outside the frame"
+    if status == "singular":
+        return "singular pose: the platform is on an anchor or the cable directions lose rank"
+    if m <= n:
+        return f"{m} cables cannot balance each other on {n} dof: it takes at least n + 1 = {n + 1}"
+    slack = _always_slack(structure_matrix(robot, pose))
+    names = [str(x) if str(x).lower().startswith("cable") else f"cable {x}" for x in robot.cable_names]
+    point = not robot.is_rigid
+    if slack.all():
+        return ("all the cables pull to one side, so no set of positive tensions has zero net wrench"
+                + ("; the point lies outside the convex hull of the anchors" if point else ""))
+
+    def listed(which):
+        chosen = [nm for nm, k in zip(names, slack) if k == which]
+        return chosen[0] if len(chosen) == 1 else ", ".join(chosen[:-1]) + " and " + chosen[-1]
+
+    return (f"{listed(True)} {'is' if slack.sum() == 1 else 'are'} slack in every set of tensions with zero "
+            "net wrench" + (f", as the point lies on the boundary of the anchors' convex hull, on the face of "
+                            f"the anchors of {listed(False)}" if point else ""))
+
+
 def classify(robot: Robot, pose=None) -> Classification:
     """Classify the robot (sec. 2.6); with a pose, also test wrench closure there.
 
@@ -718,13 +777,15 @@ def classify(robot: Robot, pose=None) -> Classification:
     m, n = robot.m, robot.n
     actuation = "fully-actuated" if m == n else ("redundantly-actuated" if m > n else "under-actuated")
     constraint = "fully-constrained" if m == n + 1 else ("over-constrained" if m > n + 1 else "under-constrained")
-    wc = None
+    wc = reason = None
     if pose is not None:
         wc = pose_status(robot, pose) == "ok" and _has_positive_null_vector(structure_matrix(robot, pose))
+        if not wc:
+            reason = _no_closure_reason(robot, pose)
         if constraint == "fully-constrained" and not wc:
             # m = n + 1 is necessary, not sufficient (sec. 2.6): the pose decides
             constraint = "under-constrained"
-    return Classification(actuation, constraint, m, n, wc)
+    return Classification(actuation, constraint, m, n, wc, reason)
 
 
 # ---------------------------------------------------------------------------- forward kinematics

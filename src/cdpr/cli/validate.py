@@ -23,8 +23,12 @@ def run(args) -> int:
     print(f"{src}: valid")
     print(f"name: {robot.name}")
     print(f"motion: {robot.motion} ({robot.shorthand}), {robot.n} degrees of freedom, {robot.m} cables")
-    print(f"classification: {cls.actuation}, {cls.constraint} by count"
-          f"; wrench closure at the frame centre: {'yes' if cls.wrench_closure else 'no'}")
+    relation = "=" if robot.m == robot.n + 1 else (">" if robot.m > robot.n + 1 else "<")
+    print(f"classification: {cls.actuation}, {cls.constraint_by_count} by count ({robot.m} cables, {robot.n} dof: "
+          f"m {relation} n + 1); wrench closure at the frame centre: {'yes' if cls.wrench_closure else 'no'}")
+    if not cls.wrench_closure:
+        print(f"  at the frame centre {_vector(centre)} m, {cls.reason}; so the cables do not fully constrain "
+              "the platform there")
     print(f"platform mass: {robot.mass:g} kg" + (f", inertia: {_inertia(robot.inertia)} kg m^2" if robot.is_rigid else ""))
     print(f"gravity: {_vector(robot.gravity)} m/s^2")
     print(f"frame: {_vector(robot.frame_min)} .. {_vector(robot.frame_max)} m")
