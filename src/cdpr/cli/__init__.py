@@ -78,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="cdpr", description="Performance of cable-driven parallel robots.",
         epilog="exit status: 0 success (or a yes/no answer that is yes), 1 a yes/no answer that is no "
-               "(check, simulate, optimal, map --require-accel, stiffness), 2 bad input",
+               "(check, simulate, optimal, map --require-accel), 2 bad input",
     )
     parser.add_argument("--version", action="version", version=f"cdpr {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
