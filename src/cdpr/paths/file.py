@@ -126,7 +126,7 @@ def _build(data, where: str, multi_turn: bool = False) -> Path:
     for key in data:
         if key not in allowed:
             raise PathError(f"{pre}{key}: unknown key for {_a(kind)} path; expected one of "
-                            f"{', '.join(sorted(allowed - _TOP_KEYS - {'type', MULTI_TURN}))}")
+                            f"{', '.join(sorted(allowed - _TOP_KEYS - {'type'}))}")
     for key, unit in required.items():
         if key not in data:
             raise PathError(f"{pre}{key}: missing (required for {_a(kind)} path)" + (f" [{unit}]" if unit else ""))
