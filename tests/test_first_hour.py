@@ -124,7 +124,7 @@ def test_optimal_verify_exit_status(monkeypatch):
 
 def test_every_help_ends_with_the_exit_statuses():
     for p in _parsers():
-        text = p.format_help()
+        text = " ".join(p.format_help().split())  # as read, whatever the terminal's width wraps
         assert "exit status: 0" in text and "2 bad input" in text, p.prog
     for command in ("check", "simulate", "optimal", "map"):
         parser = next(p for p in _parsers() if p.prog == f"cdpr {command}")
