@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,6 +57,8 @@ RANGES = {
     "cable_stiffness": (1e-12, 1e15, "N"),
     "cable_density": (0.0, 1e6, "kg/m"),
 }
+# the joint an imported CASPR model names in its description (cdpr.interop.caspr): its plane
+_PLANE_JOINT = re.compile(r"\bjoint (?:P|PLANAR)_(XY|XZ|YZ)\b")
 _ZERO_ALLOWED = {"drum_inertia"}  # massless drums (an ideal drive train)
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
               "speed_max", "cable_stiffness", "cable_density"}
@@ -595,6 +598,16 @@ class Robot:
     @property
     def is_planar(self) -> bool:
         return self.d == 2
+
+    @property
+    def axis_names(self) -> str:
+        """The world axes the position coordinates are along: ``'xyz'`` in space; in the plane
+        ``'xy'``, or the plane a CASPR model moves in (its joint ``P_XZ``, ``PLANAR_XZ`` or
+        ``PLANAR_YZ``, which the import records in ``description``): ``'xz'`` or ``'yz'``."""
+        if self.d == 3:
+            return "xyz"
+        found = _PLANE_JOINT.search(self.description or "")
+        return found.group(1).lower() if found else "xy"
 
     @property
     def shorthand(self) -> str:

@@ -114,6 +114,12 @@ class WorkspaceMap:
     method: str = "lp"
 
     @property
+    def plane_name(self) -> str:
+        """The plane by its world axes: ``plane`` for a spatial robot; a planar robot's own axes
+        (:attr:`Robot.axis_names`, ``'xz'`` for a model in the XZ plane) where ``plane`` is ``'xy'``."""
+        return self.plane if self.robot.d == 3 else self.robot.axis_names
+
+    @property
     def valid(self) -> np.ndarray:
         """Boolean grid of the cells with a value (status ``'ok'`` or ``'unbounded'``), shape (ny, nx)."""
         return np.isin(self.status, _VALUED)
@@ -169,9 +175,8 @@ class WorkspaceMap:
 
     def columns(self) -> tuple[list[str], list[np.ndarray]]:
         """One row per cell: headers (with units) and columns, for a CSV file."""
-        ax = PLANES[self.plane]
-        names = "xyz"
-        headers = [f"{names[ax[0]]} [m]", f"{names[ax[1]]} [m]", "status"]
+        a, b = self.plane_name
+        headers = [f"{a} [m]", f"{b} [m]", "status"]
         X, Y = np.meshgrid(self.x, self.y)
         cols = [X.ravel(), Y.ravel(), self.status.ravel()]
         for q, v in self.values.items():

@@ -238,9 +238,9 @@ def _caption(wmap) -> str:
     if wmap.direction is not None:
         what = f"direction {np.round(wmap.direction, 6).tolist()}"
     elif wmap.directions is not None:
-        what = f"worst of {len(wmap.directions)} directions in the {wmap.plane} plane"
+        what = f"worst of {len(wmap.directions)} directions in the {wmap.plane_name} plane"
     else:
-        what = f"{wmap.plane} plane"
+        what = f"{wmap.plane_name} plane"
     level = f", level {wmap.level:g} m" if wmap.level is not None else ""
     on = ", index on polygons" if wmap.method == "polygon" else ""
     return f"cdpr map: {wmap.robot.name}, {what}{level}, {wmap.model} model, {wmap.solver} solver{on}"
@@ -302,7 +302,7 @@ def _describe(quantity: str, wmap) -> str:
     known = {**DIRECTION_QUANTITIES, **WORST_QUANTITIES, **ELASTIC_QUANTITIES}
     text = known[quantity][0] if quantity in known else quantity
     if quantity == "direction_worst":
-        a, b = wmap.plane
+        a, b = wmap.plane_name
         text += f", from the {a} axis towards the {b} axis (the median of an angle is only a rough summary)"
     return text
 

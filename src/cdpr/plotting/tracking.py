@@ -155,7 +155,8 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
     ----------
     verification : cdpr.simulation.LawVerification
     robot : Robot, optional
-        Draws the frame and the anchors.
+        Draws the frame and the anchors, and names the axes after its coordinates
+        (:attr:`Robot.axis_names`; ``x``, ``y`` without it).
     ax : matplotlib Axes, optional
         Drawn into when given; a new figure otherwise.
     title : bool
@@ -187,8 +188,9 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
         end_err = float(np.linalg.norm(last - des[-1]))
     ax.text(1.03, 0.30, f"largest distance\nfrom the path: {across:.2g} m\n\nend point error:\n{end_err:.2g} m",
             transform=ax.transAxes, fontsize=7, va="top", ha="left")
-    ax.set_xlabel("$x$ [m]")
-    ax.set_ylabel("$y$ [m]")
+    names = robot.axis_names if robot is not None else "xy"  # x and z for a model in the XZ plane
+    ax.set_xlabel(f"${names[0]}$ [m]")
+    ax.set_ylabel(f"${names[1]}$ [m]")
     if robot is not None:
         lo, hi = robot.frame_min[:2], robot.frame_max[:2]
         pad = 0.06 * float(np.max(hi - lo))

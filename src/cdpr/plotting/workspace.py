@@ -51,8 +51,8 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
     quantity = quantity or next(iter(wmap.values))
     V = np.ma.masked_invalid(wmap.grid(quantity))
     i, j = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}[wmap.plane]
-    names = "xyz"
     robot = wmap.robot
+    names = robot.axis_names  # a planar model in the XZ plane: its coordinates are x and z
     ax = st.new_axes(ax, figsize=(5.4, 4.4))
     import matplotlib
 
