@@ -283,3 +283,172 @@ def test_plot_path_obtained(case):
 def test_bad_choices_name_the_parameter(case, call):
     with pytest.raises(ValueError, match=r"^(which|x):"):
         call(case)
+
+
+# ---------------------------------------------------------------------------- every path kind
+def _planar_paths():
+    from cdpr.paths import Arc, Line, Polyline, Segments, Spline, Turn
+
+    return {
+        "line": Line([1.5, 4.0], [4.0, 1.0]),
+        "arc": Arc([2.5, 2.5], 1.2, -0.5, 2.5),
+        "polyline": Polyline([[1.0, 1.0], [4.0, 1.5], [3.5, 4.0], [1.5, 3.5]]),
+        "blended": Polyline([[1.0, 1.0], [4.0, 1.5], [3.5, 4.0], [1.5, 3.5]], blend_radius=0.5),
+        "spline": Spline([[1.0, 1.0], [2.5, 3.5], [4.0, 2.0]]),
+        "turn": Turn([2.5, 2.5], [0.0, 1.0]),
+        "segments": Segments([Line([1.0, 1.0], [3.0, 1.0]), Arc([3.0, 2.0], 1.0, -np.pi / 2, 0.0),
+                              Spline([[4.0, 2.0], [3.5, 3.5], [2.0, 4.0]])]),
+    }
+
+
+def _spatial_paths():
+    from cdpr.paths import Arc, Line, Polyline, Segments, Spline, Turn
+
+    return {
+        "line": Line([-1.2, -0.6, 0.7], [1.2, 0.6, 1.3]),
+        "arc": Arc([0.0, 0.0, 1.0], 0.8, 0.0, 4.0, normal=[0.0, 1.0, 1.0]),
+        "polyline": Polyline([[-1.0, -1.0, 0.5], [1.0, -0.5, 1.0], [0.5, 1.0, 1.5]]),
+        "spline": Spline([[-1.0, -1.0, 0.5], [0.0, 0.5, 1.2], [1.0, 0.0, 1.5]]),
+        "turn": Turn([0.0, 0.0, 1.0], [[0.0, 0.0, 0.0], [0.0, 0.0, 0.5]]),
+        "segments": Segments([Line([-1.0, 0.0, 1.0], [0.0, 0.0, 1.0]),
+                              Arc([0.0, 0.5, 1.0], 0.5, -np.pi / 2, 0.0)]),
+    }
+
+
+def _spatial_robot():
+    from pathlib import Path
+
+    import cdpr
+
+    return cdpr.load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+
+
+def _check_drawn_path(kind, path, V):
+    """The drawn vertices V (N, d) against facts of the path written from its definition."""
+    if kind == "turn":  # a turn in place: one marker at its position
+        np.testing.assert_allclose(V, [path.point], rtol=0, atol=1e-12)
+        return
+    # the whole path, not only its ends: the drawn length is the path's length
+    drawn = float(np.sum(np.linalg.norm(np.diff(V, axis=0), axis=1)))
+    assert drawn == pytest.approx(path.length, rel=1e-4)
+    if kind == "line":
+        np.testing.assert_allclose(V[[0, -1]], [path.start, path.end], rtol=0, atol=1e-12)
+        off = (V - path.start) - np.outer((V - path.start) @ path.direction, path.direction)
+        assert np.abs(off).max() < 1e-12
+    elif kind == "arc":
+        c, r = path.center, path.radius
+        u, v = (np.array([1.0, 0.0]), np.array([0.0, 1.0])) if path.d == 2 else (path.u, path.v)
+        ends = [c + r * (np.cos(a) * u + np.sin(a) * v) for a in (path.start_angle, path.end_angle)]
+        np.testing.assert_allclose(V[[0, -1]], ends, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.norm(V - c, axis=1), r, rtol=1e-12)
+        if path.d == 3:
+            assert np.abs((V - c) @ path.normal).max() < 1e-12
+    elif kind in ("polyline", "spline"):
+        # through every waypoint (a sharp corner is not cut, a spline passes through its points)
+        for p in path.points:
+            assert np.min(np.linalg.norm(V - p, axis=1)) < 1e-9
+        if kind == "polyline":  # and every vertex on a leg
+            a, b = path.points[:-1], path.points[1:]
+            for q in V:
+                t = np.clip(np.einsum("kd,kd->k", q - a, b - a) / np.einsum("kd,kd->k", b - a, b - a), 0, 1)
+                assert np.min(np.linalg.norm(a + t[:, None] * (b - a) - q, axis=1)) < 1e-12
+    # every vertex is a point of the path: its position at the nearest arc length of a fine grid
+    s = np.linspace(0.0, path.length, 200_001)
+    P = path.position(s)
+    step = path.length / 200_000
+    for q in V[:: max(1, len(V) // 40)]:
+        assert np.min(np.linalg.norm(P - q, axis=1)) < step
+
+
+@pytest.mark.parametrize("kind", list(_planar_paths()))
+def test_plot_robot_draws_any_planar_path(case, kind):
+    robot = case["robot"]
+    path = _planar_paths()[kind]
+    ax = P.plot_robot(robot, path=path, ax=_ax())
+    V = np.column_stack(ax.lines[1 + robot.m + 1].get_data())
+    _check_drawn_path(kind, path, V)
+    assert f" {path.length:.4f} {path.unit}" in _legend_texts(ax)[-1]
+    # the cables end at the path's start
+    start = path.position(0.0)
+    for i in range(robot.m):
+        np.testing.assert_allclose(np.column_stack(ax.lines[1 + i].get_data())[1], start, atol=1e-12)
+    if kind != "turn":  # the arrow points along the direction of travel at mid-length
+        arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None and a.get_text() == ""]
+        assert len(arrows) == 1
+        head, tail = np.asarray(arrows[0].xy, float), np.asarray(arrows[0].xyann, float)
+        t = path.sample([0.5 * path.length]).tangent[0]
+        assert (head - tail) @ t > 0.99 * np.linalg.norm(head - tail)
+
+
+@pytest.mark.parametrize("kind", list(_spatial_paths()))
+def test_plot_robot_draws_any_spatial_path(kind):
+    robot = _spatial_robot()
+    path = _spatial_paths()[kind]
+    ax = P.plot_robot(robot, path=path, ax=Figure().add_subplot(projection="3d"))
+    V = np.column_stack(ax.lines[1 + robot.m + 1].get_data_3d())
+    _check_drawn_path(kind, path, V)
+    assert f" {path.length:.4f} {path.unit}" in _legend_texts(ax)[-1]
+
+
+def test_plot_robot_refuses_a_path_of_another_dimension(case):
+    with pytest.raises(ValueError, match=r"^path: has 3 coordinates per point, the robot 2"):
+        P.plot_robot(case["robot"], path=_spatial_paths()["line"], ax=_ax())
+
+
+@pytest.mark.parametrize("style", [False, True])
+def test_spatial_robot_legend_inside_the_canvas_and_off_the_axes(style):
+    """Saved as the CLI and the examples do (plain savefig), or with the project's settings: the
+    legend lies inside the saved canvas and overlaps neither the 3-D axes nor their labels."""
+    import io
+
+    import matplotlib.pyplot as plt
+
+    robot = _spatial_robot()
+    ax = P.plot_robot(robot, path=_spatial_paths()["line"])
+    fig = ax.figure
+    with matplotlib.rc_context(P.STYLE if style else {}):
+        fig.savefig(io.BytesIO(), format="png")
+    legends = fig.legends + [leg for leg in [ax.get_legend()] if leg is not None]
+    assert len(legends) == 1
+    texts = [t.get_text() for t in legends[0].get_texts()]
+    assert texts[1:1 + robot.m] == [f"cable {n}" for n in robot.cable_names]
+    renderer = fig.canvas.get_renderer()
+    box = legends[0].get_window_extent(renderer)
+    canvas = fig.bbox
+    assert canvas.x0 - 0.5 <= box.x0 and box.x1 <= canvas.x1 + 0.5
+    assert canvas.y0 - 0.5 <= box.y0 and box.y1 <= canvas.y1 + 0.5
+    # no axis label or tick label of the axes under the legend
+    texts = [a for axis in (ax.xaxis, ax.yaxis, ax.zaxis) for a in (axis.label, *axis.get_ticklabels())
+             if a.get_visible() and a.get_text()]
+    assert texts and not [a.get_text() for a in texts if box.overlaps(a.get_window_extent(renderer))]
+    plt.close(fig)
+
+
+def test_xz_model_is_labelled_x_and_z(tmp_path):
+    """A CASPR model in the XZ plane (joint P_XZ) has coordinates x and z: its figures say so."""
+    from pathlib import Path
+
+    from cdpr.interop.caspr import import_caspr
+    from cdpr.robot_file import robot_from_mapping
+    from cdpr.simulation import verify_law
+    from cdpr.trajectory import StraightPath, make_law
+    from cdpr.workspace import workspace_map
+
+    data = Path(__file__).resolve().parent / "data" / "interop"
+    imported = import_caspr(data / "point_xz_bodies.xml", data / "point_xz_cables.xml")
+    robot = robot_from_mapping(imported.mapping)
+    assert "joint P_XZ" in robot.description and robot.axis_names == "xz"
+    ax = P.plot_robot(robot, ax=_ax())
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")
+    wmap = workspace_map(robot, direction=[1.0, 0.0], resolution=4)
+    ax = P.plot_workspace_map(wmap, ax=_ax())
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")
+    assert wmap.columns()[0][:2] == ["x [m]", "z [m]"] and wmap.plane_name == "xz"
+    path = StraightPath([0.5, -0.5], [1.5, 0.5])
+    ver = verify_law(robot, path, make_law("poly5", duration=2.0, length=path.length), samples=11)
+    ax = P.plot_path_obtained(ver, robot, ax=_ax())
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")
+    # the thesis robot and a spatial one keep their axes
+    from cdpr.robot_file import default_robot
+
+    assert default_robot().axis_names == "xy" and _spatial_robot().axis_names == "xyz"
