@@ -452,3 +452,55 @@ def test_xz_model_is_labelled_x_and_z(tmp_path):
     from cdpr.robot_file import default_robot
 
     assert default_robot().axis_names == "xy" and _spatial_robot().axis_names == "xyz"
+
+
+# ---------------------------------------------------------------------------- colour scales of maps
+def _mesh(ax):
+    from matplotlib.collections import QuadMesh
+
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    return mesh
+
+
+def test_stiffness_map_colours_on_a_log_scale():
+    """The stiffness EA/l grows without bound by the anchors: a few corner cells would take most
+    of a linear scale. The cells' own 2nd..98th percentile range is less than half of
+    [min, max] here, so the colours are logarithmic over [min, max] and the colour bar says so."""
+    from matplotlib.colors import LogNorm
+
+    from cdpr.elastic import stiffness_map
+    from cdpr.robot_file import default_robot
+
+    robot = default_robot().replace(cable_stiffness=np.full(4, 1000.0))
+    wmap = stiffness_map(robot, direction=[1.0, 0.0], resolution=16)
+    k = wmap.grid("stiffness")
+    k = k[np.isfinite(k)]
+    p2, p98 = np.percentile(k, [2, 98])
+    assert p98 - p2 < 0.5 * (k.max() - k.min())  # the corner cells dominate a linear scale
+    ax = wmap.plot("stiffness", ax=_ax())
+    mesh = _mesh(ax)
+    assert isinstance(mesh.norm, LogNorm)
+    assert (mesh.norm.vmin, mesh.norm.vmax) == (k.min(), k.max())
+    bar = mesh.colorbar
+    assert bar.ax.get_ylabel() == "stiffness along $d$ [N/m], log scale"
+    # the frequency (about the square root of the stiffness) spreads evenly: linear
+    ax = wmap.plot("frequency", ax=_ax())
+    assert type(_mesh(ax).norm).__name__ == "Normalize"
+    assert _mesh(ax).colorbar.ax.get_ylabel() == "lowest natural frequency [Hz]"
+
+
+def test_colour_norm_robust_range_for_values_of_either_sign():
+    from matplotlib.colors import LogNorm
+
+    from cdpr.plotting.workspace import colour_norm
+
+    rng = np.random.default_rng(1)
+    v = rng.uniform(-1.0, 1.0, 500)
+    assert colour_norm(v) == (None, "")  # evenly spread: matplotlib's linear scale
+    v[:3] = [40.0, 55.0, -30.0]  # three extreme cells
+    norm, label = colour_norm(v)
+    assert (norm.vmin, norm.vmax) == tuple(np.percentile(v, [2, 98]))
+    assert "clipped to the 2nd" in label
+    norm, label = colour_norm(np.r_[rng.uniform(1.0, 2.0, 500), 80.0, 95.0])
+    assert isinstance(norm, LogNorm) and (norm.vmin, norm.vmax) == pytest.approx((1.0, 95.0), rel=1e-2)
+    assert colour_norm(v, cyclic=True) == (None, "")

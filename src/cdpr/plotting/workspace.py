@@ -19,9 +19,66 @@ MAP_LABELS = {
     "accel_worst": "least $a_{max}$ over the directions [m/s$^2$]",
     "speed_worst": "least speed range of $a_{max}$ [m/s]",
     "direction_worst": "direction of least $a_{max}$ [rad]",
+    "frequency": "lowest natural frequency [Hz]",
+    "stiffness": "stiffness along $d$ [N/m]",
 }
 # Colour maps: sequential for magnitudes, cyclic for an angle.
 _CMAPS = {"direction_worst": "twilight", "accel_min": "viridis_r"}
+#: What the colour-bar label adds when the colours are on a logarithmic scale.
+LOG_SCALE = ", log scale"
+# A linear scale is kept while the cells between the 2nd and the 98th percentile span at least
+# this share of it; otherwise a few extreme cells (a stiffness map's corners by the anchors, where
+# EA / l grows without bound) would leave all the others in one colour.
+_ROBUST_SHARE = 0.5
+
+
+def colour_norm(values, cyclic: bool = False):
+    """The colour normalisation of a map's values, and what it adds to the colour-bar label.
+
+    Linear over ``[min, max]`` unless the 2nd..98th percentile range covers less than half of it;
+    then logarithmic over ``[min, max]`` for positive values (label ``', log scale'``), or linear
+    over the percentile range with the colour bar extended both ways for values of either sign
+    (label ``', colours clipped to the 2nd-98th percentile'``).
+
+    Parameters
+    ----------
+    values : array_like
+        The finite values of the map (any shape).
+    cyclic : bool
+        An angle: always linear.
+
+    Returns
+    -------
+    norm : matplotlib.colors.Normalize or None
+        ``None``: matplotlib's default linear scale.
+    label : str
+    """
+    from matplotlib.colors import LogNorm, Normalize
+
+    v = np.asarray(values, dtype=float).reshape(-1)
+    v = v[np.isfinite(v)]
+    if cyclic or v.size < 3:
+        return None, ""
+    lo, hi = float(v.min()), float(v.max())
+    p2, p98 = (float(x) for x in np.percentile(v, [2.0, 98.0]))
+    if not hi > lo or p98 - p2 >= _ROBUST_SHARE * (hi - lo):
+        return None, ""
+    if lo > 0:
+        return LogNorm(lo, hi), LOG_SCALE
+    return Normalize(p2, p98, clip=False), ", colours clipped to the 2nd\u201398th percentile"
+
+
+def _log_levels(lo: float, hi: float) -> np.ndarray:
+    """Contour levels 1, 2, 5 times the powers of ten strictly inside ``(lo, hi)`` (0 < lo < hi)."""
+    k = np.arange(np.floor(np.log10(lo)), np.ceil(np.log10(hi)) + 1)
+    levels = np.sort(np.outer(10.0**k, [1.0, 2.0, 5.0]).reshape(-1))
+    inside = levels[(levels > lo) & (levels < hi)]
+    return inside if inside.size else np.geomspace(lo, hi, 5)[1:-1]
+
+
+def _level_text(v: float) -> str:
+    """A contour label: three significant digits, without an exponent for ordinary numbers."""
+    return np.format_float_positional(float(f"{v:.3g}"), trim="-").replace("-", "\u2212")
 
 
 @styled
@@ -60,13 +117,22 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
     if np.isinf(V).any():  # unbounded speed ranges: drawn at the top of the scale
         fin = V[np.isfinite(V)]
         V = np.ma.masked_invalid(np.where(np.isinf(V.filled(np.nan)), fin.max() if fin.size else 0.0, V.filled(np.nan)))
-    mesh = ax.pcolormesh(wmap.x_edges, wmap.y_edges, V, cmap=cmap, shading="flat", rasterized=True)
-    bar = ax.figure.colorbar(mesh, ax=ax, shrink=0.9)
-    bar.set_label(MAP_LABELS.get(quantity, f"{quantity} [{wmap.units.get(quantity, '')}]"))
+    norm, scale = colour_norm(V.compressed(), cyclic=quantity == "direction_worst")
+    mesh = ax.pcolormesh(wmap.x_edges, wmap.y_edges, V, cmap=cmap, norm=norm, shading="flat", rasterized=True)
+    clipped = norm is not None and scale != LOG_SCALE
+    bar = ax.figure.colorbar(mesh, ax=ax, shrink=0.9, extend="both" if clipped else "neither")
+    bar.set_label(MAP_LABELS.get(quantity, f"{quantity} [{wmap.units.get(quantity, '')}]") + scale)
+    if scale == LOG_SCALE:  # ticks at 1, 2, 5 x 10^k in plain numbers, as the contour labels
+        from matplotlib.ticker import NullFormatter
+
+        ticks = _log_levels(norm.vmin, norm.vmax)
+        bar.set_ticks(ticks, labels=[_level_text(v) for v in ticks])
+        bar.ax.yaxis.set_minor_formatter(NullFormatter())
     if contours and V.count() > 4 and float(V.max() - V.min()) > 0 and quantity != "direction_worst":
         X, Y = np.meshgrid(wmap.x, wmap.y)
-        cs = ax.contour(X, Y, V, levels=6, colors="k", linewidths=0.6)
-        ax.clabel(cs, fmt="%.3g", fontsize=7)
+        levels = _log_levels(float(V.min()), float(V.max())) if scale == LOG_SCALE else 6
+        cs = ax.contour(X, Y, V, levels=levels, colors="k", linewidths=0.6)
+        ax.clabel(cs, fmt=_level_text, fontsize=7)
     lo, hi = robot.frame_min[[i, j]], robot.frame_max[[i, j]]
     ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], color="#555555", lw=1.0)
     for c, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
