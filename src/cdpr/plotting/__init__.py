@@ -22,6 +22,7 @@ plot_tracking            desired vs obtained, and their difference           34-
 plot_path_obtained       path followed in the plane                          40
 plot_workspace_map       an index over a grid of the workspace               (new)
 plot_time_optimal        time-optimal motion: phase plane, time history      (new)
+plot_orientation_slices  orientation workspace: worst acceleration at z     (new)
 =======================  ==================================================  ==============
 """
 
@@ -39,6 +40,7 @@ from .robot import plot_robot
 from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
 from .time_optimal import TIME_OPTIMAL_VIEWS, plot_time_optimal
 from .workspace import MAP_LABELS, plot_workspace_map
+from .orientation import plot_orientation_slices
 
 __all__ = [
     "STYLE",
@@ -54,6 +56,7 @@ __all__ = [
     "plot_path_obtained",
     "plot_workspace_map",
     "plot_time_optimal",
+    "plot_orientation_slices",
     "TIME_OPTIMAL_VIEWS",
     "MAP_LABELS",
     "cable_reversals",
