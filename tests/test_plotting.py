@@ -551,3 +551,29 @@ def test_orientation_slices_share_one_colour_scale_and_one_colour_bar():
     import matplotlib.pyplot as plt
 
     plt.close("all")
+
+
+# ---------------------------------------------------------------------------- time-optimal figure
+def test_time_optimal_title_counts_the_points_asked_for(tmp_path, capsys):
+    """Three equal legs share the 200 steps of 201 points as 67 + 67 + 66 (each share is 66.67,
+    rounded up on its own it gave 202 points): the grid, the title and the command agree."""
+    import json
+
+    from cdpr.cli import main
+    from cdpr.paths import Polyline
+    from cdpr.robot_file import default_robot
+    from cdpr.time_optimal import time_optimal_motion
+
+    corners = [[1.0, 1.0], [4.0, 1.0], [4.0, 4.0], [1.0, 4.0]]
+    path = Polyline(corners)
+    motion = time_optimal_motion(default_robot(), path, points=201)
+    assert motion.s.size == 201
+    np.testing.assert_allclose(motion.s[[0, 67, 134, 200]], [0.0, 3.0, 6.0, 9.0], rtol=0, atol=1e-12)  # the stops
+    ax = P.plot_time_optimal(motion, ax=_ax())
+    assert re.search(r"\b(\d+) points\)", ax.get_title()).group(1) == "201"
+    (tmp_path / "square.yaml").write_text("format: cdpr-path/1\ntype: polyline\npoints: " + json.dumps(corners) + "\n")
+    fig = tmp_path / "optimal.png"
+    assert main(["optimal", "--path", str(tmp_path / "square.yaml"), "--points", "201", "--out", str(fig)]) == 0
+    assert ", 201 points," in capsys.readouterr().out
+    assert main(["optimal", "--path", str(tmp_path / "square.yaml"), "--points", "201", "--json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["s"]) == 201

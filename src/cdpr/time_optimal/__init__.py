@@ -51,13 +51,22 @@ __all__ = ["TimeOptimalMotion", "time_optimal_motion", "time_optimal_motions", "
 
 
 def _grids(length: float, stops: np.ndarray, points: int) -> list[np.ndarray]:
-    """One grid per stop-to-stop piece, about ``points`` values in all, at least 3 per piece."""
+    """One grid per stop-to-stop piece, ``points`` values in all (more only where 3 a piece need more)."""
     stops = np.asarray(stops, dtype=float)
     spans = np.diff(stops)
     if stops.size == 2:
         return [np.linspace(0.0, length, points)]
     K = max(points - 1, 2 * spans.size)
-    per = np.maximum(2, np.round(K * spans / length).astype(int))
+    # K steps shared in proportion to the spans (largest remainders), at least 2 a piece: the
+    # grid has exactly ``points`` values (rounding each share on its own could give one more)
+    share = K * spans / length
+    per = np.floor(share).astype(int)
+    order = np.argsort(-(share - per), kind="stable")
+    per[order[: K - per.sum()]] += 1
+    while np.any(per < 2):
+        short, long = int(np.argmin(per)), int(np.argmax(per))
+        per[short] += 1
+        per[long] -= 1
     return [np.linspace(a, b, k + 1) for a, b, k in zip(stops[:-1], stops[1:], per)]
 
 
