@@ -577,3 +577,35 @@ def test_time_optimal_title_counts_the_points_asked_for(tmp_path, capsys):
     assert ", 201 points," in capsys.readouterr().out
     assert main(["optimal", "--path", str(tmp_path / "square.yaml"), "--points", "201", "--json"]) == 0
     assert len(json.loads(capsys.readouterr().out)["s"]) == 201
+
+
+# ---------------------------------------------------------------------------- trade-off figure
+def test_tradeoff_plot_in_the_house_style():
+    """Units as in every other figure (m/s$^2$ in mathtext, not ASCII m/s^2), the house fonts and
+    colours, the curves the result's numbers."""
+    from cdpr.indices import acceleration_tradeoff
+    from cdpr.paths import Arc
+    from cdpr.robot_file import default_robot
+
+    tr = acceleration_tradeoff(default_robot(), Arc([2.5, 2.5], 1.5, 0.0, 1.0), [0.0, 1.0, 2.0, 4.0], points=3)
+    ax = tr.plot(point=1)  # a figure of its own, made in the house style
+    assert ax.get_xlabel() == "upper end $V$ of the speed range [m/s]"
+    assert ax.get_ylabel() == "guaranteed path acceleration [m/s$^2$]"
+    _labelled(ax)
+    np.testing.assert_array_equal(ax.lines[0].get_xdata(), tr.speeds)
+    np.testing.assert_array_equal(ax.lines[0].get_ydata(), tr.accel_max[1])
+    np.testing.assert_array_equal(ax.lines[1].get_ydata(), tr.accel_min[1])
+    assert (ax.lines[0].get_color(), ax.lines[1].get_color()) == ("#0072B2", "#D55E00")  # the house colours
+    assert ax.xaxis.label.get_fontsize() == P.STYLE["axes.labelsize"]
+    assert ax.lines[0].get_linewidth() == P.STYLE["lines.linewidth"]
+    # every point: one colour per point along the path, with a colour bar of s
+    ax = tr.plot(ax=_ax())
+    assert len(ax.lines) == 2 * 3 + 1
+    bar = [c for c in ax.figure.axes if c.get_label() == "<colorbar>"]
+    assert len(bar) == 1 and bar[0].get_ylabel() == "position along the path $s$ [m]"
+    for i in range(3):
+        np.testing.assert_array_equal(ax.lines[2 * i].get_ydata(), tr.accel_max[i])
+    assert len({ax.lines[2 * i].get_color() for i in range(3)}) == 3
+    import matplotlib.pyplot as plt
+
+    plt.close("all")

@@ -86,23 +86,11 @@ class AccelerationTradeoff:
 
     def plot(self, ax=None, point: int | None = None):
         """Guaranteed path acceleration against the speed range ``V``: at ``point``, or at every
-        point (one line each) when omitted. Returns the Axes."""
-        import matplotlib.pyplot as plt
+        point (one line each, coloured by ``s``) when omitted
+        (:func:`cdpr.plotting.plot_acceleration_tradeoff`). Returns the Axes."""
+        from ..plotting import plot_acceleration_tradeoff
 
-        if ax is None:
-            _, ax = plt.subplots()
-        pts = range(len(self.s)) if point is None else [int(point)]
-        for i in pts:
-            label = f"s = {self.s[i]:.3g} {self.unit}"
-            line, = ax.plot(self.speeds, self.accel_max[i], label=None if point is None else "largest " + label)
-            ax.plot(self.speeds, self.accel_min[i], color=line.get_color(), linestyle="--",
-                    label=None if point is None else "smallest " + label)
-        ax.axhline(0.0, color="0.6", linewidth=0.8)
-        ax.set_xlabel(f"speed range upper end V [{self.unit}/s]")
-        ax.set_ylabel(f"guaranteed path acceleration [{self.unit}/s^2]")
-        if point is not None:
-            ax.legend()
-        return ax
+        return plot_acceleration_tradeoff(self, ax=ax, point=point)
 
 
 def acceleration_tradeoff(robot: Robot, path, speeds, *, points: int | None = None, model: str = "full",

@@ -9,21 +9,22 @@ put units in brackets on every axis, draw the limits that apply (tension and tor
 matplotlib is imported by this package only, and only when a function is called; without a
 display (and without ``MPLBACKEND``) the Agg backend is selected.
 
-=======================  ==================================================  ==============
-function                 what                                                thesis figure
-=======================  ==================================================  ==============
-plot_robot               frame, anchors, cables at a pose, path with arrow   12
-plot_index               a_max, a_min, speed ranges, tensions, torques       13-24
-plot_index_difference    full minus simplified model                         25-28
-plot_law                 motion law in time and along the path               29
-plot_law_check           law against the index (accel / speed)               30-31
-plot_torques             motor torques with +-torque_max                     32
-plot_tracking            desired vs obtained, and their difference           34-39, 41-42
-plot_path_obtained       path followed in the plane                          40
-plot_workspace_map       an index over a grid of the workspace               (new)
-plot_time_optimal        time-optimal motion: phase plane, time history      (new)
-plot_orientation_slices  orientation workspace: worst acceleration at z     (new)
-=======================  ==================================================  ==============
+==========================  ==================================================  ==============
+function                    what                                                thesis figure
+==========================  ==================================================  ==============
+plot_robot                  frame, anchors, cables at a pose, path with arrow   12
+plot_index                  a_max, a_min, speed ranges, tensions, torques       13-24
+plot_index_difference       full minus simplified model                         25-28
+plot_law                    motion law in time and along the path               29
+plot_law_check              law against the index (accel / speed)               30-31
+plot_torques                motor torques with +-torque_max                     32
+plot_tracking               desired vs obtained, and their difference           34-39, 41-42
+plot_path_obtained          path followed in the plane                          40
+plot_workspace_map          an index over a grid of the workspace               (new)
+plot_time_optimal           time-optimal motion: phase plane, time history      (new)
+plot_orientation_slices     orientation workspace: worst acceleration at z      (new)
+plot_acceleration_tradeoff  guaranteed acceleration against speed range         (new)
+==========================  ==================================================  ==============
 """
 
 from ._style import CABLE_COLOURS, STYLE, styled
@@ -41,6 +42,7 @@ from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
 from .time_optimal import TIME_OPTIMAL_VIEWS, plot_time_optimal
 from .workspace import MAP_LABELS, plot_workspace_map
 from .orientation import plot_orientation_slices
+from .tradeoff import plot_acceleration_tradeoff
 
 __all__ = [
     "STYLE",
@@ -57,6 +59,7 @@ __all__ = [
     "plot_workspace_map",
     "plot_time_optimal",
     "plot_orientation_slices",
+    "plot_acceleration_tradeoff",
     "TIME_OPTIMAL_VIEWS",
     "MAP_LABELS",
     "cable_reversals",
