@@ -84,7 +84,8 @@ def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, titl
     Axes
         Lines: the frame, one per cable, the platform, then the path. The axes are named after
         the robot's coordinates (:attr:`Robot.axis_names`: ``x`` and ``z`` for a model in the XZ
-        plane).
+        plane). A spatial robot drawn on a figure of its own gets its legend beside the axes as a
+        figure legend (``ax.figure.legends``), inside the canvas; into a given Axes, an Axes legend.
     """
     if path is not None and path.d != robot.d:
         raise ValueError(f"path: has {path.d} coordinates per point, the robot {robot.d} [m]")
