@@ -424,7 +424,7 @@ def test_spatial_robot_legend_inside_the_canvas_and_off_the_axes(style):
     plt.close(fig)
 
 
-def test_xz_model_is_labelled_x_and_z(tmp_path):
+def test_xz_model_is_labelled_x_and_z(tmp_path, capsys):
     """A CASPR model in the XZ plane (joint P_XZ) has coordinates x and z: its figures say so."""
     from pathlib import Path
 
@@ -448,6 +448,15 @@ def test_xz_model_is_labelled_x_and_z(tmp_path):
     ver = verify_law(robot, path, make_law("poly5", duration=2.0, length=path.length), samples=11)
     ax = P.plot_path_obtained(ver, robot, ax=_ax())
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")
+    # the command: imported to a robot file, its map says "xz plane" and writes x, z columns
+    from cdpr.cli import main
+
+    main(["import", "caspr", str(data / "point_xz_bodies.xml"), str(data / "point_xz_cables.xml"),
+          "--out", str(tmp_path / "xz.yaml")])
+    assert main(["map", str(tmp_path / "xz.yaml"), "--resolution", "4", "--csv", str(tmp_path / "xz.csv")]) == 0
+    assert "worst of 16 directions in the xz plane" in capsys.readouterr().out
+    header = [ln for ln in (tmp_path / "xz.csv").read_text().splitlines() if not ln.startswith("#")][0]
+    assert header.startswith("x [m],z [m],status")
     # the thesis robot and a spatial one keep their axes
     from cdpr.robot_file import default_robot
 
