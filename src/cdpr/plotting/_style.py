@@ -132,6 +132,16 @@ def new_grid(rows: int, cols: int, ax=None, figsize=None, sharex="col"):
     return fig, axes
 
 
+def name_anchor(ax, name, point, centre, colour, gap=8.0, fontsize=8, **kw):
+    """Write an anchor's name ``gap`` points beside it, away from the frame's ``centre``: the text
+    ends (or starts) there, so a long name ('cable 1') does not run over the anchor and its cable."""
+    off = np.sign(np.asarray(point, float) - np.asarray(centre, float))
+    ha = {-1.0: "right", 0.0: "center", 1.0: "left"}[float(off[0])]
+    va = {-1.0: "top", 0.0: "center", 1.0: "bottom"}[float(off[1])]
+    return ax.annotate(name, point, xytext=(gap * off[0], gap * off[1]), textcoords="offset points", ha=ha, va=va,
+                       fontsize=fontsize, fontweight="bold", color=colour, **kw)
+
+
 def limit_lines(ax, values, label, unit, fmt="{:g}", **kw):
     """Horizontal dashed lines at the distinct limit values; one legend entry per value."""
     vals = np.unique(np.asarray(values, dtype=float).reshape(-1))

@@ -104,9 +104,7 @@ def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, titl
         ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], color=st.cable_colour(i), lw=1.1, label=f"cable {n}")
         ax.scatter([A[0]], [A[1]], marker="^", s=40, color=st.cable_colour(i), zorder=4)
         if annotate:
-            off = np.sign(A - centre)
-            ax.annotate(n, A, xytext=(9 * off[0], 9 * off[1]), textcoords="offset points", ha="center",
-                        va="center", fontsize=9, fontweight="bold", color=st.cable_colour(i))
+            st.name_anchor(ax, n, A, centre, st.cable_colour(i), gap=5.0, fontsize=9)
     if robot.is_rigid:
         c = B.mean(axis=0)  # outline in angular order, whatever the order of the cables
         order = np.argsort(np.arctan2(B[:, 1] - c[1], B[:, 0] - c[0]))

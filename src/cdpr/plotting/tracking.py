@@ -211,6 +211,4 @@ def _frame(ax, robot):
             label="frame")
     for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
         ax.plot([A[0]], [A[1]], "^", color=st.cable_colour(i), ms=6, clip_on=False)
-        off = np.sign(A[:2] - 0.5 * (lo + hi))
-        ax.annotate(n, A[:2], xytext=(8 * off[0], 8 * off[1]), textcoords="offset points",
-                    ha="center", va="center", fontsize=8, fontweight="bold", color=st.cable_colour(i))
+        st.name_anchor(ax, n, A[:2], 0.5 * (lo + hi), st.cable_colour(i), gap=4.0)

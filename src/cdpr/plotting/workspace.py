@@ -139,9 +139,7 @@ def plot_workspace_map(wmap, quantity: str | None = None, ax=None, contours: boo
         a = A[[i, j]]
         ax.scatter([a[0]], [a[1]], marker="^", s=36, color=st.cable_colour(c), zorder=4, clip_on=False)
         if annotate:
-            off = np.sign(a - 0.5 * (lo + hi))
-            ax.annotate(n, a, xytext=(7 * off[0], 7 * off[1]), textcoords="offset points", ha="center", va="center",
-                        fontsize=8, fontweight="bold", color=st.cable_colour(c), annotation_clip=False)
+            st.name_anchor(ax, n, a, 0.5 * (lo + hi), st.cable_colour(c), gap=4.0, annotation_clip=False)
     if annotate and wmap.direction is not None:
         d = wmap.direction[[i, j]]
         if np.linalg.norm(d) > 1e-12:
