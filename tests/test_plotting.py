@@ -440,6 +440,9 @@ def test_xz_model_is_labelled_x_and_z(tmp_path, capsys):
     assert "joint P_XZ" in robot.description and robot.axis_names == "xz"
     ax = P.plot_robot(robot, ax=_ax())
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")
+    # CASPR names its cables 'cable 1', ...: the legend says so once
+    assert robot.cable_names == ("cable 1", "cable 2", "cable 3")
+    assert _legend_texts(ax)[1:4] == ["cable 1", "cable 2", "cable 3"]
     wmap = workspace_map(robot, direction=[1.0, 0.0], resolution=4)
     ax = P.plot_workspace_map(wmap, ax=_ax())
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("$x$ [m]", "$z$ [m]")

@@ -71,6 +71,13 @@ def cable_colour(i: int) -> str:
     return CABLE_COLOURS[i % len(CABLE_COLOURS)]
 
 
+def cable_label(name) -> str:
+    """A cable's legend entry: ``'cable 1'`` for the name ``'1'``, a name that already says
+    'cable' (``'cable 1'`` of a CASPR model) as it is."""
+    name = str(name)
+    return name if name.lower().startswith("cable") else f"cable {name}"
+
+
 def cable_width(i: int, m: int) -> float:
     """Line width of cable ``i`` of ``m``: decreasing, so curves lying on each other stay visible."""
     return 1.0 + 1.6 * (m - 1 - i) / max(m - 1, 1)

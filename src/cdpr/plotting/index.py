@@ -121,7 +121,7 @@ def _mark_reversals(ax, result):
     for ev in cable_reversals(result.robot, result.positions[0], result.direction, length):
         x = ev["s"] + float(s[0])
         lines.append(ax.axvline(x, color="#777777", lw=0.7, ls=":", zorder=0, gid="reversal"))
-        ax.annotate(f"cable {ev['cable']}: $u \\cdot d$ = 0", xy=(x, 0.97), xycoords=("data", "axes fraction"),
+        ax.annotate(f"{st.cable_label(ev['cable'])}: $u \\cdot d$ = 0", xy=(x, 0.97), xycoords=("data", "axes fraction"),
                     xytext=(-2, 0), textcoords="offset points", ha="right", va="top", rotation=90,
                     fontsize=6.5, color="#555555")
     return lines
@@ -183,7 +183,7 @@ def plot_index(result, ax=None, which: str = "accel", reversals: bool = False, t
         data = opt.tension if key.startswith("tension") else opt.torque
         for i, cname in enumerate(robot.cable_names):
             ax.plot(s, st.finite(data[:, i]), color=st.cable_colour(i), lw=st.cable_width(i, robot.m),
-                    label=f"cable {cname}")
+                    label=st.cable_label(cname))
         if key.startswith("tension"):
             st.limit_lines(ax, robot.tension_min, r"$\tau_{min}$", "N")
             st.limit_lines(ax, robot.tension_max, r"$\tau_{max}$", "N", ls=(0, (1.5, 1.5)))
@@ -233,7 +233,7 @@ def plot_index_difference(full, simplified, ax=None, which: str = "accel", title
         b = simplified.accel if key.endswith("_accel") else simplified.decel
         diff = a.tension - b.tension
         for i, cname in enumerate(full.robot.cable_names):
-            ax.plot(s, diff[:, i], color=st.cable_colour(i), lw=st.cable_width(i, full.robot.m), label=f"cable {cname}")
+            ax.plot(s, diff[:, i], color=st.cable_colour(i), lw=st.cable_width(i, full.robot.m), label=st.cable_label(cname))
         ax.set_ylabel(r"$\Delta\tau$ [N]")
         name = "tensions"
     else:

@@ -101,7 +101,7 @@ def plot_robot(robot, pose=None, path=None, ax=None, annotate: bool = True, titl
             label="frame")
     centre = 0.5 * (lo + hi)
     for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
-        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], color=st.cable_colour(i), lw=1.1, label=f"cable {n}")
+        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], color=st.cable_colour(i), lw=1.1, label=st.cable_label(n))
         ax.scatter([A[0]], [A[1]], marker="^", s=40, color=st.cable_colour(i), zorder=4)
         if annotate:
             st.name_anchor(ax, n, A, centre, st.cable_colour(i), gap=5.0, fontsize=9)
@@ -173,7 +173,7 @@ def _plot_spatial(robot, pose, B, path, ax, annotate, title):
                     arr.extend(list(c) + [np.nan])
     ax.plot(xs, ys, zs, color="#888888", lw=0.8, label="frame")
     for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
-        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], [A[2], B[i, 2]], color=st.cable_colour(i), lw=1.0, label=f"cable {n}")
+        ax.plot([A[0], B[i, 0]], [A[1], B[i, 1]], [A[2], B[i, 2]], color=st.cable_colour(i), lw=1.0, label=st.cable_label(n))
         if annotate:
             ax.text(A[0], A[1], A[2], f" {n}", fontsize=7, color=st.cable_colour(i))
     if robot.is_rigid:

@@ -85,15 +85,15 @@ def _panel(ax, v, which, difference, x, robot, legend=True):
         names = robot.cable_names if robot is not None else tuple(str(i + 1) for i in range(m))
         if difference:
             for i, n in enumerate(names):
-                ax.plot(xs, des[:, i] - obt[:, i], color=st.cable_colour(i), lw=st.cable_width(i, m), label=f"cable {n}")
+                ax.plot(xs, des[:, i] - obt[:, i], color=st.cable_colour(i), lw=st.cable_width(i, m), label=st.cable_label(n))
             ax.axhline(0.0, color="k", lw=0.6)
             ax.set_ylabel(r"$\tau_{des} - \tau_{obt}$ [N]")
             st.sci_if_small(ax)
         else:
             for i, n in enumerate(names):
-                ax.plot(xs, des[:, i], color=st.cable_colour(i), label=f"cable {n} desired", **st.DESIRED_KW)
+                ax.plot(xs, des[:, i], color=st.cable_colour(i), label=st.cable_label(n) + " desired", **st.DESIRED_KW)
             for i, n in enumerate(names):
-                ax.plot(xs, obt[:, i], color=st.cable_colour(i), label=f"cable {n} obtained", **st.OBTAINED_KW)
+                ax.plot(xs, obt[:, i], color=st.cable_colour(i), label=st.cable_label(n) + " obtained", **st.OBTAINED_KW)
             if robot is not None:
                 st.limit_lines(ax, robot.tension_min, r"$\tau_{min}$", "N")
                 st.limit_lines(ax, robot.tension_max, r"$\tau_{max}$", "N", ls=(0, (1.5, 1.5)))
