@@ -518,53 +518,6 @@ def test_colour_norm_robust_range_for_values_of_either_sign():
     assert colour_norm(v, cyclic=True) == (None, "")
 
 
-def _orientation_workspace():
-    """An orientation workspace built from known arrays: 3 x 2 x 4 cells (x slowest, z fastest),
-    2 orientations, the worst acceleration 0.5 + 0.25 (2 ix + iy) + 2 iz m/s^2 (0.5..1.75 at the
-    bottom, 6.5..7.75 at the top, so each slice alone would span other colours) and one cell
-    without a value."""
-    from cdpr.studies.orientation import OrientationWorkspace
-
-    axes = (np.array([-1.0, 0.0, 1.0]), np.array([-0.5, 0.5]), np.array([0.6, 0.9, 1.2, 1.5]))
-    P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    ix, iy, iz = np.unravel_index(np.arange(len(P)), (3, 2, 4))
-    base = 0.5 + 0.25 * (2 * ix + iy) + 2.0 * iz
-    accel = np.column_stack([base, base + 1.0])
-    accel[6, 1] = np.nan  # ix 0, iy 1, iz 2: the worst over the orientations has no value
-    status = np.where(np.isnan(accel), "infeasible", "ok")
-    return OrientationWorkspace(axes=axes, positions=P, orientations=np.zeros((2, 3)), directions=np.eye(3),
-                                wrench_feasible=np.ones((len(P), 2), bool), accel=accel, index_status=status)
-
-
-def test_orientation_slices_share_one_colour_scale_and_one_colour_bar():
-    from matplotlib.image import AxesImage
-
-    ws = _orientation_workspace()
-    fig = ws.plot_slices(levels=4)
-    images = [im for ax in fig.axes for im in ax.get_images() if isinstance(im, AxesImage)]
-    assert len(images) == 4
-    bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
-    assert len(bars) == 1 and bars[0].get_ylabel() == "worst guaranteed acceleration [m/s$^2$]"
-    # one scale: the least and the largest worst acceleration of the whole grid, at every slice
-    worst = np.min(ws.accel, axis=1)  # NaN where an orientation has no value
-    for im in images:
-        assert im.norm is images[0].norm
-    assert (images[0].norm.vmin, images[0].norm.vmax) == (np.nanmin(worst), np.nanmax(worst)) == (0.5, 7.75)
-    # each slice is the grid at its height (x along the columns), the cell without value masked
-    g = worst.reshape(3, 2, 4)
-    for im, k in zip(images, range(4)):
-        np.testing.assert_array_equal(np.ma.filled(im.get_array(), np.nan), g[:, :, k].T)
-        assert im.axes.get_title() == f"$z$ = {ws.axes[2][k]:.3g} m"
-        assert im.axes.get_xlabel() == "$x$ [m]"
-    assert np.ma.getmaskarray(images[2].get_array())[1, 0]  # the cell x = -1, y = 0.5, z = 1.2
-    # a single slice into a given Axes returns that Axes
-    ax = _ax()
-    assert ws.plot(ax=ax, level=1) is ax and ax.get_title() == "$z$ = 0.9 m"
-    import matplotlib.pyplot as plt
-
-    plt.close("all")
-
-
 # ---------------------------------------------------------------------------- time-optimal figure
 def test_time_optimal_title_counts_the_points_asked_for(tmp_path, capsys):
     """Three equal legs share the 200 steps of 201 points as 67 + 67 + 66 (each share is 66.67,

@@ -57,8 +57,6 @@ RANGES = {
     "cable_stiffness": (1e-12, 1e15, "N"),
     "cable_density": (0.0, 1e6, "kg/m"),
 }
-# the joint an imported CASPR model names in its description (cdpr.interop.caspr): its plane
-_PLANE_JOINT = re.compile(r"\bjoint (?:P|PLANAR)_(XY|XZ|YZ)\b")
 _ZERO_ALLOWED = {"drum_inertia"}  # massless drums (an ideal drive train)
 _PER_CABLE = {"anchors", "attachments", "drum_radius", "drum_inertia", "tension_min", "tension_max", "torque_max",
               "speed_max", "cable_stiffness", "cable_density"}
@@ -112,6 +110,10 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
     return a
+
+
+# the joint an imported CASPR model names in its description (cdpr.interop.caspr): its plane
+_PLANE_JOINT = re.compile(r"\bjoint (?:P|PLANAR)_(XY|XZ|YZ)\b")
 
 
 @dataclass(frozen=True, eq=False)

@@ -22,7 +22,6 @@ plot_tracking               desired vs obtained, and their difference           
 plot_path_obtained          path followed in the plane                          40
 plot_workspace_map          an index over a grid of the workspace               (new)
 plot_time_optimal           time-optimal motion: phase plane, time history      (new)
-plot_orientation_slices     orientation workspace: worst acceleration at z      (new)
 plot_acceleration_tradeoff  guaranteed acceleration against speed range         (new)
 ==========================  ==================================================  ==============
 """
@@ -41,7 +40,6 @@ from .robot import plot_robot
 from .tracking import TRACKING_QUANTITIES, plot_path_obtained, plot_tracking
 from .time_optimal import TIME_OPTIMAL_VIEWS, plot_time_optimal
 from .workspace import MAP_LABELS, plot_workspace_map
-from .orientation import plot_orientation_slices
 from .tradeoff import plot_acceleration_tradeoff
 
 __all__ = [
@@ -58,7 +56,6 @@ __all__ = [
     "plot_path_obtained",
     "plot_workspace_map",
     "plot_time_optimal",
-    "plot_orientation_slices",
     "plot_acceleration_tradeoff",
     "TIME_OPTIMAL_VIEWS",
     "MAP_LABELS",

@@ -227,18 +227,38 @@ class OrientationWorkspace:
     def plot(self, ax=None, level: int | None = None):
         """``accel_worst`` over x-y at the height index ``level`` (the middle one by default); grey
         where it has no value. Returns the Axes."""
-        from ..plotting import plot_orientation_slices
+        import matplotlib.pyplot as plt
 
-        level = self.shape[2] // 2 if level is None else int(level)
-        fig = plot_orientation_slices(self, levels=[level], ax=ax)
-        return ax if ax is not None else fig.axes[0]
+        if ax is None:
+            _, ax = plt.subplots(figsize=(5, 4))
+        nz = self.shape[2]
+        level = nz // 2 if level is None else int(level)
+        g = self.grid("accel_worst")[:, :, level].T
+        x, y = self.axes[0], self.axes[1]
+        ax.set_facecolor("0.85")
+        dx = (x[1] - x[0]) / 2 if len(x) > 1 else 0.5
+        dy = (y[1] - y[0]) / 2 if len(y) > 1 else 0.5
+        im = ax.imshow(np.ma.masked_invalid(g), origin="lower", extent=(x[0] - dx, x[-1] + dx, y[0] - dy, y[-1] + dy),
+                       aspect="equal", cmap="viridis")
+        ax.figure.colorbar(im, ax=ax, label="worst guaranteed acceleration [m/s$^2$]")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"z = {self.axes[2][level]:.3g} m")
+        return ax
 
     def plot_slices(self, levels: int = 4):
-        """``accel_worst`` at up to ``levels`` heights in one colour scale with one colour bar
-        (:func:`cdpr.plotting.plot_orientation_slices`); returns the Figure."""
-        from ..plotting import plot_orientation_slices
+        """A figure of ``plot`` at up to ``levels`` heights; returns the Figure."""
+        import matplotlib.pyplot as plt
 
-        return plot_orientation_slices(self, levels=levels)
+        nz = self.shape[2]
+        idx = np.unique(np.linspace(0, nz - 1, min(levels, nz)).round().astype(int))
+        fig, axes = plt.subplots(1, len(idx), figsize=(4.6 * len(idx), 4), squeeze=False)
+        for ax, k in zip(axes[0], idx):
+            self.plot(ax=ax, level=k)
+        fig.suptitle(f"worst guaranteed acceleration over {len(self.orientations)} orientations and "
+                     f"{len(self.directions)} directions (grey: no value at some orientation)")
+        fig.tight_layout()
+        return fig
 
 
 def _cell_centres(lo: float, hi: float, n: int) -> np.ndarray:
