@@ -71,6 +71,13 @@ def cable_colour(i: int) -> str:
     return CABLE_COLOURS[i % len(CABLE_COLOURS)]
 
 
+def cable_label(name) -> str:
+    """A cable's legend entry: ``'cable 1'`` for the name ``'1'``, a name that already says
+    'cable' (``'cable 1'`` of a CASPR model) as it is."""
+    name = str(name)
+    return name if name.lower().startswith("cable") else f"cable {name}"
+
+
 def cable_width(i: int, m: int) -> float:
     """Line width of cable ``i`` of ``m``: decreasing, so curves lying on each other stay visible."""
     return 1.0 + 1.6 * (m - 1 - i) / max(m - 1, 1)
@@ -130,6 +137,16 @@ def new_grid(rows: int, cols: int, ax=None, figsize=None, sharex="col"):
         figsize = (3.4 * cols + 0.4, 2.3 * rows + 0.6)
     fig, axes = plt.subplots(rows, cols, figsize=figsize, squeeze=False, sharex=sharex)
     return fig, axes
+
+
+def name_anchor(ax, name, point, centre, colour, gap=8.0, fontsize=8, **kw):
+    """Write an anchor's name ``gap`` points beside it, away from the frame's ``centre``: the text
+    ends (or starts) there, so a long name ('cable 1') does not run over the anchor and its cable."""
+    off = np.sign(np.asarray(point, float) - np.asarray(centre, float))
+    ha = {-1.0: "right", 0.0: "center", 1.0: "left"}[float(off[0])]
+    va = {-1.0: "top", 0.0: "center", 1.0: "bottom"}[float(off[1])]
+    return ax.annotate(name, point, xytext=(gap * off[0], gap * off[1]), textcoords="offset points", ha=ha, va=va,
+                       fontsize=fontsize, fontweight="bold", color=colour, **kw)
 
 
 def limit_lines(ax, values, label, unit, fmt="{:g}", **kw):

@@ -85,15 +85,15 @@ def _panel(ax, v, which, difference, x, robot, legend=True):
         names = robot.cable_names if robot is not None else tuple(str(i + 1) for i in range(m))
         if difference:
             for i, n in enumerate(names):
-                ax.plot(xs, des[:, i] - obt[:, i], color=st.cable_colour(i), lw=st.cable_width(i, m), label=f"cable {n}")
+                ax.plot(xs, des[:, i] - obt[:, i], color=st.cable_colour(i), lw=st.cable_width(i, m), label=st.cable_label(n))
             ax.axhline(0.0, color="k", lw=0.6)
             ax.set_ylabel(r"$\tau_{des} - \tau_{obt}$ [N]")
             st.sci_if_small(ax)
         else:
             for i, n in enumerate(names):
-                ax.plot(xs, des[:, i], color=st.cable_colour(i), label=f"cable {n} desired", **st.DESIRED_KW)
+                ax.plot(xs, des[:, i], color=st.cable_colour(i), label=st.cable_label(n) + " desired", **st.DESIRED_KW)
             for i, n in enumerate(names):
-                ax.plot(xs, obt[:, i], color=st.cable_colour(i), label=f"cable {n} obtained", **st.OBTAINED_KW)
+                ax.plot(xs, obt[:, i], color=st.cable_colour(i), label=st.cable_label(n) + " obtained", **st.OBTAINED_KW)
             if robot is not None:
                 st.limit_lines(ax, robot.tension_min, r"$\tau_{min}$", "N")
                 st.limit_lines(ax, robot.tension_max, r"$\tau_{max}$", "N", ls=(0, (1.5, 1.5)))
@@ -155,7 +155,8 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
     ----------
     verification : cdpr.simulation.LawVerification
     robot : Robot, optional
-        Draws the frame and the anchors.
+        Draws the frame and the anchors, and names the axes after its coordinates
+        (:attr:`Robot.axis_names`; ``x``, ``y`` without it).
     ax : matplotlib Axes, optional
         Drawn into when given; a new figure otherwise.
     title : bool
@@ -187,8 +188,9 @@ def plot_path_obtained(verification, robot=None, ax=None, title: bool = True):
         end_err = float(np.linalg.norm(last - des[-1]))
     ax.text(1.03, 0.30, f"largest distance\nfrom the path: {across:.2g} m\n\nend point error:\n{end_err:.2g} m",
             transform=ax.transAxes, fontsize=7, va="top", ha="left")
-    ax.set_xlabel("$x$ [m]")
-    ax.set_ylabel("$y$ [m]")
+    names = robot.axis_names if robot is not None else "xy"  # x and z for a model in the XZ plane
+    ax.set_xlabel(f"${names[0]}$ [m]")
+    ax.set_ylabel(f"${names[1]}$ [m]")
     if robot is not None:
         lo, hi = robot.frame_min[:2], robot.frame_max[:2]
         pad = 0.06 * float(np.max(hi - lo))
@@ -209,6 +211,4 @@ def _frame(ax, robot):
             label="frame")
     for i, (A, n) in enumerate(zip(robot.anchors, robot.cable_names)):
         ax.plot([A[0]], [A[1]], "^", color=st.cable_colour(i), ms=6, clip_on=False)
-        off = np.sign(A[:2] - 0.5 * (lo + hi))
-        ax.annotate(n, A[:2], xytext=(8 * off[0], 8 * off[1]), textcoords="offset points",
-                    ha="center", va="center", fontsize=8, fontweight="bold", color=st.cable_colour(i))
+        st.name_anchor(ax, n, A[:2], 0.5 * (lo + hi), st.cable_colour(i), gap=4.0)
