@@ -247,13 +247,13 @@ def test_coulomb_shortest_duration_of_the_exact_rule_is_tight():
     T = res.min_duration
     assert admissible(T * (1 + 1e-7)) and not admissible(T * (1 - 1e-4))
     # the index's hull rule guarantees no shorter duration than the exact rule admits
-    assert check_law(robot, PATH, law, samples=21).min_duration >= T * (1 - 1e-9)
+    assert check_law(robot, PATH, law, samples=21, rule="hull").min_duration >= T * (1 - 1e-9)
 
 
 def test_exact_rule_reusing_the_hull_checks_index_is_the_same_check():
     robot = load_robot(None, VISCOUS)
     law = make_law("poly5", duration=1.8, length=PATH.length)
-    hull = check_law(robot, PATH, law, samples=9)
+    hull = check_law(robot, PATH, law, samples=9, rule="hull")
     a = check_law(robot, PATH, law, samples=9, rule="exact")
     b = check_law(robot, PATH, law, samples=9, rule="exact", index=hull.index)
     assert b.index is hull.index and a.min_duration == b.min_duration and a.feasible == b.feasible
@@ -270,7 +270,7 @@ def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
     duration is admissible at every sample by the independent LP."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited: the ranges are positive
     law = make_law("poly5", duration=1.54, length=PATH.length)
-    res = check_law(robot, PATH, law, samples=21)
+    res = check_law(robot, PATH, law, samples=21, rule="hull")
     assert res.friction == {"exact": False, "speed_rule": "both"} and np.isfinite(res.min_duration)
     T = res.min_duration * (1 + 1e-9)
     t = np.linspace(0, T, 21)

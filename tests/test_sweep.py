@@ -48,9 +48,10 @@ def test_a_case_equals_the_library_on_the_same_robot(spec):
     rec = run_case(spec, case)
     robot = load_robot(None, ["platform.mass=0.08", "defaults.torque_max=0.2"])
     path = StraightPath((1.5, 4.0), (4.0, 1.0))
-    chk = check_law(robot, path, make_law("poly5", duration=1.54, length=path.length))
+    chk = check_law(robot, path, make_law("poly5", duration=1.54, length=path.length), rule="exact")
     assert rec["results"]["min_duration [s]"] == pytest.approx(chk.min_duration, rel=1e-12)
     assert rec["results"]["check_feasible"] == chk.feasible
+    assert rec["results"]["check_rule"] == "exact"  # the rule of the check is named beside its numbers
     mo = time_optimal_motion(robot, path, points=31)
     assert rec["results"]["optimal_duration [s]"] == pytest.approx(mo.duration, rel=1e-12)
     from cdpr.indices import index_along_path

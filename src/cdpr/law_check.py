@@ -1,10 +1,22 @@
 r"""Checking a motion law against the guaranteed-acceleration index (thesis sec. 4.5, figs 30-31).
 
 A law is ``s(t)`` along a path (any :mod:`cdpr.paths` kind; a straight segment is one case). At
-every sample the path acceleration must lie in ``[a_min, a_max]`` of the index at the point
-reached, and the path speed in a guaranteed range:
+every sample the law's path acceleration and speed must be admissible at the point reached; the
+rule says how that is read (every result names its rule):
 
-``rule='hull'`` (default, guaranteed)
+``rule='exact'`` (default)
+    Not the index but the whole convex set of ``(a, v^2)`` the cables and motors allow at the
+    point (:class:`cdpr.formulation.Constraints`): the law's ``(a, v^2)`` must lie
+    in it. ``accel_max`` / ``accel_min`` are then the bounds on the acceleration *at the law's
+    speed* and ``speed_limit`` the largest speed at which the law's acceleration is admissible.
+    The two rules below ask for ``a`` within the index's bounds of zero speed and for the speed
+    within a range read off the index, which is sufficient (the index guarantees it) but not
+    necessary: at speed the drums' centripetal terms can widen the bounds, and on a curved path
+    the admissible set reaches far beyond the chord of the two index corners (on an arc one of
+    the index's speed ranges can be zero, and the chord then falls to zero speed at that end), so
+    that they can be many times too conservative there. This rule is necessary and sufficient at
+    the samples.
+``rule='hull'`` (guaranteed by the index alone)
     The set of attainable ``(a_d, v_d^2)`` at a position is convex (the projection of the LP's
     polyhedron). It contains ``(a_max, v)`` for ``v <= v_max,acc`` and ``(a_min, v)`` for
     ``v <= v_max,dec``, hence every point under the chord between ``(a_min, v_max,dec^2)`` and
@@ -13,15 +25,8 @@ reached, and the path speed in a guaranteed range:
 ``rule='thesis'``
     The thesis's reading: while accelerating (``a > 0``) the speed must stay in the acceleration's
     range, while decelerating (``a < 0``) in the deceleration's, at ``a = 0`` in both. When
-    ``v_max,dec < v_max,acc`` this admits speeds the chord does not guarantee.
-``rule='exact'``
-    Not the index but the whole convex set of ``(a, v^2)`` the cables and motors allow at the
-    point (:class:`cdpr.formulation.Constraints`): the law's ``(a, v^2)`` must lie
-    in it. ``accel_max`` / ``accel_min`` are then the bounds on the acceleration *at the law's
-    speed* and ``speed_limit`` the largest speed at which the law's acceleration is admissible.
-    The two rules above ask for ``a`` within the bounds of zero speed, which is sufficient (the
-    index guarantees it) but not necessary: at speed the drums' centripetal terms can widen the
-    bounds. This rule is necessary and sufficient at the samples.
+    ``v_max,dec < v_max,acc`` this admits speeds the chord does not guarantee. Kept to reproduce
+    the thesis's figures.
 
 Because the index depends on position only, and a law of a given shape visits the same positions
 at every duration, the shortest guaranteed duration follows in closed form: with ``u = 1/T^2``
@@ -78,7 +83,11 @@ class LawCheck:
         ``time`` [s], ``s`` [m], ``position`` [m], ``limit`` (``'accel_max'``, ``'accel_min'``,
         ``'speed'`` or the index status where the index failed), ``value`` and ``bound``.
     min_duration : float
-        Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
+        Shortest duration of this law shape within the limits of ``rule`` [s]: ``inf`` when no
+        duration is (a sample or limit that no scaling of the law satisfies; see
+        ``first_violation``), ``0`` when nothing limits it.
+    rule : str
+        The rule of the check (``'exact'``, ``'hull'`` or ``'thesis'``).
     friction : dict or None
         With drive-train friction: ``exact`` (True with Coulomb friction only); for
         ``rule='exact'`` ``iterations`` and ``convergence`` of the viscous iterations of the
@@ -157,7 +166,7 @@ def check_law(
     *,
     samples: int = 501,
     model: str = "full",
-    rule: str = "hull",
+    rule: str = "exact",
     orientation=None,
     solver: str | None = None,
     method: str = "auto",
@@ -177,8 +186,9 @@ def check_law(
         Number of equally spaced times in ``[0, T]`` where the law is checked (the index is
         computed at the positions reached).
     model : {'full', 'simplified'}
-    rule : {'hull', 'thesis', 'exact'}
-        How the speed range applies, or the exact set of ``(a, v^2)`` (module docstring).
+    rule : {'exact', 'hull', 'thesis'}
+        The exact set of ``(a, v^2)`` (default), or how the index's speed ranges apply: the
+        guaranteed chord ``'hull'`` or the thesis's reading ``'thesis'`` (module docstring).
     orientation : array_like, optional
         Fixed orientation of a rigid platform (see :func:`cdpr.indices.guaranteed_acceleration`).
     solver : {'reference', 'fast'}, optional

@@ -312,7 +312,8 @@ def run_case(spec: SweepSpec, case: dict, robot=None) -> dict:
     if "check" in spec.compute:
         law = make_path_law(spec.law["name"], path, spec.law["duration"])
         chk = check_law(robot, path, law, model=spec.model, solver=spec.solver)
-        res.update({"check_feasible": bool(chk.feasible), "min_duration [s]": float(chk.min_duration)})
+        res.update({"check_feasible": bool(chk.feasible), "min_duration [s]": float(chk.min_duration),
+                    "check_rule": chk.rule})
     if "optimal" in spec.compute:
         mo = time_optimal_motion(robot, path, points=spec.points, model=spec.model, solver=spec.solver)
         res.update({"optimal_duration [s]": float(mo.duration), "optimal_status": mo.status})

@@ -128,7 +128,7 @@ def _check_title(check, which):
     q = "Acceleration" if which == "accel" else "Speed"
     if check.rule == "exact":
         verdict = "admissible" if check.feasible else "NOT admissible"
-        return f"{q} of the {check.duration:g} s law against the admissible set at its speed: {verdict}"
+        return f"{q} of the {check.duration:g} s law against the admissible set at its speed (exact rule): {verdict}"
     verdict = "inside the guaranteed limits" if check.feasible else "NOT guaranteed"
     return f"{q} of the {check.duration:g} s law against the index ({check.rule} rule): {verdict}"
 

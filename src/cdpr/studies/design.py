@@ -15,7 +15,7 @@ as an anchor, bounded per component), the objective, and the optimiser's setting
       region: {min: [1.5, 1.5], max: [3.5, 3.5], points: 3}   # a grid of points per axis [m]
       directions: 8                       # planar: K directions of the plane; or a list of vectors
     # objective: {kind: min-torque, paths: [{start: [1.5, 4], end: [4, 1]}],
-    #             law: {name: poly5, duration: 1.2}, rule: hull}
+    #             law: {name: poly5, duration: 1.2}, rule: exact}
     optimizer: {maxiter: 10, popsize: 6, seed: 0, tol: 0.01}
     model: full
     solver: fast
@@ -81,12 +81,15 @@ class MotorSizing:
         ``'ok'``, or ``'infeasible'`` (not feasible at the largest torque tried; ``lower`` is it).
     checks : int
         Law checks evaluated.
+    rule : str
+        The rule of the law checks (:func:`cdpr.law_check.check_law`).
     """
 
     torque: float
     lower: float
     status: str
     checks: int
+    rule: str = "exact"
 
 
 def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver) -> bool:
@@ -100,7 +103,7 @@ def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver
     return True
 
 
-def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "hull",
+def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "exact",
                  samples: int = 201, model: str = "full", solver: str | None = None,
                  rtol: float = 1e-6, torque_cap: float | None = None) -> MotorSizing:
     """The smallest motor torque limit, shared by all cables, for which a law is feasible.
@@ -152,21 +155,21 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
     hi, lo = min(c0, cap), None
     while not feasible(hi):
         if hi >= cap:
-            return MotorSizing(float("nan"), hi, "infeasible", checks)
+            return MotorSizing(float("nan"), hi, "infeasible", checks, rule)
         lo, hi = hi, min(hi * 2, cap)
     if lo is None:
         lo = hi / 2
         while feasible(lo):
             hi, lo = lo, lo / 2
             if lo < c0 * 1e-12:  # feasible with no torque at all
-                return MotorSizing(hi, 0.0, "ok", checks)
+                return MotorSizing(hi, 0.0, "ok", checks, rule)
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
         if feasible(mid):
             hi = mid
         else:
             lo = mid
-    return MotorSizing(hi, lo, "ok", checks)
+    return MotorSizing(hi, lo, "ok", checks, rule)
 
 
 # ------------------------------------------------------------------------------ study files
@@ -304,7 +307,7 @@ def _objective(spec) -> dict:
     name = law.get("name", "poly5")
     if name not in LAWS:
         raise DesignError(f"objective.law.name: unknown motion law {_show(name)}; expected one of {', '.join(LAWS)}")
-    rule = spec.get("rule", "hull")
+    rule = spec.get("rule", "exact")
     if rule not in RULES:
         raise DesignError(f"objective.rule: expected one of {', '.join(RULES)}, got {_show(rule)}")
     return {"kind": "min-torque", "paths": out_paths, "law": str(name),
