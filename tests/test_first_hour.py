@@ -70,8 +70,9 @@ def test_check_exit_status_and_a_violation_named_with_units():
 
     rc, out, err = run(["check", "--samples", "51"])
     assert rc == 0 and "verdict: feasible" in out, err
-    rc, out, err = run(["check", "--duration", "1.5", "--samples", "51"])
-    assert rc == 1 and "verdict: NOT guaranteed" in out and err == ""
+    # the index's bounds (hull rule) against the index computed here
+    rc, out, err = run(["check", "--duration", "1.5", "--samples", "51", "--rule", "hull"])
+    assert rc == 1 and "verdict: NOT guaranteed (hull rule)" in out and err == ""
     line = next(l for l in out.splitlines() if l.startswith("first violation:"))
     m = re.fullmatch(r"first violation: the law needs a = (\S+) m/s\^2 at t = (\S+) s, s = (\S+) m; "
                      r"the limit there is a_max = (\S+) m/s\^2", line)
@@ -87,7 +88,7 @@ def test_check_exit_status_and_a_violation_named_with_units():
     assert need > limit
     # the same answer as JSON
     rc, out, _ = run(["check", "--duration", "1.5", "--samples", "51", "--json"])
-    assert rc == 1 and json.loads(out)["feasible"] is False
+    assert rc == 1 and json.loads(out)["feasible"] is False and json.loads(out)["rule"] == "exact"
 
 
 def test_map_require_accel_answers_for_every_cell():
@@ -359,7 +360,7 @@ def test_time_optimal_figure_legend_and_curves_distinct():
     robot = cdpr.load_robot()
     path = StraightPath([1.5, 4], [4, 1])
     law = make_law("poly5", duration=1.54, length=path.length)
-    ctx = SimpleNamespace(robot=robot, path=path, law=law, check={"hull": check_law(robot, path, law, samples=101)},
+    ctx = SimpleNamespace(robot=robot, path=path, law=law, check={"exact": check_law(robot, path, law, samples=101)},
                           optimal=time_optimal_motion(robot, path, points=21))
     spec = next(f for f in FIGURES if f.stem == "new1_time_optimal")
     fig = Figure(figsize=spec.size)
@@ -372,7 +373,8 @@ def test_time_optimal_figure_legend_and_curves_distinct():
              for ln in (lines[k] for k in labels)}
     assert len(looks) == 5, "two legend entries drawn alike"
     thesis = next(k for k in labels if k.startswith("poly5 law, 1.54 s"))
-    shortest = next(k for k in labels if k.startswith(f"poly5 law, {ctx.check['hull'].min_duration:.2f} s"))
+    shortest = next(k for k in labels if k.startswith(f"poly5 law, {ctx.check['exact'].min_duration:.2f} s"))
+    assert "exact rule" in shortest  # the rule of the shortest duration is named
     a, b = lines[thesis], lines[shortest]
     assert to_rgba(a.get_color()) != to_rgba(b.get_color()) and a.get_linewidth() > 2 * b.get_linewidth()
     assert a.get_zorder() <= b.get_zorder()  # the wide pale one underneath
@@ -470,7 +472,7 @@ def test_readme_python_block_runs_as_a_script_small(tmp_path):
     small = small.replace("time_optimal_motion(robot, path, points=201)", "time_optimal_motion(robot, path, points=11)")
     assert small.count("11") >= 2 and "resolution=6" in small
     out = _run_script(small, tmp_path)
-    for key in ("a_max ", "1.54 s poly5 law guaranteed: True; shortest guaranteed duration",
+    for key in ("a_max ", "1.54 s poly5 law admissible (exact rule): True; shortest duration",
                 "simulation ok: largest acceleration error", "% of the frame", "time-optimal motion:",
                 "TimeOptimalMotion(status='ok'"):
         assert key in out, out
@@ -483,7 +485,7 @@ def test_readme_python_block_prints_the_readmes_numbers(tmp_path):
     """The README's script as it stands prints the numbers the README and docs/ quote."""
     out = _run_script(_python_block(), tmp_path)
     assert "a_max 3.5362 .. 10.6337 m/s^2, a_min -10.8846 .. -2.8721 m/s^2" in out
-    assert "shortest guaranteed duration 1.5200 s" in out
+    assert "admissible (exact rule): True; shortest duration 1.5200 s" in out
     assert "time-optimal motion: 1.2616 s" in out
     quoted = " ".join(f.read_text(encoding="utf-8") for f in [README, *sorted((ROOT / "docs").rglob("*.md"))])
     assert "1.5200 s" in quoted and "1.2616 s" in quoted

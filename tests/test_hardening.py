@@ -240,7 +240,9 @@ def test_check_prints_margins_when_no_index_point_is_solved(capsys):
     rc = main(["check", "--set", "defaults.torque_max=1e-12", "--samples", "5"])
     out, err = capsys.readouterr()
     assert rc in (0, 1) and err == "", err  # a 'no' answer, not an error
-    assert "verdict: NOT guaranteed" in out and "margins: none (no point of the index solved)" in out
+    assert "verdict: NOT admissible (exact rule)" in out
+    assert "margins (bounds at the law's speed): none (no point of the index solved)" in out
+    assert "no duration of the poly5 law is admissible (exact rule)" in out and "inf s" not in out
 
 
 # ---------------------------------------------------------------------------- option values

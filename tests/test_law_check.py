@@ -20,7 +20,7 @@ PATH = StraightPath([1.5, 4.0], [4.0, 1.0])
 @pytest.fixture(scope="module")
 def thesis_check():
     law = make_law("poly5", duration=1.54, length=PATH.length)
-    return check_law(default_robot(), PATH, law, samples=201)
+    return check_law(default_robot(), PATH, law, samples=201, rule="hull")
 
 
 def test_thesis_law_is_guaranteed_with_derived_mass(thesis_check):
@@ -109,7 +109,7 @@ def test_exact_rule_against_inverse_dynamics(torque_max):
     robot = default_robot().replace(torque_max=np.full(4, torque_max))
     path = StraightPath((1.5, 4.0), (4.0, 1.0))
     law = make_law("poly5", duration=1.54, length=path.length)
-    hull = check_law(robot, path, law)
+    hull = check_law(robot, path, law, rule="hull")
     exact = check_law(robot, path, law, rule="exact")
     simplified = check_law(robot, path, law, rule="exact", model="simplified")
     assert exact.min_duration <= hull.min_duration * (1 + 1e-12)
@@ -129,5 +129,113 @@ def test_exact_rule_accepts_the_time_optimal_motion_where_the_index_rules_do_not
     robot = default_robot().replace(torque_max=np.full(4, 0.07))
     path = StraightPath((1.5, 4.0), (4.0, 1.0))
     law = time_optimal_motion(robot, path, points=81).law()
-    assert not check_law(robot, path, law, samples=801).feasible
+    assert not check_law(robot, path, law, samples=801, rule="hull").feasible
     assert check_law(robot, path, law, samples=801, rule="exact").feasible
+
+
+# ------------------------------------------------------------------ the exact rule is the default
+def curved_path():
+    """A line, a quarter arc of radius 1.5 m about the frame's centre and a line, tangent at both
+    joins (no stop inside): the index's speed range of a_min is zero on the arc."""
+    from cdpr.paths import Arc, Line, Segments
+
+    return Segments([Line([1.0, 1.0], [2.5, 1.0]), Arc([2.5, 2.5], 1.5, -np.pi / 2, 0.0), Line([4.0, 2.5], [4.0, 4.0])])
+
+
+CURVED_YAML = """format: cdpr-path/1
+type: segments
+segments:
+  - {type: line, start: [1.0, 1.0], end: [2.5, 1.0]}
+  - {type: arc, center: [2.5, 2.5], radius: 1.5, start_angle: -1.5707963267948966, end_angle: 0.0}
+  - {type: line, start: [4.0, 2.5], end: [4.0, 4.0]}
+"""
+
+
+def test_the_default_rule_is_exact_and_on_a_curve_much_shorter_than_the_index_rules():
+    """On the line + quarter arc + line the default check is the exact rule's (the same numbers as
+    ``rule='exact'``); its shortest duration is what inverse dynamics (tension and torque limits at
+    every sample, an independent LP) allows, to 1e-4, and the hull rule's is over 1.5 times longer,
+    the thesis rule's infinite (the arc's zero speed range of a_min)."""
+    from cdpr.tensions import inverse_dynamics
+    from cdpr.trajectory import law_states, make_path_law
+
+    robot, path = default_robot(), curved_path()
+    law = make_path_law("poly5", path, 3.0)
+    default = check_law(robot, path, law, samples=201)
+    exact = check_law(robot, path, law, samples=201, rule="exact")
+    hull = check_law(robot, path, law, samples=201, rule="hull")
+    thesis = check_law(robot, path, law, samples=201, rule="thesis")
+    assert default.rule == "exact" and f"rule='exact'" in repr(default)
+    assert default.min_duration == exact.min_duration and default.feasible == exact.feasible
+    np.testing.assert_array_equal(default.speed_limit, exact.speed_limit)
+    assert 2.0 < exact.min_duration < 3.0 and exact.feasible  # the 3 s law is admissible ...
+    assert hull.min_duration > 1.5 * exact.min_duration and not hull.feasible  # ... not guaranteed by the index
+    assert thesis.min_duration == np.inf and not thesis.feasible
+    for factor, ok in ((1 + 1e-4, True), (1 - 1e-4, False)):
+        at = law.scaled(duration=exact.min_duration * factor)
+        inv = inverse_dynamics(robot, *law_states(robot, path, at, np.linspace(0.0, at.duration, 201)))
+        assert bool(np.all(inv.status == "ok")) is ok, (factor, np.unique(inv.status))
+
+
+def test_every_function_that_takes_a_rule_defaults_to_the_exact_one():
+    import inspect
+
+    from cdpr.studies.design import motor_sizing
+
+    for fn in (check_law, motor_sizing):
+        assert inspect.signature(fn).parameters["rule"].default == "exact", fn.__name__
+
+
+def test_cli_check_names_the_rule_and_its_default_is_exact(capsys, tmp_path):
+    """``cdpr check`` on the curved path: the exact rule by default, named in the verdict and the
+    duration (equal to the library's to the 6 digits printed); ``--json`` names it too."""
+    from cdpr.trajectory import make_path_law
+
+    f = tmp_path / "curve.yaml"
+    f.write_text(CURVED_YAML)
+    rc, out, err = run_cli(capsys, "check", "--path", str(f), "--duration", "3", "--samples", "201")
+    assert rc == 0, err
+    T = check_law(default_robot(), curved_path(), make_path_law("poly5", curved_path(), 3.0), samples=201,
+                  rule="exact").min_duration
+    assert "verdict: feasible (exact rule)" in out
+    assert f"shortest admissible duration of the poly5 law (exact rule): {T:.6g} s" in out
+    rc, out, err = run_cli(capsys, "check", "--path", str(f), "--duration", "3", "--samples", "201", "--json")
+    data = json.loads(out)
+    assert rc == 0 and data["rule"] == "exact" and data["min_duration"] == pytest.approx(T, rel=1e-12)
+    rc, out, err = run_cli(capsys, "check", "--path", str(f), "--duration", "3", "--samples", "201", "--rule", "hull")
+    assert rc == 1 and "verdict: NOT guaranteed (hull rule)" in out and "shortest guaranteed duration of the poly5 law (hull rule)" in out
+
+
+def test_cli_check_says_in_words_that_no_duration_is_guaranteed(capsys, tmp_path):
+    """Where no duration of the law shape is within the rule's limits (the thesis rule on the arc),
+    the text says so instead of ``inf s``; ``--json`` gives null, as for every non-finite number."""
+    f = tmp_path / "curve.yaml"
+    f.write_text(CURVED_YAML)
+    argv = ["check", "--path", str(f), "--duration", "3", "--samples", "201", "--rule", "thesis"]
+    rc, out, err = run_cli(capsys, *argv)
+    assert rc == 1, err
+    assert "inf" not in out
+    assert "no duration of the poly5 law is guaranteed (thesis rule)" in out
+    assert "first violation: " in out
+    rc, out, err = run_cli(capsys, *argv, "--json")
+    data = json.loads(out)
+    assert rc == 1 and data["min_duration"] is None and data["rule"] == "thesis" and data["feasible"] is False
+
+
+def test_cli_optimal_names_the_rule_of_the_poly5_comparison(capsys, tmp_path):
+    """``cdpr optimal`` compares with the poly5 law's shortest duration by the exact rule (default)
+    and says so; by the thesis rule on the arc it says that no duration is guaranteed, not ``inf``."""
+    from cdpr.trajectory import make_path_law
+
+    f = tmp_path / "curve.yaml"
+    f.write_text(CURVED_YAML)
+    T = check_law(default_robot(), curved_path(), make_path_law("poly5", curved_path(), 1.0)).min_duration
+    rc, out, err = run_cli(capsys, "optimal", "--path", str(f), "--points", "51")
+    assert rc == 0, err
+    assert f"the poly5 law needs at least {T:.6g} s by the exact rule" in out
+    rc, out, err = run_cli(capsys, "optimal", "--path", str(f), "--points", "51", "--json")
+    data = json.loads(out)
+    assert data["poly5_rule"] == "exact" and data["poly5_min_duration"] == pytest.approx(T, rel=1e-12)
+    rc, out, err = run_cli(capsys, "optimal", "--path", str(f), "--points", "51", "--rule", "thesis")
+    assert rc == 0, err
+    assert "no duration of the poly5 law is guaranteed (thesis rule)" in out and "inf" not in out

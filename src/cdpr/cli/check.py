@@ -1,11 +1,14 @@
 """``cdpr check``: a motion law against the guaranteed-acceleration index (sec. 4.5).
 
-Exit status 0 when the law is guaranteed (``admissible`` with ``--rule exact``), 1 when it is
-not (the first violation is printed: what the law needs, where, and the limit there), 2 for bad
-input, so that a script or a test runner can use the answer.
+Exit status 0 when the law is admissible by the rule of ``--rule`` (the exact rule by default;
+``guaranteed`` by the index's rules ``hull`` and ``thesis``), 1 when it is not (the first
+violation is printed: what the law needs, where, and the limit there), 2 for bad input, so that a
+script or a test runner can use the answer. The verdict and the shortest duration name the rule.
 """
 
 from __future__ import annotations
+
+import math
 
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument, path_object_from_args
@@ -47,9 +50,37 @@ def path_and_law_from_args(robot, args):
     return path, orientation, law_from_args(args, path)
 
 
+def add_rule_argument(p):
+    """``--rule`` of the commands that check a law (default the exact rule; the choices are
+    :data:`cdpr.law_check.RULES`, not imported here to keep the parser light)."""
+    p.add_argument("--rule", default="exact", choices=("exact", "hull", "thesis"),
+                   help="'exact' (the whole admissible set of (a, v^2) at the law's speed; default), or the index's "
+                        "speed ranges read as the guaranteed chord 'hull' or as the thesis reads them 'thesis' "
+                        "(both can be far too conservative on curved paths)")
+
+
+def rule_word(rule: str) -> str:
+    """What a law within the limits of ``rule`` is: ``admissible`` (exact rule) or ``guaranteed``."""
+    return "admissible" if rule == "exact" else "guaranteed"
+
+
+def shortest_text(res, name: str | None = None) -> str:
+    """The shortest duration of a :class:`cdpr.law_check.LawCheck`'s law shape in words, naming the
+    rule: ``shortest admissible duration of the poly5 law (exact rule): 1.52004 s``, or that none
+    (``min_duration`` infinite) or any (zero: nothing limits it) is."""
+    word, law = rule_word(res.rule), name or f"the {res.law_name} law"
+    T = res.min_duration
+    if not math.isfinite(T):
+        return (f"no duration of {law} is {word} ({res.rule} rule): at no duration does this law shape stay "
+                "within the limits at every sample")
+    if T <= 0:
+        return f"every duration of {law} is {word} ({res.rule} rule): nothing limits this law shape"
+    return f"shortest {word} duration of {law} ({res.rule} rule): {T:.6g} s"
+
+
 def register(sub):
-    p = sub.add_parser("check", help="check a motion law against the index; shortest guaranteed duration",
-                       epilog="exit status: 0 the law is guaranteed (admissible with --rule exact), 1 it is not, "
+    p = sub.add_parser("check", help="check a motion law against its limits (exact rule) or the index; shortest duration",
+                       epilog="exit status: 0 the law is admissible by --rule (guaranteed with hull, thesis), 1 it is not, "
                               "2 bad input")
     add_robot_arguments(p)
     add_path_arguments(p)
@@ -58,8 +89,7 @@ def register(sub):
     p.add_argument("--model", default="full", choices=("full", "simplified"),
                    help="procedure of sec. 3.4 for the index: the full model or the simplified one-dof model "
                         "of the straight line (default full)")
-    p.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"),
-                   help="how speed ranges apply: 'hull' (guaranteed, default), the thesis's reading, or 'exact' (the whole admissible set of (a, v^2))")
+    add_rule_argument(p)
     add_solver_argument(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
@@ -79,9 +109,9 @@ def run(args) -> int:
                                       "first_violation", "margins", "friction") if k in d})
         return 0 if res.feasible else 1
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
-    word = "admissible" if args.rule == "exact" else "guaranteed"
-    print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word}")
-    print(f"shortest {word} duration: {res.min_duration:.6g} s")
+    word = rule_word(args.rule)
+    print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word} ({args.rule} rule)")
+    print(shortest_text(res))
     m = {k: "" if v is None else f"{v:.6g}" for k, v in res.margins.items()}
     at = " (bounds at the law's speed)" if args.rule == "exact" else ""
     if res.margins["accel_max"] is None:  # every sample's index point infeasible
@@ -99,7 +129,7 @@ def run(args) -> int:
     return 0 if res.feasible else 1
 
 
-def violation_text(fv: dict, rule: str = "hull") -> str:
+def violation_text(fv: dict, rule: str = "exact") -> str:
     """``the law needs a = 10.0047 m/s^2 at t = 0.303 s, s = 0.232228 m; the limit there is
     a_max = 9.99857 m/s^2``: which number is the law's and which the limit, with units."""
     where = f"t = {fv['time']:.6g} s, s = {fv['s']:.6g} m"

@@ -46,7 +46,8 @@ def run(args) -> int:
     if args.json:
         print_json(d)
         return 0
-    unit = "m/s^2 (worst guaranteed acceleration)" if study.objective["kind"] == "max-accel" else "N m (motor torque)"
+    unit = ("m/s^2 (worst guaranteed acceleration)" if study.objective["kind"] == "max-accel"
+            else f"N m (motor torque, {study.objective['rule']} rule)")
     print(f"{args.study}: {res.evaluations} designs in {res.generations} generations, {res.elapsed:.3g} s on "
           f"{res.cores} core(s) ({res.engine}); {res.message}")
     print("best: " + ", ".join(f"{k}={_fmt(v)}" for k, v in res.parameters.items()))

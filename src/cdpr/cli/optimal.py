@@ -1,7 +1,8 @@
 """``cdpr optimal``: the time-optimal rest-to-rest motion along a straight path.
 
-Prints the duration and, for comparison, the shortest duration the index guarantees for the
-thesis's poly5 law; ``--method`` chooses how the passes are solved (``polygon``: over the exact
+Prints the duration and, for comparison, the shortest duration of the thesis's poly5 law by the
+rule of ``--rule`` (:func:`cdpr.law_check.check_law`; the exact rule by default, named in the
+output); ``--method`` chooses how the passes are solved (``polygon``: over the exact
 admissible polygons, the default; ``lp``: one small LP per grid point, the same result);
 ``--verify`` feeds the motion's torques to the forward simulation, ``--out`` draws the phase
 plane, ``--json`` puts the motion on stdout. Exit status 0 when a motion exists (and, with
@@ -26,6 +27,7 @@ from .common import (
     print_json,
     write_figure,
 )
+from .check import add_rule_argument, shortest_text
 from .index import add_path_arguments, add_solver_argument, describe_path, path_object_from_args
 
 
@@ -45,6 +47,7 @@ def register(sub):
                    help="polygon: the admissible (u, x) polygons of every grid point, then both passes in closed "
                         "form; lp: one small LP per grid point and pass (the same result; default polygon)")
     add_solver_argument(p)
+    add_rule_argument(p)
     p.add_argument("--margin", default="1e-3", metavar="F",
                    help="fraction by which every limit is tightened, in [0, 0.5) (default 1e-3)")
     p.add_argument("--verify", action="store_true", help="simulate the motion's torques forward and report the errors")
@@ -76,7 +79,7 @@ def run(args) -> int:
     motion = time_optimal_motion(robot, path, points=points, orientation=orientation, model=args.model,
                                  solver=args.solver, margin=margin, method=args.method)
     poly5 = check_law(robot, path, make_path_law("poly5", path, 1.0), orientation=orientation,
-                      solver=args.solver)
+                      solver=args.solver, rule=args.rule)
     verification = None
     if args.verify and motion.ok:
         from ..simulation import verify_law
@@ -86,7 +89,8 @@ def run(args) -> int:
         write_figure(motion.plot(), out, dpi=dpi)
     if args.json:
         data = motion.to_dict()
-        data["poly5_min_duration"] = poly5.min_duration
+        data["poly5_min_duration"] = poly5.min_duration  # null where no duration is within the rule's limits
+        data["poly5_rule"] = poly5.rule
         if verification is not None:
             data["verification"] = _verification(verification)
         print_json(data)
@@ -99,8 +103,11 @@ def run(args) -> int:
         print(f"time-optimal duration: {motion.duration:.6g} s; peak speed {np.max(motion.speed):.6g} m/s, "
               f"acceleration {np.min(motion.accel):.6g} .. {np.max(motion.accel):.6g} m/s^2")
         T5 = poly5.min_duration
-        if np.isfinite(T5):
-            print(f"the poly5 law needs at least {T5:.6g} s ({100 * (T5 / motion.duration - 1):.1f} % longer)")
+        if np.isfinite(T5) and T5 > 0:
+            print(f"the poly5 law needs at least {T5:.6g} s by the {poly5.rule} rule "
+                  f"({100 * (T5 / motion.duration - 1):.1f} % longer)")
+        else:
+            print(shortest_text(poly5, "the poly5 law"))
     if motion.friction_exact is not None:
         from .common import friction_note
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ..robot import _show
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
+from .check import add_rule_argument
 from .index import add_solver_argument, path_from_args
 
 
@@ -20,7 +21,7 @@ def register(sub):
     s.add_argument("--end", default=None, metavar="X,Y[,Z]", help="path end [m]")
     s.add_argument("--duration", required=True, metavar="T", help="duration of the law [s]")
     s.add_argument("--law", default="poly5", choices=("poly5", "trapezoid"), help="motion law (default poly5)")
-    s.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"), help="rule of the law check (default hull)")
+    add_rule_argument(s)
     s.add_argument("--samples", default="201", metavar="K", help="samples of the law (default 201)")
     s.add_argument("--rtol", default="1e-6", metavar="R", help="relative width of the final bracket (default 1e-6)")
     s.add_argument("--torque-cap", default=None, metavar="C", help="largest torque tried [N m] (default 100 x the robot's)")
@@ -49,8 +50,9 @@ def run(args) -> int:
         print_json({"torque_max [N m]": sz.torque, "infeasible_at [N m]": sz.lower, "status": sz.status,
                     "checks": sz.checks, "duration [s]": duration, "law": args.law, "rule": args.rule})
     elif sz.status == "ok":
-        print(f"smallest motor torque for the {duration:g} s {args.law} law: {sz.torque:.6g} N m "
+        print(f"smallest motor torque for the {duration:g} s {args.law} law ({args.rule} rule): {sz.torque:.6g} N m "
               f"(not feasible at {sz.lower:.6g} N m; {sz.checks} law checks)")
     else:
-        print(f"the {duration:g} s {args.law} law is not feasible with any torque up to {sz.lower:.6g} N m")
+        print(f"the {duration:g} s {args.law} law is not feasible ({args.rule} rule) with any torque up to "
+              f"{sz.lower:.6g} N m")
     return 0 if sz.status == "ok" else 1
