@@ -1,7 +1,7 @@
 """The fastest rest-to-rest motion along the thesis path, against the thesis's poly5 law.
 
 Time-optimal motion by reachability analysis on the index's constraints (cdpr.time_optimal), its
-phase plane, the shortest guaranteed poly5 law for comparison, and the forward simulation of the
+phase plane, the shortest poly5 law (exact rule) for comparison, and the forward simulation of the
 motion's inverse-dynamics torques. Then the same with slower motors (speed limit 20 rad/s).
 
     MPLBACKEND=Agg python examples/08_time_optimal.py /tmp/out
@@ -29,7 +29,7 @@ path = StraightPath((1.5, 4.0), (4.0, 1.0))
 motion = time_optimal_motion(robot, path, points=201, solver=SOLVER)
 poly5 = check_law(robot, path, make_law("poly5", duration=1.0, length=path.length), solver=SOLVER)
 print(f"time-optimal: {motion.duration:.4f} s, peak speed {motion.speed.max():.3f} m/s; "
-      f"poly5 at best {poly5.min_duration:.4f} s")
+      f"poly5 at best {poly5.min_duration:.4f} s ({poly5.rule} rule)")
 assert motion.ok and motion.duration < poly5.min_duration
 
 ver = verify_law(robot, path, motion.law(), samples=201, solver=SOLVER)

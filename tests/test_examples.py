@@ -145,15 +145,17 @@ def test_03_check_law(tmp_path, monkeypatch, capsys):
     g, text, pngs = run_example("03_check_law.py", tmp_path, monkeypatch, capsys)
     robot, path, law = g["robot"], g["path"], g["law"]
     assert grab(rf"poly5: {NUM} s over {NUM} m", text) == [1.54, pytest.approx(path.length, abs=5e-5)]
+    exact = grab(rf"exact rule: feasible=True, shortest admissible duration {NUM} s", text)
     hull = grab(rf"hull rule: feasible=True, shortest guaranteed duration {NUM} s", text)
     thesis = grab(rf"thesis rule: feasible=True, shortest guaranteed duration {NUM} s", text)
-    assert 1.50 < hull < 1.54 and 1.50 < thesis < 1.54
+    assert 1.50 < hull < 1.54 and 1.50 < thesis < 1.54 and 1.50 < exact < 1.54
     # the shortest duration is what it says: a little longer passes the check, a little shorter fails
-    assert check_law(robot, path, law.scaled(duration=hull * 1.002), samples=201, solver="fast").feasible
-    assert not check_law(robot, path, law.scaled(duration=hull * 0.998), samples=201, solver="fast").feasible
-    assert "1.4 s: feasible=False, first violation: {" in text
+    for rule, T in (("hull", hull), ("exact", exact)):
+        assert check_law(robot, path, law.scaled(duration=T * 1.002), samples=201, solver="fast", rule=rule).feasible
+        assert not check_law(robot, path, law.scaled(duration=T * 0.998), samples=201, solver="fast", rule=rule).feasible
+    assert "1.4 s (exact rule): feasible=False, first violation: {" in text
     assert g["res_fast"].first_violation is not None and not g["res_fast"].feasible
-    trap = grab(rf"trapezoid 2.0 s: feasible=True, shortest guaranteed duration {NUM} s", text)
+    trap = grab(rf"trapezoid 2.0 s \(exact rule\): feasible=True, shortest admissible duration {NUM} s", text)
     assert trap == pytest.approx(g["res_trap"].min_duration, abs=5e-5) and trap < 2.0
     assert set(pngs) == {"03_fig30_accel.png", "03_fig31_speed.png", "03_fig29_law.png", "03_too_fast.png"}
 
@@ -275,7 +277,7 @@ def test_07_workspace_map(tmp_path, monkeypatch, capsys):
 def test_08_time_optimal(tmp_path, monkeypatch, capsys):
     g, text, pngs = run_example("08_time_optimal.py", tmp_path, monkeypatch, capsys)
     robot, motion, limited = g["robot"], g["motion"], g["limited"]
-    t_opt, v_peak, t_poly5 = grab(rf"time-optimal: {NUM} s, peak speed {NUM} m/s; poly5 at best {NUM} s", text)
+    t_opt, v_peak, t_poly5 = grab(rf"time-optimal: {NUM} s, peak speed {NUM} m/s; poly5 at best {NUM} s \(exact rule\)", text)
     assert t_opt == pytest.approx(motion.duration, abs=5e-5) and t_opt < t_poly5 < 1.54
     for m in (motion, limited):
         # The duration from the phase plane: constant path acceleration between grid points, so
