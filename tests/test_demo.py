@@ -403,6 +403,32 @@ def test_console_script_refuses_a_non_empty_folder(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["old.csv"]
 
 
+def test_the_demo_names_the_rule_of_every_duration_and_checks_by_the_exact_rule_too(demo):
+    """Figs 30-31 keep the thesis's rule (and 31 b the hull rule); the demo also checks the law by
+    the exact rule, the library's default (its duration the library's), compares the time-optimal
+    motion with that one and names the rule of every duration it prints."""
+    from cdpr.demo import DEMO_SAMPLES
+    from cdpr.law_check import check_law
+    from cdpr.robot_file import default_robot
+    from cdpr.trajectory import StraightPath, make_law
+
+    robot, path = default_robot(), StraightPath((1.5, 4.0), (4.0, 1.0))
+    law = make_law("poly5", duration=1.54, length=path.length)
+    exact = check_law(robot, path, law, samples=DEMO_SAMPLES, rule="exact", solver=SOLVER)
+    s = demo["summary"]
+    assert s["law_check"]["exact"]["min_duration"] == pytest.approx(exact.min_duration, rel=1e-9)
+    assert s["law_check"]["exact"]["feasible"] is exact.feasible is True
+    o = s["beyond_thesis"]["time_optimal"]
+    assert o["poly5_rule"] == "exact" and o["poly5_min_duration [s]"] == pytest.approx(exact.min_duration, rel=1e-9)
+    out = demo["stdout"]
+    for rule in ("hull", "thesis", "exact"):
+        assert f"({rule} rule)" in out, out
+    assert f"the poly5 law {exact.min_duration:.4f} s, exact rule" in out
+    html = (demo["out"] / "report.html").read_text()
+    assert "shortest admissible duration of the poly5 law, exact rule" in html and "by the exact rule (fig. new 1)" in html
+    assert "(thesis rule, as in the thesis;" in html  # fig. 30's caption says whose rule it draws
+
+
 def test_beyond_the_thesis_equals_the_library(demo):
     """The two extra figures' data and key numbers are the library's results at the same settings."""
     from cdpr.demo import MAP_RESOLUTION, OPTIMAL_MARGIN, OPTIMAL_POINTS

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -76,7 +77,7 @@ def run(args) -> int:
         raise CLIError(str(exc)) from None
     s = res.summary
     f, d = s["index"]["full"], s["full_minus_simplified_max_abs"]
-    h, t = s["law_check"]["hull"], s["law_check"]["thesis"]
+    h, t, e = s["law_check"]["hull"], s["law_check"]["thesis"], s["law_check"]["exact"]
     v = s["verification"]
     n_fig = len(s["figures"])
     print(f"{robot.name}: chapter 4 case study written to {res.out_dir}/ ({len(res.files)} files, {n_fig} figures, "
@@ -84,16 +85,23 @@ def run(args) -> int:
     print(f"  a_max {f['accel_max']['smallest']['value']:.4f} .. {f['accel_max']['largest']['value']:.4f} m/s^2, "
           f"a_min {f['accel_min']['most_negative']['value']:.4f} .. {f['accel_min']['least_negative']['value']:.4f} m/s^2 "
           f"(full model); full - simplified <= {max(d['accel_max'], d['accel_min']):.2g} m/s^2")
-    print(f"  shortest guaranteed duration of the poly5 law: {h['min_duration']:.4f} s (hull), "
-          f"{t['min_duration']:.4f} s (thesis rule); 1.54 s law "
-          f"{'feasible' if h['feasible'] else 'NOT guaranteed'}")
+    print(f"  shortest guaranteed duration of the poly5 law: {_shortest(h['min_duration'])} (hull rule), "
+          f"{_shortest(t['min_duration'])} (thesis rule); shortest admissible: {_shortest(e['min_duration'])} "
+          f"(exact rule); 1.54 s law {'feasible' if h['feasible'] else 'NOT guaranteed'} (hull rule), "
+          f"{'feasible' if e['feasible'] else 'NOT admissible'} (exact rule)")
     print(f"  largest torque {s['torques']['max_abs [N m]']:.4f} N m; tracking errors: "
           f"{v['max_accel_error [m/s^2]']:.2g} m/s^2, {v['max_speed_error [m/s]']:.2g} m/s, "
           f"{v['max_position_error [m]']:.2g} m; tensions {v['min_tension [N]']:.6g} .. {v['max_tension [N]']:.6g} N")
     b = s.get("beyond_thesis")
     if b:
         o, w = b["time_optimal"], b["workspace_map"]
-        print(f"  beyond the thesis: time-optimal motion along the path {o['duration [s]']:.4f} s; "
+        print(f"  beyond the thesis: time-optimal motion along the path {o['duration [s]']:.4f} s "
+              f"(the poly5 law {_shortest(o['poly5_min_duration [s]'])}, {o['poly5_rule']} rule); "
               f"a_max >= 2 m/s^2 on {100 * w['share_accel_max_at_least_2 [-]']:.1f} % of the frame")
     print(f"  report: {res.out_dir / 'report.html'}")
     return 0
+
+
+def _shortest(T) -> str:
+    """A shortest duration as ``1.5200 s``, or ``none`` where no duration is within the rule's limits."""
+    return f"{T:.4f} s" if math.isfinite(T) else "none"

@@ -5,7 +5,9 @@
 1. the guaranteed-acceleration index along the straight path (1.5, 4) -> (4, 1) m on the full
    and on the simplified model (201 points), and their differences (figs 13-28);
 2. the 1.54 s 5th-order polynomial law (fig. 29) and its check against the index under both
-   readings of the speed ranges, ``'hull'`` and ``'thesis'`` (figs 30-31);
+   readings of the speed ranges, ``'thesis'`` (the thesis's, figs 30-31) and ``'hull'`` (fig. 31
+   b), and by the exact rule (the library's default, :func:`cdpr.law_check.check_law`), which
+   gives the shortest duration compared with the time-optimal motion;
 3. the motor torques by the thesis's inverse-dynamics method (fig. 32);
 4. the forward simulation of those torques (our ``solve_ivp`` model replaces the Simulink
    diagram of fig. 33) and desired against obtained motion and tensions (figs 34-42);
@@ -169,7 +171,7 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     from ._figures import FIGURES
 
-    n_compute = 13
+    n_compute = 14
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
     ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
@@ -335,9 +337,10 @@ def _compute(robot, start, end, points, samples, solver, prog):
         prog.step(f"index along the path, {model} model ({points} points)")
         index[model] = index_along_path(robot, start, end, points, model=model, solver=solver)
     check = {}
-    for rule in ("hull", "thesis"):
+    for rule in ("hull", "thesis", "exact"):  # the thesis's figures by its rules; the exact rule beyond them
         prog.step(f"law check, {rule} rule ({samples} samples)")
-        check[rule] = check_law(robot, path, law, samples=samples, rule=rule, solver=solver)
+        check[rule] = check_law(robot, path, law, samples=samples, rule=rule, solver=solver,
+                                index=check["hull"].index if rule != "hull" else None)
     prog.step("inverse dynamics (thesis method) and forward simulation")
     verification = verify_law(robot, path, law, method="thesis", solver=solver)
     prog.step("max-force index (sec. 3.2) for comparison")
@@ -386,7 +389,7 @@ def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
             fv = fc * FRICTION_VISCOUS_RATIO
             r = robot.replace(torque_max=robot.torque_max * scale, friction_coulomb=np.full(robot.m, fc),
                               friction_viscous=np.full(robot.m, fv))
-            hull = check_law(r, path, law, samples=points, solver=solver)
+            hull = check_law(r, path, law, samples=points, rule="hull", solver=solver)
             idx = hull.index  # the index at the law's samples
             exact = check_law(r, path, law, samples=points, rule="exact", solver=solver, index=idx)
             opt = time_optimal_motion(r, path, points=points, solver=solver)
@@ -619,7 +622,8 @@ def _beyond(ctx) -> dict:
             "status": o.status, "duration [s]": o.duration, "points": int(o.s.size), "margin": OPTIMAL_MARGIN,
             "peak_speed [m/s]": float(np.nanmax(o.speed)),
             "accel_range [m/s^2]": [float(np.nanmin(o.accel)), float(np.nanmax(o.accel))],
-            "poly5_min_duration [s]": float(ctx.check["hull"].min_duration),
+            "poly5_min_duration [s]": float(ctx.check["exact"].min_duration),
+            "poly5_rule": ctx.check["exact"].rule,
         },
         "workspace_map": {
             "resolution": [int(w.x.size), int(w.y.size)], "direction": w.direction,

@@ -73,7 +73,7 @@ def _law_data(ctx):
 
 
 def _check_accel_data(ctx):
-    ch = ctx.check["hull"]
+    ch = ctx.check["thesis"]  # the index's bounds: the same for the hull rule
     return (["t [s]", "s [m]", "a_d [m/s^2]", "a_max [m/s^2]", "a_min [m/s^2]"],
             [ch.time, ch.s, ch.accel, ch.accel_max, ch.accel_min])
 
@@ -204,12 +204,14 @@ def _build():
                            lambda ctx, fig: P.plot_law(ctx.law, ax=fig.subplots(3, 2, squeeze=False, sharex="col")),
                            _law_data, size=(7.2, 7.2)))
     figs.append(FigureSpec("fig30_law_check_accel", "30",
-                           "The law's acceleration a_d against a_max and a_min of the index at the positions it reaches.",
-                           lambda ctx, fig: P.plot_law_check(ctx.check["hull"], ax=_one(fig), which="accel"),
+                           "The law's acceleration a_d against a_max and a_min of the index at the positions it reaches "
+                           "(thesis rule, as in the thesis; the hull rule has the same bounds, the exact rule, the "
+                           "library's default, bounds a_d at the law's speed instead).",
+                           lambda ctx, fig: P.plot_law_check(ctx.check["thesis"], ax=_one(fig), which="accel"),
                            _check_accel_data))
     figs.append(FigureSpec("fig31_law_check_speed", "31",
-                           "The law's speed v_d against the guaranteed speed, read as the thesis does: the range of "
-                           "a_max while accelerating, that of a_min while decelerating.",
+                           "The law's speed v_d against the guaranteed speed, read as the thesis does (thesis rule): "
+                           "the range of a_max while accelerating, that of a_min while decelerating.",
                            lambda ctx, fig: P.plot_law_check(ctx.check["thesis"], ax=_one(fig), which="speed"),
                            _check_speed_data))
     figs.append(FigureSpec("fig31b_law_check_speed_hull", "31 (b)",
@@ -249,13 +251,13 @@ def _beyond_figures():
     def draw_optimal(ctx, fig):
         ax = P.plot_time_optimal(ctx.optimal, ax=_one(fig))
         # the two poly5 laws differ by 1.3 % in speed: the thesis's wide and pale underneath, the
-        # shortest guaranteed one thin on top, in colours of their own (the limits are grey)
-        shortest = ctx.law.scaled(duration=ctx.check["hull"].min_duration)
+        # shortest admissible one (exact rule) thin on top, in colours of their own (the limits are grey)
+        shortest = ctx.law.scaled(duration=ctx.check["exact"].min_duration)
         for law, kw in ((ctx.law, {"color": "#009E73", "lw": 3.2, "alpha": 0.5, "solid_capstyle": "butt"}),
                         (shortest, {"color": "#CC79A7", "lw": 1.1})):
             t = np.linspace(0.0, law.duration, 401)
             s, v, _ = law.evaluate(t)
-            what = "the thesis's" if law is ctx.law else "shortest guaranteed"
+            what = "the thesis's" if law is ctx.law else "shortest admissible, exact rule"
             ax.plot(s, v, label=f"poly5 law, {law.duration:.2f} s ({what})", **kw)
         ax.legend(loc="upper center", fontsize=7)
         ax.set_title(f"{ctx.robot.name}: time-optimal motion against the poly5 law")
@@ -343,7 +345,7 @@ def _beyond_figures():
         FigureSpec("new1_time_optimal", "new 1",
                    "Beyond the thesis: the time-optimal rest-to-rest motion along the path (TOPP-RA on the index's "
                    "constraints, cdpr.time_optimal), against the thesis's 1.54 s poly5 law and the poly5 law at its "
-                   "shortest guaranteed duration.", draw_optimal, optimal_data),
+                   "shortest admissible duration by the exact rule.", draw_optimal, optimal_data),
         FigureSpec("new2_workspace_map", "new 2",
                    "Beyond the thesis: a_max over the frame for the path's direction (cdpr.workspace_map), "
                    "with the path dashed.", draw_map, map_data, size=(5.6, 4.6)),

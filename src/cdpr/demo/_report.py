@@ -65,6 +65,11 @@ def _num(x, digits=4) -> str:
     return f"{v:.{digits}g}"
 
 
+def _shortest(x, word="guaranteed", unit="") -> str:
+    """A shortest duration [s] with 4 decimals (and ``unit``), or ``none`` in words where no duration is."""
+    return _fixed(x, 4) + unit if x is not None and math.isfinite(float(x)) else f"none (no duration is {word})"
+
+
 def _fixed(x, decimals) -> str:
     try:
         v = float(x)
@@ -115,12 +120,16 @@ def _key_rows(s):
          f"{_num(d['speed_max_accel'])}, {_num(d['speed_max_decel'])}", "thesis: order 10<sup>&minus;7</sup>&ndash;10<sup>&minus;6</sup> m/s"),
         ("largest |full &minus; simplified| of the tensions at a<sub>max</sub>, a<sub>min</sub> [N]",
          f"{_num(d['tension_accel'])}, {_num(d['tension_decel'])}", ""),
-        ("shortest guaranteed duration of the poly5 law, hull rule [s]", _fixed(ch["hull"]["min_duration"], 4),
+        ("shortest guaranteed duration of the poly5 law, hull rule [s]", _shortest(ch["hull"]["min_duration"]),
          "1.54 s law " + ("feasible" if ch["hull"]["feasible"] else "NOT guaranteed")),
-        ("shortest guaranteed duration of the poly5 law, thesis rule [s]", _fixed(ch["thesis"]["min_duration"], 4),
+        ("shortest guaranteed duration of the poly5 law, thesis rule [s]", _shortest(ch["thesis"]["min_duration"]),
          "1.54 s law " + ("feasible" if ch["thesis"]["feasible"] else "NOT guaranteed")),
+        *([("shortest admissible duration of the poly5 law, exact rule [s]", _shortest(ch["exact"]["min_duration"], "admissible"),
+            "1.54 s law " + ("feasible" if ch["exact"]["feasible"] else "NOT admissible")
+            + " (the library's default rule: the whole admissible set at the law's speed)")] if "exact" in ch else []),
         ("smallest margin a<sub>max</sub> &minus; a<sub>d</sub>, a<sub>d</sub> &minus; a<sub>min</sub> of the 1.54 s law [m/s<sup>2</sup>]",
-         f"{_num(ch['hull']['margins']['accel_max'])}, {_num(ch['hull']['margins']['accel_min'])}", ""),
+         f"{_num(ch['hull']['margins']['accel_max'])}, {_num(ch['hull']['margins']['accel_min'])}",
+         "the index's bounds (hull and thesis rules)"),
         ("smallest speed margin (hull rule, thesis rule) [m/s]",
          f"{_num(ch['hull']['margins']['speed'])}, {_num(ch['thesis']['margins']['speed'])}", ""),
         ("largest motor torque |c| [N m]", _num(t["max_abs [N m]"]),
@@ -139,7 +148,7 @@ def _key_rows(s):
         rows += [
             ("beyond the thesis: time-optimal rest-to-rest duration along the path [s]", _fixed(o["duration [s]"], 4),
              f"{o['points']} points, limits tightened by {100 * o['margin']:g} %; the poly5 law needs "
-             f"{_fixed(o['poly5_min_duration [s]'], 4)} s (fig. new 1)"),
+             f"{_shortest(o['poly5_min_duration [s]'], 'admissible', ' s')} by the {_e(o.get('poly5_rule', 'hull'))} rule (fig. new 1)"),
             ("beyond the thesis: share of the frame with a<sub>max</sub> &ge; 2 m/s<sup>2</sup> in the path's direction",
              f"{100 * w['share_accel_max_at_least_2 [-]']:.1f} %",
              f"{w['resolution'][0]} &times; {w['resolution'][1]} cells; a<sub>max</sub> "
@@ -261,8 +270,8 @@ def render_report(summary: dict, figures: list, png: dict) -> str:
         f"<p><b>Platform mass m<sub>OT</sub> = {mass:g} kg (derived).</b> The thesis does not state it. Sec. 4.5 says its "
         "1.54 s law asks &ldquo;practically the maximum performance&rdquo; of the robot. The binding limit of the law is "
         "a<sub>max</sub> near the start, set by the tension limits (the torques do not bind), so a<sub>max</sub> scales as "
-        "1/m and the shortest guaranteed duration as &radic;m. This run gives a shortest guaranteed duration of "
-        f"{hull['min_duration']:.4f} s at m = {mass:g} kg, so the duration equals 1.54 s at m = "
+        "1/m and the shortest guaranteed duration as &radic;m. This run gives a shortest guaranteed duration (hull rule) of "
+        f"{_shortest(hull['min_duration'], unit=' s')} at m = {mass:g} kg, so the duration equals 1.54 s at m = "
         f"{_num(m154, 4)} kg; {mass:g} kg is the round value just below, for which the 1.54 s law needs "
         f"{100 * need:.1f} % of the guaranteed acceleration at its tightest point "
         "(see <code>src/cdpr/data/thesis_planar4.yaml</code>).</p>")
