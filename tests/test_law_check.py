@@ -4,6 +4,7 @@ hull rule against an independent feasibility test at the samples."""
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -217,6 +218,21 @@ def test_cli_check_says_in_words_that_no_duration_is_guaranteed(capsys, tmp_path
     assert "inf" not in out
     assert "no duration of the poly5 law is guaranteed (thesis rule)" in out
     assert "first violation: " in out
+    # where it leaves the limits however slowly it runs: a sample of the law where the index's speed
+    # range for the sign of its acceleration is zero (to the LPs' rounding, below 1e-6 m/s) while
+    # the 3 s law moves at over 0.1 m/s
+    from cdpr.trajectory import make_path_law
+
+    m = re.search(r"even at 10000 times its duration it leaves them first at s = (\S+) m, where the largest "
+                  r"speed guaranteed for its acceleration is (\S+) m/s", out)
+    assert m, out
+    s_at, bound = float(m.group(1)), float(m.group(2))
+    chk = check_law(default_robot(), curved_path(), make_path_law("poly5", curved_path(), 3.0), samples=201,
+                    rule="thesis")
+    k = int(np.argmin(np.abs(chk.s - s_at)))
+    assert chk.s[k] == pytest.approx(s_at, rel=1e-5)
+    vr = chk.speed_max_accel[k] if chk.accel[k] > 0 else chk.speed_max_decel[k]
+    assert 0 <= bound < 1e-6 and 0 <= vr < 1e-6 and chk.speed[k] > 0.1
     rc, out, err = run_cli(capsys, *argv, "--json")
     data = json.loads(out)
     assert rc == 1 and data["min_duration"] is None and data["rule"] == "thesis" and data["feasible"] is False

@@ -78,6 +78,35 @@ def shortest_text(res, name: str | None = None) -> str:
     return f"shortest {word} duration of {law} ({res.rule} rule): {T:.6g} s"
 
 
+#: How much slower than itself a law with no duration within its rule's limits is checked again,
+#: to say where it leaves them however slowly it runs (its speeds 10^-4, accelerations 10^-8 times).
+SLOWER = 1e4
+
+
+def where_no_duration(robot, path, law, res, **kw) -> str:
+    """Where a law shape with no duration within ``res.rule``'s limits leaves them however slowly
+    it runs: the first violation of the same shape at :data:`SLOWER` times its duration (the
+    same samples and positions), in words; ``''`` when that law is within them (no single sample
+    is to blame) or cannot be made. ``kw``: the other arguments of the check."""
+    from ..law_check import check_law
+
+    try:
+        slow = check_law(robot, path, law.scaled(duration=law.duration * SLOWER), rule=res.rule, **kw)
+    except ValueError:
+        return ""
+    fv = slow.first_violation
+    if fv is None:
+        return ""
+    at = f"even at {SLOWER:g} times its duration it leaves them first at s = {fv['s']:.6g} m, "
+    if fv.get("value") is None:
+        return at + f"where the index has no value ({fv['limit']})"
+    if fv["limit"] in ("accel_max", "accel_min"):
+        name = "a_max" if fv["limit"] == "accel_max" else "a_min"
+        return at + f"where it needs a = {fv['value']:.6g} m/s^2 against {name} = {fv['bound']:.6g} m/s^2"
+    return (at + f"where the largest speed {rule_word(res.rule)} for its acceleration is {fv['bound']:.6g} m/s "
+            f"(the law's {fv['value']:.6g} m/s)")
+
+
 def register(sub):
     p = sub.add_parser("check", help="check a motion law against its limits (exact rule) or the index; shortest duration",
                        epilog="exit status: 0 the law is admissible by --rule (guaranteed with hull, thesis), 1 it is not, "
@@ -111,7 +140,12 @@ def run(args) -> int:
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.4f} m ({samples} samples, {args.rule} rule)")
     word = rule_word(args.rule)
     print(f"verdict: {'feasible' if res.feasible else 'NOT ' + word} ({args.rule} rule)")
-    print(shortest_text(res))
+    if math.isinf(res.min_duration):
+        where = where_no_duration(robot, path, law, res, samples=samples, model=args.model,
+                                  orientation=orientation, solver=args.solver)
+        print(shortest_text(res) + (f"; {where}" if where else ""))
+    else:
+        print(shortest_text(res))
     m = {k: "" if v is None else f"{v:.6g}" for k, v in res.margins.items()}
     at = " (bounds at the law's speed)" if args.rule == "exact" else ""
     if res.margins["accel_max"] is None:  # every sample's index point infeasible
