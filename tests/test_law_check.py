@@ -178,6 +178,20 @@ def test_the_default_rule_is_exact_and_on_a_curve_much_shorter_than_the_index_ru
         assert bool(np.all(inv.status == "ok")) is ok, (factor, np.unique(inv.status))
 
 
+def test_the_figure_of_a_check_names_its_rule():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    for rule in ("exact", "hull", "thesis"):
+        chk = check_law(default_robot(), PATH, law, samples=21, rule=rule)
+        for which in ("accel", "speed"):
+            assert f"({rule} rule)" in chk.plot(which=which).get_title(), (rule, which)
+    plt.close("all")
+
+
 def test_every_function_that_takes_a_rule_defaults_to_the_exact_one():
     import inspect
 
