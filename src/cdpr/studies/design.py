@@ -155,21 +155,21 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
     hi, lo = min(c0, cap), None
     while not feasible(hi):
         if hi >= cap:
-            return MotorSizing(float("nan"), hi, "infeasible", checks, rule)
+            return MotorSizing(float("nan"), hi, "infeasible", checks, rule=rule)
         lo, hi = hi, min(hi * 2, cap)
     if lo is None:
         lo = hi / 2
         while feasible(lo):
             hi, lo = lo, lo / 2
             if lo < c0 * 1e-12:  # feasible with no torque at all
-                return MotorSizing(hi, 0.0, "ok", checks, rule)
+                return MotorSizing(hi, 0.0, "ok", checks, rule=rule)
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
         if feasible(mid):
             hi = mid
         else:
             lo = mid
-    return MotorSizing(hi, lo, "ok", checks, rule)
+    return MotorSizing(hi, lo, "ok", checks, rule=rule)
 
 
 # ------------------------------------------------------------------------------ study files
