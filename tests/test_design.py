@@ -44,6 +44,21 @@ def test_motor_sizing_is_feasible_at_its_answer_and_not_just_below():
     assert motor_sizing(robot, [PATH], 1.6, samples=101, rtol=1e-3).torque < sz.torque
 
 
+def test_motor_sizing_and_cdpr_size_use_and_name_the_exact_rule_by_default(capsys):
+    """The default rule of motor sizing is the exact one (the same torque as asking for it), the
+    result carries it, and ``cdpr size`` names it beside the torque."""
+    robot = cdpr.load_robot()
+    default = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3)
+    exact = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3, rule="exact")
+    hull = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3, rule="hull")
+    assert default == exact and default.rule == "exact" and hull.rule == "hull"
+    rc, out, err = run_cli(capsys, "size", "--duration", "1.54", "--samples", "51", "--rtol", "1e-3")
+    assert rc == 0, err
+    assert f"smallest motor torque for the 1.54 s poly5 law (exact rule): {exact.torque:.6g} N m" in out
+    rc, out, err = run_cli(capsys, "size", "--duration", "1.54", "--samples", "51", "--rtol", "1e-3", "--json")
+    assert rc == 0 and json.loads(out)["rule"] == "exact"
+
+
 def test_motor_sizing_reports_a_law_no_torque_makes_feasible():
     robot = cdpr.load_robot()
     sz = motor_sizing(robot, [PATH], 1.3, samples=101, torque_cap=3.0)
@@ -123,17 +138,3 @@ def test_command_lines(tmp_path, capsys):
     rc, out, _ = run_cli(capsys, "size", "--duration", "1.3", "--samples", "51", "--torque-cap", "1", "--json")
     assert rc == 1 and json.loads(out)["status"] == "infeasible"
 
-
-def test_motor_sizing_and_cdpr_size_use_and_name_the_exact_rule_by_default(capsys):
-    """The default rule of motor sizing is the exact one (the same torque as asking for it), the
-    result carries it, and ``cdpr size`` names it beside the torque."""
-    robot = cdpr.load_robot()
-    default = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3)
-    exact = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3, rule="exact")
-    hull = motor_sizing(robot, [PATH], 1.54, samples=51, rtol=1e-3, rule="hull")
-    assert default == exact and default.rule == "exact" and hull.rule == "hull"
-    rc, out, err = run_cli(capsys, "size", "--duration", "1.54", "--samples", "51", "--rtol", "1e-3")
-    assert rc == 0, err
-    assert f"smallest motor torque for the 1.54 s poly5 law (exact rule): {exact.torque:.6g} N m" in out
-    rc, out, err = run_cli(capsys, "size", "--duration", "1.54", "--samples", "51", "--rtol", "1e-3", "--json")
-    assert rc == 0 and json.loads(out)["rule"] == "exact"
