@@ -137,4 +137,3 @@ def test_command_lines(tmp_path, capsys):
     assert rc == 2 and "--force" in err
     rc, out, _ = run_cli(capsys, "size", "--duration", "1.3", "--samples", "51", "--torque-cap", "1", "--json")
     assert rc == 1 and json.loads(out)["status"] == "infeasible"
-
