@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from ..robot import _show
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
+from .check import add_rule_argument
 from .index import add_path_arguments, add_solver_argument, path_object_from_args
 
 
@@ -21,7 +22,7 @@ def register(sub):
     add_path_arguments(s)
     s.add_argument("--duration", required=True, metavar="T", help="duration of the law [s]")
     s.add_argument("--law", default="poly5", choices=("poly5", "trapezoid"), help="motion law (default poly5)")
-    s.add_argument("--rule", default="hull", choices=("hull", "thesis", "exact"), help="rule of the law check (default hull)")
+    add_rule_argument(s)
     s.add_argument("--samples", default="201", metavar="K", help="samples of the law (default 201)")
     s.add_argument("--rtol", default="1e-6", metavar="R", help="relative width of the final bracket (default 1e-6)")
     s.add_argument("--torque-cap", default=None, metavar="C", help="largest torque tried [N m] (default 100 x the robot's)")
@@ -53,7 +54,7 @@ def run(args) -> int:
                     "binding": sz.binding, "min_duration_unbounded_torque [s]": None if sz.status == "ok" else t_free,
                     "checks": sz.checks, "duration [s]": duration, "law": args.law, "rule": args.rule})
     elif sz.status == "ok":
-        print(f"smallest motor torque for the {duration:g} s {args.law} law: {sz.torque:.6g} N m "
+        print(f"smallest motor torque for the {duration:g} s {args.law} law ({args.rule} rule): {sz.torque:.6g} N m "
               f"(not feasible at {sz.lower:.6g} N m; {sz.checks} law checks)")
     elif sz.binding == "tension_limits":
         shortest = ("no duration of the law is feasible along this path even with unbounded torque"
@@ -61,6 +62,6 @@ def run(args) -> int:
                     f"with unbounded torque the shortest {args.law} law is {t_free:.4g} s ({args.rule} rule)")
         print(f"the {duration:g} s {args.law} law is not feasible with any torque: the tension limits bind; {shortest}")
     else:
-        print(f"the {duration:g} s {args.law} law is not feasible with any torque up to {sz.lower:.6g} N m "
-              f"(--torque-cap binds: with unbounded torque the tension limits allow {t_free:.4g} s)")
+        print(f"the {duration:g} s {args.law} law is not feasible ({args.rule} rule) with any torque up to "
+              f"{sz.lower:.6g} N m (--torque-cap binds: with unbounded torque the tension limits allow {t_free:.4g} s)")
     return 0 if sz.status == "ok" else 1

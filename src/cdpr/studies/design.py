@@ -15,7 +15,7 @@ as an anchor, bounded per component), the objective, and the optimiser's setting
       region: {min: [1.5, 1.5], max: [3.5, 3.5], points: 3}   # a grid of points per axis [m]
       directions: 8                       # planar: K directions of the plane; or a list of vectors
     # objective: {kind: min-torque, paths: [{start: [1.5, 4], end: [4, 1]}, {file: circle.yaml}],
-    #             law: {name: poly5, duration: 1.7}, rule: hull}
+    #             law: {name: poly5, duration: 1.7}, rule: exact}
     optimizer: {maxiter: 10, popsize: 6, seed: 0, tol: 0.01}
     model: full
     solver: fast
@@ -93,6 +93,8 @@ class MotorSizing:
         limits allow with unbounded motor torque, the longest over the paths [s]
         (:attr:`cdpr.law_check.LawCheck.min_duration` with ``torque_max = inf``; ``inf`` where no
         duration is); NaN where ``status`` is ``'ok'``.
+    rule : str
+        The rule of the law checks (:func:`cdpr.law_check.check_law`).
     """
 
     torque: float
@@ -101,6 +103,7 @@ class MotorSizing:
     checks: int
     binding: str | None = None
     min_duration_unbounded: float = float("nan")
+    rule: str = "exact"
 
 
 def _law_checks(robot, paths, law_name, duration, rule, samples, model, solver, orientation=None, stop=True):
@@ -123,7 +126,7 @@ def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver
                                                 orientation))
 
 
-def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "hull",
+def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "exact",
                  samples: int = 201, model: str = "full", solver: str | None = None,
                  rtol: float = 1e-6, torque_cap: float | None = None, orientation=None) -> MotorSizing:
     """The smallest motor torque limit, shared by all cables, for which a law is feasible.
@@ -182,21 +185,21 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
                                samples, model, solver, orientation, stop=False)
             t_min = max(c.min_duration for c in free)
             binding = "torque_cap" if all(c.feasible for c in free) else "tension_limits"
-            return MotorSizing(float("nan"), hi, "infeasible", checks + len(free), binding, t_min)
+            return MotorSizing(float("nan"), hi, "infeasible", checks + len(free), binding, t_min, rule=rule)
         lo, hi = hi, min(hi * 2, cap)
     if lo is None:
         lo = hi / 2
         while feasible(lo):
             hi, lo = lo, lo / 2
             if lo < c0 * 1e-12:  # feasible with no torque at all
-                return MotorSizing(hi, 0.0, "ok", checks)
+                return MotorSizing(hi, 0.0, "ok", checks, rule=rule)
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
         if feasible(mid):
             hi = mid
         else:
             lo = mid
-    return MotorSizing(hi, lo, "ok", checks)
+    return MotorSizing(hi, lo, "ok", checks, rule=rule)
 
 
 # ------------------------------------------------------------------------------ study files
@@ -340,7 +343,7 @@ def _objective(spec, base_dir=None) -> dict:
     name = law.get("name", "poly5")
     if name not in LAWS:
         raise DesignError(f"objective.law.name: unknown motion law {_show(name)}; expected one of {', '.join(LAWS)}")
-    rule = spec.get("rule", "hull")
+    rule = spec.get("rule", "exact")
     if rule not in RULES:
         raise DesignError(f"objective.rule: expected one of {', '.join(RULES)}, got {_show(rule)}")
     return {"kind": "min-torque", "paths": out_paths, "law": str(name),
