@@ -97,27 +97,28 @@ def test_coulomb_index_is_exact_against_the_independent_lp(model):
             assert not _lp(robot, s, (v * (1 + 1e-6)) ** 2, a)[0], (i, v)
 
 
-def test_viscous_index_is_conservative_and_close():
+def test_viscous_index_ranges_are_exact():
+    """The viscous speed ranges are the parabola's exit from the (sqrt(x), x) polygon: every sampled
+    speed in [0, v] feasible by the independent LP, and the first infeasible one within 1e-5 above
+    (the linearised iteration was up to 0.6 % short)."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited accelerations: the ranges are positive
     idx = cdpr.index_along_path(robot, START, END, 5)
-    assert not idx.friction["exact"]
-    assert np.all(idx.friction["convergence_accel"] <= 1e-4) and np.all(idx.friction["iterations_accel"] >= 2)
+    assert not idx.friction["exact"]  # (the time-optimal motion's rows stay linearised)
+    assert np.all(idx.friction["convergence_accel"] == 0) and np.all(idx.friction["iterations_accel"] == 1)
     gaps = []
     for i, s in enumerate(idx.s):
         for a, v in ((idx.accel_max[i], idx.speed_max_accel[i]), (idx.accel_min[i], idx.speed_max_decel[i])):
             assert 0 < v < np.inf
             for f in np.linspace(0.0, 1.0, 9):
-                assert _lp(robot, s, (f * v) ** 2, a * (1 - 1e-9 * np.sign(a)))[0], (i, f)
-            # the first infeasible speed above v, by bisection: how conservative the range is
+                assert _lp(robot, s, (f * v) ** 2 * (1 - 1e-9), a * (1 - 1e-9 * np.sign(a)))[0], (i, f)
+            # the first infeasible speed above v, by bisection
             lo, hi = v, 2 * v
             assert not _lp(robot, s, hi**2, a)[0]
             for _ in range(30):
                 mid = 0.5 * (lo + hi)
                 lo, hi = (mid, hi) if _lp(robot, s, mid**2, a)[0] else (lo, mid)
             gaps.append(hi / v - 1)
-    # measured: the range is at most 0.6 % short of the first infeasible speed (2e-7 where the
-    # viscous term does not bind)
-    assert max(gaps) < 1e-2, gaps
+    assert max(gaps) < 1e-5, gaps
 
 
 def test_viscous_friction_leaves_no_range_to_a_torque_bound_acceleration():
@@ -181,17 +182,18 @@ def test_tradeoff_with_friction_against_the_independent_lp(sets, model):
 
 
 def test_tradeoff_is_consistent_with_the_index():
-    """Over the index's own range [0, v] the trade-off guarantees at least the index's
-    acceleration; with Coulomb friction exactly it (the range being exact)."""
+    """Over the index's own range [0, v] the trade-off guarantees the index's acceleration: with
+    Coulomb friction exactly (both exact), with viscous friction to the trade-off's own tolerance
+    of 1e-4 (its answer is a lower bound; the index's range is exact)."""
     from cdpr.indices import acceleration_tradeoff
 
-    for sets in (COULOMB, VISCOUS[:2]):
+    for sets, rtol in ((COULOMB, 1e-9), (VISCOUS[:2], 1e-4)):
         robot = load_robot(None, sets)
         idx = cdpr.index_along_path(robot, START, END, 3)
         for i in range(3):
             tr = acceleration_tradeoff(robot, PATH, [idx.speed_max_accel[i]], points=3)
-            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - 1e-9)
-            assert tr.accel_max[i, 0] == pytest.approx(idx.accel_max[i], rel=1e-9)  # at most the value at rest
+            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - rtol)
+            assert tr.accel_max[i, 0] <= idx.accel_max[i] * (1 + 1e-9)  # at most the value at rest
 
 
 def test_line_motion_constraints_carry_friction_lines():
@@ -276,6 +278,70 @@ def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
     t = np.linspace(0, T, 21)
     s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
     assert all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(21))
+
+
+# the issue's cases: the case-study law with a light platform, Coulomb and viscous friction
+LIGHT = "platform.mass=0.08"
+ISSUE_CASES = [[LIGHT, "defaults.friction_coulomb=0.2", "defaults.friction_viscous=0.0005"],
+               [LIGHT, "defaults.friction_coulomb=0.05", "defaults.friction_viscous=0.005"]]
+
+
+def _law_admissible(robot, T, samples):
+    """The poly5 law of duration T admissible at each of its samples by the independent LP."""
+    t = np.linspace(0, T, samples)
+    s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
+    return all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(samples))
+
+
+def _bisect_duration(robot, samples, lo, hi, rtol=1e-5):
+    """The shortest admissible duration by bisection on T with the independent LP (lo not
+    admissible, hi admissible); returns the bracket."""
+    assert not _law_admissible(robot, lo, samples) and _law_admissible(robot, hi, samples)
+    while hi / lo - 1 > rtol:
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if _law_admissible(robot, mid, samples) else (mid, hi)
+    return lo, hi
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_shortest_duration_of_the_exact_rule_is_exact(sets):
+    """With viscous friction the exact rule's shortest duration is the parabola's exit from the
+    (sqrt(w), w) polygon of each sample: never optimistic (the law at it admissible at every sample
+    by the independent LP) and within 0.1 % of the LP's bisection on T (measured: 1e-5, its
+    bracket; the linearised iteration was 1.2 % and 8.8 % over)."""
+    robot = load_robot(None, sets)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101, rule="exact")
+    T = res.min_duration
+    assert np.isfinite(T) and _law_admissible(robot, T * (1 + 1e-9), 101)
+    lo, hi = _bisect_duration(robot, 101, 0.9 * T, 1.2 * T)
+    assert T <= hi * (1 + 1e-3) and T >= lo * (1 - 1e-9)
+    # the speed limit at the law's acceleration is exact too: admissible at it, not 1e-5 above
+    for j in (10, 30, 50, 70):
+        v = res.speed_limit[j]
+        assert 0 < v < np.inf
+        assert _lp(robot, res.s[j], (v * (1 - 1e-7)) ** 2, res.accel[j])[0]
+        assert not _lp(robot, res.s[j], (v * (1 + 1e-5)) ** 2, res.accel[j])[0]
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_shortest_duration_on_the_command_line(capsys, sets):
+    """`cdpr check --rule exact` at its 501 samples: the law at the printed shortest duration is
+    admissible at every sample by the independent LP, 0.1 % shorter it is not."""
+    from cli_run import run_cli
+
+    rc, out, _ = run_cli(capsys, "check", "--rule", "exact", "--json", *sum((["--set", s] for s in sets), []))
+    assert rc == 1  # the 1.54 s law is too fast
+    T = json.loads(out)["min_duration"]
+    robot = load_robot(None, sets)
+    assert _law_admissible(robot, T * (1 + 1e-9), 501) and not _law_admissible(robot, T * (1 - 1e-3), 501)
+
+
+def test_coulomb_reference_duration_is_unchanged():
+    """Coulomb friction alone was exact before the viscous work and stays so: 2.018314 s."""
+    robot = load_robot(None, [LIGHT, "defaults.friction_coulomb=0.25"])
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    assert check_law(robot, PATH, law, rule="exact").min_duration == pytest.approx(2.018314, abs=5e-7)
 
 
 # ---------------------------------------------------------------------------- the time-optimal motion

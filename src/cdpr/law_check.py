@@ -46,6 +46,7 @@ from . import _numba, formulation
 from .formulation import U, X
 from .indices import GuaranteedAcceleration, guaranteed_acceleration
 from .indices.guaranteed import _index
+from .indices._viscous_reach import viscous_reach
 from .polygon import admissible_polygons
 from .robot import Robot
 from ._repr import result_repr
@@ -397,9 +398,10 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
     a_min[idx] = np.where((lo.status == STATUS_OPTIMAL) & within, -lo.objective, np.nan)
     # the speed limit: the segment from (a, 0) upwards
     ai = a[idx]
-    first = formulation.friction_reach(rows, idx, ai, 0.0, 1.0, None, solver, viscous=False)
-    t0 = np.where(np.isfinite(first["t"]), first["t"], np.nan)
-    sp = first if not viscous else formulation.friction_reach(rows, idx, ai, 0.0, 1.0, t0, solver)
+    if viscous:  # exactly, on the parabola through the (sqrt(x), x) polygons
+        sp = viscous_reach(rows, idx, ai, 0.0, 1.0, solver)
+    else:
+        sp = formulation.friction_reach(rows, idx, ai, 0.0, 1.0, None, solver, viscous=False)
     speed[idx] = np.sqrt(np.maximum(np.where(np.isnan(sp["t"]), 0.0, sp["t"]), 0.0))
     # the shortest duration: the ray w (a, x) of the law, a segment from rest; at rest (x = 0)
     # the band and the ray in u alone (exact)
@@ -412,12 +414,11 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
         w[r0] = np.where(sol.status == STATUS_OPTIMAL, sol.x[:, 0], np.where(sol.status == STATUS_UNBOUNDED, np.inf, 0.0))
     if np.any(moving):
         r1 = np.flatnonzero(moving)
-        first = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], None, solver, viscous=False,
-                                           known_feasible=True)
-        t = first["t"]
-        if viscous:
-            second = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], np.where(np.isfinite(t), t, np.nan),
-                                                solver)
+        if not viscous:
+            t = formulation.friction_reach(rows, idx[r1], 0.0, ai[r1], x[r1], None, solver, viscous=False,
+                                           known_feasible=True)["t"]
+        else:  # the ray w (a, x) is the parabola (sqrt(w), w) of viscous_reach
+            second = viscous_reach(rows, idx[r1], 0.0, ai[r1], x[r1], solver)
             t = second["t"]
             info["iterations"] = int(np.max(second["iterations"]))
             cv = second["convergence"]

@@ -520,8 +520,9 @@ def _viscous_range(robot: Robot, rows, idx, ext: _Extreme, solver):
     todo = np.flatnonzero(np.isin(ext.status, ("ok", "unbounded")) & np.isfinite(u))
     if not todo.size:
         return its, conv
-    x0 = sp["value"][idx[todo]] ** 2
-    r = formulation.friction_reach(rows, idx[todo], u[todo], 0.0, 1.0, x0, solver)
+    from ._viscous_reach import viscous_reach  # (it imports this module)
+
+    r = viscous_reach(rows, idx[todo], u[todo], 0.0, 1.0, solver)
     its[todo], conv[todo] = r["iterations"], r["convergence"]
     xs = r["t"]
     rows_i = idx[todo]
