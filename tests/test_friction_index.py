@@ -103,7 +103,7 @@ def test_viscous_index_ranges_are_exact():
     (the linearised iteration was up to 0.6 % short)."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited accelerations: the ranges are positive
     idx = cdpr.index_along_path(robot, START, END, 5)
-    assert not idx.friction["exact"]  # (the time-optimal motion's rows stay linearised)
+    assert idx.friction["exact"]  # every range from its polygon
     assert np.all(idx.friction["convergence_accel"] == 0) and np.all(idx.friction["iterations_accel"] == 1)
     gaps = []
     for i, s in enumerate(idx.s):
@@ -224,7 +224,7 @@ def test_exact_law_check_against_the_lp_at_the_laws_own_state():
     robot = load_robot(None, VISCOUS)
     law = make_law("poly5", duration=1.8, length=PATH.length)
     res = check_law(robot, PATH, law, samples=9, rule="exact")
-    assert res.friction is not None and not res.friction["exact"]
+    assert res.friction is not None and res.friction["exact"]
     for j in range(1, 8):
         x = res.speed[j] ** 2
         ok_hi, hi = _lp(robot, res.s[j], x, objective=1.0)
@@ -268,12 +268,12 @@ def test_exact_rule_reusing_the_hull_checks_index_is_the_same_check():
 
 
 def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
-    """With viscous friction the hull rule is "within both ranges": the law at its shortest
-    duration is admissible at every sample by the independent LP."""
+    """With viscous friction the hull rule is "within both ranges" or under the chord of the inner
+    set: the law at its shortest duration is admissible at every sample by the independent LP."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited: the ranges are positive
     law = make_law("poly5", duration=1.54, length=PATH.length)
     res = check_law(robot, PATH, law, samples=21)
-    assert res.friction == {"exact": False, "speed_rule": "both"} and np.isfinite(res.min_duration)
+    assert res.friction == {"exact": False, "speed_rule": "both+inner"} and np.isfinite(res.min_duration)
     T = res.min_duration * (1 + 1e-9)
     t = np.linspace(0, T, 21)
     s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
@@ -335,6 +335,51 @@ def test_viscous_shortest_duration_on_the_command_line(capsys, sets):
     T = json.loads(out)["min_duration"]
     robot = load_robot(None, sets)
     assert _law_admissible(robot, T * (1 + 1e-9), 501) and not _law_admissible(robot, T * (1 - 1e-3), 501)
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_hull_rule_is_finite_and_guaranteed(sets):
+    """The hull rule with viscous friction: the index's ranges alone ("within both ranges") give
+    no duration where a torque-bound acceleration has a zero range (the first case: it was inf);
+    the chord of the inner set of one linearisation does. The law at the hull's shortest
+    duration is admissible at every sample by the independent LP, and so is every sample's
+    (a, speed_limit) within the index's accelerations; never shorter than the exact rule."""
+    robot = load_robot(None, sets)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101)
+    exact = check_law(robot, PATH, law, samples=101, rule="exact", index=res.index)
+    T = res.min_duration
+    # measured: 7.5 % and 11.5 % above the exact rule (the index's ranges alone: inf and 25 %)
+    assert np.isfinite(T) and exact.min_duration * (1 - 1e-9) <= T <= 1.15 * exact.min_duration
+    assert _law_admissible(robot, T * (1 + 1e-9), 101)
+    for j in range(1, 100, 7):
+        a, v = res.accel[j], res.speed_limit[j]
+        if res.accel_min[j] <= a <= res.accel_max[j] and v > 0:
+            assert _lp(robot, res.s[j], (v * (1 - 1e-9)) ** 2, a)[0], j
+
+
+def test_parabola_exit_is_the_end_of_the_piece_from_rest():
+    """The parabola (sigma, sigma^2) within a polygon need not be an interval: an edge with b < 0
+    and a > 0 (here sigma - zeta <= 0.1) is left at its first root and entered again at its
+    second. parabola_exit gives the first exit, checked against the parabola sampled densely;
+    and each kind of edge (b > 0, b = 0, a <= 0, an edge through the origin) against the same."""
+    from cdpr.indices._viscous_reach import parabola_exit
+
+    box = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 3.0], [0.0, 1.0, 9.0]]  # the quadrant, sigma <= 3
+    cases = {"gap": [1.0, -1.0, 0.1], "convex": [0.5, 1.0, 2.0], "linear": [2.0, 0.0, 3.0],
+             "decreasing": [-1.0, -0.5, 0.5], "through 0": [-1.0, 1.0, 0.0]}
+    sig = np.linspace(0.0, 3.0, 300001)
+    for name, edge in cases.items():
+        E = np.array([box + [edge]])
+        V = np.array([[[0.0, 0.0], [3.0, 0.0], [3.0, 9.0], [0.0, 9.0]]])
+        got = parabola_exit(E, V)[0]
+        inside = np.all(E[0, :, 0, None] * sig + E[0, :, 1, None] * sig**2 <= E[0, :, 2, None] + 1e-12, axis=0)
+        first_out = sig[np.argmin(inside)] if not inside.all() else np.inf
+        want = min(first_out, 3.0)
+        assert got == pytest.approx(want, abs=2e-5), name
+    # the gap: out on (0.1127, 0.8873), in again after it; the exit is the first root
+    # (to the 1e-9 of the polygon's size a row may be crossed by)
+    assert parabola_exit(np.array([box + [cases["gap"]]]), V)[0] == pytest.approx((1 - np.sqrt(0.6)) / 2, rel=1e-6)
 
 
 def test_coulomb_reference_duration_is_unchanged():
@@ -485,10 +530,10 @@ def test_command_line_with_friction(capsys):
     sets = sum((["--set", s] for s in VISCOUS), [])
     assert main(["index", "--points", "3", "--json"] + sets) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["friction"]["exact"] is False and len(out["friction"]["iterations_decel"]) == 3
+    assert out["friction"]["exact"] is True and len(out["friction"]["iterations_decel"]) == 3
     assert main(["check", "--rule", "exact", "--samples", "11", "--json"] + sets) in (0, 1)
     out = json.loads(capsys.readouterr().out)
-    assert out["friction"]["exact"] is False
+    assert out["friction"]["exact"] is True
     assert main(["optimal", "--points", "21", "--json"] + sets) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["friction"]["iterations"] >= 2 and out["friction"]["pass_durations"][-1] == pytest.approx(out["duration"], rel=1e-12)

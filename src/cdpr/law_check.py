@@ -31,9 +31,10 @@ origin (the platform held at rest), so the largest admissible ``u`` per sample i
 samples in one batch.
 
 With drive-train friction (``docs/theory/friction.md``) the exact rule's bounds at the law's own
-speed stay exact, its speed limit and shortest duration follow segments from rest (exact with
-Coulomb friction, conservative with viscous friction); with viscous friction the hull rule's chord
-is not guaranteed and becomes "within both ranges".
+speed stay exact, and so do its speed limit and shortest duration, which follow segments from
+rest (with viscous friction the law at ``T / w`` has ``(u, x, sqrt(x))`` linear in ``(w, w^2)``:
+the exit of a parabola from a polygon); with viscous friction the hull rule's chord is not
+guaranteed and becomes "within both ranges".
 """
 
 from __future__ import annotations
@@ -81,7 +82,9 @@ class LawCheck:
     min_duration : float
         Shortest duration of this law shape that the index guarantees [s] (``inf`` if none).
     friction : dict or None
-        With drive-train friction: ``exact`` (True with Coulomb friction only); for
+        With drive-train friction: ``exact`` (for ``rule='exact'`` True unless a viscous sample
+        fell back to the conservative iteration; for the other rules True with Coulomb friction
+        only); for
         ``rule='exact'`` ``iterations`` and ``convergence`` of the viscous iterations of the
         shortest duration (the largest over the samples), for the other rules ``speed_rule``
         (``'both'`` where viscous friction turns the hull rule into "within both ranges");
@@ -252,8 +255,15 @@ def check_law(
         eff = "both" if (rule == "hull" and viscous) else rule
         if robot.has_friction:
             fric = {"exact": not viscous, "speed_rule": eff}
-        speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, eff))
-        min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, eff)
+        if eff == "both":  # and the chord of a convex inner set of one linearisation
+            inner = _viscous_inner(robot, model, sample, idx, solver)
+            fric["speed_rule"] = "both+inner"
+            lim2 = np.maximum(_speed_limit2(a, a_max, a_min, vA2, vD2, eff), _inner_limit2(a, *inner))
+            speed_limit = np.sqrt(lim2)
+            min_duration = _min_duration_inner(T, a, v, a_max, a_min, vA2, vD2, inner, solved)
+        else:
+            speed_limit = np.sqrt(_speed_limit2(a, a_max, a_min, vA2, vD2, eff))
+            min_duration = _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, eff)
 
     with np.errstate(invalid="ignore"):
         viol_max = a > a_max * (1 + 1e-12) + 1e-12
@@ -376,14 +386,16 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
     The bounds on the acceleration at the law's own speed are exact (the friction torques are
     known there: the sign of each drum speed, ``sqrt(x)`` itself, the band where the law is at
     rest). The speed limit at the law's acceleration and the shortest duration follow segments
-    from rest (:func:`cdpr.formulation.friction_reach`): exact with Coulomb friction only (for
-    the samples in motion), conservative with viscous friction.
+    from rest, exact for the samples in motion: with Coulomb friction only one LP each
+    (:func:`cdpr.formulation.friction_reach`), with viscous friction the exit of the parabola
+    ``(sqrt(t), t)`` from the polygon of ``(sqrt(t), t)`` (:mod:`cdpr.indices._viscous_reach`:
+    the law at duration ``T / sqrt(t)`` has ``(u, x, sqrt(x))`` linear in ``(sqrt(t), t)``).
     """
     K = sample.N
     a_max, a_min, speed = (np.full(K, np.nan) for _ in range(3))
     idx = np.flatnonzero(solved)
     viscous = bool(np.any(robot.friction_viscous > 0))
-    info = {"exact": not viscous, "iterations": 0, "convergence": 0.0}
+    info = {"exact": True, "iterations": 0, "convergence": 0.0}
     if idx.size == 0:
         return a_max, a_min, speed, 0.0, info
     rows = formulation.model(robot, model).with_lines(sample)
@@ -400,6 +412,7 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
     ai = a[idx]
     if viscous:  # exactly, on the parabola through the (sqrt(x), x) polygons
         sp = viscous_reach(rows, idx, ai, 0.0, 1.0, solver)
+        info["exact"] = bool(np.all(sp["convergence"] == 0))  # (else a point left to the iteration)
     else:
         sp = formulation.friction_reach(rows, idx, ai, 0.0, 1.0, None, solver, viscous=False)
     speed[idx] = np.sqrt(np.maximum(np.where(np.isnan(sp["t"]), 0.0, sp["t"]), 0.0))
@@ -423,6 +436,7 @@ def _exact_friction(robot, model, sample, a, v, solver, solved):
             info["iterations"] = int(np.max(second["iterations"]))
             cv = second["convergence"]
             info["convergence"] = float(np.max(np.where(np.isfinite(t) & (t > 0), cv, 0.0)))
+            info["exact"] &= bool(np.all(second["convergence"] == 0))
         w[r1] = np.where(np.isnan(t), 0.0, t)
     return a_max, a_min, speed, float(np.min(w)), info
 
@@ -441,6 +455,81 @@ def _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed):
         return a_max, a_min, speed, 0.0
     w = poly.ray(np.column_stack([a[idx], x]))
     return a_max, a_min, speed, float(np.min(w))
+
+
+def _viscous_inner(robot, model, sample, idx, solver):
+    r"""The hull rule's convex inner set with viscous friction (``docs/theory/friction.md``).
+
+    At each sample the rows of the moving drums are linearised once on ``[0, X]``,
+    ``X = max(v_max,acc^2, v_max,dec^2)`` of the index (:meth:`FrictionLines.on_range`: the chord
+    where the viscous term helps, the tangent at ``X / 4`` where it costs). Those rows are tighter
+    than the true ones for every ``x`` in ``[0, X]``, so their admissible set ``S_L`` (convex, a
+    projection) lies in the true set for ``x > 0``; the index of ``S_L`` (LP1 at ``x = 0``, LP2 the
+    largest ``x`` keeping it) gives four points of ``S_L`` and, by convexity, the quadrilateral under
+    their chord. Returns ``(a_max, a_min, v_acc^2, v_dec^2)`` of ``S_L`` (K,) (NaN where there is
+    none: ``X`` zero or not finite, or ``S_L`` empty at rest)."""
+    from .indices.guaranteed import _extreme
+
+    K = sample.N
+    out = [np.full(K, np.nan) for _ in range(4)]
+    X2 = np.maximum(idx.speed_max_accel, idx.speed_max_decel) ** 2
+    sel = np.flatnonzero(np.isin(idx.status, ("ok", "unbounded")) & np.isfinite(X2) & (X2 > 0))
+    if not sel.size:
+        return tuple(out)
+    rows = formulation.model(robot, model).with_lines(sample)
+    cons = rows(formulation.FrictionLines.on_range(X2[sel]), sel)
+    for j, sign in ((0, 1.0), (1, -1.0)):
+        ext = _extreme(robot, cons, sign, solver)
+        good = ext.status == "ok"
+        out[j][sel] = np.where(good, ext.accel["value"], np.nan)
+        out[2 + j][sel] = np.where(good, np.minimum(ext.speed["value"] ** 2, X2[sel]), np.nan)
+    return tuple(out)
+
+
+def _inner_limit2(a, aL_max, aL_min, vL_A2, vL_D2):
+    """The squared speed the inner quadrilateral guarantees at acceleration ``a`` (-inf outside)."""
+    inside = (a <= aL_max) & (a >= aL_min)
+    with np.errstate(invalid="ignore"):
+        lim = _speed_limit2(a, aL_max, aL_min, vL_A2, vL_D2, "hull")
+    return np.where(inside & ~np.isnan(lim), lim, -np.inf)
+
+
+def _ray_limits(a, v2, a_max, a_min, vA2, vD2, chord):
+    """Per sample, the largest ``u >= 0`` with ``(u a, u v2)`` in the set of the rule (the
+    quadrilateral under the chord, or, ``chord`` False, "within both ranges"), shape (K,): the
+    ray from rest through a convex set holding rest leaves it once. 0 where rest itself is out
+    (NaN bounds)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(a > 0, a_max / a, np.where(a < 0, a_min / a, np.inf))
+        u = np.where((a == 0) & ~((a_min <= 0) & (a_max >= 0)), 0.0, u)
+        if chord:
+            span = a_max - a_min
+            slope = np.where(span > 0, (vA2 - vD2) / np.where(span > 0, span, 1.0), 0.0)
+            coef = v2 - slope * a
+            rhs = vD2 - slope * a_min
+            u = np.minimum(u, np.where(coef > 0, np.maximum(rhs, 0.0) / coef, np.inf))
+        else:
+            lim = np.minimum(vA2, vD2)
+            u = np.minimum(u, np.where(v2 > 0, lim / np.where(v2 > 0, v2, 1.0), np.inf))
+    u = np.where(np.isnan(u) | (a_max < 0) | (a_min > 0), 0.0, u)
+    return np.maximum(u, 0.0)
+
+
+def _min_duration_inner(T, a, v, a_max, a_min, vA2, vD2, inner, solved) -> float:
+    """:func:`_min_duration` of the viscous hull rule: at each sample the ray leaves the union
+    of "within both ranges" and the inner quadrilateral (both convex, holding rest) at the larger
+    of its two exits, and the acceleration stays within the index's bounds."""
+    if not solved.all():
+        return float("inf")
+    v2 = v**2
+    both = _ray_limits(a, v2, a_max, a_min, vA2, vD2, chord=False)
+    quad = _ray_limits(a, v2, *inner, chord=True)  # 0 where there is no inner set (NaN)
+    accel = _ray_limits(a, np.zeros_like(v2), a_max, a_min, vA2, vD2, chord=False)
+    u = np.minimum(accel, np.maximum(both, quad))
+    u_max = float(np.min(u)) if u.size else np.inf
+    if not np.isfinite(u_max) or u_max <= 0:
+        return 0.0 if not np.isfinite(u_max) else float("inf")
+    return float(T / np.sqrt(u_max))
 
 
 def _min_duration(T, a, v, a_max, a_min, vA2, vD2, solved, rule) -> float:

@@ -18,9 +18,11 @@ bound ``x``: drum ``i`` turns at ``|k_i| s_dot``; a speed range ended by them ha
 range is :func:`cdpr.indices.acceleration_tradeoff`.
 
 With drive-train friction LP1 takes the Coulomb band (exact at rest) and LP2 the sign of each
-drum speed (exact for Coulomb friction); viscous friction makes the range conservative, found by a
-bracketed iteration of linearised segment LPs (:func:`cdpr.formulation.friction_reach`); the
-result's ``friction`` reports which, with the passes and the convergence.
+drum speed (exact for Coulomb friction); with viscous friction the range is where the parabola
+``(sqrt(x), x)`` leaves the admissible polygon of ``(sqrt(x), x)`` at that acceleration, exactly
+(:mod:`cdpr.indices._viscous_reach`; a point whose polygon is not bounded gets the conservative
+iteration of :func:`cdpr.formulation.friction_reach`); the result's ``friction`` reports which,
+with the passes and the convergence.
 
 Without friction the same index can be read off the admissible ``(u, x)`` polygons of the points
 instead (``method='polygon'``, :mod:`cdpr.indices._polygon_index`); the exact law check does so
@@ -163,11 +165,11 @@ class GuaranteedAcceleration:
     unit : str
         ``'m'`` (accelerations in m/s^2, speeds in m/s) or ``'rad'`` (rad/s^2, rad/s).
     friction : dict or None
-        With drive-train friction (``None`` without): ``exact`` (True with Coulomb friction
-        only; with viscous friction the speed ranges are conservative, see
-        ``docs/theory/friction.md``), and per point ``iterations_accel`` / ``iterations_decel``
-        (passes of the viscous iteration) and ``convergence_accel`` / ``convergence_decel``
-        (relative width of its final bracket).
+        With drive-train friction (``None`` without): ``exact`` (True unless a viscous speed
+        range fell back to the conservative iteration, see ``docs/theory/friction.md``), and per
+        point ``iterations_accel`` / ``iterations_decel`` (1 where the polygon answered, else the
+        passes of the viscous iteration) and ``convergence_accel`` / ``convergence_decel``
+        (0 where exact, else the relative width of the iteration's final bracket).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -375,7 +377,7 @@ def _index_friction(robot: Robot, sample, model: str, solver):
         cons_all = rows(FrictionLines.at_rest(N))  # LP1: the Coulomb band at rest, exact
         moving_all = rows(FrictionLines.coulomb_only(N))  # LP2 with the sign of each drum speed
         viscous = bool(np.any(robot.friction_viscous > 0))
-        fric = {"exact": not viscous, "iterations": {}, "convergence": {}}
+        fric = {"exact": True, "iterations": {}, "convergence": {}}
     else:
         cons_all = formulation.model(robot, model).constraints(sample)
     status = cons_all.status.astype(object)
@@ -389,9 +391,11 @@ def _index_friction(robot: Robot, sample, model: str, solver):
                 ext = _extreme(robot, cons, sign, solver)
             else:
                 ext = _extreme(robot, cons, sign, solver, moving_all.subset(idx))
-                if not fric["exact"]:
+                if viscous:  # exact where the (sqrt(x), x) polygons answered (one pass, convergence 0)
                     its, conv = _viscous_range(robot, rows, idx, ext, solver)
                     fric["iterations"][s_key], fric["convergence"][s_key] = its, conv
+                    fric["exact"] = bool(fric["iterations"] and all(
+                        np.all(np.nan_to_num(c, nan=0.0) == 0) for c in fric["convergence"].values()))
             for key, part in ((a_key, ext.accel), (s_key, ext.speed)):
                 for f, v in part.items():
                     outs[key][f][idx] = v
