@@ -461,7 +461,8 @@ def _viscous_inner(robot, model, sample, idx, solver):
     r"""The hull rule's convex inner set with viscous friction (``docs/theory/friction.md``).
 
     At each sample the rows of the moving drums are linearised once on ``[0, X]``,
-    ``X = max(v_max,acc^2, v_max,dec^2)`` of the index (:meth:`FrictionLines.on_range`: the chord
+    ``X = max(v_max,acc^2, v_max,dec^2)`` of the index (where both are zero the same of the
+    Coulomb-only ranges, any ``X > 0`` being valid) (:meth:`FrictionLines.on_range`: the chord
     where the viscous term helps, the tangent at ``X / 4`` where it costs). Those rows are tighter
     than the true ones for every ``x`` in ``[0, X]``, so their admissible set ``S_L`` (convex, a
     projection) lies in the true set for ``x > 0``; the index of ``S_L`` (LP1 at ``x = 0``, LP2 the
@@ -473,10 +474,17 @@ def _viscous_inner(robot, model, sample, idx, solver):
     K = sample.N
     out = [np.full(K, np.nan) for _ in range(4)]
     X2 = np.maximum(idx.speed_max_accel, idx.speed_max_decel) ** 2
+    rows = formulation.model(robot, model).with_lines(sample)
+    zero = np.flatnonzero(np.isin(idx.status, ("ok", "unbounded")) & (X2 == 0))
+    if zero.size:  # both ranges zero: the Coulomb-only ranges (the viscous term dropped) as X
+        rest = rows(formulation.FrictionLines.at_rest(zero.size), zero)
+        moving = rows(formulation.FrictionLines.coulomb_only(zero.size), zero)
+        for sign in (1.0, -1.0):
+            sp = _extreme(robot, rest, sign, solver, moving).speed["value"]
+            X2[zero] = np.maximum(X2[zero], np.where(np.isnan(sp), 0.0, sp) ** 2)
     sel = np.flatnonzero(np.isin(idx.status, ("ok", "unbounded")) & np.isfinite(X2) & (X2 > 0))
     if not sel.size:
         return tuple(out)
-    rows = formulation.model(robot, model).with_lines(sample)
     cons = rows(formulation.FrictionLines.on_range(X2[sel]), sel)
     for j, sign in ((0, 1.0), (1, -1.0)):
         ext = _extreme(robot, cons, sign, solver)
