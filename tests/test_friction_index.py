@@ -19,6 +19,7 @@ along the line by finite differences, and each motor torque
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -119,6 +120,33 @@ def test_viscous_index_ranges_are_exact():
                 lo, hi = (mid, hi) if _lp(robot, s, mid**2, a)[0] else (lo, mid)
             gaps.append(hi / v - 1)
     assert max(gaps) < 1e-5, gaps
+
+
+def test_viscous_index_ranges_are_exact_on_a_spatial_robot():
+    """The spatial example (8 cables, 3 dof): each viscous speed range admissible just below it and
+    not 1e-6 above, by an LP over the rows exact at that speed (FrictionLines.at_speeds, exact at a
+    fixed x: test_line_motion_constraints_carry_friction_lines)."""
+    from cdpr import formulation
+    from cdpr.formulation import U, X
+    from cdpr.solvers import STATUS_OPTIMAL, solve
+
+    robot = load_robot(str(Path(__file__).parents[1] / "examples" / "robots" / "spatial_8_cables.yaml"),
+                       ["defaults.friction_coulomb=0.01", "defaults.friction_viscous=2e-4"])
+    idx = cdpr.index_along_path(robot, [-1.2, -0.6, 0.7], [1.2, 0.6, 1.3], 5)
+    assert idx.friction["exact"] and np.all(idx.status == "ok")
+    rows = formulation.model(robot, "full").with_lines(formulation.line_sample(idx.positions, idx.direction, s=idx.s))
+
+    def feasible(i, v, u):
+        c = rows(formulation.FrictionLines.at_speeds(np.array([v * v])), np.array([i]))
+        return solve(c.lp(np.zeros(c.size), {U: u, X: v * v}), "reference").status[0] == STATUS_OPTIMAL
+
+    for a, v in ((idx.accel_max, idx.speed_max_accel), (idx.accel_min, idx.speed_max_decel)):
+        for i in range(5):
+            inward = a[i] * (1 - 1e-9)
+            assert feasible(i, 0.0, inward)
+            if v[i] > 0:
+                assert feasible(i, 0.5 * v[i], inward) and feasible(i, v[i] * (1 - 1e-9), inward), i
+            assert not feasible(i, v[i] * (1 + 1e-6) if v[i] > 0 else 1e-4, a[i]), i  # (a zero range: any speed)
 
 
 def test_viscous_friction_leaves_no_range_to_a_torque_bound_acceleration():
@@ -378,7 +406,7 @@ def test_parabola_exit_is_the_end_of_the_piece_from_rest():
         want = min(first_out, 3.0)
         assert got == pytest.approx(want, abs=2e-5), name
     # the gap: out on (0.1127, 0.8873), in again after it; the exit is the first root
-    # (to the 1e-9 of the polygon's size a row may be crossed by)
+    # (to the 1e-12 of the polygon's size a row may be crossed by)
     assert parabola_exit(np.array([box + [cases["gap"]]]), V)[0] == pytest.approx((1 - np.sqrt(0.6)) / 2, rel=1e-6)
 
 

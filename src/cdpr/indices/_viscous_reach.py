@@ -39,6 +39,9 @@ from ._polygon_index import _edge_frame, _solution_at
 #: The largest scaled squared speed looked at where nothing else bounds it (``t`` is then ``inf``).
 BIG = 1e6
 
+#: A row of the polygon may be crossed by this much of its size (the vertices' rounding).
+TOL = 1e-12
+
 
 def _parabola_rows(c0, u0, du, dx, t_ref):
     """The rows of ``c0`` (moving drums' Coulomb rows, no viscous term: ``FrictionLines.coulomb_only``)
@@ -77,12 +80,12 @@ def _parabola_rows(c0, u0, du, dx, t_ref):
 def parabola_exit(edges, vertices):
     """The first ``sigma >= 0`` where the parabola ``(sigma, sigma^2)`` leaves each polygon
     ``{a sigma + b zeta <= c}`` (``edges`` (N, E, 3), ``vertices`` (N, V, 2)), shape (N,): 0 where
-    the origin is outside (by more than 1e-9 of the polygon's size), ``inf`` where it never
-    leaves. A row is violated when by more than 1e-9 of the polygon's size (the vertices' rounding),
+    the origin is outside (by more than ``TOL`` of the polygon's size), ``inf`` where it never
+    leaves. A row is violated when by more than ``TOL`` of the polygon's size (the vertices' rounding),
     and an exit below 1e-6 of the polygon's extent in ``sigma`` is counted at 0 (conservative)."""
     a, b, c = edges[..., 0], edges[..., 1], edges[..., 2]
     size = np.nanmax(np.abs(vertices), axis=(1, 2), initial=0.0)[:, None]
-    tol = 1e-9 * np.hypot(a, b) * np.maximum(size, 1e-300)
+    tol = TOL * np.hypot(a, b) * np.maximum(size, 1e-300)
     outside = np.any(c < -tol, axis=1)
     ce = np.maximum(c, 0.0) + tol
     disc = a * a + 4.0 * b * ce
