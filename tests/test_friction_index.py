@@ -9,8 +9,11 @@ along the line by finite differences, and each motor torque
 
 * Coulomb friction: the index's ranges are exact (every sampled speed in ``[0, v]`` feasible,
   ``v (1 + 1e-6)`` infeasible), in both models;
-* viscous friction: every sampled speed in ``[0, v]`` feasible (conservative), and how close;
-* the exact law check's bounds against the LP at the law's own ``(a, v^2)``; its shortest duration;
+* viscous friction: the ranges exact too (every sampled speed in ``[0, v]`` feasible, the first
+  infeasible one within 1e-5 above), the parabola's first exit where its set has a gap;
+* the exact law check's bounds against the LP at the law's own ``(a, v^2)``; its shortest duration
+  against a bisection on ``T`` of the LP (the issue's viscous cases, and on the command line); the
+  hull rule with viscous friction finite and guaranteed;
 * the time-optimal motion: its grid states admissible by the LP, its passes non-increasing, and
   the forward simulation with friction within the limits;
 * zero friction gives bit-for-bit today's results.

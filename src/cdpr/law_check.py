@@ -34,7 +34,8 @@ With drive-train friction (``docs/theory/friction.md``) the exact rule's bounds 
 speed stay exact, and so do its speed limit and shortest duration, which follow segments from
 rest (with viscous friction the law at ``T / w`` has ``(u, x, sqrt(x))`` linear in ``(w, w^2)``:
 the exit of a parabola from a polygon); with viscous friction the hull rule's chord is not
-guaranteed and becomes "within both ranges".
+guaranteed and becomes "within both ranges" or under the chord of a convex inner set of one
+linearisation (:func:`_viscous_inner`), whichever allows more.
 """
 
 from __future__ import annotations
@@ -85,9 +86,10 @@ class LawCheck:
         With drive-train friction: ``exact`` (for ``rule='exact'`` True unless a viscous sample
         fell back to the conservative iteration; for the other rules True with Coulomb friction
         only); for
-        ``rule='exact'`` ``iterations`` and ``convergence`` of the viscous iterations of the
-        shortest duration (the largest over the samples), for the other rules ``speed_rule``
-        (``'both'`` where viscous friction turns the hull rule into "within both ranges");
+        ``rule='exact'`` ``iterations`` and ``convergence`` of the shortest duration (1 and 0
+        where exact; else those of the fallback iteration, the largest over the samples), for the
+        other rules ``speed_rule`` (``'both+inner'`` where viscous friction turns the hull rule
+        into "within both ranges" or under the chord of an inner set, :func:`_viscous_inner`);
         ``None`` without friction.
     """
 
@@ -270,8 +272,7 @@ def check_law(
         viol_min = a < a_min * (1 + 1e-12) - 1e-12
         viol_speed = v > speed_limit * (1 + 1e-12) + 1e-12
         if rule == "exact" and fric is not None:
-            # the bounds at the law's own speed are exact; the speed limit (conservative with
-            # viscous friction) is reported, not part of the verdict
+            # the bounds at the law's own speed are exact and decide; the speed limit is reported
             viol_speed = solved & np.isnan(a_max)
         elif rule == "exact":  # no acceleration at all is admissible at the law's speed
             viol_speed |= solved & np.isnan(a_max)

@@ -35,9 +35,10 @@ motor speed limits (``inf`` without them).
 Drive-train friction adds ``f_c sign(k) + f_v k sqrt(x)`` to every motor torque. The Coulomb term
 is exact (the sign of ``k`` for ``s_dot > 0``, the whole band at rest); ``sqrt(x)`` is not linear,
 so a robot with friction needs :class:`FrictionLines` (tangents where the term costs torque, chords
-where it helps: conservative on an interval of ``x``) and the analyses iterate them
-(:func:`friction_reach`; ``docs/theory/friction.md``). Without friction the rows are bit for bit
-the frictionless ones.
+where it helps: conservative on an interval of ``x``) and the time-optimal motion and the
+trade-off iterate them; segments from rest are exact over ``(sqrt t, t)`` instead
+(:mod:`cdpr.indices._viscous_reach`, with :func:`friction_reach` as the conservative fallback;
+``docs/theory/friction.md``). Without friction the rows are bit for bit the frictionless ones.
 
 Scaling. The solvers' tolerances are relative to the rows, so every term of a row must be of
 the size its solution makes it. The LP variables are therefore ``z~ = z / scale``: ``u`` in units

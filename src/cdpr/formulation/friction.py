@@ -1,7 +1,9 @@
 """Drive-train friction in the rows: :class:`FrictionLines` (how the viscous ``sqrt(x)`` is
 replaced by tangents and chords, conservatively), the torque rows with friction
-(:func:`_with_friction`) and :func:`friction_reach`, the bracketed iteration of segment LPs that
-the analyses use with friction (``docs/theory/friction.md``).
+(:func:`_with_friction`) and :func:`friction_reach`, a segment from rest: one exact LP with
+Coulomb friction, with viscous friction the bracketed iteration of linearised segment LPs
+(conservative; the index and the law check take the exact :mod:`cdpr.indices._viscous_reach`,
+which falls back to it) (``docs/theory/friction.md``).
 """
 
 from __future__ import annotations
