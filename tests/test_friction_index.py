@@ -389,6 +389,23 @@ def test_viscous_hull_rule_is_finite_and_guaranteed(sets):
             assert _lp(robot, res.s[j], (v * (1 - 1e-9)) ** 2, a)[0], j
 
 
+def test_viscous_hull_rule_is_finite_where_the_inner_quadrilateral_has_no_range():
+    """f_c = 0.26 N m, f_v = 0.004 N m s/rad: the inner set's own extremes are saturated too (its
+    quadrilateral's ranges are 0 in mid-motion), and the triangle up to the inner set's top keeps
+    the hull rule finite (measured 51.5 s, the exact rule 10.44 s; the quadrilateral alone gave
+    1e8 s, the index's ranges alone none): the law at it admissible at every sample by the
+    independent LP, and every sample's speed limit within the index's accelerations."""
+    robot = load_robot(None, [LIGHT, "defaults.friction_coulomb=0.26", "defaults.friction_viscous=0.004"])
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101)
+    T = res.min_duration
+    assert np.isfinite(T) and T < 100 and _law_admissible(robot, T * (1 + 1e-9), 101)
+    for j in range(1, 100, 3):
+        a, v = res.accel[j], res.speed_limit[j]
+        if res.accel_min[j] <= a <= res.accel_max[j] and v > 0:
+            assert _lp(robot, res.s[j], (v * (1 - 1e-9)) ** 2, a)[0], j
+
+
 def test_parabola_exit_is_the_end_of_the_piece_from_rest():
     """The parabola (sigma, sigma^2) within a polygon need not be an interval: an edge with b < 0
     and a > 0 (here sigma - zeta <= 0.1) is left at its first root and entered again at its

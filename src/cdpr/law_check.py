@@ -458,6 +458,10 @@ def _exact_polygons(poly, cons, a, x, idx, a_max, a_min, speed):
     return a_max, a_min, speed, float(np.min(w))
 
 
+#: Tries of the hull rule's inner set, each on a range ``[0, X]`` 16 times shorter.
+INNER_TRIES = 4
+
+
 def _viscous_inner(robot, model, sample, idx, solver):
     r"""The hull rule's convex inner set with viscous friction (``docs/theory/friction.md``).
 
@@ -468,12 +472,17 @@ def _viscous_inner(robot, model, sample, idx, solver):
     than the true ones for every ``x`` in ``[0, X]``, so their admissible set ``S_L`` (convex, a
     projection) lies in the true set for ``x > 0``; the index of ``S_L`` (LP1 at ``x = 0``, LP2 the
     largest ``x`` keeping it) gives four points of ``S_L`` and, by convexity, the quadrilateral under
-    their chord. Returns ``(a_max, a_min, v_acc^2, v_dec^2)`` of ``S_L`` (K,) (NaN where there is
-    none: ``X`` zero or not finite, or ``S_L`` empty at rest)."""
+    their chord; with the top of ``S_L`` (its largest ``x`` and the ``u`` there), the triangle
+    of it and the two ends at rest (it covers a fast sample where the quadrilateral's ranges are
+    zero: a saturated motor at the ends, as in the true set). Where the quadrilateral holds no
+    neighbourhood of rest (the tangent's excess at
+    ``x = 0``, ``f_v |k| sqrt(X) / 4``, too large) ``X`` is tried 16 times shorter, up to
+    :data:`INNER_TRIES` times. Returns ``(a_max, a_min, v_acc^2, v_dec^2, u_top, x_top)`` of
+    ``S_L`` (K,) (NaN where there is none: ``X`` zero or not finite, or ``S_L`` empty at rest)."""
     from .indices.guaranteed import _extreme
 
     K = sample.N
-    out = [np.full(K, np.nan) for _ in range(4)]
+    out = [np.full(K, np.nan) for _ in range(6)]
     X2 = np.maximum(idx.speed_max_accel, idx.speed_max_decel) ** 2
     rows = formulation.model(robot, model).with_lines(sample)
     zero = np.flatnonzero(np.isin(idx.status, ("ok", "unbounded")) & (X2 == 0))
@@ -486,20 +495,35 @@ def _viscous_inner(robot, model, sample, idx, solver):
     sel = np.flatnonzero(np.isin(idx.status, ("ok", "unbounded")) & np.isfinite(X2) & (X2 > 0))
     if not sel.size:
         return tuple(out)
-    cons = rows(formulation.FrictionLines.on_range(X2[sel]), sel)
-    for j, sign in ((0, 1.0), (1, -1.0)):
-        ext = _extreme(robot, cons, sign, solver)
-        good = ext.status == "ok"
-        out[j][sel] = np.where(good, ext.accel["value"], np.nan)
-        out[2 + j][sel] = np.where(good, np.minimum(ext.speed["value"] ** 2, X2[sel]), np.nan)
+    for _ in range(INNER_TRIES):  # where S_L holds no neighbourhood of rest, a shorter [0, X]
+        cons = rows(formulation.FrictionLines.on_range(X2[sel]), sel)
+        for j, sign in ((0, 1.0), (1, -1.0)):
+            ext = _extreme(robot, cons, sign, solver)
+            good = ext.status == "ok"
+            out[j][sel] = np.where(good, ext.accel["value"], np.nan)
+            out[2 + j][sel] = np.where(good, np.minimum(ext.speed["value"] ** 2, X2[sel]), np.nan)
+        top = solve(cons.lp(np.eye(cons.size)[X]), solver)  # the top of S_L: the largest x, its u
+        z = np.where((top.status == STATUS_OPTIMAL)[:, None], cons.expand(top.x), np.nan)
+        out[4][sel], out[5][sel] = z[:, U], np.minimum(z[:, X], X2[sel])
+        with np.errstate(invalid="ignore"):
+            poor = ~((out[0][sel] > 0) & (out[1][sel] < 0) & ((out[2][sel] > 0) | (out[3][sel] > 0)))
+        sel = sel[poor]
+        if not sel.size:
+            break
+        X2[sel] /= 16.0
     return tuple(out)
 
 
-def _inner_limit2(a, aL_max, aL_min, vL_A2, vL_D2):
-    """The squared speed the inner quadrilateral guarantees at acceleration ``a`` (-inf outside)."""
+def _inner_limit2(a, aL_max, aL_min, vL_A2, vL_D2, u_top, x_top):
+    """The squared speed the inner quadrilateral or triangle guarantees at acceleration ``a``
+    (-inf outside both)."""
     inside = (a <= aL_max) & (a >= aL_min)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):
         lim = _speed_limit2(a, aL_max, aL_min, vL_A2, vL_D2, "hull")
+        left = np.where(u_top > aL_min, x_top * (a - aL_min) / (u_top - aL_min), x_top)
+        right = np.where(aL_max > u_top, x_top * (aL_max - a) / (aL_max - u_top), x_top)
+        tri = np.where(a <= u_top, left, right)
+    lim = np.fmax(lim, tri)
     return np.where(inside & ~np.isnan(lim), lim, -np.inf)
 
 
@@ -524,6 +548,22 @@ def _ray_limits(a, v2, a_max, a_min, vA2, vD2, chord):
     return np.maximum(u, 0.0)
 
 
+def _ray_polygon(V, a, v2):
+    """Per sample the largest ``u >= 0`` with ``u (a, v2)`` in the convex polygon of the
+    counter-clockwise vertices ``V`` (K, n, 2), shape (K,); 0 where the origin is outside it or a
+    vertex is NaN."""
+    A, B = V, np.roll(V, -1, axis=1)
+    e = B - A
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ed = e[..., 0] * v2[:, None] - e[..., 1] * a[:, None]  # cross(e, d)
+        eA = e[..., 0] * A[..., 1] - e[..., 1] * A[..., 0]  # cross(e, A): <= 0 with the origin inside
+        lim = np.where(ed < 0, eA / np.where(ed < 0, ed, 1.0), np.inf)
+        u = lim.min(axis=1)
+        scale = np.nanmax(np.abs(V), axis=(1, 2), initial=0.0) ** 2
+        out = np.any(eA > 1e-12 * scale[:, None], axis=1) | np.any(np.isnan(V), axis=(1, 2))
+    return np.where(out, 0.0, np.maximum(u, 0.0))
+
+
 def _min_duration_inner(T, a, v, a_max, a_min, vA2, vD2, inner, solved) -> float:
     """:func:`_min_duration` of the viscous hull rule: at each sample the ray leaves the union
     of "within both ranges" and the inner quadrilateral (both convex, holding rest) at the larger
@@ -532,7 +572,11 @@ def _min_duration_inner(T, a, v, a_max, a_min, vA2, vD2, inner, solved) -> float
         return float("inf")
     v2 = v**2
     both = _ray_limits(a, v2, a_max, a_min, vA2, vD2, chord=False)
-    quad = _ray_limits(a, v2, *inner, chord=True)  # 0 where there is no inner set (NaN)
+    quad = _ray_limits(a, v2, *inner[:4], chord=True)  # 0 where there is no inner set (NaN)
+    aL_max, aL_min, _, _, u_top, x_top = inner
+    tri = _ray_polygon(np.stack([np.column_stack([aL_min, np.zeros_like(a)]), np.column_stack([aL_max, np.zeros_like(a)]),
+                                 np.column_stack([u_top, x_top])], axis=1), a, v2)
+    quad = np.maximum(quad, tri)
     accel = _ray_limits(a, np.zeros_like(v2), a_max, a_min, vA2, vD2, chord=False)
     u = np.minimum(accel, np.maximum(both, quad))
     u_max = float(np.min(u)) if u.size else np.inf
