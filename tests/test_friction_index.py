@@ -9,8 +9,11 @@ along the line by finite differences, and each motor torque
 
 * Coulomb friction: the index's ranges are exact (every sampled speed in ``[0, v]`` feasible,
   ``v (1 + 1e-6)`` infeasible), in both models;
-* viscous friction: every sampled speed in ``[0, v]`` feasible (conservative), and how close;
-* the exact law check's bounds against the LP at the law's own ``(a, v^2)``; its shortest duration;
+* viscous friction: the ranges exact too (every sampled speed in ``[0, v]`` feasible, the first
+  infeasible one within 1e-5 above), the parabola's first exit where its set has a gap;
+* the exact law check's bounds against the LP at the law's own ``(a, v^2)``; its shortest duration
+  against a bisection on ``T`` of the LP (the issue's viscous cases, and on the command line); the
+  hull rule with viscous friction finite and guaranteed;
 * the time-optimal motion: its grid states admissible by the LP, its passes non-increasing, and
   the forward simulation with friction within the limits;
 * zero friction gives bit-for-bit today's results.
@@ -19,6 +22,7 @@ along the line by finite differences, and each motor torque
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -97,27 +101,55 @@ def test_coulomb_index_is_exact_against_the_independent_lp(model):
             assert not _lp(robot, s, (v * (1 + 1e-6)) ** 2, a)[0], (i, v)
 
 
-def test_viscous_index_is_conservative_and_close():
+def test_viscous_index_ranges_are_exact():
+    """The viscous speed ranges are the parabola's exit from the (sqrt(x), x) polygon: every sampled
+    speed in [0, v] feasible by the independent LP, and the first infeasible one within 1e-5 above
+    (the linearised iteration was up to 0.6 % short)."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited accelerations: the ranges are positive
     idx = cdpr.index_along_path(robot, START, END, 5)
-    assert not idx.friction["exact"]
-    assert np.all(idx.friction["convergence_accel"] <= 1e-4) and np.all(idx.friction["iterations_accel"] >= 2)
+    assert idx.friction["exact"]  # every range from its polygon
+    assert np.all(idx.friction["convergence_accel"] == 0) and np.all(idx.friction["iterations_accel"] == 1)
     gaps = []
     for i, s in enumerate(idx.s):
         for a, v in ((idx.accel_max[i], idx.speed_max_accel[i]), (idx.accel_min[i], idx.speed_max_decel[i])):
             assert 0 < v < np.inf
             for f in np.linspace(0.0, 1.0, 9):
-                assert _lp(robot, s, (f * v) ** 2, a * (1 - 1e-9 * np.sign(a)))[0], (i, f)
-            # the first infeasible speed above v, by bisection: how conservative the range is
+                assert _lp(robot, s, (f * v) ** 2 * (1 - 1e-9), a * (1 - 1e-9 * np.sign(a)))[0], (i, f)
+            # the first infeasible speed above v, by bisection
             lo, hi = v, 2 * v
             assert not _lp(robot, s, hi**2, a)[0]
             for _ in range(30):
                 mid = 0.5 * (lo + hi)
                 lo, hi = (mid, hi) if _lp(robot, s, mid**2, a)[0] else (lo, mid)
             gaps.append(hi / v - 1)
-    # measured: the range is at most 0.6 % short of the first infeasible speed (2e-7 where the
-    # viscous term does not bind)
-    assert max(gaps) < 1e-2, gaps
+    assert max(gaps) < 1e-5, gaps
+
+
+def test_viscous_index_ranges_are_exact_on_a_spatial_robot():
+    """The spatial example (8 cables, 3 dof): each viscous speed range admissible just below it and
+    not 1e-6 above, by an LP over the rows exact at that speed (FrictionLines.at_speeds, exact at a
+    fixed x: test_line_motion_constraints_carry_friction_lines)."""
+    from cdpr import formulation
+    from cdpr.formulation import U, X
+    from cdpr.solvers import STATUS_OPTIMAL, solve
+
+    robot = load_robot(str(Path(__file__).parents[1] / "examples" / "robots" / "spatial_8_cables.yaml"),
+                       ["defaults.friction_coulomb=0.01", "defaults.friction_viscous=2e-4"])
+    idx = cdpr.index_along_path(robot, [-1.2, -0.6, 0.7], [1.2, 0.6, 1.3], 5)
+    assert idx.friction["exact"] and np.all(idx.status == "ok")
+    rows = formulation.model(robot, "full").with_lines(formulation.line_sample(idx.positions, idx.direction, s=idx.s))
+
+    def feasible(i, v, u):
+        c = rows(formulation.FrictionLines.at_speeds(np.array([v * v])), np.array([i]))
+        return solve(c.lp(np.zeros(c.size), {U: u, X: v * v}), "reference").status[0] == STATUS_OPTIMAL
+
+    for a, v in ((idx.accel_max, idx.speed_max_accel), (idx.accel_min, idx.speed_max_decel)):
+        for i in range(5):
+            inward = a[i] * (1 - 1e-9)
+            assert feasible(i, 0.0, inward)
+            if v[i] > 0:
+                assert feasible(i, 0.5 * v[i], inward) and feasible(i, v[i] * (1 - 1e-9), inward), i
+            assert not feasible(i, v[i] * (1 + 1e-6) if v[i] > 0 else 1e-4, a[i]), i  # (a zero range: any speed)
 
 
 def test_viscous_friction_leaves_no_range_to_a_torque_bound_acceleration():
@@ -181,17 +213,18 @@ def test_tradeoff_with_friction_against_the_independent_lp(sets, model):
 
 
 def test_tradeoff_is_consistent_with_the_index():
-    """Over the index's own range [0, v] the trade-off guarantees at least the index's
-    acceleration; with Coulomb friction exactly it (the range being exact)."""
+    """Over the index's own range [0, v] the trade-off guarantees the index's acceleration: with
+    Coulomb friction exactly (both exact), with viscous friction to the trade-off's own tolerance
+    of 1e-4 (its answer is a lower bound; the index's range is exact)."""
     from cdpr.indices import acceleration_tradeoff
 
-    for sets in (COULOMB, VISCOUS[:2]):
+    for sets, rtol in ((COULOMB, 1e-9), (VISCOUS[:2], 1e-4)):
         robot = load_robot(None, sets)
         idx = cdpr.index_along_path(robot, START, END, 3)
         for i in range(3):
             tr = acceleration_tradeoff(robot, PATH, [idx.speed_max_accel[i]], points=3)
-            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - 1e-9)
-            assert tr.accel_max[i, 0] == pytest.approx(idx.accel_max[i], rel=1e-9)  # at most the value at rest
+            assert tr.accel_max[i, 0] >= idx.accel_max[i] * (1 - rtol)
+            assert tr.accel_max[i, 0] <= idx.accel_max[i] * (1 + 1e-9)  # at most the value at rest
 
 
 def test_line_motion_constraints_carry_friction_lines():
@@ -222,7 +255,7 @@ def test_exact_law_check_against_the_lp_at_the_laws_own_state():
     robot = load_robot(None, VISCOUS)
     law = make_law("poly5", duration=1.8, length=PATH.length)
     res = check_law(robot, PATH, law, samples=9, rule="exact")
-    assert res.friction is not None and not res.friction["exact"]
+    assert res.friction is not None and res.friction["exact"]
     for j in range(1, 8):
         x = res.speed[j] ** 2
         ok_hi, hi = _lp(robot, res.s[j], x, objective=1.0)
@@ -266,16 +299,142 @@ def test_exact_rule_reusing_the_hull_checks_index_is_the_same_check():
 
 
 def test_hull_rule_with_viscous_friction_guarantees_its_shortest_duration():
-    """With viscous friction the hull rule is "within both ranges": the law at its shortest
-    duration is admissible at every sample by the independent LP."""
+    """With viscous friction the hull rule is "within both ranges" or under the chord of the inner
+    set: the law at its shortest duration is admissible at every sample by the independent LP."""
     robot = load_robot(None, VISCOUS[:2])  # tension-limited: the ranges are positive
     law = make_law("poly5", duration=1.54, length=PATH.length)
     res = check_law(robot, PATH, law, samples=21, rule="hull")
-    assert res.friction == {"exact": False, "speed_rule": "both"} and np.isfinite(res.min_duration)
+    assert res.friction == {"exact": False, "speed_rule": "both+inner"} and np.isfinite(res.min_duration)
     T = res.min_duration * (1 + 1e-9)
     t = np.linspace(0, T, 21)
     s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
     assert all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(21))
+
+
+# the issue's cases: the case-study law with a light platform, Coulomb and viscous friction
+LIGHT = "platform.mass=0.08"
+ISSUE_CASES = [[LIGHT, "defaults.friction_coulomb=0.2", "defaults.friction_viscous=0.0005"],
+               [LIGHT, "defaults.friction_coulomb=0.05", "defaults.friction_viscous=0.005"]]
+
+
+def _law_admissible(robot, T, samples):
+    """The poly5 law of duration T admissible at each of its samples by the independent LP."""
+    t = np.linspace(0, T, samples)
+    s, v, a = make_law("poly5", duration=T, length=PATH.length).evaluate(t)
+    return all(_lp(robot, s[j], v[j] ** 2, a[j])[0] for j in range(samples))
+
+
+def _bisect_duration(robot, samples, lo, hi, rtol=1e-5):
+    """The shortest admissible duration by bisection on T with the independent LP (lo not
+    admissible, hi admissible); returns the bracket."""
+    assert not _law_admissible(robot, lo, samples) and _law_admissible(robot, hi, samples)
+    while hi / lo - 1 > rtol:
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if _law_admissible(robot, mid, samples) else (mid, hi)
+    return lo, hi
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_shortest_duration_of_the_exact_rule_is_exact(sets):
+    """With viscous friction the exact rule's shortest duration is the parabola's exit from the
+    (sqrt(w), w) polygon of each sample: never optimistic (the law at it admissible at every sample
+    by the independent LP) and within 0.1 % of the LP's bisection on T (measured: 1e-5, its
+    bracket; the linearised iteration was 1.2 % and 8.8 % over)."""
+    robot = load_robot(None, sets)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101, rule="exact")
+    T = res.min_duration
+    assert np.isfinite(T) and _law_admissible(robot, T * (1 + 1e-9), 101)
+    lo, hi = _bisect_duration(robot, 101, 0.9 * T, 1.2 * T)
+    assert T <= hi * (1 + 1e-3) and T >= lo * (1 - 1e-9)
+    # the speed limit at the law's acceleration is exact too: admissible at it, not 1e-5 above
+    for j in (10, 30, 50, 70):
+        v = res.speed_limit[j]
+        assert 0 < v < np.inf
+        assert _lp(robot, res.s[j], (v * (1 - 1e-7)) ** 2, res.accel[j])[0]
+        assert not _lp(robot, res.s[j], (v * (1 + 1e-5)) ** 2, res.accel[j])[0]
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_shortest_duration_on_the_command_line(capsys, sets):
+    """`cdpr check --rule exact` at its 501 samples: the law at the printed shortest duration is
+    admissible at every sample by the independent LP, 0.1 % shorter it is not."""
+    from cli_run import run_cli
+
+    rc, out, _ = run_cli(capsys, "check", "--rule", "exact", "--json", *sum((["--set", s] for s in sets), []))
+    assert rc == 1  # the 1.54 s law is too fast
+    T = json.loads(out)["min_duration"]
+    robot = load_robot(None, sets)
+    assert _law_admissible(robot, T * (1 + 1e-9), 501) and not _law_admissible(robot, T * (1 - 1e-3), 501)
+
+
+@pytest.mark.parametrize("sets", ISSUE_CASES)
+def test_viscous_hull_rule_is_finite_and_guaranteed(sets):
+    """The hull rule with viscous friction: the index's ranges alone ("within both ranges") give
+    no duration where a torque-bound acceleration has a zero range (the first case: it was inf);
+    the chord of the inner set of one linearisation does. The law at the hull's shortest
+    duration is admissible at every sample by the independent LP, and so is every sample's
+    (a, speed_limit) within the index's accelerations; never shorter than the exact rule."""
+    robot = load_robot(None, sets)
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101, rule="hull")
+    exact = check_law(robot, PATH, law, samples=101, rule="exact", index=res.index)
+    T = res.min_duration
+    # measured: 7.5 % and 11.5 % above the exact rule (the index's ranges alone: inf and 25 %)
+    assert np.isfinite(T) and exact.min_duration * (1 - 1e-9) <= T <= 1.15 * exact.min_duration
+    assert _law_admissible(robot, T * (1 + 1e-9), 101)
+    for j in range(1, 100, 7):
+        a, v = res.accel[j], res.speed_limit[j]
+        if res.accel_min[j] <= a <= res.accel_max[j] and v > 0:
+            assert _lp(robot, res.s[j], (v * (1 - 1e-9)) ** 2, a)[0], j
+
+
+def test_viscous_hull_rule_is_finite_where_the_inner_quadrilateral_has_no_range():
+    """f_c = 0.26 N m, f_v = 0.004 N m s/rad: the inner set's own extremes are saturated too (its
+    quadrilateral's ranges are 0 in mid-motion), and the triangle up to the inner set's top keeps
+    the hull rule finite (measured 51.5 s, the exact rule 10.44 s; the quadrilateral alone gave
+    1e8 s, the index's ranges alone none): the law at it admissible at every sample by the
+    independent LP, and every sample's speed limit within the index's accelerations."""
+    robot = load_robot(None, [LIGHT, "defaults.friction_coulomb=0.26", "defaults.friction_viscous=0.004"])
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    res = check_law(robot, PATH, law, samples=101, rule="hull")
+    T = res.min_duration
+    assert np.isfinite(T) and T < 100 and _law_admissible(robot, T * (1 + 1e-9), 101)
+    for j in range(1, 100, 3):
+        a, v = res.accel[j], res.speed_limit[j]
+        if res.accel_min[j] <= a <= res.accel_max[j] and v > 0:
+            assert _lp(robot, res.s[j], (v * (1 - 1e-9)) ** 2, a)[0], j
+
+
+def test_parabola_exit_is_the_end_of_the_piece_from_rest():
+    """The parabola (sigma, sigma^2) within a polygon need not be an interval: an edge with b < 0
+    and a > 0 (here sigma - zeta <= 0.1) is left at its first root and entered again at its
+    second. parabola_exit gives the first exit, checked against the parabola sampled densely;
+    and each kind of edge (b > 0, b = 0, a <= 0, an edge through the origin) against the same."""
+    from cdpr.indices._viscous_reach import parabola_exit
+
+    box = [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [1.0, 0.0, 3.0], [0.0, 1.0, 9.0]]  # the quadrant, sigma <= 3
+    cases = {"gap": [1.0, -1.0, 0.1], "convex": [0.5, 1.0, 2.0], "linear": [2.0, 0.0, 3.0],
+             "decreasing": [-1.0, -0.5, 0.5], "through 0": [-1.0, 1.0, 0.0]}
+    sig = np.linspace(0.0, 3.0, 300001)
+    for name, edge in cases.items():
+        E = np.array([box + [edge]])
+        V = np.array([[[0.0, 0.0], [3.0, 0.0], [3.0, 9.0], [0.0, 9.0]]])
+        got = parabola_exit(E, V)[0]
+        inside = np.all(E[0, :, 0, None] * sig + E[0, :, 1, None] * sig**2 <= E[0, :, 2, None] + 1e-12, axis=0)
+        first_out = sig[np.argmin(inside)] if not inside.all() else np.inf
+        want = min(first_out, 3.0)
+        assert got == pytest.approx(want, abs=2e-5), name
+    # the gap: out on (0.1127, 0.8873), in again after it; the exit is the first root
+    # (to the 1e-12 of the polygon's size a row may be crossed by)
+    assert parabola_exit(np.array([box + [cases["gap"]]]), V)[0] == pytest.approx((1 - np.sqrt(0.6)) / 2, rel=1e-6)
+
+
+def test_coulomb_reference_duration_is_unchanged():
+    """Coulomb friction alone was exact before the viscous work and stays so: 2.018314 s."""
+    robot = load_robot(None, [LIGHT, "defaults.friction_coulomb=0.25"])
+    law = make_law("poly5", duration=1.54, length=PATH.length)
+    assert check_law(robot, PATH, law, rule="exact").min_duration == pytest.approx(2.018314, abs=5e-7)
 
 
 # ---------------------------------------------------------------------------- the time-optimal motion
@@ -419,10 +578,10 @@ def test_command_line_with_friction(capsys):
     sets = sum((["--set", s] for s in VISCOUS), [])
     assert main(["index", "--points", "3", "--json"] + sets) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["friction"]["exact"] is False and len(out["friction"]["iterations_decel"]) == 3
+    assert out["friction"]["exact"] is True and len(out["friction"]["iterations_decel"]) == 3
     assert main(["check", "--rule", "exact", "--samples", "11", "--json"] + sets) in (0, 1)
     out = json.loads(capsys.readouterr().out)
-    assert out["friction"]["exact"] is False
+    assert out["friction"]["exact"] is True
     assert main(["optimal", "--points", "21", "--json"] + sets) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["friction"]["iterations"] >= 2 and out["friction"]["pass_durations"][-1] == pytest.approx(out["duration"], rel=1e-12)
