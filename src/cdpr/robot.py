@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,8 +115,6 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
-# the joint an imported CASPR model names in its description (cdpr.interop.caspr): its plane
-_PLANE_JOINT = re.compile(r"\bjoint (?:P|PLANAR)_(XY|XZ|YZ)\b")
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,6 +173,11 @@ class Robot:
         The box the platform must stay in [m]; by default the bounding box of the anchors.
     name : str
         A label for reports.
+    plane : str, optional
+        Planar robots: the world axes of the plane of motion, ``'xy'`` (the default), ``'xz'`` or
+        ``'yz'``; the positions' two coordinates are along them, in that order. Only labels
+        (figures, tables, messages) and the CASPR export's joint depend on it: the analyses work
+        in the plane's own coordinates. Spatial robots: ``'xyz'`` (the only value).
     has_drums : bool, optional
         Whether the cables are wound on drums driven by motors; by default True exactly when
         ``drum_radius`` is given. False: the ideal drive train above. It is kept by
@@ -225,6 +227,7 @@ class Robot:
     frame_min: np.ndarray | None = None
     frame_max: np.ndarray | None = None
     name: str = "robot"
+    plane: str | None = None
     description: str = field(default="", compare=False)
     has_drums: bool | None = None
 
@@ -372,6 +375,12 @@ class Robot:
             raise RobotError(f"frame.max: must be >= frame.min = {_fmt(lo)} m, got {_fmt(hi)} m")
         set_("frame_min", _readonly(lo))
         set_("frame_max", _readonly(hi))
+        planes = ("xyz",) if d == 3 else ("xy", "xz", "yz")
+        plane = planes[0] if self.plane is None else self.plane
+        if plane not in planes:
+            raise RobotError(f"plane: expected {' or '.join(repr(p) for p in planes)} for a {self.motion} robot, "
+                             f"got {_show(self.plane)}")
+        set_("plane", plane)
         set_("name", self._text("name", self.name, one_line=True))
         set_("description", self._text("description", self.description, one_line=False))
         self._check_ranges()
@@ -622,13 +631,10 @@ class Robot:
 
     @property
     def axis_names(self) -> str:
-        """The world axes the position coordinates are along: ``'xyz'`` in space; in the plane
-        ``'xy'``, or the plane a CASPR model moves in (its joint ``P_XZ``, ``PLANAR_XZ`` or
-        ``PLANAR_YZ``, which the import records in ``description``): ``'xz'`` or ``'yz'``."""
-        if self.d == 3:
-            return "xyz"
-        found = _PLANE_JOINT.search(self.description or "")
-        return found.group(1).lower() if found else "xy"
+        """The world axes the position coordinates are along: :attr:`plane` (``'xyz'`` in space;
+        ``'xy'``, ``'xz'`` or ``'yz'`` in the plane, as a CASPR model's joint ``P_XZ``,
+        ``PLANAR_XZ`` or ``PLANAR_YZ`` imports)."""
+        return self.plane
 
     @property
     def shorthand(self) -> str:
@@ -646,7 +652,7 @@ class Robot:
         >>> cdpr.load_robot().pose_coordinates
         (('x', 'm'), ('y', 'm'))
         """
-        position = tuple((c, "m") for c in "xyz"[: self.d])
+        position = tuple((c, "m") for c in self.plane)
         angles = {0: (), 1: ("phi",), 3: ("rx", "ry", "rz")}[self.rotational_dof]
         return position + tuple((a, "rad") for a in angles)
 

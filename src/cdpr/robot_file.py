@@ -6,6 +6,7 @@ Format (``format: cdpr-robot/1``, ``units: SI``)::
     units: SI
     name: my-robot
     motion: planar-point          # planar-point (2T) | planar-rigid (1R2T) | spatial-point (3T) | spatial-rigid (3R3T)
+    plane: xy                     # planar robots, optional: the world axes of the plane, xy (default) | xz | yz
     platform:
       mass: 0.05                  # kg
       inertia: 0.001              # kg m^2; rigid bodies only: Izz (planar), [Ixx, Iyy, Izz] or 3x3 (spatial)
@@ -48,7 +49,8 @@ __all__ = ["load_robot", "robot_from_mapping", "apply_overrides", "default_robot
 FORMAT = "cdpr-robot/1"
 DEFAULT_ROBOT_FILE = "thesis_planar4.yaml"
 
-_TOP_KEYS = {"format", "units", "name", "description", "motion", "platform", "gravity", "frame", "defaults", "cables"}
+_TOP_KEYS = {"format", "units", "name", "description", "motion", "plane", "platform", "gravity", "frame", "defaults",
+             "cables"}
 _PLATFORM_KEYS = {"mass", "inertia"}
 _CABLE_VALUE_KEYS = {
     "drum_radius": "m",
@@ -278,6 +280,7 @@ def robot_from_mapping(data) -> Robot:
         frame_max=frame_max,
         cable_names=tuple(names),
         name=str(data.get("name", "robot")),
+        plane=data.get("plane"),
         description=str(data.get("description", "")),
         **values,
         speed_max=optional["speed_max"],

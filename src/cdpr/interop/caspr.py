@@ -342,6 +342,7 @@ def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
         "name": stem,
         "description": f"CASPR model {stem}, joint {jtype}, cable set {want}",
         "motion": motion,
+        **({"plane": kind} if kind in _PLANES else {}),
         "platform": platform,
     }
     if gravity is not None:
@@ -437,11 +438,22 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     dropped = []
     g = robot.gravity
     if robot.is_planar:
+        # CASPR applies gravity along -z in every model: a plane holding z has it, the XY plane none
         with_gravity = np.allclose(g, [0.0, -CASPR_GRAVITY], rtol=0, atol=1e-12)
-        plane = "xz" if with_gravity else "xy"
-        if not with_gravity and np.any(g != 0):
+        plane = robot.plane
+        if plane == "yz" and not robot.is_rigid:  # CASPR has PLANAR_YZ but no P_YZ
+            plane = "xz" if with_gravity else "xy"
+            dropped.append(f"plane 'yz': CASPR has no P_YZ joint; written as its {plane.upper()} plane")
+        elif plane == "xy" and with_gravity:
+            plane = "xz"
+            dropped.append(f"plane 'xy': written as CASPR's XZ plane, where the gravity {g.tolist()} m/s^2 is "
+                           "CASPR's own, along -z (an import reads it back as plane 'xz')")
+        if plane == "xy" and np.any(g != 0):
             dropped.append(f"gravity {g.tolist()} m/s^2: CASPR applies {CASPR_GRAVITY} m/s^2 along -z only; "
                            "written in the XY plane, without gravity")
+        elif plane != "xy" and not with_gravity:
+            dropped.append(f"gravity {g.tolist()} m/s^2: CASPR always applies {CASPR_GRAVITY} m/s^2 along -z, "
+                           f"the second axis of the {plane.upper()} plane")
         jtype = ("PLANAR_" if robot.is_rigid else "P_") + plane.upper()
         ii = list(_PLANES[plane])
 
