@@ -15,7 +15,6 @@ every solution is ``tau = tau_p + N gamma`` and ``|tau|^2 = |tau_p|^2 + |gamma|^
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import nnls
 
 from ..solvers import LinearProgram, solve
 from ..solvers.problem import STATUS_OPTIMAL
@@ -281,6 +280,8 @@ def least_distance(G: np.ndarray, h: np.ndarray):
     x : ndarray, shape (k,) or None
         The minimiser; None when the constraints are inconsistent.
     """
+    from scipy.optimize import nnls  # here, not at import: the command line's parser loads this module
+
     q, k = G.shape
     E = np.vstack([G.T, h[None, :]])
     f = np.zeros(k + 1)
