@@ -310,3 +310,27 @@ def test_rows_without_friction_lines_refuse_a_robot_with_it(capsys):
     assert acceleration_tradeoff(zero, path, [1.0], points=5).friction is None
     a, b = (line_motion_constraints(r, np.array([[2.0, 3.0]]), [1.0, -1.0]) for r in (zero, load_robot()))
     assert all(np.array_equal(a[key], b[key]) for key in a) and "friction_torque" not in a
+
+
+# ---------------------------------------------------------------------------- the verdict and its numbers
+def test_optimal_verify_verdict_follows_from_the_tensions_it_prints(capsys):
+    """Issue #23: with friction and a 2 % margin the time-optimal motion's simulation ends with
+    cable 1 at 0.033 N (limit 0.1 N) and an acceleration error of 2.4 m/s^2 at the end; the
+    verdict was 'ok' (exit 0). It must follow from the numbers printed, with the tolerance stated."""
+    import json
+
+    from cli_run import run_cli
+
+    sets = ["--set", "defaults.friction_coulomb=0.02", "--set", "defaults.friction_viscous=2e-4",
+            "--set", "cables.1.torque_max=0.075"]
+    rc, out, _ = run_cli(capsys, "optimal", *sets, "--verify", "--margin", "0.02", "--json")
+    v = json.loads(out)["verification"]
+    tol = v["tolerances"]
+    assert tol["tension"] == pytest.approx(1e-6 * 0.5)  # the robot's tension_max is 0.5 N
+    outside = v["min_tension"] < 0.1 - tol["tension"] or v["max_tension"] > 0.5 + tol["tension"]
+    off = v["max_position_error"] > tol["position"] or v["max_accel_error"] > tol["acceleration"]
+    assert outside and off  # the case of the issue: both are beyond their tolerances
+    assert v["status"] != "ok" and rc == 1
+    rc, text, _ = run_cli(capsys, "optimal", *sets, "--verify", "--margin", "0.02")
+    assert rc == 1 and f"forward simulation: {v['status']}" in text
+    assert "tolerance 5e-07 N" in text and "below its limit 0.1 N" in text

@@ -611,3 +611,59 @@ def test_every_public_parameter_is_documented():
                 if p not in doc:
                     missing.append(f"{mod.__name__}.{name}({p})")
     assert not missing, missing
+
+
+# ---------------------------------------------------------------------------- the verdict
+def _verdict_from_numbers(v, robot):
+    """'ok' exactly when every reported number is within its stated tolerance."""
+    tol = v["tolerances"]
+    return (v["min_tension"] >= robot.tension_min.min() - tol["tension"]
+            and v["max_tension"] <= robot.tension_max.max() + tol["tension"]
+            and v["max_position_error"] <= tol["position"] and v["max_speed_error"] <= tol["speed"]
+            and v["max_accel_error"] <= tol["acceleration"])
+
+
+@pytest.mark.parametrize("argv", [(), ("--torque-input", "spline"), ("--set", "defaults.tension_min=0")])
+def test_simulate_verdict_follows_from_the_numbers_it_prints(capsys, argv):
+    from cli_run import run_cli
+
+    from cdpr.robot_file import load_robot
+
+    sets = [a for a in argv if "=" in a]
+    robot = load_robot(None, sets)
+    rc, out, _ = run_cli(capsys, "simulate", *argv, "--json")
+    v = json.loads(out)
+    assert v["tolerances"]["tension"] == pytest.approx(1e-6 * robot.tension_max.max())
+    assert (v["status"] == "ok") == _verdict_from_numbers(v, robot) and rc == (0 if v["status"] == "ok" else 1)
+    if argv[:1] == ("--set",):
+        # issue #23: a cable resting on its lower limit of 0 N is not slack (it stopped at t = 0)
+        assert v["status"] == "ok" and v["time"][-1] == pytest.approx(1.54), v["message"]
+
+
+def test_verify_law_tracking_tolerance_decides_the_verdict():
+    robot = default_robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=1.54, length=path.length)
+    ver = verify_law(robot, path, law, samples=31)
+    assert ver.status == "ok" and 0 < ver.max_position_error < 1e-8
+    tight = verify_law(robot, path, law, samples=31, tracking_tol=0.5 * ver.max_position_error)
+    assert tight.status == "tracking_error" and "max position error" in tight.message
+    assert tight.tolerances["position"] == 0.5 * ver.max_position_error < tight.max_position_error
+
+
+def test_slack_at_the_start_names_an_imported_cable_once():
+    """A cable named 'cable 5' (CASPR, WireX) is 'cable 5' in the message, not 'cable cable 5'; a
+    cable at its lower limit of 0 N is not slack, one below it is."""
+    robot = default_robot().replace(cable_names=[f"cable {k}" for k in range(1, 5)], tension_min=0.0)
+    push = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.array([0.0, 0.0, -1e-3, 0.0]), (0, 1))
+    # the tension of the drum equation with the platform's acceleration from Newton's equation
+    c = np.array([0.0, 0.0, -1e-3, 0.0])
+    a = dyn.platform_acceleration(robot, [2.0, 3.0], [0, 0], c)
+    tau = dyn.tensions_from_torques(robot, [2.0, 3.0], [0, 0], a, c)
+    assert int(np.argmin(tau)) == 2 and tau[2] < 0  # the most negative is reported
+    assert push.status == "slack" and push.time.tolist() == [0.0]
+    assert push.events[0]["value"] == pytest.approx(tau[2], rel=1e-9)
+    assert push.message == f"cable 3 is slack at the start (tension {tau[2]:.3g} N)"
+    rest = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.zeros(4), (0, 1))
+    # no gravity, no torque: the platform stays at rest with every cable at its limit of 0 N
+    assert rest.status == "ok" and np.all(rest.tension == 0) and np.all(rest.pose == [2.0, 3.0])

@@ -111,9 +111,13 @@ def run(args) -> int:
         print(line)
     if verification is not None:
         v = _verification(verification)
-        print(f"forward simulation: {v['status']}; max position error {v['max_position_error']:.3g} m, "
-              f"tensions {v['min_tension']:.6g} .. {v['max_tension']:.6g} N "
-              f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N)")
+        tol = v["tolerances"]
+        print(f"forward simulation: {v['status']} ({v['message']})")
+        print(f"  max position error {v['max_position_error']:.3g} m (tolerance {tol['position']:.3g} m), "
+              f"max accel error {v['max_accel_error']:.3g} m/s^2 (tolerance {tol['acceleration']:.3g} m/s^2)")
+        print(f"  tensions {v['min_tension']:.6g} .. {v['max_tension']:.6g} N "
+              f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N, "
+              f"tolerance {tol['tension']:.3g} N)")
     if out is not None:
         print(f"figure: {out}")
     return _status(motion, verification)
@@ -135,4 +139,5 @@ def _verification(ver) -> dict:
         "max_accel_error": ver.max_accel_error,
         "min_tension": ver.min_tension,
         "max_tension": ver.max_tension,
+        "tolerances": ver.tolerances,
     }

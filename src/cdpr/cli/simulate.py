@@ -48,6 +48,7 @@ def register(sub):
 
 def run(args) -> int:
     from ..simulation import verify_law
+    from ..simulation._events import cable_label
     from ..tensions import TENSION_METHODS
 
     robot = load_robot_from_args(args)
@@ -85,6 +86,7 @@ def run(args) -> int:
             "events": ver.events,
             "status": ver.status,
             "message": ver.message,
+            "tolerances": ver.tolerances,
             "law": {"name": law.name, "duration": law.duration, "length": law.length},
             "method": args.method,
             "objective": args.objective,
@@ -94,15 +96,16 @@ def run(args) -> int:
 
     print(f"{robot.name}: {law.name} law, {law.duration:g} s along {describe_path(path)}")
     print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
+    tol = ver.tolerances
     print(f"status: {ver.status} ({ver.message})")
-    print(f"max position error: {ver.max_position_error:.3g} m")
-    print(f"max speed error:    {ver.max_speed_error:.3g} m/s")
-    print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2")
+    print(f"max position error: {ver.max_position_error:.3g} m (tolerance {tol['position']:.3g} m)")
+    print(f"max speed error:    {ver.max_speed_error:.3g} m/s (tolerance {tol['speed']:.3g} m/s)")
+    print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2 (tolerance {tol['acceleration']:.3g} m/s^2)")
     if robot.is_rigid:
-        print(f"max orientation error: {ver.max_orientation_error:.3g} rad")
+        print(f"max orientation error: {ver.max_orientation_error:.3g} rad (tolerance {tol['orientation']:.3g} rad)")
     print(f"max tension error:  {ver.max_tension_error:.3g} N")
     print(f"tensions carried:   {ver.min_tension:.6g} .. {ver.max_tension:.6g} N "
-          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N, tolerance {tol['tension']:.3g} N)")
     with np.errstate(invalid="ignore"):
         peak = float(np.nanmax(np.abs(ver.torque) / robot.torque_max)) if np.any(np.isfinite(ver.torque)) else float("nan")
     print(f"peak |torque| / torque_max: {peak:.4g}" if robot.has_torque_limits else
@@ -111,7 +114,7 @@ def run(args) -> int:
     if ver.events:
         print("events:")
         for e in ver.events:
-            cable = f" cable {e['cable']}" if e["cable"] is not None else ""
+            cable = f" {cable_label(e['cable'])}" if e["cable"] is not None else ""
             print(f"  t = {e['time']:.9g} s: {e['kind']}{cable} ({e['value']:.6g})")
     else:
         print("events: none")

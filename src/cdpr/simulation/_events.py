@@ -15,7 +15,7 @@ from ..robot import Robot
 from ._model import MachineModel, ModelAbort, frame_margin, friction_margin, singular_margin
 from ._state import unpack
 
-__all__ = ["Events", "TERMINAL", "LIMITS", "FRICTION"]
+__all__ = ["Events", "TERMINAL", "LIMITS", "FRICTION", "cable_label"]
 
 #: Kinds of the events that end a run.
 TERMINAL = ("slack", "outside_frame", "singular")
@@ -23,6 +23,13 @@ TERMINAL = ("slack", "outside_frame", "singular")
 LIMITS = ("tension_max", "tension_min")
 #: Kinds of the events that change a drum's friction state (the run goes on).
 FRICTION = ("stick", "reversal", "breakaway")
+
+
+def cable_label(name) -> str:
+    """``'cable 3'`` for a cable named ``'3'``, and ``'cable 5'`` (not ``'cable cable 5'``) for a
+    cable already named ``'cable 5'`` (as CASPR and WireX imports name them)."""
+    name = str(name)
+    return name if name.lower().startswith("cable") else f"cable {name}"
 
 
 def _event(fun, terminal: bool, direction: float):
@@ -53,9 +60,13 @@ class Events:
     def __init__(self, robot: Robot, model: MachineModel, tension_tol: float):
         self.robot, self.model, self.tol = robot, model, float(tension_tol)
         m = robot.m
+        # a cable is slack below zero; one whose lower limit is 0 (or within the tolerance of it)
+        # only below that limit by more than the tolerance, so that a cable resting on a limit of
+        # 0 N (as min-sum distributions put it) is not slack at rounding level
+        self.slack_at = np.minimum(0.0, np.asarray(robot.tension_min, float) - self.tol)
         specs = []
         for i in range(m):
-            specs.append((_event(lambda t, y, i=i: model.tension(t, y, i), True, -1.0), "slack", i))
+            specs.append((_event(lambda t, y, i=i, lo=self.slack_at[i]: model.tension(t, y, i) - lo, True, -1.0), "slack", i))
         specs.append((_event(lambda t, y: frame_margin(robot, unpack(robot, y)[0]), True, -1.0), "outside_frame", None))
         specs.append((_event(lambda t, y: singular_margin(robot, unpack(robot, y)[0]), True, -1.0), "singular", None))
         for i in range(m):
@@ -92,10 +103,11 @@ class Events:
             tension0 = self.model.eval(t0, y0)[4]
         except ModelAbort as exc:
             return "failed", str(exc), 0
-        if np.any(tension0 <= 0):
-            i = int(np.argmin(tension0))
+        slack = np.where(self.slack_at < 0, tension0 < self.slack_at, tension0 <= 0)
+        if np.any(slack):
+            i = int(np.argmin(np.where(slack, tension0 - self.slack_at, np.inf)))
             self.record(t0, "slack", i, tension0[i])
-            return "slack", f"cable {names[i]} is slack at the start (tension {tension0[i]:.3g} N)", 1
+            return "slack", f"{cable_label(names[i])} is slack at the start (tension {tension0[i]:.3g} N)", 1
         for i in range(robot.m):
             if tension0[i] > robot.tension_max[i] + self.tol:
                 self.record(t0, "tension_max", i, tension0[i])
@@ -167,4 +179,4 @@ class Events:
                 "; tensions left their limits (see events)" if limited else "")
         ev = self.events[-1]
         return ev["kind"], f"{ev['kind'].replace('_', ' ')} at t = {ev['time']:.9g} s" + (
-            f", cable {ev['cable']}" if ev["cable"] is not None else "")
+            f", {cable_label(ev['cable'])}" if ev["cable"] is not None else "")

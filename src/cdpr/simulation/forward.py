@@ -332,7 +332,9 @@ def simulate(
         How far [N] a tension may stray outside ``[tension_min, tension_max]`` before an event is
         recorded, so that a tension resting on a limit (as min-sum distributions do) does not flood
         the events with crossings at rounding level. ``1e-6 * max(tension_max)`` by default.
-        The slack threshold is exactly zero.
+        A cable is slack when its tension falls to zero, or, for a cable whose ``tension_min``
+        is below ``tension_tol`` (such as 0 N), when it falls below ``tension_min - tension_tol``:
+        a cable resting on a lower limit of 0 N is not slack.
     breakpoints : sequence of float, optional
         Times [s] where ``torque`` jumps (e.g. :attr:`cdpr.trajectory.MotionLaw.breakpoints`);
         the integration restarts there from the continuous state instead of locating the jump

@@ -263,7 +263,12 @@ class LawVerification:
     status : str
         ``'ok'``; an inverse-dynamics status (``'infeasible'``, ``'singular'``,
         ``'torque_limit'``, ``'speed_limit'``) of the first sample that has one; otherwise the
-        simulation's status.
+        simulation's status, except that a run the simulation calls ``'ok'`` is
+        ``'tension_limit'`` when a tension carried at a comparison time is outside its limits by
+        more than ``tolerances['tension']``, ``'torque_limit'`` when a torque applied exceeds its
+        limit by more than ``tolerances['torque_ratio']``, and ``'tracking_error'`` when the
+        largest position, orientation, speed or acceleration error exceeds its tolerance
+        (:attr:`tolerances`). So ``'ok'`` follows from the numbers reported beside it.
     message : str
     inverse_status : ndarray of str, shape (K,)
         Inverse-dynamics status at each comparison time.
@@ -279,8 +284,14 @@ class LawVerification:
     max_torque_ratio : float
         Largest ``|c_i| / torque_max_i`` of the torques applied (-); at most 1 within the limits.
     within_limits : bool
-        Every tension carried within ``[tension_min, tension_max]`` (to ``1e-6 max(tension_max)``)
-        and every torque within ``torque_max`` (to ``1e-8`` relative), over the whole comparison.
+        Every tension carried within ``[tension_min, tension_max]`` (to ``tolerances['tension']``)
+        and every torque within ``torque_max`` (to ``tolerances['torque_ratio']``), over the whole
+        comparison.
+    tolerances : dict
+        What the verdict allows, each in the unit of the number it bounds: ``'tension'`` [N]
+        (``1e-6 max(tension_max)``, as :func:`simulate`'s events), ``'torque_ratio'`` [-] (1e-8),
+        ``'position'`` [m] and ``'orientation'`` [rad] (``tracking_tol``), ``'speed'`` [m/s] and
+        ``'acceleration'`` [m/s^2] (``tracking_tol`` times the law's peak, at least 1).
     """
 
     __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
@@ -314,6 +325,7 @@ class LawVerification:
     obtained_orientation: np.ndarray = None
     max_torque_ratio: float = float("nan")
     within_limits: bool = False
+    tolerances: dict = None
 
     def plot(self, ax=None, quantity: str = "accel", difference: bool = False, x: str = "time"):
         """Desired and obtained motion (figs 34-42); returns the Axes (a Figure for ``x='both'``).
@@ -349,6 +361,7 @@ def verify_law(
     spline_samples: int | None = None,
     rtol: float = 1e-12,
     atol: float = 1e-12,
+    tracking_tol: float = 1e-5,
 ) -> LawVerification:
     r"""Check by forward simulation that the torques of inverse dynamics make the robot follow a law.
 
@@ -392,6 +405,13 @@ def verify_law(
         default: on the thesis case rtol 1e-12 gives 4-6e-10 m for about 220 evaluations (each an
         inverse dynamics), rtol 1e-10 gives 2.5e-8 m for 150. An ``atol`` of 1e-14 gains little
         (2e-10 m there) and doubles the evaluations on rigid bodies.
+    tracking_tol : float
+        Largest tracking error the verdict ``'ok'`` allows: ``tracking_tol`` m of position and
+        rad of orientation, ``tracking_tol`` times the law's peak speed and acceleration (at
+        least 1 m/s, 1 m/s^2) of speed and acceleration (:attr:`LawVerification.tolerances`).
+        The default 1e-5 is far above the integrator's errors with feed-forward torques
+        (1e-9 m and below on the case study, with or without friction) and above the spline
+        input's (1e-6 m/s^2 there).
 
     Returns
     -------
@@ -428,6 +448,17 @@ def verify_law(
     def along(x):
         return np.einsum("ij,ij->i", x, tangent) / tan2
 
+    tracking_tol = float(tracking_tol)
+    if not (np.isfinite(tracking_tol) and tracking_tol > 0):
+        raise ValueError(f"tracking_tol: expected a positive number [-], got {tracking_tol!r}")
+    peak_speed = float(np.max(np.linalg.norm(v_des, axis=1)))
+    peak_accel = float(np.max(np.linalg.norm(a_des, axis=1)))
+    tolerances = {
+        "tension": 1e-6 * float(np.max(robot.tension_max)), "torque_ratio": 1e-8,
+        "position": tracking_tol, "orientation": tracking_tol,
+        "speed": tracking_tol * max(peak_speed, 1.0), "acceleration": tracking_tol * max(peak_accel, 1.0),
+    }
+
     def build(sim, status, message, obtained):
         qo, vo, ao, to = obtained
         with np.errstate(invalid="ignore"):
@@ -445,12 +476,15 @@ def verify_law(
             return float(np.nanmax(x)) if np.any(np.isfinite(x)) else float("nan")
 
         ratio = mx(np.abs(applied) / robot.torque_max)
-        tol = 1e-6 * float(np.max(robot.tension_max))
+        tol = tolerances["tension"]
         reached = np.all(np.isfinite(to), axis=1)
         within = bool(
             np.all(reached) and np.all(to >= robot.tension_min - tol) and np.all(to <= robot.tension_max + tol)
-            and ratio <= 1.0 + 1e-8
+            and ratio <= 1.0 + tolerances["torque_ratio"]
         )
+        errors = {"position": mx(pos_err), "orientation": mx(ori_err), "speed": mx(sp_err), "acceleration": mx(ac_err)}
+        if status == "ok":
+            status, message = _verdict(robot, t, to, ratio, errors, tolerances, message)
         return LawVerification(
             time=t,
             desired_position=q_des[:, :d], obtained_position=qo[:, :d],
@@ -467,7 +501,7 @@ def verify_law(
             status=status, message=message, inverse_status=inv_status, simulation=sim,
             torque_input=torque_input,
             desired_orientation=q_des[:, d:], obtained_orientation=qo[:, d:],
-            max_torque_ratio=ratio, within_limits=within,
+            max_torque_ratio=ratio, within_limits=within, tolerances=dict(tolerances),
         )
 
     # where inverse dynamics has no torques the run can only go as far as the last sample before
@@ -520,6 +554,37 @@ def verify_law(
         message += f" (stopped at {t_end:.6g} s): " if t_end < T else ": "
         message += sim.message
     return build(sim, status, message, (qo, vo, ao, to))
+
+
+#: Units of the tracking errors in a verdict's message.
+_UNITS = {"position": "m", "orientation": "rad", "speed": "m/s", "acceleration": "m/s^2"}
+
+
+def _verdict(robot: Robot, t, tension, ratio, errors, tolerances, message) -> tuple[str, str]:
+    """The status and message of a run the simulation calls ``'ok'``, from the numbers reported:
+    the first tension outside its limits (beyond ``tolerances['tension']``), a torque beyond its
+    limit, or the largest tracking error beyond its tolerance; ``('ok', message)`` otherwise."""
+    from ._events import cable_label
+
+    tol = tolerances["tension"]
+    with np.errstate(invalid="ignore"):
+        low = np.where(tension < robot.tension_min - tol, robot.tension_min - tension, 0.0)
+        high = np.where(tension > robot.tension_max + tol, tension - robot.tension_max, 0.0)
+    worst = np.maximum(low, high)
+    if np.any(worst > 0):
+        k, i = np.unravel_index(int(np.argmax(worst)), worst.shape)
+        side, limit = ("below", robot.tension_min[i]) if low[k, i] > 0 else ("above", robot.tension_max[i])
+        return "tension_limit", (f"{cable_label(robot.cable_names[i])} carries {tension[k, i]:.6g} N at "
+                                 f"t = {t[k]:.6g} s, {side} its limit {limit:g} N by more than {tol:.3g} N; "
+                                 f"simulation: {message}")
+    if ratio > 1.0 + tolerances["torque_ratio"]:
+        return "torque_limit", (f"a torque applied reaches {ratio:.6g} of its limit (tolerance "
+                                f"{tolerances['torque_ratio']:.3g}); simulation: {message}")
+    for name, err in errors.items():
+        if err > tolerances[name]:
+            return "tracking_error", (f"max {name} error {err:.3g} {_UNITS[name]} exceeds the tolerance "
+                                      f"{tolerances[name]:.3g} {_UNITS[name]}; simulation: {message}")
+    return "ok", message
 
 
 def _pose_differences(robot: Robot, q_des: np.ndarray, q_obt: np.ndarray) -> np.ndarray:
