@@ -54,3 +54,50 @@ def test_converges_to_the_rigid_motion_as_EA_grows():
         errs.append(ver.max_position_error)
     assert errs[0] < 2e-3
     assert 5.0 < errs[0] / errs[1] < 20.0
+
+
+# ---------------------------------------------------------------------------- what the run reports (issue #23)
+_STIFF = ["--set", "defaults.cable_stiffness=1e5", "--start", "2,3", "--end", "2.1,3", "--duration", "0.4"]
+
+
+def test_simulate_elastic_says_why_no_vibration_is_measured_and_the_frequency_when_it_is(capsys):
+    """16 output times over 0.4 s resolve up to 18.75 Hz (Nyquist), far below the axial modes
+    (116 Hz and up): the run printed 'nan Hz'; it must say why, and with the output times it names
+    the spectrum finds a predicted mode."""
+    import json
+    import re
+
+    from cli_run import run_cli
+
+    rc, text, _ = run_cli(capsys, "simulate", "--elastic", *_STIFF, "--samples", "16")
+    assert "nan" not in text
+    line = next(x for x in text.splitlines() if x.startswith("vibration in the run"))
+    nyquist = 0.5 * 15 / 0.4
+    assert line.startswith("vibration in the run: not measured (") and f"up to {nyquist:.4g} Hz" in line
+    need = int(re.search(r"; (\d+) output times", line).group(1))
+    rc, out, _ = run_cli(capsys, "simulate", "--elastic", *_STIFF, "--samples", "16", "--json")
+    v = json.loads(out)
+    f = np.array(v["predicted_frequencies"])
+    target = f[f > 2 / 0.4][0]  # the lowest mode two periods of the run can show
+    assert f"predicted {target:.4g} Hz" in line and need == int(np.ceil(4 * target * 0.4)) + 1
+    assert v["simulated_frequency"] is None or not np.isfinite(v["simulated_frequency"])
+    assert v["frequency_note"] in line
+    rc, out, _ = run_cli(capsys, "simulate", "--elastic", *_STIFF, "--samples", str(need), "--json")
+    v = json.loads(out)
+    assert v["frequency_note"] == "" and np.min(np.abs(f - v["simulated_frequency"])) < 0.05 * target
+
+
+def test_elastic_verification_repr_is_short_and_its_figure_title_true():
+    robot = default_robot().replace(cable_stiffness=np.full(4, 1e5))
+    path = StraightPath([2.0, 3.0], [2.1, 3.0])
+    law = make_law("poly5", duration=0.4, length=path.length)
+    ver = verify_law_elastic(robot, path, law, samples=187)
+    text = repr(ver)
+    assert len(text) < 2500 and text.startswith("ElasticVerification(") and "(187, 2)" in text
+    assert f"max_position_error={ver.max_position_error:.6g}" in text
+    f = ver.predicted_frequencies
+    assert np.isfinite(ver.simulated_frequency) and f[0] < 1.0 < ver.simulated_frequency
+    title = ver.plot().get_title()
+    # the lowest predicted frequency is named as the lowest, the measured one as measured
+    assert f"lowest natural frequency {f[0]:.4g} Hz" in title
+    assert f"vibration {ver.simulated_frequency:.4g} Hz" in title and f"{ver.predicted_frequency:.4g} Hz" in title

@@ -147,6 +147,7 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
             "obtained_tension": sim.tensions, "max_position_error": ver.max_position_error,
             "min_tension": float(sim.tensions.min()), "max_tension": float(sim.tensions.max()), "slack": slack,
             "predicted_frequencies": ver.predicted_frequencies, "simulated_frequency": ver.simulated_frequency,
+            "frequency_note": ver.frequency_note,
             "status": sim.status if within else "tension_limit", "message": sim.message,
             "law": {"name": law.name, "duration": law.duration, "length": law.length}, "method": args.method,
             "cable_stiffness": robot.cable_stiffness,
@@ -161,5 +162,8 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
           f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
     print("natural frequencies at the start, drums free [Hz]: "
           + ", ".join(f"{f:.4g}" for f in ver.predicted_frequencies))
-    print(f"vibration in the run: {ver.simulated_frequency:.4g} Hz (nearest predicted {ver.predicted_frequency:.4g} Hz)")
+    if np.isfinite(ver.simulated_frequency):
+        print(f"vibration in the run: {ver.simulated_frequency:.4g} Hz (nearest predicted {ver.predicted_frequency:.4g} Hz)")
+    else:
+        print(f"vibration in the run: not measured ({ver.frequency_note}; --samples sets the output times)")
     return rc

@@ -25,6 +25,7 @@ import numpy as np
 from ..dynamics import gravity_wrench, gyroscopic_term, mass_matrix
 from ..kinematics import structure_matrix
 from ..robot import Robot
+from .._repr import result_repr
 from .stiffness import _require_elastic, elastic_tensions, unstretched_lengths
 
 __all__ = ["ElasticSimulation", "simulate_elastic", "verify_law_elastic", "ElasticVerification"]
@@ -92,6 +93,8 @@ class ElasticSimulation:
     nfev : int
         Right-hand-side evaluations.
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     status: str
     message: str
@@ -203,8 +206,11 @@ class ElasticVerification:
         torque-driven, as in the run) [Hz], ascending, the neutral ones left out.
     simulated_frequency : float
         Frequency of the largest peak of the position error's spectrum above the lowest predicted
-        frequency's half [Hz] (NaN when the run is too short to resolve one).
+        frequency's half [Hz] (NaN when the run cannot resolve one: :attr:`frequency_note` says
+        why).
     """
+
+    __repr__ = result_repr  # shapes, status counts and key numbers, not whole arrays
 
     simulation: ElasticSimulation
     desired: np.ndarray
@@ -223,6 +229,13 @@ class ElasticVerification:
             return float(f[0])
         return float(f[np.argmin(np.abs(f - self.simulated_frequency))])
 
+    @property
+    def frequency_note(self) -> str:
+        """Why :attr:`simulated_frequency` is NaN, in words ('' when it was measured)."""
+        if np.isfinite(self.simulated_frequency):
+            return ""
+        return _unresolved(self.simulation.time, self.predicted_frequencies)
+
     def plot(self, ax=None):
         """Position error against time; returns the Axes."""
         import matplotlib.pyplot as plt
@@ -232,7 +245,13 @@ class ElasticVerification:
         ax.plot(self.simulation.time, self.position_error)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("position error [m]")
-        ax.set_title(f"elastic cables: lowest natural frequency {self.predicted_frequency:.4g} Hz (drums free)")
+        f = self.predicted_frequencies
+        lowest = f"lowest natural frequency {f[0]:.4g} Hz (drums free)" if f.size else "no natural frequency"
+        if np.isfinite(self.simulated_frequency):
+            ax.set_title(f"elastic cables: vibration {self.simulated_frequency:.4g} Hz, nearest predicted "
+                         f"{self.predicted_frequency:.4g} Hz; {lowest}", fontsize=9)
+        else:
+            ax.set_title(f"elastic cables: {lowest}; vibration not measured", fontsize=9)
         return ax
 
 
@@ -287,13 +306,42 @@ def verify_law_elastic(robot: Robot, path, law, *, method: str = "thesis", sampl
                                _peak_frequency(sim.time, sim.poses[:, : robot.d] - q[:K, : robot.d], f))
 
 
+def _search_floor(t, predicted) -> float:
+    """Lowest frequency the spectral search looks at [Hz]: two periods in the run, and half the
+    lowest predicted frequency above that; inf when no predicted frequency is above it."""
+    T = t[-1] - t[0]
+    above = predicted[predicted > 2.0 / T]
+    return max(2.0 / T, 0.5 * above[0]) if above.size else float("inf")
+
+
+def _unresolved(t, predicted) -> str:
+    """Why the run's samples cannot show a vibration, in words ('' when they can)."""
+    if not predicted.size:
+        return "no natural frequency predicted"
+    if t.size < 16:
+        return f"{t.size} output times: too few for a spectrum (16 at least)"
+    T = t[-1] - t[0]
+    floor = _search_floor(t, predicted)
+    if not np.isfinite(floor):
+        return (f"the run lasts {T:.4g} s: two periods of the predicted {predicted[-1]:.4g} Hz need "
+                f"{2.0 / predicted[-1]:.4g} s")
+    dt = t[1] - t[0]
+    nyquist = 0.5 / dt
+    if floor > nyquist:
+        target = predicted[predicted > 2.0 / T][0]
+        need = int(np.ceil(4.0 * target * T)) + 1
+        return (f"{t.size} output times every {dt:.4g} s resolve up to {nyquist:.4g} Hz, below the "
+                f"predicted {target:.4g} Hz (the search starts at {floor:.4g} Hz); {need} output times "
+                f"(four a period) resolve it")
+    return ""
+
+
 def _peak_frequency(t, e, predicted) -> float:
     """Largest spectral peak of the error components (trend removed), searched above the
     frequencies the run cannot resolve: at least two periods, and half the lowest predicted one."""
     if t.size < 16 or not predicted.size:
         return float("nan")
-    T = t[-1] - t[0]
-    floor = max(2.0 / T, 0.5 * predicted[np.argmax(predicted > 2.0 / T)] if np.any(predicted > 2.0 / T) else np.inf)
+    floor = _search_floor(t, predicted)
     if not np.isfinite(floor):
         return float("nan")
     dt = t[1] - t[0]
