@@ -667,3 +667,16 @@ def test_slack_at_the_start_names_an_imported_cable_once():
     rest = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.zeros(4), (0, 1))
     # no gravity, no torque: the platform stays at rest with every cable at its limit of 0 N
     assert rest.status == "ok" and np.all(rest.tension == 0) and np.all(rest.pose == [2.0, 3.0])
+
+
+@pytest.mark.parametrize("method, objective", [("qp", None), ("pinv", None), ("thesis", "max-sum")])
+def test_simulate_names_an_objective_only_for_the_methods_that_have_one(capsys, method, objective):
+    """Issue #23: 'simulate --method qp' said 'qp, min-sum'; the 2-norm QP has no sum objective."""
+    from cli_run import run_cli
+
+    argv = ("simulate", "--method", method, "--objective", "max-sum", "--samples", "11")
+    rc, text, _ = run_cli(capsys, *argv)
+    line = next(x for x in text.splitlines() if x.startswith("inverse dynamics:"))
+    assert line.startswith(f"inverse dynamics: {method}{', ' + objective if objective else ''};"), line
+    rc, out, _ = run_cli(capsys, *argv, "--json")
+    assert json.loads(out)["objective"] == objective

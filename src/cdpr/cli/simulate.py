@@ -62,6 +62,8 @@ def run(args) -> int:
     ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
                      solver=args.solver, orientation=orientation, torque_input=args.torque_input)
     rc = 0 if ver.status == "ok" else 1
+    # only the LP methods have an objective (the others ignore --objective)
+    objective = args.objective if args.method in ("thesis", "lp") else None
     if args.json:
         print_json({
             "time": ver.time,
@@ -89,13 +91,14 @@ def run(args) -> int:
             "tolerances": ver.tolerances,
             "law": {"name": law.name, "duration": law.duration, "length": law.length},
             "method": args.method,
-            "objective": args.objective,
+            "objective": objective,
             "torque_input": ver.torque_input,
         })
         return rc
 
     print(f"{robot.name}: {law.name} law, {law.duration:g} s along {describe_path(path)}")
-    print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
+    print(f"inverse dynamics: {args.method}{f', {objective}' if objective else ''}; torques {ver.torque_input}; "
+          f"{samples} comparison times")
     tol = ver.tolerances
     print(f"status: {ver.status} ({ver.message})")
     print(f"max position error: {ver.max_position_error:.3g} m (tolerance {tol['position']:.3g} m)")
