@@ -241,17 +241,20 @@ def test_motor_work_equals_energy_change(motion_type, seed, gravity):
 
 # ---------------------------------------------------------------------------- events
 @pytest.mark.parametrize("motion_type, seed", [("2T", 21), ("1R2T", 22), ("3R3T", 23)])
-def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
+def test_slack_event_where_the_tension_falls_below_its_zero_limit(motion_type, seed):
     mo, lam = random_motion(motion_type, seed, gravity=True)
     T = mo.law.duration
     falling = lambda t: lam * (1.2 - 1.4 * t / T)  # noqa: E731  taut at first, slack before T
     torque = SmoothTorque(mo, falling)
-    # independent: where does the prescribed tension first reach zero, and in which cable?
+    # the cables' lower limit is 0 N: a cable is slack below it by more than the tolerance
+    assert np.all(mo.robot.tension_min == 0)
+    slack_at = -1e-6 * mo.robot.tension_max.max()
+    # independent: where does the prescribed tension first reach that, and in which cable?
     grid = np.linspace(0, T, 401)
     low = np.array([torque.tension(x).min() for x in grid])
-    j = int(np.argmax(low <= 0))
+    j = int(np.argmax(low <= slack_at))
     assert j > 0
-    t_star = brentq(lambda x: torque.tension(x).min(), grid[j - 1], grid[j], xtol=1e-14)
+    t_star = brentq(lambda x: torque.tension(x).min() - slack_at, grid[j - 1], grid[j], xtol=1e-14)
     cable = mo.robot.cable_names[int(np.argmin(torque.tension(t_star + 1e-9)))]
     q0, v0, _ = mo.state(0.0)
     res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=np.linspace(0, T, 101))
@@ -259,11 +262,11 @@ def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
     ev = [e for e in res.events if e["kind"] == "slack"]
     assert len(ev) == 1 and ev[0]["cable"] == cable
     assert ev[0]["time"] == pytest.approx(t_star, abs=1e-7)
-    assert abs(ev[0]["value"]) < 1e-8
+    assert abs(ev[0]["value"] - slack_at) < 1e-8
     assert res.time[-1] == pytest.approx(t_star, abs=1e-7)
     assert np.all(res.time[:-1] < t_star)
-    assert np.all(res.tension[:-1] > 0)
-    assert res.tension[-1].min() == pytest.approx(0.0, abs=1e-8)
+    assert np.all(res.tension[:-1] > slack_at)
+    assert res.tension[-1].min() == pytest.approx(slack_at, abs=1e-8)
     assert cable in res.message
 
 

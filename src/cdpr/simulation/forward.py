@@ -5,7 +5,8 @@ r"""Forward dynamics of the whole machine (replaces the thesis's Simulink model,
 tolerances, and reports pose, twist, acceleration and the tension each cable actually carries
 (:func:`cdpr.dynamics.tensions_from_torques`). Rigid cables can only pull, so a cable whose tension
 reaches zero ends the run (status ``'slack'``): past that instant the rigid-cable model would pull
-with a negative tension, which no cable does. A pose leaving the frame or becoming singular ends
+with a negative tension, which no cable does. A cable whose lower limit is 0 N (as imported CASPR
+models have) is slack only below ``-tension_tol``: resting on its limit, to rounding, it is taut. A pose leaving the frame or becoming singular ends
 the run too. Leaving ``[tension_min, tension_max]`` while still taut is recorded as an event but
 does not stop the run (the model stays valid; the run's status becomes ``'tension_limit'``).
 
@@ -124,7 +125,8 @@ class SimulationResult:
         Accelerations [m/s^2, rad/s^2].
     tension : ndarray, shape (K, m)
         Tension each cable carries, from the drum equation [N]; negative values never appear
-        except (to root-finding accuracy) at a terminal ``'slack'`` event.
+        except (to root-finding accuracy) at a terminal ``'slack'`` event, and down to
+        ``-tension_tol`` for a cable whose ``tension_min`` is below ``tension_tol`` (0 N).
     torque : ndarray, shape (K, m)
         Motor torques applied [N m].
     status : str
