@@ -683,3 +683,75 @@ def test_simulate_names_an_objective_only_for_the_methods_that_have_one(capsys, 
     assert line.startswith(f"inverse dynamics: {method}{', ' + objective if objective else ''};"), line
     rc, out, _ = run_cli(capsys, *argv, "--json")
     assert json.loads(out)["objective"] == objective
+
+
+def _no_tensions_within_limits(robot, path, law, t):
+    """Independent: no tensions in [tension_min, tension_max] give the law's wrench at time t
+    (an LP written from Newton's equation S tau = M a - w_g of a point platform)."""
+    from scipy.optimize import linprog
+
+    q, v, a = law_states(robot, path, law, [t])
+    S = kin.structure_matrix(robot, q[0])
+    w = robot.mass * a[0] - robot.mass * (robot.gravity if robot.gravity is not None else 0.0)
+    res = linprog(np.zeros(robot.m), A_eq=S, b_eq=w, bounds=list(zip(robot.tension_min, robot.tension_max)),
+                  method="highs")
+    return res.status == 2  # infeasible
+
+
+def test_simulate_too_fast_a_law_says_where_and_why(capsys, tmp_path):
+    """Issue #23: a polyline in 3 s said 'infeasible (... reached the end of the time span)'."""
+    import re
+
+    from cli_run import run_cli
+
+    from cdpr.paths import load_path
+    from cdpr.trajectory import make_path_law
+
+    f = tmp_path / "poly.yaml"
+    f.write_text("format: cdpr-path/1\nname: poly\ntype: polyline\npoints: [[1, 1], [4, 1.5], [3.5, 4], [1.5, 3.5]]\n")
+    rc, text, _ = run_cli(capsys, "simulate", "--path", str(f), "--duration", "3")
+    status = next(x for x in text.splitlines() if x.startswith("status:"))
+    assert rc == 1 and status.startswith("status: infeasible (the law asks more than the robot can give")
+    assert "reached the end of the time span" not in status and "try: a longer --duration" in text
+    t = float(re.search(r"at t = ([0-9.e-]+) s \(s = ", status).group(1))
+    t_end = float(re.search(r"simulated up to t = ([0-9.e-]+) s", status).group(1))
+    rc, out, _ = run_cli(capsys, "simulate", "--path", str(f), "--duration", "3", "--json")
+    v = json.loads(out)
+    times = np.array(v["time"])
+    k = int(np.argmin(np.abs(times - t)))
+    assert times[k] == pytest.approx(t, rel=1e-5) and times[k - 1] == pytest.approx(t_end, rel=1e-5)
+    assert f"acceleration {v['desired_accel'][k]:.4g} m/s^2" in status
+    robot, path = default_robot(), load_path(f)
+    law = make_path_law("poly5", path, 3.0)
+    assert _no_tensions_within_limits(robot, path, law, times[k])
+    assert not _no_tensions_within_limits(robot, path, law, times[k - 1])
+
+
+def test_optimal_verify_says_which_grid_points_and_limit(capsys):
+    """Issue #23: 'optimal --path circle --points 101 --verify' said 'infeasible' with no reason."""
+    import re
+
+    from cli_run import run_cli
+
+    from cdpr.paths import load_path
+
+    argv = ("optimal", "--path", "examples/paths/circle.yaml", "--points", "101", "--verify")
+    rc, text, _ = run_cli(capsys, *argv)
+    why = next(x for x in text.splitlines() if x.startswith("  why: "))
+    assert rc == 1 and "forward simulation: infeasible" in text
+    m = re.search(r"at t = ([0-9.e-]+) s \(s = ([0-9.e-]+) m, between grid points (\d+) and (\d+)", why)
+    t, s, i, j = float(m.group(1)), float(m.group(2)), int(m.group(3)), int(m.group(4))
+    rc, out, _ = run_cli(capsys, *argv, "--json")
+    data = json.loads(out)
+    grid = np.array(data["s"])
+    assert grid.size == 101 and j == i + 1 and grid[i] < s < grid[j]  # between, not on, the grid points
+    assert data["verification"]["hint"] == why[len("  why: "):]
+    assert "tension limits" in why and "try more --points or a larger --margin" in why
+    # independent: the law of the printed knots has no tensions within the limits at t
+    from cdpr.trajectory import PiecewiseLaw
+
+    law = PiecewiseLaw.from_knots(np.array(data["time"]), grid, np.array(data["speed"]), np.array(data["accel"]))
+    assert _no_tensions_within_limits(default_robot(), load_path("examples/paths/circle.yaml"), law, t)
+    # and the advice works: twice the points, the same motion is followed
+    rc, text, _ = run_cli(capsys, "optimal", "--path", "examples/paths/circle.yaml", "--points", "201", "--verify")
+    assert rc == 0 and "forward simulation: ok" in text

@@ -77,18 +77,19 @@ def run(args) -> int:
                                  solver=args.solver, margin=margin, method=args.method)
     poly5 = check_law(robot, path, make_path_law("poly5", path, 1.0), orientation=orientation,
                       solver=args.solver)
-    verification = None
+    verification, hint = None, ""
     if args.verify and motion.ok:
         from ..simulation import verify_law
 
         verification = verify_law(robot, path, motion.law(), orientation=orientation, solver=args.solver)
+        hint = _between_grid_points(robot, path, motion, verification, orientation, args.solver, margin)
     if out is not None:
         write_figure(motion.plot(), out, dpi=dpi)
     if args.json:
         data = motion.to_dict()
         data["poly5_min_duration"] = poly5.min_duration
         if verification is not None:
-            data["verification"] = _verification(verification)
+            data["verification"] = _verification(verification, hint)
         print_json(data)
         return _status(motion, verification)
     print(f"{robot.name}: {describe_path(path)}, "
@@ -110,7 +111,7 @@ def run(args) -> int:
                      + ", ".join(f"{T:.6g}" for T in motion.pass_durations) + f" s, last change {motion.convergence:.2g}")
         print(line)
     if verification is not None:
-        v = _verification(verification)
+        v = _verification(verification, hint)
         tol = v["tolerances"]
         print(f"forward simulation: {v['status']} ({v['message']})")
         print(f"  max position error {v['max_position_error']:.3g} m (tolerance {tol['position']:.3g} m), "
@@ -118,6 +119,8 @@ def run(args) -> int:
         print(f"  tensions {v['min_tension']:.6g} .. {v['max_tension']:.6g} N "
               f"(limits {np.min(robot.tension_min):g} .. {np.max(robot.tension_max):g} N, "
               f"tolerance {tol['tension']:.3g} N)")
+        if v["hint"]:
+            print(f"  why: {v['hint']}")
     if out is not None:
         print(f"figure: {out}")
     return _status(motion, verification)
@@ -130,7 +133,40 @@ def _status(motion, verification) -> int:
     return 0 if verification is None or verification.status == "ok" else 1
 
 
-def _verification(ver) -> dict:
+def _between_grid_points(robot, path, motion, ver, orientation, solver, margin) -> str:
+    """Why inverse dynamics finds no torques along a time-optimal motion, in words ('' when it
+    does): the first comparison time without them, the grid points around it (the motion holds
+    its limits at the grid points only), the limit exceeded there, and what to try."""
+    from ..simulation._events import cable_label
+    from ..tensions import inverse_dynamics
+    from ..trajectory import law_states
+
+    bad = np.flatnonzero(np.asarray(ver.inverse_status) != "ok")
+    if not bad.size:
+        return ""
+    k = int(bad[0])
+    t, s = float(ver.time[k]), float(ver.desired_s[k])
+    i = int(np.clip(np.searchsorted(motion.s, s, side="right") - 1, 0, motion.s.size - 2))
+    unit = motion.unit
+    where = (f"at t = {t:.6g} s (s = {s:.6g} {unit}, between grid points {i} and {i + 1} at "
+             f"{motion.s[i]:.6g} and {motion.s[i + 1]:.6g} {unit})")
+    q, v, a = law_states(robot, path, motion.law(), [t], orientation)
+    limit = "the tension and torque limits"
+    lifted = robot.replace(tension_max=np.full(robot.m, 1e3 * float(np.max(robot.tension_max))))
+    res = inverse_dynamics(lifted, q, v, a, solver=solver)
+    if res.status[0] == "ok":
+        j = int(np.argmax(res.tension[0] - robot.tension_max))
+        limit = (f"the tension limits (with tension_max lifted, the min-sum tensions put "
+                 f"{cable_label(robot.cable_names[j])} at {res.tension[0, j]:.4g} N, limit {robot.tension_max[j]:g} N)")
+    elif robot.has_torque_limits and inverse_dynamics(robot.replace(torque_max=np.inf), q, v, a,
+                                                      solver=solver).status[0] == "ok":
+        limit = "the torque limits"
+    return (f"inverse dynamics ({ver.inverse_status[k]}) finds no admissible tensions {where}: the time-optimal "
+            f"motion holds its limits at its {motion.s.size} grid points only (tightened by the margin "
+            f"{margin:g}), and between these two {limit} are exceeded; try more --points or a larger --margin")
+
+
+def _verification(ver, hint: str = "") -> dict:
     return {
         "status": ver.status,
         "message": ver.message,
@@ -140,4 +176,5 @@ def _verification(ver) -> dict:
         "min_tension": ver.min_tension,
         "max_tension": ver.max_tension,
         "tolerances": ver.tolerances,
+        "hint": hint,
     }

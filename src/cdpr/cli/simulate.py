@@ -101,6 +101,9 @@ def run(args) -> int:
           f"{samples} comparison times")
     tol = ver.tolerances
     print(f"status: {ver.status} ({ver.message})")
+    if ver.status in ("infeasible", "torque_limit", "speed_limit") and np.any(ver.inverse_status != "ok"):
+        print("  try: a longer --duration (cdpr check, with the same path and law, gives the shortest one "
+              "the index guarantees)")
     print(f"max position error: {ver.max_position_error:.3g} m (tolerance {tol['position']:.3g} m)")
     print(f"max speed error:    {ver.max_speed_error:.3g} m/s (tolerance {tol['speed']:.3g} m/s)")
     print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2 (tolerance {tol['acceleration']:.3g} m/s^2)")

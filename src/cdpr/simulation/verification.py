@@ -550,11 +550,27 @@ def verify_law(
     if not_ok.size:
         k = int(not_ok[0])
         status = str(inv_status[k])
-        message = f"inverse dynamics: {inv_status[k]} from t = {t[k]:.6g} s; simulation"
-        message += f" (stopped at {t_end:.6g} s): " if t_end < T else ": "
-        message += sim.message
+        unit = getattr(path, "unit", "m")
+        message = (f"{_INVERSE_WHY.get(status, status)} at t = {t[k]:.6g} s (s = {s_des[k]:.6g} {unit}, path "
+                   f"speed {sp_des[k]:.4g} {unit}/s, acceleration {ac_des[k]:.4g} {unit}/s^2; inverse dynamics: "
+                   f"{status}); ")
+        if t_end < T:
+            followed = "followed the law" if sim.status == "ok" else sim.message
+            message += (f"its torques were simulated up to t = {t_end:.6g} s, the last comparison time before, "
+                        f"and the run {followed} (errors up to there)")
+        else:
+            message += f"simulation: {sim.message}"
     return build(sim, status, message, (qo, vo, ao, to))
 
+
+#: What an inverse-dynamics status means, in a verification's message.
+_INVERSE_WHY = {
+    "infeasible": "the law asks more than the robot can give: no tensions within their limits (and the "
+                  "motors' torque limits) give its motion",
+    "torque_limit": "the law asks more than the motors can give: its tensions need torques beyond torque_max",
+    "speed_limit": "the law turns a drum faster than its motor's speed_max",
+    "singular": "the pose is singular",
+}
 
 #: Units of the tracking errors in a verdict's message.
 _UNITS = {"position": "m", "orientation": "rad", "speed": "m/s", "acceleration": "m/s^2"}
