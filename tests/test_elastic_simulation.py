@@ -82,6 +82,12 @@ def test_simulate_elastic_says_why_no_vibration_is_measured_and_the_frequency_wh
     assert f"predicted {target:.4g} Hz" in line and need == int(np.ceil(4 * target * 0.4)) + 1
     assert v["simulated_frequency"] is None or not np.isfinite(v["simulated_frequency"])
     assert v["frequency_note"] in line
+    # the verdict follows from the tensions printed, to the stated tolerance (0.0946 N < 0.1 N here)
+    tol = v["tolerances"]["tension"]
+    assert tol == pytest.approx(1e-6 * 0.5)
+    outside = v["min_tension"] < 0.1 - tol or v["max_tension"] > 0.5 + tol
+    assert (v["status"] == "ok") == (not outside) and (rc == 0) == (not outside)
+    assert f"status: {v['status']} (" in text and f"tolerance {tol:.3g} N" in text
     rc, out, _ = run_cli(capsys, "simulate", "--elastic", *_STIFF, "--samples", str(need), "--json")
     v = json.loads(out)
     assert v["frequency_note"] == "" and np.min(np.abs(f - v["simulated_frequency"])) < 0.05 * target

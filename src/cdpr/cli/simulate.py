@@ -145,8 +145,10 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
         return 1
     sim = ver.simulation
     slack = bool(sim.slack.any())
-    within = bool(np.all(sim.tensions <= robot.tension_max) and np.all(sim.tensions >= robot.tension_min))
-    rc = 0 if sim.status == "ok" and within else 1
+    tol = 1e-6 * float(np.max(robot.tension_max))  # as the rigid run's verdict (verify_law)
+    within = bool(np.all(sim.tensions <= robot.tension_max + tol) and np.all(sim.tensions >= robot.tension_min - tol))
+    status = sim.status if within or sim.status != "ok" else "tension_limit"
+    rc = 0 if status == "ok" else 1
     if args.json:
         print_json({
             "time": sim.time, "desired_position": ver.desired[:, : robot.d], "obtained_position": sim.poses[:, : robot.d],
@@ -154,18 +156,18 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
             "min_tension": float(sim.tensions.min()), "max_tension": float(sim.tensions.max()), "slack": slack,
             "predicted_frequencies": ver.predicted_frequencies, "simulated_frequency": ver.simulated_frequency,
             "frequency_note": ver.frequency_note,
-            "status": sim.status if within else "tension_limit", "message": sim.message,
+            "status": status, "message": sim.message, "tolerances": {"tension": tol},
             "law": {"name": law.name, "duration": law.duration, "length": law.length}, "method": args.method,
             "cable_stiffness": robot.cable_stiffness,
         })
         return rc
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, elastic cables "
           f"(EA {', '.join(f'{k:g}' for k in robot.cable_stiffness)} N), the rigid model's torques")
-    print(f"status: {sim.status}; tensions {'within' if within else 'OUTSIDE'} their limits"
-          f"{'; a cable went slack' if slack else ''}")
+    print(f"status: {status} (run: {sim.status}; tensions {'within' if within else 'OUTSIDE'} their limits"
+          f"{'; a cable went slack' if slack else ''})")
     print(f"max position error: {ver.max_position_error:.3g} m")
     print(f"tensions carried:   {sim.tensions.min():.6g} .. {sim.tensions.max():.6g} N "
-          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N, tolerance {tol:.3g} N)")
     print("natural frequencies at the start, drums free [Hz]: "
           + ", ".join(f"{f:.4g}" for f in ver.predicted_frequencies))
     if np.isfinite(ver.simulated_frequency):
