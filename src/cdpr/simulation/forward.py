@@ -6,9 +6,10 @@ tolerances, and reports pose, twist, acceleration and the tension each cable act
 (:func:`cdpr.dynamics.tensions_from_torques`). Rigid cables can only pull, so a cable whose tension
 reaches zero ends the run (status ``'slack'``): past that instant the rigid-cable model would pull
 with a negative tension, which no cable does. A cable whose lower limit is 0 N (as imported CASPR
-models have) is slack only below ``-tension_tol``: resting on its limit, to rounding, it is taut. A pose leaving the frame or becoming singular ends
-the run too. Leaving ``[tension_min, tension_max]`` while still taut is recorded as an event but
-does not stop the run (the model stays valid; the run's status becomes ``'tension_limit'``).
+models have) is slack only below ``-tension_tol``: resting on its limit, to rounding, it is taut.
+A pose leaving the frame or becoming singular ends the run too. Leaving ``[tension_min,
+tension_max]`` while still taut is recorded as an event but does not stop the run (the model stays
+valid; the run's status becomes ``'tension_limit'``).
 
 With friction in the drive trains the drum equations carry ``f_v omega + f_c sign(omega)``, and
 each drum with Coulomb friction slips or sticks (:mod:`._friction`): a drum whose speed reaches zero
