@@ -241,17 +241,20 @@ def test_motor_work_equals_energy_change(motion_type, seed, gravity):
 
 # ---------------------------------------------------------------------------- events
 @pytest.mark.parametrize("motion_type, seed", [("2T", 21), ("1R2T", 22), ("3R3T", 23)])
-def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
+def test_slack_event_where_the_tension_falls_below_its_zero_limit(motion_type, seed):
     mo, lam = random_motion(motion_type, seed, gravity=True)
     T = mo.law.duration
     falling = lambda t: lam * (1.2 - 1.4 * t / T)  # noqa: E731  taut at first, slack before T
     torque = SmoothTorque(mo, falling)
-    # independent: where does the prescribed tension first reach zero, and in which cable?
+    # the cables' lower limit is 0 N: a cable is slack below it by more than the tolerance
+    assert np.all(mo.robot.tension_min == 0)
+    slack_at = -1e-6 * mo.robot.tension_max.max()
+    # independent: where does the prescribed tension first reach that, and in which cable?
     grid = np.linspace(0, T, 401)
     low = np.array([torque.tension(x).min() for x in grid])
-    j = int(np.argmax(low <= 0))
+    j = int(np.argmax(low <= slack_at))
     assert j > 0
-    t_star = brentq(lambda x: torque.tension(x).min(), grid[j - 1], grid[j], xtol=1e-14)
+    t_star = brentq(lambda x: torque.tension(x).min() - slack_at, grid[j - 1], grid[j], xtol=1e-14)
     cable = mo.robot.cable_names[int(np.argmin(torque.tension(t_star + 1e-9)))]
     q0, v0, _ = mo.state(0.0)
     res = simulate(mo.robot, q0, v0, torque, (0, T), t_eval=np.linspace(0, T, 101))
@@ -259,11 +262,11 @@ def test_slack_event_where_the_tension_crosses_zero(motion_type, seed):
     ev = [e for e in res.events if e["kind"] == "slack"]
     assert len(ev) == 1 and ev[0]["cable"] == cable
     assert ev[0]["time"] == pytest.approx(t_star, abs=1e-7)
-    assert abs(ev[0]["value"]) < 1e-8
+    assert abs(ev[0]["value"] - slack_at) < 1e-8
     assert res.time[-1] == pytest.approx(t_star, abs=1e-7)
     assert np.all(res.time[:-1] < t_star)
-    assert np.all(res.tension[:-1] > 0)
-    assert res.tension[-1].min() == pytest.approx(0.0, abs=1e-8)
+    assert np.all(res.tension[:-1] > slack_at)
+    assert res.tension[-1].min() == pytest.approx(slack_at, abs=1e-8)
     assert cable in res.message
 
 
@@ -611,3 +614,144 @@ def test_every_public_parameter_is_documented():
                 if p not in doc:
                     missing.append(f"{mod.__name__}.{name}({p})")
     assert not missing, missing
+
+
+# ---------------------------------------------------------------------------- the verdict
+def _verdict_from_numbers(v, robot):
+    """'ok' exactly when every reported number is within its stated tolerance."""
+    tol = v["tolerances"]
+    return (v["min_tension"] >= robot.tension_min.min() - tol["tension"]
+            and v["max_tension"] <= robot.tension_max.max() + tol["tension"]
+            and v["max_position_error"] <= tol["position"] and v["max_speed_error"] <= tol["speed"]
+            and v["max_accel_error"] <= tol["acceleration"])
+
+
+@pytest.mark.parametrize("argv", [(), ("--torque-input", "spline"), ("--set", "defaults.tension_min=0")])
+def test_simulate_verdict_follows_from_the_numbers_it_prints(capsys, argv):
+    from cli_run import run_cli
+
+    from cdpr.robot_file import load_robot
+
+    sets = [a for a in argv if "=" in a]
+    robot = load_robot(None, sets)
+    rc, out, _ = run_cli(capsys, "simulate", *argv, "--json")
+    v = json.loads(out)
+    assert v["tolerances"]["tension"] == pytest.approx(1e-6 * robot.tension_max.max())
+    assert (v["status"] == "ok") == _verdict_from_numbers(v, robot) and rc == (0 if v["status"] == "ok" else 1)
+    if argv[:1] == ("--set",):
+        # issue #23: a cable resting on its lower limit of 0 N is not slack (it stopped at t = 0)
+        assert v["status"] == "ok" and v["time"][-1] == pytest.approx(1.54), v["message"]
+
+
+def test_verify_law_tracking_tolerance_decides_the_verdict():
+    robot = default_robot()
+    path = StraightPath([1.5, 4.0], [4.0, 1.0])
+    law = make_law("poly5", duration=1.54, length=path.length)
+    ver = verify_law(robot, path, law, samples=31)
+    assert ver.status == "ok" and 0 < ver.max_position_error < 1e-8
+    tight = verify_law(robot, path, law, samples=31, tracking_tol=0.5 * ver.max_position_error)
+    assert tight.status == "tracking_error" and "max position error" in tight.message
+    assert tight.tolerances["position"] == 0.5 * ver.max_position_error < tight.max_position_error
+
+
+def test_slack_at_the_start_names_an_imported_cable_once():
+    """A cable named 'cable 5' (CASPR, WireX) is 'cable 5' in the message, not 'cable cable 5'; a
+    cable at its lower limit of 0 N is not slack, one below it is."""
+    robot = default_robot().replace(cable_names=[f"cable {k}" for k in range(1, 5)], tension_min=0.0)
+    push = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.array([0.0, 0.0, -1e-3, 0.0]), (0, 1))
+    # the tension of the drum equation with the platform's acceleration from Newton's equation
+    c = np.array([0.0, 0.0, -1e-3, 0.0])
+    a = dyn.platform_acceleration(robot, [2.0, 3.0], [0, 0], c)
+    tau = dyn.tensions_from_torques(robot, [2.0, 3.0], [0, 0], a, c)
+    assert int(np.argmin(tau)) == 2 and tau[2] < 0  # the most negative is reported
+    assert push.status == "slack" and push.time.tolist() == [0.0]
+    assert push.events[0]["value"] == pytest.approx(tau[2], rel=1e-9)
+    assert push.message == f"cable 3 is slack at the start (tension {tau[2]:.3g} N)"
+    rest = simulate(robot, [2.0, 3.0], [0, 0], lambda t: np.zeros(4), (0, 1))
+    # no gravity, no torque: the platform stays at rest with every cable at its limit of 0 N
+    assert rest.status == "ok" and np.all(rest.tension == 0) and np.all(rest.pose == [2.0, 3.0])
+
+
+@pytest.mark.parametrize("method, objective", [("qp", None), ("pinv", None), ("thesis", "max-sum")])
+def test_simulate_names_an_objective_only_for_the_methods_that_have_one(capsys, method, objective):
+    """Issue #23: 'simulate --method qp' said 'qp, min-sum'; the 2-norm QP has no sum objective."""
+    from cli_run import run_cli
+
+    argv = ("simulate", "--method", method, "--objective", "max-sum", "--samples", "11")
+    rc, text, _ = run_cli(capsys, *argv)
+    line = next(x for x in text.splitlines() if x.startswith("inverse dynamics:"))
+    assert line.startswith(f"inverse dynamics: {method}{', ' + objective if objective else ''};"), line
+    rc, out, _ = run_cli(capsys, *argv, "--json")
+    assert json.loads(out)["objective"] == objective
+
+
+def _no_tensions_within_limits(robot, path, law, t):
+    """Independent: no tensions in [tension_min, tension_max] give the law's wrench at time t
+    (an LP written from Newton's equation S tau = M a - w_g of a point platform)."""
+    from scipy.optimize import linprog
+
+    q, v, a = law_states(robot, path, law, [t])
+    S = kin.structure_matrix(robot, q[0])
+    w = robot.mass * a[0] - robot.mass * (robot.gravity if robot.gravity is not None else 0.0)
+    res = linprog(np.zeros(robot.m), A_eq=S, b_eq=w, bounds=list(zip(robot.tension_min, robot.tension_max)),
+                  method="highs")
+    return res.status == 2  # infeasible
+
+
+def test_simulate_too_fast_a_law_says_where_and_why(capsys, tmp_path):
+    """Issue #23: a polyline in 3 s said 'infeasible (... reached the end of the time span)'."""
+    import re
+
+    from cli_run import run_cli
+
+    from cdpr.paths import load_path
+    from cdpr.trajectory import make_path_law
+
+    f = tmp_path / "poly.yaml"
+    f.write_text("format: cdpr-path/1\nname: poly\ntype: polyline\npoints: [[1, 1], [4, 1.5], [3.5, 4], [1.5, 3.5]]\n")
+    rc, text, _ = run_cli(capsys, "simulate", "--path", str(f), "--duration", "3")
+    status = next(x for x in text.splitlines() if x.startswith("status:"))
+    assert rc == 1 and status.startswith("status: infeasible (the law asks more than the robot can give")
+    assert "reached the end of the time span" not in status and "try: a longer --duration" in text
+    t = float(re.search(r"at t = ([0-9.e-]+) s \(s = ", status).group(1))
+    t_end = float(re.search(r"simulated up to t = ([0-9.e-]+) s", status).group(1))
+    rc, out, _ = run_cli(capsys, "simulate", "--path", str(f), "--duration", "3", "--json")
+    v = json.loads(out)
+    times = np.array(v["time"])
+    k = int(np.argmin(np.abs(times - t)))
+    assert times[k] == pytest.approx(t, rel=1e-5) and times[k - 1] == pytest.approx(t_end, rel=1e-5)
+    assert f"acceleration {v['desired_accel'][k]:.4g} m/s^2" in status
+    robot, path = default_robot(), load_path(f)
+    law = make_path_law("poly5", path, 3.0)
+    assert _no_tensions_within_limits(robot, path, law, times[k])
+    assert not _no_tensions_within_limits(robot, path, law, times[k - 1])
+
+
+def test_optimal_verify_says_which_grid_points_and_limit(capsys):
+    """Issue #23: 'optimal --path circle --points 101 --verify' said 'infeasible' with no reason."""
+    import re
+
+    from cli_run import run_cli
+
+    from cdpr.paths import load_path
+
+    argv = ("optimal", "--path", "examples/paths/circle.yaml", "--points", "101", "--verify")
+    rc, text, _ = run_cli(capsys, *argv)
+    why = next(x for x in text.splitlines() if x.startswith("  why: "))
+    assert rc == 1 and "forward simulation: infeasible" in text
+    m = re.search(r"at t = ([0-9.e-]+) s \(s = ([0-9.e-]+) m, between grid points (\d+) and (\d+)", why)
+    t, s, i, j = float(m.group(1)), float(m.group(2)), int(m.group(3)), int(m.group(4))
+    rc, out, _ = run_cli(capsys, *argv, "--json")
+    data = json.loads(out)
+    grid = np.array(data["s"])
+    assert grid.size == 101 and j == i + 1 and grid[i] < s < grid[j]  # between, not on, the grid points
+    assert data["verification"]["hint"] == why[len("  why: "):]
+    assert "tension limits" in why and "try more --points or a larger --margin" in why
+    # independent: the law of the printed knots has no tensions within the limits at t
+    from cdpr.trajectory import PiecewiseLaw
+
+    law = PiecewiseLaw.from_knots(np.array(data["time"]), grid, np.array(data["speed"]), np.array(data["accel"]))
+    assert _no_tensions_within_limits(default_robot(), load_path("examples/paths/circle.yaml"), law, t)
+    # and the advice works: twice the points, the same motion is followed
+    rc, text, _ = run_cli(capsys, "optimal", "--path", "examples/paths/circle.yaml", "--points", "201", "--verify")
+    assert rc == 0 and "forward simulation: ok" in text

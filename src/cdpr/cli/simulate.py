@@ -48,6 +48,7 @@ def register(sub):
 
 def run(args) -> int:
     from ..simulation import verify_law
+    from ..simulation._events import cable_label
     from ..tensions import TENSION_METHODS
 
     robot = load_robot_from_args(args)
@@ -61,6 +62,8 @@ def run(args) -> int:
     ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
                      solver=args.solver, orientation=orientation, torque_input=args.torque_input)
     rc = 0 if ver.status == "ok" else 1
+    # only the LP methods have an objective (the others ignore --objective)
+    objective = args.objective if args.method in ("thesis", "lp") else None
     if args.json:
         print_json({
             "time": ver.time,
@@ -85,24 +88,30 @@ def run(args) -> int:
             "events": ver.events,
             "status": ver.status,
             "message": ver.message,
+            "tolerances": ver.tolerances,
             "law": {"name": law.name, "duration": law.duration, "length": law.length},
             "method": args.method,
-            "objective": args.objective,
+            "objective": objective,
             "torque_input": ver.torque_input,
         })
         return rc
 
     print(f"{robot.name}: {law.name} law, {law.duration:g} s along {describe_path(path)}")
-    print(f"inverse dynamics: {args.method}, {args.objective}; torques {ver.torque_input}; {samples} comparison times")
+    print(f"inverse dynamics: {args.method}{f', {objective}' if objective else ''}; torques {ver.torque_input}; "
+          f"{samples} comparison times")
+    tol = ver.tolerances
     print(f"status: {ver.status} ({ver.message})")
-    print(f"max position error: {ver.max_position_error:.3g} m")
-    print(f"max speed error:    {ver.max_speed_error:.3g} m/s")
-    print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2")
+    if ver.status in ("infeasible", "torque_limit", "speed_limit") and np.any(ver.inverse_status != "ok"):
+        print("  try: a longer --duration (cdpr check, with the same path and law, gives the shortest one "
+              "the index guarantees)")
+    print(f"max position error: {ver.max_position_error:.3g} m (tolerance {tol['position']:.3g} m)")
+    print(f"max speed error:    {ver.max_speed_error:.3g} m/s (tolerance {tol['speed']:.3g} m/s)")
+    print(f"max accel error:    {ver.max_accel_error:.3g} m/s^2 (tolerance {tol['acceleration']:.3g} m/s^2)")
     if robot.is_rigid:
-        print(f"max orientation error: {ver.max_orientation_error:.3g} rad")
+        print(f"max orientation error: {ver.max_orientation_error:.3g} rad (tolerance {tol['orientation']:.3g} rad)")
     print(f"max tension error:  {ver.max_tension_error:.3g} N")
     print(f"tensions carried:   {ver.min_tension:.6g} .. {ver.max_tension:.6g} N "
-          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N, tolerance {tol['tension']:.3g} N)")
     with np.errstate(invalid="ignore"):
         peak = float(np.nanmax(np.abs(ver.torque) / robot.torque_max)) if np.any(np.isfinite(ver.torque)) else float("nan")
     print(f"peak |torque| / torque_max: {peak:.4g}" if robot.has_torque_limits else
@@ -111,7 +120,7 @@ def run(args) -> int:
     if ver.events:
         print("events:")
         for e in ver.events:
-            cable = f" cable {e['cable']}" if e["cable"] is not None else ""
+            cable = f" {cable_label(e['cable'])}" if e["cable"] is not None else ""
             print(f"  t = {e['time']:.9g} s: {e['kind']}{cable} ({e['value']:.6g})")
     else:
         print("events: none")
@@ -136,27 +145,33 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
         return 1
     sim = ver.simulation
     slack = bool(sim.slack.any())
-    within = bool(np.all(sim.tensions <= robot.tension_max) and np.all(sim.tensions >= robot.tension_min))
-    rc = 0 if sim.status == "ok" and within else 1
+    tol = 1e-6 * float(np.max(robot.tension_max))  # as the rigid run's verdict (verify_law)
+    within = bool(np.all(sim.tensions <= robot.tension_max + tol) and np.all(sim.tensions >= robot.tension_min - tol))
+    status = sim.status if within or sim.status != "ok" else "tension_limit"
+    rc = 0 if status == "ok" else 1
     if args.json:
         print_json({
             "time": sim.time, "desired_position": ver.desired[:, : robot.d], "obtained_position": sim.poses[:, : robot.d],
             "obtained_tension": sim.tensions, "max_position_error": ver.max_position_error,
             "min_tension": float(sim.tensions.min()), "max_tension": float(sim.tensions.max()), "slack": slack,
             "predicted_frequencies": ver.predicted_frequencies, "simulated_frequency": ver.simulated_frequency,
-            "status": sim.status if within else "tension_limit", "message": sim.message,
+            "frequency_note": ver.frequency_note,
+            "status": status, "message": sim.message, "tolerances": {"tension": tol},
             "law": {"name": law.name, "duration": law.duration, "length": law.length}, "method": args.method,
             "cable_stiffness": robot.cable_stiffness,
         })
         return rc
     print(f"{robot.name}: {law.name} law, {law.duration:g} s over {path.length:.6g} m, elastic cables "
           f"(EA {', '.join(f'{k:g}' for k in robot.cable_stiffness)} N), the rigid model's torques")
-    print(f"status: {sim.status}; tensions {'within' if within else 'OUTSIDE'} their limits"
-          f"{'; a cable went slack' if slack else ''}")
+    print(f"status: {status} (run: {sim.status}; tensions {'within' if within else 'OUTSIDE'} their limits"
+          f"{'; a cable went slack' if slack else ''})")
     print(f"max position error: {ver.max_position_error:.3g} m")
     print(f"tensions carried:   {sim.tensions.min():.6g} .. {sim.tensions.max():.6g} N "
-          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N)")
+          f"(limits {robot.tension_min.min():g} .. {robot.tension_max.max():g} N, tolerance {tol:.3g} N)")
     print("natural frequencies at the start, drums free [Hz]: "
           + ", ".join(f"{f:.4g}" for f in ver.predicted_frequencies))
-    print(f"vibration in the run: {ver.simulated_frequency:.4g} Hz (nearest predicted {ver.predicted_frequency:.4g} Hz)")
+    if np.isfinite(ver.simulated_frequency):
+        print(f"vibration in the run: {ver.simulated_frequency:.4g} Hz (nearest predicted {ver.predicted_frequency:.4g} Hz)")
+    else:
+        print(f"vibration in the run: not measured ({ver.frequency_note}; --samples sets the output times)")
     return rc

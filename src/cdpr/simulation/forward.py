@@ -5,9 +5,11 @@ r"""Forward dynamics of the whole machine (replaces the thesis's Simulink model,
 tolerances, and reports pose, twist, acceleration and the tension each cable actually carries
 (:func:`cdpr.dynamics.tensions_from_torques`). Rigid cables can only pull, so a cable whose tension
 reaches zero ends the run (status ``'slack'``): past that instant the rigid-cable model would pull
-with a negative tension, which no cable does. A pose leaving the frame or becoming singular ends
-the run too. Leaving ``[tension_min, tension_max]`` while still taut is recorded as an event but
-does not stop the run (the model stays valid; the run's status becomes ``'tension_limit'``).
+with a negative tension, which no cable does. A cable whose lower limit is 0 N (as imported CASPR
+models have) is slack only below ``-tension_tol``: resting on its limit, to rounding, it is taut.
+A pose leaving the frame or becoming singular ends the run too. Leaving ``[tension_min,
+tension_max]`` while still taut is recorded as an event but does not stop the run (the model stays
+valid; the run's status becomes ``'tension_limit'``).
 
 With friction in the drive trains the drum equations carry ``f_v omega + f_c sign(omega)``, and
 each drum with Coulomb friction slips or sticks (:mod:`._friction`): a drum whose speed reaches zero
@@ -124,7 +126,8 @@ class SimulationResult:
         Accelerations [m/s^2, rad/s^2].
     tension : ndarray, shape (K, m)
         Tension each cable carries, from the drum equation [N]; negative values never appear
-        except (to root-finding accuracy) at a terminal ``'slack'`` event.
+        except (to root-finding accuracy) at a terminal ``'slack'`` event, and down to
+        ``-tension_tol`` for a cable whose ``tension_min`` is below ``tension_tol`` (0 N).
     torque : ndarray, shape (K, m)
         Motor torques applied [N m].
     status : str
@@ -332,7 +335,9 @@ def simulate(
         How far [N] a tension may stray outside ``[tension_min, tension_max]`` before an event is
         recorded, so that a tension resting on a limit (as min-sum distributions do) does not flood
         the events with crossings at rounding level. ``1e-6 * max(tension_max)`` by default.
-        The slack threshold is exactly zero.
+        A cable is slack when its tension falls to zero, or, for a cable whose ``tension_min``
+        is below ``tension_tol`` (such as 0 N), when it falls below ``tension_min - tension_tol``:
+        a cable resting on a lower limit of 0 N is not slack.
     breakpoints : sequence of float, optional
         Times [s] where ``torque`` jumps (e.g. :attr:`cdpr.trajectory.MotionLaw.breakpoints`);
         the integration restarts there from the continuous state instead of locating the jump
