@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ._numbers import NUMBER_FORMS, PLAIN_FLOAT, PLAIN_INT
 from .robot import _show
 
-__all__ = ["yaml_module", "strict_loader", "load_yaml", "read_text_file", "read_yaml_mapping", "parse_yaml_mapping",
-           "file_header", "NUMBER_FORMS", "MAX_DEPTH", "MAX_FILE_BYTES"]
+__all__ = ["yaml_module", "strict_loader", "load_yaml", "read_text_file", "read_file_bytes", "read_yaml_mapping",
+           "parse_yaml_mapping", "file_header", "NUMBER_FORMS", "MAX_DEPTH", "MAX_FILE_BYTES"]
 
 
 def yaml_module():
@@ -36,9 +37,8 @@ _FLOAT_1_2 = r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
 # 8) and decimal fractions with an optional exponent; .inf / .nan are read and then refused by
 # the field that gets them. YAML 1.1's 0x10, 0b101, 0o17, 010, 1_000 and 1:20 (sexagesimal,
 # 80) are refused rather than read as numbers nobody meant.
-_PLAIN_INT = r"[-+]?(?:0|[1-9][0-9]*)"
-_PLAIN_FLOAT = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)"
-NUMBER_FORMS = "only plain decimal and exponent forms are accepted (e.g. 80, 0.08, 5e-4)"
+# (PLAIN_INT, PLAIN_FLOAT: the grammar of cdpr._numbers, shared with the command line and the
+# XML model readers.)
 #: Deepest nesting of lists and mappings a robot or sweep file may have (a robot file needs 4).
 MAX_DEPTH = 32
 #: Largest robot or sweep file read [bytes].
@@ -61,7 +61,7 @@ def strict_loader():
     import re
 
     yaml = yaml_module()
-    plain_int, plain_float = re.compile(_PLAIN_INT + r"\Z"), re.compile(r"(?:" + _PLAIN_FLOAT + r")\Z")
+    plain_int, plain_float = re.compile(PLAIN_INT + r"\Z"), re.compile(r"(?:" + PLAIN_FLOAT + r")\Z")
 
     class Refused(yaml.MarkedYAMLError):
         """Valid YAML that a robot or sweep file may not use."""
@@ -156,6 +156,17 @@ def load_yaml(text: str, where: str, error=ValueError):
 def read_text_file(path, what: str, error=ValueError, limit: int = MAX_FILE_BYTES) -> str:
     """The UTF-8 text of a regular file of at most ``limit`` bytes; ``error`` with one line otherwise
     (missing, a folder, a FIFO or device, too large, not UTF-8, unreadable)."""
+    data = read_file_bytes(path, what, error, limit)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise error(f"{what}: {path}: cannot read (UnicodeDecodeError: not UTF-8 text)") from None
+
+
+def read_file_bytes(path, what: str, error=ValueError, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes; ``error`` with one line otherwise
+    (missing, a folder, a FIFO or device, too large, unreadable). A FIFO is refused before it is
+    opened (and opened without blocking), so a reader never waits for a writer."""
     import os
     import stat
 
@@ -182,10 +193,7 @@ def read_text_file(path, what: str, error=ValueError, limit: int = MAX_FILE_BYTE
         raise error(f"{what}: {path}: cannot read ({exc.strerror or type(exc).__name__})") from None
     if len(data) > limit:
         raise error(f"{what}: {path}: more than the {limit} bytes a {what} may have")
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise error(f"{what}: {path}: cannot read (UnicodeDecodeError: not UTF-8 text)") from None
+    return data
 
 
 def parse_yaml_mapping(text: str, where: str, label: str, error=ValueError) -> dict:

@@ -7,6 +7,7 @@ input, so that a script or a test runner can use the answer.
 
 from __future__ import annotations
 
+from .._numbers import parse_number
 from .common import CLIError, add_robot_arguments, load_robot_from_args, positive_float, positive_int, print_json
 from .index import add_path_arguments, add_solver_argument, path_object_from_args
 
@@ -28,7 +29,7 @@ def law_from_args(args, path):
         if args.law != "trapezoid":
             raise CLIError("--accel-fraction: only for --law trapezoid")
         try:
-            params["accel_fraction"] = float(fraction)
+            params["accel_fraction"] = parse_number(fraction)
         except ValueError:
             raise CLIError(f"--accel-fraction: expected a number in (0, 0.5], got {fraction!r}") from None
     try:

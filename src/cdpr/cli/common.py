@@ -9,6 +9,7 @@ import sys
 import numpy as np
 
 from .._limits import LazyRows
+from .._numbers import parse_number
 from ..robot import _show
 
 
@@ -54,7 +55,7 @@ def parse_vector(option: str, text: str, size: int, unit: str = "m") -> np.ndarr
 
     parts = [p for p in str(text).replace(" ", "").split(",")]
     try:
-        values = [float(p) for p in parts]
+        values = [parse_number(p) for p in parts]
     except ValueError:
         raise CLIError(f"{option}: expected {size} comma-separated numbers [{unit}], got {_show(text)}") from None
     if len(values) != size:
@@ -99,8 +100,8 @@ def positive_int(option: str, text: str, minimum: int = 1, maximum: int = MAX_CO
 
 def positive_float(option: str, text: str, unit: str) -> float:
     try:
-        v = float(text)
-    except (TypeError, ValueError):
+        v = parse_number(text)
+    except ValueError:
         raise CLIError(f"{option}: expected a number [{unit}], got {_show(text)}") from None
     if not math.isfinite(v) or v <= 0:
         raise CLIError(f"{option}: must be a finite number > 0 {unit}, got {_show(text)}")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._numbers import parse_number
 from ..robot import _show
 from .common import (
     FIGURE_FORMATS,
@@ -66,7 +67,7 @@ def run(args) -> int:
     # point): 50000 points stay within the 1 GB memory bound
     points = positive_int("--points", args.points, minimum=3, maximum=MAX_OPTIMAL_POINTS)
     try:
-        margin = float(args.margin)
+        margin = parse_number(args.margin)
     except ValueError:
         raise CLIError(f"--margin: expected a number in [0, 0.5) [-], got {_show(args.margin)}") from None
     if not (0.0 <= margin < 0.5):

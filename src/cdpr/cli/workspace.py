@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+from .._numbers import parse_number
 from ..robot import _show
 from ._engine import add_engine_arguments
 from .common import CLIError, FIGURE_FORMATS, add_robot_arguments, load_robot_from_args, output_file
@@ -46,8 +47,8 @@ def register(sub):
 
 def _angle(option: str, text) -> float:
     try:
-        v = float(text)
-    except (TypeError, ValueError):
+        v = parse_number(text)
+    except ValueError:
         raise CLIError(f"{option}: expected an angle [rad], got {_show(text)}") from None
     if not (math.isfinite(v) and 0 <= v <= math.pi):
         raise CLIError(f"{option}: expected an angle in [0, pi] rad, got {_show(text)}")
