@@ -227,6 +227,92 @@ def _fuzz(tmp_path, seed, robots, options, slow=False):
     return seen
 
 
+# ---------------------------------------------------------------------------- imported models
+INTEROP = ROOT / "tests" / "data" / "interop"
+MODELS = [("caspr", "planar_xy_bodies.xml", "planar_xy_cables.xml"), ("caspr", "cogiro_bodies.xml", "cogiro_cables.xml"),
+          ("caspr", "point_xz_bodies.xml", "point_xz_cables.xml"), ("wirex", "thesis_planar4.wcrfx"),
+          ("wirex", "cogiro.wcrfx"), ("wirex", "ipanema1_placeholder_inertia.wcrfx")]
+ENCODINGS = ["klingon", "rot13", "idna", "punycode", "base64", "utf-16", "utf-32", "latin-1", "ascii", "utf-7",
+             "cp037", "x" * 300, ""]
+_NUMBER = __import__("re").compile(r"-?[0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?")
+
+
+def _mutate_xml(rng, text):
+    """One to three mutations of a model file's text: a number (the option values' bad numbers
+    and huge, tiny and non-finite ones), the declared encoding, an element repeated, removed or
+    nested deeply, a long comment, a truncation or a byte flip."""
+    for _ in range(rng.randint(1, 3)):
+        op = rng.random()
+        if op < 0.45:
+            found = list(_NUMBER.finditer(text))
+            if found:
+                m = rng.choice(found)
+                value = rng.choice(NUMBERS) if rng.random() < 0.6 else f"{_weird(rng)}"
+                text = text[:m.start()] + value + text[m.end():]
+        elif op < 0.55:
+            enc = rng.choice(ENCODINGS)
+            text = text.replace('encoding="utf-8"', f'encoding="{enc}"', 1)
+        elif op < 0.7:
+            lines = text.splitlines(keepends=True)
+            i = rng.randrange(len(lines))
+            j = min(len(lines), i + rng.randint(1, 6))
+            if rng.random() < 0.5:
+                del lines[i:j]
+            else:
+                lines[i:i] = lines[i:j] * rng.choice([2, 10, 200])
+            text = "".join(lines)
+        elif op < 0.78:
+            n = rng.choice([10, 1000, 100000])
+            at = text.rfind("</")
+            text = text[:at] + "<a>" * n + "</a>" * n + text[at:]
+        elif op < 0.85:
+            at = text.find("?>") + 2
+            text = text[:at] + "<!--" + "-x" * rng.choice([10, 10000, 1000000]) + "-->" + text[at:]
+        elif op < 0.93:
+            text = text[:rng.randrange(len(text))]
+        else:
+            i = rng.randrange(len(text))
+            text = text[:i] + rng.choice(["\x00", "<", "&", "&bogus;", "]]>", "\ud800", "\u202e", '"']) + text[i + 1:]
+    return text
+
+
+def _fuzz_models(tmp_path, seed, cases):
+    """Mutated CASPR and WireX files through ``cdpr import``: exit 0 with the robot file written,
+    or exit 2 with one line and nothing written."""
+    rng = random.Random(seed)
+    seen = {0: 0, 2: 0}
+    for k in range(cases):
+        fmt, *names = rng.choice(MODELS)
+        inputs = []
+        for n, name in enumerate(names):
+            text = (INTEROP / name).read_text(encoding="utf-8")
+            if n == len(names) - 1 or rng.random() < 0.5:
+                text = _mutate_xml(rng, text)
+            p = tmp_path / f"c{k}_{name}"
+            p.write_bytes(text.encode("utf-8", "surrogatepass"))
+            inputs.append(p)
+        out = tmp_path / f"c{k}.yaml"
+        rc = _check(["import", fmt, *map(str, inputs), "--out", str(out)])
+        seen[rc] += 1
+        assert out.exists() == (rc == 0), (k, fmt, names)
+        for p in inputs + [out]:
+            if p.exists():
+                p.unlink()
+        assert list(tmp_path.iterdir()) == [], k  # nothing left behind
+    return seen
+
+
+def test_fuzzed_model_files_end_in_a_robot_file_or_one_line(tmp_path):
+    seen = _fuzz_models(tmp_path, seed=20261221, cases=120)
+    assert seen[0] > 10 and seen[2] > 60, seen  # both imports and refusals are exercised
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_fuzzed_model_files_larger_run(tmp_path, seed):
+    _fuzz_models(tmp_path, seed=seed, cases=1000)
+
+
 def test_fuzzed_robot_files_and_options_end_in_0_or_one_line(tmp_path):
     seen = _fuzz(tmp_path, seed=20261215, robots=140, options=120)
     assert seen[0] > 50 and seen[2] > 100, seen  # both accepted and refused cases are exercised

@@ -291,3 +291,174 @@ def test_option_values_are_cut_in_messages(capsys, argv, option):
     """A long option value is shown cut to a readable length, never whole."""
     err = _one_line_error(capsys, main(argv), option, "...")
     assert len(err) < 300, err
+
+
+# ---------------------------------------------------------------------------- imported models, one number grammar
+INTEROP = __import__("pathlib").Path(__file__).resolve().parent / "data" / "interop"
+
+
+def _model(tmp_path, name, old="", new="", count=1):
+    """A copy of an interop fixture in ``tmp_path`` with ``old`` replaced by ``new``."""
+    text = (INTEROP / name).read_text()
+    if old:
+        assert text.count(old) >= count, (name, old)
+        text = text.replace(old, new, count)
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def _import(tmp_path, caspr=None, wirex=None, extra=()):
+    """``cdpr import`` of a CASPR pair (paths) or a WireX file to ``tmp_path/out.yaml``."""
+    what = ["caspr", str(caspr[0]), str(caspr[1])] if caspr else ["wirex", str(wirex)]
+    return main(["import", *what, "--out", str(tmp_path / "out.yaml"), *extra])
+
+
+def _nothing_written(tmp_path, *inputs):
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in inputs)
+
+
+@pytest.mark.parametrize("argv, parts", [
+    (["check", "--duration", "1_5"], ["--duration: expected a number [s], got '1_5'"]),
+    (["check", "--duration", "\u0661\u0665"], ["--duration: expected a number [s], got"]),
+    (["check", "--duration", "\uff11\uff15"], ["--duration: expected a number [s], got"]),
+    (["check", "--duration", " 15"], ["--duration: expected a number [s], got ' 15'"]),
+    (["index", "--points", "2", "--start", "\u0663,\u0662"], ["--start: expected 2 comma-separated numbers [m], got"]),
+    (["index", "--points", "2", "--start", "3,2_0"], ["--start: expected 2 comma-separated numbers [m], got '3,2_0'"]),
+    (["index", "--points", "2", "--speed", "1_0"], ["--speed: expected 1 comma-separated numbers [m/s], got '1_0'"]),
+    (["simulate", "--law", "trapezoid", "--accel-fraction", "0_2"], ["--accel-fraction: expected a number in (0, 0.5]"]),
+    (["optimal", "--margin", "0_1"], ["--margin: expected a number in [0, 0.5) [-], got '0_1'"]),
+    (["map", "--direction", "1,0", "--dpi", "1_60"], ["--dpi: expected a number [dots per inch], got '1_60'"]),
+])
+def test_options_read_numbers_as_the_files_do(capsys, argv, parts):
+    """``--duration 1_5`` was 15 s and ``--start ٣,٢`` the point (3, 2) (Python's float reads
+    underscores and every script's digits), while a robot file refuses ``1_000``."""
+    _one_line_error(capsys, main(argv), *parts)
+
+
+@pytest.mark.parametrize("argv, expected", [(["--duration", "1.5e0"], "1.5 s"), (["--duration", "+.15E1"], "1.5 s")])
+def test_options_still_read_plain_decimal_and_exponent_forms(capsys, argv, expected):
+    assert main(["check", "--samples", "5", *argv]) in (0, 1)
+    assert f"poly5 law, {expected} over" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("value", ["1_0", "\uff11\uff10", "\u0661\u0660", "0x10"])
+def test_xml_numbers_read_as_the_files_do(tmp_path, capsys, value):
+    bodies = _model(tmp_path, "planar_xy_bodies.xml", "<mass>10</mass>", f"<mass>{value}</mass>")
+    cables = _model(tmp_path, "planar_xy_cables.xml")
+    _one_line_error(capsys, _import(tmp_path, caspr=(bodies, cables)),
+                    "link_rigid.physical.mass: not a number:", "[kg]")
+    wirex = _model(tmp_path, "thesis_planar4.wcrfx", 'mass="0.08"', f'mass="{value}"')
+    _one_line_error(capsys, _import(tmp_path, wirex=wirex), "robot.platform.mass: not a number:", "[kg]")
+    _nothing_written(tmp_path, bodies, cables, wirex)
+
+
+@pytest.mark.parametrize("encoding", ["klingon", "rot13", "idna", "punycode"])
+def test_an_unknown_encoding_in_the_xml_declaration_is_one_line(tmp_path, capsys, encoding):
+    """``encoding="klingon"`` raised LookupError out of the parser (rot13: not a text encoding;
+    idna, punycode: UnicodeError, ValueError)."""
+    decl = '<?xml version="1.0" encoding="utf-8"?>'
+    wirex = _model(tmp_path, "thesis_planar4.wcrfx", decl, f'<?xml version="1.0" encoding="{encoding}"?>')
+    _one_line_error(capsys, _import(tmp_path, wirex=wirex), "WireX file:", "not valid XML")
+    bodies = _model(tmp_path, "planar_xy_bodies.xml", decl, f'<?xml version="1.0" encoding="{encoding}"?>')
+    cables = _model(tmp_path, "planar_xy_cables.xml")
+    _one_line_error(capsys, _import(tmp_path, caspr=(bodies, cables)), "CASPR bodies file:", "not valid XML")
+    _nothing_written(tmp_path, wirex, bodies, cables)
+
+
+def test_a_wirex_gear_ratio_beyond_the_float_range_is_one_line(tmp_path, capsys):
+    """``gear_ratio="1e308"`` raised OverflowError in inertia * gear_ratio**2."""
+    wirex = _model(tmp_path, "thesis_planar4.wcrfx", 'gear_ratio="2"', 'gear_ratio="1e308"')
+    _one_line_error(capsys, _import(tmp_path, wirex=wirex),
+                    "winch 'thesis-drum'.motor.gear_ratio: 1e+308 makes the drum inertia", "beyond the float range")
+    _nothing_written(tmp_path, wirex)
+
+
+def test_model_files_must_be_regular_files(tmp_path, capsys):
+    """A folder, a device: refused as the robot files refuse them (the FIFO: below, in a process
+    of its own, for it blocked the reader forever)."""
+    cables = INTEROP / "planar_xy_cables.xml"
+    _one_line_error(capsys, _import(tmp_path, caspr=(tmp_path, cables)), "CASPR bodies file:", "is a directory")
+    if os.path.exists("/dev/zero"):
+        _one_line_error(capsys, _import(tmp_path, wirex="/dev/zero"), "WireX file: /dev/zero: not a regular file")
+        _one_line_error(capsys, _import(tmp_path, caspr=(INTEROP / "planar_xy_bodies.xml", "/dev/zero")),
+                        "CASPR cables file: /dev/zero: not a regular file")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["caspr", "wirex"])
+def test_a_fifo_given_as_a_model_file_is_refused_without_waiting(tmp_path, fmt):
+    fifo = tmp_path / "model.xml"
+    os.mkfifo(fifo)
+    what = [str(fifo), str(INTEROP / "planar_xy_cables.xml")] if fmt == "caspr" else [str(fifo)]
+    try:
+        p = subprocess.run([sys.executable, "-m", "cdpr", "import", fmt, *what, "--out", str(tmp_path / "o.yaml")],
+                           capture_output=True, timeout=120)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the import waited for a writer of the FIFO")
+    assert p.returncode == 2 and p.stderr.count(b"\n") == 1 and b"Traceback" not in p.stderr, p.stderr
+    assert b"model.xml: not a regular file (a device, FIFO or socket)" in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["model.xml"]
+
+
+def test_model_files_are_bounded_before_they_are_parsed(tmp_path, capsys):
+    """A 50 MB comment took over a minute (ElementTree.parse feeds expat 64 kB at a time, and
+    expat 2.5 scans an unfinished token again from its start at each piece): files beyond
+    MAX_MODEL_BYTES are refused by their size, and the rest is parsed in one piece."""
+    from cdpr.interop._xml import MAX_MODEL_BYTES
+
+    decl = '<?xml version="1.0" encoding="utf-8"?>\n'
+    size = len((INTEROP / "thesis_planar4.wcrfx").read_bytes())
+    pad = "<!--" + "x" * (MAX_MODEL_BYTES - size - 6) + "-->"  # one byte over
+    big = _model(tmp_path, "thesis_planar4.wcrfx", decl, decl + pad)
+    assert big.stat().st_size == MAX_MODEL_BYTES + 1
+    _one_line_error(capsys, _import(tmp_path, wirex=big),
+                    f"{MAX_MODEL_BYTES + 1} bytes, more than the {MAX_MODEL_BYTES} a WireX file may have")
+    _nothing_written(tmp_path, big)
+    big.write_text((INTEROP / "thesis_planar4.wcrfx").read_text().replace(decl, decl + pad.replace("x", "", 1)))
+    assert big.stat().st_size == MAX_MODEL_BYTES  # at the limit: read, the same robot file as without the comment
+    assert _import(tmp_path, wirex=big) == 0
+    assert _import(tmp_path, wirex=INTEROP / "thesis_planar4.wcrfx", extra=["--out", str(tmp_path / "ref.yaml")]) == 0
+    capsys.readouterr()
+    body = lambda name: (tmp_path / name).read_text().split("\n", 1)[1]  # noqa: E731 (after the source line)
+    assert body("out.yaml") == body("ref.yaml")
+
+
+@pytest.mark.parametrize("fmt, which", [("caspr", 0), ("caspr", 1), ("wirex", 0)])
+def test_import_refuses_to_write_over_its_own_input(tmp_path, capsys, fmt, which):
+    """``import caspr B C --out B --force`` replaced its own input without a word."""
+    inputs = ([_model(tmp_path, "planar_xy_bodies.xml"), _model(tmp_path, "planar_xy_cables.xml")] if fmt == "caspr"
+              else [_model(tmp_path, "thesis_planar4.wcrfx")])
+    before = [p.read_bytes() for p in inputs]
+    (tmp_path / "link.xml").symlink_to(inputs[which].name)
+    for out, shown in ((inputs[which], inputs[which]), (tmp_path / "link.xml", tmp_path / "link.xml")):
+        rc = main(["import", fmt, *map(str, inputs), "--out", str(out), "--force"])
+        label = ("BODIES.xml", "CABLES.xml")[which] if fmt == "caspr" else "FILE.wcrfx"
+        _one_line_error(capsys, rc, f"--out: '{shown}' is the input {label}; write the robot file elsewhere")
+    assert [p.read_bytes() for p in inputs] == before
+
+
+@pytest.mark.parametrize("where", ["fsync", "write"])
+def test_export_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys, monkeypatch, where):
+    """The second file's write (or its fsync) fails with ENOSPC: no file, no .tmp, no folder."""
+    import cdpr.interop.caspr as caspr_module
+
+    real_fdopen, opened = os.fdopen, []
+
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    def fdopen(fd, *args, **kwargs):
+        fh = real_fdopen(fd, *args, **kwargs)
+        opened.append(fh)
+        if len(opened) == 2:
+            fh.write = full
+        return fh
+
+    if where == "fsync":
+        monkeypatch.setattr(caspr_module.os, "fsync", full)
+    else:
+        monkeypatch.setattr(caspr_module.os, "fdopen", fdopen)
+    rc = main(["export", "caspr", "--out", str(tmp_path / "new" / "model")])
+    _one_line_error(capsys, rc, "cdpr export: error: No space left on device")
+    assert list(tmp_path.iterdir()) == []

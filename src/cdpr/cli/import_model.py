@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+
+from ..robot import _show
 from .common import CLIError, output_file, print_json
 
 
@@ -31,6 +34,11 @@ def run(args) -> int:
     from ..interop import import_caspr, import_wirex
 
     out = output_file("--out", args.out, args.force)
+    inputs = (("BODIES.xml", args.bodies), ("CABLES.xml", args.cables)) if args.format == "caspr" else \
+        (("FILE.wcrfx", args.file),)
+    for label, given in inputs:  # --force would replace a model file by the robot file read from it
+        if out.exists() and os.path.exists(given) and os.path.samefile(out, given):
+            raise CLIError(f"--out: {_show(args.out)} is the input {label}; write the robot file elsewhere")
     if args.format == "caspr":
         model = import_caspr(args.bodies, args.cables, cable_set=args.cable_set)
         overrides = args.overrides

@@ -6,19 +6,29 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from ..robot import RobotError
+from .._numbers import parse_number
+from ..robot import RobotError, _show
 
 
 class ModelFileError(RobotError):
     """A model file that cannot be imported: the message names the file, the element and the value."""
 
 
+#: Largest model file read [bytes]: CASPR's and WireX's model files have a few kB to a few
+#: hundred kB; 4 MiB of the densest XML (``<a/>`` repeated) is a tree of about 100 MB.
+MAX_MODEL_BYTES = 4 * 1024 * 1024
+
+
 def read_xml(path, what: str, root_tag: str) -> ET.Element:
     """The root element of an XML file, which must be ``root_tag``.
+
+    The file must be a regular file (not a folder, FIFO or device: the robot files' check) of at
+    most :data:`MAX_MODEL_BYTES`; it is parsed in one piece (expat 2.5 scans a token that spans
+    the 64 kB pieces :func:`xml.etree.ElementTree.parse` feeds it again from its start at every
+    piece, so a long comment took time growing with the square of its length).
 
     Parameters
     ----------
@@ -27,26 +37,36 @@ def read_xml(path, what: str, root_tag: str) -> ET.Element:
         The file's role for messages, e.g. ``'CASPR bodies file'``.
     root_tag : str
         The expected root element.
+
+    Raises
+    ------
+    ModelFileError
+        One line: the file cannot be read, is too large, is not valid XML (also an unknown
+        encoding in its declaration) or has another root element.
     """
-    p = Path(path)
-    if not p.exists():
-        raise ModelFileError(f"{what}: {path}: no such file")
-    if p.is_dir():
-        raise ModelFileError(f"{what}: {path}: is a directory, not a file")
+    from .._yaml import read_file_bytes
+
+    data = read_file_bytes(path, what, ModelFileError, MAX_MODEL_BYTES)
+    parser = ET.XMLParser()
     try:
-        root = ET.parse(p).getroot()
+        parser.feed(data)
+        root = parser.close()
     except ET.ParseError as exc:
         line, col = getattr(exc, "position", (0, 0))
         raise ModelFileError(f"{what}: {path}: not valid XML (line {line}, column {col + 1})") from None
-    except OSError as exc:
-        raise ModelFileError(f"{what}: {path}: cannot read ({exc.__class__.__name__})") from None
+    except LookupError as exc:  # encoding="klingon", or a codec that is not a text encoding
+        raise ModelFileError(f"{what}: {path}: not valid XML (the declared encoding cannot be read: "
+                             f"{_show(str(exc))[1:-1]})") from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # a multi-byte or broken codec, ...
+        raise ModelFileError(f"{what}: {path}: not valid XML ({type(exc).__name__}: {_show(str(exc))[1:-1]})") from None
     if root.tag != root_tag:
-        raise ModelFileError(f"{what}: {path}: root element <{root.tag}>, expected <{root_tag}>")
+        raise ModelFileError(f"{what}: {path}: root element <{_show(root.tag)[1:-1]}>, expected <{root_tag}>")
     return root
 
 
 def numbers(text, where: str, count: int | None = None, unit: str = "") -> np.ndarray:
-    """Whitespace-separated finite numbers of an element's text or an attribute."""
+    """Whitespace-separated finite numbers of an element's text or an attribute, in the grammar
+    of :func:`cdpr._numbers.parse_number` (``1_000`` and other scripts' digits are refused)."""
     unit_s = f" [{unit}]" if unit else ""
     if text is None or not str(text).strip():
         raise ModelFileError(f"{where}: missing{unit_s}")
@@ -54,14 +74,14 @@ def numbers(text, where: str, count: int | None = None, unit: str = "") -> np.nd
     out = []
     for part in parts:
         try:
-            v = float(part)
+            v = parse_number(part)
         except ValueError:
-            raise ModelFileError(f"{where}: not a number: {' '.join(parts)!r}{unit_s}") from None
+            raise ModelFileError(f"{where}: not a number: {_show(' '.join(parts))}{unit_s}") from None
         if not math.isfinite(v):
-            raise ModelFileError(f"{where}: non-finite value {part!r}{unit_s}")
+            raise ModelFileError(f"{where}: non-finite value {_show(part)}{unit_s}")
         out.append(v)
     if count is not None and len(out) != count:
-        raise ModelFileError(f"{where}: expected {count} numbers{unit_s}, got {len(out)} ({' '.join(parts)!r})")
+        raise ModelFileError(f"{where}: expected {count} numbers{unit_s}, got {len(out)} ({_show(' '.join(parts))})")
     return np.array(out)
 
 

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..robot import _show
 from ..robot_file import FORMAT
 from ._xml import ImportedModel, ModelFileError, child, number, numbers, read_xml
 
@@ -121,12 +122,16 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     return _import_caspr(bodies, cables, cable_set, others=True)
 
 
-def _set_imports(bodies, cables, cable_set: str) -> bool:
-    """Whether ``cable_set`` of the file imports as a valid robot."""
+#: Most other cable sets tried for the hint of a refused one (CASPR's models have a few).
+MAX_HINT_SETS = 100
+
+
+def _set_imports(bodies, cables, cable_set: str, roots) -> bool:
+    """Whether ``cable_set`` of the file imports as a valid robot (``roots``: the files as read)."""
     from ..robot import RobotError
 
     try:
-        _import_caspr(bodies, cables, cable_set, others=False).robot()
+        _import_caspr(bodies, cables, cable_set, others=False, roots=roots).robot()
     except RobotError:
         return False
     return True
@@ -136,14 +141,16 @@ def _read_cable_set(cset, cw: str, kind, jtype: str, base, com, rigid: bool, not
     """The cables of one ``<cable_set>``: names, anchors and attachments (in the plane for a
     planar joint), tension limits [N] and axial stiffnesses EA [N] (``inf``: ideal cable)."""
     anchors, atts, tmin, tmax, names, stiffness, diameters = [], [], [], [], [], [], []
+    seen = set()
     for n, cab in enumerate(cset):
         if cab.tag not in _CABLE_MODELS:
             raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only " + " and ".join(
                 f"<{t}>" for t in _CABLE_MODELS) + " (driven cables, rigid or linearly elastic)")
         name = cab.get("name") or str(n + 1)
-        if name in names:  # CASPR does not require unique names; a robot file does
+        if name in seen:  # CASPR does not require unique names; a robot file does
             notes.append(f"cable name {name!r} repeats: cable {n + 1} is named {name + f'#{n + 1}'!r}")
             name = f"{name}#{n + 1}"
+        seen.add(name)
         w = f"{cw}.{name}"
         aref = cab.get("attachment_reference")
         if aref not in ("com", "joint"):
@@ -200,10 +207,11 @@ def _read_cable_set(cset, cw: str, kind, jtype: str, base, com, rigid: bool, not
     return names, anchors, atts, tmin, tmax, stiffness
 
 
-def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
+def _import_caspr(bodies, cables, cable_set, others: bool, roots=None) -> ImportedModel:
     bfile, cfile = f"CASPR bodies file {bodies}", f"CASPR cables file {cables}"
-    broot = read_xml(bodies, "CASPR bodies file", "bodies_system")
-    croot = read_xml(cables, "CASPR cables file", "cables")
+    if roots is None:  # read once: the hint of a refused cable set tries the others on the same roots
+        roots = (read_xml(bodies, "CASPR bodies file", "bodies_system"), read_xml(cables, "CASPR cables file", "cables"))
+    broot, croot = roots
     notes = []
 
     links = child(broot, "links", bfile)
@@ -283,7 +291,7 @@ def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
         want = ids[0]
     chosen = [s for s in sets if s.get("id") == want]
     if not chosen:
-        raise ModelFileError(f"{cfile}: no <cable_set id={want!r}>; the file has {ids}")
+        raise ModelFileError(f"{cfile}: no <cable_set id={_show(want)}>; the file has {_show(ids)}")
     cw = f"{cfile}: cable_set {want!r}"
     rigid = motion.endswith("rigid")
     try:
@@ -291,9 +299,12 @@ def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
     except ModelFileError as exc:
         if not others:
             raise
-        good = [i for i in ids if i != want and _set_imports(bodies, cables, i)]
+        tried = [i for i in dict.fromkeys(ids) if i != want][:MAX_HINT_SETS]
+        good = [i for i in tried if _set_imports(bodies, cables, i, roots)]
         hint = (f"the file's cable sets that import: {', '.join(repr(i) for i in good)} (choose one with --cable-set)"
                 if good else "no other cable set of this file imports")
+        if len(set(ids) - {want}) > len(tried):
+            hint += f" (of the first {len(tried)} other sets; the file has {len(set(ids) - {want})})"
         raise ModelFileError(f"{exc}; {hint}") from None
     if any(math.isfinite(k) for k in stiffness):
         notes.append("<cable_linear_spring> K read as cable_stiffness EA [N]: CASPR's spring rate K/l takes the "

@@ -50,6 +50,8 @@ to give it with ``--set platform.inertia=[Ixx,Iyy,Izz]``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..robot_file import FORMAT, apply_overrides
@@ -188,8 +190,12 @@ def import_wirex(path, overrides=()) -> ImportedModel:
         omega = _opt(motor, "angular_velocity", f"{ww}.motor", "rad/s") or 0.0
         vmax = _opt(wc, "max_velocity", f"{ww}.cable", "m/s") or 0.0
         caps = [x for x in (omega / gear if omega > 0 else 0.0, vmax / r if vmax > 0 else 0.0) if x > 0]
+        drum_inertia = inertia * gear * gear  # float ** would raise OverflowError beyond the float range
+        if not math.isfinite(drum_inertia):
+            raise ModelFileError(f"{ww}.motor.gear_ratio: {gear:g} makes the drum inertia inertia * gear_ratio^2 "
+                                 f"({inertia:g} kg m^2 * {gear:g}^2) beyond the float range")
         drum_r.append(r)
-        drum_i.append(inertia * gear**2)
+        drum_i.append(drum_inertia)
         speed.append(min(caps) if caps else None)
         for key in ("dfriction", "sfriction"):
             if (_opt(drum, key, f"{ww}.drum", "") or 0.0) != 0:
