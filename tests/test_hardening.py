@@ -462,3 +462,52 @@ def test_export_on_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, capsys, 
     rc = main(["export", "caspr", "--out", str(tmp_path / "new" / "model")])
     _one_line_error(capsys, rc, "cdpr export: error: No space left on device")
     assert list(tmp_path.iterdir()) == []
+
+
+def _main_warnings_as_errors(argv):
+    """``main(argv)`` with warnings raised as errors: a numpy warning printed on stderr is a second
+    line (pytest's own warning capture would hide it)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return main(argv)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["validate", "--set", "cables.1.anchor=[1e308,0]", "--set", "cables.2.anchor=[-1e308,0]"],
+     "cables.1.anchor: [1.e+308, 0.e+000] m is outside the accepted range"),
+    (["validate", str(INTEROP.parents[2] / "examples" / "robots" / "planar_rigid_4.yaml"),
+      "--set", "cables.1.anchor=[1e308,0]", "--set", "cables.2.anchor=[-1e308,0]"], "is outside the accepted range"),
+    (["validate", SPATIAL, "--set", "platform.inertia=[[1e308,1e308,0],[-1e308,1e308,0],[0,0,1]]"],
+     "platform.inertia: tensor must be symmetric"),
+])
+def test_far_values_are_refused_without_a_numpy_warning(capsys, argv, message):
+    """Anchors at +-1e308: the coincident-anchor check's difference overflowed (numpy's
+    RuntimeWarning on stderr before the one line); so did the inertia's symmetry check."""
+    _one_line_error(capsys, _main_warnings_as_errors(argv), message)
+
+
+@pytest.mark.parametrize("names, edits, message", [
+    (("cogiro_bodies.xml", "cogiro_cables.xml"), [('<inertia ref="com">', '<inertia ref="joint">'), (
+        "<com_location>-0.034 -0.013 0.264</com_location>", "<com_location>1e200 0 0</com_location>")],
+     "platform.inertia: non-finite value"),
+    (("cogiro_bodies.xml", "cogiro_cables.xml"), [('q_max="7.0 5.0 5.0', 'q_max="1e308 1e308 1e308'), (
+        "<location>0.0 0.0 0.0</location>", "<location>1e308 1e308 1e308</location>")],
+     "frame.max[0]: non-finite value inf m"),
+    (("cogiro.wcrfx",), [('<base x="-7.175"', '<base x="1e308"'), ('<base x="-7.316"', '<base x="-1e308"')],
+     "cables.1.anchor: [ 1.000e+308, -5.244e+000, 5.462e+000] m is outside the accepted range"),
+])
+def test_model_sums_beyond_the_float_range_are_one_line(tmp_path, capsys, names, edits, message):
+    """Huge but finite numbers whose sums overflow (a far centre of mass moving the inertia from the
+    joint, a joint range added to a far parent location, anchors at +-1e308 compared): one line
+    naming the robot's field, no numpy warning."""
+    inputs = [_model(tmp_path, n) for n in names]
+    text = inputs[0].read_text()
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    inputs[0].write_text(text)
+    argv = ["import", "caspr" if len(names) == 2 else "wirex", *map(str, inputs), "--out", str(tmp_path / "out.yaml")]
+    _one_line_error(capsys, _main_warnings_as_errors(argv), message)
+    _nothing_written(tmp_path, *inputs)

@@ -105,6 +105,14 @@ def _show(value) -> str:
     return text if len(text) <= _SHOW_LEN else text[:_SHOW_LEN - 3] + "..."
 
 
+def _near(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two points coincide within 1e-12 m in every coordinate (``np.allclose`` with
+    ``rtol=0``, without its overflow warning for points near +-1e308, which are refused later by
+    their range)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return bool(np.all(np.abs(a - b) <= 1e-12))
+
+
 def _readonly(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
@@ -256,7 +264,7 @@ class Robot:
 
         for i in range(m):
             for j in range(i + 1, m):
-                same_anchor = np.allclose(anchors[i], anchors[j], rtol=0, atol=1e-12)
+                same_anchor = _near(anchors[i], anchors[j])
                 if same_anchor and not rigid:
                     raise RobotError(
                         f"cables.{names[j]}.anchor: coincides with cables.{names[i]}.anchor "
@@ -270,9 +278,7 @@ class Robot:
             att = self._matrix("attachments", self.attachments, d, "m", rows=m)
             for i in range(m):
                 for j in range(i + 1, m):
-                    if np.allclose(anchors[i], anchors[j], rtol=0, atol=1e-12) and np.allclose(
-                        att[i], att[j], rtol=0, atol=1e-12
-                    ):
+                    if _near(anchors[i], anchors[j]) and _near(att[i], att[j]):
                         raise RobotError(
                             f"cables.{names[j]}: anchor and attachment both coincide with "
                             f"cables.{names[i]} ({_fmt(anchors[i])} m, {_fmt(att[i])} m)"
@@ -312,7 +318,9 @@ class Robot:
                     )
             if not np.all(np.isfinite(J)):
                 raise RobotError(f"platform.inertia: non-finite value {_fmt(J)} kg m^2")
-            if not np.allclose(J, J.T, rtol=1e-12, atol=1e-15):
+            with np.errstate(over="ignore", invalid="ignore"):  # J - J.T of entries near 1e308: inf, not symmetric
+                symmetric = np.allclose(J, J.T, rtol=1e-12, atol=1e-15)
+            if not symmetric:
                 raise RobotError(f"platform.inertia: tensor must be symmetric, got {_fmt(J)} kg m^2")
             smallest = float(np.linalg.eigvalsh(J).min())
             if smallest <= 0:

@@ -89,6 +89,22 @@ def number(text, where: str, unit: str = "") -> float:
     return float(numbers(text, where, 1, unit)[0])
 
 
+def quiet_overflow(importer):
+    """``importer`` with numpy's overflow and invalid-value warnings off: a model's numbers are
+    finite, but sums and products of huge ones (a joint's translation plus its parent's location,
+    an inertia moved from the joint by a far centre of mass) may not be. The robot's validation
+    then refuses the infinite or NaN field in one line, where numpy would have printed a warning
+    (a second line on stderr) first."""
+    import functools
+
+    @functools.wraps(importer)
+    def run(*args, **kwargs):
+        with np.errstate(over="ignore", invalid="ignore"):
+            return importer(*args, **kwargs)
+
+    return run
+
+
 def child(elem: ET.Element, tag: str, where: str) -> ET.Element:
     """The first child ``tag`` of ``elem``, which must exist."""
     found = elem.find(tag)

@@ -45,7 +45,7 @@ import numpy as np
 
 from ..robot import _show
 from ..robot_file import FORMAT
-from ._xml import ImportedModel, ModelFileError, child, number, numbers, read_xml
+from ._xml import ImportedModel, ModelFileError, child, number, numbers, quiet_overflow, read_xml
 
 __all__ = ["import_caspr", "export_caspr", "JOINT_TYPES", "CASPR_GRAVITY"]
 
@@ -98,6 +98,7 @@ def _rotvec(R: np.ndarray) -> np.ndarray:
     return Rotation.from_matrix(R).as_rotvec()
 
 
+@quiet_overflow
 def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     """Read a CASPR model (bodies file, cables file) as a robot-file mapping.
 

@@ -55,7 +55,7 @@ import math
 import numpy as np
 
 from ..robot_file import FORMAT, apply_overrides
-from ._xml import ImportedModel, ModelFileError, child, number, read_xml
+from ._xml import ImportedModel, ModelFileError, child, number, quiet_overflow, read_xml
 
 __all__ = ["import_wirex", "MOTION_PATTERNS", "WIREX_GRAVITY"]
 
@@ -76,6 +76,7 @@ def _opt(elem, key, where, unit):
     return number(elem.get(key), f"{where}.{key}", unit)
 
 
+@quiet_overflow
 def import_wirex(path, overrides=()) -> ImportedModel:
     """Read a WireX ``.wcrfx`` robot as a robot-file mapping.
 
