@@ -511,3 +511,34 @@ def test_model_sums_beyond_the_float_range_are_one_line(tmp_path, capsys, names,
     argv = ["import", "caspr" if len(names) == 2 else "wirex", *map(str, inputs), "--out", str(tmp_path / "out.yaml")]
     _one_line_error(capsys, _main_warnings_as_errors(argv), message)
     _nothing_written(tmp_path, *inputs)
+
+
+@pytest.mark.parametrize("existing", [False, True])
+def test_export_whose_second_file_cannot_be_put_in_place_keeps_the_first_as_it_was(tmp_path, capsys, monkeypatch,
+                                                                                   existing):
+    """The bodies file was in place when the cables file's rename failed: half a model (with
+    --force, a new bodies file beside the old cables file)."""
+    import cdpr.interop.caspr as caspr_module
+
+    out = tmp_path / "model"
+    names = ["thesis-planar-4_bodies.xml", "thesis-planar-4_cables.xml"]
+    if existing:
+        out.mkdir()
+        for n in names:
+            (out / n).write_text(f"old {n}\n")
+    real_replace, calls = os.replace, []
+
+    def replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(28, "No space left on device", str(dst))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(caspr_module.os, "replace", replace)
+    rc = main(["export", "caspr", "--out", str(out), "--force"])
+    _one_line_error(capsys, rc, "No space left on device")
+    if existing:
+        assert sorted(p.name for p in out.iterdir()) == names
+        assert [(out / n).read_text() for n in names] == [f"old {n}\n" for n in names]
+    else:
+        assert list(tmp_path.iterdir()) == []

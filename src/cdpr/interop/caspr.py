@@ -428,7 +428,8 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     box becomes ``q_min``/``q_max`` (rotations ``-pi..pi``), its centre ``q_initial``. A cable
     with a finite ``cable_stiffness`` becomes a ``<cable_linear_spring>`` whose ``<K>`` is that EA
     [N] (CASPR's spring rate is ``K / length``), the others ``<cable_ideal>``. Both files are
-    written whole or not at all.
+    written whole or not at all: files ``force`` replaces keep a second name until both new files
+    are in place, and are put back when the second cannot be.
     """
     from ..files import OutputError, check_folder_writable, check_replaceable
 
@@ -532,7 +533,7 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     while not probe.exists():
         created.append(probe)
         probe = probe.parent
-    tmps = []
+    tmps, kept, replaced = [], {}, []
     try:
         out.mkdir(parents=True, exist_ok=True)
         for p, text in zip(paths, texts):
@@ -542,10 +543,23 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
                 fh.write(text)
                 fh.flush()
                 os.fsync(fh.fileno())
+        for p, tmp in zip(paths, tmps):  # a file --force replaces: a second name for it until both are in
+            if p.exists():
+                try:
+                    os.link(p, tmp + ".old")
+                except OSError:  # no hard links here (vfat, ...): replaced without a way back
+                    continue
+                kept[p] = tmp + ".old"
         for p, tmp in zip(paths, tmps):
             os.replace(tmp, p)
+            replaced.append(p)
     except BaseException:
-        for tmp in tmps:
+        for p in replaced:  # the first file is in and the second failed: the first goes back as it was
+            if p in kept:
+                os.replace(kept.pop(p), p)
+            else:
+                os.unlink(p)
+        for tmp in tmps + list(kept.values()):
             if os.path.exists(tmp):
                 os.unlink(tmp)
         for folder in created:  # deepest first; only the folders made here, if still empty
@@ -554,4 +568,6 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
             except OSError:
                 break
         raise
+    for keep in kept.values():
+        os.unlink(keep)
     return paths[0], paths[1], dropped
