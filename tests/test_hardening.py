@@ -542,3 +542,15 @@ def test_export_whose_second_file_cannot_be_put_in_place_keeps_the_first_as_it_w
         assert [(out / n).read_text() for n in names] == [f"old {n}\n" for n in names]
     else:
         assert list(tmp_path.iterdir()) == []
+
+
+def test_an_entity_expansion_bomb_is_refused_with_the_reason(tmp_path, capsys):
+    """Ten levels of entities ten times each (10^11 bytes once expanded, 1.6 kB written): expat's
+    amplification limit stops it; the line says why, not only where."""
+    entities = '<!ENTITY a "' + "x" * 100 + '">' + "".join(
+        f'<!ENTITY {chr(98 + i)} "' + f"&{chr(97 + i)};" * 10 + '">' for i in range(9))
+    bomb = tmp_path / "bomb.wcrfx"
+    bomb.write_text(f'<?xml version="1.0"?>\n<!DOCTYPE models [{entities}]>\n<models>&j;</models>\n')
+    _one_line_error(capsys, _import(tmp_path, wirex=bomb),
+                    "not valid XML (line 3, column 9: limit on input amplification factor (from DTD and entities) breached)")
+    _nothing_written(tmp_path, bomb)

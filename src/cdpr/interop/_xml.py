@@ -52,8 +52,12 @@ def read_xml(path, what: str, root_tag: str) -> ET.Element:
         parser.feed(data)
         root = parser.close()
     except ET.ParseError as exc:
+        from xml.parsers.expat import ErrorString
+
         line, col = getattr(exc, "position", (0, 0))
-        raise ModelFileError(f"{what}: {path}: not valid XML (line {line}, column {col + 1})") from None
+        why = ErrorString(exc.code) if isinstance(getattr(exc, "code", None), int) else None
+        raise ModelFileError(f"{what}: {path}: not valid XML (line {line}, column {col + 1}"
+                             + (f": {why})" if why else ")")) from None
     except LookupError as exc:  # encoding="klingon", or a codec that is not a text encoding
         raise ModelFileError(f"{what}: {path}: not valid XML (the declared encoding cannot be read: "
                              f"{_show(str(exc))[1:-1]})") from None
