@@ -554,3 +554,23 @@ def test_an_entity_expansion_bomb_is_refused_with_the_reason(tmp_path, capsys):
     _one_line_error(capsys, _import(tmp_path, wirex=bomb),
                     "not valid XML (line 3, column 9: limit on input amplification factor (from DTD and entities) breached)")
     _nothing_written(tmp_path, bomb)
+
+
+def test_the_hint_of_a_refused_cable_set_reads_the_files_once_and_tries_a_bounded_number(tmp_path, capsys,
+                                                                                        monkeypatch):
+    """Every other cable set was tried by importing the files again: a cables file of many small
+    sets read itself once per set (the time grew with the square of its size)."""
+    import cdpr.interop.caspr as caspr_module
+
+    text = (INTEROP / "planar_xy_cables.xml").read_text()
+    empty = "".join(f'<cable_set id="s{i}"/>' for i in range(150))
+    cables = tmp_path / "many_cables.xml"
+    cables.write_text(text.replace("</cables>", empty + "</cables>"))
+    reads, real = [], caspr_module.read_xml
+    monkeypatch.setattr(caspr_module, "read_xml", lambda *a: reads.append(a[0]) or real(*a))
+    rc = main(["import", "caspr", str(INTEROP / "planar_xy_bodies.xml"), str(cables), "--cable-set", "s0",
+               "--out", str(tmp_path / "out.yaml")])
+    _one_line_error(capsys, rc, "cable_set 's0': no cables; the file's cable sets that import: 'basic' (choose one "
+                    "with --cable-set) (of the first 100 other sets; the file has 150)")
+    assert len(reads) == 2  # the bodies file and the cables file, once each
+    _nothing_written(tmp_path, cables)

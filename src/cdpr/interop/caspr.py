@@ -288,7 +288,7 @@ def _import_caspr(bodies, cables, cable_set, others: bool, roots=None) -> Import
     want = cable_set if cable_set is not None else croot.get("default_cable_set")
     if want is None:
         if len(sets) != 1:
-            raise ModelFileError(f"{cfile}: no default_cable_set; choose one of {ids} with --cable-set")
+            raise ModelFileError(f"{cfile}: no default_cable_set; choose one of {_show(ids)} with --cable-set")
         want = ids[0]
     chosen = [s for s in sets if s.get("id") == want]
     if not chosen:
