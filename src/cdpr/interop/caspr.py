@@ -43,8 +43,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..robot import _show
 from ..robot_file import FORMAT
-from ._xml import ImportedModel, ModelFileError, child, number, numbers, read_xml
+from ._xml import ImportedModel, ModelFileError, child, number, numbers, quiet_overflow, read_xml
 
 __all__ = ["import_caspr", "export_caspr", "JOINT_TYPES", "CASPR_GRAVITY"]
 
@@ -97,6 +98,7 @@ def _rotvec(R: np.ndarray) -> np.ndarray:
     return Rotation.from_matrix(R).as_rotvec()
 
 
+@quiet_overflow
 def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     """Read a CASPR model (bodies file, cables file) as a robot-file mapping.
 
@@ -121,12 +123,16 @@ def import_caspr(bodies, cables, cable_set: str | None = None) -> ImportedModel:
     return _import_caspr(bodies, cables, cable_set, others=True)
 
 
-def _set_imports(bodies, cables, cable_set: str) -> bool:
-    """Whether ``cable_set`` of the file imports as a valid robot."""
+#: Most other cable sets tried for the hint of a refused one (CASPR's models have a few).
+MAX_HINT_SETS = 100
+
+
+def _set_imports(bodies, cables, cable_set: str, roots) -> bool:
+    """Whether ``cable_set`` of the file imports as a valid robot (``roots``: the files as read)."""
     from ..robot import RobotError
 
     try:
-        _import_caspr(bodies, cables, cable_set, others=False).robot()
+        _import_caspr(bodies, cables, cable_set, others=False, roots=roots).robot()
     except RobotError:
         return False
     return True
@@ -136,14 +142,16 @@ def _read_cable_set(cset, cw: str, kind, jtype: str, base, com, rigid: bool, not
     """The cables of one ``<cable_set>``: names, anchors and attachments (in the plane for a
     planar joint), tension limits [N] and axial stiffnesses EA [N] (``inf``: ideal cable)."""
     anchors, atts, tmin, tmax, names, stiffness, diameters = [], [], [], [], [], [], []
+    seen = set()
     for n, cab in enumerate(cset):
         if cab.tag not in _CABLE_MODELS:
             raise ModelFileError(f"{cw}: <{cab.tag}> is not supported; only " + " and ".join(
                 f"<{t}>" for t in _CABLE_MODELS) + " (driven cables, rigid or linearly elastic)")
         name = cab.get("name") or str(n + 1)
-        if name in names:  # CASPR does not require unique names; a robot file does
+        if name in seen:  # CASPR does not require unique names; a robot file does
             notes.append(f"cable name {name!r} repeats: cable {n + 1} is named {name + f'#{n + 1}'!r}")
             name = f"{name}#{n + 1}"
+        seen.add(name)
         w = f"{cw}.{name}"
         aref = cab.get("attachment_reference")
         if aref not in ("com", "joint"):
@@ -200,10 +208,11 @@ def _read_cable_set(cset, cw: str, kind, jtype: str, base, com, rigid: bool, not
     return names, anchors, atts, tmin, tmax, stiffness
 
 
-def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
+def _import_caspr(bodies, cables, cable_set, others: bool, roots=None) -> ImportedModel:
     bfile, cfile = f"CASPR bodies file {bodies}", f"CASPR cables file {cables}"
-    broot = read_xml(bodies, "CASPR bodies file", "bodies_system")
-    croot = read_xml(cables, "CASPR cables file", "cables")
+    if roots is None:  # read once: the hint of a refused cable set tries the others on the same roots
+        roots = (read_xml(bodies, "CASPR bodies file", "bodies_system"), read_xml(cables, "CASPR cables file", "cables"))
+    broot, croot = roots
     notes = []
 
     links = child(broot, "links", bfile)
@@ -279,11 +288,11 @@ def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
     want = cable_set if cable_set is not None else croot.get("default_cable_set")
     if want is None:
         if len(sets) != 1:
-            raise ModelFileError(f"{cfile}: no default_cable_set; choose one of {ids} with --cable-set")
+            raise ModelFileError(f"{cfile}: no default_cable_set; choose one of {_show(ids)} with --cable-set")
         want = ids[0]
     chosen = [s for s in sets if s.get("id") == want]
     if not chosen:
-        raise ModelFileError(f"{cfile}: no <cable_set id={want!r}>; the file has {ids}")
+        raise ModelFileError(f"{cfile}: no <cable_set id={_show(want)}>; the file has {_show(ids)}")
     cw = f"{cfile}: cable_set {want!r}"
     rigid = motion.endswith("rigid")
     try:
@@ -291,9 +300,12 @@ def _import_caspr(bodies, cables, cable_set, others: bool) -> ImportedModel:
     except ModelFileError as exc:
         if not others:
             raise
-        good = [i for i in ids if i != want and _set_imports(bodies, cables, i)]
+        tried = [i for i in dict.fromkeys(ids) if i != want][:MAX_HINT_SETS]
+        good = [i for i in tried if _set_imports(bodies, cables, i, roots)]
         hint = (f"the file's cable sets that import: {', '.join(repr(i) for i in good)} (choose one with --cable-set)"
                 if good else "no other cable set of this file imports")
+        if len(set(ids) - {want}) > len(tried):
+            hint += f" (of the first {len(tried)} other sets; the file has {len(set(ids) - {want})})"
         raise ModelFileError(f"{exc}; {hint}") from None
     if any(math.isfinite(k) for k in stiffness):
         notes.append("<cable_linear_spring> K read as cable_stiffness EA [N]: CASPR's spring rate K/l takes the "
@@ -417,7 +429,8 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     box becomes ``q_min``/``q_max`` (rotations ``-pi..pi``), its centre ``q_initial``. A cable
     with a finite ``cable_stiffness`` becomes a ``<cable_linear_spring>`` whose ``<K>`` is that EA
     [N] (CASPR's spring rate is ``K / length``), the others ``<cable_ideal>``. Both files are
-    written whole or not at all.
+    written whole or not at all: files ``force`` replaces keep a second name until both new files
+    are in place, and are put back when the second cannot be.
     """
     from ..files import OutputError, check_folder_writable, check_replaceable
 
@@ -532,7 +545,7 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
     while not probe.exists():
         created.append(probe)
         probe = probe.parent
-    tmps = []
+    tmps, kept, replaced = [], {}, []
     try:
         out.mkdir(parents=True, exist_ok=True)
         for p, text in zip(paths, texts):
@@ -542,10 +555,23 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
                 fh.write(text)
                 fh.flush()
                 os.fsync(fh.fileno())
+        for p, tmp in zip(paths, tmps):  # a file --force replaces: a second name for it until both are in
+            if p.exists():
+                try:
+                    os.link(p, tmp + ".old")
+                except OSError:  # no hard links here (vfat, ...): replaced without a way back
+                    continue
+                kept[p] = tmp + ".old"
         for p, tmp in zip(paths, tmps):
             os.replace(tmp, p)
+            replaced.append(p)
     except BaseException:
-        for tmp in tmps:
+        for p in replaced:  # the first file is in and the second failed: the first goes back as it was
+            if p in kept:
+                os.replace(kept.pop(p), p)
+            else:
+                os.unlink(p)
+        for tmp in tmps + list(kept.values()):
             if os.path.exists(tmp):
                 os.unlink(tmp)
         for folder in created:  # deepest first; only the folders made here, if still empty
@@ -554,4 +580,6 @@ def export_caspr(robot, out_dir, *, name: str | None = None, force: bool = False
             except OSError:
                 break
         raise
+    for keep in kept.values():
+        os.unlink(keep)
     return paths[0], paths[1], dropped

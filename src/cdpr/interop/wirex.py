@@ -50,10 +50,12 @@ to give it with ``--set platform.inertia=[Ixx,Iyy,Izz]``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..robot_file import FORMAT, apply_overrides
-from ._xml import ImportedModel, ModelFileError, child, number, read_xml
+from ._xml import ImportedModel, ModelFileError, child, number, quiet_overflow, read_xml
 
 __all__ = ["import_wirex", "MOTION_PATTERNS", "WIREX_GRAVITY"]
 
@@ -74,6 +76,7 @@ def _opt(elem, key, where, unit):
     return number(elem.get(key), f"{where}.{key}", unit)
 
 
+@quiet_overflow
 def import_wirex(path, overrides=()) -> ImportedModel:
     """Read a WireX ``.wcrfx`` robot as a robot-file mapping.
 
@@ -188,8 +191,12 @@ def import_wirex(path, overrides=()) -> ImportedModel:
         omega = _opt(motor, "angular_velocity", f"{ww}.motor", "rad/s") or 0.0
         vmax = _opt(wc, "max_velocity", f"{ww}.cable", "m/s") or 0.0
         caps = [x for x in (omega / gear if omega > 0 else 0.0, vmax / r if vmax > 0 else 0.0) if x > 0]
+        drum_inertia = inertia * gear * gear  # float ** would raise OverflowError beyond the float range
+        if not math.isfinite(drum_inertia):
+            raise ModelFileError(f"{ww}.motor.gear_ratio: {gear:g} makes the drum inertia inertia * gear_ratio^2 "
+                                 f"({inertia:g} kg m^2 * {gear:g}^2) beyond the float range")
         drum_r.append(r)
-        drum_i.append(inertia * gear**2)
+        drum_i.append(drum_inertia)
         speed.append(min(caps) if caps else None)
         for key in ("dfriction", "sfriction"):
             if (_opt(drum, key, f"{ww}.drum", "") or 0.0) != 0:
