@@ -170,6 +170,50 @@ def test_caspr_point_xz_under_gravity_and_cable_sets():
     assert np.all(planar.gravity == 0)  # an XY model does not feel CASPR's -z gravity
 
 
+def test_the_plane_of_a_caspr_model_is_a_robot_field_that_survives_a_robot_file_and_the_export(tmp_path):
+    """The XZ model's plane is recorded as `plane: xz` (not read from the free-text description):
+    a robot file written from the import keeps it with the description edited away, the labels
+    and pose coordinates name x and z, and the export writes the P_XZ joint back."""
+    import yaml
+
+    model = import_caspr(DATA / "point_xz_bodies.xml", DATA / "point_xz_cables.xml", cable_set="4_cables")
+    data = yaml.safe_load(model.to_yaml())
+    assert data["plane"] == "xz"
+    data["description"] = "edited by hand"
+    f = tmp_path / "xz.yaml"
+    f.write_text(yaml.safe_dump(data))
+    robot = load_robot(f)
+    assert robot.plane == robot.axis_names == "xz"
+    assert robot.pose_coordinates == (("x", "m"), ("z", "m"))
+    out = tmp_path / "caspr"
+    export_caspr(robot, out)
+    joint = ET.parse(next(out.glob("*_bodies.xml"))).find(".//joint")
+    assert joint.get("type") == "P_XZ"
+    back = import_caspr(next(out.glob("*_bodies.xml")), next(out.glob("*_cables.xml"))).robot()
+    assert back.plane == "xz" and np.array_equal(back.anchors, robot.anchors)
+    xy = import_caspr(DATA / "planar_xy_bodies.xml", DATA / "planar_xy_cables.xml").robot()
+    assert xy.plane == "xy" and load_robot().plane == "xy"
+
+
+def test_a_plane_xy_robot_under_gravity_exports_in_the_xz_plane_and_says_so(tmp_path):
+    robot = load_robot(None, ["gravity=[0,-9.81]"])
+    _, _, dropped = export_caspr(robot, tmp_path / "out")
+    assert any(d.startswith("plane 'xy': written as CASPR's XZ plane") for d in dropped)
+    bodies = next((tmp_path / "out").glob("*_bodies.xml"))
+    assert ET.parse(bodies).find(".//joint").get("type") == "P_XZ"
+
+
+@pytest.mark.parametrize("motion, plane, message", [
+    ("planar-point", "xw", "plane: expected 'xy' or 'xz' or 'yz' for a planar-point robot, got 'xw'"),
+    ("spatial-point", "xy", "plane: expected 'xyz' for a spatial-point robot, got 'xy'"),
+])
+def test_a_bad_plane_is_one_line(motion, plane, message):
+    anchors = [[0, 0], [5, 0], [5, 5]] if motion == "planar-point" else [[0, 0, 0], [5, 0, 0], [0, 5, 0], [0, 0, 5]]
+    with pytest.raises(Exception) as info:
+        Robot(motion, anchors, 1.0, 0.1, 1e-4, 0.1, 1.0, 1.0, plane=plane)
+    assert str(info.value) == message
+
+
 def _write(tmp_path, name, text):
     p = tmp_path / name
     p.write_text(text)
