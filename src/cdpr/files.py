@@ -1,6 +1,15 @@
 """Output files that never lose data, shared by the command line, sweeps, studies and the demo: every file is written whole under a temporary name in the same
 folder, flushed to disk, then moved over the final name with :func:`os.replace` (atomic on POSIX
-and Windows), so a reader sees the old file or the new one, never half of one."""
+and Windows), so a reader sees the old file or the new one, never half of one.
+
+The temporary is ``.<name>.<pid>.tmp`` beside the file, removed on any failure (a full disk, an
+interrupt). A process killed outright (``kill -9``, a power cut) cannot remove it; the next write
+of the same name does: a temporary of that name whose writer is gone (no process holds its lock,
+:func:`clean_stale`) is deleted before the new one is made. Where :mod:`fcntl` does not exist
+(Windows) nothing is cleaned. A name replaced is replaced as a name: a symbolic link is replaced
+by the new file, never written through, and a name ending in ``/`` (a folder) is refused.
+A file written as a run goes (a log, :class:`GrowingFile`) follows the same rules: it takes its
+name only once it holds something."""
 
 from __future__ import annotations
 
@@ -14,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["write_bytes", "write_text", "csv_text", "csv_chunks", "write_csv", "write_json", "check_out_dir", "check_replaceable",
-           "check_folder_writable", "OutputError", "OutputExistsError"]
+           "check_folder_writable", "clean_stale", "GrowingFile", "OutputError", "OutputExistsError"]
 
 
 class OutputError(OSError):
@@ -37,6 +46,8 @@ def check_replaceable(path) -> Path:
     a regular file: writing replaces the name, and a device or FIFO must never become a file."""
     import stat
 
+    if isinstance(path, str) and path.endswith(("/", os.sep)):  # Path() would drop the slash
+        raise OutputExistsError(f"{_show(path)} ends with '/', which names a folder; expected a file name")
     path = Path(path)
     try:
         mode = os.stat(path).st_mode
@@ -88,6 +99,86 @@ def check_out_dir(out_dir, force: bool) -> Path:
     return out
 
 
+def _temporary(path: Path) -> Path:
+    return path.with_name(f".{path.name}.{os.getpid()}.tmp")
+
+
+def _lock(fd) -> bool:
+    """An exclusive lock on the open file ``fd`` without waiting: True when taken (or when the
+    platform has no :mod:`fcntl`, where nothing is cleaned), False when another process holds it."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    except OSError:  # a file system without locks
+        return True
+    return True
+
+
+def clean_stale(path) -> list[Path]:
+    """Delete the temporaries ``.<name>.<pid>.tmp`` of ``path`` left by writers that were killed
+    (module docstring); returns those deleted.
+
+    A temporary is a writer's until it is moved over the name: the writer holds an exclusive
+    lock on it (:func:`fcntl.flock`) while it writes, which the system releases when the process
+    ends however it ends. A temporary whose lock can be taken has no writer left and is deleted;
+    one still locked is being written and is left alone. Only regular files of exactly that name
+    pattern are touched, symbolic links never followed. Without :mod:`fcntl` nothing is deleted.
+    """
+    import re
+    import stat
+
+    try:
+        import fcntl  # noqa: F401 - without locks a live writer cannot be told from a dead one
+    except ImportError:  # pragma: no cover - Windows
+        return []
+    path = Path(path)
+    folder = path.parent
+    pattern = re.compile(r"\." + re.escape(path.name) + r"\.[0-9]+\.tmp")
+    removed = []
+    try:
+        names = [e.name for e in os.scandir(folder) if pattern.fullmatch(e.name)]
+    except OSError:
+        return removed
+    for name in names:
+        stale = folder / name
+        try:
+            fd = os.open(stale, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        except OSError:
+            continue  # gone already, a link, or not ours to read
+        try:
+            if stat.S_ISREG(os.fstat(fd).st_mode) and _lock(fd):
+                os.unlink(stale)
+                removed.append(stale)
+        except OSError:
+            pass
+        finally:
+            os.close(fd)
+    return removed
+
+
+def _create_temporary(path: Path):
+    """The temporary of ``path`` created and locked: ``(Path, file descriptor)``."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    clean_stale(path)
+    tmp = _temporary(path)
+    flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
+    fd = os.open(tmp, flags, 0o666)
+    _lock(fd)
+    return tmp, fd
+
+
+def _remove(tmp) -> None:
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+
+
 def write_bytes(path, data) -> Path:
     """Write ``data`` to ``path`` whole or not at all (module docstring); an existing ``path``
     must be a regular file (:func:`check_replaceable`).
@@ -95,22 +186,86 @@ def write_bytes(path, data) -> Path:
     ``data`` is bytes, or an iterable of bytes written one after the other (a large table
     streamed in chunks, never held whole in memory)."""
     path = check_replaceable(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp, fd = _create_temporary(path)
     try:
-        with open(tmp, "wb") as fh:
+        with os.fdopen(fd, "wb") as fh:
             for part in ((data,) if isinstance(data, (bytes, bytearray, memoryview)) else data):
                 fh.write(part)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
+            os.replace(tmp, path)  # still locked: a cleaner never takes a temporary being moved
     except BaseException:
-        try:
-            tmp.unlink()
-        except FileNotFoundError:
-            pass
+        _remove(tmp)
         raise
     return path
+
+
+class GrowingFile:
+    """A text file written as a run goes (a log of JSON lines), that takes its name only once it
+    holds something.
+
+    :meth:`write` collects text; :meth:`flush` writes it to disk. The first flush writes to the
+    temporary of :func:`write_bytes` and moves it over ``path`` (:func:`os.replace`); later
+    flushes append to the same file under its name. Until then an old file of that name is
+    untouched: a run that fails, is interrupted or killed before its first flush leaves the old
+    file as it was (and no temporary, or one that the next write cleans, :func:`clean_stale`).
+    A flush that fails (a full disk) cuts the file back to what the last one wrote, so it always
+    ends with a whole flush, and raises :class:`OutputError` naming the file.
+
+    Use as a context manager: on leaving it the rest is flushed and the file closed; on an
+    exception the unflushed text is dropped, and the temporary removed if it never took the name.
+    """
+
+    def __init__(self, path):
+        self.path = check_replaceable(path)
+        self._tmp, self._fd = _create_temporary(self.path)
+        self._placed = False
+        self._good = 0  # bytes on disk after the last flush
+        self._parts: list[str] = []
+
+    def write(self, text: str) -> None:
+        self._parts.append(text)
+
+    def flush(self) -> None:
+        """Write what :meth:`write` collected and sync it to disk; the first call gives the file its name."""
+        data = "".join(self._parts).encode("utf-8")
+        self._parts.clear()
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(self._fd, view):]
+            os.fsync(self._fd)
+            if not self._placed:
+                os.replace(self._tmp, self.path)
+                self._placed = True
+            self._good += len(data)
+        except BaseException as exc:  # a full disk, an interrupt in the middle
+            try:
+                os.ftruncate(self._fd, self._good)  # no part of a failed flush is kept
+                os.lseek(self._fd, self._good, os.SEEK_SET)
+            except OSError:
+                pass
+            if not isinstance(exc, OSError):
+                raise
+            raise OutputError(f"{_show(self.path)}: cannot write ({exc.strerror or type(exc).__name__})") from None
+
+    def close(self) -> None:
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+            if not self._placed:
+                _remove(self._tmp)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        try:
+            if kind is None:
+                self.flush()
+        finally:
+            self.close()
+        return False
 
 
 def write_text(path, text: str) -> Path:

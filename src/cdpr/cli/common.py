@@ -113,8 +113,8 @@ FIGURE_FORMATS = (".png", ".svg", ".pdf")
 
 def output_file(option: str, text, force: bool, formats=None):
     """The Path of an output file option, refused before any computation when it cannot be written:
-    a wrong suffix (``formats``), a folder, a device or FIFO (``force`` overwrites regular files
-    only), an existing file without ``force``, a missing or read-only folder, a name too long.
+    a wrong suffix (``formats``), a folder or a name ending in ``/``, a device or FIFO (``force``
+    overwrites regular files only), an existing file without ``force``, a missing or read-only folder, a name too long.
     ``None`` when the option is not given."""
     from pathlib import Path
 
@@ -127,7 +127,7 @@ def output_file(option: str, text, force: bool, formats=None):
     if formats and path.suffix.lower() not in formats:
         raise CLIError(f"{option}: {_show(text)} has no figure suffix; expected one of {', '.join(formats)}")
     try:
-        check_replaceable(path)  # a folder, device or FIFO is refused even with --force
+        check_replaceable(str(text))  # a folder (or a name ending in '/'), device or FIFO: refused even with --force
     except OutputError as exc:
         raise CLIError(f"{option}: {exc}") from None
     if path.exists() and not force:

@@ -163,11 +163,10 @@ def save_path(path: Path, file) -> None:
     path : Path
         Any path kind of :mod:`cdpr.paths`.
     file : str or pathlib.Path
-        Where to write (overwritten).
+        Where to write: replaced whole or not at all (:func:`cdpr.files.write_bytes`).
     """
-    from pathlib import Path as FilePath
-
     from .._yaml import yaml_module
+    from ..files import write_text
 
     text = yaml_module().safe_dump(path_to_mapping(path), sort_keys=False, default_flow_style=None)
-    FilePath(file).write_text(text, encoding="utf-8")
+    write_text(file, text)
