@@ -564,7 +564,10 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     ----------
     study : DesignStudy
     log : str, Path or file, optional
-        The log of evaluated designs (JSON lines), written as each generation ends.
+        The log of evaluated designs (JSON lines), written as each generation ends. A path is
+        written as :class:`cdpr.files.GrowingFile`: an old file of that name (or the symbolic
+        link of that name) is replaced only once the first generation is on disk, so a run that
+        fails or is stopped before it leaves the old log untouched.
     jobs, scheduler, workers
         The engine (:class:`cdpr.engine.Engine`).
     progress : callable, optional
@@ -578,13 +581,15 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     from scipy.optimize import differential_evolution
 
     from ..engine import Engine
+    from ..files import GrowingFile
     from ..sweep import _jsonable
 
     opt = study.optimizer
     bounds = study.bounds
     total = (opt["maxiter"] + 1) * opt["popsize"] * len(bounds)
     own = log is not None and not hasattr(log, "write")
-    fh = open(log, "w", encoding="utf-8") if own else log
+    # a log of ours replaces an old one only once the first generation is on disk (GrowingFile)
+    fh = GrowingFile(log) if own else log
     seen = []
     try:
         if fh is not None:
@@ -610,6 +615,8 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
             res = differential_evolution(_Objective(study), bounds, workers=mapper, updating="deferred",
                                          polish=False, maxiter=opt["maxiter"], popsize=opt["popsize"],
                                          seed=opt["seed"], tol=opt["tol"], init="latinhypercube")
+        if own:
+            fh.flush()
     finally:
         if own and fh is not None:
             fh.close()
