@@ -147,6 +147,10 @@ def _point(where: str, value) -> tuple:
     if not isinstance(value, list) or len(value) not in (2, 3) or not all(
             isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in value):
         raise SweepError(f"{where}: expected 2 or 3 finite numbers [m], got {_show(value)}")
+    from .paths._checks import MAX_MAGNITUDE
+
+    if any(abs(x) > MAX_MAGNITUDE for x in value):  # as a path file's coordinates
+        raise SweepError(f"{where}: {_show(value)} m: magnitudes beyond {MAX_MAGNITUDE:g} are not accepted")
     return tuple(float(x) for x in value)
 
 
@@ -519,7 +523,11 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         locked by another run, or not writable.
     cdpr.engine.EngineError
         A bad engine option, Dask not installed, or a scheduler that cannot be reached (before
-        anything is computed; the results file may have been created with its header line).
+        anything is computed).
+
+    A run that fails or is interrupted before its first case is recorded (a scheduler out of
+    reach, a full disk) removes the results file it created; a file that existed is kept, less
+    any line it could not write whole.
 
     Results are written as they complete, in any order; a merge sorts them by case.
     """
@@ -533,6 +541,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     Engine(jobs=jobs, scheduler=scheduler, workers=workers)  # the options checked before any file is touched
     cases = sweep_cases(spec, shard)
     robots = {case["case"]: _robot(spec, case) for case in cases}  # all valid before anything runs
+    if isinstance(out, str) and out.endswith(("/", os.sep)):  # Path() would drop the slash
+        raise SweepError(f"{_show(out)} ends with '/', which names a folder; expected a results file name")
     out = Path(out)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -541,9 +551,10 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     existed = out.exists()
     fh = _open_regular(out, write=True)
     ran = 0
-    leave_nothing = False
+    leave_nothing = locked = False
     try:
         _lock(fh, str(out))
+        locked = True  # (refused when another run holds the file: then it is that run's)
         try:
             found = _read(fh, str(out), keep=False)
         except SweepError:
@@ -553,14 +564,25 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
             raise
         todo = [c for c in cases if c["case"] not in found.cases]
 
+        end = found.good_bytes  # the records are written past the buffer of fh, straight to its descriptor
+
         def write(data: bytes):
+            nonlocal end
+            fd = fh.fileno()
             try:
-                fh.write(data)
-                fh.flush()
-                os.fsync(fh.fileno())
+                view = memoryview(data)
+                while view:
+                    view = view[os.write(fd, view):]
+                os.fsync(fd)
             except OSError as exc:
+                try:  # no part of a record that could not be written whole is kept
+                    os.ftruncate(fd, end)
+                    os.lseek(fd, end, os.SEEK_SET)
+                except OSError:
+                    pass
                 raise SweepError(f"{out}: cannot write ({exc.strerror or type(exc).__name__}) after {ran} of "
                                  f"{len(todo)} cases; run again to continue") from None
+            end += len(data)
 
         fh.truncate(found.good_bytes)  # a last line cut short by a killed job
         fh.seek(found.good_bytes)
@@ -577,13 +599,13 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
                             progress(ran, len(todo))
                 finally:
                     results.close()
-    except EngineError:  # the engine did not start (a scheduler out of reach): no file of ours is left
-        leave_nothing = not existed and ran == 0
+    except BaseException:  # the engine did not start, a full disk, an interrupt before the first case:
+        leave_nothing = locked and not existed and ran == 0  # no file of ours is left with no record in it
         raise
     finally:
-        fh.close()  # releases the lock
         if leave_nothing:
-            out.unlink(missing_ok=True)
+            out.unlink(missing_ok=True)  # still locked: no other run has taken the file meanwhile
+        fh.close()  # releases the lock
     return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
 
 
