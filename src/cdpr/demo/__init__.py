@@ -150,6 +150,10 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     ------
     OutputExistsError
         The folder exists and is not empty, and ``force`` is false; nothing is written.
+    OSError
+        A file cannot be written (a full disk): when the run made the folder, the folder and
+        whatever was written in it are removed; in an existing folder the files written so far
+        stay (each whole).
     ValueError
         The robot is not planar, or the path leaves its frame.
     """
@@ -173,6 +177,28 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
     ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
+    created = []  # the folders this run makes (deepest first): removed again if writing fails
+    probe = out
+    while not probe.exists() and probe.parent != probe:
+        created.append(probe)
+        probe = probe.parent
+    try:
+        return _write_all(out, ctx, prog, solver, written)
+    except BaseException:
+        if created:  # a folder of ours: nothing of a failed run is left in it
+            for name in written:
+                (out / name).unlink(missing_ok=True)
+            for folder in created:
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
+        raise
+
+
+def _write_all(out, ctx, prog, solver, written) -> DemoResult:
+    """Write the demo's files into ``out``, each name appended to ``written`` once it is written."""
+    from ._figures import FIGURES
 
     import matplotlib
     from matplotlib.figure import Figure
