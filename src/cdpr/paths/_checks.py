@@ -29,6 +29,18 @@ def fmt(v) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in np.asarray(v, dtype=float).reshape(-1)) + "]"
 
 
+#: Largest magnitude of a path's numbers (coordinates and lengths [m], angles [rad], the entries of
+#: a normal): the limit of the command line's vectors and of a robot file's coordinates. Far
+#: beyond any robot, and small enough that the lengths, squares and products a path forms stay
+#: finite (1e308 overflowed in the norms and reached the index as inf and nan).
+MAX_MAGNITUDE = 1e6
+
+
+def _too_large(name: str, value, unit: str) -> PathError:
+    return PathError(f"{name}: {show(value)}{' ' + unit if unit else ''}: magnitudes beyond {MAX_MAGNITUDE:g} "
+                     "are not accepted")
+
+
 def _is_number(x) -> bool:
     return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
@@ -45,6 +57,8 @@ def number(name: str, value, unit: str) -> float:
         raise PathError(f"{name}: number too large [{unit}]") from None
     if not math.isfinite(v):
         raise PathError(f"{name}: non-finite value {show(value)} {unit}")
+    if abs(v) > MAX_MAGNITUDE:
+        raise _too_large(name, value, unit)
     return v
 
 
@@ -75,6 +89,8 @@ def vector(name: str, value, size, unit: str) -> np.ndarray:
         raise PathError(f"{name}: number too large{bracket}") from None
     if not np.all(np.isfinite(a)):
         raise PathError(f"{name}: non-finite value in {show(value)}{' ' + unit if unit else ''}")
+    if np.any(np.abs(a) > MAX_MAGNITUDE):
+        raise _too_large(name, value, unit)
     return a
 
 
