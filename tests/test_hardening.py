@@ -10,6 +10,7 @@ results file (header, corrupt lines, lock) is tested in ``test_sweep.py``.
 from __future__ import annotations
 
 import io
+import json
 import os
 import stat
 import subprocess
@@ -312,3 +313,226 @@ def test_option_values_are_cut_in_messages(capsys, argv, option):
     """A long option value is shown cut to a readable length, never whole."""
     err = _one_line_error(capsys, main(argv), option, "...")
     assert len(err) < 300, err
+
+
+# ---------------------------------------------------------------------------- files left behind
+STUDY = ("format: cdpr-design/1\nvary:\n  defaults.drum_radius: {min: 0.05, max: 0.15}\n"
+         "objective: {kind: max-accel, region: {min: [2, 2], max: [3, 3], points: 2}, directions: 4}\n"
+         "optimizer: {maxiter: 1, popsize: 2, seed: 3}\n")
+
+
+def _names(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+def _full_disk(monkeypatch, after: int = 0):
+    """``os.fsync`` fails with ENOSPC from its call number ``after + 1`` on (as on a full disk)."""
+    import errno
+
+    calls = []
+    real = os.fsync
+
+    def fsync(fd):
+        calls.append(fd)
+        if len(calls) > after:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    return calls
+
+
+def test_a_killed_writer_leaves_a_temporary_that_the_next_write_removes(tmp_path):
+    """kill -9 in the middle of a streamed table leaves `.big.csv.<pid>.tmp`; the next write of
+    big.csv deletes it (its writer holds no lock any more) and leaves a live writer's alone."""
+    import fcntl
+    import signal
+
+    from cdpr.files import write_bytes
+
+    big = tmp_path / "big.csv"
+    big.write_text("old\n")
+    code = ("import os, signal, sys\nfrom cdpr.files import write_bytes\n"
+            "def rows():\n    yield b'a,b\\n' * 25000\n    os.kill(os.getpid(), signal.SIGKILL)\n    yield b'never'\n"
+            f"write_bytes({str(big)!r}, rows())\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=120)
+    assert p.returncode == -signal.SIGKILL, p.stderr
+    left = [n for n in _names(tmp_path) if n != "big.csv"]
+    assert len(left) == 1 and left[0].startswith(".big.csv.") and left[0].endswith(".tmp"), left
+    assert (tmp_path / left[0]).stat().st_size == 100000 and big.read_text() == "old\n"
+    live = tmp_path / ".big.csv.1.tmp"  # a temporary whose writer is still at work: locked
+    live.write_bytes(b"partial")
+    with open(live, "rb") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        write_bytes(big, b"new\n")
+        assert _names(tmp_path) == [".big.csv.1.tmp", "big.csv"] and big.read_text() == "new\n"
+    write_bytes(big, b"newer\n")  # its lock released: the writer is gone
+    assert _names(tmp_path) == ["big.csv"] and big.read_text() == "newer\n"
+
+
+def test_sweep_run_on_a_full_disk_leaves_no_results_file_and_keeps_an_old_one(tmp_path, capsys, monkeypatch):
+    (tmp_path / "s.yaml").write_text(SWEEP)
+    _full_disk(monkeypatch)
+    rc = main(["sweep", "run", str(tmp_path / "s.yaml"), "--out", str(tmp_path / "r.jsonl"), "--quiet"])
+    _one_line_error(capsys, rc, "r.jsonl: cannot write (No space left on device) after 0 of 1 cases")
+    assert _names(tmp_path) == ["s.yaml"]  # it was left empty (or with its header only)
+    monkeypatch.undo()
+    old = tmp_path / "old.jsonl"
+    old.write_bytes(RESULTS)
+    _full_disk(monkeypatch)
+    rc = main(["sweep", "run", str(tmp_path / "s.yaml"), "--out", str(old), "--quiet"])
+    _one_line_error(capsys, rc, "No space left on device")
+    assert old.read_bytes() == RESULTS  # the record that could not be synced is not kept
+    monkeypatch.undo()
+    assert main(["sweep", "run", str(tmp_path / "s.yaml"), "--out", str(old), "--quiet"]) == 0
+    assert old.read_bytes().count(b"\n") == 2 and _names(tmp_path) == ["old.jsonl", "s.yaml"]
+
+
+def test_design_log_force_keeps_the_old_log_until_the_new_run_has_a_generation(tmp_path, capsys, monkeypatch):
+    """--force truncated the old log at the start: a run stopped (Ctrl-C, a full disk) before its
+    first generation left an empty log. Now the old log stays until then, and nothing else is left."""
+    import cdpr.studies.design as design
+
+    study, log = tmp_path / "st.yaml", tmp_path / "d.jsonl"
+    study.write_text(STUDY)
+    log.write_text("old log\n")
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(design, "_evaluate", interrupted)
+    assert main(["design", str(study), "--log", str(log), "--force", "--quiet"]) == 130
+    capsys.readouterr()
+    assert log.read_text() == "old log\n" and _names(tmp_path) == ["d.jsonl", "st.yaml"]
+    monkeypatch.undo()
+    _full_disk(monkeypatch)
+    rc = main(["design", str(study), "--log", str(log), "--force", "--quiet"])
+    _one_line_error(capsys, rc, "d.jsonl': cannot write (No space left on device)")
+    assert log.read_text() == "old log\n" and _names(tmp_path) == ["d.jsonl", "st.yaml"]
+    monkeypatch.undo()
+    assert main(["design", str(study), "--log", str(log), "--force", "--quiet"]) == 0
+    lines = log.read_text().splitlines()
+    assert lines[0] == '{"format":"cdpr-design-log/1"}'
+    assert [json.loads(line)["evaluation"] for line in lines[1:]] == list(range(len(lines) - 1)) and len(lines) > 2
+    assert _names(tmp_path) == ["d.jsonl", "st.yaml"]
+
+
+def test_design_log_killed_before_a_generation_keeps_the_old_log(tmp_path):
+    """kill -9 during the first generation: the old log is intact, and the temporary left is
+    removed by the next run writing that log."""
+    import signal
+
+    study, log = tmp_path / "st.yaml", tmp_path / "d.jsonl"
+    study.write_text(STUDY)
+    log.write_text("old log\n")
+    code = ("import os, signal\nimport cdpr.studies.design as d\nfrom cdpr.cli import main\n"
+            "d._evaluate = lambda args: os.kill(os.getpid(), signal.SIGKILL)\n"
+            f"main(['design', {str(study)!r}, '--log', {str(log)!r}, '--force', '--quiet'])\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=120, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert p.returncode == -signal.SIGKILL, p.stderr
+    assert log.read_text() == "old log\n"
+    assert main(["design", str(study), "--log", str(log), "--force", "--quiet"]) == 0
+    assert _names(tmp_path) == ["d.jsonl", "st.yaml"] and log.read_text().startswith('{"format":"cdpr-design-log/1"}\n')
+
+
+def test_design_log_replaces_a_symbolic_link_like_every_other_writer(tmp_path, capsys):
+    study, target, link = tmp_path / "st.yaml", tmp_path / "target.jsonl", tmp_path / "link.jsonl"
+    study.write_text(STUDY)
+    target.write_text("not to be written through\n")
+    link.symlink_to(target.name)
+    assert main(["design", str(study), "--log", str(link), "--force", "--quiet"]) == 0
+    capsys.readouterr()
+    assert target.read_text() == "not to be written through\n"
+    assert not link.is_symlink() and link.read_text().startswith('{"format":"cdpr-design-log/1"}\n')
+    sweep = tmp_path / "merge.csv"  # the same for a table: the link replaced, its target kept
+    sweep.symlink_to(target.name)
+    (tmp_path / "r.jsonl").write_bytes(RESULTS)
+    assert main(["sweep", "merge", str(tmp_path / "r.jsonl"), "--csv", str(sweep), "--force"]) == 0
+    assert not sweep.is_symlink() and target.read_text() == "not to be written through\n"
+
+
+def test_save_path_writes_whole_and_replaces_a_link(tmp_path):
+    from cdpr.paths import load_path, save_path
+    from cdpr.paths.kinds import Line
+
+    target, link = tmp_path / "target.yaml", tmp_path / "p.yaml"
+    target.write_text("mine\n")
+    link.symlink_to(target.name)
+    save_path(Line([1.0, 1.0], [2.0, 3.0]), link)
+    assert target.read_text() == "mine\n" and not link.is_symlink()
+    assert load_path(link).end.tolist() == [2.0, 3.0] and _names(tmp_path) == ["p.yaml", "target.yaml"]
+
+
+@pytest.mark.parametrize("after", [0, 1])
+def test_demo_on_a_full_disk_removes_the_folder_it_made(tmp_path, capsys, monkeypatch, after):
+    """The folder the demo created was left empty (or with the files written before the disk
+    filled); an existing folder keeps what was written, each file whole."""
+    import cdpr.demo as demo
+
+    real_fsync = os.fsync
+    monkeypatch.setattr(demo, "_compute", lambda *a, **k: None)  # no computation: only the writing
+    monkeypatch.setattr(demo, "_render_all", lambda ctx, prog: [{"png": b"png", "svg": b"svg"}])
+    _full_disk(monkeypatch, after)
+    out = tmp_path / "a" / "demo"
+    rc = main(["demo", "--out", str(out), "--quiet"])
+    _one_line_error(capsys, rc, "No space left on device")
+    assert _names(tmp_path) == []
+    (tmp_path / "mine").mkdir()
+    monkeypatch.setattr(os, "fsync", real_fsync)
+    _full_disk(monkeypatch, after)
+    assert main(["demo", "--out", str(tmp_path / "mine"), "--quiet"]) == 2
+    capsys.readouterr()
+    stem = demo._figures.FIGURES[0].stem
+    assert _names(tmp_path / "mine") == ([f"{stem}.png"] if after else [])
+    if after:
+        assert (tmp_path / "mine" / f"{stem}.png").read_bytes() == b"png"
+
+
+@pytest.mark.parametrize("argv", [
+    ["map", "--resolution", "2", "--out", "{}/m.png/"],
+    ["map", "--resolution", "2", "--csv", "{}/m.csv/"],
+    ["sweep", "run", "{}/s.yaml", "--out", "{}/r.jsonl/", "--quiet"],
+])
+def test_a_file_name_ending_in_a_slash_is_refused(tmp_path, capsys, argv):
+    """`map --out m.png/` wrote m.png: a trailing slash names a folder."""
+    (tmp_path / "s.yaml").write_text(SWEEP)
+    rc = main([a.replace("{}", str(tmp_path)) for a in argv])
+    _one_line_error(capsys, rc, "ends with '/', which names a folder")
+    assert _names(tmp_path) == ["s.yaml"]
+
+
+HUGE_PATHS = [
+    ("type: line\nstart: [0.5, 0.5]\nend: [1e308, 1e308]\n", "end: [1e+308, 1e+308] m: magnitudes beyond 1e+06"),
+    ("type: line\nstart: [-1e308, -1e308]\nend: [1e308, 1e308]\n", "start: [-1e+308, -1e+308] m: magnitudes beyond"),
+    ("type: polyline\npoints: [[0.5, 0.5], [1e308, 1e308], [1, 1]]\n", "points.2: [1e+308, 1e+308] m: magnitudes"),
+    ("type: spline\npoints: [[0.5, 0.5], [1e308, 1e308], [1, 1]]\n", "points.2: [1e+308, 1e+308] m: magnitudes"),
+    ("type: arc\ncenter: [1, 1]\nradius: 1\nstart_angle: 0\nend_angle: 1e308\n", "end_angle: 1e+308 rad: magnitudes"),
+    ("type: line\nstart: [1, 1]\nend: [2, 2]\norientations: [0, 1e308]\n", "orientations.2: 1e+308 rad: magnitudes"),
+    ("type: segments\nsegments:\n  - {type: line, start: [1, 1], end: [2, 2]}\n  - {type: line, start: [2, 2], end: [2e6, 2]}\n",
+     "segments.2.end: [2000000.0, 2] m: magnitudes beyond 1e+06"),
+]
+
+
+@pytest.mark.parametrize("body, message", HUGE_PATHS)
+def test_path_files_with_huge_numbers_are_refused_in_one_line(tmp_path, capsys, body, message):
+    """A line to 1e308 m was accepted (exit 0, the index all nan) after numpy's overflow warnings,
+    a spline of it a traceback."""
+    f = tmp_path / "p.yaml"
+    f.write_text("format: cdpr-path/1\n" + body)
+    _one_line_error(capsys, main(["index", "--path", str(f)]), f"--path {f}: {message}")
+
+
+@pytest.mark.parametrize("where", ["path-file", "sweep"])
+def test_huge_geometry_refusals_are_the_only_line_on_stderr(tmp_path, where):
+    """Through the real script, so that numpy's RuntimeWarnings would show on stderr."""
+    if where == "path-file":
+        (tmp_path / "p.yaml").write_text("format: cdpr-path/1\n" + HUGE_PATHS[0][0])
+        argv = ["index", "--path", "p.yaml"]
+    else:
+        (tmp_path / "s.yaml").write_text(SWEEP.replace("start: [1.5, 4]", "start: [1e308, 4]"))
+        argv = ["sweep", "run", "s.yaml", "--out", "r.jsonl", "--quiet"]
+    p = subprocess.run([sys.executable, "-m", "cdpr", *argv], cwd=tmp_path, capture_output=True, timeout=120,
+                       env={**os.environ, "MPLBACKEND": "Agg"})
+    assert p.returncode == 2 and p.stderr.count(b"\n") == 1, p.stderr
+    assert b"magnitudes beyond 1e+06 are not accepted" in p.stderr
+    assert sorted(x.name for x in tmp_path.iterdir()) == [{"path-file": "p.yaml", "sweep": "s.yaml"}[where]]
