@@ -536,3 +536,21 @@ def test_huge_geometry_refusals_are_the_only_line_on_stderr(tmp_path, where):
     assert p.returncode == 2 and p.stderr.count(b"\n") == 1, p.stderr
     assert b"magnitudes beyond 1e+06 are not accepted" in p.stderr
     assert sorted(x.name for x in tmp_path.iterdir()) == [{"path-file": "p.yaml", "sweep": "s.yaml"}[where]]
+
+
+def test_a_temporary_removed_before_its_writer_locks_it_is_made_again(tmp_path, monkeypatch):
+    """Two runs writing one name: the cleaning of one may take the other's temporary between its
+    creation and its lock; the writer then makes it again instead of failing at the rename."""
+    from cdpr import files as _io
+
+    real, calls = _io._lock, []
+
+    def cleaner_first(fd):
+        calls.append(fd)
+        if len(calls) == 1:  # the other run's cleaner: it got the lock first and removed the file
+            os.unlink(tmp_path / f".t.csv.{os.getpid()}.tmp")
+        return real(fd)
+
+    monkeypatch.setattr(_io, "_lock", cleaner_first)
+    _io.write_bytes(tmp_path / "t.csv", b"a\n")
+    assert len(calls) == 2 and (tmp_path / "t.csv").read_bytes() == b"a\n" and _names(tmp_path) == ["t.csv"]

@@ -167,9 +167,17 @@ def _create_temporary(path: Path):
     clean_stale(path)
     tmp = _temporary(path)
     flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_BINARY", 0)
-    fd = os.open(tmp, flags, 0o666)
-    _lock(fd)
-    return tmp, fd
+    for _ in range(3):
+        fd = os.open(tmp, flags, 0o666)
+        _lock(fd)
+        try:  # a cleaner may have taken it between its creation and the lock: then make it again
+            named, held = os.stat(tmp, follow_symlinks=False), os.fstat(fd)
+            if (named.st_dev, named.st_ino) == (held.st_dev, held.st_ino):
+                return tmp, fd
+        except FileNotFoundError:
+            pass
+        os.close(fd)
+    raise OutputError(f"{_show(tmp)}: cannot create the temporary file (removed as soon as it is made)")
 
 
 def _remove(tmp) -> None:
