@@ -122,7 +122,7 @@ def test_write_errors_after_computing_are_one_line(tmp_path, capsys, monkeypatch
 
     monkeypatch.setattr(_io.os, "fsync", full)
     rc = main(["sweep", "merge", str(results), "--csv", str(tmp_path / "t.csv")])
-    _one_line_error(capsys, rc, "No space left on device")
+    _one_line_error(capsys, rc, "t.csv': cannot write (No space left on device)")  # the file named
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.jsonl"]
 
 

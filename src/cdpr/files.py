@@ -202,8 +202,10 @@ def write_bytes(path, data) -> Path:
             fh.flush()
             os.fsync(fh.fileno())
             os.replace(tmp, path)  # still locked: a cleaner never takes a temporary being moved
-    except BaseException:
+    except BaseException as exc:
         _remove(tmp)
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):  # a full disk: name the file
+            raise OutputError(f"{_show(path)}: cannot write ({exc.strerror or exc})") from None
         raise
     return path
 
@@ -255,7 +257,7 @@ class GrowingFile:
                 pass
             if not isinstance(exc, OSError):
                 raise
-            raise OutputError(f"{_show(self.path)}: cannot write ({exc.strerror or type(exc).__name__})") from None
+            raise OutputError(f"{_show(self.path)}: cannot write ({exc.strerror or exc})") from None
 
     def close(self) -> None:
         if self._fd is not None:
