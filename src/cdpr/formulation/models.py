@@ -19,11 +19,23 @@ MODELS = ("full", "simplified")
 
 
 def _tightened(robot: Robot, margin: float) -> Robot:
+    """The robot with its limits tightened by ``margin``: a copy of the validated robot with four
+    fields scaled, not validated again (a limit at the bottom of its accepted range, a
+    ``torque_max`` of 1e-12 N m, falls below it once tightened; the rows only need it finite)."""
+    import copy
+
+    from ..robot import _readonly
+
     if not margin:
         return robot
     span = robot.tension_max - robot.tension_min
-    return robot.replace(tension_min=robot.tension_min + margin * span, tension_max=robot.tension_max - margin * span,
-                         torque_max=(1.0 - margin) * robot.torque_max, speed_max=(1.0 - margin) * robot.speed_max)
+    out = copy.copy(robot)
+    for key, value in (("tension_min", robot.tension_min + margin * span),
+                       ("tension_max", robot.tension_max - margin * span),
+                       ("torque_max", (1.0 - margin) * robot.torque_max),
+                       ("speed_max", (1.0 - margin) * robot.speed_max)):
+        object.__setattr__(out, key, _readonly(value))
+    return out
 
 
 class _Model:
