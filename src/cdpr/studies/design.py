@@ -54,12 +54,23 @@ import numpy as np
 from ..robot import Robot, _show
 
 __all__ = ["DesignStudy", "DesignError", "DesignResult", "MotorSizing", "load_study", "study_from_mapping",
-           "evaluate_design", "run_design", "motor_sizing", "PENALTY", "FORMAT", "LOG_FORMAT"]
+           "evaluate_design", "run_design", "motor_sizing", "sizing_checks", "check_sizing_work", "PENALTY", "FORMAT", "LOG_FORMAT",
+           "MIN_SIZING_SAMPLES", "MAX_DESIGNS"]
 
 FORMAT = "cdpr-design/1"
 LOG_FORMAT = "cdpr-design-log/1"
 #: Objective of a design that is invalid or has no value (the search minimises).
 PENALTY = 1e6
+#: The fewest samples of a law that motor sizing accepts. The law check decides at its samples
+#: only, so too few miss the law's peaks: two samples of a poly5 law see it at rest only (the
+#: static torque, 0.0224 N m on the thesis path for 1.54 s, against 0.0949 N m at 1001 samples);
+#: at 51 samples the torque is within 0.2 % (poly5) and 2.3 % (trapezoid) of the one at 1001.
+MIN_SIZING_SAMPLES = 51
+#: The final bracket of each design's motor sizing (``min-torque``), relative.
+_DESIGN_RTOL = 1e-4
+#: The most designs a search evaluates, ``(maxiter + 1) popsize`` times the variables: each is
+#: a record held for the result (about 700 bytes with 5 variables) besides its line of the log.
+MAX_DESIGNS = 200_000
 _TOP = {"format", "robot", "set", "vary", "objective", "optimizer", "model", "solver"}
 _OPT = {"maxiter": 10, "popsize": 6, "seed": 0, "tol": 0.01}
 
@@ -123,6 +134,33 @@ def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver
                                                 orientation))
 
 
+#: The narrowest final bracket of motor sizing, relative: the law check decides its bounds to
+#: 1e-12 relative (:func:`cdpr.law_check.check_law`), so a narrower bracket bisects its tolerance.
+MIN_RTOL = 1e-12
+
+
+def sizing_checks(rtol: float) -> int:
+    """Law checks a motor sizing takes, as estimated before it starts: the bisection of a bracket
+    ``[c, 2c]`` down to ``rtol`` (``ceil(log2(1 / rtol))`` checks) and three to bracket (the
+    robot's own torque limit, one doubling or halving, one more where a bracket is extended):
+    23 for ``rtol = 1e-6``, as :func:`motor_sizing` takes on the thesis path. A torque limit far
+    from the answer adds one check per factor 2 between them (at most 7 doublings to the default
+    cap, 40 halvings)."""
+    return math.ceil(math.log2(1.0 / rtol)) + 3
+
+
+def check_sizing_work(samples: int, paths: int, rtol: float, field: str = "samples") -> None:
+    """Refuse (:class:`cdpr._limits.ResultTooLarge`, one line) a sizing whose law checks would
+    evaluate more than :data:`cdpr._limits.WORK_POINTS` index points: ``samples`` per path and
+    check, over ``paths`` paths and :func:`sizing_checks` checks."""
+    from .._limits import WORK_POINTS, check_work
+
+    n = sizing_checks(rtol)
+    check_work(field, f"{samples} samples x {paths} path(s) x about {n} law checks (rtol {rtol:g})",
+               samples * paths * n, WORK_POINTS, "index points",
+               f"use at most {WORK_POINTS // (paths * n)} samples or a wider rtol")
+
+
 def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "hull",
                  samples: int = 201, model: str = "full", solver: str | None = None,
                  rtol: float = 1e-6, torque_cap: float | None = None, orientation=None) -> MotorSizing:
@@ -158,11 +196,13 @@ def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", ru
 
     if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration: must be a finite number > 0 s, got {duration!r}")
-    if not (0 < rtol < 1):
-        raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
+    if not (MIN_RTOL <= rtol < 1):
+        raise ValueError(f"rtol: expected a number in [{MIN_RTOL:g}, 1) (the law check's own tolerance is "
+                         f"{MIN_RTOL:g} relative), got {rtol!r}")
     paths = [p if hasattr(p, "length") else StraightPath(*p) for p in paths]
     if not paths:
         raise ValueError("paths: expected at least one path")
+    check_sizing_work(samples, len(paths), rtol)
     checks = 0
 
     def feasible(c: float) -> bool:
@@ -248,9 +288,11 @@ def _number(where, v, positive=False) -> float:
     return float(v)
 
 
-def _whole(where, v, minimum) -> int:
+def _whole(where, v, minimum, maximum=None) -> int:
     if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
         raise DesignError(f"{where}: expected a whole number >= {minimum}, got {_show(v)}")
+    if maximum is not None and v > maximum:
+        raise DesignError(f"{where}: expected a whole number from {minimum} to {maximum}, got {_show(v)}")
     return v
 
 
@@ -345,7 +387,7 @@ def _objective(spec, base_dir=None) -> dict:
         raise DesignError(f"objective.rule: expected one of {', '.join(RULES)}, got {_show(rule)}")
     return {"kind": "min-torque", "paths": out_paths, "law": str(name),
             "duration": _number("objective.law.duration", law["duration"], positive=True), "rule": rule,
-            "samples": _whole("objective.samples", spec.get("samples", 201), 2)}
+            "samples": _whole("objective.samples", spec.get("samples", 201), MIN_SIZING_SAMPLES)}
 
 
 def study_from_mapping(data, base_dir=None) -> DesignStudy:
@@ -373,8 +415,8 @@ def study_from_mapping(data, base_dir=None) -> DesignStudy:
     for k in ("maxiter", "popsize"):
         if k in given:
             opt[k] = _whole(f"optimizer.{k}", given[k], 1)
-    if "seed" in given:
-        opt["seed"] = _whole("optimizer.seed", given["seed"], 0)
+    if "seed" in given:  # numpy's legacy seeding (scipy's differential evolution) takes 32 bits
+        opt["seed"] = _whole("optimizer.seed", given["seed"], 0, 2**32 - 1)
     if "tol" in given:
         opt["tol"] = _number("optimizer.tol", given["tol"], positive=True)
     model = data.get("model", "full")
@@ -385,6 +427,13 @@ def study_from_mapping(data, base_dir=None) -> DesignStudy:
         raise DesignError(f"solver: expected 'fast' or 'reference', got {_show(solver)}")
     study = DesignStudy(robot=robot, fixed=tuple(fixed), vary=vary_t, objective=objective, optimizer=opt,
                         model=model, solver=solver)
+    nvar = len(study.bounds)
+    designs = (opt["maxiter"] + 1) * opt["popsize"] * nvar
+    if designs > MAX_DESIGNS:
+        raise DesignError(f"optimizer.popsize: {opt['popsize']} x {nvar} variables x {opt['maxiter'] + 1} generations "
+                          f"(optimizer.maxiter {opt['maxiter']} + 1) would be {designs} designs, more than the "
+                          f"{MAX_DESIGNS} a search may hold (memory bound 1 GB); lower optimizer.popsize or "
+                          "optimizer.maxiter")
     _check_robot(study)
     return study
 
@@ -403,20 +452,39 @@ def _check_robot(study: DesignStudy) -> None:
     obj = study.objective
     if obj["kind"] == "min-torque":
         from ..paths import PathError, check_path
+        from ..trajectory import StraightPath, make_path_law
 
         for i, p in enumerate(obj["paths"]):
             if isinstance(p, tuple):
                 if p[0].size != robot.d:
                     raise DesignError(f"objective.paths[{i}]: {p[0].size} coordinates for the {robot.d}-D robot")
-                continue
-            try:
-                check_path(robot, p)
-            except PathError as exc:
-                raise DesignError(f"objective.paths[{i}]: {exc}") from None
+            else:
+                try:
+                    check_path(robot, p)
+                except PathError as exc:
+                    raise DesignError(f"objective.paths[{i}]: {exc}") from None
+            try:  # the law along the path (its duration's range), before any design runs it
+                make_path_law(obj["law"], StraightPath(*p) if isinstance(p, tuple) else p, obj["duration"])
+            except ValueError as exc:
+                raise DesignError(f"objective.law.{exc} (along objective.paths[{i}])") from None
+        from .._limits import ResultTooLarge
+
+        try:  # each design's sizing (rtol 1e-4: evaluate_design) within the work bound
+            check_sizing_work(obj["samples"], len(obj["paths"]), _DESIGN_RTOL, "objective.samples")
+        except ResultTooLarge as exc:
+            raise DesignError(str(exc)) from None
         return
     size = obj["min"].size
     if size != robot.d:
         raise DesignError(f"objective: {size} coordinates for the {robot.d}-D robot")
+    from .._limits import ResultTooLarge, check_bytes, index_result_bytes
+
+    npts = int(obj["points"]) ** size  # the grid and one direction's index at it, before either is made
+    try:
+        check_bytes("objective.region.points", f"{obj['points']} per axis ({npts} points of {robot.m} cables)",
+                    index_result_bytes(npts, robot.m, size) + 8 * size * npts, "use fewer points")
+    except ResultTooLarge as exc:
+        raise DesignError(str(exc)) from None
 
 
 def load_study(path) -> DesignStudy:
@@ -475,7 +543,7 @@ def evaluate_design(study: DesignStudy, x) -> dict:
 
     paths = [StraightPath(*p) if isinstance(p, tuple) else p for p in obj["paths"]]
     sz = motor_sizing(robot, paths, obj["duration"], law=obj["law"], rule=obj["rule"], samples=obj["samples"],
-                      model=study.model, solver=study.solver, rtol=1e-4)
+                      model=study.model, solver=study.solver, rtol=_DESIGN_RTOL)
     if sz.status != "ok":
         out["status"] = f"law {sz.status}"
         return out
