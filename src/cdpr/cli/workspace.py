@@ -57,7 +57,8 @@ def _angle(option: str, text) -> float:
 
 def run(args) -> int:
     from ..engine import EngineError
-    from ..studies.orientation import _reason_text, orientation_set, orientation_workspace
+    from ..studies.orientation import (_reason_text, check_workspace_size, orientation_count, orientation_set,
+                                       orientation_workspace)
     from ._engine import engine_options, progress_for
     from .common import positive_int, print_json, write_figure
 
@@ -70,10 +71,11 @@ def run(args) -> int:
     res = tuple(positive_int("--resolution", t) for t in parts)
     tilt, yaw = _angle("--tilt-max", args.tilt_max), _angle("--yaw-max", args.yaw_max)
     sample = None if args.sample is None else positive_int("--sample", args.sample)
-    O = orientation_set(tilt, yaw, tilt_steps=positive_int("--tilt-steps", args.tilt_steps),
-                        azimuth_steps=positive_int("--azimuth-steps", args.azimuth_steps),
-                        yaw_steps=positive_int("--yaw-steps", args.yaw_steps), sample=sample,
-                        seed=positive_int("--seed", args.seed, minimum=0))
+    steps = dict(tilt_steps=positive_int("--tilt-steps", args.tilt_steps),
+                 azimuth_steps=positive_int("--azimuth-steps", args.azimuth_steps),
+                 yaw_steps=positive_int("--yaw-steps", args.yaw_steps), sample=sample)
+    check_workspace_size(res, orientation_count(tilt, yaw, **steps))  # before the orientations are made
+    O = orientation_set(tilt, yaw, **steps, seed=positive_int("--seed", args.seed, minimum=0))
     chunk = positive_int("--chunk", args.chunk)
     engine = engine_options(args)
     out = output_file("--out", args.out, args.force, (".npz",))

@@ -44,9 +44,28 @@ import numpy as np
 
 from ..robot import Robot
 
-__all__ = ["OrientationWorkspace", "orientation_set", "orientation_workspace", "tilt_and_yaw"]
+__all__ = ["OrientationWorkspace", "orientation_set", "orientation_count", "check_workspace_size",
+           "orientation_workspace", "tilt_and_yaw"]
 
 _SOLVED = ("ok", "unbounded")
+#: Bytes an orientation of :func:`orientation_set` takes while the set is built (a row of Python
+#: floats, the Euler angles and the rotation vectors).
+ORIENTATION_BYTES = 320
+#: Bytes a position-orientation pair of :func:`orientation_workspace` takes at the peak: the
+#: result's arrays (feasibility, acceleration, the index status as 16 characters: 73 bytes), and
+#: twice the status text again where :meth:`OrientationWorkspace.save` converts and writes it
+#: (205 bytes measured with tracemalloc, the computation, summary and save of 111 000 pairs).
+EVALUATION_BYTES = 224
+
+
+def orientation_count(tilt_max: float, yaw_max: float, *, tilt_steps: int = 3, azimuth_steps: int = 4,
+                      yaw_steps: int = 3, sample: int | None = None) -> int:
+    """The number of orientations :func:`orientation_set` returns, without building them: ``sample``,
+    or one for the zero tilt plus ``azimuth_steps`` per non-zero tilt, times the yaws."""
+    if sample is not None:
+        return int(sample)
+    tilts = 1 + (int(tilt_steps) - 1) * int(azimuth_steps) if tilt_max > 0 else 1
+    return tilts * (int(yaw_steps) if (yaw_max > 0 and yaw_steps > 1) else 1)
 
 
 def _tilt_torsion(azimuth, tilt, yaw) -> np.ndarray:
@@ -54,6 +73,18 @@ def _tilt_torsion(azimuth, tilt, yaw) -> np.ndarray:
 
     angles = np.column_stack([azimuth, tilt, np.asarray(yaw) - np.asarray(azimuth)])
     return Rotation.from_euler("ZYZ", angles).as_rotvec()
+
+
+def check_workspace_size(resolution, orientations: int) -> None:
+    """Refuse (:class:`cdpr._limits.ResultTooLarge`, one line) a workspace of ``resolution`` (3 cell
+    counts) over ``orientations`` orientations whose result would not fit in the memory bound
+    (:data:`EVALUATION_BYTES` per position-orientation), before anything is made."""
+    from .._limits import check_bytes
+
+    nx, ny, nz = (int(n) for n in resolution)
+    N = nx * ny * nz
+    check_bytes("resolution", f"{nx} x {ny} x {nz} positions x {int(orientations)} orientations",
+                EVALUATION_BYTES * N * int(orientations) + 24 * N, "use fewer cells or orientations")
 
 
 def orientation_set(tilt_max: float, yaw_max: float, *, tilt_steps: int = 3, azimuth_steps: int = 4,
@@ -83,12 +114,15 @@ def orientation_set(tilt_max: float, yaw_max: float, *, tilt_steps: int = 3, azi
     ndarray, shape (K, 3)
         Rotation vectors [rad]; the first is the identity for the grid.
     """
+    from .._limits import check_bytes
+
     for name, v in (("tilt_max", tilt_max), ("yaw_max", yaw_max)):
         if not (np.isfinite(v) and 0.0 <= v <= np.pi):
             raise ValueError(f"{name}: expected an angle in [0, pi] rad, got {v!r}")
     if sample is not None:
         if isinstance(sample, bool) or not isinstance(sample, (int, np.integer)) or sample < 1:
             raise ValueError(f"sample: expected a whole number >= 1 of orientations, got {sample!r}")
+        check_bytes("sample", f"{sample} orientations", ORIENTATION_BYTES * int(sample), "sample fewer")
         rng = np.random.default_rng(seed)
         az = rng.uniform(0.0, 2 * np.pi, sample)
         tilt = np.arccos(rng.uniform(np.cos(tilt_max), 1.0, sample))
@@ -97,6 +131,10 @@ def orientation_set(tilt_max: float, yaw_max: float, *, tilt_steps: int = 3, azi
     for name, v in (("tilt_steps", tilt_steps), ("azimuth_steps", azimuth_steps), ("yaw_steps", yaw_steps)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
             raise ValueError(f"{name}: expected a whole number >= 1, got {v!r}")
+    K = orientation_count(tilt_max, yaw_max, tilt_steps=tilt_steps, azimuth_steps=azimuth_steps, yaw_steps=yaw_steps)
+    check_bytes("tilt_steps x azimuth_steps x yaw_steps",
+                f"{tilt_steps} x {azimuth_steps} x {yaw_steps} steps ({K} orientations)", ORIENTATION_BYTES * K,
+                "use fewer steps")
     tilts = np.linspace(0.0, tilt_max, tilt_steps) if tilt_max > 0 else np.zeros(1)
     yaws = np.linspace(-yaw_max, yaw_max, yaw_steps) if (yaw_max > 0 and yaw_steps > 1) else np.zeros(1)
     rows = []
@@ -481,6 +519,7 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     if D.ndim != 2 or D.shape[1] != 3 or not np.all(norms > 0) or not np.all(np.isfinite(norms)):
         raise ValueError(f"directions: expected non-zero finite vectors, shape (D, 3), got shape {D.shape}")
     D = D / norms[:, None]
+    check_workspace_size(res, len(O))
     axes = tuple(_cell_centres(lo[i], hi[i], res[i]) for i in range(3))
     P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     starts = list(range(0, len(P), chunk))
