@@ -32,18 +32,25 @@ def register(sub):
 
 
 def run(args) -> int:
-    from ..studies.design import motor_sizing
+    from ..studies.design import MIN_RTOL, MIN_SIZING_SAMPLES, check_sizing_work, motor_sizing
 
     robot = load_robot_from_args(args)
     path, orientation = path_object_from_args(robot, args)
     duration = positive_float("--duration", args.duration, "s")
     rtol = positive_float("--rtol", args.rtol, "-")
-    if rtol >= 1:
-        raise CLIError(f"--rtol: expected a number in (0, 1), got {_show(args.rtol)}")
+    if not MIN_RTOL <= rtol < 1:
+        raise CLIError(f"--rtol: expected a number in [{MIN_RTOL:g}, 1) (the law check decides its bounds to "
+                       f"{MIN_RTOL:g} relative), got {_show(args.rtol)}")
+    samples = positive_int("--samples", args.samples, minimum=2)
+    if samples < MIN_SIZING_SAMPLES:
+        raise CLIError(f"--samples: {samples} samples are fewer than the {MIN_SIZING_SAMPLES} motor sizing needs: the "
+                       "law check decides at its samples only, and too few miss the law's peaks (2 samples of a "
+                       "poly5 law see it at rest only)")
+    check_sizing_work(samples, 1, rtol, "--samples")
     cap = None if args.torque_cap is None else positive_float("--torque-cap", args.torque_cap, "N m")
     try:
         sz = motor_sizing(robot, [path], duration, law=args.law, rule=args.rule,
-                          samples=positive_int("--samples", args.samples, minimum=2), model=args.model,
+                          samples=samples, model=args.model,
                           solver=args.solver, rtol=rtol, torque_cap=cap, orientation=orientation)
     except ValueError as exc:  # a law the path's pieces refuse; the message names its field
         raise CLIError(str(exc)) from None
