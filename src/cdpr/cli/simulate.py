@@ -58,7 +58,9 @@ def run(args) -> int:
     path, orientation, law = path_and_law_from_args(robot, args)
     if args.elastic:
         return _run_elastic(args, robot, path, orientation, law, samples)
+    from ..simulation._work import check_law_run
 
+    check_law_run(robot, path, law, orientation, field="--duration", torque_input=args.torque_input)  # bounded work
     ver = verify_law(robot, path, law, method=args.method, objective=args.objective, samples=samples,
                      solver=args.solver, orientation=orientation, torque_input=args.torque_input)
     rc = 0 if ver.status == "ok" else 1
@@ -124,6 +126,7 @@ def run(args) -> int:
 def _run_elastic(args, robot, path, orientation, law, samples) -> int:
     """``--elastic``: the law's rigid-model torques on elastic cables (cdpr.elastic.verify_law_elastic)."""
     from ..elastic import verify_law_elastic
+    from ..elastic.simulation import check_elastic_run
 
     if not np.all(robot.drum_inertia > 0):  # elastic cables: the drums' own dynamics, I beta'' = c - r tau
         name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
@@ -132,6 +135,7 @@ def _run_elastic(args, robot, path, orientation, law, samples) -> int:
     require_elastic(robot, "--elastic")
     if orientation is not None:
         raise CLIError("--orientation: not supported with --elastic yet (the platform starts at the reference orientation)")
+    check_elastic_run(robot, path, law, method=args.method, solver=args.solver, field="--duration")  # bounded work
     try:
         ver = verify_law_elastic(robot, path, law, method=args.method, samples=max(samples, 2), solver=args.solver)
     except ValueError as exc:

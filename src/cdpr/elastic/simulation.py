@@ -27,7 +27,72 @@ from ..kinematics import structure_matrix
 from ..robot import Robot
 from .stiffness import _require_elastic, elastic_tensions, unstretched_lengths
 
-__all__ = ["ElasticSimulation", "simulate_elastic", "verify_law_elastic", "ElasticVerification"]
+__all__ = ["ElasticSimulation", "simulate_elastic", "verify_law_elastic", "ElasticVerification", "check_elastic_run",
+           "MIN_STRETCH"]
+
+#: The smallest stretch ``tau / EA`` (the largest start tension over a cable's ``EA``) the
+#: integration resolves: the tension is ``EA (l - l0) / l0``, rounded to about 1e-16 / stretch of
+#: itself, and below 1e-7 that rounding sets the steps instead of the motion (the thesis robot's
+#: 1.54 s law: steps 1.03 times ``duration / max_step`` at EA 1e6 N, stretch 2.2e-7; 23 times at
+#: 1e7 N, 90 times at 1e8 N).
+MIN_STRETCH = 1e-7
+
+
+def _default_max_step(robot: Robot, l0, EA) -> float:
+    """A tenth of the shortest axial period ``2 pi sqrt(m l0 / EA)`` [s]."""
+    return 0.1 * 2 * np.pi * np.sqrt(robot.mass * np.min(np.asarray(l0) / EA))
+
+
+def check_elastic_run(robot: Robot, path, law, *, method: str = "thesis", solver: str | None = None,
+                      field: str = "duration") -> None:
+    """Refuse (``ValueError``: :class:`cdpr._limits.ResultTooLarge`, one line) a run of
+    :func:`verify_law_elastic` that cannot give an answer in bounded work, before it starts.
+
+    From the rigid model's tensions at the start ``tau0`` (inverse dynamics) and the cable
+    lengths along the law: a cable so soft that the law reels in more than its unstretched
+    length ``l / (1 + tau0 / EA)`` (the model loses its meaning as that length reaches zero);
+    one so stiff that its stretch ``max(tau0) / EA`` is below :data:`MIN_STRETCH`; and a run
+    whose integrator steps, at least ``duration / max_step`` (:func:`simulate_elastic`'s
+    ``max_step``, a tenth of the shortest axial period), exceed :data:`cdpr._limits.MAX_STEPS`.
+    Where inverse dynamics has no tensions at the start the run reports it: nothing is refused.
+    """
+    from .._limits import MAX_STEPS, ResultTooLarge, check_work
+    from ..tensions import inverse_dynamics
+    from ..trajectory import law_states
+    from .stiffness import _geometry3
+
+    EA = _require_elastic(robot)
+    T = float(law.duration)
+    t = np.linspace(0.0, T, 201)
+    q, v, a = law_states(robot, path, law, t)
+    inv = inverse_dynamics(robot, q[:1], v[:1], a[:1], method=method, solver=solver)
+    if inv.status[0] != "ok":
+        return
+    tau0 = np.asarray(inv.tension[0], float)
+    lengths = np.array([_geometry3(robot, pose)[1] for pose in q])  # (K, m)
+    l0 = lengths[0] / (1.0 + tau0 / EA)
+    reel = np.max(lengths[0] - lengths, axis=0)  # cable reeled in by the drum, at most [m]
+    names = robot.cable_names
+    bad = np.flatnonzero(reel >= l0)
+    if bad.size:
+        i = int(bad[0])
+        raise ResultTooLarge(f"cables.{names[i]}.cable_stiffness: EA {EA[i]:g} N stretches cable {names[i]} to "
+                             f"{lengths[0][i] / l0[i]:.3g} times its unstretched length ({l0[i]:.3g} m) at its start "
+                             f"tension {tau0[i]:.4g} N, and the law reels in {reel[i]:.4g} m of it: the unstretched "
+                             "length would reach zero; use stiffer cables")
+    stretch = np.max(tau0) / EA
+    i = int(np.argmin(stretch))
+    if stretch[i] < MIN_STRETCH:
+        raise ResultTooLarge(f"cables.{names[i]}.cable_stiffness: EA {EA[i]:g} N stretches cable {names[i]} by "
+                             f"{stretch[i]:.3g} of its length at the largest start tension {np.max(tau0):.4g} N, "
+                             f"below the {MIN_STRETCH:g} the elastic integration resolves (the tension's rounding "
+                             f"would set its steps; EA up to {np.max(tau0) / MIN_STRETCH:.3g} N here); use softer "
+                             "cables, or the rigid model (without --elastic), their limit")
+    h = _default_max_step(robot, l0, EA)
+    check_work(field, f"{T:g} s with integrator steps of at most {h:.3g} s (a tenth of the shortest axial "
+                      f"period, EA {np.max(EA):g} N)", T / h, MAX_STEPS, "integrator steps",
+               "use a shorter law or softer cables", at_least=True)
+
 
 
 def _spatial_body(robot: Robot) -> bool:
@@ -167,8 +232,7 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
         return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
 
     if max_step is None:
-        period = 2 * np.pi * np.sqrt(robot.mass * np.min(l0_start / EA))
-        max_step = 0.1 * period
+        max_step = _default_max_step(robot, l0_start, EA)
     sol = solve_ivp(rhs, (0.0, float(duration)), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                     max_step=max_step)
     K = sol.t.size
