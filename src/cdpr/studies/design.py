@@ -55,7 +55,7 @@ from ..robot import Robot, _show
 
 __all__ = ["DesignStudy", "DesignError", "DesignResult", "MotorSizing", "load_study", "study_from_mapping",
            "evaluate_design", "run_design", "motor_sizing", "sizing_checks", "check_sizing_work", "PENALTY", "FORMAT", "LOG_FORMAT",
-           "MIN_SIZING_SAMPLES", "MAX_DESIGNS"]
+           "MIN_SIZING_SAMPLES", "MAX_DESIGNS", "MAX_POPULATION"]
 
 FORMAT = "cdpr-design/1"
 LOG_FORMAT = "cdpr-design-log/1"
@@ -71,8 +71,37 @@ _DESIGN_RTOL = 1e-4
 #: The most designs a search evaluates, ``(maxiter + 1) popsize`` times the variables: each is
 #: a record held for the result (about 700 bytes with 5 variables) besides its line of the log.
 MAX_DESIGNS = 200_000
+#: The largest population, ``popsize`` times the variables: scipy's differential evolution draws
+#: each trial's parents by a permutation of the whole population, so a generation's own work grows
+#: with its square (measured: 0.4 s at 2000, 5 s at 8000 designs, beside the designs' evaluation).
+MAX_POPULATION = 10_000
 _TOP = {"format", "robot", "set", "vary", "objective", "optimizer", "model", "solver"}
 _OPT = {"maxiter": 10, "popsize": 6, "seed": 0, "tol": 0.01}
+#: The narrowest final bracket of motor sizing, relative: the law check decides its bounds to
+#: 1e-12 relative (:func:`cdpr.law_check.check_law`), so a narrower bracket bisects its tolerance.
+MIN_RTOL = 1e-12
+
+
+def sizing_checks(rtol: float) -> int:
+    """Law checks a motor sizing takes, as estimated before it starts: the bisection of a bracket
+    ``[c, 2c]`` down to ``rtol`` (``ceil(log2(1 / rtol))`` checks) and three to bracket (the
+    robot's own torque limit, one doubling or halving, one more where a bracket is extended):
+    23 for ``rtol = 1e-6``, as :func:`motor_sizing` takes on the thesis path. A torque limit far
+    from the answer adds one check per factor 2 between them (at most 7 doublings to the default
+    cap, 40 halvings)."""
+    return math.ceil(math.log2(1.0 / rtol)) + 3
+
+
+def check_sizing_work(samples: int, paths: int, rtol: float, field: str = "samples") -> None:
+    """Refuse (:class:`cdpr._limits.ResultTooLarge`, one line) a sizing whose law checks would
+    evaluate more than :data:`cdpr._limits.WORK_POINTS` index points: ``samples`` per path and
+    check, over ``paths`` paths and :func:`sizing_checks` checks."""
+    from .._limits import WORK_POINTS, check_work
+
+    n = sizing_checks(rtol)
+    check_work(field, f"{samples} samples x {paths} path(s) x about {n} law checks (rtol {rtol:g})",
+               samples * paths * n, WORK_POINTS, "index points",
+               f"use at most {WORK_POINTS // (paths * n)} samples or a wider rtol")
 
 
 class DesignError(ValueError):
@@ -132,33 +161,6 @@ def _law_checks(robot, paths, law_name, duration, rule, samples, model, solver, 
 def _law_feasible(robot, paths, law_name, duration, rule, samples, model, solver, orientation=None) -> bool:
     return all(c.feasible for c in _law_checks(robot, paths, law_name, duration, rule, samples, model, solver,
                                                 orientation))
-
-
-#: The narrowest final bracket of motor sizing, relative: the law check decides its bounds to
-#: 1e-12 relative (:func:`cdpr.law_check.check_law`), so a narrower bracket bisects its tolerance.
-MIN_RTOL = 1e-12
-
-
-def sizing_checks(rtol: float) -> int:
-    """Law checks a motor sizing takes, as estimated before it starts: the bisection of a bracket
-    ``[c, 2c]`` down to ``rtol`` (``ceil(log2(1 / rtol))`` checks) and three to bracket (the
-    robot's own torque limit, one doubling or halving, one more where a bracket is extended):
-    23 for ``rtol = 1e-6``, as :func:`motor_sizing` takes on the thesis path. A torque limit far
-    from the answer adds one check per factor 2 between them (at most 7 doublings to the default
-    cap, 40 halvings)."""
-    return math.ceil(math.log2(1.0 / rtol)) + 3
-
-
-def check_sizing_work(samples: int, paths: int, rtol: float, field: str = "samples") -> None:
-    """Refuse (:class:`cdpr._limits.ResultTooLarge`, one line) a sizing whose law checks would
-    evaluate more than :data:`cdpr._limits.WORK_POINTS` index points: ``samples`` per path and
-    check, over ``paths`` paths and :func:`sizing_checks` checks."""
-    from .._limits import WORK_POINTS, check_work
-
-    n = sizing_checks(rtol)
-    check_work(field, f"{samples} samples x {paths} path(s) x about {n} law checks (rtol {rtol:g})",
-               samples * paths * n, WORK_POINTS, "index points",
-               f"use at most {WORK_POINTS // (paths * n)} samples or a wider rtol")
 
 
 def motor_sizing(robot: Robot, paths, duration: float, *, law: str = "poly5", rule: str = "hull",
@@ -428,6 +430,10 @@ def study_from_mapping(data, base_dir=None) -> DesignStudy:
     study = DesignStudy(robot=robot, fixed=tuple(fixed), vary=vary_t, objective=objective, optimizer=opt,
                         model=model, solver=solver)
     nvar = len(study.bounds)
+    if opt["popsize"] * nvar > MAX_POPULATION:
+        raise DesignError(f"optimizer.popsize: {opt['popsize']} x {nvar} variables would be a population of "
+                          f"{opt['popsize'] * nvar} designs, more than the {MAX_POPULATION} a generation may take "
+                          "(drawing the trial designs grows with its square); lower optimizer.popsize")
     designs = (opt["maxiter"] + 1) * opt["popsize"] * nvar
     if designs > MAX_DESIGNS:
         raise DesignError(f"optimizer.popsize: {opt['popsize']} x {nvar} variables x {opt['maxiter'] + 1} generations "
