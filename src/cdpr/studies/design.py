@@ -64,7 +64,8 @@ PENALTY = 1e6
 #: The fewest samples of a law that motor sizing accepts. The law check decides at its samples
 #: only, so too few miss the law's peaks: two samples of a poly5 law see it at rest only (the
 #: static torque, 0.0224 N m on the thesis path for 1.54 s, against 0.0949 N m at 1001 samples);
-#: at 51 samples the torque is within 0.2 % (poly5) and 2.3 % (trapezoid) of the one at 1001.
+#: at 51 samples the torque is within 0.2 % (poly5, hull and exact rules) and 2.3 % (trapezoid,
+#: hull rule) of the one at 1001.
 MIN_SIZING_SAMPLES = 51
 #: The final bracket of each design's motor sizing (``min-torque``), relative.
 _DESIGN_RTOL = 1e-4
