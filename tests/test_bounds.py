@@ -134,13 +134,19 @@ def test_a_design_search_at_the_bound_of_designs_stays_within_the_memory_bound()
 
 
 # ---------------------------------------------------------------------------- motor sizing
-def test_size_refuses_too_few_samples_and_the_smallest_count_is_close_to_many_samples(capsys):
+def test_size_refuses_too_few_samples_and_the_smallest_count_is_close_to_many_samples(capsys, tmp_path):
     """At 2 samples a poly5 law is seen at rest only (0.0224 N m, the static torque, was printed);
     at the smallest accepted count the torque is within 0.2 % of the one at 1001 samples."""
     from cdpr.studies.design import MIN_SIZING_SAMPLES, motor_sizing
 
     _refused(run_cli(capsys, "size", "--duration", "1.54", "--samples", "2"),
              f"--samples: 2 samples are fewer than the {MIN_SIZING_SAMPLES} motor sizing needs")
+    text = (ROOT / "examples" / "designs" / "motor_sizing.yaml").read_text().replace("samples: 101", "samples: 3")
+    assert "samples: 3" in text
+    study = tmp_path / "s.yaml"
+    study.write_text(text)
+    _refused(run_cli(capsys, "design", str(study)),
+             f"objective.samples: 3 samples are fewer than the {MIN_SIZING_SAMPLES} motor sizing needs")
     robot = default_robot()
     few = motor_sizing(robot, [PATH], 1.54, samples=MIN_SIZING_SAMPLES, rtol=1e-6)
     many = motor_sizing(robot, [PATH], 1.54, samples=1001, rtol=1e-6)

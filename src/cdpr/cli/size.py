@@ -32,7 +32,7 @@ def register(sub):
 
 
 def run(args) -> int:
-    from ..studies.design import MIN_RTOL, MIN_SIZING_SAMPLES, check_sizing_work, motor_sizing
+    from ..studies.design import MIN_RTOL, MIN_SIZING_SAMPLES, check_sizing_work, motor_sizing, too_few_samples
 
     robot = load_robot_from_args(args)
     path, orientation = path_object_from_args(robot, args)
@@ -43,9 +43,7 @@ def run(args) -> int:
                        f"{MIN_RTOL:g} relative), got {_show(args.rtol)}")
     samples = positive_int("--samples", args.samples, minimum=2)
     if samples < MIN_SIZING_SAMPLES:
-        raise CLIError(f"--samples: {samples} samples are fewer than the {MIN_SIZING_SAMPLES} motor sizing needs: the "
-                       "law check decides at its samples only, and too few miss the law's peaks (2 samples of a "
-                       "poly5 law see it at rest only)")
+        raise CLIError(too_few_samples("--samples", samples))
     check_sizing_work(samples, 1, rtol, "--samples")
     cap = None if args.torque_cap is None else positive_float("--torque-cap", args.torque_cap, "N m")
     try:

@@ -390,7 +390,22 @@ def _objective(spec, base_dir=None) -> dict:
         raise DesignError(f"objective.rule: expected one of {', '.join(RULES)}, got {_show(rule)}")
     return {"kind": "min-torque", "paths": out_paths, "law": str(name),
             "duration": _number("objective.law.duration", law["duration"], positive=True), "rule": rule,
-            "samples": _whole("objective.samples", spec.get("samples", 201), MIN_SIZING_SAMPLES)}
+            "samples": _sizing_samples(spec.get("samples", 201))}
+
+
+def _sizing_samples(v) -> int:
+    """``objective.samples``: a whole number, at least :data:`MIN_SIZING_SAMPLES` (with the reason)."""
+    k = _whole("objective.samples", v, 2)
+    if k < MIN_SIZING_SAMPLES:
+        raise DesignError(too_few_samples("objective.samples", k))
+    return k
+
+
+def too_few_samples(field: str, k: int) -> str:
+    """The one-line refusal of ``k < MIN_SIZING_SAMPLES`` samples of a sizing, with the reason."""
+    return (f"{field}: {k} samples are fewer than the {MIN_SIZING_SAMPLES} motor sizing needs: the law check "
+            "decides at its samples only, and too few miss the law's peaks (2 samples of a poly5 law see it at "
+            "rest only)")
 
 
 def study_from_mapping(data, base_dir=None) -> DesignStudy:
