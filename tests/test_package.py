@@ -65,10 +65,10 @@ def test_public_api_is_documented(name):
                 assert p in section, f"{name}.{attr}: parameter {p!r} undocumented"
 
 
-# model -> kinematics -> dynamics -> solvers -> indices / tensions -> trajectory / simulation -> io, plots, cli
+# model (and the atomic file writer, cdpr.files, which path files use too) -> kinematics -> dynamics -> solvers -> indices / tensions -> trajectory / simulation -> io, plots, cli
 LAYER = {
     "glossary": 0, "robot": 0, "_yaml": 0, "paths": 0, "kinematics": 1, "dynamics": 2, "solvers": 3, "indices": 4, "tensions": 4,
-    "files": 1, "cable_mass": 2, "trajectory": 4, "formulation": 4, "polygon": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "engine": 6, "sweep": 7, "plotting": 7, "demo": 8, "studies": 8, "cli": 9,
+    "files": 0, "cable_mass": 2, "trajectory": 4, "formulation": 4, "polygon": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "engine": 6, "sweep": 7, "plotting": 7, "demo": 8, "studies": 8, "cli": 9,
     "__main__": 10, "_repr": 0, "elastic": 6, "interop": 7,
 }
 
