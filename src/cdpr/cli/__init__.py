@@ -25,7 +25,7 @@ import sys
 from .common import CLIError
 
 #: Sub-command modules, in the order ``cdpr --help`` lists them.
-COMMANDS = ("validate", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "workspace",
+COMMANDS = ("validate", "kinematics", "index", "check", "torques", "simulate", "optimal", "map", "stiffness", "sweep", "workspace",
             "design", "size", "demo", "import_model", "export_model")
 
 
@@ -95,7 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # Options whose value is a comma-separated vector that may start with a minus sign.
-_VECTOR_OPTIONS = ("--start", "--end", "--orientation", "--direction", "--x-range", "--y-range", "--level")
+_VECTOR_OPTIONS = ("--at", "--start", "--end", "--orientation", "--direction", "--x-range", "--y-range", "--level")
 _NEGATIVE = re.compile(r"^-[0-9.]")
 
 
