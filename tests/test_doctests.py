@@ -11,7 +11,8 @@ import inspect
 
 import pytest
 
-MODULES = ["cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.workspace"]
+MODULES = ["cdpr", "cdpr.robot", "cdpr.robot_file", "cdpr.kinematics", "cdpr.dynamics", "cdpr.workspace",
+           "cdpr.machine.pulley"]
 
 
 def _public_functions(module):

@@ -45,6 +45,8 @@ COMMANDS = [
     ["map", SPATIAL, "--resolution=3", "--direction=1,0,0"],
     ["stiffness", SPATIAL, "--at=0,0,1", "--set=defaults.cable_stiffness=1e5"],
     ["validate", SPATIAL],
+    ["kinematics", "--at=0,0"],  # the platform on an anchor: a unit vector of 0/0, reported as null
+    ["kinematics", SPATIAL, "--at=0,0,1", "--orientation=0.1,0,0", "--json"],
 ] + [["index", "--points=11", f"--set={e}"] for e in EDGES] + [["check", "--samples=11", f"--set={e}"] for e in EDGES[:6]] \
   + [["optimal", "--points=31", f"--set={e}"] for e in EDGES[:3]] + [["index", "--points=11", "--model=simplified",
                                                                       f"--set={e}"] for e in EDGES[:5]]

@@ -70,6 +70,7 @@ LAYER = {
     "glossary": 0, "robot": 0, "_yaml": 0, "paths": 0, "kinematics": 1, "dynamics": 2, "solvers": 3, "indices": 4, "tensions": 4,
     "files": 1, "cable_mass": 2, "trajectory": 4, "formulation": 4, "polygon": 4, "law_check": 5, "simulation": 5, "workspace": 5, "time_optimal": 5, "robot_file": 6, "engine": 6, "sweep": 7, "plotting": 7, "demo": 8, "studies": 8, "cli": 9,
     "__main__": 10, "_repr": 0, "elastic": 6, "interop": 7,
+    "machine": 2,  # the machine's physics, once per batch (docs/theory/pulleys.md): the analyses its clients
 }
 
 
