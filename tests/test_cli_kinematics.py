@@ -66,6 +66,10 @@ def test_embedded_robot_against_kinematics_and_closed_form(capsys):
     assert np.array_equal(np.array([c["length"] for c in doc["cables"]]), kin.cable_lengths(robot, [1.0, 2.0]))
     assert np.array_equal(np.array([c["unit_vector"] for c in doc["cables"]]), kin.unit_vectors(robot, [1.0, 2.0]))
     assert doc["structure_rows"] == ["force x", "force y"]
+    # the status follows from the printed numbers and their tolerances
+    sv = np.linalg.svd(kin.structure_matrix(robot, [1.0, 2.0]), compute_uv=False)
+    assert abs(doc["singular_value_ratio"] - sv[-1] / sv[0]) < 1e-15
+    assert doc["tolerances"] == {"zero_length": kin.frame_tolerance(robot), "singular_value_ratio": 1e-10}
 
 
 @pytest.mark.parametrize("path, at, orientation", [
@@ -102,13 +106,15 @@ def test_structure_matrix_that_loses_rank_is_singular(capsys):
     # every anchor on the x axis, the platform on it too: every cable pulls along x (rank 1)
     doc = _json(capsys, "--at", "1,0", "--set", "cables.3.anchor=[4,0]", "--set", "cables.4.anchor=[2,0]")
     assert doc["status"] == "singular" and "loses rank" in doc["reason"]
+    assert doc["singular_value_ratio"] < doc["tolerances"]["singular_value_ratio"]
     assert np.array_equal(np.array(doc["structure_matrix"]), [[-1.0, 1.0, 1.0, 1.0], [0.0, 0.0, 0.0, 0.0]])
 
 
 def test_text_output_prints_the_numbers(capsys):
     rc, out, err = run_cli(capsys, "kinematics", "--at", "1,2")
     assert rc == 0 and err == ""
-    assert out.startswith("pose: x 1 m, y 2 m; status ok\n")
+    assert out.startswith("pose: x 1 m, y 2 m; status ok\nstructure matrix: smallest singular value 0.853 of the "
+                          "largest (singular below 1e-10); no cable shorter than 5e-09 m\n")
     row = next(line for line in out.splitlines() if line.split()[:1] == ["2"])
     assert row.split()[:4] == ["2", "4.47214", "4.47214", "0"] and "(5, 0)" in row and "(0.894427, -0.447214)" in row
     assert "force x   -0.44721    0.89443        0.8   -0.31623" in out

@@ -101,16 +101,22 @@ def test_batch_of_poses_and_cables_equals_cable_by_cable():
     A = np.array([c[0] for c in cases])
     a = np.array([c[1] for c in cases])
     r = np.array([c[2] for c in cases])
+    r[1] = 0.0  # a cable without a pulley among them
     B = A[None] + rng.uniform(-3, 3, (5, 4, 3))
     g = pulley_geometry(A, a, r, None, B)
     assert g.lengths.shape == (5, 4) and g.exit_points.shape == (5, 4, 3)
+    assert (g.status == "ok").sum() >= 15
     for n in range(5):
         for i in range(4):
             one = _one(A[i], a[i], r[i], B[n, i])
             assert one.status[0, 0] == g.status[n, i]
-            if g.status[n, i] == "ok":
-                C, *_ = _reference(A[i], a[i], r[i], B[n, i])
+            if g.status[n, i] == "ok" and r[i] > 0:
+                C, *_, length, _ = _reference(A[i], a[i], r[i], B[n, i])
                 assert np.allclose(g.exit_points[n, i], C, rtol=0, atol=1e-12)
+                assert abs(g.lengths[n, i] - length) < 1e-12
+            elif g.status[n, i] == "ok":
+                assert np.array_equal(g.exit_points[n, i], A[i])
+                assert g.lengths[n, i] == np.sqrt(np.sum((A[i] - B[n, i]) ** 2))
 
 
 def test_geometry_is_a_tangent_that_leaves_the_pulley_free():

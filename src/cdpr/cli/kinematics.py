@@ -14,6 +14,11 @@ import numpy as np
 from .common import CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
 
 
+#: A structure matrix whose smallest singular value is below this fraction of its largest has lost
+#: rank: the pose is singular (the rule of :func:`cdpr.kinematics.pose_status`).
+RANK_TOLERANCE = 1e-10
+
+
 def register(sub):
     p = sub.add_parser(
         "kinematics", help="cable lengths, exit points, unit vectors and the structure matrix at a pose",
@@ -57,7 +62,10 @@ def cable_geometry(robot, pose) -> dict:
     Returns
     -------
     dict
-        ``status`` (``'ok'`` or ``'singular'``), ``reason`` (why singular, else None), and arrays:
+        ``status`` (``'ok'`` or ``'singular'``), ``reason`` (why singular, else None),
+        ``singular_value_ratio`` (the structure matrix's smallest singular value over its largest;
+        None where a cable has zero length), ``tolerances`` (``zero_length`` [m],
+        ``singular_value_ratio``: the rules of the status), and arrays:
         ``length``, ``free_length``, ``wrap_angle`` (m,) [m, m, rad], ``swivel_angle`` (m,)
         (NaN: no pulley), ``exit_point``, ``unit_vector`` (m, d) [m, -], ``structure_matrix``
         (n, m) (NaN columns for a cable of zero length).
@@ -67,26 +75,36 @@ def cable_geometry(robot, pose) -> dict:
     geo = pose_geometry(robot, pose[None])
     lengths = geo.lengths[0]
     status = str(geo.status[0])
+    S = structure_matrices(robot, pose[None])[0]
+    zero_length = frame_tolerance(robot)
+    ratio = None
+    if np.all(np.isfinite(S)):
+        sv = np.linalg.svd(S, compute_uv=False)
+        ratio = float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
     reason = None
     if status == "singular":
-        zero = lengths < frame_tolerance(robot)
+        zero = lengths < zero_length
         if zero.any():
             names = [robot.cable_names[i] for i in np.flatnonzero(zero)]
-            reason = (f"cable{'s' if len(names) > 1 else ''} {', '.join(names)} of zero length (the platform on "
-                      f"{'their anchors' if len(names) > 1 else 'its anchor'}): no unit vector")
+            reason = (f"cable{'s' if len(names) > 1 else ''} {', '.join(names)} of zero length, below "
+                      f"{zero_length:g} m (the platform on {'their anchors' if len(names) > 1 else 'its anchor'}): "
+                      "no unit vector")
         else:
-            reason = "the structure matrix loses rank (smallest singular value below 1e-10 of the largest)"
+            reason = (f"the structure matrix loses rank: its smallest singular value is {ratio:.3g} of its largest, "
+                      f"below {RANK_TOLERANCE:g}")
     m = robot.m
     return {
         "status": status,
         "reason": reason,
+        "singular_value_ratio": ratio,
+        "tolerances": {"zero_length": zero_length, "singular_value_ratio": RANK_TOLERANCE},
         "length": lengths,
         "free_length": lengths.copy(),
         "wrap_angle": np.zeros(m),
         "swivel_angle": np.full(m, np.nan),
         "exit_point": robot.anchors.copy(),
         "unit_vector": geo.unit_vectors[0],
-        "structure_matrix": structure_matrices(robot, pose[None])[0],
+        "structure_matrix": S,
     }
 
 
@@ -105,6 +123,7 @@ def run(args) -> int:
     if args.json:
         print_json({
             "status": res["status"], "reason": res["reason"], "pose": pose,
+            "singular_value_ratio": res["singular_value_ratio"], "tolerances": res["tolerances"],
             "coordinates": [f"{name} [{unit}]" for name, unit in robot.pose_coordinates],
             "pulleys": False,
             "cables": [{"name": name, "length": res["length"][i], "free_length": res["free_length"][i],
@@ -118,6 +137,9 @@ def run(args) -> int:
     coords = ", ".join(f"{name} {x:g} {unit}" for (name, unit), x in zip(robot.pose_coordinates, pose))
     status = res["status"] + (f": {res['reason']}" if res["reason"] else "")
     print(f"pose: {coords}; status {status}")
+    if res["singular_value_ratio"] is not None and res["status"] == "ok":
+        print(f"structure matrix: smallest singular value {res['singular_value_ratio']:.3g} of the largest "
+              f"(singular below {RANK_TOLERANCE:g}); no cable shorter than {res['tolerances']['zero_length']:g} m")
     print("no pulleys: every cable leaves from its anchor (free length = length, wrap angle 0, no swivel)")
     vec = lambda v: "(" + ", ".join("nan" if not np.isfinite(x) else f"{x:.6g}" for x in v) + ")"  # noqa: E731
     axes = ",".join(robot.plane)
