@@ -204,6 +204,10 @@ def test_radius_zero_is_the_point_model_of_cdpr_kinematics(path):
     assert np.allclose(g.free_lengths, geo.lengths, rtol=exact, atol=0)
     assert np.allclose(g.unit_vectors, geo.unit_vectors, rtol=0, atol=exact)
     assert (g.exit_points == robot.anchors[None]).all()
+    # its wrap angle is the cable's deflection at the anchor, from the axis to B - A
+    W = B - robot.anchors[None]
+    deflection = np.arccos(np.clip(W @ axes[0] / np.linalg.norm(W, axis=-1), -1, 1))
+    assert np.allclose(g.wrap_angles, deflection, rtol=0, atol=1e-12)
     assert np.allclose(-length_gradients(g), geo.unit_vectors, rtol=0, atol=max(exact, 1e-15))
     # a vanishing radius converges to it: the exit point within r, the length within r (beta + 1)
     for rr in (1e-3, 1e-6, 1e-9):
@@ -355,3 +359,12 @@ def test_bad_input_names_the_field(kwargs, message):
     assert message in str(err.value)
     with pytest.raises(ValueError, match="planar pulley does not swivel"):
         pulley_geometry([[0.0, 0.0]], [[0.0, 1.0]], [0.1], [[1.0, 0.0]], [[[1.0, -1.0]]])
+
+
+def test_import_cdpr_machine_loads_numpy_only():
+    import subprocess
+    import sys
+
+    code = "import sys, cdpr.machine; print(sorted(m for m in ('scipy', 'matplotlib', 'yaml') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
