@@ -189,7 +189,8 @@ def _checked(anchors, axes, radii, references, B):
     a = _array("axes", axes, f"({m}, {dim})")
     if a.shape != (m, dim):
         raise ValueError(f"axes: expected shape ({m}, {dim}), got {a.shape}")
-    r = _array("radii", radii, f"({m},)", " [m]").reshape(-1) if np.ndim(radii) else np.full(m, float(radii))
+    r = _array("radii", radii, f"({m},)", " [m]")
+    r = np.full(m, float(r)) if r.ndim == 0 else r.reshape(-1)
     if r.shape != (m,):
         raise ValueError(f"radii: expected {m} values [m], got {r.size}")
     X = _array("B", B, f"(N, {m}, {dim})", " [m]")
@@ -222,7 +223,6 @@ def _checked(anchors, axes, radii, references, B):
 
 def _reference_frames(a: np.ndarray, ref) -> tuple[np.ndarray, np.ndarray]:
     """``e_1`` (the reference projected on the plane normal to ``a``) and ``e_2 = a x e_1``, (m, 3)."""
-    m = a.shape[0]
     default = np.eye(3)[np.argmin(np.abs(a), axis=1)]  # the first of the least aligned world axes
     if ref is None:
         ref = default
@@ -235,9 +235,7 @@ def _reference_frames(a: np.ndarray, ref) -> tuple[np.ndarray, np.ndarray]:
         k = int(np.argmax(bad))
         raise ValueError(f"references[{k}]: parallel to the pulley axis, so it gives no direction about it")
     e1 = q / qn[:, None]
-    e2 = np.cross(a, e1)
-    assert e1.shape == (m, 3)
-    return e1, e2
+    return e1, np.cross(a, e1)
 
 
 def pulley_geometry(anchors, axes, radii, references, B, tol: float = 1e-9) -> PulleyGeometry:
