@@ -13,7 +13,6 @@ import numpy as np
 from .. import kinematics as _kin
 from ..robot import Robot
 from ._model import MachineModel, ModelAbort, frame_margin, friction_margin, singular_margin
-from ._state import unpack
 
 __all__ = ["Events", "TERMINAL", "LIMITS", "FRICTION", "cable_label"]
 
@@ -67,8 +66,8 @@ class Events:
         specs = []
         for i in range(m):
             specs.append((_event(lambda t, y, i=i, lo=self.slack_at[i]: model.tension(t, y, i) - lo, True, -1.0), "slack", i))
-        specs.append((_event(lambda t, y: frame_margin(robot, unpack(robot, y)[0]), True, -1.0), "outside_frame", None))
-        specs.append((_event(lambda t, y: singular_margin(robot, unpack(robot, y)[0]), True, -1.0), "singular", None))
+        specs.append((_event(lambda t, y: model.frame_margin(y), True, -1.0), "outside_frame", None))
+        specs.append((_event(lambda t, y: model.singular_margin(y), True, -1.0), "singular", None))
         for i in range(m):
             hi, lo = robot.tension_max[i] + self.tol, robot.tension_min[i] - self.tol
             specs.append((_event(lambda t, y, i=i, hi=hi: hi - model.tension(t, y, i), False, 0.0), "tension_max", i))

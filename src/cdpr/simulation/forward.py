@@ -201,6 +201,92 @@ class _Run:
     locked: tuple | None = None                   # (time, state, cable index, message): status 'stuck'
 
 
+_RK_METHODS = ("RK23", "RK45", "DOP853")
+
+
+def _batched_method(name: str, model: _Model):
+    """The :func:`solve_ivp` method ``name``, for a torque signal that batches
+    (:attr:`MachineModel.batched`) a subclass of scipy's Runge-Kutta solver of that name that
+    tells the model the times of a step's stages (and the dense output's extra stages) before it
+    evaluates them, so that their torques are computed together. The steps, and so the
+    solution, are those of the scipy method: only the order of the torque evaluations changes."""
+    if not model.batched or name not in _RK_METHODS:
+        return name
+    from scipy.integrate import _ivp
+
+    base = getattr(_ivp, name)
+    rk = _ivp.rk
+
+    class Batched(base):
+        def __init__(self, fun, t0, y0, t_bound, **options):
+            seen = []
+
+            def first(t, y):
+                f = fun(t, y)
+                if len(seen) < 2:
+                    seen.append(f)
+                    if len(seen) == 1 and options.get("first_step") is None:
+                        self._fetch_initial(t, y, f)
+                return f
+
+            super().__init__(first, t0, y0, t_bound, **options)
+
+        def _fetch_initial(self, t0, y0, f0):
+            """The second evaluation of scipy's ``select_initial_step`` (at ``t0 + h0``) and the
+            stages of the first step for the step sizes it can choose without that evaluation
+            (100 h0, the whole interval), in one batch."""
+            interval = abs(self.t_bound - t0)
+            if interval == 0.0:
+                return
+            scale = self.atol + np.abs(y0) * self.rtol
+            d0, d1 = _ivp.common.norm(y0 / scale), _ivp.common.norm(f0 / scale)
+            h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+            h0 = min(h0, interval)
+            times = [t0 + h0 * self.direction]
+            for h_abs in {min(100 * h0, interval, self.max_step), min(interval, self.max_step)}:
+                t_new = t0 + h_abs * self.direction
+                if self.direction * (t_new - self.t_bound) > 0:
+                    t_new = self.t_bound
+                times += self._stage_times(t0, t_new - t0)
+            model.prefetch(times)
+
+        def _stage_times(self, t, h):
+            times = [t + c * h for c in self.C[1:]]
+            times.append(t + h)
+            times.extend(t + c * h for c in getattr(self, "C_EXTRA", ()))
+            return times
+
+        def _step_impl(self):
+            # the step scipy's RungeKutta._step_impl tries first: h_abs clipped, t_new clipped
+            t = self.t
+            min_step = 10 * np.abs(np.nextafter(t, self.direction * np.inf) - t)
+            if self.h_abs > self.max_step:
+                h_abs = self.max_step
+            elif self.h_abs < min_step:
+                h_abs = min_step
+            else:
+                h_abs = self.h_abs
+            self._fetch(t, h_abs)
+            return super()._step_impl()
+
+        def _fetch(self, t, h_abs):
+            t_new = t + h_abs * self.direction
+            if self.direction * (t_new - self.t_bound) > 0:
+                t_new = self.t_bound
+            h = t_new - t
+            if h != 0 and np.isfinite(h):
+                model.prefetch(self._stage_times(t, h))
+
+        def _estimate_error_norm(self, K, h, scale):
+            err = super()._estimate_error_norm(K, h, scale)
+            if not err < 1 and np.isfinite(err) and err > 0:  # a rejected step: the retry's
+                self._fetch(self.t, np.abs(h) * max(rk.MIN_FACTOR, rk.SAFETY * err ** self.error_exponent))
+            return err
+
+    Batched.__name__ = Batched.__qualname__ = f"Batched{name}"
+    return Batched
+
+
 def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -> _Run:
     """Integrate from ``y0`` piece by piece between the breakpoints, each piece from the exact
     end state of the last; stops at a terminal event, a failure or the end of the time span."""
@@ -212,6 +298,9 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
     y_start = y0
     funs = events.functions
     friction = [k for k, spec in enumerate(events.specs) if spec[1] == "friction"]
+    options = dict(options, method=_batched_method(options["method"], model))
+    # each piece starts by reading the torque one ulp inside its start
+    model.prefetch([t0] + [np.nextafter(a, np.inf) for a in edges[1:-1]], clamp=False)
     for a, b in zip(edges[:-1], edges[1:]):
         last = b == t1
         # one ulp inside the breakpoints, none at the ends of t_span

@@ -133,7 +133,9 @@ class FeedForwardTorque:
     last LP's active rows are tried first and kept while they stay the unique optimum, so most
     times solve no LP; the others solve one small LP each), so the integrator sees the exact
     open-loop input of the thesis (torques as a function of time) wherever it steps; no
-    interpolation error enters the comparison.
+    interpolation error enters the comparison. :meth:`prefetch` computes the input at several
+    times in one batched inverse dynamics (the forward model calls it with the stage times of
+    each integrator step), so that the integrator then finds them computed.
 
     Parameters
     ----------
@@ -155,6 +157,9 @@ class FeedForwardTorque:
         self._cache: dict[float, np.ndarray] = {}
         self._preset: dict[float, np.ndarray] = {}
         self._hint: dict = {}  # the LP's last active rows: the next time's LP is a nearby one
+        self._fetched: dict[float, np.ndarray] = {}  # computed ahead by prefetch
+        #: Inverse dynamics calls (one sample each) and batches of :meth:`prefetch`.
+        self.batches = 0
 
     def preset(self, time, torque) -> None:
         """Remember the input at given times, computed elsewhere by the same inverse dynamics
@@ -174,20 +179,55 @@ class FeedForwardTorque:
             if np.all(np.isfinite(ck)):
                 self._preset[float(tk)] = np.array(ck, dtype=float)
 
-    def __call__(self, t) -> np.ndarray:
+    def _check(self) -> None:
+        """The checks of inverse_dynamics, once: the options do not change."""
         from ..tensions._core import OBJECTIVES, check_choice
         from ..tensions.distribution import TENSION_METHODS
+
+        if not (self.calls or self.batches):
+            check_choice("method", self.method, TENSION_METHODS)
+            check_choice("objective", self.objective, OBJECTIVES)
+
+    def prefetch(self, times) -> None:
+        """Compute the input at the times [s] not known yet, in one batched inverse dynamics
+        (the same inverse dynamics as :meth:`__call__`, the LP of each sample solved to its
+        unique optimum, so the same torques to rounding), for the calls that follow.
+
+        Parameters
+        ----------
+        times : sequence of float
+            Times [s] inside ``[0, law.duration]``.
+        """
+        from ..tensions.inverse import _inverse_dynamics
+
+        new = sorted({float(t) for t in times} - self._fetched.keys() - self._preset.keys() - self._cache.keys())
+        if not new:
+            return
+        self._check()
+        q, v, a = law_states(self.robot, self.path, self.law, new, self.orientation)
+        r = _inverse_dynamics(self.robot, np.asarray(q, float), np.asarray(v, float), np.asarray(a, float),
+                              self.method, self.objective, self.solver)
+        self.batches += 1
+        c = np.array(r.torque, dtype=float)
+        if self.robot.has_friction:
+            c = c + rest_coulomb(self.robot, self.path, self.law, new, r.drum_speed, self.orientation,
+                                 r.drum_acceleration)
+        if len(self._fetched) > 4096:  # a step asks only for its own stages again
+            self._fetched.clear()
+        self._fetched.update(zip(new, c))
+
+    def __call__(self, t) -> np.ndarray:
         from ..tensions.inverse import _inverse_dynamics
 
         t = float(t)
         hit = self._cache.get(t)
         if hit is None:
             hit = self._preset.get(t)
+        if hit is None:
+            hit = self._fetched.get(t)
         if hit is not None:
             return hit
-        if not self.calls:  # the checks of inverse_dynamics, once: the options do not change
-            check_choice("method", self.method, TENSION_METHODS)
-            check_choice("objective", self.objective, OBJECTIVES)
+        self._check()
         q, v, a = law_states(self.robot, self.path, self.law, [t], self.orientation)
         r = _inverse_dynamics(self.robot, np.asarray(q, float), np.asarray(v, float), np.asarray(a, float),
                               self.method, self.objective, self.solver, self._hint)
