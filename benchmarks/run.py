@@ -583,11 +583,42 @@ def bench_topp(robot, quick=False):
               f"{'equal' if np.array_equal(a.status, b.status) else 'DIFFERENT'}")
 
 
+def bench_simulation(robot):
+    """The law verification (inverse dynamics, then the forward simulation of its torques) of
+    ``cdpr simulate`` (the poly5 law, 1.54 s) and ``cdpr optimal --verify`` (the time-optimal law of
+    201 points, 200 pieces), against the reference evaluation of the forward model
+    (:func:`cdpr.simulation._model.reference`: kinematics and dynamics one call at a time, inverse
+    dynamics one pose at a time inside the right-hand side), with the largest difference of the
+    two runs' trajectories and tensions."""
+    from cdpr.simulation import verify_law
+    from cdpr.simulation._model import reference
+    from cdpr.trajectory import make_law
+
+    path = StraightPath(START, END)
+    laws = [("cdpr simulate: poly5 1.54 s", make_law("poly5", duration=1.54, length=path.length)),
+            ("cdpr optimal --verify: 201-point law", time_optimal_motion(robot, path, points=201, margin=1e-3).law())]
+    print(f"Law verification along the thesis path, lean model against the reference ({_load_note()}):")
+    for label, law in laws:
+        t_new, new = best(lambda: verify_law(robot, path, law), repeat=3)
+
+        def ref_run():
+            with reference():
+                return verify_law(robot, path, law)
+
+        t_ref, ref = best(ref_run, repeat=2 if "optimal" in label else 3)
+        dpos = float(np.max(np.abs(new.obtained_position - ref.obtained_position)))
+        dten = float(np.max(np.abs(new.obtained_tension - ref.obtained_tension)))
+        print(f"  {label:<40s} reference {t_ref:7.3f} s   lean {t_new:7.3f} s   {t_ref / t_new:5.1f}x   "
+              f"nfev {new.simulation.nfev} / {ref.simulation.nfev}, status {new.status} / {ref.status}, "
+              f"differences {dpos:.1e} m, {dten:.1e} N")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
-    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond", "topp", "scale"), default=None,
+    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond", "topp", "sim", "scale"),
+                    default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
@@ -608,6 +639,7 @@ def main(argv=None):
         "beyond": lambda: bench_beyond(robot, n_ref),
         "scale": lambda: bench_scale_out(args.quick),
         "topp": lambda: bench_topp(robot, quick=args.quick),
+        "sim": lambda: bench_simulation(robot),
     }
     for name, run in parts.items():
         if args.only == name or (args.only is None and name != "scale"):  # scale: only on request
