@@ -57,6 +57,16 @@ def _case(name):
     raise KeyError(name)
 
 
+def _same_events(got, want, tol):
+    """The same events at the same times to ``tol`` [s] (two cables crossing a limit at the same
+    instant may come in either order)."""
+    key = lambda e: (e["kind"], str(e["cable"]), e["time"])  # noqa: E731
+    assert [(e["kind"], e["cable"]) for e in sorted(got, key=key)] == [(e["kind"], e["cable"]) for e in sorted(want, key=key)]
+    for a, b in zip(sorted(got, key=key), sorted(want, key=key)):
+        assert a["time"] == pytest.approx(b["time"], abs=tol)
+    assert got[-1]["kind"] == want[-1]["kind"] if got else not want
+
+
 CASES = ["case study", "friction", "rigid planar", "spatial 8 cables", "arc"]
 
 
@@ -69,9 +79,7 @@ def test_verification_agrees_with_the_reference_model(name):
     with reference():
         ref = verify_law(robot, path, law, **kw)
     assert new.status == ref.status, (new.message, ref.message)
-    assert [(e["kind"], e["cable"]) for e in new.events] == [(e["kind"], e["cable"]) for e in ref.events]
-    for a, b in zip(new.events, ref.events):
-        assert a["time"] == pytest.approx(b["time"], abs=1e-9)
+    _same_events(new.events, ref.events, 1e-9)
     assert new.status == "ok", new.message
     ok = np.isfinite(ref.obtained_position[:, 0])
     assert np.array_equal(ok, np.isfinite(new.obtained_position[:, 0]))
@@ -92,6 +100,7 @@ def test_verification_agrees_with_the_reference_model(name):
 
 ROBOTS = {
     "point": default_robot,
+    "point with gravity": lambda: load_robot(None, ["gravity=[0.3,-9.81]"]),
     "friction": lambda: load_robot(None, FRICTION),
     "rigid planar": planar_rigid,
     "spatial": spatial,
@@ -176,9 +185,8 @@ def test_a_plain_torque_signal_gives_the_reference_run(fall):
     with reference():
         ref = simulate(robot, [2.5, 2.5], [0.0, 0.0], torque, (0, 1.0), t_eval=t)
     assert new.status == ref.status == ("slack" if fall else "tension_limit"), new.message
-    assert [(e["kind"], e["cable"]) for e in new.events] == [(e["kind"], e["cable"]) for e in ref.events]
-    for a, b in zip(new.events, ref.events):
-        assert a["time"] == pytest.approx(b["time"], abs=1e-12)
+    _same_events(new.events, ref.events, 1e-12)
+    assert new.events[-1]["kind"] == ("slack" if fall else "tension_max_end")
     assert new.nfev == ref.nfev and new.time.size == ref.time.size
     np.testing.assert_allclose(new.time, ref.time, rtol=0, atol=1e-12)
     np.testing.assert_allclose(new.pose, ref.pose, rtol=0, atol=1e-12)

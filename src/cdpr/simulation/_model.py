@@ -80,6 +80,48 @@ class _Constants:
         self.frame_min = np.array(robot.frame_min, dtype=float)
         self.frame_max = np.array(robot.frame_max, dtype=float)
         self.frame_tol = _kin.frame_tolerance(robot)
+        # a planar point platform without friction: the whole model in plain floats
+        self.plain = not robot.is_rigid and not robot.has_friction and robot.d == 2
+        if self.plain:
+            self.lists = (self.anchors.tolist(), self.r.tolist(), self.I.tolist(), self.D.tolist(),
+                          float(robot.mass), self.gravity.tolist())
+            self.zeros = np.zeros(self.m)
+            self.zeros.flags.writeable = False
+
+    def point_dynamics(self, y: np.ndarray, c: np.ndarray):
+        """``(twist, acceleration, tension, friction, drum_speed)`` of a planar point platform
+        without friction, in plain floats: ``(m I + sum_i D_i u_i u_i^T) a = sum_i u_i (c_i / r_i
+        + D_i b_i) + m g`` (``J_i = -u_i^T``, ``b_i = (|v|^2 - (u_i . v)^2) / l_i``) solved by
+        Cramer's rule, then the drum equation; the formulas of
+        :func:`cdpr.dynamics.platform_acceleration` and :func:`cdpr.dynamics.tensions_from_torques`."""
+        anchors, r, I, D, mass, g = self.lists
+        px, py, vx, vy = y.tolist()
+        vv = vx * vx + vy * vy
+        a00 = a11 = mass
+        a01 = 0.0
+        f0, f1 = g  # the gravity wrench m g
+        geo = []
+        for (ax, ay), ci, ri, Di in zip(anchors, c.tolist(), r, D):
+            lx, ly = ax - px, ay - py
+            length = math.sqrt(lx * lx + ly * ly)
+            ux, uy = lx / length, ly / length
+            uv = ux * vx + uy * vy
+            b = (vv - uv * uv) / length
+            geo.append((ux, uy, uv, b))
+            f = ci / ri + Di * b
+            f0 += ux * f
+            f1 += uy * f
+            a00 += Di * ux * ux
+            a01 += Di * ux * uy
+            a11 += Di * uy * uy
+        det = a00 * a11 - a01 * a01
+        acc0, acc1 = (f0 * a11 - a01 * f1) / det, (a00 * f1 - a01 * f0) / det
+        tension, omega = [], []
+        for (ux, uy, uv, b), ci, ri, Ii in zip(geo, c.tolist(), r, I):
+            alpha = (ux * acc0 + uy * acc1 - b) / ri
+            tension.append((ci - Ii * alpha) / ri)
+            omega.append(uv / ri)
+        return y[2:4], np.array([acc0, acc1]), np.array(tension), self.zeros, np.array(omega)
 
     def geometry(self, y: np.ndarray):
         """``(twist, J, b, lengths, M, h)`` of the state ``y``: the Jacobian (m, n), the
@@ -241,9 +283,18 @@ class MachineModel:
         else:
             lo, hi = self._window
             c = np.asarray(self.torque(min(max(float(t), lo), hi)), dtype=float).reshape(-1)
-            twist, J, b, _, M, h = self.geometry(y)
             k = self.const
-            if not self.friction:
+            plain = k.plain
+            if plain:
+                try:
+                    twist, a, tension, friction, omega = k.point_dynamics(y, c)
+                except ZeroDivisionError:  # on an anchor: the arrays' NaN, as the reference
+                    plain = False
+            if not plain:
+                twist, J, b, _, M, h = self.geometry(y)
+            if plain:
+                pass
+            elif not self.friction:
                 JT = J.T
                 A = M + JT @ (k.Dcol * J)
                 rhs = -(JT @ (c / k.r)) - JT @ (k.D * b)
