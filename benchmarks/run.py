@@ -589,7 +589,8 @@ def bench_simulation(robot):
     201 points, 200 pieces), against the reference evaluation of the forward model
     (:func:`cdpr.simulation._model.reference`: kinematics and dynamics one call at a time, inverse
     dynamics one pose at a time inside the right-hand side), with the largest difference of the
-    two runs' trajectories and tensions."""
+    two runs' trajectories and tensions; and the elastic-cable run of ``cdpr simulate --elastic``
+    (EA 2000 N) against its straightforward right-hand side."""
     from cdpr.simulation import verify_law
     from cdpr.simulation._model import reference
     from cdpr.trajectory import make_law
@@ -611,6 +612,21 @@ def bench_simulation(robot):
         print(f"  {label:<40s} reference {t_ref:7.3f} s   lean {t_new:7.3f} s   {t_ref / t_new:5.1f}x   "
               f"nfev {new.simulation.nfev} / {ref.simulation.nfev}, status {new.status} / {ref.status}, "
               f"differences {dpos:.1e} m, {dten:.1e} N")
+    from cdpr.elastic import verify_law_elastic
+
+    elastic = robot.replace(cable_stiffness=np.full(robot.m, 2000.0))
+    law = laws[0][1]
+    t_new, new = best(lambda: verify_law_elastic(elastic, path, law), repeat=2)
+
+    def ref_elastic():
+        with reference():
+            return verify_law_elastic(elastic, path, law)
+
+    t_ref, ref = best(ref_elastic, repeat=2)
+    dpos = float(np.max(np.abs(new.simulation.poses - ref.simulation.poses)))
+    print(f"  {'cdpr simulate --elastic: EA 2000 N':<40s} reference {t_ref:7.3f} s   lean {t_new:7.3f} s   "
+          f"{t_ref / t_new:5.1f}x   nfev {new.simulation.nfev} / {ref.simulation.nfev}, max position error "
+          f"{new.max_position_error:.6e} / {ref.max_position_error:.6e} m, poses within {dpos:.1e} m")
 
 
 def main(argv=None):

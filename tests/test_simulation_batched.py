@@ -191,3 +191,36 @@ def test_a_plain_torque_signal_gives_the_reference_run(fall):
     np.testing.assert_allclose(new.time, ref.time, rtol=0, atol=1e-12)
     np.testing.assert_allclose(new.pose, ref.pose, rtol=0, atol=1e-12)
     np.testing.assert_allclose(new.tension, ref.tension, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["point", "rigid planar", "spatial"])
+def test_elastic_simulation_agrees_with_the_reference_model(kind):
+    """The elastic-cable model evaluated from the lean geometry against its straightforward
+    right-hand side (cdpr.kinematics, cdpr.dynamics, cdpr.elastic one call at a time): the same
+    motion, drum angles and tensions to the integrator's tolerance, here through a vibration
+    excited by motor torques that differ from the static ones."""
+    from cdpr.elastic import simulate_elastic
+    from cdpr.tensions import distribute_tensions
+
+    robot = {"point": default_robot, "rigid planar": planar_rigid, "spatial": spatial}[kind]()
+    robot = robot.replace(cable_stiffness=np.full(robot.m, 2e3 if kind == "point" else 2e5))
+    lo, hi = robot.frame_min, robot.frame_max
+    pose = np.zeros(robot.n)
+    pose[: robot.d] = lo + (hi - lo) * np.linspace(0.45, 0.55, robot.d)
+    pose[robot.d:] = 0.05
+    tau = distribute_tensions(robot, pose, -robot.mass * robot.gravity if robot.d == robot.n else
+                              np.concatenate([-robot.mass * robot.gravity, np.zeros(robot.n - robot.d)])).tension[0]
+    assert np.all(np.isfinite(tau))
+    hold = robot.drum_radius * tau
+    torque = lambda t: hold * (1 + 0.2 * np.sin(7 * t) * np.linspace(1, -1, robot.m))  # noqa: E731
+    twist = np.full(robot.n, 0.01)
+    T, t = 0.3, np.linspace(0, 0.3, 61)
+    new = simulate_elastic(robot, torque, pose, twist, tau, T, t_eval=t)
+    with reference():
+        ref = simulate_elastic(robot, torque, pose, twist, tau, T, t_eval=t)
+    assert new.status == ref.status == "ok", new.message
+    assert np.abs(new.poses[-1] - pose).max() > 1e-4  # it did move
+    np.testing.assert_allclose(new.poses, ref.poses, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(new.twists, ref.twists, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(new.drum_angles, ref.drum_angles, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(new.tensions, ref.tensions, rtol=0, atol=1e-8 * max(1.0, float(np.abs(ref.tensions).max())))

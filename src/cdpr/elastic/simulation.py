@@ -151,7 +151,7 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
     spatial = _spatial_body(robot)
     n = robot.n
 
-    def rhs(t, y):
+    def rhs_reference(t, y):
         pose, nu, beta, beta_dot = st.split(y)
         l0 = l0_start - r * beta
         tau = elastic_tensions(robot, pose, l0)
@@ -165,6 +165,34 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
         else:
             pose_dot = nu
         return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+
+    # the same equations from the rigid model's lean geometry (cdpr.simulation._model): the state
+    # starts with the rigid model's (pose or quaternion, twist), S = -J^T
+    from ..simulation import _model
+
+    const = _model._Constants(robot)
+    k0 = st.np + n
+    m = robot.m
+
+    def rhs(t, y):
+        nu, J, _, lengths, M, h = const.geometry(y)
+        beta, beta_dot = y[k0 : k0 + m], y[k0 + m :]
+        l0 = l0_start - r * beta
+        tau = EA * np.maximum(lengths - l0, 0.0) / l0
+        f = -(J.T @ tau) + wg
+        if h is not None:
+            f = f - h
+        nu_dot = _model._solve(M, f)
+        beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
+        if spatial:
+            q = y[3:7] / np.linalg.norm(y[3:7])
+            pose_dot = np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
+        else:
+            pose_dot = nu
+        return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+
+    if _model._REFERENCE[-1]:
+        rhs = rhs_reference  # noqa: F811  the straightforward evaluation (for the tests)
 
     if max_step is None:
         period = 2 * np.pi * np.sqrt(robot.mass * np.min(l0_start / EA))
