@@ -19,7 +19,8 @@ platform (statically indeterminate with rigid cables) end the run with status ``
 The run is put together from focused parts: the input checks here, the state vector
 (:mod:`._state`: positions, the planar angle or a unit quaternion through scipy's ``Rotation``,
 velocities), the equations (:mod:`._model`), the piecewise integration between breakpoints
-(:func:`_integrate`) and the events (:mod:`._events`).
+(:func:`_integrate`, whose Runge-Kutta solver tells a batching torque signal the stage times of
+each step, :func:`_batched_method`) and the events (:mod:`._events`).
 """
 
 from __future__ import annotations
