@@ -18,6 +18,7 @@ rigid model's (a test).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -190,6 +191,26 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
         else:
             pose_dot = nu
         return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+
+    if not robot.is_rigid and robot.d == 2:  # a planar point: the same in plain floats
+        anchors, EAl, rl, Il = const.anchors.tolist(), EA.tolist(), r.tolist(), I.tolist()
+        l0s, (g0, g1), mass = l0_start.tolist(), wg.tolist(), float(robot.mass)
+
+        def rhs(t, y):  # noqa: F811
+            yl = y.tolist()
+            px, py = yl[0], yl[1]
+            f0, f1 = g0, g1
+            ddot = []
+            for (ax, ay), l0i, bi, EAi, ri, Ii, ci in zip(anchors, l0s, yl[4:4 + m], EAl, rl, Il,
+                                                          np.asarray(torque(t), dtype=float).tolist()):
+                lx, ly = ax - px, ay - py
+                length = math.sqrt(lx * lx + ly * ly)
+                l0 = l0i - ri * bi
+                tau = EAi * max(length - l0, 0.0) / l0
+                f0 += lx / length * tau
+                f1 += ly / length * tau
+                ddot.append((ci - ri * tau) / Ii)
+            return np.array([yl[2], yl[3], f0 / mass, f1 / mass, *yl[4 + m:], *ddot])
 
     if _model._REFERENCE[-1]:
         rhs = rhs_reference  # noqa: F811  the straightforward evaluation (for the tests)
