@@ -213,10 +213,24 @@ def _batched_method(name: str, model: _Model):
     solution, are those of the scipy method: only the order of the torque evaluations changes."""
     if not model.batched or name not in _RK_METHODS:
         return name
-    from scipy.integrate import _ivp
+    from scipy import integrate
 
-    base = getattr(_ivp, name)
-    rk = _ivp.rk
+    base = getattr(integrate, name)
+    # the step control of scipy's Runge-Kutta solvers (scipy.integrate._ivp.rk, private: a
+    # prediction that misses only costs a batch, the values are computed when asked for anyway)
+    rk = getattr(getattr(integrate, "_ivp", None), "rk", None)
+    min_factor, safety = getattr(rk, "MIN_FACTOR", 0.2), getattr(rk, "SAFETY", 0.9)
+
+    def rms(x):
+        return float(np.linalg.norm(x)) / x.size ** 0.5
+
+    def quietly(fetch):
+        def run(*args):
+            try:
+                fetch(*args)
+            except AttributeError:  # a solver without the attributes read here: no prediction
+                pass
+        return run
 
     class Batched(base):
         def __init__(self, fun, t0, y0, t_bound, **options):
@@ -232,6 +246,7 @@ def _batched_method(name: str, model: _Model):
 
             super().__init__(first, t0, y0, t_bound, **options)
 
+        @quietly
         def _fetch_initial(self, t0, y0, f0):
             """The second evaluation of scipy's ``select_initial_step`` (at ``t0 + h0``) and the
             stages of the first step for the step sizes it can choose without that evaluation
@@ -240,7 +255,7 @@ def _batched_method(name: str, model: _Model):
             if interval == 0.0:
                 return
             scale = self.atol + np.abs(y0) * self.rtol
-            d0, d1 = _ivp.common.norm(y0 / scale), _ivp.common.norm(f0 / scale)
+            d0, d1 = rms(y0 / scale), rms(f0 / scale)
             h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
             h0 = min(h0, interval)
             times = [t0 + h0 * self.direction]
@@ -258,6 +273,11 @@ def _batched_method(name: str, model: _Model):
             return times
 
         def _step_impl(self):
+            self._fetch_step()
+            return super()._step_impl()
+
+        @quietly
+        def _fetch_step(self):
             # the step scipy's RungeKutta._step_impl tries first: h_abs clipped, t_new clipped
             t = self.t
             min_step = 10 * np.abs(np.nextafter(t, self.direction * np.inf) - t)
@@ -268,7 +288,6 @@ def _batched_method(name: str, model: _Model):
             else:
                 h_abs = self.h_abs
             self._fetch(t, h_abs)
-            return super()._step_impl()
 
         def _fetch(self, t, h_abs):
             t_new = t + h_abs * self.direction
@@ -281,7 +300,7 @@ def _batched_method(name: str, model: _Model):
         def _estimate_error_norm(self, K, h, scale):
             err = super()._estimate_error_norm(K, h, scale)
             if not err < 1 and np.isfinite(err) and err > 0:  # a rejected step: the retry's
-                self._fetch(self.t, np.abs(h) * max(rk.MIN_FACTOR, rk.SAFETY * err ** self.error_exponent))
+                quietly(self._fetch)(self.t, np.abs(h) * max(min_factor, safety * err ** self.error_exponent))
             return err
 
     Batched.__name__ = Batched.__qualname__ = f"Batched{name}"
