@@ -152,6 +152,13 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
     spatial = _spatial_body(robot)
     n = robot.n
 
+    def pose_rate(y, nu):
+        """The pose part of the state's derivative: the twist, or (v, q_dot) for a quaternion."""
+        if not spatial:
+            return nu
+        q = y[3:7] / np.linalg.norm(y[3:7])
+        return np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
+
     def rhs_reference(t, y):
         pose, nu, beta, beta_dot = st.split(y)
         l0 = l0_start - r * beta
@@ -160,12 +167,7 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
         M = mass_matrix(robot, pose)
         nu_dot = np.linalg.solve(M, S @ tau + wg - gyroscopic_term(robot, pose, nu))
         beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
-        if spatial:
-            q = y[3:7] / np.linalg.norm(y[3:7])
-            pose_dot = np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
-        else:
-            pose_dot = nu
-        return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+        return np.concatenate([pose_rate(y, nu), nu_dot, beta_dot, beta_ddot])
 
     # the same equations from the rigid model's lean geometry (cdpr.simulation._model): the state
     # starts with the rigid model's (pose or quaternion, twist), S = -J^T
@@ -185,12 +187,7 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
             f = f - h
         nu_dot = _model._solve(M, f)
         beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
-        if spatial:
-            q = y[3:7] / np.linalg.norm(y[3:7])
-            pose_dot = np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
-        else:
-            pose_dot = nu
-        return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+        return np.concatenate([pose_rate(y, nu), nu_dot, beta_dot, beta_ddot])
 
     if not robot.is_rigid and robot.d == 2:  # a planar point: the same in plain floats
         anchors, EAl, rl, Il = const.anchors.tolist(), EA.tolist(), r.tolist(), I.tolist()
