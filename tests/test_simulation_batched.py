@@ -224,3 +224,22 @@ def test_elastic_simulation_agrees_with_the_reference_model(kind):
     np.testing.assert_allclose(new.twists, ref.twists, rtol=0, atol=1e-8)
     np.testing.assert_allclose(new.drum_angles, ref.drum_angles, rtol=0, atol=1e-8)
     np.testing.assert_allclose(new.tensions, ref.tensions, rtol=0, atol=1e-8 * max(1.0, float(np.abs(ref.tensions).max())))
+
+
+def test_limit_events_are_read_in_the_friction_state_of_their_piece():
+    """A tension limit crossed while the drums are in one friction state is recorded with the
+    tension of that state: at the root the tension is the threshold (``tension_min - tol`` or
+    ``tension_max + tol``) to the root finder's accuracy, even where the drums change state
+    later in the run (here they reverse, stick and break away near the end of the case study)."""
+    robot, path, law, _ = _case("friction")
+    ver = verify_law(robot, path, law)  # 155 comparison times, rtol 1e-12: the CLI's run
+    assert ver.status == "ok", ver.message
+    tol = 1e-6 * float(np.max(robot.tension_max))
+    limits = [e for e in ver.events if e["kind"].startswith(("tension_min", "tension_max"))]
+    friction = [e for e in ver.events if e["kind"] in ("stick", "reversal", "breakaway")]
+    assert limits and friction and max(e["time"] for e in friction) > min(e["time"] for e in limits)
+    names = list(robot.cable_names)
+    for e in limits:
+        i = names.index(e["cable"])
+        edge = robot.tension_min[i] - tol if e["kind"].startswith("tension_min") else robot.tension_max[i] + tol
+        assert e["value"] == pytest.approx(edge, abs=1e-9), e

@@ -137,7 +137,9 @@ class Events:
 
         Parameters
         ----------
-        roots : list of (time, function index, state, torque window)
+        roots : list of (time, function index, state, torque window, friction state)
+            The friction state ``(sign, stuck)`` is the drums' in the piece that found the root
+            (the tensions there are read in it); the model is left in the last root's.
         t0 : float
             Start of the run [s]; a terminal root there is not a crossing.
 
@@ -148,9 +150,11 @@ class Events:
         robot, model, tol = self.robot, self.model, self.tol
         found = [r for r in roots if not (r[0] <= t0 and self.specs[r[1]][1] in TERMINAL)]
         found.sort(key=lambda r: (r[0], r[1]))  # time, then the order of the functions
-        for te, k, ye, window in found:
+        for te, k, ye, window, mode in found:
             fun, kind, i = self.specs[k]
             model.set_window(*window)  # the torque as the piece that found the root saw it
+            if model.friction:  # and the drums' friction state
+                model.set_friction_state(*mode)
             if kind in LIMITS:
                 tension = model.tension(te, ye, i)
                 # solve_ivp does not say which way a direction-0 event crossed: look just after it

@@ -194,7 +194,7 @@ class _Run:
 
     times: list = field(default_factory=list)     # output times per piece
     states: list = field(default_factory=list)    # output states per piece
-    roots: list = field(default_factory=list)     # (time, event index, state, torque window)
+    roots: list = field(default_factory=list)     # (time, event index, state, torque window, friction state)
     failure: str | None = None                    # the integrator's or the model's message
     nfev: int = 0
     modes: list = field(default_factory=list)     # friction state (sign, stuck) per piece of output
@@ -353,7 +353,8 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
                     continue
                 for te, ye in zip(sol.t_events[k], sol.y_events[k]):
                     if te > start or start == t0:  # a root exactly at a restart was found in the last piece
-                        run.roots.append((float(te), k, np.asarray(ye, float), window))
+                        run.roots.append((float(te), k, np.asarray(ye, float), window,
+                                          (model.sign.copy(), model.stuck.copy())))
             if sol.status == 1 and friction:
                 tend = float(sol.t[-1])
                 hit = [k for k in friction if len(sol.t_events[k]) and sol.t_events[k][-1] == tend]
@@ -381,7 +382,7 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
                     if not _change_friction(model, events, run, float(b), np.array(y_start), events.specs[k][2]):
                         return run
                 else:
-                    run.roots.append((float(b), k, np.array(y_start), right))
+                    run.roots.append((float(b), k, np.array(y_start), right, (model.sign.copy(), model.stuck.copy())))
             if any(funs[k].terminal and k not in friction for k in crossed):
                 break
     return run
