@@ -18,6 +18,7 @@ rigid model's (a test).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -219,7 +220,14 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
     spatial = _spatial_body(robot)
     n = robot.n
 
-    def rhs(t, y):
+    def pose_rate(y, nu):
+        """The pose part of the state's derivative: the twist, or (v, q_dot) for a quaternion."""
+        if not spatial:
+            return nu
+        q = y[3:7] / np.linalg.norm(y[3:7])
+        return np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
+
+    def rhs_reference(t, y):
         pose, nu, beta, beta_dot = st.split(y)
         l0 = l0_start - r * beta
         tau = elastic_tensions(robot, pose, l0)
@@ -227,12 +235,50 @@ def simulate_elastic(robot: Robot, torque, pose0, twist0, tension0, duration: fl
         M = mass_matrix(robot, pose)
         nu_dot = np.linalg.solve(M, S @ tau + wg - gyroscopic_term(robot, pose, nu))
         beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
-        if spatial:
-            q = y[3:7] / np.linalg.norm(y[3:7])
-            pose_dot = np.concatenate([nu[:3], 0.5 * _quat_product(np.concatenate([nu[3:], [0.0]]), q)])
-        else:
-            pose_dot = nu
-        return np.concatenate([pose_dot, nu_dot, beta_dot, beta_ddot])
+        return np.concatenate([pose_rate(y, nu), nu_dot, beta_dot, beta_ddot])
+
+    # the same equations from the rigid model's lean geometry (cdpr.simulation._model): the state
+    # starts with the rigid model's (pose or quaternion, twist), S = -J^T
+    from ..simulation import _model
+
+    const = _model._Constants(robot)
+    k0 = st.np + n
+    m = robot.m
+
+    def rhs(t, y):
+        nu, J, _, lengths, M, h = const.geometry(y)
+        beta, beta_dot = y[k0 : k0 + m], y[k0 + m :]
+        l0 = l0_start - r * beta
+        tau = EA * np.maximum(lengths - l0, 0.0) / l0
+        f = -(J.T @ tau) + wg
+        if h is not None:
+            f = f - h
+        nu_dot = _model._solve(M, f)
+        beta_ddot = (np.asarray(torque(t), dtype=float) - r * tau) / I
+        return np.concatenate([pose_rate(y, nu), nu_dot, beta_dot, beta_ddot])
+
+    if not robot.is_rigid and robot.d == 2:  # a planar point: the same in plain floats
+        anchors, EAl, rl, Il = const.anchors.tolist(), EA.tolist(), r.tolist(), I.tolist()
+        l0s, (g0, g1), mass = l0_start.tolist(), wg.tolist(), float(robot.mass)
+
+        def rhs(t, y):  # noqa: F811
+            yl = y.tolist()
+            px, py = yl[0], yl[1]
+            f0, f1 = g0, g1
+            ddot = []
+            for (ax, ay), l0i, bi, EAi, ri, Ii, ci in zip(anchors, l0s, yl[4:4 + m], EAl, rl, Il,
+                                                          np.asarray(torque(t), dtype=float).tolist()):
+                lx, ly = ax - px, ay - py
+                length = math.sqrt(lx * lx + ly * ly)
+                l0 = l0i - ri * bi
+                tau = EAi * max(length - l0, 0.0) / l0
+                f0 += lx / length * tau
+                f1 += ly / length * tau
+                ddot.append((ci - ri * tau) / Ii)
+            return np.array([yl[2], yl[3], f0 / mass, f1 / mass, *yl[4 + m:], *ddot])
+
+    if _model._REFERENCE[-1]:
+        rhs = rhs_reference  # noqa: F811  the straightforward evaluation (for the tests)
 
     if max_step is None:
         max_step = _default_max_step(robot, l0_start, EA)

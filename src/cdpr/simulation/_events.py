@@ -13,7 +13,6 @@ import numpy as np
 from .. import kinematics as _kin
 from ..robot import Robot
 from ._model import MachineModel, ModelAbort, frame_margin, friction_margin, singular_margin
-from ._state import unpack
 
 __all__ = ["Events", "TERMINAL", "LIMITS", "FRICTION", "cable_label"]
 
@@ -67,8 +66,8 @@ class Events:
         specs = []
         for i in range(m):
             specs.append((_event(lambda t, y, i=i, lo=self.slack_at[i]: model.tension(t, y, i) - lo, True, -1.0), "slack", i))
-        specs.append((_event(lambda t, y: frame_margin(robot, unpack(robot, y)[0]), True, -1.0), "outside_frame", None))
-        specs.append((_event(lambda t, y: singular_margin(robot, unpack(robot, y)[0]), True, -1.0), "singular", None))
+        specs.append((_event(lambda t, y: model.frame_margin(y), True, -1.0), "outside_frame", None))
+        specs.append((_event(lambda t, y: model.singular_margin(y), True, -1.0), "singular", None))
         for i in range(m):
             hi, lo = robot.tension_max[i] + self.tol, robot.tension_min[i] - self.tol
             specs.append((_event(lambda t, y, i=i, hi=hi: hi - model.tension(t, y, i), False, 0.0), "tension_max", i))
@@ -138,7 +137,9 @@ class Events:
 
         Parameters
         ----------
-        roots : list of (time, function index, state, torque window)
+        roots : list of (time, function index, state, torque window, friction state)
+            The friction state ``(sign, stuck)`` is the drums' in the piece that found the root
+            (the tensions there are read in it); the model is left in the last root's.
         t0 : float
             Start of the run [s]; a terminal root there is not a crossing.
 
@@ -149,9 +150,11 @@ class Events:
         robot, model, tol = self.robot, self.model, self.tol
         found = [r for r in roots if not (r[0] <= t0 and self.specs[r[1]][1] in TERMINAL)]
         found.sort(key=lambda r: (r[0], r[1]))  # time, then the order of the functions
-        for te, k, ye, window in found:
+        for te, k, ye, window, mode in found:
             fun, kind, i = self.specs[k]
             model.set_window(*window)  # the torque as the piece that found the root saw it
+            if model.friction:  # and the drums' friction state
+                model.set_friction_state(*mode)
             if kind in LIMITS:
                 tension = model.tension(te, ye, i)
                 # solve_ivp does not say which way a direction-0 event crossed: look just after it

@@ -21,7 +21,8 @@ platform (statically indeterminate with rigid cables) end the run with status ``
 The run is put together from focused parts: the input checks here, the state vector
 (:mod:`._state`: positions, the planar angle or a unit quaternion through scipy's ``Rotation``,
 velocities), the equations (:mod:`._model`), the piecewise integration between breakpoints
-(:func:`_integrate`) and the events (:mod:`._events`).
+(:func:`_integrate`, whose Runge-Kutta solver tells a batching torque signal the stage times of
+each step, :func:`_batched_method`) and the events (:mod:`._events`).
 """
 
 from __future__ import annotations
@@ -196,12 +197,117 @@ class _Run:
 
     times: list = field(default_factory=list)     # output times per piece
     states: list = field(default_factory=list)    # output states per piece
-    roots: list = field(default_factory=list)     # (time, event index, state, torque window)
+    roots: list = field(default_factory=list)     # (time, event index, state, torque window, friction state)
     failure: str | None = None                    # the integrator's or the model's message
     nfev: int = 0
     modes: list = field(default_factory=list)     # friction state (sign, stuck) per piece of output
     changes: list = field(default_factory=list)   # (time, kind, cable index, value) of friction events
     locked: tuple | None = None                   # (time, state, cable index, message): status 'stuck'
+
+
+_RK_METHODS = ("RK23", "RK45", "DOP853")
+
+
+def _batched_method(name: str, model: _Model):
+    """The :func:`solve_ivp` method ``name``, for a torque signal that batches
+    (:attr:`MachineModel.batched`) a subclass of scipy's Runge-Kutta solver of that name that
+    tells the model the times of a step's stages (and the dense output's extra stages) before it
+    evaluates them, so that their torques are computed together. The steps, and so the
+    solution, are those of the scipy method: only the order of the torque evaluations changes."""
+    if not model.batched or name not in _RK_METHODS:
+        return name
+    from scipy import integrate
+
+    base = getattr(integrate, name)
+    # the step control of scipy's Runge-Kutta solvers (scipy.integrate._ivp.rk, private: a
+    # prediction that misses only costs a batch, the values are computed when asked for anyway)
+    rk = getattr(getattr(integrate, "_ivp", None), "rk", None)
+    min_factor, safety = getattr(rk, "MIN_FACTOR", 0.2), getattr(rk, "SAFETY", 0.9)
+
+    def rms(x):
+        return float(np.linalg.norm(x)) / x.size ** 0.5
+
+    def quietly(fetch):
+        def run(*args):
+            try:
+                fetch(*args)
+            except AttributeError:  # a solver without the attributes read here: no prediction
+                pass
+        return run
+
+    class Batched(base):
+        def __init__(self, fun, t0, y0, t_bound, **options):
+            seen = []
+
+            def first(t, y):
+                f = fun(t, y)
+                if len(seen) < 2:
+                    seen.append(f)
+                    if len(seen) == 1 and options.get("first_step") is None:
+                        self._fetch_initial(t, y, f)
+                return f
+
+            super().__init__(first, t0, y0, t_bound, **options)
+
+        @quietly
+        def _fetch_initial(self, t0, y0, f0):
+            """The second evaluation of scipy's ``select_initial_step`` (at ``t0 + h0``) and the
+            stages of the first step for the step sizes it can choose without that evaluation
+            (100 h0, the whole interval), in one batch."""
+            interval = abs(self.t_bound - t0)
+            if interval == 0.0:
+                return
+            scale = self.atol + np.abs(y0) * self.rtol
+            d0, d1 = rms(y0 / scale), rms(f0 / scale)
+            h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+            h0 = min(h0, interval)
+            times = [t0 + h0 * self.direction]
+            for h_abs in {min(100 * h0, interval, self.max_step), min(interval, self.max_step)}:
+                t_new = t0 + h_abs * self.direction
+                if self.direction * (t_new - self.t_bound) > 0:
+                    t_new = self.t_bound
+                times += self._stage_times(t0, t_new - t0)
+            model.prefetch(times)
+
+        def _stage_times(self, t, h):
+            times = [t + c * h for c in self.C[1:]]
+            times.append(t + h)
+            times.extend(t + c * h for c in getattr(self, "C_EXTRA", ()))
+            return times
+
+        def _step_impl(self):
+            self._fetch_step()
+            return super()._step_impl()
+
+        @quietly
+        def _fetch_step(self):
+            # the step scipy's RungeKutta._step_impl tries first: h_abs clipped, t_new clipped
+            t = self.t
+            min_step = 10 * np.abs(np.nextafter(t, self.direction * np.inf) - t)
+            if self.h_abs > self.max_step:
+                h_abs = self.max_step
+            elif self.h_abs < min_step:
+                h_abs = min_step
+            else:
+                h_abs = self.h_abs
+            self._fetch(t, h_abs)
+
+        def _fetch(self, t, h_abs):
+            t_new = t + h_abs * self.direction
+            if self.direction * (t_new - self.t_bound) > 0:
+                t_new = self.t_bound
+            h = t_new - t
+            if h != 0 and np.isfinite(h):
+                model.prefetch(self._stage_times(t, h))
+
+        def _estimate_error_norm(self, K, h, scale):
+            err = super()._estimate_error_norm(K, h, scale)
+            if not err < 1 and np.isfinite(err) and err > 0:  # a rejected step: the retry's
+                quietly(self._fetch)(self.t, np.abs(h) * max(min_factor, safety * err ** self.error_exponent))
+            return err
+
+    Batched.__name__ = Batched.__qualname__ = f"Batched{name}"
+    return Batched
 
 
 def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -> _Run:
@@ -215,6 +321,9 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
     y_start = y0
     funs = events.functions
     friction = [k for k, spec in enumerate(events.specs) if spec[1] == "friction"]
+    options = dict(options, method=_batched_method(options["method"], model))
+    # each piece starts by reading the torque one ulp inside its start
+    model.prefetch([t0] + [np.nextafter(a, np.inf) for a in edges[1:-1]], clamp=False)
     for a, b in zip(edges[:-1], edges[1:]):
         last = b == t1
         # one ulp inside the breakpoints, none at the ends of t_span
@@ -247,7 +356,8 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
                     continue
                 for te, ye in zip(sol.t_events[k], sol.y_events[k]):
                     if te > start or start == t0:  # a root exactly at a restart was found in the last piece
-                        run.roots.append((float(te), k, np.asarray(ye, float), window))
+                        run.roots.append((float(te), k, np.asarray(ye, float), window,
+                                          (model.sign.copy(), model.stuck.copy())))
             if sol.status == 1 and friction:
                 tend = float(sol.t[-1])
                 hit = [k for k in friction if len(sol.t_events[k]) and sol.t_events[k][-1] == tend]
@@ -275,7 +385,7 @@ def _integrate(model: _Model, events: Events, y0, inp: _Inputs, options: dict) -
                     if not _change_friction(model, events, run, float(b), np.array(y_start), events.specs[k][2]):
                         return run
                 else:
-                    run.roots.append((float(b), k, np.array(y_start), right))
+                    run.roots.append((float(b), k, np.array(y_start), right, (model.sign.copy(), model.stuck.copy())))
             if any(funs[k].terminal and k not in friction for k in crossed):
                 break
     return run
