@@ -95,7 +95,8 @@ def test_design_log_equals_direct_evaluations_and_the_engine_does_not_matter(tmp
     for r in recs:
         x = [r["parameters"]["defaults.drum_radius"], *r["parameters"]["cables.3.anchor"]]
         assert np.all(np.array(x) >= lo) and np.all(np.array(x) <= hi)
-    res2 = run_design(study, tmp_path / "b.jsonl", jobs=2)
+    res2 = run_design(study, tmp_path / "b.jsonl", jobs=2, batch=2)  # on the workers, whatever the job's size
+    assert res2.engine == "processes"
     assert (tmp_path / "b.jsonl").read_text() == (tmp_path / "a.jsonl").read_text() and res2 == res
 
 

@@ -87,10 +87,11 @@ def test_same_results_serial_processes_and_dask_local_cluster(tmp_path):
     spec = sweep_from_mapping(SPEC)
     serial, procs, dask = tmp_path / "serial.jsonl", tmp_path / "procs.jsonl", tmp_path / "dask.jsonl"
     run_sweep(spec, serial)
-    run_sweep(spec, procs, jobs=2)
+    run_sweep(spec, procs, jobs=2, batch=1)  # batch: on the workers, whatever the job's size
     pytest.importorskip("distributed")
-    summary = run_sweep(spec, dask, workers=2)
-    assert summary == {"cases": 4, "skipped": 0, "ran": 4, "bad_lines": []}
+    summary = run_sweep(spec, dask, workers=2, batch=3)
+    assert summary == {"cases": 4, "skipped": 0, "ran": 4, "bad_lines": [],
+                       "engine": "4 items in 2 tasks of 3 on 2 workers"}
     ref = _records(serial)
     assert len(ref) == 4 and [r["case"] for r in ref] == [0, 1, 2, 3]
     assert _records(procs) == ref  # exactly: the same floats in the JSON
@@ -120,7 +121,7 @@ def test_the_command_lines_auto_mode_gives_the_same_bits_in_workers(tmp_path):
         with Engine(jobs=2) as e:
             assert e.map(_kernel_mode, range(2)) == ["auto", "auto"]
         run_sweep(spec, serial)
-        run_sweep(spec, procs, jobs=2)
+        run_sweep(spec, procs, jobs=2, batch=1)
     ref = _records(serial)
     assert len(ref) == 4 and _records(procs) == ref  # to the bit
     assert merge_results([serial, procs]) == ref
@@ -136,7 +137,7 @@ def test_a_killed_client_restarts_where_it_stopped(tmp_path):
     lines = serial.read_bytes().splitlines(keepends=True)
     killed = tmp_path / "killed.jsonl"
     killed.write_bytes(lines[0] + lines[3] + lines[1][: len(lines[1]) // 2])  # case 2 whole, case 0 cut
-    summary = run_sweep(spec, killed, workers=2)
+    summary = run_sweep(spec, killed, workers=2, batch=1)
     assert summary["skipped"] == 1 and summary["ran"] == 3
     assert read_results(killed).cases == {0, 1, 2, 3}
     assert _records(killed) == _records(serial)
@@ -158,3 +159,141 @@ def test_import_cdpr_does_not_import_dask():
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+# ---------------------------------------------------------------------------------- scale-out
+def _jittered(x):
+    """``x * x`` after a pause that differs from item to item, so the tasks complete out of order."""
+    import time
+
+    time.sleep(0.002 * ((x * 7919) % 5))
+    return x * x
+
+
+def _scaled(shared, x):
+    return shared["k"] * x + len(shared["pad"])
+
+
+@pytest.mark.parametrize("batch", [1, 3, 4, 11, 50])
+def test_batches_cover_every_item_exactly_once_in_any_completion_order(batch):
+    """11 items in tasks of ``batch``: each index comes back once, with its own result, whatever
+    order the tasks complete in (two processes, pauses that shuffle them)."""
+    items = list(range(11))
+    with Engine(jobs=2, batch=batch) as e:
+        got = list(e.as_completed(_jittered, items))
+        assert e.note == f"11 items in {-(-11 // batch)} task{'s' * (batch < 11)} of {batch} on 2 workers"
+    assert sorted(i for i, _ in got) == items  # every index once
+    assert dict(got) == {i: i * i for i in items}
+
+
+def test_the_plan_sizes_tasks_by_measured_cost_and_keeps_small_jobs_serial(monkeypatch):
+    """The plan against its formula: tasks of ceil(TASK_SECONDS / cost) items (at most half a
+    worker's share), and parallel only where start + work / cores + a task's tail beats the
+    serial time by MIN_SPEEDUP (no compiled kernels in use: their load is not in the start)."""
+    import math
+
+    from cdpr import _numba
+    from cdpr import engine as eng
+
+    monkeypatch.setattr(_numba, "_LOADED", {})
+    e = Engine(jobs=2, batch="auto")
+    start = eng.START_SECONDS["processes"]
+    for items, cost in [(1000, 0.01), (2000, 0.01), (200, 1.0), (40, 0.5), (10, 0.05), (3, 2.0), (8, 0.4)]:
+        p = e.plan(items, cost)
+        batch = max(1, min(math.ceil(eng.TASK_SECONDS / cost), math.ceil(items / 4)))
+        tasks = math.ceil(items / batch)
+        par = start + (items * cost + tasks * eng.TASK_OVERHEAD["processes"]) / 2 + 0.5 * batch * cost
+        assert p.batch == batch and p.parallel_seconds == pytest.approx(par)
+        assert p.parallel == (items * cost >= eng.MIN_SPEEDUP * par), (items, cost)
+    assert e.plan(2000, 0.01).parallel and e.plan(2000, 0.01).batch == 100  # 1 s tasks
+    assert not e.plan(10, 0.05).parallel  # 0.5 s of work against 2.5 s of start
+    assert not Engine(jobs=1, batch="auto").plan(1000, 1.0).parallel  # one process
+
+
+def test_a_tiny_job_runs_serially_and_says_so(tmp_path, capsys):
+    """`--jobs 2` on a sweep of 4 cheap cases: no worker is started, the cases run here, and the
+    command prints why (the measured cost beside the workers' start)."""
+    from cdpr.cli import main
+
+    with Engine(jobs=2, batch="auto") as e:
+        assert e.map(_square, range(6)) == [i * i for i in range(6)]
+        assert e._pool is None and e.used == "serial" and e.cores == 1
+        assert e.note.startswith("ran serially: 4 items of ~") and "would not repay the ~2.5 s start of 2 workers" in e.note
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(json.dumps(SPEC))
+    assert main(["sweep", "run", str(sweep), "--out", str(tmp_path / "r.jsonl"), "--jobs", "2"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[-1].startswith("engine: ran serially: ") and "start of 2 workers" in out[-1]
+    assert _records(tmp_path / "r.jsonl") == [run_case_ref(c) for c in range(4)]
+
+
+def run_case_ref(k):
+    """Case ``k`` of SPEC computed directly, in the command line's mode of the compiled kernels
+    (the independent reference of a sweep's records)."""
+    from cdpr import _numba
+    from cdpr.sweep import _jsonable, run_case, sweep_cases
+
+    spec = sweep_from_mapping(SPEC)
+    with _numba.mode("auto"):
+        return json.loads(json.dumps(_jsonable(run_case(spec, sweep_cases(spec)[k]))))
+
+
+def test_shared_data_shipped_once_gives_the_same_results():
+    """``shared=``: the pool's initializer (or Dask's scatter) hands it to the workers once; a
+    second object on the same pool is shipped with its tasks; the results are those of the
+    serial map."""
+    data = {"k": 3, "pad": "x" * 1000}
+    other = {"k": -2, "pad": ""}
+    items = list(range(9))
+    with Engine(jobs=2, batch=2) as e:
+        assert e.map(_scaled, items, shared=data) == [_scaled(data, x) for x in items]
+        assert e.map(_scaled, items, shared=other) == [_scaled(other, x) for x in items]  # the pool began with data
+        assert e.map(_scaled, items, shared=data) == [_scaled(data, x) for x in items]
+    pytest.importorskip("distributed")
+    with Engine(workers=2, batch=4) as e:
+        assert e.map(_scaled, items, shared=data) == [_scaled(data, x) for x in items]
+        assert e.map(_scaled, items, shared=other) == [_scaled(other, x) for x in items]
+
+
+def _imported(name):
+    return name in sys.modules
+
+
+def test_workers_import_what_the_caller_needed_before_their_first_task():
+    """A spawned worker imports, in its initializer, the cdpr and scipy modules the caller has
+    (the first items ran there): scipy.optimize, which neither cdpr nor this test module imports
+    at import time, is there before the first task."""
+    import scipy.optimize  # noqa: F401 - what a task would need
+
+    from cdpr.engine import _modules_in_use
+
+    assert "scipy.optimize" in _modules_in_use()
+    with Engine(jobs=2, batch=1) as e:
+        assert e.map(_imported, ["scipy.optimize", "scipy.optimize"]) == [True, True]
+
+
+@pytest.mark.slow
+def test_sweep_and_orientation_on_a_local_cluster_of_4_workers_give_the_serial_bits(tmp_path):
+    """Four workers of a Dask LocalCluster: the sweep's records and the
+    orientation workspace's arrays equal the serial ones to the bit (tasks of 1 and 2 items)."""
+    pytest.importorskip("distributed")
+    import numpy as np
+
+    from cdpr.robot_file import load_robot
+    from cdpr.studies.orientation import orientation_set, orientation_workspace
+    from pathlib import Path
+
+    spec = sweep_from_mapping(SPEC)
+    serial, dask = tmp_path / "serial.jsonl", tmp_path / "dask.jsonl"
+    run_sweep(spec, serial)
+    summary = run_sweep(spec, dask, workers=4, batch=1)
+    assert summary["engine"] == "4 items in 4 tasks of 1 on 4 workers"
+    assert _records(dask) == _records(serial)
+    robot = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+    O = orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=2, yaw_steps=2)
+    box = ([-1.2, -0.8, 0.6], [1.2, 0.8, 1.4])
+    ref = orientation_workspace(robot, (2, 2, 2), O, box=box, chunk=3)
+    ws = orientation_workspace(robot, (2, 2, 2), O, box=box, chunk=2, workers=4)
+    assert ws.engine == "dask" and ws.cores == 4 and ws.tasks == 4
+    for name, a in ref.arrays().items():
+        np.testing.assert_array_equal(ws.arrays()[name], a, err_msg=name)

@@ -81,7 +81,7 @@ def test_parallel_jobs_and_shards_merge_to_the_serial_run(spec, tmp_path):
     serial = tmp_path / "serial.jsonl"
     run_sweep(spec, serial)
     parts = [tmp_path / f"p{i}.jsonl" for i in range(2)]
-    run_sweep(spec, parts[0], shard=(0, 2), jobs=2)
+    run_sweep(spec, parts[0], shard=(0, 2), jobs=2, batch=1)  # on the workers, whatever the job's size
     run_sweep(spec, parts[1], shard=(1, 2))
     assert merge_results(parts) == merge_results([serial])
     assert [r["case"] for r in merge_results(parts)] == list(range(6))

@@ -483,12 +483,12 @@ def _jsonable(obj):
     return obj
 
 
-def _work(args):
-    return run_case(*args)
+def _work(spec, item):
+    return run_case(spec, *item)
 
 
 def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, *, scheduler: str | None = None,
-              workers: int | None = None) -> dict:
+              workers: int | None = None, batch: int | str = "auto") -> dict:
     """Run the cases of a shard not yet in ``out``, appending one JSON line per case.
 
     Parameters
@@ -504,6 +504,9 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         Address of a running Dask scheduler: the cases run on its workers (:mod:`cdpr.engine`).
     workers : int, optional
         Run the cases on a Dask ``LocalCluster`` of this many worker processes.
+    batch : int or 'auto'
+        Cases per task; ``'auto'``: sized by the measured cost of the first cases, and the sweep
+        run serially when the workers would not repay their start (:class:`cdpr.engine.Engine`).
     progress : callable, optional
         Called as ``progress(done, total)`` after each case.
 
@@ -511,7 +514,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     -------
     dict
         ``cases`` (of the shard), ``skipped`` (already done), ``ran``, ``bad_lines`` (numbers of
-        the lines of ``out`` that are not records: kept, skipped).
+        the lines of ``out`` that are not records: kept, skipped), ``engine`` (how the cases ran
+        and why, :attr:`cdpr.engine.Engine.note`; None when none ran).
 
     Raises
     ------
@@ -531,7 +535,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         raise SweepError(f"jobs: expected a whole number >= 1, got {_show(jobs)}")
     from .engine import Engine, EngineError
 
-    Engine(jobs=jobs, scheduler=scheduler, workers=workers)  # the options checked before any file is touched
+    Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch=batch)  # the options checked before any file is touched
     cases = sweep_cases(spec, shard)
     robots = {case["case"]: _robot(spec, case) for case in cases}  # all valid before anything runs
     out = Path(out)
@@ -543,6 +547,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     fh = _open_regular(out, write=True)
     ran = 0
     leave_nothing = False
+    note = None
     try:
         _lock(fh, str(out))
         try:
@@ -568,8 +573,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         if found.good_bytes == 0:
             write(_HEADER)
         if todo:  # no engine (no cluster) started for a finished sweep
-            with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, workers=workers) as engine:
-                results = engine.as_completed(_work, [(spec, c, robots[c["case"]]) for c in todo])
+            with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, workers=workers, batch=batch) as engine:
+                results = engine.as_completed(_work, [(c, robots[c["case"]]) for c in todo], shared=spec)
                 try:
                     for _, rec in results:  # in the order they complete; the merge sorts
                         write((json.dumps(_jsonable(rec), separators=(",", ":")) + "\n").encode("utf-8"))
@@ -578,6 +583,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
                             progress(ran, len(todo))
                 finally:
                     results.close()
+                note = engine.note
     except EngineError:  # the engine did not start (a scheduler out of reach): no file of ours is left
         leave_nothing = not existed and ran == 0
         raise
@@ -585,7 +591,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         fh.close()  # releases the lock
         if leave_nothing:
             out.unlink(missing_ok=True)
-    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
+    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines),
+            "engine": note}
 
 
 def merge_results(files, report=None) -> list[dict]:

@@ -19,7 +19,7 @@ def register(sub):
     p.add_argument("--log", default=None, metavar="FILE", help="log of every evaluated design (JSON lines)")
     p.add_argument("--force", action="store_true", help="overwrite an existing --log")
     p.add_argument("--json", action="store_true", help="the result as one JSON object on stdout")
-    add_engine_arguments(p)
+    add_engine_arguments(p, batch="designs")
     p.set_defaults(run=run)
 
 
@@ -28,7 +28,7 @@ def run(args) -> int:
 
     from ..engine import EngineError
     from ..studies.design import DesignError, load_study, run_design
-    from ._engine import engine_options, progress_for
+    from ._engine import engine_options, parallel_asked, progress_for
     from .common import print_json
 
     if not Path(args.study).exists():
@@ -52,6 +52,8 @@ def run(args) -> int:
           f"{res.cores} core(s) ({res.engine}); {res.message}")
     print("best: " + ", ".join(f"{k}={_fmt(v)}" for k, v in res.parameters.items()))
     print(f"value: {'none' if res.value is None else format(res.value, '.6g')} {unit}; status {res.status}")
+    if res.engine_note is not None and parallel_asked(engine):
+        print(f"engine: {res.engine_note}")
     if log is not None:
         print(f"log: {log}")
     return 0

@@ -22,7 +22,7 @@ def register(sub):
     r.add_argument("spec", metavar="SWEEP", help="sweep file (YAML, format cdpr-sweep/1)")
     r.add_argument("--out", required=True, metavar="FILE", help="results file (JSON lines), created or continued")
     r.add_argument("--shard", default="0/1", metavar="I/N", help="take the cases k with k %% N == I (default 0/1)")
-    add_engine_arguments(r)
+    add_engine_arguments(r, batch="cases")
     r.set_defaults(run=run)
     m = inner.add_parser("merge", help="join results files into one CSV table")
     m.add_argument("files", nargs="+", metavar="FILE", help="results files (JSON lines)")
@@ -49,7 +49,7 @@ def _shard(text: str) -> tuple[int, int]:
 def run(args) -> int:
     from ..engine import EngineError
     from ..sweep import SweepError, _bad_lines_message, load_sweep, run_sweep
-    from ._engine import engine_options, progress_for
+    from ._engine import engine_options, parallel_asked, progress_for
 
     shard = _shard(args.shard)
     engine = engine_options(args)
@@ -64,6 +64,8 @@ def run(args) -> int:
         _warn(_bad_lines_message(args.out, summary["bad_lines"]))
     print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
           f"{summary['skipped']} already in {args.out}, {summary['ran']} run")
+    if summary["engine"] is not None and parallel_asked(engine):
+        print(f"engine: {summary['engine']}")
     return 0
 
 

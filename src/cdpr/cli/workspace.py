@@ -34,10 +34,12 @@ def register(sub):
     o.add_argument("--yaw-steps", default="3", metavar="N", help="yaws of the grid (default 3)")
     o.add_argument("--sample", default=None, metavar="K", help="K uniformly sampled orientations instead of the grid")
     o.add_argument("--seed", default="0", metavar="S", help="seed of --sample (default 0)")
-    o.add_argument("--chunk", default="32", metavar="P", help="positions per task (default 32)")
+    o.add_argument("--chunk", default="auto", metavar="P",
+                   help="positions per task, or auto (default): tasks of about a second of measured cost, "
+                        "and serially when the workers would not repay their start")
     o.add_argument("--model", default="full", choices=("full", "simplified"), help="procedure of the index (default full)")
     o.add_argument("--solver", default="fast", choices=("reference", "fast"), help="LP backend (default fast)")
-    add_engine_arguments(o)
+    add_engine_arguments(o, batch=None)
     o.add_argument("--out", default=None, metavar="FILE", help="write the arrays (.npz)")
     o.add_argument("--figure", default=None, metavar="FILE", help="write slices at a few heights (.png, .svg or .pdf)")
     o.add_argument("--force", action="store_true", help="overwrite existing --out / --figure files")
@@ -58,7 +60,7 @@ def _angle(option: str, text) -> float:
 def run(args) -> int:
     from ..engine import EngineError
     from ..studies.orientation import _reason_text, orientation_set, orientation_workspace
-    from ._engine import engine_options, progress_for
+    from ._engine import batch_option, engine_options, parallel_asked, progress_for
     from .common import positive_int, print_json, write_figure
 
     robot = load_robot_from_args(args)
@@ -74,7 +76,7 @@ def run(args) -> int:
                         azimuth_steps=positive_int("--azimuth-steps", args.azimuth_steps),
                         yaw_steps=positive_int("--yaw-steps", args.yaw_steps), sample=sample,
                         seed=positive_int("--seed", args.seed, minimum=0))
-    chunk = positive_int("--chunk", args.chunk)
+    chunk = batch_option("--chunk", args.chunk, "positions")
     engine = engine_options(args)
     out = output_file("--out", args.out, args.force, (".npz",))
     fig_path = output_file("--figure", args.figure, args.force, FIGURE_FORMATS)
@@ -100,6 +102,8 @@ def run(args) -> int:
     rate = s["rate [evaluations/s/core]"]
     print(f"{s['elapsed [s]']:.3g} s on {s['cores']} core(s) ({s['engine']})"
           + ("" if rate is None else f": {rate:.3g} position-orientations per second per core"))
+    if ws.engine_note is not None and parallel_asked(engine):
+        print(f"engine: {ws.engine_note}")
     if ws.empty_reason is not None:
         print(f"why none is held at every orientation: {_reason_text(ws.empty_reason)}")
     for name, path in (("arrays", out), ("figure", fig_path)):

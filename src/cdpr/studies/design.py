@@ -486,8 +486,8 @@ def evaluate_design(study: DesignStudy, x) -> dict:
     return out
 
 
-def _evaluate(args):
-    return evaluate_design(*args)
+def _evaluate(study, x):
+    return evaluate_design(study, x)
 
 
 class _Objective:
@@ -521,8 +521,9 @@ class DesignResult:
         ``'maxiter'`` (stopped after ``optimizer.maxiter`` generations without converging; the best
         design found is still the one reported); ``'stopped'`` for any other end.
     elapsed : float
-        Wall-clock time of the search once the engine is up [s]; ``engine`` and ``cores`` where it
-        ran.
+        Wall-clock time of the search [s], the start of the workers included (a Dask cluster this
+        process connects to was started before); ``engine`` and ``cores`` where it ran,
+        ``engine_note`` how the designs were cut into tasks and why (:attr:`cdpr.engine.Engine.note`).
     """
 
     parameters: dict
@@ -536,12 +537,14 @@ class DesignResult:
     elapsed: float = field(compare=False, default=float("nan"))
     engine: str = field(compare=False, default="serial")
     cores: int = field(compare=False, default=1)
+    engine_note: str | None = field(compare=False, default=None)
 
     def to_dict(self) -> dict:
         return {"parameters": self.parameters, "objective": self.objective, "value": self.value,
                 "status": self.status, "evaluations": self.evaluations, "generations": self.generations,
                 "message": self.message, "optimizer_status": self.optimizer_status, "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores,
-                "rate [designs/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None}
+                "rate [designs/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None,
+                "engine_note": self.engine_note}
 
 
 def _end_message(res, opt) -> tuple[str, str]:
@@ -559,7 +562,7 @@ def _end_message(res, opt) -> tuple[str, str]:
 
 
 def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | None = None,
-               workers: int | None = None, progress=None) -> DesignResult:
+               workers: int | None = None, batch: int | str = "auto", progress=None) -> DesignResult:
     """Search the study's box with differential evolution, the designs of each generation mapped on
     the engine; every evaluated design appended to ``log`` (a path or an open text file).
 
@@ -569,7 +572,10 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     log : str, Path or file, optional
         The log of evaluated designs (JSON lines), written as each generation ends.
     jobs, scheduler, workers
-        The engine (:class:`cdpr.engine.Engine`).
+        The engine (:class:`cdpr.engine.Engine`), started once for every generation.
+    batch : int or 'auto'
+        Designs per task; ``'auto'``: sized by the measured cost of the first designs, and the
+        search run serially when the workers would not repay their start.
     progress : callable, optional
         ``progress(done, total)`` in designs after each generation (``total`` the largest number
         the optimiser may evaluate).
@@ -592,13 +598,12 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     try:
         if fh is not None:
             fh.write(json.dumps({"format": LOG_FORMAT}, separators=(",", ":")) + "\n")
-        with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
-            cores = engine.cores
-            t0 = time.perf_counter()  # the search, without starting a cluster
+        t0 = time.perf_counter()
+        with Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch=batch) as engine:
 
             def mapper(func, xs):  # scipy's ordered map: the designs of one generation
                 xs = [np.asarray(x, float) for x in xs]
-                recs = engine.map(_evaluate, [(study, x) for x in xs])
+                recs = engine.map(_evaluate, xs, shared=study, total=total - len(seen))
                 for rec in recs:
                     rec = {"evaluation": len(seen), **rec}
                     seen.append(rec)
@@ -613,6 +618,7 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
             res = differential_evolution(_Objective(study), bounds, workers=mapper, updating="deferred",
                                          polish=False, maxiter=opt["maxiter"], popsize=opt["popsize"],
                                          seed=opt["seed"], tol=opt["tol"], init="latinhypercube")
+            cores, kind, note = engine.cores, engine.used, engine.note
     finally:
         if own and fh is not None:
             fh.close()
@@ -621,4 +627,4 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
     return DesignResult(parameters=best["parameters"], objective=float(best["objective"]), value=best["value"],
                         status=best["status"], evaluations=len(seen), generations=int(res.nit),
                         message=msg, optimizer_status=ostatus,
-                        elapsed=time.perf_counter() - t0, engine=engine.kind, cores=cores)
+                        elapsed=time.perf_counter() - t0, engine=kind, cores=cores, engine_note=note)

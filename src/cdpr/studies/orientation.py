@@ -25,7 +25,11 @@ the tensions that hold the platform there with the smallest total excess over th
 ``tension_max``, or ``torque_max`` where ``torque_max / r`` is the lower bound of the two).
 
 The positions are split into chunks, one task each, that run on :mod:`cdpr.engine` (serial,
-local processes, or Dask); the results do not depend on the engine or the chunk size. Results
+local processes, or Dask); the results do not depend on the engine or the chunk size. By default
+(``chunk='auto'``) the first positions are timed in the caller and the others cut into tasks of
+about a second each (the robot, the orientations and the directions shipped to each worker
+once), or computed serially when the workers would not repay their start; the result's
+``engine_note`` says which and why. Results
 as arrays (:meth:`OrientationWorkspace.save`: NumPy ``.npz``) and a figure of slices at a few
 heights (:meth:`OrientationWorkspace.plot_slices`).
 
@@ -148,10 +152,12 @@ class OrientationWorkspace:
         ``'ok'`` (index values at every orientation and held at rest at every one),
         ``'wrench_infeasible'``, or the first index status without value.
     elapsed : float
-        Wall-clock time of the computation [s], once the engine is up (a local cluster's start
-        is not in it).
+        Wall-clock time of the computation [s], the start of the workers included (a Dask
+        cluster this process connects to was started before).
     engine : str
-        ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots.
+        Where it ran: ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots,
+        ``tasks`` the tasks, ``engine_note`` how the job was cut and why
+        (:attr:`cdpr.engine.Engine.note`).
     empty_reason : dict or None
         When no position is held at every orientation, why (module docstring): ``orientation``
         (its index in ``orientations``, the rotation vector [rad], tilt, azimuth and yaw [deg]),
@@ -173,6 +179,7 @@ class OrientationWorkspace:
     cores: int = field(default=1, compare=False)
     tasks: int = field(default=1, compare=False)
     empty_reason: dict | None = field(default=None, compare=False)
+    engine_note: str | None = field(default=None, compare=False)
 
     @property
     def shape(self) -> tuple:
@@ -219,7 +226,7 @@ class OrientationWorkspace:
             "share_accel_worst_positive": float(np.mean(fin & (np.where(fin, aw, 0) > 0))),
             "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores, "tasks": self.tasks,
             "rate [evaluations/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None,
-            "empty_reason": self.empty_reason,
+            "engine_note": self.engine_note, "empty_reason": self.empty_reason,
         }
 
     def arrays(self) -> dict:
@@ -399,12 +406,19 @@ def _reason_text(reason: dict) -> str:
             f"{reason['total_excess [N]']:.3g} N)")
 
 
-def _chunk_task(args):
-    """One task: a chunk of positions over every orientation and direction."""
+#: Positions the automatic chunking times first in the caller (then twice as many, timed).
+PROBE_POSITIONS = 2
+#: Positions per call when the study runs serially (the memory of one call's arrays).
+SERIAL_CHUNK = 64
+
+
+def _chunk_task(shared, P):
+    """One task: a chunk of positions ``P`` over every orientation and direction; ``shared`` the
+    robot, orientations, directions, model and solver (shipped to a worker once)."""
     from ..indices import guaranteed_acceleration
     from ..tensions import distribute_tensions
 
-    robot, P, orientations, directions, model, solver = args
+    robot, orientations, directions, model, solver = shared
     N, K = len(P), len(orientations)
     wrench = np.zeros(6)
     if robot.gravity is not None:
@@ -428,7 +442,7 @@ def _chunk_task(args):
 
 
 def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None, directions=None, *, box=None,
-                          chunk: int = 32, model: str = "full", solver: str | None = "fast", jobs: int = 1,
+                          chunk: int | str = "auto", model: str = "full", solver: str | None = "fast", jobs: int = 1,
                           scheduler: str | None = None, workers: int | None = None,
                           progress=None) -> OrientationWorkspace:
     """Wrench feasibility and the worst guaranteed acceleration over a grid and a set of orientations.
@@ -448,8 +462,10 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
         three axes by default.
     box : (array_like, array_like), optional
         Lower and upper corners of the grid [m]; the robot's frame by default.
-    chunk : int
-        Positions per task.
+    chunk : int or 'auto'
+        Positions per task; ``'auto'``: the first positions timed here, the others in tasks of
+        about a second each, or serially when the workers would not repay their start
+        (:meth:`cdpr.engine.Engine.plan`).
     model, solver
         As for :func:`cdpr.guaranteed_acceleration` (``solver`` also for the tensions).
     jobs, scheduler, workers
@@ -468,8 +484,8 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     res = (resolution,) * 3 if np.isscalar(resolution) else tuple(resolution)
     if len(res) != 3 or any(isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1 for n in res):
         raise ValueError(f"resolution: expected 3 whole numbers >= 1 (cells along x, y, z), got {resolution!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk: expected a whole number >= 1 of positions per task, got {chunk!r}")
+    if chunk != "auto" and (isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1):
+        raise ValueError(f"chunk: expected a whole number >= 1 of positions per task or 'auto', got {chunk!r}")
     lo, hi = (robot.frame_min, robot.frame_max) if box is None else (np.asarray(box[0], float), np.asarray(box[1], float))
     if lo.shape != (3,) or hi.shape != (3,) or not np.all(lo < hi):
         raise ValueError(f"box: expected two corners [m] with min < max on every axis, got {lo.tolist()}, {hi.tolist()}")
@@ -483,21 +499,41 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     D = D / norms[:, None]
     axes = tuple(_cell_centres(lo[i], hi[i], res[i]) for i in range(3))
     P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    starts = list(range(0, len(P), chunk))
-    items = [(robot, P[s:s + chunk], O, D, model, solver) for s in starts]
+    shared = (robot, O, D, model, solver)
     feas = np.zeros((len(P), len(O)), bool)
     acc = np.full((len(P), len(O)), np.nan)
     status = np.full((len(P), len(O)), "ok", dtype="<U16")
+    t0 = time.perf_counter()
     with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
-        cores = engine.cores
-        t0 = time.perf_counter()  # the computation, without starting a cluster
-        for done, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items), 1):
+        done = 0
+        if chunk == "auto" and engine.kind != "serial":
+            # the first positions here, the second block timed once the modules they need are loaded
+            done = 0
+            for size in (PROBE_POSITIONS, 2 * PROBE_POSITIONS):
+                if done >= len(P):
+                    break
+                t = time.perf_counter()
+                sl = slice(done, min(done + size, len(P)))
+                feas[sl], acc[sl], status[sl] = _chunk_task(shared, P[sl])
+                took = (time.perf_counter() - t) / (sl.stop - sl.start)
+                done = sl.stop
+            plan = engine.plan(len(P) - done, took)
+            engine.follow(plan)
+            chunk = plan.batch if plan.parallel else SERIAL_CHUNK
+        elif chunk == "auto":
+            chunk = SERIAL_CHUNK
+        starts = list(range(done, len(P), chunk))
+        items = [P[s:s + chunk] for s in starts]
+        probed = 2 if done else 0
+        for n, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items, shared=shared), 1):
             sl = slice(starts[i], starts[i] + len(f))
             feas[sl], acc[sl], status[sl] = f, a, s
             if progress is not None:
-                progress(done, len(items))
+                progress(probed + n, probed + len(items))
+        cores, kind, note = engine.cores, engine.used, engine.note
     elapsed = time.perf_counter() - t0
     reason = None if feas.all(axis=1).any() else _empty_reason(robot, P, O, feas)
     return OrientationWorkspace(axes=axes, positions=P, orientations=O, directions=D, wrench_feasible=feas,
                                 accel=acc, index_status=status, model=model, elapsed=elapsed,
-                                engine=engine.kind, cores=cores, tasks=len(items), empty_reason=reason)
+                                engine=kind, cores=cores, tasks=probed + len(items), empty_reason=reason,
+                                engine_note=note)
