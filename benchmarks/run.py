@@ -274,74 +274,88 @@ def bench_beyond(robot, n_ref):
     print(f"  {'workspace_map 100 x 100, 16 directions':<44s} fast {t_fast:8.3f} s ({1e4 / t_fast:10.0f} cells/s)")
 
 
-def _warm_workers():
-    import cdpr.studies.design  # noqa: F401
-    import cdpr.studies.orientation  # noqa: F401
+def _timed_command(argv):
+    """Wall-clock time of ``python -m cdpr ARGV`` in a fresh interpreter (imports, the workers'
+    start and the job: what a user waits for) and its ``engine:`` line."""
+    import subprocess
 
-    return True
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    t = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "cdpr", *argv, "--quiet"], capture_output=True, text=True, env=env)
+    took = time.perf_counter() - t
+    if r.returncode != 0:
+        raise RuntimeError(f"cdpr {' '.join(argv)}: exit {r.returncode}: {r.stderr.strip()[-300:]}")
+    note = [ln[len("engine: "):] for ln in r.stdout.splitlines() if ln.startswith("engine: ")]
+    return took, (note[0] if note else "")
 
 
 def bench_scale_out(quick: bool = False):
-    """The orientation workspace and a design study at two sizes, serially and on a Dask local
-    cluster of 1 and 2 worker processes (``--only scale``; needs cdpr[dask]), reached through its
-    scheduler's address as ``--scheduler`` would. The workers import cdpr before the clock starts;
-    the scaling is the 1-worker time over the 2-worker time."""
-    import contextlib
+    """The commands that fan out, timed as a user runs them (a fresh ``python -m cdpr``, imports
+    and the workers' start included): serially, with ``--jobs 2`` and with ``--workers 2`` (a Dask
+    LocalCluster; needs cdpr[dask]), at the shipped sizes and at sizes of about a minute serially
+    on an idle 2-core machine (``--only scale``). Each line gives the time, the speed-up over the
+    serial run and the engine's note (how the job was cut, or why it ran serially)."""
+    import tempfile
+
+    import yaml
 
     from cdpr.engine import dask_available
     from cdpr.studies.design import run_design, study_from_mapping
-    from cdpr.studies.orientation import orientation_set, orientation_workspace
 
     root = Path(__file__).resolve().parents[1]
-    spatial = load_robot(root / "examples" / "robots" / "spatial_8_cables.yaml")
-    if not dask_available():
-        print("  dask.distributed is not installed: pip install 'cdpr[dask]'")
-        return
-    from distributed import Client, LocalCluster
-
-    O = orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=4, yaw_steps=3)  # 15
-    box = ([-1.2, -0.9, 0.5], [1.2, 0.9, 1.5])
-    sizes = [(3, 2, 2), (4, 3, 2)] if quick else [(4, 3, 2), (6, 4, 3)]
+    engines = [("serial", []), ("--jobs 2", ["--jobs", "2"])]
+    if dask_available():
+        engines.append(("--workers 2", ["--workers", "2"]))
+    else:
+        print("  dask.distributed is not installed (pip install 'cdpr[dask]'): --workers is left out")
+    tmp = Path(tempfile.mkdtemp(prefix="cdpr-scale-"))
+    sweep = yaml.safe_load((root / "examples" / "sweeps" / "mass_and_torque.yaml").read_text())
+    big = {**sweep, "vary": {**sweep["vary"], "platform.mass": {"from": 0.04, "to": 0.12, "num": 10 if quick else 35}}}
+    (tmp / "big.yaml").write_text(yaml.safe_dump(big))
+    spatial = str(root / "examples" / "robots" / "spatial_8_cables.yaml")
+    jobs = [
+        ("sweep, examples/sweeps/mass_and_torque.yaml (20 cases)",
+         lambda out: ["sweep", "run", str(root / "examples" / "sweeps" / "mass_and_torque.yaml"), "--out", out]),
+        (f"sweep, the same with {big['vary']['platform.mass']['num'] * 4} cases",
+         lambda out: ["sweep", "run", str(tmp / "big.yaml"), "--out", out]),
+        ("workspace orientation, spatial_8_cables, defaults (8 x 6 x 4 positions x 27 orientations)",
+         lambda out: ["workspace", "orientation", spatial]),
+        (f"workspace orientation, the same at {'10,8,6' if quick else '16,12,8'}",
+         lambda out: ["workspace", "orientation", spatial, "--resolution", "10,8,6" if quick else "16,12,8"]),
+    ]
+    print(f"scale-out, {_load_note()}")
+    rows = {}
+    for k, (label, argv) in enumerate(jobs):
+        print(label)
+        times = {}
+        for name, opts in engines:
+            out = str(tmp / f"r{k}-{len(times)}.jsonl")
+            took, note = _timed_command(argv(out) + opts)
+            times[name] = took
+            ratio = "" if name == "serial" else f" ({times['serial'] / took:.2f}x)"
+            print(f"  {name:<12s} {took:7.1f} s{ratio}  {note}", flush=True)
+        print(f"  after it: {_load_note()}")
+        rows[label] = times
     study = {
         "format": "cdpr-design/1",
         "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.15},
                  "cables.3.anchor": {"min": [4.5, 4.5], "max": [5.5, 5.5]}},
         "objective": {"kind": "max-accel", "region": {"min": [1.5, 1.5], "max": [3.5, 3.5], "points": 3},
                       "directions": 8},
+        "optimizer": {"maxiter": 1 if quick else 2, "popsize": 4 if quick else 8, "seed": 0},
     }
-    pops = [(2, 1), (4, 1)] if quick else [(4, 2), (8, 2)]
-    rows = {}
-    with contextlib.ExitStack() as stack:
-        engines = [("serial", {})]
-        for n in (1, 2):
-            cluster = stack.enter_context(LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                                       dashboard_address=":0"))
-            client = stack.enter_context(Client(cluster))
-            client.run(_warm_workers)
-            engines.append((f"dask {n} worker{'s' if n > 1 else ''}", {"scheduler": cluster.scheduler_address}))
-        print(f"orientation workspace, {spatial.name}, {len(O)} orientations (tilt <= 3 deg, yaw <= 20 deg), "
-              "3 directions, chunks of 4 positions")
-        for res in sizes:
-            times = {}
-            for label, opts in engines:
-                ws = orientation_workspace(spatial, res, O, box=box, chunk=4, **opts)
-                times[label] = ws.elapsed
-                print(f"  {'x'.join(map(str, res))} = {len(ws.positions):4d} positions x {len(O)} = {ws.evaluations:5d} "
-                      f"evaluations, {ws.tasks:3d} tasks, {label:<15s} {ws.elapsed:8.2f} s "
-                      f"({ws.evaluations / ws.elapsed / ws.cores:7.1f} evaluations/s/core)", flush=True)
-            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
-            rows[res] = times
-        print("design study, embedded robot, 3 variables, max-accel over 9 points x 8 directions")
-        for popsize, maxiter in pops:
-            st = study_from_mapping({**study, "optimizer": {"maxiter": maxiter, "popsize": popsize, "seed": 0}})
-            times = {}
-            for label, opts in engines:
-                r = run_design(st, None, **opts)
-                times[label] = r.elapsed
-                print(f"  popsize {popsize} x 3, {maxiter} generations: {r.evaluations:4d} designs, {label:<15s} "
-                      f"{r.elapsed:8.2f} s ({r.evaluations / r.elapsed / r.cores:6.2f} designs/s/core), "
-                      f"best {r.value:.4g} m/s^2", flush=True)
-            print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
+    st = study_from_mapping(study)
+    print("design study, embedded robot, 3 variables, max-accel over 9 points x 8 directions "
+          "(in this process: run_design's elapsed, the workers' start included)")
+    times = {}
+    for name, opts in [("serial", {}), ("jobs=2", {"jobs": 2}), ("workers=2", {"workers": 2})][:len(engines)]:
+        r = run_design(st, None, **opts)
+        times[name] = r.elapsed
+        ratio = "" if name == "serial" else f" ({times['serial'] / r.elapsed:.2f}x)"
+        print(f"  {name:<12s} {r.elapsed:7.1f} s{ratio}  {r.evaluations} designs, best {r.value:.4g} m/s^2  "
+              f"{r.engine_note or ''}", flush=True)
+    print(f"  after it: {_load_note()}")
+    rows["design"] = times
     return rows
 # ------------------------------------------------------------------------------ time-optimal motion
 def _toppra_on_polygons(s, poly):

@@ -514,8 +514,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
     -------
     dict
         ``cases`` (of the shard), ``skipped`` (already done), ``ran``, ``bad_lines`` (numbers of
-        the lines of ``out`` that are not records: kept, skipped), ``engine`` (how the cases ran
-        and why, :attr:`cdpr.engine.Engine.note`; None when none ran).
+        the lines of ``out`` that are not records: kept, skipped); where workers were asked for,
+        ``engine``: how the cases ran and why (:attr:`cdpr.engine.Engine.note`; None when none ran).
 
     Raises
     ------
@@ -591,8 +591,10 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         fh.close()  # releases the lock
         if leave_nothing:
             out.unlink(missing_ok=True)
-    return {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines),
-            "engine": note}
+    summary = {"cases": len(cases), "skipped": len(cases) - len(todo), "ran": ran, "bad_lines": list(found.bad_lines)}
+    if jobs > 1 or scheduler is not None or workers is not None:
+        summary["engine"] = note  # how the cases ran on the workers asked for, or why serially
+    return summary
 
 
 def merge_results(files, report=None) -> list[dict]:

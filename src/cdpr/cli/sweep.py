@@ -64,7 +64,7 @@ def run(args) -> int:
         _warn(_bad_lines_message(args.out, summary["bad_lines"]))
     print(f"{args.spec}: shard {shard[0]}/{shard[1]}: {summary['cases']} of {spec.size} cases, "
           f"{summary['skipped']} already in {args.out}, {summary['ran']} run")
-    if summary["engine"] is not None and parallel_asked(engine):
+    if summary.get("engine") is not None and parallel_asked(engine):
         print(f"engine: {summary['engine']}")
     return 0
 
