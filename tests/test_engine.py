@@ -210,10 +210,14 @@ def test_the_plan_sizes_tasks_by_measured_cost_and_keeps_small_jobs_serial(monke
     assert not Engine(jobs=1, batch="auto").plan(1000, 1.0).parallel  # one process
 
 
-def test_a_tiny_job_runs_serially_and_says_so(tmp_path, capsys):
+def test_a_tiny_job_runs_serially_and_says_so(tmp_path, capsys, monkeypatch):
     """`--jobs 2` on a sweep of 4 cheap cases: no worker is started, the cases run here, and the
-    command prints why (the measured cost beside the workers' start)."""
+    command prints why (the measured cost beside the workers' start; no compiled kernels loaded
+    by earlier tests in this process, whose load would be in the start)."""
+    from cdpr import _numba
     from cdpr.cli import main
+
+    monkeypatch.setattr(_numba, "_LOADED", {})
 
     with Engine(jobs=2, batch="auto") as e:
         assert e.map(_square, range(6)) == [i * i for i in range(6)]

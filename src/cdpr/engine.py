@@ -58,9 +58,10 @@ TASK_OVERHEAD = {"processes": 0.005, "dask": 0.02}
 #: The predicted speed-up below which a job runs serially (the estimates are rough: a job that
 #: would gain less is not worth the risk of running slower).
 MIN_SPEEDUP = 1.25
-#: How long the automatic batching times items in the caller before it decides [s] (one item at
-#: least, two at most: the second is timed once the modules it needs are imported).
-PROBE_SECONDS = 0.5
+#: The automatic batching times the first two items in the caller and takes the second's time
+#: (the first one imports the modules the items need: 1.8 s against 1.0 s for a case of the
+#: shipped sweep on a loaded machine); only a first item longer than this [s] decides alone.
+PROBE_SECONDS = 2.0
 
 
 class EngineError(ValueError):
@@ -322,31 +323,41 @@ class Engine:
             start += KERNEL_SECONDS
         return start
 
-    def plan(self, items: int, seconds: float, cores: int | None = None) -> Plan:
+    def plan(self, items: int, seconds: float, cores: int | None = None, *, call: float = 0.0,
+             serial_batch: int | None = None, unit: str = "items") -> Plan:
         """How ``items`` items of ``seconds`` each [s] would best run on this engine.
 
         Tasks of about :data:`TASK_SECONDS` (at least two a worker); in parallel only when the
         predicted time, the workers' start (:data:`START_SECONDS`, none once they run) and each
         task's cost (:data:`TASK_OVERHEAD`) included, beats the serial time by
         :data:`MIN_SPEEDUP` at least.
+
+        ``call`` [s] is a fixed cost of each call over a batch of items, whatever its size (the
+        orientation workspace's tension distributions and index problems are set up once a call
+        and orientation): a task then takes enough items for that cost to be a quarter of it at
+        most, and serially ``serial_batch`` items a call (all in one by default). ``unit`` names
+        the items in the note.
         """
         cores = self.cores if cores is None else cores
         seconds = max(float(seconds), 1e-6)
-        batch = max(1, min(math.ceil(TASK_SECONDS / seconds), math.ceil(items / (2 * cores))))
+        call = max(float(call), 0.0)
+        batch = max(1, math.ceil(max(TASK_SECONDS - call, 3.0 * call) / seconds))
+        batch = max(1, min(batch, math.ceil(items / (2 * cores))))
         tasks = math.ceil(items / batch) if items else 0
-        serial = items * seconds
+        serial = items * seconds + call * (math.ceil(items / (serial_batch or max(items, 1))) if items else 0)
         start = self._start_seconds()
-        per_task = TASK_OVERHEAD["processes" if self.kind == "processes" else "dask"]
-        parallel = start + (serial + tasks * per_task) / cores + 0.5 * batch * seconds  # the last task's tail
+        per_task = TASK_OVERHEAD["processes" if self.kind == "processes" else "dask"] + call
+        parallel = start + (items * seconds + tasks * per_task) / cores + 0.5 * (call + batch * seconds)  # the tail
         who = (f"{cores} worker{'s' * (cores != 1)}")
+        each = f"~{_sec(seconds)}" + (f" (and ~{_sec(call)} a call)" if call else "")
         if self.kind == "serial":
             return Plan(items, seconds, items or 1, False, serial, serial, "serial (one process)")
         if cores > 1 and serial >= MIN_SPEEDUP * parallel:
-            note = (f"{items} items of ~{_sec(seconds)} in {tasks} tasks of {batch} on {who}: ~{_sec(parallel)} "
+            note = (f"{items} {unit} of {each} in {tasks} tasks of {batch} on {who}: ~{_sec(parallel)} "
                     f"predicted against ~{_sec(serial)} serially")
             return Plan(items, seconds, batch, True, serial, parallel, note)
         why = (f"the ~{_sec(start)} start of {who}" if start else f"the spread over {who}")
-        note = (f"ran serially: {items} items of ~{_sec(seconds)} (~{_sec(serial)} in all) would not repay {why} "
+        note = (f"ran serially: {items} {unit} of {each} (~{_sec(serial)} in all) would not repay {why} "
                 f"(~{_sec(parallel)} predicted in parallel; a speed-up of {MIN_SPEEDUP:g}x at least is asked)")
         return Plan(items, seconds, batch, False, serial, parallel, note)
 

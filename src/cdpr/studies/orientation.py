@@ -406,10 +406,12 @@ def _reason_text(reason: dict) -> str:
             f"{reason['total_excess [N]']:.3g} N)")
 
 
-#: Positions the automatic chunking times first in the caller (then twice as many, timed).
-PROBE_POSITIONS = 2
-#: Positions per call when the study runs serially (the memory of one call's arrays).
-SERIAL_CHUNK = 64
+#: The blocks of positions the automatic chunking computes and times first in the caller, when
+#: there are more than :data:`SERIAL_CHUNK` (the second block one serial call).
+PROBE_POSITIONS = (16, 256)
+#: Positions per call when the study runs serially: few calls (each sets up its problems once an
+#: orientation), arrays of a few megabytes.
+SERIAL_CHUNK = 256
 
 
 def _chunk_task(shared, P):
@@ -477,7 +479,7 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     -------
     OrientationWorkspace
     """
-    from ..engine import Engine
+    from ..engine import Engine, Plan, _sec
 
     if robot.motion != "spatial-rigid":
         raise ValueError(f"robot: the orientation workspace needs a spatial-rigid robot, got {robot.motion!r}")
@@ -505,26 +507,40 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     status = np.full((len(P), len(O)), "ok", dtype="<U16")
     t0 = time.perf_counter()
     with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
-        done = 0
-        if chunk == "auto" and engine.kind != "serial":
-            # the first positions here, the second block timed once the modules they need are loaded
-            done = 0
-            for size in (PROBE_POSITIONS, 2 * PROBE_POSITIONS):
-                if done >= len(P):
-                    break
+        done, took = 0, []
+        if chunk == "auto" and engine.kind != "serial" and len(P) <= SERIAL_CHUNK:
+            # one call: its set-up (about a second an orientation set, whatever the positions)
+            # would be paid again by every task, so workers cannot share it at a gain
+            t = time.perf_counter()
+            feas[:], acc[:], status[:] = _chunk_task(shared, P)
+            took.append((len(P), time.perf_counter() - t))
+            done = len(P)
+            engine.follow(Plan(0, 0.0, 1, False, 0.0, 0.0,
+                               f"ran serially: {len(P)} positions in one call ({_sec(took[0][1])}); a job of at most "
+                               f"{SERIAL_CHUNK} positions is one call, whose set-up every task of the workers would "
+                               "pay again"))
+            chunk = SERIAL_CHUNK
+        elif chunk == "auto" and engine.kind != "serial":
+            # two blocks here, timed: a call costs a + b n for n positions (its set-up per
+            # orientation, a, outweighs b at a few positions); the first block also imports what
+            # the calls need, which only makes b look smaller (the plan then leans to serial)
+            for size in PROBE_POSITIONS:
                 t = time.perf_counter()
                 sl = slice(done, min(done + size, len(P)))
                 feas[sl], acc[sl], status[sl] = _chunk_task(shared, P[sl])
-                took = (time.perf_counter() - t) / (sl.stop - sl.start)
+                took.append((sl.stop - sl.start, time.perf_counter() - t))
                 done = sl.stop
-            plan = engine.plan(len(P) - done, took)
+            (n1, t1), (n2, t2) = took
+            per = max(t2 - t1, 0.02 * t2) / max(n2 - n1, 1)
+            call = max(t2 - n2 * per, 0.0)
+            plan = engine.plan(len(P) - done, per, call=call, serial_batch=SERIAL_CHUNK, unit="positions")
             engine.follow(plan)
             chunk = plan.batch if plan.parallel else SERIAL_CHUNK
         elif chunk == "auto":
             chunk = SERIAL_CHUNK
         starts = list(range(done, len(P), chunk))
         items = [P[s:s + chunk] for s in starts]
-        probed = 2 if done else 0
+        probed = len(took)
         for n, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items, shared=shared), 1):
             sl = slice(starts[i], starts[i] + len(f))
             feas[sl], acc[sl], status[sl] = f, a, s
