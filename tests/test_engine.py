@@ -301,3 +301,66 @@ def test_sweep_and_orientation_on_a_local_cluster_of_4_workers_give_the_serial_b
     assert ws.engine == "dask" and ws.cores == 4 and ws.tasks == 4
     for name, a in ref.arrays().items():
         np.testing.assert_array_equal(ws.arrays()[name], a, err_msg=name)
+
+
+def _doc_blocks(lang):
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "scaling.md").read_text()
+    return re.findall(rf"```{lang}\n(.*?)```", text, flags=re.S)
+
+
+def test_the_cluster_recipes_of_the_docs_use_calls_and_options_that_exist():
+    """docs/scaling.md's SLURM and `dask ssh` recipes cannot run here (no cluster): their cdpr
+    calls take the keywords they are given, their `cdpr` lines parse with today's options, and the
+    `dask ssh` options are those of the installed Dask."""
+    import ast
+    import inspect
+    import shlex
+
+    import cdpr.sweep as sweep_module
+    from cdpr.cli import build_parser
+
+    [slurm] = [b for b in _doc_blocks("python") if "SLURMCluster" in b]
+    calls = [n for n in ast.walk(ast.parse(slurm)) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)]
+    used = {n.func.id: [k.arg for k in n.keywords] for n in calls if n.func.id in ("run_sweep", "load_sweep")}
+    assert set(used) == {"run_sweep", "load_sweep"} and "scheduler" in used["run_sweep"]
+    for name, keywords in used.items():
+        assert set(keywords) <= set(inspect.signature(getattr(sweep_module, name)).parameters), name
+    lines = [ln[2:] for b in _doc_blocks("console") for ln in b.splitlines() if ln.startswith("$ ")]
+    commands = [shlex.split(ln)[1:] for ln in lines if ln.startswith("cdpr ")]
+    assert len(commands) == 3  # two sweeps and a workspace on a cluster
+    parser = build_parser()
+    for argv in commands:
+        args = parser.parse_args(argv)  # SystemExit (a test error) on an option that does not exist
+        if "--scheduler" in argv:
+            assert args.scheduler.startswith("tcp://")
+    pytest.importorskip("distributed")
+    from distributed.cli.dask_ssh import main as dask_ssh
+
+    known = {opt for p in dask_ssh.params for opt in p.opts}
+    [ssh] = [shlex.split(ln) for ln in lines if ln.startswith("dask ssh ")]
+    assert {a for a in ssh if a.startswith("--")} <= known
+
+
+def test_the_slurm_recipe_matches_dask_jobqueue_where_it_is_installed():
+    """Not run where dask-jobqueue is not installed (the project's environment): the arguments
+    the recipe gives SLURMCluster and its scale()."""
+    pytest.importorskip("dask_jobqueue")
+    import ast
+    import inspect
+
+    from dask_jobqueue import SLURMCluster
+
+    [slurm] = [b for b in _doc_blocks("python") if "SLURMCluster" in b]
+    calls = [n for n in ast.walk(ast.parse(slurm)) if isinstance(n, ast.Call)]
+    kw = [k.arg for n in calls if isinstance(n.func, ast.Name) and n.func.id == "SLURMCluster" for k in n.keywords]
+    assert {"cores", "memory", "walltime"} <= set(kw)
+    accepted = set(inspect.signature(SLURMCluster.__init__).parameters)
+    import dask_jobqueue.core as core
+
+    accepted |= set(inspect.signature(core.JobQueueCluster.__init__).parameters)
+    accepted |= set(inspect.signature(core.Job.__init__).parameters)
+    assert set(kw) <= accepted
+    assert "jobs" in inspect.signature(SLURMCluster.scale).parameters

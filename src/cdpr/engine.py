@@ -61,7 +61,7 @@ MIN_SPEEDUP = 1.25
 #: The automatic batching times the first two items in the caller and takes the second's time
 #: (the first one imports the modules the items need: 1.8 s against 1.0 s for a case of the
 #: shipped sweep on a loaded machine); only a first item longer than this [s] decides alone.
-PROBE_SECONDS = 2.0
+PROBE_SECONDS = 5.0
 
 
 class EngineError(ValueError):
