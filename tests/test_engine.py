@@ -252,6 +252,7 @@ def test_shared_data_shipped_once_gives_the_same_results():
     with Engine(jobs=2, batch=2) as e:
         assert e.map(_scaled, items, shared=data) == [_scaled(data, x) for x in items]
         assert e.map(_scaled, items, shared=other) == [_scaled(other, x) for x in items]  # the pool began with data
+        assert e.map(_scaled, items, shared=other) == [_scaled(other, x) for x in items]  # still with its tasks
         assert e.map(_scaled, items, shared=data) == [_scaled(data, x) for x in items]
     pytest.importorskip("distributed")
     with Engine(workers=2, batch=4) as e:

@@ -240,6 +240,7 @@ class Engine:
         self._serial = False  # the plan chose to run serially
         self._shared = {}  # id(shared data) -> (the data, its token or Dask future)
         self._modules = None  # what the workers imported before their first task
+        self._warmed = False  # the Dask workers there imported them
         self.note = None
         if self.kind == "dask" and not dask_available():
             opt = "scheduler" if scheduler is not None else "workers"
@@ -288,7 +289,7 @@ class Engine:
         if self._cluster is not None:
             self._cluster.close()
             self._cluster = None
-        self._shared = {}
+        self._shared, self._warmed = {}, False
 
     @property
     def cores(self) -> int:
@@ -428,11 +429,13 @@ class Engine:
         if self.kind == "processes":
             token, inline = None, False
             if shared is not None:
-                token = self._shared.get(id(shared), (None, None))[1]
-                inline = token is None and self._pool is not None  # a pool started for other data
-                if token is None:
+                if id(shared) in self._shared:  # the pool's workers hold it
+                    token = self._shared[id(shared)][1]
+                elif self._pool is None:  # the pool starts with it
                     token = f"{id(self)}-{len(self._shared)}"
                     self._shared[id(shared)] = (shared, token)
+                else:  # a pool started with other data: this one goes with its tasks
+                    token, inline = "inline", True
             task = _Batch(func, mode, token)
             if self._pool is None:
                 import multiprocessing
@@ -440,7 +443,6 @@ class Engine:
                 first = {token: shared} if token is not None else {}
                 self._pool = multiprocessing.get_context("spawn").Pool(
                     self.jobs, initializer=_init_process, initargs=(self._modules, first))
-                inline = False
             args = [(s, items[s:s + batch]) + ((shared,) if token is not None and inline else ()) for s in starts]
             for start, results in self._pool.imap_unordered(task, args):
                 yield from enumerate(results, start)
@@ -448,7 +450,7 @@ class Engine:
         self.start()
         from distributed import as_completed
 
-        if not getattr(self, "_warmed", False):
+        if not self._warmed:
             self._client.run(_warm, self._modules)  # the workers there now; a later one imports as it goes
             self._warmed = True
         extra = []
