@@ -365,3 +365,53 @@ def test_the_slurm_recipe_matches_dask_jobqueue_where_it_is_installed():
     accepted |= set(inspect.signature(core.Job.__init__).parameters)
     assert set(kw) <= accepted
     assert "jobs" in inspect.signature(SLURMCluster.scale).parameters
+
+
+def _spatial_robot():
+    from pathlib import Path
+
+    from cdpr.robot_file import load_robot
+
+    return load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
+
+
+def test_a_tiny_job_on_a_local_cluster_starts_no_cluster(tmp_path, monkeypatch):
+    """`--workers 2` on a job the plan keeps serial: the sweep and the orientation workspace run
+    without ever starting the LocalCluster (made to fail here), and say so."""
+    pytest.importorskip("distributed")
+    import distributed
+    import numpy as np
+
+    from cdpr.studies.orientation import orientation_workspace
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a LocalCluster was started")
+
+    monkeypatch.setattr(distributed, "LocalCluster", refuse)
+    summary = run_sweep(sweep_from_mapping(SPEC), tmp_path / "r.jsonl", workers=2)
+    assert summary["ran"] == 4 and summary["engine"].startswith("ran serially: ")
+    ws = orientation_workspace(_spatial_robot(), (2, 2, 1), np.zeros((1, 3)), workers=2)
+    assert ws.engine == "serial" and ws.engine_note.startswith("ran serially: 4 positions in one call")
+
+
+def test_orientation_chunks_sized_by_the_plan_give_the_serial_bits(monkeypatch):
+    """The automatic chunking's whole path on a small grid (probe blocks of 2 and 3 positions,
+    serial calls of 4, every job sent to the workers): the arrays are the serial ones to the bit,
+    every position computed once."""
+    import numpy as np
+
+    from cdpr import engine as eng
+    from cdpr.studies import orientation as om
+
+    robot = _spatial_robot()
+    O = om.orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=2, yaw_steps=2)
+    box = ([-1.2, -0.8, 0.6], [1.2, 0.8, 1.4])
+    ref = om.orientation_workspace(robot, (3, 2, 2), O, box=box)
+    monkeypatch.setattr(om, "SERIAL_CHUNK", 4)
+    monkeypatch.setattr(om, "PROBE_POSITIONS", (2, 3))
+    monkeypatch.setattr(eng, "MIN_SPEEDUP", 0.0)
+    ws = om.orientation_workspace(robot, (3, 2, 2), O, box=box, jobs=2)
+    assert ws.engine == "processes" and ws.engine_note.startswith("7 positions of ~")
+    assert ws.tasks == 2 + -(-7 // int(ws.engine_note.split(" tasks of ")[1].split()[0]))
+    for name, a in ref.arrays().items():
+        np.testing.assert_array_equal(ws.arrays()[name], a, err_msg=name)

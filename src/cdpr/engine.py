@@ -238,6 +238,7 @@ class Engine:
         self._client = self._cluster = self._pool = None
         self._plan = None  # the plan of batch='auto', made at the first map and kept for the later ones
         self._serial = False  # the plan chose to run serially
+        self._followed = False  # the caller made the plan and cut the items into tasks itself
         self._shared = {}  # id(shared data) -> (the data, its token or Dask future)
         self._modules = None  # what the workers imported before their first task
         self._warmed = False  # the Dask workers there imported them
@@ -365,7 +366,7 @@ class Engine:
     def follow(self, plan: Plan) -> None:
         """Run the later maps as ``plan`` says (a caller that timed its items itself, cut them into
         ``plan.batch``-sized tasks and maps those one a task): serially if it says so."""
-        self._plan, self._serial, self.note = plan, not plan.parallel, plan.note
+        self._plan, self._serial, self.note, self._followed = plan, not plan.parallel, plan.note, True
 
     # ------------------------------------------------------------------ maps
     def as_completed(self, func, items, *, shared=None, total: int | None = None):
@@ -412,8 +413,12 @@ class Engine:
             for i in range(first, len(items)):
                 yield i, call(items[i])
             return
-        batch = self.batch if self.batch != "auto" else \
-            max(1, min(self._plan.batch, math.ceil((len(items) - first) / (2 * self.cores))))
+        if self.batch != "auto":
+            batch = self.batch
+        elif self._followed:  # each item is a task the caller sized
+            batch = 1
+        else:
+            batch = max(1, min(self._plan.batch, math.ceil((len(items) - first) / (2 * self.cores))))
         starts = list(range(first, len(items), batch))
         if self.batch != "auto" and self._plan is None:
             self.note = (f"{len(items)} items in {len(starts)} task{'s' * (len(starts) != 1)} of {batch} "

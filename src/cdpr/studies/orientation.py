@@ -506,7 +506,8 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     acc = np.full((len(P), len(O)), np.nan)
     status = np.full((len(P), len(O)), "ok", dtype="<U16")
     t0 = time.perf_counter()
-    with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
+    # 'auto': no local cluster started before the plan says it is worth it
+    with Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch="auto" if chunk == "auto" else 1) as engine:
         done, took = 0, []
         if chunk == "auto" and engine.kind != "serial" and len(P) <= SERIAL_CHUNK:
             # one call: its set-up (about a second an orientation set, whatever the positions)
