@@ -320,8 +320,8 @@ def bench_scale_out(quick: bool = False):
          lambda out: ["sweep", "run", str(tmp / "big.yaml"), "--out", out]),
         ("workspace orientation, spatial_8_cables, defaults (8 x 6 x 4 positions x 27 orientations)",
          lambda out: ["workspace", "orientation", spatial]),
-        (f"workspace orientation, the same at {'10,8,6' if quick else '16,12,8'}",
-         lambda out: ["workspace", "orientation", spatial, "--resolution", "10,8,6" if quick else "16,12,8"]),
+        (f"workspace orientation, the same at {'10,8,6' if quick else '20,15,12'}",
+         lambda out: ["workspace", "orientation", spatial, "--resolution", "10,8,6" if quick else "20,15,12"]),
     ]
     print(f"scale-out, {_load_note()}")
     rows = {}

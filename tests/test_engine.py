@@ -91,7 +91,7 @@ def test_same_results_serial_processes_and_dask_local_cluster(tmp_path):
     pytest.importorskip("distributed")
     summary = run_sweep(spec, dask, workers=2, batch=3)
     assert summary == {"cases": 4, "skipped": 0, "ran": 4, "bad_lines": [],
-                       "engine": "4 items in 2 tasks of 3 on 2 workers"}
+                       "engine": "4 cases in 2 tasks of 3 on 2 workers"}
     ref = _records(serial)
     assert len(ref) == 4 and [r["case"] for r in ref] == [0, 1, 2, 3]
     assert _records(procs) == ref  # exactly: the same floats in the JSON
@@ -292,7 +292,7 @@ def test_sweep_and_orientation_on_a_local_cluster_of_4_workers_give_the_serial_b
     serial, dask = tmp_path / "serial.jsonl", tmp_path / "dask.jsonl"
     run_sweep(spec, serial)
     summary = run_sweep(spec, dask, workers=4, batch=1)
-    assert summary["engine"] == "4 items in 4 tasks of 1 on 4 workers"
+    assert summary["engine"] == "4 cases in 4 tasks of 1 on 4 workers"
     assert _records(dask) == _records(serial)
     robot = load_robot(Path(__file__).resolve().parents[1] / "examples" / "robots" / "spatial_8_cables.yaml")
     O = orientation_set(np.radians(3), np.radians(20), tilt_steps=2, azimuth_steps=2, yaw_steps=2)

@@ -75,11 +75,6 @@ def dask_available() -> bool:
     return importlib.util.find_spec("dask") is not None and importlib.util.find_spec("distributed") is not None
 
 
-def _indexed(args):
-    func, i, item = args
-    return i, func(item)
-
-
 #: The shared data a local worker process received once (its pool initializer), by token.
 _SHARED: dict = {}
 
@@ -210,6 +205,8 @@ class Engine:
         Items per task: a whole number (every job on the workers asked for, whatever its size),
         or ``'auto'``: sized by the measured cost of the first items (:meth:`plan`), and the
         job run serially when the workers would not repay their start (:attr:`note` says so).
+    unit : str
+        What the items are, in :attr:`note` (``'cases'``, ``'designs'``).
 
     Use it as a context manager; :meth:`close` stops what it started (never a scheduler it
     connected to). The workers start once, at the first map that needs them, and serve every
@@ -222,7 +219,7 @@ class Engine:
     """
 
     def __init__(self, jobs: int = 1, scheduler: str | None = None, workers: int | None = None,
-                 batch: int | str = 1):
+                 batch: int | str = 1, unit: str = "items"):
         if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
             raise EngineError(f"jobs: expected a whole number >= 1, got {jobs!r}")
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
@@ -233,7 +230,7 @@ class Engine:
             raise EngineError(f"scheduler: expected an address such as tcp://host:8786, got {scheduler!r}")
         if batch != "auto" and (isinstance(batch, bool) or not isinstance(batch, int) or batch < 1):
             raise EngineError(f"batch: expected a whole number >= 1 of items per task or 'auto', got {batch!r}")
-        self.jobs, self.scheduler, self.workers, self.batch = jobs, scheduler, workers, batch
+        self.jobs, self.scheduler, self.workers, self.batch, self.unit = jobs, scheduler, workers, batch, unit
         self.kind = "dask" if (scheduler is not None or workers is not None) else ("processes" if jobs > 1 else "serial")
         self._client = self._cluster = self._pool = None
         self._plan = None  # the plan of batch='auto', made at the first map and kept for the later ones
@@ -326,7 +323,7 @@ class Engine:
         return start
 
     def plan(self, items: int, seconds: float, cores: int | None = None, *, call: float = 0.0,
-             serial_batch: int | None = None, unit: str = "items") -> Plan:
+             serial_batch: int | None = None, unit: str | None = None) -> Plan:
         """How ``items`` items of ``seconds`` each [s] would best run on this engine.
 
         Tasks of about :data:`TASK_SECONDS` (at least two a worker); in parallel only when the
@@ -338,8 +335,9 @@ class Engine:
         orientation workspace's tension distributions and index problems are set up once a call
         and orientation): a task then takes enough items for that cost to be a quarter of it at
         most, and serially ``serial_batch`` items a call (all in one by default). ``unit`` names
-        the items in the note.
+        the items in the note (the engine's ``unit`` by default).
         """
+        unit = self.unit if unit is None else unit
         cores = self.cores if cores is None else cores
         seconds = max(float(seconds), 1e-6)
         call = max(float(call), 0.0)
@@ -421,7 +419,7 @@ class Engine:
             batch = max(1, min(self._plan.batch, math.ceil((len(items) - first) / (2 * self.cores))))
         starts = list(range(first, len(items), batch))
         if self.batch != "auto" and self._plan is None:
-            self.note = (f"{len(items)} items in {len(starts)} task{'s' * (len(starts) != 1)} of {batch} "
+            self.note = (f"{len(items)} {self.unit} in {len(starts)} task{'s' * (len(starts) != 1)} of {batch} "
                          f"on {self.cores} worker{'s' * (self.cores != 1)}")
         yield from self._run(func, items, starts, batch, shared)
 

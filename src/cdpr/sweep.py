@@ -573,7 +573,8 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         if found.good_bytes == 0:
             write(_HEADER)
         if todo:  # no engine (no cluster) started for a finished sweep
-            with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, workers=workers, batch=batch) as engine:
+            with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, workers=workers, batch=batch,
+                        unit="cases") as engine:
                 results = engine.as_completed(_work, [(c, robots[c["case"]]) for c in todo], shared=spec)
                 try:
                     for _, rec in results:  # in the order they complete; the merge sorts

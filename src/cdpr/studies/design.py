@@ -599,7 +599,7 @@ def run_design(study: DesignStudy, log=None, *, jobs: int = 1, scheduler: str | 
         if fh is not None:
             fh.write(json.dumps({"format": LOG_FORMAT}, separators=(",", ":")) + "\n")
         t0 = time.perf_counter()
-        with Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch=batch) as engine:
+        with Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch=batch, unit="designs") as engine:
 
             def mapper(func, xs):  # scipy's ordered map: the designs of one generation
                 xs = [np.asarray(x, float) for x in xs]
