@@ -415,3 +415,35 @@ def test_orientation_chunks_sized_by_the_plan_give_the_serial_bits(monkeypatch):
     assert ws.tasks == 2 + -(-7 // int(ws.engine_note.split(" tasks of ")[1].split()[0]))
     for name, a in ref.arrays().items():
         np.testing.assert_array_equal(ws.arrays()[name], a, err_msg=name)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["sweep", "run", "s.yaml", "--out", "r.jsonl", "--batch", "0"], "--batch: expected auto or a whole number >= 1"),
+    (["sweep", "run", "s.yaml", "--out", "r.jsonl", "--batch", "Auto"], "got 'Auto'"),
+    (["workspace", "orientation", "examples/robots/spatial_8_cables.yaml", "--chunk", "1.5"],
+     "--chunk: expected auto or a whole number >= 1 of positions per task, got '1.5'"),
+])
+def test_a_bad_batch_or_chunk_is_one_line_exit_2(tmp_path, capsys, monkeypatch, argv, message):
+    from pathlib import Path
+
+    from cdpr.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text(json.dumps(SPEC))
+    argv = [str(Path(__file__).resolve().parents[1] / a) if a.startswith("examples/") else a for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]  # nothing written
+
+
+def test_a_scheduler_whose_workers_are_still_queued_gets_the_job():
+    """On a batch system the workers join after the client connects: a tiny job is still planned
+    for them (tasks sized for one worker), not run on the client's machine."""
+    pytest.importorskip("distributed")
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=0, dashboard_address=":0") as cluster:
+        with Engine(scheduler=cluster.scheduler_address, batch="auto") as e:
+            p = e.plan(10, 0.01)
+            assert p.parallel and p.batch == 5 and "none had joined" in p.note  # two tasks at least

@@ -338,6 +338,14 @@ class Engine:
         the items in the note (the engine's ``unit`` by default).
         """
         unit = self.unit if unit is None else unit
+        pending = False
+        if cores is None and self.kind == "dask" and self.scheduler is not None:
+            self.start()
+            cores = sum(self._client.nthreads().values())
+            # a cluster whose workers are still queued (a batch system): the job goes to them, in
+            # tasks sized for one worker, rather than to the machine the client runs on
+            pending = cores == 0
+            cores = max(cores, 1)
         cores = self.cores if cores is None else cores
         seconds = max(float(seconds), 1e-6)
         call = max(float(call), 0.0)
@@ -352,6 +360,10 @@ class Engine:
         each = f"~{_sec(seconds)}" + (f" (and ~{_sec(call)} a call)" if call else "")
         if self.kind == "serial":
             return Plan(items, seconds, items or 1, False, serial, serial, "serial (one process)")
+        if pending:
+            note = (f"{items} {unit} of {each} in {tasks} tasks of {batch} on the scheduler's workers "
+                    "(none had joined when the tasks were cut)")
+            return Plan(items, seconds, batch, True, serial, parallel, note)
         if cores > 1 and serial >= MIN_SPEEDUP * parallel:
             note = (f"{items} {unit} of {each} in {tasks} tasks of {batch} on {who}: ~{_sec(parallel)} "
                     f"predicted against ~{_sec(serial)} serially")
