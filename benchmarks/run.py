@@ -276,17 +276,22 @@ def bench_beyond(robot, n_ref):
 
 def _timed_command(argv):
     """Wall-clock time of ``python -m cdpr ARGV`` in a fresh interpreter (imports, the workers'
-    start and the job: what a user waits for) and its ``engine:`` line."""
+    start and the job: what a user waits for), the CPU time of it and its workers, and its
+    ``engine:`` line."""
+    import resource
     import subprocess
 
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     r = subprocess.run([sys.executable, "-m", "cdpr", *argv, "--quiet"], capture_output=True, text=True, env=env)
     took = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if r.returncode != 0:
         raise RuntimeError(f"cdpr {' '.join(argv)}: exit {r.returncode}: {r.stderr.strip()[-300:]}")
     note = [ln[len("engine: "):] for ln in r.stdout.splitlines() if ln.startswith("engine: ")]
-    return took, (note[0] if note else "")
+    return took, cpu, (note[0] if note else "")
 
 
 def bench_scale_out(quick: bool = False):
@@ -294,7 +299,9 @@ def bench_scale_out(quick: bool = False):
     and the workers' start included): serially, with ``--jobs 2`` and with ``--workers 2`` (a Dask
     LocalCluster; needs cdpr[dask]), at the shipped sizes and at sizes of about a minute serially
     on an idle 2-core machine (``--only scale``). Each line gives the time, the speed-up over the
-    serial run and the engine's note (how the job was cut, or why it ran serially)."""
+    serial run, the CPU time of the command and its workers (what the job costs whatever the
+    machine's load: the workers' start shows there), and the engine's note (how the job was cut,
+    or why it ran serially)."""
     import tempfile
 
     import yaml
@@ -330,10 +337,10 @@ def bench_scale_out(quick: bool = False):
         times = {}
         for name, opts in engines:
             out = str(tmp / f"r{k}-{len(times)}.jsonl")
-            took, note = _timed_command(argv(out) + opts)
+            took, cpu, note = _timed_command(argv(out) + opts)
             times[name] = took
             ratio = "" if name == "serial" else f" ({times['serial'] / took:.2f}x)"
-            print(f"  {name:<12s} {took:7.1f} s{ratio}  {note}", flush=True)
+            print(f"  {name:<12s} {took:7.1f} s{ratio:<9s} cpu {cpu:6.1f} s  {note}", flush=True)
         print(f"  after it: {_load_note()}")
         rows[label] = times
     study = {
