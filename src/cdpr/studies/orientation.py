@@ -41,6 +41,7 @@ tilt and ``psi`` the torsion about the tilted axis (the yaw).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -407,7 +408,8 @@ def _reason_text(reason: dict) -> str:
 
 
 #: The blocks of positions the automatic chunking computes and times first in the caller, when
-#: there are more than :data:`SERIAL_CHUNK` (the second block one serial call).
+#: there are more than :data:`SERIAL_CHUNK` (the second block one serial call; the first one the
+#: serial calls' remainder instead where that is at most half a call).
 PROBE_POSITIONS = (16, 256)
 #: Positions per call when the study runs serially: few calls (each sets up its problems once an
 #: orientation), arrays of a few megabytes.
@@ -524,8 +526,13 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
         elif chunk == "auto" and engine.kind != "serial":
             # two blocks here, timed: a call costs a + b n for n positions (its set-up per
             # orientation, a, outweighs b at a few positions); the first block also imports what
-            # the calls need, which only makes b look smaller (the plan then leans to serial)
-            for size in PROBE_POSITIONS:
+            # the calls need, which only makes b look smaller (the plan then leans to serial). Where
+            # the serial calls' remainder is at most half a call, it is the first block, so that a
+            # job the plan keeps serial makes no more calls than a serial run (a first block
+            # closer in size to the second would leave b to the noise of the two times)
+            rest = len(P) - (math.ceil(len(P) / SERIAL_CHUNK) - 1) * SERIAL_CHUNK
+            first = rest if rest <= SERIAL_CHUNK // 2 else PROBE_POSITIONS[0]
+            for size in (first, PROBE_POSITIONS[1]):
                 t = time.perf_counter()
                 sl = slice(done, min(done + size, len(P)))
                 feas[sl], acc[sl], status[sl] = _chunk_task(shared, P[sl])
@@ -534,7 +541,12 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
             (n1, t1), (n2, t2) = took
             per = max(t2 - t1, 0.02 * t2) / max(n2 - n1, 1)
             call = max(t2 - n2 * per, 0.0)
-            plan = engine.plan(len(P) - done, per, call=call, serial_batch=SERIAL_CHUNK, unit="positions")
+            if done < len(P):
+                plan = engine.plan(len(P) - done, per, call=call, serial_batch=SERIAL_CHUNK, unit="positions")
+            else:
+                plan = Plan(0, per, 1, False, 0.0, 0.0,
+                            f"ran serially: {len(P)} positions in two calls, of {n1} and {n2} ({_sec(t1 + t2)}): "
+                            "the two that time the job were all of it")
             engine.follow(plan)
             chunk = plan.batch if plan.parallel else SERIAL_CHUNK
         elif chunk == "auto":
