@@ -25,7 +25,11 @@ the tensions that hold the platform there with the smallest total excess over th
 ``tension_max``, or ``torque_max`` where ``torque_max / r`` is the lower bound of the two).
 
 The positions are split into chunks, one task each, that run on :mod:`cdpr.engine` (serial,
-local processes, or Dask); the results do not depend on the engine or the chunk size. Results
+local processes, or Dask); the results do not depend on the engine or the chunk size. By default
+(``chunk='auto'``) the first positions are timed in the caller and the others cut into tasks of
+about a second each (the robot, the orientations and the directions shipped to each worker
+once), or computed serially when the workers would not repay their start; the result's
+``engine_note`` says which and why. Results
 as arrays (:meth:`OrientationWorkspace.save`: NumPy ``.npz``) and a figure of slices at a few
 heights (:meth:`OrientationWorkspace.plot_slices`).
 
@@ -37,6 +41,7 @@ tilt and ``psi`` the torsion about the tilted axis (the yaw).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -186,10 +191,12 @@ class OrientationWorkspace:
         ``'ok'`` (index values at every orientation and held at rest at every one),
         ``'wrench_infeasible'``, or the first index status without value.
     elapsed : float
-        Wall-clock time of the computation [s], once the engine is up (a local cluster's start
-        is not in it).
+        Wall-clock time of the computation [s], the start of the workers included (a Dask
+        cluster this process connects to was started before).
     engine : str
-        ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots.
+        Where it ran: ``'serial'``, ``'processes'`` or ``'dask'``; ``cores`` its worker slots,
+        ``tasks`` the tasks, ``engine_note`` how the job was cut and why
+        (:attr:`cdpr.engine.Engine.note`).
     empty_reason : dict or None
         When no position is held at every orientation, why (module docstring): ``orientation``
         (its index in ``orientations``, the rotation vector [rad], tilt, azimuth and yaw [deg]),
@@ -211,6 +218,7 @@ class OrientationWorkspace:
     cores: int = field(default=1, compare=False)
     tasks: int = field(default=1, compare=False)
     empty_reason: dict | None = field(default=None, compare=False)
+    engine_note: str | None = field(default=None, compare=False)
 
     @property
     def shape(self) -> tuple:
@@ -257,7 +265,7 @@ class OrientationWorkspace:
             "share_accel_worst_positive": float(np.mean(fin & (np.where(fin, aw, 0) > 0))),
             "elapsed [s]": self.elapsed, "engine": self.engine, "cores": self.cores, "tasks": self.tasks,
             "rate [evaluations/s/core]": self.evaluations / self.elapsed / self.cores if self.elapsed > 0 else None,
-            "empty_reason": self.empty_reason,
+            "engine_note": self.engine_note, "empty_reason": self.empty_reason,
         }
 
     def arrays(self) -> dict:
@@ -437,12 +445,22 @@ def _reason_text(reason: dict) -> str:
             f"{reason['total_excess [N]']:.3g} N)")
 
 
-def _chunk_task(args):
-    """One task: a chunk of positions over every orientation and direction."""
+#: The blocks of positions the automatic chunking computes and times first in the caller, when
+#: there are more than :data:`SERIAL_CHUNK` (the second block one serial call; the first one the
+#: serial calls' remainder instead where that is at most half a call).
+PROBE_POSITIONS = (16, 256)
+#: Positions per call when the study runs serially: few calls (each sets up its problems once an
+#: orientation), arrays of a few megabytes.
+SERIAL_CHUNK = 256
+
+
+def _chunk_task(shared, P):
+    """One task: a chunk of positions ``P`` over every orientation and direction; ``shared`` the
+    robot, orientations, directions, model and solver (shipped to a worker once)."""
     from ..indices import guaranteed_acceleration
     from ..tensions import distribute_tensions
 
-    robot, P, orientations, directions, model, solver = args
+    robot, orientations, directions, model, solver = shared
     N, K = len(P), len(orientations)
     wrench = np.zeros(6)
     if robot.gravity is not None:
@@ -466,7 +484,7 @@ def _chunk_task(args):
 
 
 def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None, directions=None, *, box=None,
-                          chunk: int = 32, model: str = "full", solver: str | None = "fast", jobs: int = 1,
+                          chunk: int | str = "auto", model: str = "full", solver: str | None = "fast", jobs: int = 1,
                           scheduler: str | None = None, workers: int | None = None,
                           progress=None) -> OrientationWorkspace:
     """Wrench feasibility and the worst guaranteed acceleration over a grid and a set of orientations.
@@ -486,8 +504,10 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
         three axes by default.
     box : (array_like, array_like), optional
         Lower and upper corners of the grid [m]; the robot's frame by default.
-    chunk : int
-        Positions per task.
+    chunk : int or 'auto'
+        Positions per task; ``'auto'``: the first positions timed here, the others in tasks of
+        about a second each, or serially when the workers would not repay their start
+        (:meth:`cdpr.engine.Engine.plan`).
     model, solver
         As for :func:`cdpr.guaranteed_acceleration` (``solver`` also for the tensions).
     jobs, scheduler, workers
@@ -499,15 +519,15 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     -------
     OrientationWorkspace
     """
-    from ..engine import Engine
+    from ..engine import Engine, Plan, _sec
 
     if robot.motion != "spatial-rigid":
         raise ValueError(f"robot: the orientation workspace needs a spatial-rigid robot, got {robot.motion!r}")
     res = (resolution,) * 3 if np.isscalar(resolution) else tuple(resolution)
     if len(res) != 3 or any(isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1 for n in res):
         raise ValueError(f"resolution: expected 3 whole numbers >= 1 (cells along x, y, z), got {resolution!r}")
-    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk: expected a whole number >= 1 of positions per task, got {chunk!r}")
+    if chunk != "auto" and (isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1):
+        raise ValueError(f"chunk: expected a whole number >= 1 of positions per task or 'auto', got {chunk!r}")
     lo, hi = (robot.frame_min, robot.frame_max) if box is None else (np.asarray(box[0], float), np.asarray(box[1], float))
     if lo.shape != (3,) or hi.shape != (3,) or not np.all(lo < hi):
         raise ValueError(f"box: expected two corners [m] with min < max on every axis, got {lo.tolist()}, {hi.tolist()}")
@@ -522,21 +542,66 @@ def orientation_workspace(robot: Robot, resolution=(8, 6, 4), orientations=None,
     check_workspace_size(res, len(O))
     axes = tuple(_cell_centres(lo[i], hi[i], res[i]) for i in range(3))
     P = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-    starts = list(range(0, len(P), chunk))
-    items = [(robot, P[s:s + chunk], O, D, model, solver) for s in starts]
+    shared = (robot, O, D, model, solver)
     feas = np.zeros((len(P), len(O)), bool)
     acc = np.full((len(P), len(O)), np.nan)
     status = np.full((len(P), len(O)), "ok", dtype="<U16")
-    with Engine(jobs=jobs, scheduler=scheduler, workers=workers) as engine:
-        cores = engine.cores
-        t0 = time.perf_counter()  # the computation, without starting a cluster
-        for done, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items), 1):
+    t0 = time.perf_counter()
+    # 'auto': no local cluster started before the plan says it is worth it
+    with Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch="auto" if chunk == "auto" else 1) as engine:
+        done, took = 0, []
+        if chunk == "auto" and engine.kind != "serial" and len(P) <= SERIAL_CHUNK:
+            # one call: its set-up (about a second an orientation set, whatever the positions)
+            # would be paid again by every task, so workers cannot share it at a gain
+            t = time.perf_counter()
+            feas[:], acc[:], status[:] = _chunk_task(shared, P)
+            took.append((len(P), time.perf_counter() - t))
+            done = len(P)
+            engine.follow(Plan(0, 0.0, 1, False, 0.0, 0.0,
+                               f"ran serially: {len(P)} positions in one call ({_sec(took[0][1])}); a job of at most "
+                               f"{SERIAL_CHUNK} positions is one call, whose set-up every task of the workers would "
+                               "pay again"))
+            chunk = SERIAL_CHUNK
+        elif chunk == "auto" and engine.kind != "serial":
+            # two blocks here, timed: a call costs a + b n for n positions (its set-up per
+            # orientation, a, outweighs b at a few positions); the first block also imports what
+            # the calls need, which only makes b look smaller (the plan then leans to serial). Where
+            # the serial calls' remainder is at most half a call, it is the first block, so that a
+            # job the plan keeps serial makes no more calls than a serial run (a first block
+            # closer in size to the second would leave b to the noise of the two times)
+            rest = len(P) - (math.ceil(len(P) / SERIAL_CHUNK) - 1) * SERIAL_CHUNK
+            first = rest if rest <= SERIAL_CHUNK // 2 else PROBE_POSITIONS[0]
+            for size in (first, PROBE_POSITIONS[1]):
+                t = time.perf_counter()
+                sl = slice(done, min(done + size, len(P)))
+                feas[sl], acc[sl], status[sl] = _chunk_task(shared, P[sl])
+                took.append((sl.stop - sl.start, time.perf_counter() - t))
+                done = sl.stop
+            (n1, t1), (n2, t2) = took
+            per = max(t2 - t1, 0.02 * t2) / max(n2 - n1, 1)
+            call = max(t2 - n2 * per, 0.0)
+            if done < len(P):
+                plan = engine.plan(len(P) - done, per, call=call, serial_batch=SERIAL_CHUNK, unit="positions")
+            else:
+                plan = Plan(0, per, 1, False, 0.0, 0.0,
+                            f"ran serially: {len(P)} positions in two calls, of {n1} and {n2} ({_sec(t1 + t2)}): "
+                            "the two that time the job were all of it")
+            engine.follow(plan)
+            chunk = plan.batch if plan.parallel else SERIAL_CHUNK
+        elif chunk == "auto":
+            chunk = SERIAL_CHUNK
+        starts = list(range(done, len(P), chunk))
+        items = [P[s:s + chunk] for s in starts]
+        probed = len(took)
+        for n, (i, (f, a, s)) in enumerate(engine.as_completed(_chunk_task, items, shared=shared), 1):
             sl = slice(starts[i], starts[i] + len(f))
             feas[sl], acc[sl], status[sl] = f, a, s
             if progress is not None:
-                progress(done, len(items))
+                progress(probed + n, probed + len(items))
+        cores, kind, note = engine.cores, engine.used, engine.note
     elapsed = time.perf_counter() - t0
     reason = None if feas.all(axis=1).any() else _empty_reason(robot, P, O, feas)
     return OrientationWorkspace(axes=axes, positions=P, orientations=O, directions=D, wrench_feasible=feas,
                                 accel=acc, index_status=status, model=model, elapsed=elapsed,
-                                engine=engine.kind, cores=cores, tasks=len(items), empty_reason=reason)
+                                engine=kind, cores=cores, tasks=probed + len(items), empty_reason=reason,
+                                engine_note=note)
