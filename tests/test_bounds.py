@@ -209,8 +209,8 @@ def test_orientation_workspace_memory_per_evaluation_is_within_its_estimate(monk
 
     import cdpr.studies.orientation as so
 
-    def fake(args):
-        _, P, O, *_ = args
+    def fake(shared, P):
+        O = shared[1]
         return np.ones((len(P), len(O)), bool), np.full((len(P), len(O)), 1.5), np.full((len(P), len(O)), "ok", "<U16")
 
     monkeypatch.setattr(so, "_chunk_task", fake)

@@ -682,7 +682,7 @@ def test_design_log_force_keeps_the_old_log_until_the_new_run_has_a_generation(t
     study.write_text(STUDY)
     log.write_text("old log\n")
 
-    def interrupted(args):
+    def interrupted(study, x):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(design, "_evaluate", interrupted)
@@ -711,7 +711,7 @@ def test_design_log_killed_before_a_generation_keeps_the_old_log(tmp_path):
     study.write_text(STUDY)
     log.write_text("old log\n")
     code = ("import os, signal\nimport cdpr.studies.design as d\nfrom cdpr.cli import main\n"
-            "d._evaluate = lambda args: os.kill(os.getpid(), signal.SIGKILL)\n"
+            "d._evaluate = lambda study, x: os.kill(os.getpid(), signal.SIGKILL)\n"
             f"main(['design', {str(study)!r}, '--log', {str(log)!r}, '--force', '--quiet'])\n")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=120, env={**os.environ, "MPLBACKEND": "Agg"})
     assert p.returncode == -signal.SIGKILL, p.stderr
