@@ -70,6 +70,8 @@ def test_every_expected_file_exists(demo):
         assert (out / name).is_file(), name
     assert not [p.name for p in out.iterdir() if p.name.startswith(".") or p.suffix == ".tmp"], "temporary files left"
     assert sorted(p.name for p in out.iterdir()) == demo["summary"]["files"]
+    # 37 figures as PNG, SVG and CSV, the two index tables, summary.json and report.html
+    assert len(FIGURE_STEMS) == 37 and len(demo["summary"]["files"]) == 3 * 37 + 4
 
 
 def test_progress_on_the_terminal_and_a_summary_on_stdout(demo):
@@ -491,3 +493,93 @@ def test_soft_cable_page_without_admissible_torques_is_a_note():
     assert "not run: law: no admissible tensions" in fig.axes[0].texts[0].get_text()
     headers, cols = spec.data(ctx)
     assert headers[:2] == ["t [s]", "position error [m]"] and all(len(c) == 0 for c in cols)
+
+
+def _fig13_context():
+    from types import SimpleNamespace
+
+    from cdpr.demo import DEMO_END, DEMO_POINTS, DEMO_START
+    from cdpr.indices import index_along_path
+    from cdpr.robot_file import default_robot
+    from cdpr.trajectory import StraightPath
+
+    robot = default_robot()
+    full = index_along_path(robot, DEMO_START, DEMO_END, DEMO_POINTS, model="full", solver=SOLVER)
+    return SimpleNamespace(robot=robot, path=StraightPath(DEMO_START, DEMO_END), index={"full": full})
+
+
+def test_each_figure_laid_out_once_and_both_files_share_that_layout(monkeypatch):
+    """No redundant rendering: one constrained-layout pass and two draws per figure (the raster at
+    the PNG's resolution, then the SVG on the layout it left; two savefig calls lay the figure out
+    twice and draw it four times). The PNG is what savefig writes, byte for byte, and the SVG's
+    axes lie where the PNG's do (savefig's own SVG layout, from the vector renderer's text
+    metrics, puts them a few tenths of a point elsewhere)."""
+    import re
+
+    from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    import cdpr.demo as demo_mod
+    from cdpr.demo._figures import FIGURES
+    from cdpr.plotting import STYLE
+
+    ctx = _fig13_context()
+    i = next(i for i, f in enumerate(FIGURES) if f.stem == "fig13_accel_max_full")
+    calls = {"layout": 0, "draw": 0}
+    execute, draw = ConstrainedLayoutEngine.execute, Figure.draw
+
+    def counted_execute(self, fig):
+        calls["layout"] += 1
+        return execute(self, fig)
+
+    def counted_draw(self, renderer):
+        calls["draw"] += 1
+        return draw(self, renderer)
+
+    monkeypatch.setattr(ConstrainedLayoutEngine, "execute", counted_execute)
+    monkeypatch.setattr(Figure, "draw", counted_draw)
+    monkeypatch.setattr(demo_mod, "_RENDER_CTX", ctx)
+    images = demo_mod._render_one(i)
+    assert calls == {"layout": 1, "draw": 2}
+    monkeypatch.undo()
+
+    # the reference: the same figure saved by savefig as PNG (its layout computed at 160 dpi)
+    with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard"}):
+        fig = Figure(figsize=FIGURES[i].size, layout="constrained")
+        FIGURES[i].draw(ctx, fig)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", metadata={"Software": None})
+    assert images["png"] == buf.getvalue()
+    x0, y0, x1, y1 = fig.axes[0].get_position().extents
+    w, h = (72.0 * np.asarray(FIGURES[i].size)).tolist()  # SVG user units: points, y downwards
+    svg = images["svg"].decode()
+    m = re.search(r'<g id="axes_1">\s*<g id="patch_\d+">\s*<path d="M ([-\d.]+) ([-\d.]+)\s+L ([-\d.]+) ([-\d.]+)', svg)
+    left, bottom, right = (float(m.group(k)) for k in (1, 2, 3))
+    np.testing.assert_allclose([left, bottom, right], [x0 * w, h - y0 * h, x1 * w], rtol=0, atol=2e-6)
+
+
+def test_figures_drawn_in_parallel_equal_the_serial_ones(tmp_path, small_demo, monkeypatch):
+    """The pool of drawing processes and the serial path write the same files: the same names,
+    the same CSV, PNG and SVG bytes, the same summary but for its timings."""
+    import multiprocessing
+
+    import cdpr.demo as demo_mod
+
+    forked = []
+    get_context = multiprocessing.get_context
+    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: (forked.append(method), get_context(method))[1])
+    runs = {}
+    for workers in (1, 2):
+        monkeypatch.setattr(demo_mod, "FIGURE_WORKERS", workers)
+        runs[workers] = small_demo(tmp_path / f"w{workers}")
+    if "fork" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no fork on this platform: the figures are drawn in-process")
+    assert forked == ["fork"], "the two-worker run drew in a pool, the serial one did not"
+    a, b = tmp_path / "w1", tmp_path / "w2"
+    assert runs[1].files == runs[2].files == sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
+    for name in runs[1].files:
+        if name.endswith((".csv", ".png", ".svg")):
+            assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    sa.pop("timings"), sb.pop("timings")
+    assert sa == sb

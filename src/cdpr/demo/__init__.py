@@ -223,6 +223,10 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
     return DemoResult(out_dir=out, files=sorted(written), summary=summary, elapsed=elapsed)
 
 
+#: Processes drawing the figures: None for one per core (where the platform forks), 1 to draw them
+#: in this process (the benchmark's serial reference; the files are the same either way).
+FIGURE_WORKERS = None
+
 # The computed context the figure workers draw from: set before forking, inherited by the workers
 # (copy-on-write), so nothing large is pickled.
 _RENDER_CTX = None
@@ -231,22 +235,40 @@ _RENDER_CTX = None
 def _render_one(i: int) -> dict:
     """PNG and SVG bytes of figure ``i`` of FIGURES (runs in a worker or in-process)."""
     import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.image import imsave
 
     from ..plotting import STYLE
     from ._figures import FIGURES
 
     spec = FIGURES[i]
     # constrained layout already fits everything inside the figure: no second, 'tight' pass;
-    # a fixed salt makes the SVG ids, hence the files, the same from run to run
-    with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
+    # a fixed salt makes the SVG ids, hence the files, the same from run to run; the figure's own
+    # colours in both files (what savefig's 'auto' gives), whatever a matplotlibrc says
+    rc = {**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo", "savefig.facecolor": "auto",
+          "savefig.edgecolor": "auto", "savefig.transparent": False}
+    with matplotlib.rc_context(rc):
         fig = Figure(figsize=spec.size, layout="constrained")
         spec.draw(_RENDER_CTX, fig)
-        images = {}
-        for fmt in ("png", "svg"):
-            buf = io.BytesIO()
-            fig.savefig(buf, format=fmt, metadata=_metadata(fmt))
-            images[fmt] = buf.getvalue()
+        # Drawn once, laid out once: one Agg draw at the PNG's resolution runs the constrained layout
+        # and rasterises, the PNG is that raster (what savefig writes, byte for byte), and the SVG is
+        # drawn on the layout it left. savefig would lay the figure out before each file, on a
+        # pass of its own (two layouts and four draws per figure instead of one and two).
+        canvas = FigureCanvasAgg(fig)
+        screen_dpi = fig.dpi
+        fig.dpi = matplotlib.rcParams["savefig.dpi"]
+        canvas.draw()
+        buf = io.BytesIO()
+        imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi, metadata=_metadata("png"))
+        images = {"png": buf.getvalue()}
+        fig.dpi = screen_dpi
+    # the layout is fixed from here: no engine (the style's rc would bring constrained layout back)
+    with matplotlib.rc_context({**rc, "figure.constrained_layout.use": False, "figure.autolayout": False}):
+        fig.set_layout_engine(None)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="svg", metadata=_metadata("svg"))
+        images["svg"] = buf.getvalue()
     return images
 
 
@@ -264,7 +286,7 @@ def _render_all(ctx, prog) -> list[dict]:
 
     global _RENDER_CTX
     _RENDER_CTX = ctx
-    workers = min(os.cpu_count() or 1, len(FIGURES))
+    workers = min(FIGURE_WORKERS or os.cpu_count() or 1, len(FIGURES))
     try:
         with _shared_math_text_parses():  # entered before forking: the workers inherit it
             if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
