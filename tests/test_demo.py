@@ -560,21 +560,30 @@ def test_each_figure_laid_out_once_and_both_files_share_that_layout(monkeypatch)
 
 def test_figures_drawn_in_parallel_equal_the_serial_ones(tmp_path, small_demo, monkeypatch):
     """The pool of drawing processes and the serial path write the same files: the same names,
-    the same CSV, PNG and SVG bytes, the same summary but for its timings."""
+    the same CSV, PNG and SVG bytes, the same summary but for its timings. The pool is forked
+    before the circle, the soft cables and the friction study are computed (the figures on the
+    results before them are drawn meanwhile); the figures on those results get them with the job."""
     import multiprocessing
 
     import cdpr.demo as demo_mod
+    from cdpr.demo import _figures
 
-    forked = []
+    keep = ("fig13_accel_max_full", "fig41_tracking_tension", "new4_circle_time_optimal", "new5_soft_cables",
+            "new6_friction")
+    monkeypatch.setattr(_figures, "FIGURES", tuple(f for f in _figures._build() if f.stem in keep))
+    assert [f.late for f in _figures.FIGURES] == [(), (), ("curve",), ("soft",), ("friction",)]
+    events = []
     get_context = multiprocessing.get_context
-    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: (forked.append(method), get_context(method))[1])
+    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: (events.append(method), get_context(method))[1])
+    curved = demo_mod._curved
+    monkeypatch.setattr(demo_mod, "_curved", lambda *a: (events.append("circle"), curved(*a))[1])
     runs = {}
     for workers in (1, 2):
         monkeypatch.setattr(demo_mod, "FIGURE_WORKERS", workers)
         runs[workers] = small_demo(tmp_path / f"w{workers}")
     if "fork" not in multiprocessing.get_all_start_methods():
         pytest.skip("no fork on this platform: the figures are drawn in-process")
-    assert forked == ["fork"], "the two-worker run drew in a pool, the serial one did not"
+    assert events == ["circle", "fork", "circle"], "serial: no pool; two workers: forked before the circle"
     a, b = tmp_path / "w1", tmp_path / "w2"
     assert runs[1].files == runs[2].files == sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
     for name in runs[1].files:

@@ -173,17 +173,13 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     n_compute = 14
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
-    ctx = _compute(robot, start, end, points, samples, solver, prog)
+    with _FigureJobs(prog) as jobs:
+        ctx = _compute(robot, start, end, points, samples, solver, prog, early=jobs.start)
+        rendered = jobs.images(ctx)
     written: list[str] = []
-
-    import matplotlib
-    from matplotlib.figure import Figure
-
-    from ..plotting import STYLE
-
     figures_meta = []
     png_b64 = {}
-    for spec, images in zip(FIGURES, _render_all(ctx, prog)):
+    for spec, images in zip(FIGURES, rendered):
         for fmt, data in images.items():
             write_bytes(out / f"{spec.stem}.{fmt}", data)
             written.append(f"{spec.stem}.{fmt}")
@@ -272,37 +268,75 @@ def _render_one(i: int) -> dict:
     return images
 
 
-def _render_all(ctx, prog) -> list[dict]:
-    """Every figure's images, in FIGURES order.
+def _render_late(i: int, fields: dict) -> dict:
+    """Figure ``i`` in a worker forked before the results it draws on (``fields``) were computed."""
+    vars(_RENDER_CTX).update(fields)
+    return _render_one(i)
 
-    Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so the
-    figures are drawn by a pool of forked workers (one per core) where the platform forks; the
-    bytes are the same either way. Writing stays in this process.
+
+class _FigureJobs:
+    """Every figure's images, in FIGURES order, drawn while the computation goes on where it can.
+
+    Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so where the
+    platform forks the figures are drawn by a pool of forked workers (one per core). The pool is
+    forked as soon as the results most figures draw on are there (:meth:`start`, called by
+    :func:`_compute` before the circle, the soft cables and the friction study), so those figures are
+    drawn while the main process computes the rest; the few drawn on the rest (``FigureSpec.late``)
+    get it with their job (:meth:`images`). Serially, after the computation, where there is no
+    fork or one worker. The bytes are the same either way; writing stays in this process.
     """
-    import multiprocessing
-    import os
 
-    from ._figures import FIGURES
+    def __init__(self, prog):
+        import multiprocessing
+        import os
 
-    global _RENDER_CTX
-    _RENDER_CTX = ctx
-    workers = min(FIGURE_WORKERS or os.cpu_count() or 1, len(FIGURES))
-    try:
-        with _shared_math_text_parses():  # entered before forking: the workers inherit it
-            if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-                results = [None] * len(FIGURES)
-                with multiprocessing.get_context("fork").Pool(workers) as pool:
-                    for i, images in zip(range(len(FIGURES)), pool.imap(_render_one, range(len(FIGURES)))):
-                        prog.step(f"figure {FIGURES[i].stem}")
-                        results[i] = images
-                return results
-            out = []
-            for i, spec in enumerate(FIGURES):
-                prog.step(f"figure {spec.stem}")
-                out.append(_render_one(i))
-            return out
-    finally:
+        from ._figures import FIGURES
+
+        self.figures, self.prog = FIGURES, prog
+        workers = min(FIGURE_WORKERS or os.cpu_count() or 1, len(FIGURES))
+        self.workers = workers if "fork" in multiprocessing.get_all_start_methods() else 1
+        self.pool, self.pending = None, {}
+        self._stack = contextlib.ExitStack()
+
+    def __enter__(self):
+        self._stack.enter_context(_shared_math_text_parses())  # entered before forking: the workers inherit it
+        return self
+
+    def __exit__(self, *exc):
+        global _RENDER_CTX
         _RENDER_CTX = None
+        return self._stack.__exit__(*exc)  # the pool's workers ended, matplotlib's parser as it was
+
+    def start(self, ctx):
+        """``ctx`` holds what every figure but the late ones draws on: fork the workers, queue those."""
+        global _RENDER_CTX
+        if self.workers < 2:
+            return
+        import multiprocessing
+
+        import matplotlib.backends.backend_agg  # noqa: F401  loaded once, before forking
+        import matplotlib.backends.backend_svg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
+
+        _RENDER_CTX = ctx  # inherited by the workers (copy-on-write): nothing large is pickled
+        self.pool = self._stack.enter_context(multiprocessing.get_context("fork").Pool(self.workers))
+        for i, spec in enumerate(self.figures):
+            if not spec.late:
+                self.pending[i] = self.pool.apply_async(_render_one, (i,))
+
+    def images(self, ctx) -> list[dict]:
+        """The images of every figure, ``ctx`` complete: the late figures queued with their results."""
+        global _RENDER_CTX
+        if self.pool is not None:
+            for i, spec in enumerate(self.figures):
+                if spec.late:
+                    self.pending[i] = self.pool.apply_async(_render_late, (i, {k: getattr(ctx, k) for k in spec.late}))
+        _RENDER_CTX = ctx
+        out = []
+        for i, spec in enumerate(self.figures):
+            self.prog.step(f"figure {spec.stem}")
+            out.append(self.pending[i].get() if i in self.pending else _render_one(i))
+        return out
 
 
 @contextlib.contextmanager
@@ -344,7 +378,7 @@ def _metadata(fmt):
 
 
 # ------------------------------------------------------------------------------ computation
-def _compute(robot, start, end, points, samples, solver, prog):
+def _compute(robot, start, end, points, samples, solver, prog, early=None):
     from ..indices import guaranteed_acceleration, index_along_path, max_force
     from ..law_check import check_law
     from ..simulation import verify_law
@@ -375,6 +409,11 @@ def _compute(robot, start, end, points, samples, solver, prog):
     optimal = time_optimal_motion(robot, path, points=OPTIMAL_POINTS, solver=solver, margin=OPTIMAL_MARGIN)
     prog.step(f"workspace map of the index in the path's direction ({MAP_RESOLUTION} x {MAP_RESOLUTION})")
     wmap = workspace_map(robot, path.direction, resolution=MAP_RESOLUTION, solver=solver)
+    ctx = SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
+                          max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
+                          optimal=optimal, map=wmap, soft_stiffness=SOFT_CABLE_STIFFNESS)
+    if early is not None:
+        early(ctx)  # all but the figures drawn on what follows can be drawn from here on
     curve = _curved(robot, solver, prog)
     prog.step(f"the case-study law on soft cables (EA {SOFT_CABLE_STIFFNESS:g} N), the rigid model's torques")
     from ..elastic import verify_law_elastic
@@ -386,10 +425,8 @@ def _compute(robot, start, end, points, samples, solver, prog):
         soft = str(exc)
     prog.step("drive-train friction: index, shortest durations, time-optimal motion at four levels")
     friction = friction_study(robot, path, law, points=min(points, FRICTION_POINTS), solver=solver)
-    return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
-                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
-                           optimal=optimal, map=wmap, curve=curve, soft=soft,
-                           soft_stiffness=SOFT_CABLE_STIFFNESS, friction=friction)
+    ctx.curve, ctx.soft, ctx.friction = curve, soft, friction
+    return ctx
 
 
 def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,

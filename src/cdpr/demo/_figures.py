@@ -22,6 +22,7 @@ class FigureSpec:
     draw: Callable  # (ctx, fig) -> None
     data: Callable  # (ctx) -> (headers, columns)
     size: tuple = (6.4, 3.8)
+    late: tuple = ()  # the results computed last it draws on (fields of the context: curve, soft, friction)
 
 
 # ------------------------------------------------------------------------------ data helpers
@@ -354,20 +355,20 @@ def _beyond_figures():
                    "acceleration guaranteed at rest and the upper end of its speed range; on a curve the centripetal "
                    "force makes the speed ranges finite, and where the best acceleration at rest holds at no speed "
                    "the range is zero ('cdpr index --path F --speed V' gives the trade-off).",
-                   draw_circle_index, circle_index_data, size=(8.4, 3.6)),
+                   draw_circle_index, circle_index_data, size=(8.4, 3.6), late=("curve",)),
         FigureSpec("new4_circle_time_optimal", "new 4",
                    "Beyond the thesis: the time-optimal motion once round the circle, and the forward simulation of "
-                   "its inverse-dynamics torques.", draw_circle_optimal, circle_optimal_data),
+                   "its inverse-dynamics torques.", draw_circle_optimal, circle_optimal_data, late=("curve",)),
         FigureSpec("new5_soft_cables", "new 5",
                    "Beyond the thesis: the case-study law run on elastic cables (EA 300 N) with the rigid model's "
                    "torques (cdpr.elastic): the tracking error vibrates at the frequency the stiffness predicts.",
-                   draw_soft, soft_data),
+                   draw_soft, soft_data, late=("soft",)),
         FigureSpec("new6_friction", "new 6",
                    "Beyond the thesis: drive-train friction (Coulomb f_c, viscous f_v = f_c / 50) on the case study: "
                    "the time-optimal duration and the poly5 law's shortest duration by the exact and the hull rule, "
                    "with the motors as given (solid) and four times weaker (dashed; the hull rule guarantees no "
                    "duration there with viscous friction: the accelerations at rest use the whole torque, and "
-                   "any speed adds viscous torque).", draw_friction, friction_data),
+                   "any speed adds viscous torque).", draw_friction, friction_data, late=("friction",)),
     ]
 
 
