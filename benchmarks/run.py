@@ -343,6 +343,102 @@ def bench_scale_out(quick: bool = False):
                       f"best {r.value:.4g} m/s^2", flush=True)
             print(f"    scaling 1 -> 2 workers: {times['dask 1 worker'] / times['dask 2 workers']:.2f}x")
     return rows
+# ------------------------------------------------------------------------------ the demo
+def _savefig_twice(i):
+    """Figure ``i`` of the demo saved the plain way, two savefig calls (each lays the figure out
+    again on a pass of its own): the reference the demo's one draw per figure is timed against."""
+    import io
+
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    import cdpr.demo as D
+    from cdpr.demo._figures import FIGURES
+    from cdpr.plotting import STYLE
+
+    with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
+        fig = Figure(figsize=FIGURES[i].size, layout="constrained")
+        FIGURES[i].draw(D._RENDER_CTX, fig)
+        out = {}
+        for fmt in ("png", "svg"):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=fmt, metadata=D._metadata(fmt))
+            out[fmt] = buf.getvalue()
+    return out
+
+
+def _demo_process(workers, out_dir):
+    """One ``cdpr demo`` in a fresh process (imports included), ``FIGURE_WORKERS = workers``:
+    wall time [s], the summary's computation steps and figure steps [s]."""
+    import json
+    import subprocess
+
+    code = ("import sys, cdpr.demo as d; d.FIGURE_WORKERS = %r; d.run_demo(sys.argv[1], force=True)" % workers)
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code, str(out_dir)], check=True)
+    wall = time.perf_counter() - t
+    timings = json.loads((Path(out_dir) / "summary.json").read_text())["timings"]
+    figures = sum(v for k, v in timings.items() if k.startswith("figure "))
+    return wall, timings["total"] - figures, figures
+
+
+def bench_demo(quick: bool = False):
+    """``cdpr demo`` whole, and its figures alone (``--only demo``).
+
+    The figures alone: the 37 figures drawn serially in this process from one computed context,
+    by the demo (one draw per figure for both files) and by two savefig calls, alternating, best
+    of 3 (wall and CPU time; the PNGs are the same bytes). The whole demo: fresh processes as a user
+    runs it, figures drawn by a pool of one worker per core (drawn while the last results are
+    computed) and serially, alternating, best of 3 (1 with ``--quick``); the summary's computation
+    and figure steps beside (with the pool the figure steps are waits). Compare on the same machine
+    in the same run: the load average is printed.
+    """
+    import tempfile
+
+    import cdpr.demo as D
+    from cdpr.demo._figures import FIGURES
+
+    load = lambda: " ".join(open("/proc/loadavg").read().split()[:3]) if os.path.exists("/proc/loadavg") else "n/a"  # noqa: E731
+    robot = default_robot()
+    ctx = D._compute(robot, np.array(D.DEMO_START), np.array(D.DEMO_END), D.DEMO_POINTS, D.DEMO_SAMPLES, None,
+                     D._Progress(None, 100))
+    D._RENDER_CTX = ctx
+    ways = {"one draw per figure (the demo)": D._render_one, "two savefig calls": _savefig_twice}
+    rows = {k: (np.inf, np.inf) for k in ways}
+    try:
+        with D._shared_math_text_parses():
+            for i in range(len(FIGURES)):  # warm: fonts, the math-text parses
+                D._render_one(i)
+            for _ in range(3):
+                for label, f in ways.items():
+                    w, c = time.perf_counter(), time.process_time()
+                    for i in range(len(FIGURES)):
+                        f(i)
+                    w, c = time.perf_counter() - w, time.process_time() - c
+                    rows[label] = (min(rows[label][0], w), min(rows[label][1], c))
+    finally:
+        D._RENDER_CTX = None
+    print(f"the demo's {len(FIGURES)} figures as PNG and SVG, serially in one process, best of 3 (load {load()})")
+    for label, (w, c) in rows.items():
+        print(f"  {label:<32s} {w:7.2f} s wall {c:7.2f} s CPU")
+    ref, new = rows["two savefig calls"], rows["one draw per figure (the demo)"]
+    print(f"    two savefig calls / one draw: {ref[0] / new[0]:.2f}x wall, {ref[1] / new[1]:.2f}x CPU")
+
+    repeat = 1 if quick else 3
+    runs = {None: [], 1: []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(repeat):
+            for workers in runs:
+                runs[workers].append(_demo_process(workers, Path(tmp) / f"w{workers}"))
+    print(f"cdpr demo, whole, fresh processes, best of {repeat} (load {load()})")
+    for workers, r in runs.items():
+        wall, comp, figs = min(r)
+        label = f"figures in a pool of {os.cpu_count()}" if workers is None else "figures drawn serially"
+        print(f"  {label:<32s} {wall:7.2f} s wall (computation steps {comp:6.2f} s, figure steps {figs:6.2f} s); "
+              f"all: {', '.join(f'{x[0]:.1f}' for x in r)} s")
+    print(f"    serial / pool: {min(runs[1])[0] / min(runs[None])[0]:.2f}x")
+
+
 # ------------------------------------------------------------------------------ time-optimal motion
 def _toppra_on_polygons(s, poly):
     """toppra (seidel) given the admissible polygons as its canonical linear constraint
@@ -587,7 +683,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="smaller anchor samples (300 LPs or poses, a 200-point path) for a loaded machine")
-    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond", "topp", "scale"), default=None,
+    ap.add_argument("--only", choices=("raw", "path", "curve", "tensions", "grid", "beyond", "topp", "scale", "demo"), default=None,
                     help="run one part only")
     args = ap.parse_args(argv)
     n_ref = 300 if args.quick else 2000
@@ -608,9 +704,10 @@ def main(argv=None):
         "beyond": lambda: bench_beyond(robot, n_ref),
         "scale": lambda: bench_scale_out(args.quick),
         "topp": lambda: bench_topp(robot, quick=args.quick),
+        "demo": lambda: bench_demo(args.quick),
     }
     for name, run in parts.items():
-        if args.only == name or (args.only is None and name != "scale"):  # scale: only on request
+        if args.only == name or (args.only is None and name not in ("scale", "demo")):  # scale, demo: only on request
             print()
             run()
 
