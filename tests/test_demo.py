@@ -592,3 +592,27 @@ def test_figures_drawn_in_parallel_equal_the_serial_ones(tmp_path, small_demo, m
     sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
     sa.pop("timings"), sb.pop("timings")
     assert sa == sb
+
+
+def test_a_failure_while_the_pool_draws_leaves_no_workers(tmp_path, small_demo, monkeypatch):
+    """The computation fails after the pool was forked (in the friction study): the error comes
+    through, the workers are ended and matplotlib's math-text parser is as it was."""
+    import multiprocessing
+
+    from matplotlib import mathtext
+
+    import cdpr.demo as demo_mod
+
+    parse = mathtext.MathTextParser.__dict__.get("_parse_cached")
+    monkeypatch.setattr(demo_mod, "FIGURE_WORKERS", 2)
+
+    def broken(*a, **k):
+        assert multiprocessing.active_children(), "the pool draws while the study runs"
+        raise RuntimeError("friction study failed")
+
+    monkeypatch.setattr(demo_mod, "friction_study", broken)
+    with pytest.raises(RuntimeError, match="friction study failed"):
+        small_demo(tmp_path / "o")
+    assert not multiprocessing.active_children()
+    assert mathtext.MathTextParser.__dict__.get("_parse_cached") is parse
+    assert demo_mod._JOBS is None and demo_mod._RENDER_CTX is None

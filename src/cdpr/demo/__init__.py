@@ -173,13 +173,17 @@ def run_demo(out_dir="cdpr-demo", robot=None, force: bool = False, progress=None
 
     n_compute = 14
     prog = _Progress(progress, n_compute + len(FIGURES) + 3)
-    with _FigureJobs(prog) as jobs:
-        ctx = _compute(robot, start, end, points, samples, solver, prog, early=jobs.start)
-        rendered = jobs.images(ctx)
+    ctx = _compute(robot, start, end, points, samples, solver, prog)
     written: list[str] = []
+
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    from ..plotting import STYLE
+
     figures_meta = []
     png_b64 = {}
-    for spec, images in zip(FIGURES, rendered):
+    for spec, images in zip(FIGURES, _render_all(ctx, prog)):
         for fmt, data in images.items():
             write_bytes(out / f"{spec.stem}.{fmt}", data)
             written.append(f"{spec.stem}.{fmt}")
@@ -274,16 +278,21 @@ def _render_late(i: int, fields: dict) -> dict:
     return _render_one(i)
 
 
+# The figure jobs _compute started, collected by _render_all.
+_JOBS = None
+
+
 class _FigureJobs:
-    """Every figure's images, in FIGURES order, drawn while the computation goes on where it can.
+    """The figures drawn while the computation goes on, where the platform forks.
 
     Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so where the
     platform forks the figures are drawn by a pool of forked workers (one per core). The pool is
     forked as soon as the results most figures draw on are there (:meth:`start`, called by
-    :func:`_compute` before the circle, the soft cables and the friction study), so those figures are
-    drawn while the main process computes the rest; the few drawn on the rest (``FigureSpec.late``)
-    get it with their job (:meth:`images`). Serially, after the computation, where there is no
-    fork or one worker. The bytes are the same either way; writing stays in this process.
+    :func:`_compute` before the circle, the soft cables and the friction study), so those figures
+    are drawn while the main process computes the rest; the few drawn on the rest
+    (``FigureSpec.late``) get it with their job (:meth:`images`). Serially, after the computation,
+    where there is no fork or one worker. The bytes are the same either way; writing stays in
+    this process.
     """
 
     def __init__(self, prog):
@@ -297,21 +306,19 @@ class _FigureJobs:
         self.workers = workers if "fork" in multiprocessing.get_all_start_methods() else 1
         self.pool, self.pending = None, {}
         self._stack = contextlib.ExitStack()
-
-    def __enter__(self):
         self._stack.enter_context(_shared_math_text_parses())  # entered before forking: the workers inherit it
-        return self
 
-    def __exit__(self, *exc):
+    def close(self):
+        """The pool's workers ended, matplotlib's parser as it was."""
         global _RENDER_CTX
         _RENDER_CTX = None
-        return self._stack.__exit__(*exc)  # the pool's workers ended, matplotlib's parser as it was
+        self._stack.close()
 
     def start(self, ctx):
         """``ctx`` holds what every figure but the late ones draws on: fork the workers, queue those."""
         global _RENDER_CTX
         if self.workers < 2:
-            return
+            return self
         import multiprocessing
 
         import matplotlib.backends.backend_agg  # noqa: F401  loaded once, before forking
@@ -323,6 +330,7 @@ class _FigureJobs:
         for i, spec in enumerate(self.figures):
             if not spec.late:
                 self.pending[i] = self.pool.apply_async(_render_one, (i,))
+        return self
 
     def images(self, ctx) -> list[dict]:
         """The images of every figure, ``ctx`` complete: the late figures queued with their results."""
@@ -337,6 +345,19 @@ class _FigureJobs:
             self.prog.step(f"figure {spec.stem}")
             out.append(self.pending[i].get() if i in self.pending else _render_one(i))
         return out
+
+
+def _render_all(ctx, prog) -> list[dict]:
+    """Every figure's images, in FIGURES order: those the pool :func:`_compute` started has drawn
+    meanwhile, the rest drawn now (see :class:`_FigureJobs`)."""
+    global _JOBS
+    jobs, _JOBS = _JOBS, None
+    if jobs is None:
+        jobs = _FigureJobs(prog)
+    try:
+        return jobs.images(ctx)
+    finally:
+        jobs.close()
 
 
 @contextlib.contextmanager
@@ -378,7 +399,7 @@ def _metadata(fmt):
 
 
 # ------------------------------------------------------------------------------ computation
-def _compute(robot, start, end, points, samples, solver, prog, early=None):
+def _compute(robot, start, end, points, samples, solver, prog):
     from ..indices import guaranteed_acceleration, index_along_path, max_force
     from ..law_check import check_law
     from ..simulation import verify_law
@@ -412,8 +433,19 @@ def _compute(robot, start, end, points, samples, solver, prog, early=None):
     ctx = SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
                           optimal=optimal, map=wmap, soft_stiffness=SOFT_CABLE_STIFFNESS)
-    if early is not None:
-        early(ctx)  # all but the figures drawn on what follows can be drawn from here on
+    global _JOBS
+    jobs = _FigureJobs(prog).start(ctx)  # all but the figures drawn on what follows are drawn from here on
+    try:
+        ctx.curve, ctx.soft, ctx.friction = _late_results(robot, path, law, points, solver, prog)
+    except BaseException:
+        jobs.close()
+        raise
+    _JOBS = jobs  # collected by _render_all
+    return ctx
+
+
+def _late_results(robot, path, law, points, solver, prog):
+    """The circle, the soft cables and the friction study: computed while the pool draws."""
     curve = _curved(robot, solver, prog)
     prog.step(f"the case-study law on soft cables (EA {SOFT_CABLE_STIFFNESS:g} N), the rigid model's torques")
     from ..elastic import verify_law_elastic
@@ -425,8 +457,7 @@ def _compute(robot, start, end, points, samples, solver, prog, early=None):
         soft = str(exc)
     prog.step("drive-train friction: index, shortest durations, time-optimal motion at four levels")
     friction = friction_study(robot, path, law, points=min(points, FRICTION_POINTS), solver=solver)
-    ctx.curve, ctx.soft, ctx.friction = curve, soft, friction
-    return ctx
+    return curve, soft, friction
 
 
 def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
