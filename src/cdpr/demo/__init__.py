@@ -249,6 +249,10 @@ def _write_all(out, ctx, prog, solver, written) -> DemoResult:
     return DemoResult(out_dir=out, files=sorted(written), summary=summary, elapsed=elapsed)
 
 
+#: Processes drawing the figures: None for one per core (where the platform forks), 1 to draw them
+#: in this process (the benchmark's serial reference; the files are the same either way).
+FIGURE_WORKERS = None
+
 # The computed context the figure workers draw from: set before forking, inherited by the workers
 # (copy-on-write), so nothing large is pickled.
 _RENDER_CTX = None
@@ -257,56 +261,129 @@ _RENDER_CTX = None
 def _render_one(i: int) -> dict:
     """PNG and SVG bytes of figure ``i`` of FIGURES (runs in a worker or in-process)."""
     import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.image import imsave
 
     from ..plotting import STYLE
     from ._figures import FIGURES
 
     spec = FIGURES[i]
     # constrained layout already fits everything inside the figure: no second, 'tight' pass;
-    # a fixed salt makes the SVG ids, hence the files, the same from run to run
-    with matplotlib.rc_context({**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo"}):
+    # a fixed salt makes the SVG ids, hence the files, the same from run to run; the figure's own
+    # colours in both files (what savefig's 'auto' gives), whatever a matplotlibrc says
+    rc = {**STYLE, "savefig.bbox": "standard", "svg.hashsalt": "cdpr-demo", "savefig.facecolor": "auto",
+          "savefig.edgecolor": "auto", "savefig.transparent": False}
+    with matplotlib.rc_context(rc):
         fig = Figure(figsize=spec.size, layout="constrained")
         spec.draw(_RENDER_CTX, fig)
-        images = {}
-        for fmt in ("png", "svg"):
-            buf = io.BytesIO()
-            fig.savefig(buf, format=fmt, metadata=_metadata(fmt))
-            images[fmt] = buf.getvalue()
+        # Drawn once, laid out once: one Agg draw at the PNG's resolution runs the constrained layout
+        # and rasterises, the PNG is that raster (what savefig writes, byte for byte), and the SVG is
+        # drawn on the layout it left. savefig would lay the figure out before each file, on a
+        # pass of its own (two layouts and four draws per figure instead of one and two).
+        canvas = FigureCanvasAgg(fig)
+        screen_dpi = fig.dpi
+        fig.dpi = matplotlib.rcParams["savefig.dpi"]
+        canvas.draw()
+        buf = io.BytesIO()
+        imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi, metadata=_metadata("png"))
+        images = {"png": buf.getvalue()}
+        fig.dpi = screen_dpi
+    # the layout is fixed from here: no engine (the style's rc would bring constrained layout back)
+    with matplotlib.rc_context({**rc, "figure.constrained_layout.use": False, "figure.autolayout": False}):
+        fig.set_layout_engine(None)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="svg", metadata=_metadata("svg"))
+        images["svg"] = buf.getvalue()
     return images
 
 
-def _render_all(ctx, prog) -> list[dict]:
-    """Every figure's images, in FIGURES order.
+def _render_late(i: int, fields: dict) -> dict:
+    """Figure ``i`` in a worker forked before the results it draws on (``fields``) were computed."""
+    vars(_RENDER_CTX).update(fields)
+    return _render_one(i)
 
-    Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so the
-    figures are drawn by a pool of forked workers (one per core) where the platform forks; the
-    bytes are the same either way. Writing stays in this process.
+
+# The figure jobs _compute started, collected by _render_all.
+_JOBS = None
+
+
+class _FigureJobs:
+    """The figures drawn while the computation goes on, where the platform forks.
+
+    Drawing is matplotlib's text layout and rasterising, one core's worth per figure, so where the
+    platform forks the figures are drawn by a pool of forked workers (one per core). The pool is
+    forked as soon as the results most figures draw on are there (:meth:`start`, called by
+    :func:`_compute` before the circle, the soft cables and the friction study), so those figures
+    are drawn while the main process computes the rest; the few drawn on the rest
+    (``FigureSpec.late``) get it with their job (:meth:`images`). Serially, after the computation,
+    where there is no fork or one worker. The bytes are the same either way; writing stays in
+    this process.
     """
-    import multiprocessing
-    import os
 
-    from ._figures import FIGURES
+    def __init__(self, prog):
+        import multiprocessing
+        import os
 
-    global _RENDER_CTX
-    _RENDER_CTX = ctx
-    workers = min(os.cpu_count() or 1, len(FIGURES))
-    try:
-        with _shared_math_text_parses():  # entered before forking: the workers inherit it
-            if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-                results = [None] * len(FIGURES)
-                with multiprocessing.get_context("fork").Pool(workers) as pool:
-                    for i, images in zip(range(len(FIGURES)), pool.imap(_render_one, range(len(FIGURES)))):
-                        prog.step(f"figure {FIGURES[i].stem}")
-                        results[i] = images
-                return results
-            out = []
-            for i, spec in enumerate(FIGURES):
-                prog.step(f"figure {spec.stem}")
-                out.append(_render_one(i))
-            return out
-    finally:
+        from ._figures import FIGURES
+
+        self.figures, self.prog = FIGURES, prog
+        workers = min(FIGURE_WORKERS or os.cpu_count() or 1, len(FIGURES))
+        self.workers = workers if "fork" in multiprocessing.get_all_start_methods() else 1
+        self.pool, self.pending = None, {}
+        self._stack = contextlib.ExitStack()
+        self._stack.enter_context(_shared_math_text_parses())  # entered before forking: the workers inherit it
+
+    def close(self):
+        """The pool's workers ended, matplotlib's parser as it was."""
+        global _RENDER_CTX
         _RENDER_CTX = None
+        self._stack.close()
+
+    def start(self, ctx):
+        """``ctx`` holds what every figure but the late ones draws on: fork the workers, queue those."""
+        global _RENDER_CTX
+        if self.workers < 2:
+            return self
+        import multiprocessing
+
+        import matplotlib.backends.backend_agg  # noqa: F401  loaded once, before forking
+        import matplotlib.backends.backend_svg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
+
+        _RENDER_CTX = ctx  # inherited by the workers (copy-on-write): nothing large is pickled
+        self.pool = self._stack.enter_context(multiprocessing.get_context("fork").Pool(self.workers))
+        for i, spec in enumerate(self.figures):
+            if not spec.late:
+                self.pending[i] = self.pool.apply_async(_render_one, (i,))
+        return self
+
+    def images(self, ctx) -> list[dict]:
+        """The images of every figure, ``ctx`` complete: the late figures queued with their results."""
+        global _RENDER_CTX
+        if self.pool is not None:
+            for i, spec in enumerate(self.figures):
+                if spec.late:
+                    self.pending[i] = self.pool.apply_async(_render_late, (i, {k: getattr(ctx, k) for k in spec.late}))
+        _RENDER_CTX = ctx
+        out = []
+        for i, spec in enumerate(self.figures):
+            self.prog.step(f"figure {spec.stem}")
+            out.append(self.pending[i].get() if i in self.pending else _render_one(i))
+        return out
+
+
+def _render_all(ctx, prog) -> list[dict]:
+    """Every figure's images, in FIGURES order: those the pool :func:`_compute` started has drawn
+    meanwhile, the rest drawn now (see :class:`_FigureJobs`)."""
+    global _JOBS
+    jobs, _JOBS = _JOBS, None
+    if jobs is None:
+        jobs = _FigureJobs(prog)
+    try:
+        return jobs.images(ctx)
+    finally:
+        jobs.close()
 
 
 @contextlib.contextmanager
@@ -379,6 +456,22 @@ def _compute(robot, start, end, points, samples, solver, prog):
     optimal = time_optimal_motion(robot, path, points=OPTIMAL_POINTS, solver=solver, margin=OPTIMAL_MARGIN)
     prog.step(f"workspace map of the index in the path's direction ({MAP_RESOLUTION} x {MAP_RESOLUTION})")
     wmap = workspace_map(robot, path.direction, resolution=MAP_RESOLUTION, solver=solver)
+    ctx = SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
+                          max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
+                          optimal=optimal, map=wmap, soft_stiffness=SOFT_CABLE_STIFFNESS)
+    global _JOBS
+    jobs = _FigureJobs(prog).start(ctx)  # all but the figures drawn on what follows are drawn from here on
+    try:
+        ctx.curve, ctx.soft, ctx.friction = _late_results(robot, path, law, points, solver, prog)
+    except BaseException:
+        jobs.close()
+        raise
+    _JOBS = jobs  # collected by _render_all
+    return ctx
+
+
+def _late_results(robot, path, law, points, solver, prog):
+    """The circle, the soft cables and the friction study: computed while the pool draws."""
     curve = _curved(robot, solver, prog)
     prog.step(f"the case-study law on soft cables (EA {SOFT_CABLE_STIFFNESS:g} N), the rigid model's torques")
     from ..elastic import verify_law_elastic
@@ -390,10 +483,7 @@ def _compute(robot, start, end, points, samples, solver, prog):
         soft = str(exc)
     prog.step("drive-train friction: index, shortest durations, time-optimal motion at four levels")
     friction = friction_study(robot, path, law, points=min(points, FRICTION_POINTS), solver=solver)
-    return SimpleNamespace(robot=robot, path=path, law=law, index=index, check=check, verification=verification,
-                           max_force=mf, changes=changes, law_time=np.linspace(0.0, law.duration, 401),
-                           optimal=optimal, map=wmap, curve=curve, soft=soft,
-                           soft_stiffness=SOFT_CABLE_STIFFNESS, friction=friction)
+    return curve, soft, friction
 
 
 def friction_study(robot, path, law, points: int = FRICTION_POINTS, solver=None,
