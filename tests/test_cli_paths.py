@@ -100,3 +100,26 @@ def test_bad_path_input_is_one_line_exit_2(capsys, tmp_path, line_file):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and part in err[0], (argv, err)
+
+
+def test_orientation_with_a_path_file_is_one_line(capsys, line_file):
+    """A path file carries its orientation: --orientation beside --path on a rigid robot reached
+    the index as ValueError ('the path carries its own orientation'), with a traceback."""
+    from cli_run import run_cli
+
+    rigid = str(ROOT / "examples" / "robots" / "planar_rigid_4.yaml")
+    spatial = str(ROOT / "examples" / "robots" / "spatial_8_cables.yaml")
+    line3 = Path(line_file).with_name("line3.yaml")
+    line3.write_text("format: cdpr-path/1\ntype: line\nstart: [0, 0, 1]\nend: [0.2, 0.1, 1]\n")
+    want = ("--orientation: not with --path; put the orientation in the path file (its orientation key: an "
+            "angle [rad] in the plane, a rotation vector [rad] in space)")
+    for robot, path, value in ((rigid, CIRCLE, "0.1"), (rigid, line_file, "0.1"), (spatial, str(line3), "0,0,0.1")):
+        for command, extra in (("index", ["--points", "5"]), ("optimal", ["--points", "5"]),
+                               ("check", ["--samples", "5"]), ("simulate", ["--samples", "5"]),
+                               ("size", ["--duration", "2"])):
+            rc, out, err = run_cli(capsys, command, robot, "--path", path, "--orientation", value, *extra)
+            assert (rc, out, err) == (2, "", f"cdpr {command}: error: {want}\n"), (command, robot, path)
+    # with --start/--end it is the pose's fixed orientation, as before
+    rc, out, err = run_cli(capsys, "index", rigid, "--start", "1.5,2", "--end", "2.5,2.2", "--orientation", "0.1",
+                           "--points", "3")
+    assert (rc, err) == (0, "")

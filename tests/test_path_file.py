@@ -285,3 +285,77 @@ def test_check_path_against_robots():
         check_path(spatial, Line([-3.0, 0.0, 1.0], [0.0, 0.0, 1.0]))
     with pytest.raises(PathError, match="points: need at least 2"):
         check_path(spatial, Line([0.0, 0.0, 1.0], [0.1, 0.0, 1.0]), points=1)
+
+
+@pytest.mark.parametrize("end,message", [
+    ("[3, [1, 2]]", r"^end: expected a list of 2 numbers \[m\], got \[3, \[1, 2\]\]$"),
+    ("[3, a]", r"^end: expected a list of 2 numbers \[m\], got \[3, 'a'\]$"),
+    ("[3, {a: 1}]", r"^end: expected a list of 2 numbers \[m\], got \[3, \{'a': 1\}\]$"),
+    ("[3, " + "9" * 400 + "]", r"^end: number too large \[m\]$"),
+])
+def test_a_coordinate_that_is_no_number_is_one_line(end, message, tmp_path):
+    """A list, a string, a mapping or a 400-digit integer as a line's end coordinate (it reached
+    numpy as ValueError, TypeError and OverflowError); the same inside segments, named by its place."""
+    f = tmp_path / "p.yaml"
+    f.write_text(G + f"type: line\nstart: [1, 2]\nend: {end}\n")
+    with pytest.raises(PathError, match=message):
+        load_path(f)
+    f.write_text(G + f"type: segments\nsegments:\n  - {{type: line, start: [1, 2], end: {end}}}\n")
+    with pytest.raises(PathError, match="^segments.1." + message[1:]):
+        load_path(f)
+
+
+def test_a_spline_that_doubles_back_is_refused_naming_where(tmp_path):
+    """[1,1] -> [2,2] -> [1,1]: the not-a-knot spline through three points is the parabola in the
+    chord length u that turns back at the middle point (|c'| = 0 there). [1,1] -> [3,3] -> [2,2]
+    lies on the diagonal: with q the distance along it, q(u) = alpha u^2 + beta u through
+    (0, 0), (2 sqrt2, 2 sqrt2), (3 sqrt2, sqrt2) has alpha = -sqrt2/3, beta = 7/3 and turns back at
+    q* = -beta^2 / (4 alpha) = 49 / (12 sqrt2), the point 1 + q*/sqrt2 = 1 + 49/24 on each axis,
+    between the first two points. Both gave infinite dp/ds (dydx must contain only finite values)."""
+    f = tmp_path / "p.yaml"
+    f.write_text(G + "type: spline\npoints: [[1, 1], [2, 2], [1, 1]]\n")
+    with pytest.raises(PathError, match=r"^points: the spline through them stops and turns back at points.2 = "
+                                        r"\[2, 2\] m \(\|dp/du\| = 0, below 1e-06\); move or add points"):
+        load_path(f)
+    with pytest.raises(PathError, match=r"turns back at points.5 = \[1, 1\] m"):
+        Spline([[1, 1], [2, 2], [3, 3], [2, 2], [1, 1]])
+    with pytest.raises(PathError) as info:
+        Spline([[1, 1], [3, 3], [2, 2]])
+    msg = str(info.value)
+    assert "turns back between points.1 and points.2, at [" in msg
+    at = [float(x) for x in msg.split(", at [")[1].split("]")[0].split(",")]
+    np.testing.assert_allclose(at, [1 + 49 / 24] * 2, rtol=1e-5)
+    # in space too, and a spline that loops back to a point it passed (no cusp) is a path
+    with pytest.raises(PathError, match="turns back at points.2"):
+        Spline([[0, 0, 1], [0.5, 0.2, 1.1], [0, 0, 1]])
+    loop = Spline([[1, 1], [2, 2], [3, 1], [2, 2]])
+    s = np.linspace(0, loop.length, 201)
+    assert np.all(np.isfinite(loop.sample(s).tangent_derivative))
+    np.testing.assert_allclose(np.linalg.norm(loop.sample(s).tangent, axis=1), 1, atol=1e-12)
+
+
+@pytest.mark.parametrize("text,message", [
+    (G + "type: line\nstart: [1, 2]\nend: [1, 2.0000000000000004]\n",
+     r"^end: \[1.0, 2.0000000000000004\] m must differ from start = \[1.0, 2.0\] m by more than 2e-12 m "
+     r"\(path length 4.44e-16 m\)$"),
+    (ARC.replace("radius: 1.5", "radius: 1e-300"),
+     r"^end_angle: 2.5 rad from start_angle = 0.5 rad on radius 1e-300 m is an arc of 2e-300 m, not more "
+     r"than the shortest path, 2.5e-12 m$"),
+    (ARC.replace("end_angle: 2.5", "end_angle: 0.5000000000000001"), r"^end_angle: .* is an arc of 1.67e-16 m"),
+    (G + "type: turn\nposition: [2.5, 2.5]\norientations: [0, 1e-300]\n",
+     r"^orientations.2: \[1e-300\] rad must differ from orientations.1 = \[0.0\] rad by more than 1e-12 rad "
+     r"\(a turn of 1e-300 rad\)$"),
+])
+def test_a_path_shorter_than_its_numbers_resolve_is_refused(text, message, tmp_path, capsys):
+    """The shortest line, arc or turn is 1e-12 of its largest number (at least 1), as for the legs
+    of a polyline or a spline: an arc of 1e-300 m reached the time-optimal solver with a grid
+    step of 5e-303 m (overflow in its row norms)."""
+    from cli_run import run_cli
+
+    f = tmp_path / "p.yaml"
+    f.write_text(text)
+    with pytest.raises(PathError, match=message):
+        load_path(f)
+    rigid = str(ROOT / "examples" / "robots" / "planar_rigid_4.yaml")
+    rc, out, err = run_cli(capsys, "optimal", rigid, "--path", str(f), "--points", "5")
+    assert (rc, out, err.count("\n")) == (2, "", 1) and f"--path {f}: " in err

@@ -31,7 +31,8 @@ def add_path_arguments(p, with_points=True):
     p.add_argument("--start", default=None, metavar="X,Y[,Z]", help=f"path start [m] (default {DEFAULT_START} in the plane)")
     p.add_argument("--end", default=None, metavar="X,Y[,Z]", help=f"path end [m] (default {DEFAULT_END} in the plane)")
     p.add_argument("--orientation", default=None, metavar="ANGLES",
-                   help="fixed platform orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+                   help="fixed platform orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad] "
+                        "(with --start/--end; a path file sets its own)")
 
 
 def add_polygons_argument(p):
@@ -80,7 +81,8 @@ def path_object_from_args(robot, args):
     """The path (a path file's, or the segment of ``--start``/``--end``) and the fixed orientation.
 
     Returns ``(path, orientation)``; the path is checked against the robot (dimension, frame,
-    a turning path only for a rigid platform) before anything is computed.
+    a turning path only for a rigid platform) before anything is computed. A path file carries
+    its own orientation, so ``--orientation`` goes only with ``--start``/``--end``.
     """
     from ..paths import PathError, check_path, load_path
     from ..trajectory import StraightPath
@@ -90,19 +92,15 @@ def path_object_from_args(robot, args):
         return StraightPath(start, end), orientation
     if args.start is not None or args.end is not None:
         raise CLIError("--path: give either --path or --start/--end, not both")
+    if args.orientation is not None:  # a path carries its orientation (zero unless its file says otherwise)
+        raise CLIError("--orientation: not with --path; put the orientation in the path file (its orientation "
+                       "key: an angle [rad] in the plane, a rotation vector [rad] in space)")
     try:
         path = load_path(args.path)
         check_path(robot, path)
     except PathError as exc:
         raise CLIError(f"--path {args.path}: {exc}") from None
-    orientation = None
-    if args.orientation is not None:
-        if not robot.is_rigid:
-            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
-        if path.rotates:
-            raise CLIError("--orientation: the path file sets the orientation along the path (it turns)")
-        orientation = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
-    return path, orientation
+    return path, None
 
 
 def describe_path(path) -> str:

@@ -107,12 +107,23 @@ def point_list(name: str, value, unit: str = "m", minimum: int = 2) -> np.ndarra
     return np.array(rows)
 
 
+#: Shortest length [m] of a path or a leg (or angle [rad] of a turn), relative to the size of the
+#: numbers that define it (at least 1): the resolution of those numbers. A path of 1e-300 m
+#: reached the solvers with a grid step of 5e-303 m, whose inverse squares overflow.
+RESOLUTION = 1e-12
+
+
+def shortest(*values) -> float:
+    """The shortest length (or angle) :data:`RESOLUTION` allows beside the numbers ``values``."""
+    return RESOLUTION * max(1.0, *(float(np.abs(np.asarray(v, dtype=float)).max()) for v in values))
+
+
 def no_repeats(name: str, pts: np.ndarray, unit: str = "m") -> np.ndarray:
     """Lengths of the legs between consecutive points, refusing a point equal to the previous one."""
     legs = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    scale = max(1.0, float(np.abs(pts).max()))
+    tol = shortest(pts)
     for i, leg in enumerate(legs):
-        if not leg > 1e-12 * scale:
+        if not leg > tol:
             raise PathError(f"{name}.{i + 2}: repeats {name}.{i + 1} = {fmt(pts[i])} {unit} "
                             "(consecutive points must differ)")
     return legs

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._base import Path, PathError, PathSample
-from ._checks import fmt, no_repeats, number, point_list, positive, readonly, show, vector
+from ._checks import fmt, no_repeats, number, point_list, positive, readonly, shortest, show, vector
 from .orientation import Orientation, orientation_value
 
 __all__ = ["Line", "Arc", "Polyline", "Turn", "Segments"]
@@ -165,13 +165,16 @@ class Line(_Kind):
 
     def __post_init__(self):
         a = vector("start", self.start, None, "m")
-        b = np.asarray(self.end, dtype=float).reshape(-1) if isinstance(self.end, (list, tuple, np.ndarray)) else None
-        if b is not None and b.size != a.size:
-            raise PathError(f"end: expected {a.size} coordinates like start [m], got {b.size}")
+        items = self.end.tolist() if isinstance(self.end, np.ndarray) else self.end
+        if isinstance(items, (list, tuple)) and len(items) != a.size:
+            raise PathError(f"end: expected {a.size} coordinates like start [m], got {len(items)}")
         b = vector("end", self.end, a.size, "m")
         length = float(np.linalg.norm(b - a))
         if not length > 0:
             raise PathError(f"end: must differ from start = {a.tolist()} m (path length 0 m)")
+        if not length > shortest(a, b):
+            raise PathError(f"end: {b.tolist()} m must differ from start = {a.tolist()} m by more than "
+                            f"{shortest(a, b):.3g} m (path length {length:.3g} m)")
         self._set(start=readonly(a), end=readonly(b), d=a.size, length=length,
                   direction=readonly((b - a) / length), _stops=(0.0, length))
         self._set(_orient=Orientation(self.d, [0.0, length], self.orientation, self.orientations))
@@ -280,6 +283,9 @@ class Arc(_Kind):
         a1 = number("end_angle", self.end_angle, "rad")
         if a1 == a0:
             raise PathError(f"end_angle: must differ from start_angle = {a0!r} rad (path length 0 m)")
+        if not r * abs(a1 - a0) > shortest(c, r):
+            raise PathError(f"end_angle: {a1:g} rad from start_angle = {a0:g} rad on radius {r:g} m is an arc of "
+                            f"{r * abs(a1 - a0):.3g} m, not more than the shortest path, {shortest(c, r):.3g} m")
         given = {k: _list(vector(k, getattr(self, k), 3, "")) for k in ("normal", "reference")
                  if getattr(self, k) is not None and c.size == 3}
         u, v, n = _plane_basis(self.normal, self.reference, c.size)
@@ -523,6 +529,9 @@ class Turn(_Kind):
         if not angle > 0:
             raise PathError(f"orientations.2: must differ from orientations.1 = {o0.tolist()} rad "
                             "(a turn of 0 rad)")
+        if not angle > shortest(o0, o1):
+            raise PathError(f"orientations.2: {_list(o1)} rad must differ from orientations.1 = {_list(o0)} rad "
+                            f"by more than {shortest(o0, o1):.3g} rad (a turn of {angle:.3g} rad)")
         orient = Orientation(d, [0.0, angle], orientations=[o0, o1])
         self._set(point=readonly(p), orientations=readonly([o0, o1]), d=d, length=angle,
                   _stops=(0.0, angle), _orient=orient)

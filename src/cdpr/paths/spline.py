@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._base import PathError
-from ._checks import no_repeats, point_list, readonly
+from ._checks import fmt, no_repeats, point_list, readonly
 from .kinds import _Kind, _list
 from .orientation import Orientation
 
@@ -37,10 +37,10 @@ def _norm(v):
 
 
 def _gauss(d1, lo, hi):
-    """16-point Gauss-Legendre integrals of |c'| over [lo, hi] (arrays), and the smallest |c'| seen."""
+    """16-point Gauss-Legendre integrals of |c'| over [lo, hi] (arrays)."""
     nodes = 0.5 * (lo + hi)[:, None] + 0.5 * (hi - lo)[:, None] * _GL_X
     speed = _norm(d1(nodes.reshape(-1))).reshape(nodes.shape)
-    return 0.5 * (hi - lo) * (speed @ _GL_W), speed.min(axis=1), nodes[np.arange(lo.size), np.argmin(speed, axis=1)]
+    return 0.5 * (hi - lo) * (speed @ _GL_W)
 
 
 def _table(d1, u):
@@ -49,16 +49,13 @@ def _table(d1, u):
     integral agrees with the sum over its halves to 1e-15 of the total (a near-cusp needs that)."""
     ub = np.concatenate([np.linspace(u[j], u[j + 1], _SUB + 1)[:-1] for j in range(len(u) - 1)] + [u[-1:]])
     lo, hi = ub[:-1], ub[1:]
-    whole, slow, at = _gauss(d1, lo, hi)
-    if slow.min() < 1e-6:
-        raise PathError(f"points: the spline through them almost stops (|dp/du| = {slow.min():.3g}) "
-                        f"near u = {at[np.argmin(slow)]:.6g} m of the chord length; move or add points")
+    whole = _gauss(d1, lo, hi)
     done_lo, done_len = [], []
     total = float(whole.sum())
     for depth in range(40):
         mid = 0.5 * (lo + hi)
-        left, _, _ = _gauss(d1, lo, mid)
-        right, _, _ = _gauss(d1, mid, hi)
+        left = _gauss(d1, lo, mid)
+        right = _gauss(d1, mid, hi)
         ok = (np.abs(left + right - whole) <= 1e-15 * total) | (depth == 39)
         done_lo.append(lo[ok])
         done_len.append((left + right)[ok])
@@ -70,6 +67,38 @@ def _table(d1, u):
     starts, lengths = np.concatenate(done_lo), np.concatenate(done_len)
     order = np.argsort(starts)
     return np.append(starts[order], u[-1]), lengths[order]
+
+
+#: Smallest speed ``|dc/du|`` of the curve along its chord-length parameter (about 1 on a smooth
+#: spline): below it the spline stops and turns back (a cusp), where ``s(u)`` cannot be inverted.
+MIN_SPEED = 1e-6
+
+
+def _slowest(curve, u, pts) -> None:
+    """Refuse a spline whose speed ``|c'(u)|`` falls below :data:`MIN_SPEED`: ``|c'|^2`` is a quartic
+    on each knot interval, its minimum at an end or at a real root of ``c' . c''`` (a cubic)."""
+    a, b, c = curve.c[0], curve.c[1], curve.c[2]  # c(t) = a t^3 + b t^2 + c t + ..., t = u - u_j
+    worst = (np.inf, 0, 0.0)
+    for j in range(len(u) - 1):
+        h = u[j + 1] - u[j]
+        aj, bj, cj = a[j], b[j], c[j]
+        cubic = [18 * aj @ aj, 18 * aj @ bj, 4 * bj @ bj + 6 * aj @ cj, 2 * bj @ cj]
+        roots = np.roots(cubic) if np.any(cubic) else np.array([])
+        t = np.concatenate([[0.0, h], roots.real[(np.abs(roots.imag) <= 1e-12 * h) & (roots.real > 0) & (roots.real < h)]])
+        speed = np.linalg.norm(3 * aj * t[:, None] ** 2 + 2 * bj * t[:, None] + cj, axis=1)
+        k = int(np.argmin(speed))
+        if speed[k] < worst[0]:
+            worst = (float(speed[k]), j, float(t[k]))
+    speed, j, t = worst
+    if speed < MIN_SPEED:
+        h = u[j + 1] - u[j]
+        if t <= 1e-9 * h or t >= (1 - 1e-9) * h:
+            k = j + 1 if t <= 1e-9 * h else j + 2
+            where = f"at points.{k} = {fmt(pts[k - 1])} m"
+        else:
+            where = f"between points.{j + 1} and points.{j + 2}, at {fmt(curve(u[j] + t))} m"
+        raise PathError(f"points: the spline through them stops and turns back {where} (|dp/du| = {speed:.3g}, "
+                        f"below {MIN_SPEED:g}); move or add points, or use a polyline")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -106,6 +135,7 @@ class Spline(_Kind):
         legs = no_repeats("points", pts)
         u = np.concatenate([[0.0], np.cumsum(legs)])
         curve = CubicSpline(u, pts, axis=0)
+        _slowest(curve, u, pts)
         d1, d2 = curve.derivative(1), curve.derivative(2)
         self._set(_c=curve, _d1=d1, _d2=d2)
         ub, seg = _table(d1, u)
