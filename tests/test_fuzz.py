@@ -322,3 +322,327 @@ def test_fuzzed_robot_files_and_options_end_in_0_or_one_line(tmp_path):
 @pytest.mark.parametrize("seed", [1, 2, 3, 4])
 def test_fuzzed_robot_files_and_options_larger_run(tmp_path, seed):
     _fuzz(tmp_path, seed=seed, robots=1000, options=600, slow=True)
+
+
+# ---------------------------------------------------------------------------- path files
+_P = "format: cdpr-path/1\n"
+#: The shipped path files and a few of each kind, each with the robot (BASES) it fits.
+PATH_BASES = {
+    "circle": ((ROOT / "examples" / "paths" / "circle.yaml").read_text(), "rigid"),
+    "waypoints": ((ROOT / "examples" / "paths" / "waypoints.yaml").read_text(), "rigid"),
+    "line": (_P + "type: line\nstart: [1.5, 2]\nend: [2.5, 2.2]\norientations: [0, 0.2]\n", "rigid"),
+    "arc": (_P + "type: arc\ncenter: [2, 2]\nradius: 1\nstart_angle: 0.5\nend_angle: 2.5\norientations: [0, 0.3]\n",
+            "rigid"),
+    "spline": (_P + "type: spline\npoints: [[1, 1], [2, 2.5], [3, 2], [3.5, 3]]\norientations: [0, 0.1, 0.2, 0]\n",
+               "rigid"),
+    "turn": (_P + "type: turn\nposition: [2, 2]\norientations: [0, 0.5]\n", "rigid"),
+    "polyline": (_P + "type: polyline\npoints: [[1, 1], [3, 1.5], [2.5, 3]]\nblend_radius: 0.3\n", "thesis"),
+    "segments": (_P + "type: segments\nsegments:\n  - {type: line, start: [1, 2], end: [2, 2]}\n"
+                 "  - {type: arc, center: [2, 2.5], radius: 0.5, start_angle: -1.5707963267948966, end_angle: 0}\n",
+                 "thesis"),
+    "spatial line": (_P + "type: line\nstart: [0, 0, 1]\nend: [0.2, 0.1, 1]\norientations: [[0, 0, 0], [0, 0, 0.2]]\n",
+                     "spatial"),
+    "spatial arc": (_P + "type: arc\ncenter: [0, 0, 1]\nradius: 0.3\nstart_angle: 0\nend_angle: 1.5\n"
+                    "normal: [0, 0.2, 1]\n", "spatial"),
+    "spatial spline": (_P + "type: spline\npoints: [[0, 0, 1], [0.2, 0.1, 1.1], [0.3, -0.1, 1.0]]\n", "spatial"),
+    "spatial turn": (_P + "type: turn\nposition: [0, 0, 1]\norientations: [[0, 0, 0], [0, 0, 0.3]]\n", "spatial"),
+    "spatial segments": (_P + "type: segments\nsegments:\n"
+                         "  - {type: turn, position: [0, 0, 1], orientations: [[0, 0, 0], [0, 0, 0.3]]}\n"
+                         "  - {type: turn, position: [0, 0, 1], orientations: [[0, 0, 0.3], [0.2, 0, 0.3]]}\n",
+                         "spatial"),
+}
+PATH_WEIRD = WEIRD + [10**400, -(10**400), [1, [2, 3]], {"x": 1.0}, "1.5", [1e308, 1], -1e-300, 1e-12, 1e6, -1e6,
+                      1e6 + 1, 6.3, 2 * math.pi, -7.0]
+MISSPELT = ["radious", "Start", "end_angel", "centre", "point", "orientation ", "multiturn", "Type", "normals"]
+ANGLES = ("start_angle", "end_angle", "orientation", "orientations")
+
+
+def _mutate_path(rng, data):
+    """One to three mutations of a parsed path mapping: a number replaced (huge, tiny, negative,
+    non-finite, a list, a string, a mapping, a 400-digit integer) or scaled, an angle written in
+    degrees, a key removed or misspelt, multi_turn set, a point repeated or made to double back,
+    the type changed."""
+    for _ in range(rng.randint(1, 3)):
+        paths = list(_leaves(data))[1:]
+        if not paths:
+            return data
+        path = rng.choice(paths)
+        parent, v = _get(data, path[:-1]), _get(data, path)
+        op = rng.random()
+        if op < 0.35:
+            _set(data, path, copy.deepcopy(rng.choice(PATH_WEIRD)) if rng.random() < 0.7 else _weird(rng))
+        elif op < 0.45:
+            if isinstance(v, (int, float)) and not isinstance(v, bool):
+                _set(data, path, v * rng.choice([-1, 1e-300, 1e-12, 1e-6, 1e3, 1e6, 1e12, 1e300]))
+        elif op < 0.55:  # degrees meant, radians read (and a 1e12 rad turn)
+            angles = [p for p in paths if any(a in p for a in ANGLES) and isinstance(_get(data, p), (int, float))]
+            if angles:
+                p = rng.choice(angles)
+                _set(data, p, _get(data, p) * rng.choice([180 / math.pi, 1e12, 1e6]))
+        elif op < 0.65:
+            if isinstance(parent, dict):
+                del parent[path[-1]]
+            elif len(parent) > 0:
+                parent.pop(path[-1])
+        elif op < 0.72:
+            target = rng.choice([p for p in [()] + paths if isinstance(_get(data, p), dict)])
+            _get(data, target)[rng.choice(MISSPELT)] = _weird(rng)
+        elif op < 0.8:
+            target = rng.choice([p for p in [()] + paths if isinstance(_get(data, p), dict)])
+            _get(data, target)["multi_turn"] = rng.choice([True, True, False, "yes", 1, None])
+        elif op < 0.9:
+            lists = [p for p in [()] + paths if isinstance(_get(data, p), list) and len(_get(data, p)) >= 2]
+            if lists:
+                pts = _get(data, rng.choice(lists))
+                i = rng.randrange(1, len(pts))
+                pts[i] = copy.deepcopy(pts[rng.choice([i - 1, 0, max(0, i - 2)])])  # repeat, or double back
+        else:
+            target = rng.choice([p for p in [()] + paths if isinstance(_get(data, p), dict)])
+            _get(data, target)["type"] = rng.choice(["line", "arc", "polyline", "spline", "turn", "segments",
+                                                     "circle", 3, None])
+    return data
+
+
+def _path_text(rng, name):
+    text, robot = PATH_BASES[name]
+    if rng.random() < 0.85:
+        data = _mutate_path(rng, yaml.safe_load(text))
+        try:
+            text = yaml.safe_dump(data, allow_unicode=True, sort_keys=False)
+        except (yaml.YAMLError, RecursionError, ValueError):
+            text = repr(data)
+    if rng.random() < 0.25:
+        lines = text.splitlines()
+        i = rng.randrange(len(lines))
+        if rng.random() < 0.5 and ":" in lines[i]:
+            lines.insert(i, lines[i])  # a duplicate key
+            text = "\n".join(lines) + "\n"
+        else:
+            text = _mutate_text(rng, text)
+    return text, robot
+
+
+def _strict_yaml(text):
+    """The data of ``text`` as the files' reader reads it, or None where it refuses the text."""
+    from cdpr._yaml import load_yaml
+
+    try:
+        return load_yaml(text, "fuzz", ValueError)
+    except ValueError:
+        return None
+
+
+def _path_api(text):
+    """The Python reader on the same text: a PathError, or a path whose length, stops and samples
+    are finite (``stops`` ascending from 0 to the length)."""
+    import numpy as np
+
+    from cdpr.paths import PathError, path_from_mapping
+
+    data = _strict_yaml(text)
+    if data is None:
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            path = path_from_mapping(data)
+        except PathError as exc:
+            assert "\n" not in str(exc) and len(str(exc)) < 1000, str(exc)[:2000]
+            return
+        stops = np.asarray(path.stops)
+        assert math.isfinite(path.length) and path.length > 0, path
+        assert stops[0] == 0 and stops[-1] == path.length and np.all(np.diff(stops) > 0), (path, stops)
+        smp = path.sample(path.grid(7))
+        for f in ("position", "tangent", "tangent_derivative", "orientation", "angular_rate", "angular_rate_derivative"):
+            assert np.all(np.isfinite(getattr(smp, f))), (path, f)
+
+
+def _path_command(rng, robot, f):
+    robot = [] if robot == "thesis" else [str(BASES[robot])]
+    return rng.choice([
+        ["index", *robot, "--path", f, "--points=5"],
+        ["index", *robot, "--path", f, "--points=3", "--model=simplified"],
+        ["optimal", *robot, "--path", f, "--points=5"],
+        ["check", *robot, "--path", f, "--samples=5", "--duration=3"],
+    ])
+
+
+def _fuzz_paths(tmp_path, seed, cases, slow=False):
+    rng = random.Random(seed)
+    seen = {0: 0, 1: 0, 2: 0}
+    for k in range(cases):
+        name = rng.choice(list(PATH_BASES))
+        text, robot = _path_text(rng, name)
+        f = tmp_path / f"p{k}.yaml"
+        f.write_text(text, encoding="utf-8", errors="surrogateescape")
+        _path_api(text)
+        seen[_check(_path_command(rng, robot, str(f)), allowed=(0, 1, 2))] += 1
+        if slow and rng.random() < 0.2:  # the same path inline in a sweep file, and a forward simulation
+            data = _strict_yaml(text) if rng.random() < 0.5 else None
+            sweep = tmp_path / f"s{k}.yaml"
+            path = {"file": str(f)} if not isinstance(data, dict) else {k2: v for k2, v in data.items()
+                                                                      if k2 not in ("format", "name", "description")}
+            try:
+                sweep.write_text(yaml.safe_dump({"format": "cdpr-sweep/1", "robot": str(BASES[robot]), "path": path,
+                                                 "compute": ["index"], "points": 3}, allow_unicode=True))
+            except (yaml.YAMLError, RecursionError, ValueError):
+                continue
+            _check(["sweep", "run", str(sweep), "--out", str(tmp_path / f"o{k}.jsonl"), "--quiet"])
+            _check(["simulate", *([] if robot == "thesis" else [str(BASES[robot])]), "--path", str(f),
+                    "--samples=5", "--duration=3"], allowed=(0, 1, 2))
+        f.unlink()
+    return seen
+
+
+def test_fuzzed_path_files_end_in_a_result_or_one_line(tmp_path):
+    seen = _fuzz_paths(tmp_path, seed=20261221, cases=80)
+    assert seen[0] + seen[1] > 10 and seen[2] > 40, seen  # both results and refusals are exercised
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+def test_fuzzed_path_files_larger_run(tmp_path, seed):
+    _fuzz_paths(tmp_path, seed=seed, cases=600, slow=True)
+
+
+# ---------------------------------------------------------------------------- the robot keys new this year
+NEW_KEYS = ("friction_coulomb", "friction_viscous", "cable_stiffness", "cable_density", "speed_max")
+KEY_VALUES = [0, -0.0, -1, 1e-320, 5e-324, 1e-300, 1e-30, 1e-12, 1e-6, 1, 1e3, 1e6, 1e12, 1e30, 1e300, 1e308, -1e308,
+              float("nan"), float("inf"), float("-inf"), 10**400, -(10**400), 2**63, "x", "", "1e3", ".inf", [1], [],
+              {}, {"a": 1}, None, True, "١"]
+
+
+def _robot_keys_text(rng, base):
+    """A base robot with one to three of the new keys set, in ``defaults`` or on a cable, to an
+    extreme, non-finite or mistyped value (the rest of each robot valid)."""
+    data = yaml.safe_load(BASES[base].read_text())
+    for _ in range(rng.randint(1, 3)):
+        key, value = rng.choice(NEW_KEYS), copy.deepcopy(rng.choice(KEY_VALUES))
+        if rng.random() < 0.2 and isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = value * rng.choice([-1, 10.0 ** rng.randint(-20, 20)])
+        target = data.setdefault("defaults", {}) if rng.random() < 0.5 else rng.choice(data["cables"])
+        target[key] = value
+    return yaml.safe_dump(data, allow_unicode=True, sort_keys=False)
+
+
+def _fuzz_robot_keys(tmp_path, seed, cases):
+    """Each robot through ``validate``; what it accepts through ``index --points 5`` or ``check
+    --samples 11``: exit 0 (1: check's no) with a result, or 2 with one line."""
+    rng = random.Random(seed)
+    seen = {0: 0, 1: 0, 2: 0}
+    for k in range(cases):
+        base = rng.choice(list(BASES))
+        f = tmp_path / f"k{k}.yaml"
+        f.write_text(_robot_keys_text(rng, base), encoding="utf-8")
+        rc = _check(["validate", str(f)])
+        seen[rc] += 1
+        if rc == 0 or rng.random() < 0.2:
+            command = rng.choice([["index", "--points=5"], ["check", "--samples=11"]])
+            seen[_check([command[0], str(f), *command[1:], *PATHS[base]], allowed=(0, 1, 2))] += 1
+        f.unlink()
+    return seen
+
+
+def test_fuzzed_new_robot_keys_end_in_a_result_or_one_line(tmp_path):
+    seen = _fuzz_robot_keys(tmp_path, seed=20261221, cases=50)
+    assert seen[0] > 10 and seen[2] > 20, seen
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_fuzzed_new_robot_keys_larger_run(tmp_path, seed):
+    _fuzz_robot_keys(tmp_path, seed=seed, cases=500)
+
+
+# ---------------------------------------------------------------------------- the options of the new commands
+ELASTIC = "--set=defaults.cable_stiffness=2e5"
+#: Counts the fast part may give the commands that fan out (0, negative, words, non-integers and a
+#: few small ones: every one either refused or a run of a few tasks). The huge ones (1e3 and more)
+#: go to the slow part only: their work and memory are bounded up front elsewhere.
+SMALL_COUNTS = ["2", "1", "0", "-3", "3.0", "abc", "", "\u0663", " 3", "1_0", "0x3", "+3", "nan", "3 ", "\ud800", "inf"]
+
+
+def _study_text(rng, tmp_path, kind):
+    """A tiny sweep or design file (a few cheap cases) with one value fuzzed."""
+    if kind == "sweep":
+        data = {"format": "cdpr-sweep/1", "vary": {"platform.mass": {"from": 0.06, "to": 0.1, "num": 2}},
+                "path": {"start": [1.5, 4], "end": [4, 1]}, "law": {"name": "poly5", "duration": 1.54},
+                "compute": ["index"], "points": 3, "map": {"resolution": 2, "require_accel": 2.0}}
+    else:
+        data = {"format": "cdpr-design/1", "vary": {"defaults.drum_radius": {"min": 0.05, "max": 0.2}},
+                "objective": {"kind": "max-accel", "region": {"min": [1.5, 1.5], "max": [3.5, 3.5], "points": 2},
+                              "directions": 4},
+                "optimizer": {"maxiter": 1, "popsize": 1, "seed": 0, "tol": 0.01}}
+    leaves = [p for p in list(_leaves(data))[1:] if p[0] != "format"]
+    path = rng.choice(leaves)
+    _set(data, path, copy.deepcopy(rng.choice(PATH_WEIRD)) if rng.random() < 0.6 else _weird(rng))
+    return yaml.safe_dump(data, allow_unicode=True, sort_keys=False)
+
+
+def _new_option_case(rng, tmp_path, k, slow=False):
+    """One command of stiffness, simulate --elastic, workspace orientation, size, sweep, design
+    with one bad value (negative, 0, 1e308, nan, words, counts); the rest keeps each run cheap."""
+    n, v = rng.choice(NUMBERS), ",".join(rng.choice(NUMBERS[:26]) for _ in range(rng.randint(1, 4)))
+    c = rng.choice(COUNTS if slow else SMALL_COUNTS)
+    rigid, spatial = str(BASES["rigid"]), str(BASES["spatial"])
+    wo = ["workspace", "orientation", spatial, "--resolution=1,1,1", "--tilt-steps=2", "--azimuth-steps=1",
+          "--yaw-steps=1", "--quiet"]
+    cases = [
+        ["stiffness", ELASTIC, f"--at={v}"],
+        ["stiffness", f"--set=defaults.cable_stiffness={n}", "--at=2.5,2.5"],
+        ["stiffness", ELASTIC, f"--set=cables.2.cable_stiffness={n}", "--at=2.5,2.5", "--drums=free"],
+        ["stiffness", rigid, ELASTIC, "--at=2,2", f"--orientation={n}"],
+        ["stiffness", spatial, ELASTIC, "--at=0,0,1", f"--orientation={v}"],
+        [*wo, f"--tilt-max={n}"],
+        [*wo, f"--yaw-max={n}"],
+        ["workspace", "orientation", spatial, f"--resolution={c},1,1", "--tilt-steps=2", "--azimuth-steps=1",
+         "--yaw-steps=1", "--quiet"],
+        [*wo[:4], f"--tilt-steps={c}", "--azimuth-steps=1", "--yaw-steps=1", "--quiet"],
+        [*wo[:4], "--tilt-steps=2", f"--azimuth-steps={c}", "--yaw-steps=1", "--quiet"],
+        [*wo[:4], "--tilt-steps=2", "--azimuth-steps=1", f"--yaw-steps={c}", "--quiet"],
+        [*wo[:4], f"--sample={c}", "--quiet"],
+        [*wo, f"--seed={c}"],
+        [*wo, f"--chunk={c}"],
+        [*wo, f"--jobs={c}"],
+        ["size", f"--duration={n}", "--samples=11"],
+        ["size", "--duration=2", f"--samples={c}"],
+        ["size", "--duration=2", "--samples=11", f"--rtol={n}"],
+        ["size", "--duration=2", "--samples=11", f"--torque-cap={n}"],
+        ["sweep", "run", "SWEEP", "--out", "OUT", "--quiet"],
+        ["sweep", "run", "SWEEP", "--out", "OUT", f"--shard={rng.choice(['0/1', '1/2', '2/1', '-1/2', '0/0'] + [c])}",
+         "--quiet"],
+        ["sweep", "run", "SWEEP", "--out", "OUT", f"--jobs={c}", "--quiet"],
+        ["design", "STUDY", "--quiet"],
+        ["design", "STUDY", f"--jobs={c}", "--quiet"],
+    ]
+    if slow:  # forward simulations on elastic cables: a second or more each
+        cases += [["simulate", "--elastic", "--samples=5", f"--set=defaults.cable_stiffness={n}"],
+                  ["simulate", "--elastic", "--samples=5", ELASTIC, f"--set=cables.1.cable_density={n}"]]
+    argv = list(rng.choice(cases))
+    if "SWEEP" in argv or "STUDY" in argv:
+        kind = "sweep" if "SWEEP" in argv else "design"
+        f = tmp_path / f"{kind}{k}.yaml"
+        f.write_text(_study_text(rng, tmp_path, kind) if rng.random() < 0.8 else
+                     _study_text(random.Random(0), tmp_path, kind), encoding="utf-8", errors="surrogateescape")
+        argv = [str(f) if a in ("SWEEP", "STUDY") else str(tmp_path / f"out{k}.jsonl") if a == "OUT" else a
+                for a in argv]
+    return argv
+
+
+def _fuzz_new_options(tmp_path, seed, cases, slow=False):
+    rng = random.Random(seed)
+    seen = {0: 0, 1: 0, 2: 0}
+    for k in range(cases):
+        seen[_check(_new_option_case(rng, tmp_path, k, slow), allowed=(0, 1, 2))] += 1
+    return seen
+
+
+def test_fuzzed_options_of_the_new_commands_end_in_a_result_or_one_line(tmp_path):
+    seen = _fuzz_new_options(tmp_path, seed=20261221, cases=60)
+    assert seen[0] > 5 and seen[2] > 30, seen
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_fuzzed_options_of_the_new_commands_larger_run(tmp_path, seed):
+    _fuzz_new_options(tmp_path, seed=seed, cases=400, slow=True)
