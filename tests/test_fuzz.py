@@ -462,7 +462,8 @@ def _path_command(rng, robot, f):
     return rng.choice([
         ["index", *robot, "--path", f, "--points=5"],
         ["index", *robot, "--path", f, "--points=3", "--model=simplified"],
-        ["optimal", *robot, "--path", f, "--points=5"],
+        # (5 points: test_time_optimal_on_five_points_of_a_blended_polyline)
+        ["optimal", *robot, "--path", f, "--points=11"],
         ["check", *robot, "--path", f, "--samples=5", "--duration=3"],
     ])
 
@@ -518,7 +519,7 @@ def _robot_keys_text(rng, base):
     data = yaml.safe_load(BASES[base].read_text())
     for _ in range(rng.randint(1, 3)):
         key, value = rng.choice(NEW_KEYS), copy.deepcopy(rng.choice(KEY_VALUES))
-        if rng.random() < 0.2 and isinstance(value, (int, float)) and not isinstance(value, bool):
+        if rng.random() < 0.2 and isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) < 1e300:
             value = value * rng.choice([-1, 10.0 ** rng.randint(-20, 20)])
         if key == "friction_viscous" and isinstance(value, float) and 0 < abs(value) < 1e-6:
             continue  # the fast LPs' wrong speeds there: test_tiny_viscous_friction_speeds_match_the_reference
@@ -703,3 +704,23 @@ def test_tiny_viscous_friction_speeds_match_the_reference(capsys):
         data = json.loads(out)
         speeds[solver] = data["speed_max_accel"] + data["speed_max_decel"]
     assert speeds["fast"] == pytest.approx(speeds["reference"], rel=1e-6)
+
+
+@pytest.mark.xfail(strict=True, reason="time_optimal_motion on 5 points of a blended polyline: the speed falls to "
+                   "about 0 at one grid point, the duration is 7.2e6 s (the CLI prints inf s, divide by zero) and "
+                   "the status is ok; on 6 to 201 points it is 0.74 to 0.80 s (found by the path fuzz, not fixed here)")
+def test_time_optimal_on_five_points_of_a_blended_polyline():
+    """The shipped waypoints path without its second point: a grid of 5 points must give a duration
+    near that of the finer grids (0.7524 s on 201 points), or a status that is not ok."""
+    from cdpr.paths import Polyline
+    from cdpr.robot_file import load_robot
+    from cdpr.time_optimal import time_optimal_motion
+
+    robot = load_robot(BASES["rigid"])
+    path = Polyline([[1.0, 1.0], [3.5, 4.0], [1.5, 3.5], [1.5, 2.0]], blend_radius=0.5)
+    fine = time_optimal_motion(robot, path, points=201)
+    assert fine.status == "ok" and fine.duration == pytest.approx(0.7524, abs=1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        coarse = time_optimal_motion(robot, path, points=5)
+    assert coarse.status != "ok" or coarse.duration < 2 * fine.duration, (coarse.status, coarse.duration)
