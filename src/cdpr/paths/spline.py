@@ -76,10 +76,14 @@ MIN_SPEED = 1e-6
 
 def _slowest(curve, u, pts) -> None:
     """Refuse a spline whose speed ``|c'(u)|`` falls below :data:`MIN_SPEED`: ``|c'|^2`` is a quartic
-    on each knot interval, its minimum at an end or at a real root of ``c' . c''`` (a cubic)."""
+    on each knot interval, its minimum at an end or at a real root of ``c' . c''`` (a cubic). An
+    interval where ``|c'(0)| - h max|c''|`` (``c''`` is linear: its largest norm is at an end) is
+    above the limit cannot reach it and is skipped."""
     a, b, c = curve.c[0], curve.c[1], curve.c[2]  # c(t) = a t^3 + b t^2 + c t + ..., t = u - u_j
+    hs = np.diff(u)
+    bend = np.maximum(_norm(2 * b), _norm(6 * a * hs[:, None] + 2 * b))
     worst = (np.inf, 0, 0.0)
-    for j in range(len(u) - 1):
+    for j in np.flatnonzero(_norm(c) - hs * bend < 2 * MIN_SPEED):
         h = u[j + 1] - u[j]
         aj, bj, cj = a[j], b[j], c[j]
         cubic = [18 * aj @ aj, 18 * aj @ bj, 4 * bj @ bj + 6 * aj @ cj, 2 * bj @ cj]
