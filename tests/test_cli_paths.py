@@ -123,3 +123,19 @@ def test_orientation_with_a_path_file_is_one_line(capsys, line_file):
     rc, out, err = run_cli(capsys, "index", rigid, "--start", "1.5,2", "--end", "2.5,2.2", "--orientation", "0.1",
                            "--points", "3")
     assert (rc, err) == (0, "")
+
+
+def test_optimal_along_a_turn_prints_rad_per_second(capsys, tmp_path):
+    """A turn in place is parametrised by its angle: the peak path speed and acceleration are in
+    rad/s and rad/s^2 (they were printed as m/s and m/s^2), the same numbers as --json."""
+    from cli_run import run_cli
+
+    turn = tmp_path / "turn.yaml"
+    turn.write_text("format: cdpr-path/1\ntype: turn\nposition: [2, 2]\norientations: [0, 0.5]\n")
+    rigid = str(ROOT / "examples" / "robots" / "planar_rigid_4.yaml")
+    rc, out, err = run_cli(capsys, "optimal", rigid, "--path", str(turn), "--points", "11")
+    assert (rc, err) == (0, "")
+    line = next(x for x in out.splitlines() if x.startswith("time-optimal duration"))
+    data = _json(capsys, ["optimal", rigid, "--path", str(turn), "--points", "11", "--json"])
+    assert f"peak speed {max(data['speed']):.6g} rad/s, acceleration {min(data['accel']):.6g} .. " \
+           f"{max(data['accel']):.6g} rad/s^2" in line, line

@@ -102,8 +102,9 @@ def run(args) -> int:
           f"({motion.compute_seconds:.2f} s)")
     print(f"status: {motion.status} ({motion.message})")
     if motion.ok:
-        print(f"time-optimal duration: {motion.duration:.6g} s; peak speed {np.max(motion.speed):.6g} m/s, "
-              f"acceleration {np.min(motion.accel):.6g} .. {np.max(motion.accel):.6g} m/s^2")
+        u = motion.unit  # the path parameter's: m, or rad for a turn in place
+        print(f"time-optimal duration: {motion.duration:.6g} s; peak speed {np.max(motion.speed):.6g} {u}/s, "
+              f"acceleration {np.min(motion.accel):.6g} .. {np.max(motion.accel):.6g} {u}/s^2")
         T5 = poly5.min_duration
         if np.isfinite(T5) and T5 > 0:
             print(f"the poly5 law needs at least {T5:.6g} s by the {poly5.rule} rule "
