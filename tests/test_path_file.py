@@ -359,3 +359,18 @@ def test_a_path_shorter_than_its_numbers_resolve_is_refused(text, message, tmp_p
     rigid = str(ROOT / "examples" / "robots" / "planar_rigid_4.yaml")
     rc, out, err = run_cli(capsys, "optimal", rigid, "--path", str(f), "--points", "5")
     assert (rc, out, err.count("\n")) == (2, "", 1) and f"--path {f}: " in err
+
+
+def test_python_paths_refuse_a_huge_integer_orientation_in_one_line():
+    """An orientation given as a one-element array of Python integers (dtype object) was converted
+    with numpy first: OverflowError for a 400-digit integer. Each reader names the field."""
+    big = 10**400
+    for make, message in ((lambda: Line([0, 0], [1, 0], orientation=np.array([big], dtype=object)),
+                           r"^orientation: number too large \[rad\]$"),
+                          (lambda: Line([0, 0], [1, 0], orientations=[0, np.array([big], dtype=object)]),
+                           r"^orientations.2: number too large \[rad\]$"),
+                          (lambda: Turn([0, 0], [np.array([big], dtype=object), 1]),
+                           r"^orientations.1: number too large \[rad\]$")):
+        with pytest.raises(PathError, match=message):
+            make()
+    assert Line([0, 0], [1, 0], orientation=np.array([0.25])).sample([0.5]).orientation[0, 0] == 0.25

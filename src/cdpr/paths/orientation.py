@@ -31,7 +31,7 @@ def orientation_value(name: str, value, d: int) -> np.ndarray:
     """One orientation: an angle [rad] in the plane (a number), a rotation vector [rad] in space."""
     if d == 2:
         if isinstance(value, (list, tuple, np.ndarray)) and np.size(value) == 1:
-            value = np.asarray(value, dtype=float).reshape(-1)[0] if isinstance(value, np.ndarray) else value[0]
+            value = value.reshape(-1)[0] if isinstance(value, np.ndarray) else value[0]
         return np.array([number(name, value, "rad")])
     return vector(name, value, 3, "rad")
 
