@@ -686,23 +686,25 @@ def test_special_files_as_path_inputs_are_one_line(tmp_path):
         assert not (tmp_path / f"o{k}.jsonl").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="the fast LPs of the viscous speed range on a tiny viscous coefficient "
-                   "(1e-12 N m s/rad on one cable) give 0 m/s where the reference solver gives 22.4 m/s; "
-                   "at 1e-300 they overflow (found by the robot-key fuzz, not fixed here)")
-def test_tiny_viscous_friction_speeds_match_the_reference(capsys):
+@pytest.mark.parametrize("viscous", ["1e-12", "1e-300"])
+def test_tiny_viscous_friction_speeds_match_the_reference(capsys, viscous):
     """A viscous coefficient of 1e-12 N m s/rad changes the speed range by about 1e-12 relative:
-    the fast solver must agree with the reference one (HiGHS) to 1e-6, as it does at 1e-6 and 1e-3."""
+    the fast solver must agree with the reference one (HiGHS) to 1e-6, as it does at 1e-6 and 1e-3,
+    and both with the answer without viscous friction (found by the robot-key fuzz: 0 m/s at the
+    last point where HiGHS gave 22.4 m/s, an overflow at 1e-300)."""
     import json
 
     from cli_run import run_cli
 
     speeds = {}
-    for solver in ("fast", "reference"):
+    for solver, fv in (("fast", viscous), ("reference", viscous), ("none", "0")):
         rc, out, err = run_cli(capsys, "index", str(BASES["spatial"]), "--points=3", "--start=0,0,1", "--end=0.2,0.1,1",
-                               "--set=cables.1.friction_viscous=1e-12", f"--solver={solver}", "--json")
+                               f"--set=cables.1.friction_viscous={fv}",
+                               f"--solver={'reference' if solver == 'none' else solver}", "--json")
         assert rc == 0, err
         data = json.loads(out)
         speeds[solver] = data["speed_max_accel"] + data["speed_max_decel"]
+    assert speeds["reference"] == pytest.approx(speeds["none"], rel=1e-6)
     assert speeds["fast"] == pytest.approx(speeds["reference"], rel=1e-6)
 
 

@@ -42,6 +42,14 @@ BIG = 1e6
 #: A row of the polygon may be crossed by this much of its size (the vertices' rounding).
 TOL = 1e-12
 
+#: A viscous torque that stays below this fraction of its row's size (the norm of its other
+#: coefficients plus the right-hand side) over the whole range of ``sigma'`` is not kept as a
+#: coefficient of ``sigma'``: its largest value is taken off the row's right-hand side instead
+#: (conservative, the answer moves by about that fraction). Kept, such a column (1e-12 N m s/rad
+#: gives 1e-8 of the row) is scaled up by the LP solvers' column scaling until the polygon is a
+#: sliver in their variables (0 m/s, or an overflow at 1e-300, where the answer is 22.4 m/s).
+NEGLIGIBLE = 1e-7
+
 
 def _parabola_rows(c0, u0, du, dx, t_ref):
     """The rows of ``c0`` (moving drums' Coulomb rows, no viscous term: ``FrictionLines.coulomb_only``)
@@ -64,10 +72,18 @@ def _parabola_rows(c0, u0, du, dx, t_ref):
     # the torque rows of _with_friction with one chord: the m upper rows, then the m lower ones;
     # the viscous torque f_v k sqrt(x) = f_v k sqrt(t_ref dx) sigma' enters them with + and -
     v = c0.friction[1] * np.sqrt(t_ref * dx)[:, None]
+    cap = np.minimum(np.where(np.isfinite(c0.upper[:, X]), c0.upper[:, X], BIG), BIG) / fx[:, 0]
+    # a negligible viscous torque (NEGLIGIBLE): its largest value over sigma' <= sqrt(cap) off the
+    # right-hand sides (the upper row carries + v sigma', the lower one - v sigma')
+    top = v * np.sqrt(cap)[:, None]
+    size = np.sqrt((A_ub[:, :, 1:] ** 2).sum(axis=2)) + np.abs(b_ub)
+    tiny = np.abs(top) <= NEGLIGIBLE * np.minimum(size[:, :m], size[:, m:])
+    b_ub[:, :m] -= np.where(tiny, np.maximum(top, 0.0), 0.0)
+    b_ub[:, m:] -= np.where(tiny, np.maximum(-top, 0.0), 0.0)
+    v = np.where(tiny, 0.0, v)
     A_ub[:, :, U] = 0.0
     A_ub[:, :m, U] = v
     A_ub[:, m:, U] = -v
-    cap = np.minimum(np.where(np.isfinite(c0.upper[:, X]), c0.upper[:, X], BIG), BIG) / fx[:, 0]
     lower, upper = c0.lower.copy(), c0.upper.copy()
     lower[:, U], lower[:, X] = 0.0, 0.0
     upper[:, U], upper[:, X] = np.sqrt(cap), cap
