@@ -706,21 +706,38 @@ def test_tiny_viscous_friction_speeds_match_the_reference(capsys):
     assert speeds["fast"] == pytest.approx(speeds["reference"], rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="time_optimal_motion on 5 points of a blended polyline: the speed falls to "
-                   "about 0 at one grid point, the duration is 7.2e6 s (the CLI prints inf s, divide by zero) and "
-                   "the status is ok; on 6 to 201 points it is 0.74 to 0.80 s (found by the path fuzz, not fixed here)")
-def test_time_optimal_on_five_points_of_a_blended_polyline():
-    """The shipped waypoints path without its second point: a grid of 5 points must give a duration
-    near that of the finer grids (0.7524 s on 201 points), or a status that is not ok."""
+def test_time_optimal_on_five_points_of_a_blended_polyline(tmp_path, capsys):
+    """The shipped waypoints path without its second point (found by the path fuzz): on 5 points
+    the greedy forward pass reached the largest controllable speed at s = 2.77 m, from which the
+    next point can only be reached at rest (from a slower start it could reach 8 m/s), and called
+    the 7.2e6 s that a step at rest takes 'ok'. A duration that 6 and 201 points contradict by
+    seven orders is no verdict: the status says the grid is too coarse, and why, and the CLI
+    prints no duration (it printed ``inf s`` after a divide by zero)."""
+    from cli_run import run_cli
+
     from cdpr.paths import Polyline
     from cdpr.robot_file import load_robot
     from cdpr.time_optimal import time_optimal_motion
 
     robot = load_robot(BASES["rigid"])
-    path = Polyline([[1.0, 1.0], [3.5, 4.0], [1.5, 3.5], [1.5, 2.0]], blend_radius=0.5)
+    corners = [[1.0, 1.0], [3.5, 4.0], [1.5, 3.5], [1.5, 2.0]]
+    path = Polyline(corners, blend_radius=0.5)
     fine = time_optimal_motion(robot, path, points=201)
     assert fine.status == "ok" and fine.duration == pytest.approx(0.7524, abs=1e-3)
+    six = time_optimal_motion(robot, path, points=6)  # one point more: near the fine answer
+    assert six.status == "ok" and six.duration == pytest.approx(fine.duration, rel=0.05)
+    for method in ("polygon", "lp"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            coarse = time_optimal_motion(robot, path, points=5, method=method)
+        assert coarse.status == "grid_too_coarse", (method, coarse.status, coarse.duration)
+        assert not coarse.ok and math.isinf(coarse.duration)
+        assert "s = 4.15558 and 5.54078 m" in coarse.message and "more points are needed" in coarse.message
+    f = tmp_path / "corners.yaml"
+    f.write_text(yaml.safe_dump({"format": "cdpr-path/1", "type": "polyline", "points": corners,
+                                 "blend_radius": 0.5}))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        coarse = time_optimal_motion(robot, path, points=5)
-    assert coarse.status != "ok" or coarse.duration < 2 * fine.duration, (coarse.status, coarse.duration)
+        rc, out, err = run_cli(capsys, "optimal", str(BASES["rigid"]), "--path", str(f), "--points=5")
+    assert rc == 1, err
+    assert "status: grid_too_coarse" in out and "inf" not in out and "duration" not in out, out

@@ -70,6 +70,21 @@ def _grids(length: float, stops: np.ndarray, points: int) -> list[np.ndarray]:
     return [np.linspace(a, b, k + 1) for a, b, k in zip(stops[:-1], stops[1:], per)]
 
 
+#: A step of the motion whose speeds at both ends are below this fraction of the largest
+#: controllable speed counts as one at rest (it would take a million times longer than a step
+#: at full speed, or forever)
+_STALL = 1e-6
+
+
+def _stalled_step(speed: np.ndarray) -> int:
+    """The first step ``i`` whose speeds at both ends, ``speed[i]`` and ``speed[i + 1]`` (K + 1,),
+    are at most :data:`_STALL` of the largest speed of the motion (at rest), or -1."""
+    top = float(np.max(speed)) if speed.size else 0.0
+    slow = speed <= _STALL * top
+    both = np.flatnonzero(slow[:-1] & slow[1:])
+    return int(both[0]) if both.size else -1
+
+
 # ------------------------------------------------------------------------------ the algorithm
 def time_optimal_motion(
     robot: Robot,
@@ -114,7 +129,9 @@ def time_optimal_motion(
     Returns
     -------
     TimeOptimalMotion
-        ``status`` ``'ok'`` with the motion, or why there is none.
+        ``status`` ``'ok'`` with the motion, or why there is none: ``'grid_too_coarse'`` where
+        the forward pass comes to rest at two neighbouring grid points although faster speeds
+        are controllable there (a step at rest takes unbounded time; more ``points`` are needed).
 
     Raises
     ------
@@ -243,6 +260,20 @@ def _finish(robot, job: _Job, conses, model, solver, method, t0, polys=None, pro
     tension, torque = join("tension", knots=False), join("torque", knots=False)
     if not robot.has_drums:  # an ideal drive train has no motor torques
         torque = np.full_like(torque, np.nan)
+    stalled = _stalled_step(speed)
+    if stalled >= 0:
+        # the greedy forward pass (the largest acceleration at the speed reached) is the optimum
+        # on a fine grid; on a coarse one the speed a step reaches can fall as the speed at its
+        # start rises, and the pass can arrive at rest inside a piece: a step between two points
+        # at rest takes unbounded time, a duration no finer grid agrees with
+        i = stalled
+        held = max(ctrl[i], ctrl[i + 1]) <= _STALL * np.max(ctrl)
+        why = ("the platform can only be held at rest there" if held else
+               f"on this grid of {K + 1} points the forward pass comes to rest there although speeds up to "
+               f"{max(ctrl[i], ctrl[i + 1]):.6g} {unit}/s are controllable: more points are needed")
+        return result("infeasible" if held else "grid_too_coarse",
+                      f"no motion in finite time: the speed is {speed[i]:.3g} and {speed[i + 1]:.3g} {unit}/s at "
+                      f"s = {s[i]:.6g} and {s[i + 1]:.6g} {unit}; {why}", speed=speed, ctrl=ctrl, limit=limit)
     dt = 2.0 * np.diff(s) / (speed[:-1] + speed[1:])
     times = np.concatenate([[0.0], np.cumsum(dt)])
     where = f" with {len(grids) - 1} stop(s) on the way" if len(grids) > 1 else ""
