@@ -81,6 +81,28 @@ def check_in_frame(robot, option: str, position: np.ndarray):
 MAX_COUNT = 1_000_000
 
 
+
+def add_pose_arguments(p) -> None:
+    """``--at X,Y[,Z]`` and ``--orientation``: one pose of the platform (:func:`pose_from_args`)."""
+    p.add_argument("--at", required=True, metavar="X,Y[,Z]", help="platform position [m]")
+    p.add_argument("--orientation", default=None, metavar="ANGLES",
+                   help="orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+
+
+def pose_from_args(robot, args) -> np.ndarray:
+    """The pose of ``--at`` (checked inside the frame) and ``--orientation``, shape (n,)."""
+    from ..kinematics import default_pose
+
+    at = parse_vector("--at", args.at, robot.d)
+    check_in_frame(robot, "--at", at)
+    pose = default_pose(robot, at)
+    if args.orientation is not None:
+        if not robot.is_rigid:
+            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
+        pose[robot.d:] = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    return pose
+
+
 def positive_int(option: str, text: str, minimum: int = 1, maximum: int = MAX_COUNT) -> int:
     """A whole number from ``minimum`` to ``maximum``, written with the digits 0-9 only (``int``
     would also take ' 5', '1_000' and other scripts' digits)."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
+from .common import add_pose_arguments, add_robot_arguments, format_table, load_robot_from_args, pose_from_args, print_json
 
 
 #: A structure matrix whose smallest singular value is below this fraction of its largest has lost
@@ -35,25 +35,9 @@ def register(sub):
                "2 bad input (a pose outside the frame included)",
     )
     add_robot_arguments(p)
-    p.add_argument("--at", required=True, metavar="X,Y[,Z]", help="platform position [m]")
-    p.add_argument("--orientation", default=None, metavar="ANGLES",
-                   help="orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+    add_pose_arguments(p)
     p.add_argument("--json", action="store_true", help="one JSON object on stdout")
     p.set_defaults(run=run)
-
-
-def pose_from_args(robot, args) -> np.ndarray:
-    """The pose of ``--at`` (checked inside the frame) and ``--orientation``, shape (n,)."""
-    from ..kinematics import default_pose
-
-    at = parse_vector("--at", args.at, robot.d)
-    check_in_frame(robot, "--at", at)
-    pose = default_pose(robot, at)
-    if args.orientation is not None:
-        if not robot.is_rigid:
-            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
-        pose[robot.d:] = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
-    return pose
 
 
 def cable_geometry(robot, pose) -> dict:

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import require_elastic, CLIError, add_robot_arguments, check_in_frame, format_table, load_robot_from_args, parse_vector, print_json
+from .common import (CLIError, add_pose_arguments, add_robot_arguments, format_table, load_robot_from_args,
+                     pose_from_args, print_json, require_elastic)
 
 METHODS = ("lp", "thesis", "pinv", "qp", "closed-form", "improved-closed-form")
 
@@ -21,9 +22,7 @@ def register(sub):
                "infeasible), or the pose is singular (status singular); the status is in --json too; 2 bad input",
     )
     add_robot_arguments(p)
-    p.add_argument("--at", required=True, metavar="X,Y[,Z]", help="platform position [m]")
-    p.add_argument("--orientation", default=None, metavar="ANGLES",
-                   help="orientation of a rigid body: angle [rad] (plane) or rotation vector rx,ry,rz [rad]")
+    add_pose_arguments(p)
     p.add_argument("--method", default="lp", choices=METHODS, help="tension distribution (default lp, minimum sum)")
     p.add_argument("--drums", default="locked", choices=("locked", "free"),
                    help="locked: drums hold the cable lengths (default); free: drums turn with their inertia "
@@ -34,7 +33,6 @@ def register(sub):
 
 def run(args) -> int:
     from ..elastic import platform_stiffness
-    from ..kinematics import default_pose
 
     robot = load_robot_from_args(args)
     require_elastic(robot, "cdpr stiffness")
@@ -42,13 +40,7 @@ def run(args) -> int:
         name = robot.cable_names[int(np.argmax(~(robot.drum_inertia > 0)))]
         raise CLIError(f"--drums free: needs a drum inertia > 0 kg m^2 on every cable; cables.{name}.drum_inertia "
                        + ("is 0 (no drums: an ideal drive train)" if not robot.has_drums else "is 0 kg m^2"))
-    at = parse_vector("--at", args.at, robot.d)
-    check_in_frame(robot, "--at", at)
-    pose = default_pose(robot, at)
-    if args.orientation is not None:
-        if not robot.is_rigid:
-            raise CLIError("--orientation: only for rigid-body platforms (this one is a point)")
-        pose[robot.d:] = parse_vector("--orientation", args.orientation, robot.rotational_dof, "rad")
+    pose = pose_from_args(robot, args)
     res = platform_stiffness(robot, pose, method=args.method, drums=args.drums)
     if args.json:
         print_json({
