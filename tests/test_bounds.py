@@ -239,8 +239,8 @@ def test_an_orientation_workspace_near_the_memory_bound_stays_within_it():
         import numpy as np
         import cdpr.studies.orientation as so
         from cdpr.robot_file import load_robot
-        def fake(args):
-            _, P, O, *_ = args
+        def fake(shared, P):
+            O = shared[1]
             return np.ones((len(P), len(O)), bool), np.full((len(P), len(O)), 1.5), np.full((len(P), len(O)), "ok", "<U16")
         so._chunk_task = fake
         ws = so.orientation_workspace(load_robot("examples/robots/spatial_8_cables.yaml"), (23, 24, 24),

@@ -375,7 +375,8 @@ def _mutate_path(rng, data):
             if isinstance(v, (int, float)) and not isinstance(v, bool):
                 _set(data, path, v * rng.choice([-1, 1e-300, 1e-12, 1e-6, 1e3, 1e6, 1e12, 1e300]))
         elif op < 0.55:  # degrees meant, radians read (and a 1e12 rad turn)
-            angles = [p for p in paths if any(a in p for a in ANGLES) and isinstance(_get(data, p), (int, float))]
+            angles = [p for p in paths if any(a in p for a in ANGLES) and isinstance(_get(data, p), (int, float))
+                      and abs(_get(data, p)) < 1e300]  # (a 400-digit integer an earlier mutation put there stays)
             if angles:
                 p = rng.choice(angles)
                 _set(data, p, _get(data, p) * rng.choice([180 / math.pi, 1e12, 1e6]))
