@@ -541,7 +541,7 @@ def run_sweep(spec: SweepSpec, out, shard=(0, 1), jobs: int = 1, progress=None, 
         raise SweepError(f"shard: expected I/N with 0 <= I < N, got {i}/{n}")
     if not (isinstance(jobs, int) and jobs >= 1):
         raise SweepError(f"jobs: expected a whole number >= 1, got {_show(jobs)}")
-    from .engine import Engine, EngineError
+    from .engine import Engine
 
     Engine(jobs=jobs, scheduler=scheduler, workers=workers, batch=batch)  # the options checked before any file is touched
     cases = sweep_cases(spec, shard)

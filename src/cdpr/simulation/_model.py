@@ -128,7 +128,7 @@ class _Constants:
         centripetal term (m,), cable lengths (m,), mass matrix (n, n), gyroscopic term (n,); the
         formulas of :func:`cdpr.kinematics.jacobian`, :func:`~cdpr.kinematics.centripetal_term`,
         :func:`cdpr.dynamics.mass_matrix` and :func:`~cdpr.dynamics.gyroscopic_term`."""
-        d, n = self.d, self.n
+        d = self.d
         p = y[:d]
         if not self.rigid:
             v = y[d:2 * d]
